@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# The test command: set-up, then every test (release build: the physics tests simulate
+# tens of seconds).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+cargo test --release --all-targets "$@"

@@ -1,0 +1,328 @@
+//! Run configuration: defaults, overridden by a TOML file, overridden by `--set KEY=VALUE`.
+//!
+//! Every key has a default here and is checked by name: an unknown key, a value of the wrong
+//! type, NaN, infinite or out of range is an error naming the key and the accepted range.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+/// A configuration problem, naming the offending key.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// The TOML file could not be read.
+    #[error("cannot read config file {path}: {source}")]
+    Read {
+        /// The file.
+        path: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// TOML syntax, unknown key or wrong type.
+    #[error("{origin}: {message}")]
+    Parse {
+        /// The file, or `--set KEY=VALUE`.
+        origin: String,
+        /// The parser's message, naming the key.
+        message: String,
+    },
+    /// A value outside its range.
+    #[error("{key} = {value}: {requirement}")]
+    Range {
+        /// Dotted key, e.g. `sim.duration`.
+        key: String,
+        /// The value given.
+        value: f64,
+        /// What is accepted.
+        requirement: String,
+    },
+}
+
+/// Simulation settings.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimConfig {
+    /// Simulated duration, s.
+    pub duration: f64,
+    /// Physics timestep, s; must divide the 1 ms control period.
+    pub timestep: f64,
+    /// Fall when the trunk COM drops below this fraction of its nominal height.
+    pub fall_height_ratio: f64,
+    /// Fall when |pitch| exceeds this, rad.
+    pub fall_pitch: f64,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        SimConfig {
+            duration: 10.0,
+            timestep: 0.0005,
+            fall_height_ratio: 0.7,
+            fall_pitch: 0.8,
+        }
+    }
+}
+
+/// Gains of the `stand` controller: a PID servo per joint.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct StandConfig {
+    /// Trunk COM height above the ankles to hold, m (the paper's z0).
+    pub z0: f64,
+    /// Joint stiffness, N m/rad.
+    pub kp: f64,
+    /// Joint damping, N m s/rad.
+    pub kd: f64,
+    /// Joint integral gain, N m/(rad s).
+    pub ki: f64,
+    /// Cut-off of the filter on differentiated joint angles, Hz.
+    pub velocity_cutoff: f64,
+}
+
+impl Default for StandConfig {
+    fn default() -> Self {
+        StandConfig {
+            z0: 0.70,
+            kp: 3000.0,
+            kd: 60.0,
+            ki: 6000.0,
+            velocity_cutoff: 60.0,
+        }
+    }
+}
+
+/// Benchmark settings.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct BenchConfig {
+    /// Simulated seconds per timed round.
+    pub round_seconds: f64,
+    /// Rounds of each kind (co-simulation and bare), alternated.
+    pub rounds: f64,
+}
+
+impl Default for BenchConfig {
+    fn default() -> Self {
+        BenchConfig {
+            round_seconds: 5.0,
+            rounds: 5.0,
+        }
+    }
+}
+
+/// The whole configuration.
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct Config {
+    /// Simulation.
+    pub sim: SimConfig,
+    /// `stand` controller.
+    pub stand: StandConfig,
+    /// `fipm bench`.
+    pub bench: BenchConfig,
+}
+
+fn check(key: &str, value: f64, ok: bool, requirement: &str) -> Result<(), ConfigError> {
+    if value.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(ConfigError::Range {
+            key: key.into(),
+            value,
+            requirement: requirement.into(),
+        })
+    }
+}
+
+fn positive(key: &str, v: f64) -> Result<(), ConfigError> {
+    check(key, v, v > 0.0, "must be a finite number > 0")
+}
+
+fn non_negative(key: &str, v: f64) -> Result<(), ConfigError> {
+    check(key, v, v >= 0.0, "must be a finite number >= 0")
+}
+
+fn within(key: &str, v: f64, lo: f64, hi: f64) -> Result<(), ConfigError> {
+    check(
+        key,
+        v,
+        (lo..=hi).contains(&v),
+        &format!("must be within [{lo}, {hi}]"),
+    )
+}
+
+impl Config {
+    /// Defaults, then `file`, then each `KEY=VALUE` in order; then validation.
+    pub fn load(file: Option<&Path>, sets: &[String]) -> Result<Self, ConfigError> {
+        let mut table = toml::Table::try_from(Config::default()).expect("defaults serialize");
+        if let Some(path) = file {
+            let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+                path: path.display().to_string(),
+                source,
+            })?;
+            let origin = path.display().to_string();
+            let overlay: toml::Table =
+                text.parse()
+                    .map_err(|e: toml::de::Error| ConfigError::Parse {
+                        origin: origin.clone(),
+                        message: e.message().to_string(),
+                    })?;
+            merge(&mut table, overlay, "", &origin)?;
+        }
+        for set in sets {
+            let origin = format!("--set {set}");
+            let (key, value) = set.split_once('=').ok_or_else(|| ConfigError::Parse {
+                origin: origin.clone(),
+                message: "expected KEY=VALUE, e.g. sim.duration=5".into(),
+            })?;
+            let value: toml::Value =
+                parse_value(value.trim()).map_err(|message| ConfigError::Parse {
+                    origin: origin.clone(),
+                    message,
+                })?;
+            let mut overlay = toml::Table::new();
+            let parts: Vec<&str> = key.trim().split('.').collect();
+            let mut cur = &mut overlay;
+            for p in &parts[..parts.len() - 1] {
+                cur = cur
+                    .entry(p.to_string())
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                    .as_table_mut()
+                    .expect("fresh table");
+            }
+            cur.insert(parts[parts.len() - 1].to_string(), value);
+            merge(&mut table, overlay, "", &origin)?;
+        }
+        let cfg: Config = toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| ConfigError::Parse {
+                origin: "configuration".into(),
+                message: e.message().to_string(),
+            })?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Range checks, by key.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let s = &self.sim;
+        positive("sim.duration", s.duration)?;
+        within("sim.duration", s.duration, 0.0, 3600.0)?;
+        positive("sim.timestep", s.timestep)?;
+        let ratio = crate::sim::CONTROL_PERIOD / s.timestep;
+        check(
+            "sim.timestep",
+            s.timestep,
+            s.timestep <= crate::sim::CONTROL_PERIOD && (ratio - ratio.round()).abs() < 1e-9,
+            "must divide the 1 ms control period (e.g. 0.001, 0.0005, 0.00025)",
+        )?;
+        within("sim.fall_height_ratio", s.fall_height_ratio, 0.1, 0.99)?;
+        within("sim.fall_pitch", s.fall_pitch, 0.05, 1.57)?;
+        let st = &self.stand;
+        within("stand.z0", st.z0, 0.3, 1.0)?;
+        positive("stand.kp", st.kp)?;
+        non_negative("stand.kd", st.kd)?;
+        non_negative("stand.ki", st.ki)?;
+        within("stand.velocity_cutoff", st.velocity_cutoff, 1.0, 500.0)?;
+        positive("bench.round_seconds", self.bench.round_seconds)?;
+        within("bench.rounds", self.bench.rounds, 1.0, 1000.0)?;
+        Ok(())
+    }
+}
+
+/// Parses a `--set` value as TOML; a bare word that is not TOML is taken as a string.
+fn parse_value(text: &str) -> Result<toml::Value, String> {
+    let doc: Result<toml::Table, _> = format!("v = {text}").parse();
+    match doc {
+        Ok(mut t) => Ok(t.remove("v").expect("parsed key")),
+        Err(_)
+            if !text.is_empty()
+                && text
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || "_-".contains(c)) =>
+        {
+            Ok(toml::Value::String(text.to_string()))
+        }
+        Err(e) => Err(format!("cannot parse value {text:?}: {}", e.message())),
+    }
+}
+
+/// Overlays `over` on `base`, refusing keys `base` does not have and type changes, so that
+/// the error names the full dotted key.
+fn merge(
+    base: &mut toml::Table,
+    over: toml::Table,
+    prefix: &str,
+    origin: &str,
+) -> Result<(), ConfigError> {
+    for (k, v) in over {
+        let key = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        let known: Vec<String> = base.keys().cloned().collect();
+        let Some(slot) = base.get_mut(&k) else {
+            return Err(ConfigError::Parse {
+                origin: origin.into(),
+                message: format!("unknown key `{key}` (known here: {})", known.join(", ")),
+            });
+        };
+        match (slot, v) {
+            (toml::Value::Table(b), toml::Value::Table(o)) => merge(b, o, &key, origin)?,
+            (slot @ toml::Value::Float(_), toml::Value::Integer(i)) => {
+                *slot = toml::Value::Float(i as f64)
+            }
+            (slot, v) if std::mem::discriminant(slot) == std::mem::discriminant(&v) => *slot = v,
+            (slot, v) => {
+                return Err(ConfigError::Parse {
+                    origin: origin.into(),
+                    message: format!(
+                        "`{key}` must be a {}, got {} `{v}`",
+                        slot.type_str(),
+                        v.type_str()
+                    ),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sets(s: &[&str]) -> Vec<String> {
+        s.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn set_overrides_default() {
+        let c = Config::load(None, &sets(&["sim.duration=2", "stand.kp=1500.5"])).unwrap();
+        assert_eq!(c.sim.duration, 2.0);
+        assert_eq!(c.stand.kp, 1500.5);
+    }
+
+    #[test]
+    fn unknown_key_is_named() {
+        let e = Config::load(None, &sets(&["sim.durration=2"]))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("sim.durration"), "{e}");
+    }
+
+    #[test]
+    fn nan_negative_and_wrong_type_are_rejected_by_name() {
+        for (set, key) in [
+            ("sim.duration=nan", "sim.duration"),
+            ("stand.kp=-3", "stand.kp"),
+            ("sim.timestep=0.0003", "sim.timestep"),
+            ("stand.kd=\"soft\"", "stand.kd"),
+            ("stand.kd=soft", "stand.kd"),
+        ] {
+            let e = Config::load(None, &sets(&[set])).unwrap_err().to_string();
+            assert!(e.contains(key), "{set}: {e}");
+        }
+    }
+}

@@ -1,0 +1,78 @@
+//! State estimation from sensors only.
+
+use crate::robot::{NJ, RobotParams, SensorSnapshot};
+use crate::sim::CONTROL_PERIOD;
+
+/// A first-order low-pass on a finite-difference derivative: the velocity a real controller
+/// gets from a displacement sensor.
+#[derive(Debug, Clone, Copy)]
+pub struct FilteredDerivative {
+    /// Filter coefficient per tick, in (0, 1].
+    alpha: f64,
+    last: Option<f64>,
+    rate: f64,
+}
+
+impl FilteredDerivative {
+    /// A filter with the given cut-off frequency, Hz, at the control rate.
+    pub fn new(cutoff_hz: f64) -> Self {
+        let tau = 1.0 / (2.0 * std::f64::consts::PI * cutoff_hz);
+        FilteredDerivative {
+            alpha: CONTROL_PERIOD / (tau + CONTROL_PERIOD),
+            last: None,
+            rate: 0.0,
+        }
+    }
+
+    /// Feeds one sample; returns the filtered rate (0 on the first sample).
+    pub fn update(&mut self, value: f64) -> f64 {
+        if let Some(last) = self.last {
+            let raw = (value - last) / CONTROL_PERIOD;
+            self.rate += self.alpha * (raw - self.rate);
+        }
+        self.last = Some(value);
+        self.rate
+    }
+
+    /// Last filtered rate.
+    pub fn rate(&self) -> f64 {
+        self.rate
+    }
+
+    /// Shifts the remembered sample by `offset` without disturbing the rate: used when the
+    /// measured quantity is re-referenced (a new stance ankle) rather than moved.
+    pub fn rebase(&mut self, offset: f64) {
+        if let Some(last) = self.last.as_mut() {
+            *last += offset;
+        }
+    }
+}
+
+/// Joint angles and rates from the cylinder displacement sensors.
+#[derive(Debug, Clone)]
+pub struct JointEstimator {
+    rates: [FilteredDerivative; NJ],
+    /// Joint angles, rad, in [`crate::robot::jidx`] order.
+    pub q: [f64; NJ],
+    /// Joint rates, rad/s.
+    pub qd: [f64; NJ],
+}
+
+impl JointEstimator {
+    /// An estimator whose rate filter cuts off at `cutoff_hz`.
+    pub fn new(cutoff_hz: f64) -> Self {
+        JointEstimator {
+            rates: [FilteredDerivative::new(cutoff_hz); NJ],
+            q: [0.0; NJ],
+            qd: [0.0; NJ],
+        }
+    }
+
+    /// Updates from one snapshot.
+    pub fn update(&mut self, p: &RobotParams, s: &SensorSnapshot) {
+        for k in 0..NJ {
+            self.q[k] = p.cylinders[k].angle(s.displacement[k]);
+            self.qd[k] = self.rates[k].update(self.q[k]);
+        }
+    }
+}

@@ -1,0 +1,95 @@
+//! `stand`: hold the nominal posture (COM over the ankles at z0, trunk upright, feet flat)
+//! on both feet with a PID servo per joint on the displacement-sensor angles.
+
+use crate::config::StandConfig;
+use crate::kinematics::LegGeometry;
+use crate::robot::{Joint, NJ, RobotParams, SensorSnapshot, Side, jidx};
+use crate::sim::{CONTROL_PERIOD, Command, Controller, ControllerView, Support};
+
+use super::estimate::JointEstimator;
+
+/// The standing controller.
+pub struct Stand {
+    params: RobotParams,
+    gains: StandConfig,
+    target: [f64; NJ],
+    joints: JointEstimator,
+    integral: [f64; NJ],
+    view: ControllerView,
+}
+
+impl Stand {
+    /// A controller holding z0 = `gains.z0` with the model's geometry.
+    pub fn new(params: RobotParams, gains: StandConfig) -> anyhow::Result<Self> {
+        let q = params.leg.inverse(0.0, gains.z0, 0.0)?;
+        let ankle = LegGeometry::flat_foot_ankle(0.0, q);
+        let mut target = [0.0; NJ];
+        for s in Side::BOTH {
+            target[jidx(s, Joint::Hip)] = q.hip;
+            target[jidx(s, Joint::Knee)] = q.knee;
+            target[jidx(s, Joint::Ankle)] = ankle;
+        }
+        Ok(Stand {
+            joints: JointEstimator::new(gains.velocity_cutoff),
+            params,
+            gains,
+            target,
+            integral: [0.0; NJ],
+            view: ControllerView {
+                x_st: 0.0,
+                z_st: 0.0,
+                pitch: 0.0,
+                vx: 0.0,
+                vx_des: 0.0,
+                support: Support::Double,
+                zmp_cmd: 0.0,
+                energy: 0.0,
+                t_hip: 0.0,
+                t_ankle: 0.0,
+            },
+        })
+    }
+
+    /// The joint angles held, rad.
+    pub fn target(&self) -> [f64; NJ] {
+        self.target
+    }
+}
+
+impl Controller for Stand {
+    fn tick(&mut self, s: &SensorSnapshot) -> Command {
+        self.joints.update(&self.params, s);
+        let g = &self.gains;
+        let mut torque = [0.0; NJ];
+        for (k, tau) in torque.iter_mut().enumerate() {
+            let e = self.target[k] - self.joints.q[k];
+            let limit = self.params.cylinders[k].max_torque();
+            // Clamp the integral so that it alone can never saturate the cylinder.
+            self.integral[k] = (self.integral[k] + e * CONTROL_PERIOD)
+                .clamp(-0.5 * limit / g.ki.max(1e-9), 0.5 * limit / g.ki.max(1e-9));
+            *tau = g.kp * e - g.kd * self.joints.qd[k] + g.ki * self.integral[k];
+        }
+        // What this posture means for the pendulum, seen through the left leg.
+        let pitch = s.pitch();
+        let l = |j| self.joints.q[jidx(Side::L, j)];
+        let (x_st, z_st) = self.params.leg.forward(
+            pitch,
+            crate::kinematics::LegAngles {
+                hip: l(Joint::Hip),
+                knee: l(Joint::Knee),
+            },
+        );
+        self.view.x_st = x_st;
+        self.view.z_st = z_st;
+        self.view.pitch = pitch;
+        self.view.energy = crate::lipm::orbit_energy(0.0, x_st, self.params.g, z_st);
+        self.view.t_hip = -(torque[jidx(Side::L, Joint::Hip)] + torque[jidx(Side::R, Joint::Hip)]);
+        self.view.t_ankle =
+            -(torque[jidx(Side::L, Joint::Ankle)] + torque[jidx(Side::R, Joint::Ankle)]);
+        Command { torque }
+    }
+
+    fn view(&self) -> ControllerView {
+        self.view
+    }
+}

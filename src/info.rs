@@ -1,0 +1,117 @@
+//! `fipm info`: the MuJoCo library, the model's counts and the robot as the controller reads it.
+
+use std::path::Path;
+
+use anyhow::Result;
+use serde::Serialize;
+
+use crate::mujoco::{Model, version};
+use crate::robot::RobotParams;
+use crate::sim::CoSim;
+
+/// What `fipm info` reports.
+#[derive(Debug, Serialize)]
+pub struct Info {
+    /// `mj_version()`, e.g. 222.
+    pub mujoco_version: i32,
+    /// Model file.
+    pub model: String,
+    /// Compile warnings.
+    pub warnings: Vec<String>,
+    /// Counts.
+    pub nq: usize,
+    /// DOFs.
+    pub nv: usize,
+    /// Actuators.
+    pub nu: usize,
+    /// Bodies (world included).
+    pub nbody: usize,
+    /// Joints.
+    pub njnt: usize,
+    /// Sensors.
+    pub nsensor: usize,
+    /// Physics timestep in the file, s.
+    pub timestep: f64,
+    /// Total mass, kg.
+    pub total_mass: f64,
+    /// Trunk COM height above the floor standing at z0 = 0.70 m, m.
+    pub standing_com_height: f64,
+    /// The robot as the controller reads it.
+    pub robot: RobotParams,
+}
+
+/// Gathers [`Info`] for a model file.
+pub fn gather(path: &Path) -> Result<Info> {
+    let model = Model::from_xml(path)?;
+    let mut sim = CoSim::new(&model)?;
+    let z0 = crate::config::StandConfig::default().z0;
+    sim.place_standing(0.0, z0, 0.0, 0.0)?;
+    let b = sim.ids().trunk.index();
+    let standing = sim.data().xipos()[3 * b + 2];
+    Ok(Info {
+        mujoco_version: version(),
+        model: path.display().to_string(),
+        warnings: model.warnings().to_vec(),
+        nq: model.nq(),
+        nv: model.nv(),
+        nu: model.nu(),
+        nbody: model.nbody(),
+        njnt: model.njnt(),
+        nsensor: model.nsensor(),
+        timestep: model.timestep(),
+        total_mass: model.total_mass(),
+        standing_com_height: standing,
+        robot: RobotParams::from_model(&model)?,
+    })
+}
+
+/// Prints [`Info`] as text or JSON.
+pub fn print(path: &Path, json: bool) -> Result<()> {
+    let i = gather(path)?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&i)?);
+        return Ok(());
+    }
+    let r = &i.robot;
+    println!(
+        "MuJoCo {}.{}.{}",
+        i.mujoco_version / 100,
+        i.mujoco_version / 10 % 10,
+        i.mujoco_version % 10
+    );
+    println!("model {}", i.model);
+    for w in &i.warnings {
+        println!("  warning: {w}");
+    }
+    println!(
+        "nq {} nv {} nu {} nbody {} njnt {} nsensor {}, timestep {} s",
+        i.nq, i.nv, i.nu, i.nbody, i.njnt, i.nsensor, i.timestep
+    );
+    println!(
+        "total mass {:.3} kg (trunk {:.3} kg, trunk pitch inertia {:.3} kg m^2)",
+        i.total_mass, r.trunk_mass, r.trunk_inertia
+    );
+    println!(
+        "standing trunk COM height {:.4} m (ankle height {:.3} m + z0 0.70 m)",
+        i.standing_com_height, r.foot_height
+    );
+    println!(
+        "links: calf l_c {:.3} m, thigh l_t {:.3} m, hip-COM l_h {:.3} m",
+        r.leg.l_c, r.leg.l_t, r.leg.l_h
+    );
+    println!(
+        "foot: heel {:+.3} m, toe {:+.3} m from the ankle, height H {:.3} m",
+        r.heel, r.toe, r.foot_height
+    );
+    for (k, c) in r.cylinders.iter().enumerate() {
+        println!(
+            "cylinder {k}: arm {:.3} m, area {:.2e} m^2, valve {:.4} s, max force {:.0} N, max torque {:.0} N m",
+            c.arm,
+            c.area,
+            c.timeconst,
+            c.max_force,
+            c.max_torque()
+        );
+    }
+    Ok(())
+}

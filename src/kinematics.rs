@@ -1,0 +1,201 @@
+//! Planar leg kinematics between the pendulum and the joints (paper eq. 31-35).
+//!
+//! Angles follow the model's convention (models/README.md): all hinges about +y, a positive
+//! angle tips the distal link's top forward. The pendulum point is the trunk COM; `(x, z)` is
+//! its position relative to an ankle (the stance ankle for eq. 31-33, the swing ankle for
+//! eq. 34-35), x forward, z up, m.
+
+use std::fmt;
+
+/// Link lengths of one leg and the trunk, m.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct LegGeometry {
+    /// Ankle to knee (calf), m.
+    pub l_c: f64,
+    /// Knee to hip (thigh), m.
+    pub l_t: f64,
+    /// Hip to trunk COM, m.
+    pub l_h: f64,
+}
+
+/// Hip and knee angles of one leg, rad.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LegAngles {
+    /// Thigh relative to trunk, rad.
+    pub hip: f64,
+    /// Calf relative to thigh, rad (positive: bent forward).
+    pub knee: f64,
+}
+
+/// An inverse-kinematics target the leg cannot reach.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub struct Unreachable {
+    /// Requested COM x relative to the ankle, m.
+    pub x: f64,
+    /// Requested COM z relative to the ankle, m.
+    pub z: f64,
+    /// Hip-to-ankle distance this needs, m.
+    pub distance: f64,
+    /// Shortest reachable distance, m.
+    pub min: f64,
+    /// Longest reachable distance, m.
+    pub max: f64,
+}
+
+impl fmt::Display for Unreachable {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "COM at ({:.4}, {:.4}) m from the ankle needs a hip-ankle distance of {:.4} m, outside [{:.4}, {:.4}] m",
+            self.x, self.z, self.distance, self.min, self.max
+        )
+    }
+}
+
+/// (sin a, cos a): the direction at angle `a` from vertical, forward positive.
+fn dir(a: f64) -> (f64, f64) {
+    (a.sin(), a.cos())
+}
+
+impl LegGeometry {
+    /// Eq. 31: COM position relative to the ankle from pitch, hip and knee angles, m.
+    pub fn forward(&self, pitch: f64, q: LegAngles) -> (f64, f64) {
+        let (s_b, c_b) = dir(pitch);
+        let (s_t, c_t) = dir(pitch + q.hip);
+        let (s_c, c_c) = dir(pitch + q.hip + q.knee);
+        (
+            self.l_h * s_b + self.l_t * s_t + self.l_c * s_c,
+            self.l_h * c_b + self.l_t * c_t + self.l_c * c_c,
+        )
+    }
+
+    /// Eq. 32-35: hip and knee angles that put the COM at `(x, z)` from the ankle with the
+    /// given trunk pitch, knee bent forward. An unreachable target is an error, never NaN.
+    pub fn inverse(&self, x: f64, z: f64, pitch: f64) -> Result<LegAngles, Unreachable> {
+        let (s_b, c_b) = dir(pitch);
+        // Ankle-to-hip vector.
+        let (px, pz) = (x - self.l_h * s_b, z - self.l_h * c_b);
+        let d = px.hypot(pz);
+        let (min, max) = ((self.l_t - self.l_c).abs(), self.l_t + self.l_c);
+        let cos_k =
+            (d * d - self.l_t * self.l_t - self.l_c * self.l_c) / (2.0 * self.l_t * self.l_c);
+        if !(d > min && d < max && cos_k.is_finite()) {
+            return Err(Unreachable {
+                x,
+                z,
+                distance: d,
+                min,
+                max,
+            });
+        }
+        let knee = cos_k.clamp(-1.0, 1.0).acos();
+        // The ankle-hip line leans by `alpha`; the thigh is `beta` behind it.
+        let alpha = px.atan2(pz);
+        let beta = (self.l_c * knee.sin()).atan2(self.l_t + self.l_c * knee.cos());
+        Ok(LegAngles {
+            hip: alpha - beta - pitch,
+            knee,
+        })
+    }
+
+    /// Ankle angle that keeps the foot flat on level ground, rad.
+    pub fn flat_foot_ankle(pitch: f64, q: LegAngles) -> f64 {
+        -(pitch + q.hip + q.knee)
+    }
+
+    /// Jacobian of [`LegGeometry::forward`] with respect to (hip, knee) at fixed pitch:
+    /// `[[dx/dhip, dx/dknee], [dz/dhip, dz/dknee]]`, m/rad.
+    pub fn jacobian(&self, pitch: f64, q: LegAngles) -> [[f64; 2]; 2] {
+        let (s_t, c_t) = dir(pitch + q.hip);
+        let (s_c, c_c) = dir(pitch + q.hip + q.knee);
+        [
+            [self.l_t * c_t + self.l_c * c_c, self.l_c * c_c],
+            [-self.l_t * s_t - self.l_c * s_c, -self.l_c * s_c],
+        ]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const LEG: LegGeometry = LegGeometry {
+        l_c: 0.38,
+        l_t: 0.38,
+        l_h: 0.08,
+    };
+
+    #[test]
+    fn forward_of_inverse_is_identity_over_the_workspace() {
+        let mut worst: f64 = 0.0;
+        for i in 0..=40 {
+            for j in 0..=30 {
+                for pitch in [-0.3, -0.1, 0.0, 0.15, 0.3] {
+                    let x = -0.3 + 0.6 * i as f64 / 40.0;
+                    let z = 0.45 + 0.35 * j as f64 / 30.0;
+                    match LEG.inverse(x, z, pitch) {
+                        Ok(q) => {
+                            assert!(q.knee >= 0.0, "knee bends forward");
+                            let (fx, fz) = LEG.forward(pitch, q);
+                            worst = worst.max((fx - x).abs()).max((fz - z).abs());
+                        }
+                        Err(e) => assert!(e.distance >= e.max - 1e-12 || e.distance <= e.min),
+                    }
+                }
+            }
+        }
+        assert!(worst < 1e-12, "round trip error {worst}");
+    }
+
+    #[test]
+    fn inverse_of_forward_recovers_angles() {
+        let q = LegAngles {
+            hip: -0.6,
+            knee: 1.1,
+        };
+        let (x, z) = LEG.forward(0.1, q);
+        let back = LEG.inverse(x, z, 0.1).unwrap();
+        assert!((back.hip - q.hip).abs() < 1e-12 && (back.knee - q.knee).abs() < 1e-12);
+    }
+
+    #[test]
+    fn unreachable_target_is_an_error_not_nan() {
+        let e = LEG.inverse(0.0, 1.0, 0.0).unwrap_err();
+        assert!(e.distance > e.max);
+        assert!(LEG.inverse(0.0, 0.08, 0.0).is_err(), "hip on the ankle");
+        assert!(LEG.inverse(f64::NAN, 0.7, 0.0).is_err());
+    }
+
+    #[test]
+    fn jacobian_matches_finite_differences() {
+        let q = LegAngles {
+            hip: -0.5,
+            knee: 1.0,
+        };
+        let j = LEG.jacobian(0.05, q);
+        let h = 1e-7;
+        let (x0, z0) = LEG.forward(0.05, q);
+        let (xh, zh) = LEG.forward(
+            0.05,
+            LegAngles {
+                hip: q.hip + h,
+                ..q
+            },
+        );
+        let (xk, zk) = LEG.forward(
+            0.05,
+            LegAngles {
+                knee: q.knee + h,
+                ..q
+            },
+        );
+        for (a, b) in [
+            (j[0][0], (xh - x0) / h),
+            (j[1][0], (zh - z0) / h),
+            (j[0][1], (xk - x0) / h),
+            (j[1][1], (zk - z0) / h),
+        ] {
+            assert!((a - b).abs() < 1e-6, "{a} vs {b}");
+        }
+    }
+}

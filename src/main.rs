@@ -1,0 +1,150 @@
+//! The `fipm` command line.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+
+use fipm::config::Config;
+use fipm::scenario::{self, ScenarioKind};
+
+/// Co-simulation of the FIPM hydraulic biped in MuJoCo 2.2.2.
+#[derive(Parser)]
+#[command(version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+const DEFAULT_MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/biped.xml");
+
+#[derive(clap::Args)]
+struct Common {
+    /// MJCF model of the biped.
+    #[arg(long, default_value = DEFAULT_MODEL)]
+    model: PathBuf,
+    /// TOML file of parameters (see README.md, "Parameters").
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Override one parameter, e.g. --set sim.duration=5 (repeatable, applied after --config).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// MuJoCo version, model counts and the robot as the controller reads it.
+    Info {
+        /// MJCF model of the biped.
+        #[arg(long, default_value = DEFAULT_MODEL)]
+        model: PathBuf,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Run a scenario; writes DIR/trace.csv and DIR/summary.json.
+    Run {
+        /// Scenario.
+        scenario: ScenarioKind,
+        /// Output folder (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// Simulated duration, s (same as --set sim.duration=S).
+        #[arg(long)]
+        duration: Option<f64>,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// Co-simulation against bare mj_step on the same model: steps/s and their ratio.
+    Bench {
+        #[command(flatten)]
+        common: Common,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// `--duration` is shorthand applied before the `--set` list, so an explicit `--set` wins.
+fn load_config(common: &Common, shorthand: Option<String>) -> Result<Config> {
+    let sets: Vec<String> = shorthand
+        .into_iter()
+        .chain(common.sets.iter().cloned())
+        .collect();
+    Ok(Config::load(common.config.as_deref(), &sets)?)
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("fipm: error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Info { model, json } => fipm::info::print(&model, json),
+        Command::Run {
+            scenario,
+            out,
+            duration,
+            common,
+        } => {
+            let cfg = load_config(&common, duration.map(|d| format!("sim.duration={d}")))?;
+            let model = scenario::load_model(&common.model, &cfg)?;
+            let existed = out.exists();
+            let result = match scenario {
+                ScenarioKind::Stand => scenario::run_stand(&model, &cfg, &out)
+                    .map(|o| (o.summary.fell, o.summary.fall_time)),
+            };
+            match result {
+                Ok((fell, fall_time)) => report(fell, fall_time, &out),
+                Err(e) => {
+                    // A folder we created for a run that failed holds nothing: remove it.
+                    if !existed {
+                        let _ = std::fs::remove_dir(&out);
+                    }
+                    Err(e)
+                }
+            }
+        }
+        Command::Bench { common, json } => {
+            let cfg = load_config(&common, None)?;
+            let model = scenario::load_model(&common.model, &cfg)?;
+            let scratch = tempdir()?;
+            let r = fipm::bench::run(&model, &cfg, &scratch);
+            let _ = std::fs::remove_dir_all(&scratch);
+            let r = r?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&r)?);
+            } else {
+                println!(
+                    "co-simulation: {:.0} steps/s\nbare mj_step:  {:.0} steps/s\nratio:         {:.3}\n({} physics steps per 1 ms tick, best of {} alternated rounds, trace written at 1 kHz)",
+                    r.cosim_steps_per_s, r.bare_steps_per_s, r.ratio, r.substeps, r.rounds
+                );
+            }
+            Ok(())
+        }
+    }
+}
+
+fn report(fell: bool, fall_time: Option<f64>, out: &std::path::Path) -> Result<()> {
+    match (fell, fall_time) {
+        (true, Some(t)) => eprintln!(
+            "fipm: the robot fell at t = {t:.3} s (see {}/summary.json)",
+            out.display()
+        ),
+        _ => eprintln!("fipm: done, outputs in {}", out.display()),
+    }
+    Ok(())
+}
+
+fn tempdir() -> Result<PathBuf> {
+    let dir = std::env::temp_dir().join(format!("fipm-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    Ok(dir)
+}

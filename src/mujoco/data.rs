@@ -1,0 +1,267 @@
+//! Simulation state (`mjData`) tied to the model it was made from.
+
+use std::ffi::c_int;
+use std::ptr::NonNull;
+
+use mujoco_rs_sys as sys;
+
+use super::error::MjError;
+use super::model::{Id, Model, ObjKind, kind};
+
+/// One simulation's state. Borrowing its [`Model`] keeps the model alive and unchanged for
+/// as long as the state exists; stepping takes `&mut self`, so no slice handed out earlier
+/// can observe a step.
+pub struct Data<'m> {
+    ptr: NonNull<sys::mjData>,
+    model: &'m Model,
+}
+
+// SAFETY: an mjData is plain memory owned by this value; moving it to another thread is fine
+// (the model it reads is `Sync`). It is not `Sync`: stepping needs exclusive access.
+unsafe impl Send for Data<'_> {}
+
+impl Drop for Data<'_> {
+    fn drop(&mut self) {
+        // SAFETY: `ptr` came from `mj_makeData`, is owned by us alone and is freed once here.
+        unsafe { sys::mj_deleteData(self.ptr.as_ptr()) }
+    }
+}
+
+/// Generates shared and mutable slice accessors over mjData arrays sized from the model.
+macro_rules! data_arrays {
+    ($($(#[$doc:meta])* $name:ident, $name_mut:ident : $ty:ty = $count:ident * $width:expr;)*) => {
+        $(
+            $(#[$doc])*
+            pub fn $name(&self) -> &[$ty] {
+                let len = self.model.$count() * $width;
+                if len == 0 {
+                    return &[];
+                }
+                // SAFETY: mj_makeData allocates this array with `count * width` elements for
+                // this model; the pointer stays valid for the data's lifetime and `&self`
+                // excludes writers.
+                unsafe { std::slice::from_raw_parts(self.raw().$name, len) }
+            }
+            $(#[$doc])*
+            pub fn $name_mut(&mut self) -> &mut [$ty] {
+                let len = self.model.$count() * $width;
+                if len == 0 {
+                    return &mut [];
+                }
+                // SAFETY: as above, and `&mut self` makes this the only live view.
+                unsafe { std::slice::from_raw_parts_mut(self.raw().$name, len) }
+            }
+        )*
+    };
+}
+
+/// One active contact, copied out of mjData.
+#[derive(Debug, Clone, Copy)]
+pub struct Contact {
+    /// Contact point in world coordinates, m.
+    pub pos: [f64; 3],
+    /// Contact frame, rows: normal, then two tangents (world coordinates).
+    pub frame: [f64; 9],
+    /// Penetration distance, m (negative when penetrating).
+    pub dist: f64,
+    /// The two geoms in contact.
+    pub geom: [usize; 2],
+}
+
+impl<'m> Data<'m> {
+    /// Allocates a state for `model`, at the model's reference configuration.
+    pub fn new(model: &'m Model) -> Self {
+        // SAFETY: the model pointer is valid; mj_makeData either returns a valid pointer or
+        // calls mju_error, whose handler (ours) ends the process.
+        let raw = unsafe { sys::mj_makeData(model.as_ptr()) };
+        let ptr = NonNull::new(raw).expect("mj_makeData returned NULL after mju_error");
+        Data { ptr, model }
+    }
+
+    /// The model this state belongs to.
+    pub fn model(&self) -> &'m Model {
+        self.model
+    }
+
+    fn raw(&self) -> &sys::mjData {
+        // SAFETY: `ptr` is valid for our lifetime; `&self` excludes concurrent mutation.
+        unsafe { self.ptr.as_ref() }
+    }
+
+    /// Simulation time, s.
+    pub fn time(&self) -> f64 {
+        self.raw().time
+    }
+
+    data_arrays! {
+        /// Joint positions (nq).
+        qpos, qpos_mut: f64 = nq * 1;
+        /// Joint velocities (nv).
+        qvel, qvel_mut: f64 = nv * 1;
+        /// Actuator activations (na): the cylinders' pressure states, Pa.
+        act, act_mut: f64 = na * 1;
+        /// Controls (nu).
+        ctrl, ctrl_mut: f64 = nu * 1;
+        /// External Cartesian force and torque on each body (nbody x 6: force, then torque).
+        xfrc_applied, xfrc_applied_mut: f64 = nbody * 6;
+        /// Sensor outputs (nsensordata).
+        sensordata, sensordata_mut: f64 = nsensordata * 1;
+        /// Body frame positions, world, m (nbody x 3).
+        xpos, xpos_mut: f64 = nbody * 3;
+        /// Body COM positions, world, m (nbody x 3).
+        xipos, xipos_mut: f64 = nbody * 3;
+        /// Body frame orientations as row-major matrices (nbody x 9).
+        xmat, xmat_mut: f64 = nbody * 9;
+        /// Site positions, world, m (nsite x 3).
+        site_xpos, site_xpos_mut: f64 = nsite * 3;
+        /// Subtree centres of mass, world, m (nbody x 3).
+        subtree_com, subtree_com_mut: f64 = nbody * 3;
+        /// Actuator forces, N (nu).
+        actuator_force, actuator_force_mut: f64 = nu * 1;
+    }
+
+    /// Number of active contacts.
+    pub fn ncon(&self) -> usize {
+        self.raw().ncon.max(0) as usize
+    }
+
+    /// The `i`-th active contact. Panics if `i >= ncon()`.
+    pub fn contact(&self, i: usize) -> Contact {
+        assert!(
+            i < self.ncon(),
+            "contact {i} out of range ({})",
+            self.ncon()
+        );
+        // SAFETY: `contact` holds at least `ncon` elements and `i < ncon`.
+        let c = unsafe { &*self.raw().contact.add(i) };
+        Contact {
+            pos: c.pos,
+            frame: c.frame,
+            dist: c.dist,
+            geom: [c.geom1 as usize, c.geom2 as usize],
+        }
+    }
+
+    /// Force and torque of contact `i` in its contact frame (normal first), N and N m.
+    pub fn contact_force(&self, i: usize) -> [f64; 6] {
+        assert!(
+            i < self.ncon(),
+            "contact {i} out of range ({})",
+            self.ncon()
+        );
+        let mut out = [0.0; 6];
+        // SAFETY: valid model/data pointers, `i < ncon`, and `out` holds the 6 numbers
+        // mj_contactForce writes.
+        unsafe {
+            sys::mj_contactForce(
+                self.model.as_ptr(),
+                self.ptr.as_ptr(),
+                i as c_int,
+                out.as_mut_ptr(),
+            )
+        };
+        out
+    }
+
+    /// Velocity of a body's centre of mass in world coordinates: [angular (rad/s), linear (m/s)].
+    /// Valid after the velocity stage (mj_step1, mj_forward).
+    pub fn body_com_velocity(&self, body: Id<kind::Body>) -> [f64; 6] {
+        let mut out = [0.0; 6];
+        // SAFETY: valid pointers, `body` was resolved against this model, `out` has 6 slots.
+        unsafe {
+            sys::mj_objectVelocity(
+                self.model.as_ptr(),
+                self.ptr.as_ptr(),
+                sys::mjtObj::BODY as c_int,
+                body.index() as c_int,
+                out.as_mut_ptr(),
+                0,
+            )
+        };
+        out
+    }
+
+    /// Recomputes all derived quantities (kinematics, sensors, forces) without advancing time.
+    pub fn forward(&mut self) {
+        // SAFETY: valid model and data of that model; `&mut self` is exclusive.
+        unsafe { sys::mj_forward(self.model.as_ptr(), self.ptr.as_ptr()) }
+    }
+
+    /// Resets to the model's reference state (time 0, qpos0, zero velocities, warnings cleared).
+    pub fn reset(&mut self) {
+        // SAFETY: as in `forward`.
+        unsafe { sys::mj_resetData(self.model.as_ptr(), self.ptr.as_ptr()) }
+    }
+
+    /// One full physics step. Fails, rather than letting MuJoCo reset silently, when the
+    /// state diverges.
+    pub fn step(&mut self) -> Result<(), MjError> {
+        let t0 = self.time();
+        // SAFETY: as in `forward`.
+        unsafe { sys::mj_step(self.model.as_ptr(), self.ptr.as_ptr()) };
+        self.check(t0)
+    }
+
+    /// First half of a step: position and velocity stages, with their sensors, for the
+    /// current state. Set controls, then call [`Data::step2`]. Only valid with the Euler
+    /// integrator (the model's default here).
+    pub fn step1(&mut self) -> Result<(), MjError> {
+        let t0 = self.time();
+        // SAFETY: as in `forward`.
+        unsafe { sys::mj_step1(self.model.as_ptr(), self.ptr.as_ptr()) };
+        self.check(t0)
+    }
+
+    /// Second half of a step: acceleration stage (with its sensors) and integration.
+    pub fn step2(&mut self) -> Result<(), MjError> {
+        let t0 = self.time();
+        // SAFETY: as in `forward`.
+        unsafe { sys::mj_step2(self.model.as_ptr(), self.ptr.as_ptr()) };
+        self.check(t0)
+    }
+
+    fn check(&self, t0: f64) -> Result<(), MjError> {
+        use sys::mjtWarning as W;
+        let w = &self.raw().warning;
+        for (warn, what) in [
+            (W::BADQPOS, "bad qpos (NaN, Inf or huge)"),
+            (W::BADQVEL, "bad qvel (NaN, Inf or huge)"),
+            (W::BADQACC, "bad qacc (NaN, Inf or huge)"),
+        ] {
+            let stat = &w[warn as usize];
+            if stat.number > 0 {
+                let index = stat.lastinfo;
+                let joint = self.joint_of(warn == W::BADQPOS, index);
+                return Err(MjError::Diverged {
+                    time: t0,
+                    what,
+                    dof: index,
+                    joint,
+                });
+            }
+        }
+        let t = self.time();
+        if t < t0 || t.is_nan() {
+            return Err(MjError::Diverged {
+                time: t0,
+                what: "time went backwards (MuJoCo reset the state)",
+                dof: -1,
+                joint: None,
+            });
+        }
+        Ok(())
+    }
+
+    /// Name of the joint owning a qpos address (`is_qpos`) or a DOF index.
+    fn joint_of(&self, is_qpos: bool, index: i32) -> Option<String> {
+        let m = self.model;
+        let index = usize::try_from(index).ok()?;
+        let joint = if is_qpos {
+            let adr = m.jnt_qposadr();
+            (0..m.njnt()).rev().find(|&j| adr[j] as usize <= index)?
+        } else {
+            *m.dof_jntid().get(index)? as usize
+        };
+        m.name_of(ObjKind::Joint, joint)
+    }
+}

@@ -1,0 +1,86 @@
+//! Replacements for MuJoCo's process-wide error and warning handlers.
+//!
+//! MuJoCo's defaults are unusable in a batch tool: the fatal handler prints and waits for
+//! Enter, the warning handler appends to MUJOCO_LOG.TXT in the working folder. Ours report on
+//! stderr, keep warnings for whoever asks, and on a fatal error remove the output files that
+//! are still being written before exiting.
+
+use std::ffi::{CStr, c_char};
+use std::path::PathBuf;
+use std::sync::{Mutex, Once};
+
+use mujoco_rs_sys as sys;
+
+static INSTALL: Once = Once::new();
+static WARNINGS: Mutex<Vec<String>> = Mutex::new(Vec::new());
+static PARTIAL_FILES: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Most warnings kept between two [`take_warnings`] calls; a diverging loop must not grow
+/// memory without bound.
+const MAX_WARNINGS: usize = 64;
+
+/// Exit status after a fatal MuJoCo error (EX_SOFTWARE).
+pub const FATAL_EXIT_CODE: i32 = 70;
+
+/// Installs the handlers once per process. Called by every model load.
+pub fn install() {
+    INSTALL.call_once(|| {
+        // SAFETY: both statics are plain function-pointer slots that MuJoCo reads before
+        // each call; `Once` makes this the only write, before any model exists.
+        unsafe {
+            sys::mju_user_error = Some(on_error);
+            sys::mju_user_warning = Some(on_warning);
+        }
+    });
+}
+
+/// Warnings raised since the last call, oldest first.
+pub fn take_warnings() -> Vec<String> {
+    std::mem::take(&mut *WARNINGS.lock().unwrap_or_else(|e| e.into_inner()))
+}
+
+/// Registers a file being written, to be deleted if MuJoCo aborts the process.
+pub fn register_partial(path: PathBuf) {
+    PARTIAL_FILES
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .push(path);
+}
+
+/// Forgets a file registered by [`register_partial`] (it was renamed or removed).
+pub fn forget_partial(path: &std::path::Path) {
+    PARTIAL_FILES
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .retain(|p| p != path);
+}
+
+fn message(msg: *const c_char) -> String {
+    if msg.is_null() {
+        return "(no message)".into();
+    }
+    // SAFETY: MuJoCo passes a NUL-terminated string that is valid during the callback.
+    unsafe { CStr::from_ptr(msg) }
+        .to_string_lossy()
+        .into_owned()
+}
+
+extern "C" fn on_warning(msg: *const c_char) {
+    let text = message(msg);
+    let mut w = WARNINGS.lock().unwrap_or_else(|e| e.into_inner());
+    if w.len() < MAX_WARNINGS {
+        w.push(text);
+    }
+}
+
+extern "C" fn on_error(msg: *const c_char) {
+    // MuJoCo requires this handler not to return, and unwinding into C is undefined, so the
+    // only sound way out is to end the process, after removing half-written outputs.
+    eprintln!("fipm: fatal MuJoCo error: {}", message(msg));
+    if let Ok(files) = PARTIAL_FILES.lock() {
+        for f in files.iter() {
+            let _ = std::fs::remove_file(f);
+        }
+    }
+    std::process::exit(FATAL_EXIT_CODE);
+}

@@ -1,0 +1,175 @@
+//! Bad input: a clear error naming the input, a non-zero exit, nothing left behind, no hang.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_fipm");
+const BROKEN: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/broken.xml");
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("fipm-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Runs fipm with stdin closed in `cwd`; returns (exit code, stderr). Fails the test on a hang.
+fn fipm(args: &[&str], cwd: &Path) -> (i32, String) {
+    let mut child = Command::new(BIN)
+        .args(args)
+        .current_dir(cwd)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > Duration::from_secs(60) {
+            child.kill().unwrap();
+            panic!("fipm {args:?} hung");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let out = child.wait_with_output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn assert_nothing_left(dir: &Path) {
+    let left: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert!(
+        left.is_empty(),
+        "left behind in {}: {left:?}",
+        dir.display()
+    );
+}
+
+fn rejects(args: &[&str], must_name: &str) {
+    let cwd = scratch(&must_name.replace(['/', '.', '='], "_"));
+    let out = cwd.join("out");
+    let mut full = vec![
+        "run",
+        "stand",
+        "--out",
+        out.to_str().unwrap(),
+        "--duration",
+        "0.2",
+    ];
+    full.extend_from_slice(args);
+    let (code, err) = fipm(&full, &cwd);
+    assert_ne!(code, 0, "{args:?} accepted: {err}");
+    assert!(
+        err.contains(must_name),
+        "{args:?}: error does not name {must_name}: {err}"
+    );
+    assert!(!out.exists(), "{args:?} left an output folder");
+    assert_nothing_left(&cwd);
+    std::fs::remove_dir_all(cwd).unwrap();
+}
+
+#[test]
+fn missing_model() {
+    rejects(
+        &["--model", "/nonexistent/robot.xml"],
+        "/nonexistent/robot.xml",
+    );
+}
+
+#[test]
+fn broken_xml() {
+    rejects(&["--model", BROKEN], "broken.xml");
+}
+
+#[test]
+fn nan_parameter() {
+    rejects(&["--set", "stand.kp=nan"], "stand.kp");
+}
+
+#[test]
+fn negative_parameter() {
+    rejects(&["--set", "sim.duration=-1"], "sim.duration");
+}
+
+#[test]
+fn unknown_set_key() {
+    rejects(&["--set", "stand.kpp=3"], "stand.kpp");
+}
+
+#[test]
+fn bad_config_file() {
+    let dir = scratch("cfgfile");
+    let f = dir.join("bad.toml");
+    std::fs::write(&f, "[stand]\nkd = \"soft\"\n").unwrap();
+    let path = f.to_str().unwrap().to_string();
+    rejects(&["--config", &path], "stand.kd");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn unwritable_output_folder() {
+    let cwd = scratch("unwritable");
+    // A regular file where a folder should be: unwritable even for root.
+    let blocker = cwd.join("blocker");
+    std::fs::write(&blocker, b"x").unwrap();
+    let out = blocker.join("out");
+    let (code, err) = fipm(
+        &[
+            "run",
+            "stand",
+            "--out",
+            out.to_str().unwrap(),
+            "--duration",
+            "0.2",
+        ],
+        &cwd,
+    );
+    assert_ne!(code, 0);
+    assert!(
+        err.contains("output folder") && err.contains("blocker"),
+        "{err}"
+    );
+    let left: Vec<_> = std::fs::read_dir(&cwd)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left, vec![std::ffi::OsString::from("blocker")]);
+    std::fs::remove_dir_all(cwd).unwrap();
+}
+
+#[test]
+fn good_run_leaves_exactly_its_outputs_and_no_mujoco_log() {
+    let cwd = scratch("good");
+    let (code, err) = fipm(&["run", "stand", "--out", "out", "--duration", "0.2"], &cwd);
+    assert_eq!(code, 0, "{err}");
+    let mut files: Vec<_> = std::fs::read_dir(cwd.join("out"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    files.sort();
+    assert_eq!(files, vec!["summary.json", "trace.csv"]);
+    assert!(!cwd.join("MUJOCO_LOG.TXT").exists());
+    std::fs::remove_dir_all(cwd).unwrap();
+}
+
+#[test]
+fn info_json_reports_the_model() {
+    let cwd = scratch("info");
+    let out = Command::new(BIN)
+        .args(["info", "--json"])
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["mujoco_version"], 222);
+    assert!((v["total_mass"].as_f64().unwrap() - 65.0).abs() < 0.5);
+    assert!(v["robot"]["l_t"].as_f64().unwrap() > 0.0);
+    std::fs::remove_dir_all(cwd).unwrap();
+}

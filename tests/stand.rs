@@ -1,0 +1,58 @@
+//! `stand`: 10 s on both feet, and determinism.
+
+use fipm::config::Config;
+use fipm::scenario;
+
+const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/biped.xml");
+
+fn out(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("fipm-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[test]
+fn stands_ten_seconds_without_drift() {
+    let cfg = Config::load(None, &["sim.duration=10".into()]).unwrap();
+    let model = scenario::load_model(MODEL.as_ref(), &cfg).unwrap();
+    let dir = out("stand");
+    let o = scenario::run_stand(&model, &cfg, &dir).unwrap();
+    let s = &o.summary;
+    assert!(!s.fell, "fell: {:?}", s.fall_reason);
+    assert!(
+        s.metrics.com_height_drift < 0.005,
+        "drift {}",
+        s.metrics.com_height_drift
+    );
+    assert!(
+        s.metrics.com_height_offset < 0.005,
+        "sag {}",
+        s.metrics.com_height_offset
+    );
+    assert!((s.final_state.t - 10.0).abs() < 0.002);
+    // One row per tick plus the header.
+    let rows = std::fs::read_to_string(dir.join("trace.csv"))
+        .unwrap()
+        .lines()
+        .count();
+    assert_eq!(rows as u64, s.ticks + 1);
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn two_runs_give_identical_bytes() {
+    let cfg = Config::load(None, &["sim.duration=2".into()]).unwrap();
+    let model = scenario::load_model(MODEL.as_ref(), &cfg).unwrap();
+    let (a, b) = (out("det-a"), out("det-b"));
+    scenario::run_stand(&model, &cfg, &a).unwrap();
+    scenario::run_stand(&model, &cfg, &b).unwrap();
+    for f in ["trace.csv", "summary.json"] {
+        assert_eq!(
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    std::fs::remove_dir_all(a).unwrap();
+    std::fs::remove_dir_all(b).unwrap();
+}
