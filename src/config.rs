@@ -91,6 +91,90 @@ impl Default for StandConfig {
     }
 }
 
+/// The walking controller (`walk`, `step`). Units in each field; values and reasons in
+/// README.md, "Controller parameters".
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct WalkConfig {
+    /// COM height above the stance ankle to hold (eq. 14), m.
+    pub z0: f64,
+    /// Desired pitch, rad.
+    pub pitch_des: f64,
+    /// Pitch servo natural frequency (eq. 20), rad/s.
+    pub pitch_wn: f64,
+    /// Pitch servo damping ratio (eq. 20).
+    pub pitch_xi: f64,
+    /// Response time dT of the ankle velocity law (eq. 21-22), s.
+    pub ankle_dt: f64,
+    /// Margin kept between the commanded ZMP and the heel or toe, m.
+    pub zmp_margin: f64,
+    /// Foot placement gain on the velocity error (eq. 24), s.
+    pub placement_kp: f64,
+    /// Foot placement gain on the displacement error (eq. 24's integral term), 1.
+    pub placement_ki: f64,
+    /// Largest |x_sw| (the paper's swing range), m.
+    pub placement_limit: f64,
+    /// Step frequency (eq. 25), Hz.
+    pub step_frequency: f64,
+    /// Swing foot lift height z_sw0 (eq. 25), m.
+    pub lift_height: f64,
+    /// Fraction of the step period over which the swing foot travels to its placement.
+    pub swing_fraction: f64,
+    /// Touch force that counts as touchdown, N.
+    pub touchdown_force: f64,
+    /// Natural frequency of the height servo (body mass on the stance knee), rad/s.
+    pub height_wn: f64,
+    /// Damping ratio of the height servo.
+    pub height_xi: f64,
+    /// Swing hip and knee servo stiffness, N m/rad.
+    pub swing_kp: f64,
+    /// Swing hip and knee servo damping, N m s/rad.
+    pub swing_kd: f64,
+    /// Swing ankle levelling stiffness, N m/rad (0: the paper's eq. 36, no torque).
+    pub swing_ankle_kp: f64,
+    /// Swing ankle levelling damping, N m s/rad.
+    pub swing_ankle_kd: f64,
+    /// Cut-off of the filtered derivative of the kinematic COM position, Hz.
+    pub velocity_cutoff: f64,
+    /// Below this the velocity estimate follows the kinematics, above it the
+    /// integrated accelerometer, Hz.
+    pub velocity_crossover: f64,
+    /// Cut-off of the joint-rate filters, Hz.
+    pub joint_velocity_cutoff: f64,
+    /// Cut-off of the accelerometer filter used by eq. 16, Hz.
+    pub accel_cutoff: f64,
+}
+
+impl Default for WalkConfig {
+    fn default() -> Self {
+        WalkConfig {
+            z0: 0.70,
+            pitch_des: 0.0,
+            pitch_wn: 15.0,
+            pitch_xi: 0.9,
+            ankle_dt: 0.3,
+            zmp_margin: 0.015,
+            placement_kp: 0.2,
+            placement_ki: 0.15,
+            placement_limit: 0.2,
+            step_frequency: 2.0,
+            lift_height: 0.04,
+            swing_fraction: 0.8,
+            touchdown_force: 100.0,
+            height_wn: 30.0,
+            height_xi: 0.8,
+            swing_kp: 800.0,
+            swing_kd: 60.0,
+            swing_ankle_kp: 0.0,
+            swing_ankle_kd: 0.0,
+            velocity_cutoff: 30.0,
+            velocity_crossover: 3.0,
+            joint_velocity_cutoff: 60.0,
+            accel_cutoff: 20.0,
+        }
+    }
+}
+
 /// Benchmark settings.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
@@ -118,6 +202,8 @@ pub struct Config {
     pub sim: SimConfig,
     /// `stand` controller.
     pub stand: StandConfig,
+    /// Walking controller.
+    pub walk: WalkConfig,
     /// `fipm bench`.
     pub bench: BenchConfig,
 }
@@ -224,6 +310,35 @@ impl Config {
         non_negative("stand.kd", st.kd)?;
         non_negative("stand.ki", st.ki)?;
         within("stand.velocity_cutoff", st.velocity_cutoff, 1.0, 500.0)?;
+        let w = &self.walk;
+        within("walk.z0", w.z0, 0.3, 1.0)?;
+        within("walk.pitch_des", w.pitch_des, -0.5, 0.5)?;
+        positive("walk.pitch_wn", w.pitch_wn)?;
+        positive("walk.pitch_xi", w.pitch_xi)?;
+        positive("walk.ankle_dt", w.ankle_dt)?;
+        within("walk.zmp_margin", w.zmp_margin, 0.0, 0.05)?;
+        non_negative("walk.placement_kp", w.placement_kp)?;
+        non_negative("walk.placement_ki", w.placement_ki)?;
+        within("walk.placement_limit", w.placement_limit, 0.01, 0.4)?;
+        within("walk.step_frequency", w.step_frequency, 0.5, 5.0)?;
+        within("walk.lift_height", w.lift_height, 0.005, 0.15)?;
+        within("walk.swing_fraction", w.swing_fraction, 0.2, 1.0)?;
+        positive("walk.touchdown_force", w.touchdown_force)?;
+        within("walk.height_wn", w.height_wn, 1.0, 200.0)?;
+        positive("walk.height_xi", w.height_xi)?;
+        positive("walk.swing_kp", w.swing_kp)?;
+        non_negative("walk.swing_kd", w.swing_kd)?;
+        non_negative("walk.swing_ankle_kp", w.swing_ankle_kp)?;
+        non_negative("walk.swing_ankle_kd", w.swing_ankle_kd)?;
+        within("walk.velocity_cutoff", w.velocity_cutoff, 0.5, 200.0)?;
+        within("walk.velocity_crossover", w.velocity_crossover, 0.1, 100.0)?;
+        within(
+            "walk.joint_velocity_cutoff",
+            w.joint_velocity_cutoff,
+            1.0,
+            500.0,
+        )?;
+        within("walk.accel_cutoff", w.accel_cutoff, 0.5, 200.0)?;
         positive("bench.round_seconds", self.bench.round_seconds)?;
         within("bench.rounds", self.bench.rounds, 1.0, 1000.0)?;
         Ok(())

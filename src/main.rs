@@ -7,6 +7,8 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 
 use fipm::config::Config;
+use fipm::controller::fipm::Mode;
+use fipm::profile::Profile;
 use fipm::scenario::{self, ScenarioKind};
 
 /// Co-simulation of the FIPM hydraulic biped in MuJoCo 2.2.2.
@@ -50,9 +52,16 @@ enum Command {
         /// Output folder (created if missing).
         #[arg(long)]
         out: PathBuf,
-        /// Simulated duration, s (same as --set sim.duration=S).
+        /// Simulated duration, s (same as --set sim.duration=S; default: the profile's length
+        /// plus 4 s for walk, 10 s otherwise).
         #[arg(long)]
         duration: Option<f64>,
+        /// Controller mode for walking scenarios.
+        #[arg(long, value_enum, default_value_t = Mode::Fipm)]
+        mode: Mode,
+        /// Desired-velocity profile for `walk`: CSV with columns t,v_d (s, m/s).
+        #[arg(long)]
+        profile: Option<PathBuf>,
         #[command(flatten)]
         common: Common,
     },
@@ -92,14 +101,30 @@ fn run(cli: Cli) -> Result<()> {
             scenario,
             out,
             duration,
+            mode,
+            profile,
             common,
         } => {
+            let profile = match (scenario, profile) {
+                (ScenarioKind::Walk, Some(p)) => Profile::from_csv(&p)?,
+                (ScenarioKind::Walk, None) => Profile::paper_session(),
+                (_, Some(_)) => anyhow::bail!("--profile applies to `walk` only"),
+                (_, None) => Profile::zero(),
+            };
+            let duration = duration.or(match scenario {
+                ScenarioKind::Walk => Some(profile.last_change().max(0.0) + 4.0),
+                _ => None,
+            });
             let cfg = load_config(&common, duration.map(|d| format!("sim.duration={d}")))?;
             let model = scenario::load_model(&common.model, &cfg)?;
             let existed = out.exists();
             let result = match scenario {
                 ScenarioKind::Stand => scenario::run_stand(&model, &cfg, &out)
                     .map(|o| (o.summary.fell, o.summary.fall_time)),
+                ScenarioKind::Walk | ScenarioKind::Step => {
+                    scenario::run_walk(&model, &cfg, scenario, mode, profile, &out)
+                        .map(|o| (o.summary.fell, o.summary.fall_time))
+                }
             };
             match result {
                 Ok((fell, fall_time)) => report(fell, fall_time, &out),

@@ -130,6 +130,9 @@ pub struct RobotParams {
     pub joint_range: [[f64; 2]; NJ],
     /// Physics timestep, s.
     pub timestep: f64,
+    /// Mass distribution, for the whole-robot COM.
+    #[serde(skip)]
+    pub mass_model: MassModel,
 }
 
 impl RobotParams {
@@ -230,6 +233,7 @@ impl RobotParams {
             cylinders,
             joint_range,
             timestep: m.timestep(),
+            mass_model: MassModel::from_model(m, &ids),
         })
     }
 
@@ -237,6 +241,93 @@ impl RobotParams {
     /// ankles at height `z0` above them, m.
     pub fn com_height(&self, z0: f64) -> f64 {
         self.foot_height + z0
+    }
+}
+
+/// Rotates a planar vector (x, z) by `a` about +y.
+fn rot(a: f64, (x, z): (f64, f64)) -> (f64, f64) {
+    let (s, c) = a.sin_cos();
+    (x * c + z * s, -x * s + z * c)
+}
+
+/// Where the mass is: each link's COM and joint offsets in its parent's frame (x, z), read
+/// from the model, so the whole robot's COM can be found from the joint angles alone.
+#[derive(Debug, Clone, Serialize)]
+pub struct MassModel {
+    trunk: (f64, (f64, f64)),
+    /// Per leg: (hip in trunk, thigh COM, knee in thigh, calf COM, ankle in calf, foot COM),
+    /// with the masses of thigh, calf, foot.
+    legs: [LegMass; 2],
+    total: f64,
+}
+
+#[derive(Debug, Clone, Copy, Serialize)]
+struct LegMass {
+    hip: (f64, f64),
+    knee: (f64, f64),
+    ankle: (f64, f64),
+    com: [(f64, f64); 3],
+    mass: [f64; 3],
+}
+
+/// Joint angles for the whole robot, [`jidx`] order, rad.
+pub type JointAngles = [f64; NJ];
+
+impl MassModel {
+    /// Reads the mass distribution of a model laid out as `models/biped.xml`.
+    pub fn from_model(m: &Model, ids: &RobotIds) -> Self {
+        let bpos = m.body_pos();
+        let ipos = m.body_ipos();
+        let mass = m.body_mass();
+        let xz = |a: &[f64], b: Id<kind::Body>| (a[3 * b.index()], a[3 * b.index() + 2]);
+        let leg = |l: &LegIds| LegMass {
+            hip: xz(bpos, l.thigh),
+            knee: xz(bpos, l.calf),
+            ankle: xz(bpos, l.foot),
+            com: [xz(ipos, l.thigh), xz(ipos, l.calf), xz(ipos, l.foot)],
+            mass: [
+                mass[l.thigh.index()],
+                mass[l.calf.index()],
+                mass[l.foot.index()],
+            ],
+        };
+        MassModel {
+            trunk: (mass[ids.trunk.index()], xz(ipos, ids.trunk)),
+            legs: [leg(&ids.legs[0]), leg(&ids.legs[1])],
+            total: m.total_mass(),
+        }
+    }
+
+    /// Whole-robot COM relative to the ankle of `side`, m, in world axes, from the trunk
+    /// pitch and the joint angles.
+    pub fn com_from_ankle(&self, side: Side, pitch: f64, q: &JointAngles) -> (f64, f64) {
+        let add = |a: (f64, f64), b: (f64, f64)| (a.0 + b.0, a.1 + b.1);
+        let mut moment = (0.0, 0.0);
+        let mut ankles = [(0.0, 0.0); 2];
+        // Positions relative to the trunk frame origin first.
+        let (mt, ct) = self.trunk;
+        let c = rot(pitch, ct);
+        moment = add(moment, (mt * c.0, mt * c.1));
+        for s in Side::BOTH {
+            let l = &self.legs[s.index()];
+            let a_t = pitch + q[jidx(s, Joint::Hip)];
+            let a_c = a_t + q[jidx(s, Joint::Knee)];
+            let a_f = a_c + q[jidx(s, Joint::Ankle)];
+            let hip = rot(pitch, l.hip);
+            let knee = add(hip, rot(a_t, l.knee));
+            let ankle = add(knee, rot(a_c, l.ankle));
+            ankles[s.index()] = ankle;
+            for (base, a, com, m) in [
+                (hip, a_t, l.com[0], l.mass[0]),
+                (knee, a_c, l.com[1], l.mass[1]),
+                (ankle, a_f, l.com[2], l.mass[2]),
+            ] {
+                let p = add(base, rot(a, com));
+                moment = add(moment, (m * p.0, m * p.1));
+            }
+        }
+        let a = ankles[side.index()];
+        (moment.0 / self.total - a.0, moment.1 / self.total - a.1)
     }
 }
 

@@ -6,10 +6,14 @@ use anyhow::{Context, Result};
 use serde::Serialize;
 
 use crate::config::Config;
+use crate::controller::fipm::{Fipm, Mode};
 use crate::controller::stand::Stand;
 use crate::mujoco::Model;
+use crate::profile::Profile;
 use crate::robot::SensorSnapshot;
-use crate::sim::{CONTROL_PERIOD, CoSim, Controller, ControllerView, GroundTruth};
+use crate::sim::{
+    CONTROL_PERIOD, CoSim, Controller, ControllerView, GroundTruth, StepEvent, Support,
+};
 use crate::trace::{CsvFile, prepare_out_dir, write_json};
 
 /// Scenarios `fipm run` knows.
@@ -18,6 +22,10 @@ use crate::trace::{CsvFile, prepare_out_dir, write_json};
 pub enum ScenarioKind {
     /// Stand on both feet with joint servos.
     Stand,
+    /// Walk after a desired-velocity profile (Figure 12).
+    Walk,
+    /// Step in place, v_d = 0.
+    Step,
 }
 
 /// One row of `trace.csv`: ground truth, then the controller's view (suffix `_est` or
@@ -58,8 +66,8 @@ impl TraceRow {
     /// Combines the truth and the controller's view of one tick.
     pub fn new(g: &GroundTruth, v: &ControllerView, fell: bool) -> Self {
         let stance_cop = match v.support {
-            crate::sim::Support::Single(s) => g.cop[s.index()],
-            crate::sim::Support::Double => {
+            Support::Single(s) => g.cop[s.index()],
+            Support::Double => {
                 // Both feet: the combined centre of pressure relative to the mean ankle.
                 let f = g.grf[0] + g.grf[1];
                 if f > 1.0 {
@@ -204,6 +212,8 @@ pub trait Observer {
         view: &ControllerView,
         row: &TraceRow,
     );
+    /// A support exchange (walking controllers only).
+    fn step(&mut self, _event: &StepEvent, _truth: &GroundTruth) {}
     /// Final metrics.
     fn finish(self) -> Self::Metrics;
 }
@@ -217,6 +227,8 @@ pub struct RunSpec {
     pub mode: &'static str,
     /// Nominal trunk COM height above the floor, m (falls are judged against it).
     pub z_nominal: f64,
+    /// Write `steps.csv`, one row per touchdown.
+    pub steps: bool,
 }
 
 /// Runs `controller` for the configured duration, writing `trace.csv` and `summary.json`
@@ -234,8 +246,14 @@ pub fn run_loop<O: Observer>(
         scenario,
         mode,
         z_nominal,
+        steps,
     } = spec;
     let mut trace = CsvFile::create(out, "trace.csv")?;
+    let mut steps_csv = if steps {
+        Some(CsvFile::create(out, "steps.csv")?)
+    } else {
+        None
+    };
     let ticks = (cfg.sim.duration / CONTROL_PERIOD).round() as u64;
     let mut fell = None;
     let mut last = None;
@@ -249,6 +267,12 @@ pub fn run_loop<O: Observer>(
         let row = TraceRow::new(&truth, &controller.view(), reason.is_some());
         observer.observe(&sensors, &truth, &controller.view(), &row);
         trace.row(&row)?;
+        if let Some(ev) = controller.take_step() {
+            observer.step(&ev, &truth);
+            if let Some(f) = steps_csv.as_mut() {
+                f.row(&ev)?;
+            }
+        }
         last = Some(truth);
         if let Some(r) = reason {
             fell = Some((truth.t, r));
@@ -274,8 +298,11 @@ pub fn run_loop<O: Observer>(
         substeps: sim.substeps(),
         metrics: observer.finish(),
     };
-    // Summary last: its presence means the trace beside it is complete.
+    // Summary last: its presence means the files beside it are complete.
     trace.commit()?;
+    if let Some(f) = steps_csv {
+        f.commit()?;
+    }
     write_json(out, "summary.json", &summary)?;
     Ok(Outcome { summary })
 }
@@ -352,6 +379,240 @@ pub fn run_stand(model: &Model, cfg: &Config, out: &Path) -> Result<Outcome<Stan
         scenario: ScenarioKind::Stand,
         mode: "joint-servo",
         z_nominal: z_target,
+        steps: false,
+    };
+    run_loop(spec, &mut sim, &mut ctl, obs, cfg, out)
+}
+
+/// |error| histogram with 0.05 mm bins up to 0.1 m: percentiles in flat memory.
+#[derive(Debug, Clone)]
+struct Histogram {
+    bins: Vec<u64>,
+    n: u64,
+}
+
+impl Histogram {
+    const BIN: f64 = 5e-5;
+    fn new() -> Self {
+        Histogram {
+            bins: vec![0; 2001],
+            n: 0,
+        }
+    }
+    fn add(&mut self, v: f64) {
+        let i = ((v.abs() / Self::BIN) as usize).min(self.bins.len() - 1);
+        self.bins[i] += 1;
+        self.n += 1;
+    }
+    /// Upper edge of the bin holding the `q` quantile (an over-estimate by at most one bin).
+    fn quantile(&self, q: f64) -> f64 {
+        let want = (q * self.n as f64).ceil() as u64;
+        let mut acc = 0;
+        for (i, &c) in self.bins.iter().enumerate() {
+            acc += c;
+            if acc >= want.max(1) {
+                return (i + 1) as f64 * Self::BIN;
+            }
+        }
+        f64::NAN
+    }
+}
+
+/// Metrics of `walk` and `step` (all errors against ground truth).
+#[derive(Debug, Serialize, Default)]
+pub struct WalkMetrics {
+    /// Trunk COM height the controller aims for (foot height + z0), m.
+    pub z_target: f64,
+    /// RMS of |z - z_target| after the first second, m.
+    pub height_error_rms: f64,
+    /// 99th percentile of |z - z_target| after the first second, m.
+    pub height_error_p99: f64,
+    /// RMS pitch error, rad.
+    pub pitch_error_rms: f64,
+    /// Largest |pitch error|, rad.
+    pub pitch_error_max_abs: f64,
+    /// RMS over steps of (mean vx - mean v_d) during the step, m/s.
+    pub velocity_error_rms: f64,
+    /// Largest |x - x0 - integral of v_d|, m.
+    pub displacement_error_max: f64,
+    /// Stance-foot centre of pressure relative to its ankle, lowest and highest, m.
+    pub zmp_min: f64,
+    /// See `zmp_min`.
+    pub zmp_max: f64,
+    /// ZMP limits the ankle law used (foot edges less the margin), m.
+    pub zmp_limits: [f64; 2],
+    /// Commanded placement x_sw at touchdown, lowest and highest, m.
+    pub x_sw_min: f64,
+    /// See `x_sw_min`.
+    pub x_sw_max: f64,
+    /// Two-foot position error at touchdown (Figure 14d), largest |value|, m.
+    pub foot_error_max_abs: f64,
+    /// Touchdowns.
+    pub steps: u64,
+    /// Time after the profile's last change at which the step-averaged |vx| first fell
+    /// below 0.02 m/s (null if never, or if the profile does not end at rest), s.
+    pub rest_after_stop: Option<f64>,
+    /// Largest step-averaged |vx| over the last 2 s, m/s.
+    pub final_speed: f64,
+}
+
+struct WalkObserver {
+    z_target: f64,
+    pitch_des: f64,
+    x0: Option<f64>,
+    x_des: f64,
+    height: Histogram,
+    height_sq: f64,
+    pitch_sq: f64,
+    n: u64,
+    n_height: u64,
+    step_start: f64,
+    step_vx: f64,
+    step_vd: f64,
+    step_n: u64,
+    vel_sq: f64,
+    stop_time: Option<f64>,
+    duration: f64,
+    m: WalkMetrics,
+}
+
+impl WalkObserver {
+    fn new(
+        z_target: f64,
+        pitch_des: f64,
+        zmp_limits: (f64, f64),
+        profile: &Profile,
+        duration: f64,
+    ) -> Self {
+        let ends_at_rest = profile.points().last().is_some_and(|p| p.1 == 0.0);
+        WalkObserver {
+            z_target,
+            pitch_des,
+            x0: None,
+            x_des: 0.0,
+            height: Histogram::new(),
+            height_sq: 0.0,
+            pitch_sq: 0.0,
+            n: 0,
+            n_height: 0,
+            step_start: 0.0,
+            step_vx: 0.0,
+            step_vd: 0.0,
+            step_n: 0,
+            vel_sq: 0.0,
+            stop_time: ends_at_rest.then(|| profile.last_change()),
+            duration,
+            m: WalkMetrics {
+                z_target,
+                zmp_min: f64::INFINITY,
+                zmp_max: f64::NEG_INFINITY,
+                zmp_limits: [zmp_limits.0, zmp_limits.1],
+                x_sw_min: f64::INFINITY,
+                x_sw_max: f64::NEG_INFINITY,
+                ..Default::default()
+            },
+        }
+    }
+}
+
+impl Observer for WalkObserver {
+    type Metrics = WalkMetrics;
+    fn observe(
+        &mut self,
+        _s: &SensorSnapshot,
+        g: &GroundTruth,
+        v: &ControllerView,
+        row: &TraceRow,
+    ) {
+        let x0 = *self.x0.get_or_insert(g.x);
+        self.x_des += v.vx_des * CONTROL_PERIOD;
+        self.m.displacement_error_max = self
+            .m
+            .displacement_error_max
+            .max((g.x - x0 - self.x_des).abs());
+        let pe = g.pitch - self.pitch_des;
+        self.pitch_sq += pe * pe;
+        self.n += 1;
+        self.m.pitch_error_max_abs = self.m.pitch_error_max_abs.max(pe.abs());
+        if g.t >= 1.0 {
+            let he = g.z - self.z_target;
+            self.height.add(he);
+            self.height_sq += he * he;
+            self.n_height += 1;
+        }
+        if row.zmp.is_finite() {
+            self.m.zmp_min = self.m.zmp_min.min(row.zmp);
+            self.m.zmp_max = self.m.zmp_max.max(row.zmp);
+        }
+        self.step_vx += g.vx;
+        self.step_vd += v.vx_des;
+        self.step_n += 1;
+    }
+
+    fn step(&mut self, ev: &StepEvent, g: &GroundTruth) {
+        self.m.steps += 1;
+        self.m.x_sw_min = self.m.x_sw_min.min(ev.x_sw_cmd);
+        self.m.x_sw_max = self.m.x_sw_max.max(ev.x_sw_cmd);
+        self.m.foot_error_max_abs = self.m.foot_error_max_abs.max(ev.foot_error.abs());
+        if self.step_n > 0 {
+            let n = self.step_n as f64;
+            let (vx, vd) = (self.step_vx / n, self.step_vd / n);
+            self.vel_sq += (vx - vd).powi(2);
+            if let Some(stop) = self.stop_time
+                && self.step_start >= stop
+                && self.m.rest_after_stop.is_none()
+                && vx.abs() < 0.02
+            {
+                self.m.rest_after_stop = Some(g.t - stop);
+            }
+            if g.t >= self.duration - 2.0 {
+                self.m.final_speed = self.m.final_speed.max(vx.abs());
+            }
+        }
+        self.step_start = g.t;
+        self.step_vx = 0.0;
+        self.step_vd = 0.0;
+        self.step_n = 0;
+    }
+
+    fn finish(mut self) -> WalkMetrics {
+        let nh = self.n_height.max(1) as f64;
+        self.m.height_error_rms = (self.height_sq / nh).sqrt();
+        self.m.height_error_p99 = self.height.quantile(0.99);
+        self.m.pitch_error_rms = (self.pitch_sq / self.n.max(1) as f64).sqrt();
+        self.m.velocity_error_rms = (self.vel_sq / self.m.steps.max(1) as f64).sqrt();
+        self.m
+    }
+}
+
+/// `fipm run walk` and `fipm run step`: the walking controller after `profile`.
+pub fn run_walk(
+    model: &Model,
+    cfg: &Config,
+    scenario: ScenarioKind,
+    mode: Mode,
+    profile: Profile,
+    out: &Path,
+) -> Result<Outcome<WalkMetrics>> {
+    prepare_out_dir(out)?;
+    let mut sim = CoSim::new(model)?;
+    sim.place_standing(0.0, cfg.walk.z0, cfg.walk.pitch_des, 0.0)?;
+    let params = sim.params().clone();
+    let z_target = params.com_height(cfg.walk.z0);
+    let ctl = Fipm::new(params, cfg.walk.clone(), mode, profile.clone());
+    let obs = WalkObserver::new(
+        z_target,
+        cfg.walk.pitch_des,
+        ctl.zmp_limits(),
+        &profile,
+        cfg.sim.duration,
+    );
+    let mut ctl = ctl;
+    let spec = RunSpec {
+        scenario,
+        mode: mode.label(),
+        z_nominal: z_target,
+        steps: true,
     };
     run_loop(spec, &mut sim, &mut ctl, obs, cfg, out)
 }

@@ -70,12 +70,34 @@ pub struct ControllerView {
     pub t_ankle: f64,
 }
 
+/// A swing-foot touchdown: one row of `steps.csv`.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct StepEvent {
+    /// Time, s.
+    pub t: f64,
+    /// The foot that touched down.
+    pub foot: Side,
+    /// Commanded placement x_sw (eq. 24), swing ankle relative to the COM, m.
+    pub x_sw_cmd: f64,
+    /// Achieved placement (swing ankle relative to the COM at touchdown) minus the neutral
+    /// point x_st: the two-foot position error of the paper's Figure 14d, m. Positive brakes.
+    pub foot_error: f64,
+    /// New ankle minus old ankle, as the controller measures it, m.
+    pub step_length: f64,
+    /// Controller's velocity estimate at touchdown, m/s.
+    pub vx_est: f64,
+}
+
 /// A controller stepping at [`CONTROL_PERIOD`].
 pub trait Controller {
     /// One control tick: sensors in, joint torques out.
     fn tick(&mut self, sensors: &SensorSnapshot) -> Command;
     /// What the controller currently believes, for the log.
     fn view(&self) -> ControllerView;
+    /// The support exchange of the last tick, if there was one (taken once).
+    fn take_step(&mut self) -> Option<StepEvent> {
+        None
+    }
 }
 
 /// Simulator state at a tick, for the log and the metrics only.

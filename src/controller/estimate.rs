@@ -76,3 +76,71 @@ impl JointEstimator {
         }
     }
 }
+
+/// A first-order low-pass filter at the control rate.
+#[derive(Debug, Clone, Copy)]
+pub struct LowPass {
+    alpha: f64,
+    value: Option<f64>,
+}
+
+impl LowPass {
+    /// A filter with the given cut-off, Hz.
+    pub fn new(cutoff_hz: f64) -> Self {
+        let tau = 1.0 / (2.0 * std::f64::consts::PI * cutoff_hz);
+        LowPass {
+            alpha: CONTROL_PERIOD / (tau + CONTROL_PERIOD),
+            value: None,
+        }
+    }
+
+    /// Feeds a sample; returns the filtered value (the sample itself at first).
+    pub fn update(&mut self, x: f64) -> f64 {
+        let v = match self.value {
+            None => x,
+            Some(v) => v + self.alpha * (x - v),
+        };
+        self.value = Some(v);
+        v
+    }
+}
+
+/// Body velocity from the stance-leg kinematics, blended with the integrated accelerometer:
+/// the kinematic velocity is right on average but jumps when a foot rolls or lands; the
+/// accelerometer is smooth but drifts. Below `crossover_hz` the estimate follows the
+/// kinematics, above it the accelerometer.
+#[derive(Debug, Clone, Copy)]
+pub struct VelocityEstimator {
+    kinematic: FilteredDerivative,
+    gain: f64,
+    v: f64,
+}
+
+impl VelocityEstimator {
+    /// `kinematic_cutoff_hz` filters the differentiated position; `crossover_hz` sets the blend.
+    pub fn new(kinematic_cutoff_hz: f64, crossover_hz: f64) -> Self {
+        VelocityEstimator {
+            kinematic: FilteredDerivative::new(kinematic_cutoff_hz),
+            gain: 2.0 * std::f64::consts::PI * crossover_hz,
+            v: 0.0,
+        }
+    }
+
+    /// One tick: COM position relative to the stance ankle (m) and world horizontal
+    /// acceleration (m/s^2). Returns the velocity, m/s.
+    pub fn update(&mut self, x: f64, accel: f64) -> f64 {
+        let v_kin = self.kinematic.update(x);
+        self.v += CONTROL_PERIOD * (accel + self.gain * (v_kin - self.v));
+        self.v
+    }
+
+    /// Re-references the position to a new stance ankle (see [`FilteredDerivative::rebase`]).
+    pub fn rebase(&mut self, offset: f64) {
+        self.kinematic.rebase(offset);
+    }
+
+    /// Last estimate, m/s.
+    pub fn velocity(&self) -> f64 {
+        self.v
+    }
+}

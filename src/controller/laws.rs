@@ -1,0 +1,174 @@
+//! The control laws of the paper, as pure functions shared by the full controller
+//! ([`super::fipm`]) and the reduced phase-plane model ([`crate::phase_plane`]).
+//!
+//! Sign conventions, written once (and tested below and in `tests/walk.rs`):
+//! - x forward, z up; `x_st` is the COM relative to the stance ankle (positive: COM ahead).
+//! - `t_a` is the stance ankle torque the foot applies to the leg about +y, so a positive
+//!   `t_a` pushes the COM forward (eq. 15: m x'' = m g x / z0 + (t_a - t_h) / z0). The ankle
+//!   cylinder applies `-t_a` to the foot.
+//! - `t_h` is the stance hip torque on the trunk about +y (eq. 17: J pitch'' = t_h). The hip
+//!   cylinder applies `-t_h` to the trunk's reaction, i.e. `-t_h` to the thigh.
+//! - `x_sw` is the swing ankle relative to the COM at touchdown (positive: foot ahead). The
+//!   neutral point is `x_sw = x_st`: the COM then leaves the new foot as it arrived over the old
+//!   one. A body faster than desired gets the foot further ahead, so eq. 24 reads here
+//!   `x_sw = x_st + kp (v - v_d) + ki (x - x_d)`, the paper's form with `x_sw` measured as the
+//!   foot relative to the body (the paper's `v_d - v` sign fits the body relative to the foot).
+//!   The integral of the velocity error is the displacement error `x - x_d`.
+
+/// The reduced plant the laws are written for: the pendulum mass on a foot of height H.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Plant {
+    /// Mass m, kg.
+    pub mass: f64,
+    /// Gravity g, m/s^2.
+    pub g: f64,
+    /// Ankle height above the sole H, m.
+    pub foot_height: f64,
+}
+
+/// Pitch servo gains from the trunk inertia, natural frequency and damping ratio (eq. 20):
+/// `kp = J wn^2` (N m/rad), `kd = 2 xi sqrt(J kp)` (N m s/rad).
+pub fn pitch_gains(inertia: f64, wn: f64, xi: f64) -> (f64, f64) {
+    let kp = inertia * wn * wn;
+    (kp, 2.0 * xi * (inertia * kp).sqrt())
+}
+
+/// Stance knee servo gains (N m/rad, N m s/rad) that make the body mass on the stance leg a
+/// second-order system of natural frequency `wn` (rad/s) and damping `xi` in height, at the
+/// nominal posture (COM over the ankle at `z0`): the knee stiffness is the vertical stiffness
+/// `m wn^2` seen through the squared lever dz/dknee.
+pub fn height_gains(params: &crate::robot::RobotParams, z0: f64, wn: f64, xi: f64) -> (f64, f64) {
+    // dz/dknee along the motion the height servo makes (COM kept over the ankle, trunk
+    // upright), by central differences of the inverse kinematics.
+    let h = 1e-4;
+    let knee = |z: f64| params.leg.inverse(0.0, z, 0.0).map(|q| q.knee);
+    let lever = match (knee(z0 + h), knee(z0 - h)) {
+        (Ok(up), Ok(down)) => (2.0 * h / (down - up)).abs(),
+        _ => params.leg.l_c.min(params.leg.l_t) * 0.5,
+    };
+    let m = params.mass;
+    let lever2 = lever * lever;
+    (m * wn * wn * lever2, 2.0 * xi * m * wn * lever2)
+}
+
+/// Eq. 17: stance hip torque on the trunk, N m.
+pub fn pitch_servo(kp: f64, kd: f64, pitch_des: f64, pitch: f64, pitch_rate: f64) -> f64 {
+    kp * (pitch_des - pitch) - kd * pitch_rate
+}
+
+/// Eq. 16: the range of stance ankle torque (on the leg, N m) that keeps the ZMP between
+/// `heel` and `toe` (m, relative to the ankle), with the COM accelerating at `xdd`, `zdd`.
+pub fn ankle_torque_range(p: &Plant, heel: f64, toe: f64, xdd: f64, zdd: f64) -> (f64, f64) {
+    // An unloaded foot (free fall) can hold no torque: the range collapses, never inverts.
+    let fz = p.mass * (p.g + zdd).max(0.0);
+    let shift = p.mass * p.foot_height * xdd;
+    (-fz * toe - shift, -fz * heel - shift)
+}
+
+/// Eq. 22 before the clamp: `t_a = t_h - m g x_st + k (v_d - v)` with `k = m z0 / dT`, N m.
+pub fn ankle_velocity_law(
+    p: &Plant,
+    z0: f64,
+    dt_response: f64,
+    t_h: f64,
+    x_st: f64,
+    v_des: f64,
+    v: f64,
+) -> f64 {
+    let k = p.mass * z0 / dt_response;
+    t_h - p.mass * p.g * x_st + k * (v_des - v)
+}
+
+/// Eq. 9: the ZMP (m, relative to the ankle) that an ankle torque on the leg implies.
+pub fn zmp_of_torque(p: &Plant, t_a: f64, xdd: f64, zdd: f64) -> f64 {
+    -t_a / (p.mass * (p.g + zdd)) - xdd / (p.g + zdd) * p.foot_height
+}
+
+/// Eq. 24 in our sign convention (module docs): swing ankle relative to the COM at touchdown,
+/// m, before limits.
+pub fn foot_placement(x_st: f64, kp: f64, ki: f64, v: f64, v_des: f64, x_err: f64) -> f64 {
+    x_st + kp * (v - v_des) + ki * x_err
+}
+
+/// Eq. 26: swing foot vertical speed for a step frequency, m/s.
+pub fn swing_vertical_speed(lift_height: f64, step_frequency: f64) -> f64 {
+    2.0 * lift_height * step_frequency
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const P: Plant = Plant {
+        mass: 65.0,
+        g: 9.81,
+        foot_height: 0.07,
+    };
+
+    #[test]
+    fn pitch_gains_give_the_requested_second_order_system() {
+        let (kp, kd) = pitch_gains(1.27, 15.0, 0.9);
+        assert!(((kp / 1.27).sqrt() - 15.0).abs() < 1e-12);
+        assert!((kd / (2.0 * (1.27 * kp).sqrt()) - 0.9).abs() < 1e-12);
+    }
+
+    #[test]
+    fn ankle_torque_decelerates_a_too_fast_body() {
+        // COM over the ankle, hip idle, body faster than desired: the torque must push the
+        // COM backward (negative t_a), i.e. the ZMP moves ahead of the ankle.
+        let t_a = ankle_velocity_law(&P, 0.7, 0.2, 0.0, 0.0, 0.0, 0.1);
+        assert!(t_a < 0.0);
+        assert!(zmp_of_torque(&P, t_a, 0.0, 0.0) > 0.0);
+        // And in eq. 15 the resulting acceleration is (v_d - v) / dT.
+        let xdd = (t_a - 0.0) / (P.mass * 0.7);
+        assert!((xdd - (0.0 - 0.1) / 0.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn torque_at_the_range_limits_puts_the_zmp_on_heel_and_toe() {
+        for (xdd, zdd) in [(0.0, 0.0), (0.8, -0.3), (-1.2, 0.5)] {
+            let (lo, hi) = ankle_torque_range(&P, -0.05, 0.06, xdd, zdd);
+            assert!((zmp_of_torque(&P, lo, xdd, zdd) - 0.06).abs() < 1e-12);
+            assert!((zmp_of_torque(&P, hi, xdd, zdd) + 0.05).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn a_too_fast_body_gets_its_foot_placed_further_ahead() {
+        let neutral = foot_placement(0.1, 0.25, 0.1, 0.3, 0.3, 0.0);
+        assert_eq!(neutral, 0.1, "no error: the neutral point x_sw = x_st");
+        assert!(foot_placement(0.1, 0.25, 0.1, 0.4, 0.3, 0.0) > neutral);
+        assert!(foot_placement(0.1, 0.25, 0.1, 0.2, 0.3, 0.0) < neutral);
+        // Ahead of where it should be: also further ahead, to brake.
+        assert!(foot_placement(0.1, 0.25, 0.1, 0.3, 0.3, 0.05) > neutral);
+    }
+
+    #[test]
+    fn height_gains_scale_with_the_lever() {
+        let m = crate::mujoco::Model::from_xml(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/models/biped.xml"
+        ))
+        .unwrap();
+        let p = crate::robot::RobotParams::from_model(&m).unwrap();
+        let (kp, kd) = height_gains(&p, 0.7, 30.0, 0.8);
+        // Symmetric links: dz/dknee = l sin(a) / 1 with the knee at 2a... for equal links the
+        // lever is l_c sin(knee / 2).
+        let q = p.leg.inverse(0.0, 0.7, 0.0).unwrap();
+        let lever = p.leg.l_c * (q.knee / 2.0).sin();
+        assert!(
+            (kp - p.mass * 900.0 * lever * lever).abs() / kp < 1e-4,
+            "{kp}"
+        );
+        assert!((kd / kp - 2.0 * 0.8 / 30.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn step_frequency_from_swing_speed() {
+        let v = swing_vertical_speed(0.04, 2.0);
+        assert!(
+            (v / (2.0 * 0.04) - 2.0).abs() < 1e-12,
+            "eq. 25 inverts eq. 26"
+        );
+    }
+}
