@@ -130,10 +130,12 @@ pub struct WalkConfig {
     pub swing_kp: f64,
     /// Swing hip and knee servo damping, N m s/rad.
     pub swing_kd: f64,
-    /// Swing ankle levelling stiffness, N m/rad (0: the paper's eq. 36, no torque).
-    pub swing_ankle_kp: f64,
-    /// Swing ankle levelling damping, N m s/rad.
-    pub swing_ankle_kd: f64,
+    /// Foot levelling stiffness on the foot's world angle, N m/rad (0: the paper's eq. 36, no
+    /// swing ankle torque). It is zero for a foot flat on the ground, so in stance it only
+    /// acts when the foot rolls onto its heel or toe.
+    pub foot_level_kp: f64,
+    /// Foot levelling damping on the foot's world angular rate, N m s/rad.
+    pub foot_level_kd: f64,
     /// Cut-off of the filtered derivative of the kinematic COM position, Hz.
     pub velocity_cutoff: f64,
     /// Below this the velocity estimate follows the kinematics, above it the
@@ -165,8 +167,8 @@ impl Default for WalkConfig {
             height_xi: 0.8,
             swing_kp: 800.0,
             swing_kd: 60.0,
-            swing_ankle_kp: 0.0,
-            swing_ankle_kd: 0.0,
+            foot_level_kp: 200.0,
+            foot_level_kd: 3.0,
             velocity_cutoff: 30.0,
             velocity_crossover: 3.0,
             joint_velocity_cutoff: 60.0,
@@ -328,8 +330,8 @@ impl Config {
         positive("walk.height_xi", w.height_xi)?;
         positive("walk.swing_kp", w.swing_kp)?;
         non_negative("walk.swing_kd", w.swing_kd)?;
-        non_negative("walk.swing_ankle_kp", w.swing_ankle_kp)?;
-        non_negative("walk.swing_ankle_kd", w.swing_ankle_kd)?;
+        non_negative("walk.foot_level_kp", w.foot_level_kp)?;
+        non_negative("walk.foot_level_kd", w.foot_level_kd)?;
         within("walk.velocity_cutoff", w.velocity_cutoff, 0.5, 200.0)?;
         within("walk.velocity_crossover", w.velocity_crossover, 0.1, 100.0)?;
         within(

@@ -81,6 +81,8 @@ pub struct Fipm {
     x_des: f64,
     last_x_sw_cmd: f64,
     event: Option<StepEvent>,
+    /// Pitch of this tick, for the foot angles.
+    joints_pitch: f64,
     view: ControllerView,
     started: bool,
 }
@@ -126,6 +128,7 @@ impl Fipm {
             x_des: 0.0,
             last_x_sw_cmd: 0.0,
             event: None,
+            joints_pitch: 0.0,
             view: ControllerView {
                 x_st: 0.0,
                 z_st: 0.0,
@@ -164,6 +167,19 @@ impl Fipm {
         }
     }
 
+    /// Levelling torque on a foot, N m: PD on its world angle and rate.
+    fn foot_level(&self, side: Side, pitch_rate: f64) -> f64 {
+        let q = &self.joints;
+        let (h, k, a) = (
+            jidx(side, Joint::Hip),
+            jidx(side, Joint::Knee),
+            jidx(side, Joint::Ankle),
+        );
+        let angle = self.joints_pitch + q.q[h] + q.q[k] + q.q[a];
+        let rate = pitch_rate + q.qd[h] + q.qd[k] + q.qd[a];
+        -self.cfg.foot_level_kp * angle - self.cfg.foot_level_kd * rate
+    }
+
     /// Swing foot height above the ground it left, m: up at the eq. 26 speed for half a
     /// period, then down at the same speed until it touches (the target goes on below the
     /// ground so that a late touchdown still comes).
@@ -187,6 +203,7 @@ impl Controller for Fipm {
         self.joints.update(p, s);
         let pitch = s.pitch();
         let pitch_rate = s.gyro[1];
+        self.joints_pitch = pitch;
         // World-frame COM acceleration from the IMU (specific force rotated by the pitch).
         let (sp, cp) = pitch.sin_cos();
         let ax_raw = cp * s.accel[0] + sp * s.accel[2];
@@ -320,10 +337,11 @@ impl Controller for Fipm {
             - self.cfg.swing_kd * self.joints.qd[h];
         torque[kn] = self.cfg.swing_kp * (q_target.knee - self.joints.q[kn])
             - self.cfg.swing_kd * self.joints.qd[kn];
-        // Eq. 36: no swing ankle torque, unless a levelling servo is configured.
-        let level = crate::kinematics::LegGeometry::flat_foot_ankle(pitch, q_sw);
-        torque[an] = self.cfg.swing_ankle_kp * (level - self.joints.q[an])
-            - self.cfg.swing_ankle_kd * self.joints.qd[an];
+        // Eq. 36 asks for no swing ankle torque; a free foot lags the swinging leg and lands
+        // on its heel, so both feet get a levelling term on their world angle (zero for a
+        // foot flat on the ground).
+        torque[an] = self.foot_level(swing, pitch_rate);
+        torque[ja(stance, Joint::Ankle)] += self.foot_level(stance, pitch_rate);
 
         // Stance hip: the trunk gets t_h net of the swing hip's reaction.
         torque[ja(stance, Joint::Hip)] = -t_h - torque[h];
