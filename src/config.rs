@@ -112,6 +112,9 @@ pub struct WalkConfig {
     pub placement_kp: f64,
     /// Foot placement gain on the displacement error (eq. 24's integral term), 1.
     pub placement_ki: f64,
+    /// Gain from the displacement error to the ankle law's velocity target, 1/s (0: eq. 22 as
+    /// written, which lets a FIPM body rest wherever it was pushed).
+    pub position_gain: f64,
     /// Largest |x_sw| (the paper's swing range), m.
     pub placement_limit: f64,
     /// Step frequency (eq. 25), Hz.
@@ -158,8 +161,9 @@ impl Default for WalkConfig {
             zmp_margin: 0.015,
             placement_kp: 0.2,
             placement_ki: 0.15,
+            position_gain: 0.5,
             placement_limit: 0.2,
-            step_frequency: 2.0,
+            step_frequency: 2.5,
             lift_height: 0.04,
             swing_fraction: 0.8,
             touchdown_force: 100.0,
@@ -321,6 +325,7 @@ impl Config {
         within("walk.zmp_margin", w.zmp_margin, 0.0, 0.05)?;
         non_negative("walk.placement_kp", w.placement_kp)?;
         non_negative("walk.placement_ki", w.placement_ki)?;
+        within("walk.position_gain", w.position_gain, 0.0, 10.0)?;
         within("walk.placement_limit", w.placement_limit, 0.01, 0.4)?;
         within("walk.step_frequency", w.step_frequency, 0.5, 5.0)?;
         within("walk.lift_height", w.lift_height, 0.005, 0.15)?;

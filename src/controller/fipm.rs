@@ -281,7 +281,11 @@ impl Controller for Fipm {
         let (lo, hi) = laws::ankle_torque_range(&plant, self.gains.heel, self.gains.toe, xdd, zdd);
         let t_a = match self.mode {
             Mode::Fipm => {
-                laws::ankle_velocity_law(&plant, z_st, self.cfg.ankle_dt, t_h_servo, x_st, v_des, v)
+                // The ankle aims at v_d corrected by the displacement error: eq. 22 alone
+                // holds the body wherever a push left it (it cancels gravity), so eq. 24's
+                // integral term could never bring a FIPM body back once it is at rest.
+                let v_ref = v_des - self.cfg.position_gain * x_err;
+                laws::ankle_velocity_law(&plant, z_st, self.cfg.ankle_dt, t_h_servo, x_st, v_ref, v)
                     .clamp(lo, hi)
             }
             Mode::Ipm => 0.0,
@@ -341,7 +345,10 @@ impl Controller for Fipm {
         // on its heel, so both feet get a levelling term on their world angle (zero for a
         // foot flat on the ground).
         torque[an] = self.foot_level(swing, pitch_rate);
-        torque[ja(stance, Joint::Ankle)] += self.foot_level(stance, pitch_rate);
+        // IPM: a point foot, so no stance ankle torque at all.
+        if self.mode == Mode::Fipm {
+            torque[ja(stance, Joint::Ankle)] += self.foot_level(stance, pitch_rate);
+        }
 
         // Stance hip: the trunk gets t_h net of the swing hip's reaction.
         torque[ja(stance, Joint::Hip)] = -t_h - torque[h];
