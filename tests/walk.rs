@@ -1,7 +1,7 @@
 //! The walking controller on short runs: sign conventions in the closed loop, tracking,
 //! stopping, and IPM's zero ankle torque.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use fipm::config::Config;
 use fipm::controller::fipm::Mode;
@@ -29,7 +29,7 @@ fn run(
     (o.summary, dir)
 }
 
-fn column(dir: &PathBuf, file: &str, name: &str) -> Vec<String> {
+fn column(dir: &Path, file: &str, name: &str) -> Vec<String> {
     let mut rd = csv::Reader::from_path(dir.join(file)).unwrap();
     let idx = rd
         .headers()
@@ -40,7 +40,7 @@ fn column(dir: &PathBuf, file: &str, name: &str) -> Vec<String> {
     rd.records().map(|r| r.unwrap()[idx].to_string()).collect()
 }
 
-fn floats(dir: &PathBuf, file: &str, name: &str) -> Vec<f64> {
+fn floats(dir: &Path, file: &str, name: &str) -> Vec<f64> {
     column(dir, file, name)
         .iter()
         .map(|s| s.parse().unwrap())
