@@ -212,6 +212,8 @@ pub struct Config {
     pub walk: WalkConfig,
     /// `fipm bench`.
     pub bench: BenchConfig,
+    /// `fipm phase-plane`: the reduced model.
+    pub phase: crate::phase_plane::PhaseConfig,
 }
 
 fn check(key: &str, value: f64, ok: bool, requirement: &str) -> Result<(), ConfigError> {
@@ -346,6 +348,35 @@ impl Config {
             500.0,
         )?;
         within("walk.accel_cutoff", w.accel_cutoff, 0.5, 200.0)?;
+        let ph = &self.phase;
+        within("phase.z0", ph.z0, 0.3, 1.5)?;
+        within("phase.dt", ph.dt, 1e-5, 0.01)?;
+        within("phase.duration", ph.duration, 0.01, 600.0)?;
+        within("phase.start_x", ph.start_x, -0.3, -0.001)?;
+        within("phase.trigger_speed", ph.trigger_speed, 0.0, 1.0)?;
+        within("phase.a_dv", ph.a_dv, -1.0, 1.0)?;
+        within("phase.f_dv", ph.f_dv, -1.0, 1.0)?;
+        within("phase.o_dv", ph.o_dv, -1.0, 1.0)?;
+        for (k, v) in [
+            ("phase.a_time", ph.a_time),
+            ("phase.f_time", ph.f_time),
+            ("phase.o_time", ph.o_time),
+        ] {
+            check(
+                k,
+                v,
+                v < 0.0 || v <= ph.duration,
+                "must be negative (default trigger) or within the duration",
+            )?;
+        }
+        within("phase.swing_time", ph.swing_time, 0.05, 2.0)?;
+        within("phase.reversal_energy", ph.reversal_energy, 0.0, 0.1)?;
+        check(
+            "phase.ankle_dt",
+            ph.ankle_dt,
+            ph.ankle_dt > 0.0 && ph.ankle_dt < (ph.z0 / 9.81).sqrt(),
+            "must be > 0 and below sqrt(z0 / g), or the reduced FIPM cannot stop on the E = 0 orbit",
+        )?;
         positive("bench.round_seconds", self.bench.round_seconds)?;
         within("bench.rounds", self.bench.rounds, 1.0, 1000.0)?;
         Ok(())

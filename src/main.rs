@@ -65,6 +65,15 @@ enum Command {
         #[command(flatten)]
         common: Common,
     },
+    /// The reduced model of Figures 6-7 (IPM vs FIPM in the phase plane); writes
+    /// DIR/phase.csv and DIR/summary.json.
+    PhasePlane {
+        /// Output folder (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        #[command(flatten)]
+        common: Common,
+    },
     /// Co-simulation against bare mj_step on the same model: steps/s and their ratio.
     Bench {
         #[command(flatten)]
@@ -136,6 +145,29 @@ fn run(cli: Cli) -> Result<()> {
                     Err(e)
                 }
             }
+        }
+        Command::PhasePlane { out, common } => {
+            let cfg = load_config(&common, None)?;
+            let model = scenario::load_model(&common.model, &cfg)?;
+            let robot = fipm::robot::RobotParams::from_model(&model)?;
+            let s = fipm::phase_plane::run(&cfg, &robot, &out)?;
+            for (name, reports) in [("IPM", &s.ipm), ("FIPM", &s.fipm)] {
+                for r in reports {
+                    println!(
+                        "{name:4} {}: t {:.3} s, E after {:.4}, after ZMP {:.4}, before touchdown {}, steps {}, excursion {:.3} m, settled {}",
+                        r.name,
+                        r.t,
+                        r.energy_after,
+                        r.energy_after_zmp,
+                        r.energy_before_touchdown
+                            .map_or("-".into(), |e| format!("{e:.4}")),
+                        r.steps,
+                        r.excursion,
+                        r.settled
+                    );
+                }
+            }
+            Ok(())
         }
         Command::Bench { common, json } => {
             let cfg = load_config(&common, None)?;

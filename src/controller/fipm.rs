@@ -285,8 +285,16 @@ impl Controller for Fipm {
                 // holds the body wherever a push left it (it cancels gravity), so eq. 24's
                 // integral term could never bring a FIPM body back once it is at rest.
                 let v_ref = v_des - self.cfg.position_gain * x_err;
-                laws::ankle_velocity_law(&plant, z_st, self.cfg.ankle_dt, t_h_servo, x_st, v_ref, v)
-                    .clamp(lo, hi)
+                laws::ankle_velocity_law(
+                    &plant,
+                    z_st,
+                    self.cfg.ankle_dt,
+                    t_h_servo,
+                    x_st,
+                    laws::VelocityTarget { v: v_ref, a: 0.0 },
+                    v,
+                )
+                .clamp(lo, hi)
             }
             Mode::Ipm => 0.0,
         };

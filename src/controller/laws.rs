@@ -65,18 +65,38 @@ pub fn ankle_torque_range(p: &Plant, heel: f64, toe: f64, xdd: f64, zdd: f64) ->
     (-fz * toe - shift, -fz * heel - shift)
 }
 
-/// Eq. 22 before the clamp: `t_a = t_h - m g x_st + k (v_d - v)` with `k = m z0 / dT`, N m.
+/// What the ankle law tracks: a desired velocity and its rate of change.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VelocityTarget {
+    /// Desired velocity v_d, m/s.
+    pub v: f64,
+    /// Its rate of change, m/s^2 (0 in the paper's eq. 21-22, which approximates the desired
+    /// acceleration by the velocity error alone).
+    pub a: f64,
+}
+
+/// Eq. 22 before the clamp, N m: `t_a = t_h - m g x_st + m z0 (a_d + (v_d - v) / dT)`; with
+/// `a_d = 0` this is the paper's `t_h - m g x_st + k (v_d - v)`, `k = m z0 / dT`. Then eq. 15
+/// gives x'' = a_d + (v_d - v) / dT.
 pub fn ankle_velocity_law(
     p: &Plant,
     z0: f64,
     dt_response: f64,
     t_h: f64,
     x_st: f64,
-    v_des: f64,
+    target: VelocityTarget,
     v: f64,
 ) -> f64 {
-    let k = p.mass * z0 / dt_response;
-    t_h - p.mass * p.g * x_st + k * (v_des - v)
+    t_h - p.mass * p.g * x_st + p.mass * z0 * (target.a + (target.v - v) / dt_response)
+}
+
+/// The swing ankle position relative to the COM (m) that, at touchdown with velocity `v`,
+/// puts the state on the orbit of energy `energy_after` (eq. 28) about the new ankle:
+/// `x_sw = sign(v) sqrt(v^2 - 2 E') / w`. With `E' = 0` the body comes to rest over the new
+/// ankle (the capture point); this is the map C -> D of the paper's Figure 7, which eq. 24
+/// approximates linearly.
+pub fn orbit_placement(v: f64, w: f64, energy_after: f64) -> f64 {
+    v.signum() * (v * v - 2.0 * energy_after).max(0.0).sqrt() / w
 }
 
 /// Eq. 9: the ZMP (m, relative to the ankle) that an ankle torque on the leg implies.
@@ -116,7 +136,15 @@ mod tests {
     fn ankle_torque_decelerates_a_too_fast_body() {
         // COM over the ankle, hip idle, body faster than desired: the torque must push the
         // COM backward (negative t_a), i.e. the ZMP moves ahead of the ankle.
-        let t_a = ankle_velocity_law(&P, 0.7, 0.2, 0.0, 0.0, 0.0, 0.1);
+        let t_a = ankle_velocity_law(
+            &P,
+            0.7,
+            0.2,
+            0.0,
+            0.0,
+            VelocityTarget { v: 0.0, a: 0.0 },
+            0.1,
+        );
         assert!(t_a < 0.0);
         assert!(zmp_of_torque(&P, t_a, 0.0, 0.0) > 0.0);
         // And in eq. 15 the resulting acceleration is (v_d - v) / dT.
@@ -161,6 +189,22 @@ mod tests {
             "{kp}"
         );
         assert!((kd / kp - 2.0 * 0.8 / 30.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn orbit_placement_lands_on_the_requested_energy() {
+        let w = (9.81f64 / 0.7).sqrt();
+        for (v, e) in [(0.5, 0.0), (0.3, -0.003), (-0.4, 0.0)] {
+            let x_sw = orbit_placement(v, w, e);
+            // After touchdown the COM is -x_sw from the new ankle.
+            let after = crate::lipm::orbit_energy(v, -x_sw, 9.81, 0.7);
+            assert!((after - e).abs() < 1e-12, "{v} {e}: {after}");
+            assert_eq!(
+                x_sw.signum(),
+                v.signum(),
+                "the foot goes where the body goes"
+            );
+        }
     }
 
     #[test]
