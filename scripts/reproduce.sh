@@ -7,5 +7,13 @@ cargo build --release --quiet
 fipm=target/release/fipm
 mkdir -p results
 $fipm info > results/info.txt
+$fipm bench > results/bench.txt
 $fipm run stand --out results/stand --duration 10
-echo "reproduce: results in results/"
+$fipm phase-plane --out results/phase > results/phase-report.txt
+for mode in fipm ipm; do
+  $fipm run walk --mode "$mode" --out "results/walk-$mode"
+  $fipm run step --mode "$mode" --out "results/step-$mode" --duration 20
+done
+python3 scripts/figures.py results figures
+python3 scripts/compare.py results > results/comparison.md
+cat results/comparison.md

@@ -19,5 +19,5 @@ fi
 
 if ! python3 -c "import matplotlib" 2>/dev/null; then
   echo "setup: installing matplotlib" >&2
-  python3 -m pip install --quiet --disable-pip-version-check matplotlib
+  python3 -m pip install --quiet --disable-pip-version-check --root-user-action=ignore "matplotlib>=3.7,<4"
 fi
