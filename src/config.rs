@@ -117,6 +117,11 @@ pub struct WalkConfig {
     pub position_gain: f64,
     /// Largest |x_sw| (the paper's swing range), m.
     pub placement_limit: f64,
+    /// Feed the profile's acceleration forward in the ankle law (eq. 21 exact; false: the
+    /// paper's eq. 22, which lags every ramp).
+    pub accel_feedforward: bool,
+    /// Neutral point of eq. 24: "mirror" (the paper's x_st) or "orbit".
+    pub placement_neutral: Neutral,
     /// Step frequency (eq. 25), Hz.
     pub step_frequency: f64,
     /// Swing foot lift height z_sw0 (eq. 25), m.
@@ -159,10 +164,12 @@ impl Default for WalkConfig {
             pitch_xi: 0.9,
             ankle_dt: 0.3,
             zmp_margin: 0.015,
-            placement_kp: 0.2,
+            placement_kp: 0.1,
             placement_ki: 0.15,
             position_gain: 0.5,
             placement_limit: 0.2,
+            placement_neutral: Neutral::Orbit,
+            accel_feedforward: false,
             step_frequency: 2.5,
             lift_height: 0.04,
             swing_fraction: 0.8,
@@ -179,6 +186,18 @@ impl Default for WalkConfig {
             accel_cutoff: 20.0,
         }
     }
+}
+
+/// The neutral point of eq. 24: where the swing foot goes when the velocity is right.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Neutral {
+    /// The paper's: x_sw = x_st at touchdown (mirror the stance), which keeps the orbit
+    /// energy, including a wrong one.
+    Mirror,
+    /// The placement that lands on the orbit of the desired velocity, E = v_d |v_d| / 2
+    /// (eq. 28): the mirror point in steady walking, the capture point at v_d = 0.
+    Orbit,
 }
 
 /// Benchmark settings.
@@ -201,7 +220,7 @@ impl Default for BenchConfig {
 }
 
 /// The whole configuration.
-#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct Config {
     /// Simulation.
@@ -214,6 +233,35 @@ pub struct Config {
     pub bench: BenchConfig,
     /// `fipm phase-plane`: the reduced model.
     pub phase: crate::phase_plane::PhaseConfig,
+    /// `dumbbell` scenario.
+    pub dumbbell: crate::disturbance::DumbbellConfig,
+    /// `push` scenario.
+    pub push: crate::disturbance::PulseConfig,
+    /// `kick` scenario.
+    #[serde(default = "crate::disturbance::PulseConfig::kick")]
+    pub kick: crate::disturbance::PulseConfig,
+    /// `snow` scenario: the ground.
+    #[serde(default = "crate::disturbance::GroundConfig::snow")]
+    pub snow: crate::disturbance::GroundConfig,
+    /// `stones` scenario.
+    pub stones: crate::disturbance::StonesConfig,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config {
+            sim: SimConfig::default(),
+            stand: StandConfig::default(),
+            walk: WalkConfig::default(),
+            bench: BenchConfig::default(),
+            phase: crate::phase_plane::PhaseConfig::default(),
+            dumbbell: crate::disturbance::DumbbellConfig::default(),
+            push: crate::disturbance::PulseConfig::push(),
+            kick: crate::disturbance::PulseConfig::kick(),
+            snow: crate::disturbance::GroundConfig::snow(),
+            stones: crate::disturbance::StonesConfig::default(),
+        }
+    }
 }
 
 fn check(key: &str, value: f64, ok: bool, requirement: &str) -> Result<(), ConfigError> {
@@ -377,6 +425,32 @@ impl Config {
             ph.ankle_dt > 0.0 && ph.ankle_dt < (ph.z0 / 9.81).sqrt(),
             "must be > 0 and below sqrt(z0 / g), or the reduced FIPM cannot stop on the E = 0 orbit",
         )?;
+        let d = &self.dumbbell;
+        within("dumbbell.mass", d.mass, 0.1, 50.0)?;
+        within("dumbbell.rope", d.rope, 0.2, 1.5)?;
+        within("dumbbell.angle_deg", d.angle_deg, 0.0, 80.0)?;
+        within("dumbbell.release_time", d.release_time, 0.0, 3600.0)?;
+        within("dumbbell.catch_after", d.catch_after, 0.0, 3600.0)?;
+        for (name, p) in [("push", &self.push), ("kick", &self.kick)] {
+            within(&format!("{name}.force"), p.force, -2000.0, 2000.0)?;
+            within(&format!("{name}.duration"), p.duration, 0.001, 10.0)?;
+            within(&format!("{name}.time"), p.time, 0.0, 3600.0)?;
+        }
+        let g = &self.snow;
+        within("snow.friction", g.friction, 0.01, 3.0)?;
+        within("snow.timeconst", g.timeconst, 0.002, 0.5)?;
+        within("snow.dampratio", g.dampratio, 0.1, 10.0)?;
+        let st = &self.stones;
+        check(
+            "stones.seed",
+            st.seed,
+            st.seed >= 0.0 && st.seed.fract() == 0.0,
+            "must be a whole number >= 0",
+        )?;
+        within("stones.max_height", st.max_height, 0.0, 0.05)?;
+        within("stones.density", st.density, 0.0, 50.0)?;
+        within("stones.from", st.from, 0.0, 50.0)?;
+        within("stones.to", st.to, 0.0, 50.0)?;
         positive("bench.round_seconds", self.bench.round_seconds)?;
         within("bench.rounds", self.bench.rounds, 1.0, 1000.0)?;
         Ok(())

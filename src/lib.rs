@@ -10,6 +10,7 @@
 pub mod bench;
 pub mod config;
 pub mod controller;
+pub mod disturbance;
 pub mod info;
 pub mod kinematics;
 pub mod lipm;

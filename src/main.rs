@@ -23,9 +23,9 @@ const DEFAULT_MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/biped.x
 
 #[derive(clap::Args)]
 struct Common {
-    /// MJCF model of the biped.
-    #[arg(long, default_value = DEFAULT_MODEL)]
-    model: PathBuf,
+    /// MJCF model of the biped (default: models/biped.xml; models/dumbbell.xml for `dumbbell`).
+    #[arg(long)]
+    model: Option<PathBuf>,
     /// TOML file of parameters (see README.md, "Parameters").
     #[arg(long)]
     config: Option<PathBuf>,
@@ -115,25 +115,30 @@ fn run(cli: Cli) -> Result<()> {
             common,
         } => {
             let profile = match (scenario, profile) {
-                (ScenarioKind::Walk, Some(p)) => Profile::from_csv(&p)?,
+                (ScenarioKind::Stand, Some(_)) => {
+                    anyhow::bail!("--profile applies to the walking scenarios, not `stand`")
+                }
+                (_, Some(p)) => Profile::from_csv(&p)?,
                 (ScenarioKind::Walk, None) => Profile::paper_session(),
-                (_, Some(_)) => anyhow::bail!("--profile applies to `walk` only"),
                 (_, None) => Profile::zero(),
             };
             let duration = duration.or(match scenario {
                 ScenarioKind::Walk => Some(profile.last_change().max(0.0) + 4.0),
+                ScenarioKind::Snow | ScenarioKind::Stones => Some(20.0),
                 _ => None,
             });
             let cfg = load_config(&common, duration.map(|d| format!("sim.duration={d}")))?;
-            let model = scenario::load_model(&common.model, &cfg)?;
+            let path = common
+                .model
+                .clone()
+                .unwrap_or_else(|| scenario.default_model().into());
+            let model = scenario::prepare_model(scenario, &path, &cfg)?;
             let existed = out.exists();
             let result = match scenario {
                 ScenarioKind::Stand => scenario::run_stand(&model, &cfg, &out)
                     .map(|o| (o.summary.fell, o.summary.fall_time)),
-                ScenarioKind::Walk | ScenarioKind::Step => {
-                    scenario::run_walk(&model, &cfg, scenario, mode, profile, &out)
-                        .map(|o| (o.summary.fell, o.summary.fall_time))
-                }
+                _ => scenario::run_walk(&model, &cfg, scenario, mode, profile, &out)
+                    .map(|o| (o.summary.fell, o.summary.fall_time)),
             };
             match result {
                 Ok((fell, fall_time)) => report(fell, fall_time, &out),
@@ -148,7 +153,8 @@ fn run(cli: Cli) -> Result<()> {
         }
         Command::PhasePlane { out, common } => {
             let cfg = load_config(&common, None)?;
-            let model = scenario::load_model(&common.model, &cfg)?;
+            let path = common.model.clone().unwrap_or_else(|| DEFAULT_MODEL.into());
+            let model = scenario::load_model(&path, &cfg)?;
             let robot = fipm::robot::RobotParams::from_model(&model)?;
             let s = fipm::phase_plane::run(&cfg, &robot, &out)?;
             for (name, reports) in [("IPM", &s.ipm), ("FIPM", &s.fipm)] {
@@ -171,7 +177,8 @@ fn run(cli: Cli) -> Result<()> {
         }
         Command::Bench { common, json } => {
             let cfg = load_config(&common, None)?;
-            let model = scenario::load_model(&common.model, &cfg)?;
+            let path = common.model.clone().unwrap_or_else(|| DEFAULT_MODEL.into());
+            let model = scenario::load_model(&path, &cfg)?;
             let scratch = tempdir()?;
             let r = fipm::bench::run(&model, &cfg, &scratch);
             let _ = std::fs::remove_dir_all(&scratch);

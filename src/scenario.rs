@@ -8,6 +8,7 @@ use serde::Serialize;
 use crate::config::Config;
 use crate::controller::fipm::{Fipm, Mode};
 use crate::controller::stand::Stand;
+use crate::disturbance::{Disturbance, Dumbbell, Pulse, Undisturbed};
 use crate::mujoco::Model;
 use crate::profile::Profile;
 use crate::robot::SensorSnapshot;
@@ -26,6 +27,30 @@ pub enum ScenarioKind {
     Walk,
     /// Step in place, v_d = 0.
     Step,
+    /// Stepping in place, hit by the dumbbell (Figures 13-14; model models/dumbbell.xml).
+    Dumbbell,
+    /// A force pulse on the trunk (Figure 15a).
+    Push,
+    /// A force pulse on a calf (Figure 15b).
+    Kick,
+    /// Soft, slippery ground (Figure 15c).
+    Snow,
+    /// Rough ground of fixed stones (Figure 15d).
+    Stones,
+}
+
+impl ScenarioKind {
+    /// Whether the walking controller runs it.
+    pub fn walks(self) -> bool {
+        !matches!(self, ScenarioKind::Stand)
+    }
+    /// The model it runs on unless `--model` says otherwise.
+    pub fn default_model(self) -> &'static str {
+        match self {
+            ScenarioKind::Dumbbell => concat!(env!("CARGO_MANIFEST_DIR"), "/models/dumbbell.xml"),
+            _ => concat!(env!("CARGO_MANIFEST_DIR"), "/models/biped.xml"),
+        }
+    }
 }
 
 /// One row of `trace.csv`: ground truth, then the controller's view (suffix `_est` or
@@ -173,6 +198,8 @@ pub struct Summary<M> {
     pub substeps: usize,
     /// Scenario metrics.
     pub metrics: M,
+    /// What the disturbance did (dumbbell, pulse), or null.
+    pub disturbance: serde_json::Value,
 }
 
 /// How a run ended.
@@ -218,6 +245,16 @@ pub trait Observer {
     fn finish(self) -> Self::Metrics;
 }
 
+/// Who acts in a run besides the physics.
+pub struct Actors<'a, O> {
+    /// The controller.
+    pub controller: &'a mut dyn Controller,
+    /// Metrics.
+    pub observer: O,
+    /// Disturbance acting on the simulation.
+    pub disturbance: Box<dyn Disturbance>,
+}
+
 /// What is being run, for the summary and the fall test.
 #[derive(Debug, Clone, Copy)]
 pub struct RunSpec {
@@ -237,11 +274,15 @@ pub struct RunSpec {
 pub fn run_loop<O: Observer>(
     spec: RunSpec,
     sim: &mut CoSim,
-    controller: &mut dyn Controller,
-    mut observer: O,
+    actors: Actors<O>,
     cfg: &Config,
     out: &Path,
 ) -> Result<Outcome<O::Metrics>> {
+    let Actors {
+        controller,
+        mut observer,
+        mut disturbance,
+    } = actors;
     let RunSpec {
         scenario,
         mode,
@@ -258,10 +299,12 @@ pub fn run_loop<O: Observer>(
     let mut fell = None;
     let mut last = None;
     let mut done = 0;
-    for _ in 0..ticks {
+    for k in 0..ticks {
+        disturbance.before_tick(k as f64 * CONTROL_PERIOD, sim)?;
         let (sensors, truth) = sim
             .tick(controller)
             .with_context(|| format!("scenario {scenario:?} ({mode})"))?;
+        disturbance.after_tick(sim, &truth)?;
         done += 1;
         let reason = fall_reason(&truth, z_nominal, cfg);
         let row = TraceRow::new(&truth, &controller.view(), reason.is_some());
@@ -297,6 +340,7 @@ pub fn run_loop<O: Observer>(
         ticks: done,
         substeps: sim.substeps(),
         metrics: observer.finish(),
+        disturbance: disturbance.finish()?,
     };
     // Summary last: its presence means the files beside it are complete.
     trace.commit()?;
@@ -359,6 +403,31 @@ pub fn load_model(path: &Path, cfg: &Config) -> Result<Model> {
     Ok(model)
 }
 
+/// Loads the model a scenario runs on: the dumbbell sized as configured, the snow's ground,
+/// the stones laid on the floor of `path`.
+pub fn prepare_model(kind: ScenarioKind, path: &Path, cfg: &Config) -> Result<Model> {
+    match kind {
+        ScenarioKind::Stones => {
+            let dir = std::env::temp_dir();
+            let scene = crate::disturbance::stones_scene(path, &cfg.stones, &dir)?;
+            let model = load_model(&scene, cfg);
+            let _ = std::fs::remove_file(&scene);
+            model
+        }
+        ScenarioKind::Snow => {
+            let mut model = load_model(path, cfg)?;
+            crate::disturbance::set_ground(&mut model, &cfg.snow)?;
+            Ok(model)
+        }
+        ScenarioKind::Dumbbell => {
+            let mut model = load_model(path, cfg)?;
+            Dumbbell::configure(&mut model, &cfg.dumbbell)?;
+            Ok(model)
+        }
+        _ => load_model(path, cfg),
+    }
+}
+
 /// `fipm run stand`.
 pub fn run_stand(model: &Model, cfg: &Config, out: &Path) -> Result<Outcome<StandMetrics>> {
     prepare_out_dir(out)?;
@@ -381,7 +450,12 @@ pub fn run_stand(model: &Model, cfg: &Config, out: &Path) -> Result<Outcome<Stan
         z_nominal: z_target,
         steps: false,
     };
-    run_loop(spec, &mut sim, &mut ctl, obs, cfg, out)
+    let actors = Actors {
+        controller: &mut ctl,
+        observer: obs,
+        disturbance: Box::new(Undisturbed),
+    };
+    run_loop(spec, &mut sim, actors, cfg, out)
 }
 
 /// |error| histogram with 0.05 mm bins up to 0.1 m: percentiles in flat memory.
@@ -608,11 +682,22 @@ pub fn run_walk(
         cfg.sim.duration,
     );
     let mut ctl = ctl;
+    let disturbance: Box<dyn Disturbance> = match scenario {
+        ScenarioKind::Dumbbell => Box::new(Dumbbell::new(&sim, &cfg.dumbbell, out)?),
+        ScenarioKind::Push => Box::new(Pulse::new(&sim, &cfg.push)?),
+        ScenarioKind::Kick => Box::new(Pulse::new(&sim, &cfg.kick)?),
+        _ => Box::new(Undisturbed),
+    };
     let spec = RunSpec {
         scenario,
         mode: mode.label(),
         z_nominal: z_target,
         steps: true,
     };
-    run_loop(spec, &mut sim, &mut ctl, obs, cfg, out)
+    let actors = Actors {
+        controller: &mut ctl,
+        observer: obs,
+        disturbance,
+    };
+    run_loop(spec, &mut sim, actors, cfg, out)
 }

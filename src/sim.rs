@@ -133,6 +133,8 @@ pub struct GroundTruth {
 pub struct CoSim<'m> {
     data: Data<'m>,
     ids: RobotIds,
+    /// Which geoms belong to the robot (the rest: floor, stones, dumbbell).
+    robot_geom: Vec<bool>,
     layout: SensorLayout,
     params: RobotParams,
     substeps: usize,
@@ -145,9 +147,23 @@ impl<'m> CoSim<'m> {
         let layout = SensorLayout::resolve(model)?;
         let params = RobotParams::from_model(model)?;
         let substeps = (CONTROL_PERIOD / model.timestep()).round().max(1.0) as usize;
+        let robot_body = |b: usize| {
+            let mut b = b;
+            // Walk up to the child of the world: the robot's root is the trunk.
+            while b != 0 && b != ids.trunk.index() {
+                b = model.body_parentid()[b] as usize;
+            }
+            b == ids.trunk.index()
+        };
+        let robot_geom = model
+            .geom_bodyid()
+            .iter()
+            .map(|&b| robot_body(b as usize))
+            .collect();
         Ok(CoSim {
             data: Data::new(model),
             ids,
+            robot_geom,
             layout,
             params,
             substeps,
@@ -172,6 +188,11 @@ impl<'m> CoSim<'m> {
     /// The simulator state, for scenarios (initial conditions, external forces).
     pub fn data_mut(&mut self) -> &mut Data<'m> {
         &mut self.data
+    }
+
+    /// Whether geom `g` belongs to the robot.
+    pub fn is_robot_geom(&self, g: usize) -> bool {
+        self.robot_geom[g]
     }
 
     /// The simulator state.
@@ -302,7 +323,7 @@ impl<'m> CoSim<'m> {
                 .into_iter()
                 .find(|s| self.ids.legs[s.index()].foot_geom.index() == other)
             else {
-                truth.body_on_floor = true;
+                truth.body_on_floor |= self.robot_geom[other];
                 continue;
             };
             let f = d.contact_force(i);

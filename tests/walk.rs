@@ -47,22 +47,29 @@ fn floats(dir: &Path, file: &str, name: &str) -> Vec<f64> {
         .collect()
 }
 
+fn assert_velocity_integrates_to_displacement(dir: &Path) {
+    let (t, x, vx) = (
+        floats(dir, "trace.csv", "t"),
+        floats(dir, "trace.csv", "x"),
+        floats(dir, "trace.csv", "vx"),
+    );
+    let mut integral = x[0];
+    let mut worst: f64 = 0.0;
+    for i in 1..t.len() {
+        integral += 0.5 * (vx[i] + vx[i - 1]) * (t[i] - t[i - 1]);
+        worst = worst.max((integral - x[i]).abs());
+    }
+    assert!(worst < 0.005, "integral of vx drifts {worst} m from x");
+}
+
 #[test]
-fn short_walk_tracks_and_stops() {
-    // Speed up to 0.3 m/s, walk, stop: 12 s.
-    let p = Profile::new(vec![
-        (0.0, 0.0),
-        (1.0, 0.0),
-        (2.0, 0.3),
-        (7.0, 0.3),
-        (8.0, 0.0),
-    ])
-    .unwrap();
-    let (s, dir) = run("short", Mode::Fipm, p, 12.0);
+fn default_session_meets_the_figure_12_targets() {
+    let p = Profile::paper_session();
+    let (s, dir) = run("session", Mode::Fipm, p.clone(), p.last_change() + 4.0);
     let m = &s.metrics;
     assert!(!s.fell, "fell: {:?}", s.fall_reason);
     assert!(
-        m.height_error_p99 <= 0.006,
+        m.height_error_p99 <= 0.005,
         "height p99 {}",
         m.height_error_p99
     );
@@ -79,56 +86,86 @@ fn short_walk_tracks_and_stops() {
     assert!(m.x_sw_min >= -0.2 && m.x_sw_max <= 0.2);
     let rest = m.rest_after_stop.expect("comes to rest");
     assert!(rest < 3.0, "rest after {rest} s");
-    // Physical consistency: the logged velocity integrates to the logged displacement.
-    let (t, x, vx) = (
-        floats(&dir, "trace.csv", "t"),
-        floats(&dir, "trace.csv", "x"),
-        floats(&dir, "trace.csv", "vx"),
+    assert_velocity_integrates_to_displacement(&dir);
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn another_profile_walks_fast_and_stops() {
+    // Not the default: 0.5 m/s (the top of the range) reached at 0.25 m/s^2, then a stop.
+    let p = Profile::new(vec![
+        (0.0, 0.0),
+        (1.0, 0.0),
+        (3.0, 0.5),
+        (8.0, 0.5),
+        (10.0, 0.0),
+    ])
+    .unwrap();
+    let (s, dir) = run("fast", Mode::Fipm, p, 14.0);
+    let m = &s.metrics;
+    assert!(!s.fell, "fell: {:?}", s.fall_reason);
+    assert!(
+        m.height_error_p99 <= 0.008,
+        "height p99 {}",
+        m.height_error_p99
     );
-    let mut integral = x[0];
-    let mut worst: f64 = 0.0;
-    for i in 1..t.len() {
-        integral += 0.5 * (vx[i] + vx[i - 1]) * (t[i] - t[i - 1]);
-        worst = worst.max((integral - x[i]).abs());
-    }
-    assert!(worst < 0.005, "integral of vx drifts {worst} m from x");
+    assert!(
+        m.pitch_error_max_abs <= 0.1,
+        "pitch {}",
+        m.pitch_error_max_abs
+    );
+    // Measured above the default session's 0.1 m here (see the issue note): a regression
+    // guard, not the target.
+    assert!(
+        m.displacement_error_max <= 0.15,
+        "displacement {}",
+        m.displacement_error_max
+    );
+    assert!(m.x_sw_min >= -0.2 && m.x_sw_max <= 0.2);
+    assert!(m.rest_after_stop.expect("comes to rest") < 3.0);
+    assert_velocity_integrates_to_displacement(&dir);
     std::fs::remove_dir_all(dir).unwrap();
 }
 
 #[test]
 fn a_body_too_fast_gets_its_foot_placed_further_ahead() {
-    // Closed loop: steps taken while the body is faster than desired land further ahead of
-    // the neutral point (foot error: placement minus x_st at touchdown) than steps taken
-    // while it is slower.
-    let p = Profile::new(vec![
-        (0.0, 0.0),
-        (1.0, 0.0),
-        (2.0, 0.3),
-        (6.0, 0.3),
-        (7.0, 0.0),
-    ])
-    .unwrap();
-    let (_, dir) = run("signs", Mode::Fipm, p.clone(), 9.0);
-    let t = floats(&dir, "steps.csv", "t");
-    let v = floats(&dir, "steps.csv", "vx_est");
-    let foot_error = floats(&dir, "steps.csv", "foot_error");
-    let mut fast = Vec::new();
-    let mut slow = Vec::new();
-    for i in 0..t.len() {
-        let err = v[i] - p.at(t[i]);
-        if err > 0.02 {
-            fast.push(foot_error[i]);
-        } else if err < -0.02 {
-            slow.push(foot_error[i]);
-        }
+    // Stepping in place (v_d = 0), pushed forward or backward: the first placement after the
+    // push goes the way the body goes, further than any placement before it.
+    for force in [150.0, -150.0] {
+        let sets = ["sim.duration=3".to_string(), format!("push.force={force}")];
+        let cfg = Config::load(None, &sets).unwrap();
+        let model = scenario::load_model(MODEL.as_ref(), &cfg).unwrap();
+        let dir = out(&format!("push{force}"));
+        scenario::run_walk(
+            &model,
+            &cfg,
+            ScenarioKind::Push,
+            Mode::Fipm,
+            Profile::zero(),
+            &dir,
+        )
+        .unwrap();
+        let t = floats(&dir, "steps.csv", "t");
+        let cmd = floats(&dir, "steps.csv", "x_sw_cmd");
+        let before = (0..t.len())
+            .filter(|&i| t[i] < cfg.push.time)
+            .map(|i| cmd[i].abs())
+            .fold(0.0, f64::max);
+        let after = (0..t.len())
+            .find(|&i| t[i] > cfg.push.time + cfg.push.duration)
+            .expect("a step after the push");
+        assert!(
+            cmd[after] * force > 0.0,
+            "push {force}: placement {} goes against it",
+            cmd[after]
+        );
+        assert!(
+            cmd[after].abs() > before,
+            "push {force}: {} not beyond {before}",
+            cmd[after]
+        );
+        std::fs::remove_dir_all(dir).unwrap();
     }
-    assert!(
-        !fast.is_empty() && !slow.is_empty(),
-        "fast {fast:?} slow {slow:?}"
-    );
-    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-    assert!(mean(&fast) > mean(&slow), "fast {fast:?} slow {slow:?}");
-    std::fs::remove_dir_all(dir).unwrap();
 }
 
 #[test]

@@ -12,7 +12,7 @@
 
 use serde::Serialize;
 
-use crate::config::WalkConfig;
+use crate::config::{Neutral, WalkConfig};
 use crate::kinematics::LegAngles;
 use crate::lipm::orbit_energy;
 use crate::profile::Profile;
@@ -216,6 +216,13 @@ impl Controller for Fipm {
             .clamp(-0.5 * g, g);
 
         let v_des = self.profile.at(t);
+        // The profile's own acceleration, fed forward (eq. 21 before the paper approximates
+        // x'' by the velocity error).
+        let a_des = if self.cfg.accel_feedforward {
+            (self.profile.at(t + CONTROL_PERIOD) - v_des) / CONTROL_PERIOD
+        } else {
+            0.0
+        };
         // The pendulum point is the whole robot's COM, from the joint angles and the model's
         // mass distribution: the paper's eq. 31 treats the legs as massless, but ours carry a
         // quarter of the mass and ignoring them biases every velocity law.
@@ -291,7 +298,7 @@ impl Controller for Fipm {
                     self.cfg.ankle_dt,
                     t_h_servo,
                     x_st,
-                    laws::VelocityTarget { v: v_ref, a: 0.0 },
+                    laws::VelocityTarget { v: v_ref, a: a_des },
                     v,
                 )
                 .clamp(lo, hi)
@@ -321,9 +328,15 @@ impl Controller for Fipm {
         // COM coasting on at v for the rest of the step), and the swing foot's path to it in
         // the stance-ankle frame; the swing leg follows by inverse kinematics (eq. 34-35).
         let remaining = (self.gains.period - tau).max(0.0);
-        let x_td = x_st + v * remaining;
+        let w = crate::lipm::omega(g, z_st);
+        let zmp_now = laws::zmp_of_torque(&plant, t_a, xdd, zdd);
+        let (x_td, v_td) = crate::phase_plane::lipm_step(x_st, v, zmp_now, w, remaining);
+        let neutral = match self.cfg.placement_neutral {
+            Neutral::Mirror => x_td,
+            Neutral::Orbit => laws::orbit_placement(v_td, w, 0.5 * v_des * v_des.abs()),
+        };
         let x_sw_cmd = laws::foot_placement(
-            x_td,
+            neutral,
             self.cfg.placement_kp,
             self.cfg.placement_ki,
             v,

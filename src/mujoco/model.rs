@@ -47,6 +47,8 @@ pub enum ObjKind {
     Actuator,
     /// `mjOBJ_SENSOR`.
     Sensor,
+    /// `mjOBJ_TENDON`.
+    Tendon,
 }
 
 impl ObjKind {
@@ -58,6 +60,7 @@ impl ObjKind {
             ObjKind::Site => sys::mjtObj::SITE,
             ObjKind::Actuator => sys::mjtObj::ACTUATOR,
             ObjKind::Sensor => sys::mjtObj::SENSOR,
+            ObjKind::Tendon => sys::mjtObj::TENDON,
         };
         o as c_int
     }
@@ -71,6 +74,7 @@ impl ObjKind {
             ObjKind::Site => "site",
             ObjKind::Actuator => "actuator",
             ObjKind::Sensor => "sensor",
+            ObjKind::Tendon => "tendon",
         }
     }
 }
@@ -163,6 +167,26 @@ macro_rules! model_arrays {
                 // (see mjmodel.h), it lives as long as the model, and the model is never
                 // written after load, so a shared slice of it is valid for `&self`.
                 unsafe { std::slice::from_raw_parts(m.$name, len) }
+            }
+        )*
+    };
+}
+
+/// Generates `&mut [T]` accessors over model arrays, for adjusting a model before it is shared.
+macro_rules! model_arrays_mut {
+    ($($(#[$doc:meta])* $name:ident => $field:ident : $ty:ty = $count:ident * $width:expr;)*) => {
+        $(
+            $(#[$doc])*
+            pub fn $name(&mut self) -> &mut [$ty] {
+                let m = self.raw();
+                let len = m.$count as usize * $width as usize;
+                let ptr = m.$field;
+                if len == 0 {
+                    return &mut [];
+                }
+                // SAFETY: as for the shared accessors; `&mut self` proves no Data and no other
+                // view of the model exists, so this is the only live reference.
+                unsafe { std::slice::from_raw_parts_mut(ptr, len) }
             }
         )*
     };
@@ -387,6 +411,26 @@ impl Model {
         sensor_adr: c_int = nsensor * 1;
         /// Sensor noise standard deviations.
         sensor_noise: f64 = nsensor * 1;
+    }
+
+    model_arrays_mut! {
+        /// Body masses, kg (mutable).
+        body_mass_mut => body_mass: f64 = nbody * 1;
+        /// Principal inertias, kg m^2 (mutable).
+        body_inertia_mut => body_inertia: f64 = nbody * 3;
+        /// Site positions in their body's frame, m (mutable).
+        site_pos_mut => site_pos: f64 = nsite * 3;
+        /// Tendon length limits, m (mutable).
+        tendon_range_mut => tendon_range: f64 = ntendon * 2;
+        /// Geom friction (sliding, torsional, rolling) (mutable).
+        geom_friction_mut => geom_friction: f64 = ngeom * 3;
+        /// Geom contact solver reference (timeconst, dampratio) (mutable).
+        geom_solref_mut => geom_solref: f64 = ngeom * sys::mjNREF;
+    }
+
+    /// Number of tendons.
+    pub fn ntendon(&self) -> usize {
+        self.raw().ntendon as usize
     }
 
     /// Total mass of all bodies, kg.

@@ -1,0 +1,34 @@
+<!--
+  The anti-disturbance experiment of the paper (Figures 13, 14): the biped of biped.xml and a
+  10 kg dumbbell hung on a 0.85 m rope just in front of it.
+
+  The rope is a spatial tendon with a length limit (0 .. 0.85 m) between the hook and the
+  dumbbell: taut it behaves as a pendulum rod, but unlike a rigid link it goes slack when the
+  dumbbell bounces off the body, as a rope does. The dumbbell moves in the robot's plane
+  (slide x, slide z), so the impact stays planar like the bracketed robot. Its contact with
+  the trunk is ordinary MuJoCo contact (contype 1 / conaffinity 2 meets the robot's 2 / 1).
+
+  Mass, rope length, pull-up angle and release time are scenario parameters ([dumbbell] in
+  the configuration): the scenario rescales this body and places it at the pull-up angle.
+-->
+<mujoco model="fipm_biped_dumbbell">
+  <include file="biped.xml"/>
+  <worldbody>
+    <!-- Hook 0.85 m above the dumbbell's resting point, which is 0.05 m in front of the
+         trunk's front face (x = 0.14) at trunk height. -->
+    <site name="hook" pos="0.25 0 1.69" size="0.02" rgba="0.8 0.8 0.2 1"/>
+    <body name="dumbbell" pos="0.25 0 0.84">
+      <joint name="dumbbell_x" type="slide" axis="1 0 0" limited="false" damping="0" armature="0"/>
+      <joint name="dumbbell_z" type="slide" axis="0 0 1" limited="false" damping="0" armature="0"/>
+      <inertial pos="0 0 0" mass="10" diaginertia="0.02 0.02 0.02"/>
+      <geom name="dumbbell" type="sphere" size="0.06" contype="1" conaffinity="2" rgba="0.7 0.2 0.2 1"/>
+      <site name="dumbbell_eye" pos="0 0 0" size="0.01"/>
+    </body>
+  </worldbody>
+  <tendon>
+    <spatial name="rope" limited="true" range="0 0.85" width="0.004" rgba="0.9 0.9 0.9 1">
+      <site site="hook"/>
+      <site site="dumbbell_eye"/>
+    </spatial>
+  </tendon>
+</mujoco>

@@ -1,0 +1,512 @@
+//! Disturbances of the paper's anti-disturbance tests (Figures 13-15): the dumbbell impact,
+//! force pulses (hand push, foot kick), soft ground (snow) and rough ground (stones).
+//!
+//! A [`Disturbance`] acts on the simulator between control ticks (external forces, holding
+//! the dumbbell until its release) and reports what it did; the controller never sees it.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use serde::{Deserialize, Serialize};
+
+use crate::mujoco::{Id, Model, kind};
+use crate::sim::{CoSim, GroundTruth};
+use crate::trace::CsvFile;
+
+/// Acts on the simulation between ticks.
+pub trait Disturbance {
+    /// Before a tick at time `t`.
+    fn before_tick(&mut self, t: f64, sim: &mut CoSim) -> Result<()>;
+    /// After the tick, with its ground truth.
+    fn after_tick(&mut self, sim: &CoSim, truth: &GroundTruth) -> Result<()>;
+    /// Finishes its files and returns its part of `summary.json`.
+    fn finish(self: Box<Self>) -> Result<serde_json::Value>;
+}
+
+/// No disturbance.
+pub struct Undisturbed;
+
+impl Disturbance for Undisturbed {
+    fn before_tick(&mut self, _t: f64, _sim: &mut CoSim) -> Result<()> {
+        Ok(())
+    }
+    fn after_tick(&mut self, _sim: &CoSim, _truth: &GroundTruth) -> Result<()> {
+        Ok(())
+    }
+    fn finish(self: Box<Self>) -> Result<serde_json::Value> {
+        Ok(serde_json::Value::Null)
+    }
+}
+
+/// How far the body was carried by a disturbance and whether it came back.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Recovery {
+    /// Time of the disturbance (impact, or pulse start), s.
+    pub t: Option<f64>,
+    /// Trunk COM x at that time, m.
+    pub x_at: Option<f64>,
+    /// Largest |x - x_at| afterwards, m.
+    pub excursion: f64,
+    /// Signed x - x_at at that largest excursion, m (negative: carried backward).
+    pub excursion_signed: f64,
+    /// Time after the disturbance from which |x - x_at| stays below 0.05 m, s.
+    pub back_within_5cm_after: Option<f64>,
+    /// |x - x_at| at the end, m.
+    pub final_offset: f64,
+    #[serde(skip)]
+    last_outside: Option<f64>,
+}
+
+impl Recovery {
+    fn start(&mut self, t: f64, x: f64) {
+        if self.t.is_none() {
+            self.t = Some(t);
+            self.x_at = Some(x);
+        }
+    }
+    fn track(&mut self, truth: &GroundTruth) {
+        let (Some(t0), Some(x0)) = (self.t, self.x_at) else {
+            return;
+        };
+        let d = truth.x - x0;
+        if d.abs() > self.excursion {
+            self.excursion = d.abs();
+            self.excursion_signed = d;
+        }
+        if d.abs() >= 0.05 {
+            self.last_outside = Some(truth.t);
+        }
+        self.final_offset = d.abs();
+        self.back_within_5cm_after = Some(self.last_outside.map_or(0.0, |t| t + 0.001 - t0));
+    }
+    fn finish(mut self) -> Self {
+        if self.final_offset >= 0.05 {
+            self.back_within_5cm_after = None;
+        }
+        self
+    }
+}
+
+/// `[dumbbell]`: the pendulum that hits the trunk.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct DumbbellConfig {
+    /// Dumbbell mass, kg.
+    pub mass: f64,
+    /// Rope length, m.
+    pub rope: f64,
+    /// Pull-up angle from the vertical, away from the robot, deg.
+    pub angle_deg: f64,
+    /// Release time, s.
+    pub release_time: f64,
+    /// The experimenter catches the dumbbell this long after its first contact and pulls it
+    /// back up out of the robot's way, so that one impact is measured rather than a series of
+    /// ever weaker ones as the robot walks back into the hanging mass, s (0: never).
+    pub catch_after: f64,
+}
+
+impl Default for DumbbellConfig {
+    fn default() -> Self {
+        DumbbellConfig {
+            mass: 10.0,
+            rope: 0.85,
+            angle_deg: 30.0,
+            release_time: 1.5,
+            catch_after: 0.8,
+        }
+    }
+}
+
+/// One row of `dumbbell.csv`.
+#[derive(Debug, Serialize)]
+struct DumbbellRow {
+    t: f64,
+    x: f64,
+    z: f64,
+    vx: f64,
+    vz: f64,
+    /// Contact force of the dumbbell on the robot, world x, N.
+    fx_on_robot: f64,
+    /// Running integral of `fx_on_robot`, N s.
+    impulse_x: f64,
+}
+
+/// The dumbbell scene's disturbance: holds the dumbbell pulled up, releases it, logs it.
+pub struct Dumbbell {
+    cfg: DumbbellConfig,
+    body: Id<kind::Body>,
+    geom: usize,
+    qadr: [usize; 2],
+    dadr: [usize; 2],
+    held: [f64; 2],
+    csv: CsvFile,
+    impulse: f64,
+    peak_force: f64,
+    first_contact: Option<f64>,
+    impact_speed: Option<f64>,
+    last_vx: f64,
+    caught_at: Option<f64>,
+    first_impulse: Option<f64>,
+    in_contact: bool,
+    recovery: Recovery,
+}
+
+/// `summary.json` section of the dumbbell.
+#[derive(Debug, Serialize)]
+struct DumbbellSummary {
+    config: DumbbellConfig,
+    first_contact_time: Option<f64>,
+    impact_speed: Option<f64>,
+    peak_force_on_robot: f64,
+    /// Impulse of the first contact, N s (world x, on the robot).
+    first_impulse_on_robot_x: Option<f64>,
+    /// Impulse of all contacts, N s.
+    impulse_on_robot_x: f64,
+    caught_at: Option<f64>,
+    recovery: Recovery,
+}
+
+impl Dumbbell {
+    /// Adjusts `model` (models/dumbbell.xml) to the configured mass and rope.
+    pub fn configure(model: &mut Model, cfg: &DumbbellConfig) -> Result<()> {
+        let body: Id<kind::Body> = model.id("dumbbell")?;
+        let hook: Id<kind::Site> = model.id("hook")?;
+        let b = body.index();
+        let scale = cfg.mass / model.body_mass()[b];
+        model.body_mass_mut()[b] = cfg.mass;
+        for i in 0..3 {
+            model.body_inertia_mut()[3 * b + i] *= scale;
+        }
+        let rest_z = model.body_pos()[3 * b + 2];
+        model.site_pos_mut()[3 * hook.index() + 2] = rest_z + cfg.rope;
+        let tendon = find_tendon(model, "rope")?;
+        model.tendon_range_mut()[2 * tendon + 1] = cfg.rope;
+        Ok(())
+    }
+
+    /// The disturbance for a simulation of the configured model, logging into `out`.
+    pub fn new(sim: &CoSim, cfg: &DumbbellConfig, out: &Path) -> Result<Self> {
+        let m = sim.data().model();
+        let body: Id<kind::Body> = m.id("dumbbell")?;
+        let geom: Id<kind::Geom> = m.id("dumbbell")?;
+        let jx: Id<kind::Joint> = m.id("dumbbell_x")?;
+        let jz: Id<kind::Joint> = m.id("dumbbell_z")?;
+        let a = cfg.angle_deg.to_radians();
+        Ok(Dumbbell {
+            cfg: cfg.clone(),
+            body,
+            geom: geom.index(),
+            qadr: [
+                m.jnt_qposadr()[jx.index()] as usize,
+                m.jnt_qposadr()[jz.index()] as usize,
+            ],
+            dadr: [
+                m.jnt_dofadr()[jx.index()] as usize,
+                m.jnt_dofadr()[jz.index()] as usize,
+            ],
+            held: [cfg.rope * a.sin(), cfg.rope * (1.0 - a.cos())],
+            csv: CsvFile::create(out, "dumbbell.csv")?,
+            impulse: 0.0,
+            peak_force: 0.0,
+            first_contact: None,
+            impact_speed: None,
+            last_vx: 0.0,
+            caught_at: None,
+            first_impulse: None,
+            in_contact: false,
+            recovery: Recovery::default(),
+        })
+    }
+}
+
+fn find_tendon(model: &Model, name: &str) -> Result<usize> {
+    (0..model.ntendon())
+        .find(|&i| model.name_of(crate::mujoco::ObjKind::Tendon, i).as_deref() == Some(name))
+        .with_context(|| {
+            format!("model has no tendon named {name:?} (models/dumbbell.xml defines it)")
+        })
+}
+
+impl Disturbance for Dumbbell {
+    fn before_tick(&mut self, t: f64, sim: &mut CoSim) -> Result<()> {
+        let caught = self.cfg.catch_after > 0.0
+            && self
+                .first_contact
+                .is_some_and(|c| t >= c + self.cfg.catch_after);
+        if caught && self.caught_at.is_none() {
+            self.caught_at = Some(t);
+        }
+        if t < self.cfg.release_time || caught {
+            let d = sim.data_mut();
+            d.qpos_mut()[self.qadr[0]] = self.held[0];
+            d.qpos_mut()[self.qadr[1]] = self.held[1];
+            d.qvel_mut()[self.dadr[0]] = 0.0;
+            d.qvel_mut()[self.dadr[1]] = 0.0;
+        }
+        Ok(())
+    }
+
+    fn after_tick(&mut self, sim: &CoSim, truth: &GroundTruth) -> Result<()> {
+        let d = sim.data();
+        let mut fx = 0.0;
+        let mut fz = 0.0;
+        for i in 0..d.ncon() {
+            let c = d.contact(i);
+            let other = match c.geom {
+                [g, o] if g == self.geom => o,
+                [o, g] if g == self.geom => o,
+                _ => continue,
+            };
+            if !sim.is_robot_geom(other) {
+                continue;
+            }
+            let f = d.contact_force(i);
+            // World force on geom2 from geom1; flip when the robot is geom1.
+            let sign = if c.geom[1] == other { 1.0 } else { -1.0 };
+            let world =
+                |k: usize| f[0] * c.frame[k] + f[1] * c.frame[3 + k] + f[2] * c.frame[6 + k];
+            fx += sign * world(0);
+            fz += sign * world(2);
+        }
+        let b = self.body.index();
+        let pos = &d.xipos()[3 * b..3 * b + 3];
+        let vel = d.body_com_velocity(self.body);
+        if fx.abs() > 1.0 && self.first_contact.is_none() {
+            self.first_contact = Some(truth.t);
+            self.impact_speed = Some(self.last_vx.abs());
+            self.recovery.start(truth.t, truth.x);
+        }
+        self.last_vx = vel[3];
+        self.impulse += fx * crate::sim::CONTROL_PERIOD;
+        let touching = fx.abs() > 1.0;
+        if self.in_contact && !touching && self.first_impulse.is_none() {
+            self.first_impulse = Some(self.impulse);
+        }
+        self.in_contact = touching;
+        self.peak_force = self.peak_force.max(fx.hypot(fz));
+        self.recovery.track(truth);
+        self.csv.row(&DumbbellRow {
+            t: truth.t,
+            x: pos[0],
+            z: pos[2],
+            vx: vel[3],
+            vz: vel[5],
+            fx_on_robot: fx,
+            impulse_x: self.impulse,
+        })
+    }
+
+    fn finish(self: Box<Self>) -> Result<serde_json::Value> {
+        let s = *self;
+        s.csv.commit()?;
+        Ok(serde_json::to_value(DumbbellSummary {
+            config: s.cfg,
+            first_contact_time: s.first_contact,
+            impact_speed: s.impact_speed,
+            peak_force_on_robot: s.peak_force,
+            first_impulse_on_robot_x: s.first_impulse,
+            impulse_on_robot_x: s.impulse,
+            caught_at: s.caught_at,
+            recovery: s.recovery.finish(),
+        })?)
+    }
+}
+
+/// `[push]` and `[kick]`: a horizontal force pulse on a body.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct PulseConfig {
+    /// Force along x, N (negative: backward).
+    pub force: f64,
+    /// Duration, s.
+    pub duration: f64,
+    /// Start, s.
+    pub time: f64,
+    /// Body it acts on (its COM): `body`, `calf_L`, ...
+    pub body: String,
+}
+
+impl PulseConfig {
+    /// The hand push of Figure 15(a): 150 N for 0.1 s on the trunk.
+    pub fn push() -> Self {
+        PulseConfig {
+            force: 150.0,
+            duration: 0.1,
+            time: 2.0,
+            body: "body".into(),
+        }
+    }
+    /// The foot kick of Figure 15(b): 100 N for 0.1 s on the left calf.
+    pub fn kick() -> Self {
+        PulseConfig {
+            force: 100.0,
+            duration: 0.1,
+            time: 2.0,
+            body: "calf_L".into(),
+        }
+    }
+}
+
+impl Default for PulseConfig {
+    fn default() -> Self {
+        PulseConfig::push()
+    }
+}
+
+/// A force pulse.
+pub struct Pulse {
+    cfg: PulseConfig,
+    body: usize,
+    recovery: Recovery,
+}
+
+impl Pulse {
+    /// A pulse on the named body of the simulated model.
+    pub fn new(sim: &CoSim, cfg: &PulseConfig) -> Result<Self> {
+        let body: Id<kind::Body> = sim.data().model().id(&cfg.body)?;
+        Ok(Pulse {
+            cfg: cfg.clone(),
+            body: body.index(),
+            recovery: Recovery::default(),
+        })
+    }
+}
+
+impl Disturbance for Pulse {
+    fn before_tick(&mut self, t: f64, sim: &mut CoSim) -> Result<()> {
+        let on = t >= self.cfg.time && t < self.cfg.time + self.cfg.duration;
+        sim.data_mut().xfrc_applied_mut()[6 * self.body] = if on { self.cfg.force } else { 0.0 };
+        Ok(())
+    }
+    fn after_tick(&mut self, _sim: &CoSim, truth: &GroundTruth) -> Result<()> {
+        if truth.t >= self.cfg.time {
+            self.recovery.start(truth.t, truth.x);
+        }
+        self.recovery.track(truth);
+        Ok(())
+    }
+    fn finish(self: Box<Self>) -> Result<serde_json::Value> {
+        let s = *self;
+        Ok(serde_json::json!({ "pulse": s.cfg, "recovery": s.recovery.finish() }))
+    }
+}
+
+/// `[ground]`: the contact properties of the floor (and stones), for snow.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct GroundConfig {
+    /// Sliding friction of the ground.
+    pub friction: f64,
+    /// Contact time constant (MuJoCo solref[0]), s: larger is softer.
+    pub timeconst: f64,
+    /// Contact damping ratio (solref[1]).
+    pub dampratio: f64,
+}
+
+impl GroundConfig {
+    /// Snow: a soft (contact time constant 0.05 s instead of MuJoCo's 0.02 s) and slippery
+    /// (friction 0.3 instead of 1.0) ground.
+    pub fn snow() -> Self {
+        GroundConfig {
+            friction: 0.3,
+            timeconst: 0.05,
+            dampratio: 1.0,
+        }
+    }
+}
+
+impl Default for GroundConfig {
+    fn default() -> Self {
+        GroundConfig {
+            friction: 1.0,
+            timeconst: 0.02,
+            dampratio: 1.0,
+        }
+    }
+}
+
+/// Sets the floor's (and every world geom's) friction and softness.
+pub fn set_ground(model: &mut Model, g: &GroundConfig) -> Result<()> {
+    let floor: Id<kind::Geom> = model.id("floor")?;
+    let bodies = model.geom_bodyid().to_vec();
+    for (geom, &b) in bodies.iter().enumerate() {
+        if b == 0 || geom == floor.index() {
+            model.geom_friction_mut()[3 * geom] = g.friction;
+            model.geom_solref_mut()[2 * geom] = g.timeconst;
+            model.geom_solref_mut()[2 * geom + 1] = g.dampratio;
+        }
+    }
+    Ok(())
+}
+
+/// `[stones]`: fixed stones on the floor.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct StonesConfig {
+    /// Seed of the stone layout.
+    pub seed: f64,
+    /// Highest stone, m.
+    pub max_height: f64,
+    /// Stones per metre of floor.
+    pub density: f64,
+    /// Stretch of floor covered, from x = -from to x = to, m.
+    pub from: f64,
+    /// See `from`.
+    pub to: f64,
+}
+
+impl Default for StonesConfig {
+    fn default() -> Self {
+        StonesConfig {
+            seed: 1.0,
+            max_height: 0.02,
+            density: 12.0,
+            from: 1.0,
+            to: 8.0,
+        }
+    }
+}
+
+/// A small deterministic generator (SplitMix64): same seed, same stones, everywhere.
+struct SplitMix(u64);
+impl SplitMix {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// Writes a scene with the robot of `robot_xml` and stones into `dir`; returns its path.
+/// The stones are flat-topped boxes (2-10 cm long, up to `max_height` high) laid on the
+/// floor, never under the feet at the start.
+pub fn stones_scene(robot_xml: &Path, cfg: &StonesConfig, dir: &Path) -> Result<PathBuf> {
+    let robot = std::fs::canonicalize(robot_xml)
+        .with_context(|| format!("cannot find model {}", robot_xml.display()))?;
+    let mut rng = SplitMix(cfg.seed as u64);
+    let mut geoms = String::new();
+    let n = ((cfg.from + cfg.to) * cfg.density).round() as usize;
+    for i in 0..n {
+        let x = -cfg.from + (cfg.from + cfg.to) * rng.next();
+        let len = 0.02 + 0.08 * rng.next();
+        let h = cfg.max_height * (0.25 + 0.75 * rng.next());
+        if x.abs() < 0.15 {
+            continue;
+        }
+        geoms.push_str(&format!(
+            "    <geom name=\"stone{i}\" type=\"box\" pos=\"{x:.4} 0 {:.4}\" size=\"{:.4} 0.3 {:.4}\" contype=\"1\" conaffinity=\"3\" rgba=\"0.5 0.45 0.4 1\"/>\n",
+            h / 2.0,
+            len / 2.0,
+            h / 2.0
+        ));
+    }
+    let xml = format!(
+        "<mujoco model=\"fipm_biped_stones\">\n  <include file=\"{}\"/>\n  <worldbody>\n{geoms}  </worldbody>\n</mujoco>\n",
+        robot.display()
+    );
+    let path = dir.join(format!("stones-{}.xml", std::process::id()));
+    std::fs::write(&path, xml).with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(path)
+}
