@@ -481,7 +481,7 @@ impl SplitMix {
 
 /// Writes a scene with the robot of `robot_xml` and stones into `dir`; returns its path.
 /// The stones are flat-topped boxes (2-10 cm long, up to `max_height` high) laid on the
-/// floor, never under the feet at the start.
+/// floor, none under the feet where they stand at the start (they would start inside one).
 pub fn stones_scene(robot_xml: &Path, cfg: &StonesConfig, dir: &Path) -> Result<PathBuf> {
     let robot = std::fs::canonicalize(robot_xml)
         .with_context(|| format!("cannot find model {}", robot_xml.display()))?;
@@ -492,7 +492,7 @@ pub fn stones_scene(robot_xml: &Path, cfg: &StonesConfig, dir: &Path) -> Result<
         let x = -cfg.from + (cfg.from + cfg.to) * rng.next();
         let len = 0.02 + 0.08 * rng.next();
         let h = cfg.max_height * (0.25 + 0.75 * rng.next());
-        if x.abs() < 0.15 {
+        if x.abs() < 0.07 + len / 2.0 {
             continue;
         }
         geoms.push_str(&format!(
@@ -502,9 +502,17 @@ pub fn stones_scene(robot_xml: &Path, cfg: &StonesConfig, dir: &Path) -> Result<
             h / 2.0
         ));
     }
+    // MuJoCo 2.2.2 joins even an absolute include path to the including file's folder, so
+    // the robot is named relative to `dir` (through the root).
+    let dir = std::fs::canonicalize(dir)
+        .with_context(|| format!("cannot use folder {}", dir.display()))?;
+    let up = "../".repeat(dir.components().count().saturating_sub(1));
+    let rel = format!(
+        "{up}{}",
+        robot.strip_prefix("/").unwrap_or(&robot).display()
+    );
     let xml = format!(
-        "<mujoco model=\"fipm_biped_stones\">\n  <include file=\"{}\"/>\n  <worldbody>\n{geoms}  </worldbody>\n</mujoco>\n",
-        robot.display()
+        "<mujoco model=\"fipm_biped_stones\">\n  <include file=\"{rel}\"/>\n  <worldbody>\n{geoms}  </worldbody>\n</mujoco>\n"
     );
     let path = dir.join(format!("stones-{}.xml", std::process::id()));
     std::fs::write(&path, xml).with_context(|| format!("cannot write {}", path.display()))?;

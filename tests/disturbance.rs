@@ -1,0 +1,212 @@
+//! The anti-disturbance tests on short runs (Figures 13-15): FIPM targets, IPM comparison.
+
+use std::path::{Path, PathBuf};
+
+use fipm::config::Config;
+use fipm::controller::fipm::Mode;
+use fipm::profile::Profile;
+use fipm::scenario::{self, ScenarioKind, Summary, WalkMetrics};
+
+const PROFILES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/profiles");
+
+fn out(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("fipm-dist-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn run(
+    kind: ScenarioKind,
+    mode: Mode,
+    profile: Profile,
+    sets: &[String],
+    name: &str,
+) -> (Summary<WalkMetrics>, PathBuf) {
+    let cfg = Config::load(None, sets).unwrap();
+    let model = scenario::prepare_model(kind, kind.default_model().as_ref(), &cfg).unwrap();
+    let dir = out(name);
+    let o = scenario::run_walk(&model, &cfg, kind, mode, profile, &dir).unwrap();
+    (o.summary, dir)
+}
+
+fn floats(dir: &Path, file: &str, name: &str) -> Vec<f64> {
+    let mut rd = csv::Reader::from_path(dir.join(file)).unwrap();
+    let idx = rd
+        .headers()
+        .unwrap()
+        .iter()
+        .position(|h| h == name)
+        .unwrap();
+    rd.records()
+        .map(|r| r.unwrap()[idx].parse().unwrap())
+        .collect()
+}
+
+fn recovery(s: &Summary<WalkMetrics>) -> &serde_json::Value {
+    &s.disturbance["recovery"]
+}
+
+fn dumbbell(mode: Mode, extra: &[&str], name: &str) -> (Summary<WalkMetrics>, PathBuf) {
+    let mut sets = vec!["sim.duration=7.5".to_string()];
+    sets.extend(extra.iter().map(|s| s.to_string()));
+    run(ScenarioKind::Dumbbell, mode, Profile::zero(), &sets, name)
+}
+
+#[test]
+fn dumbbell_pushes_the_fipm_back_and_it_returns() {
+    let (s, dir) = dumbbell(Mode::Fipm, &[], "dumbbell");
+    assert!(!s.fell, "{:?}", s.fall_reason);
+    let impact = s.disturbance["first_contact_time"]
+        .as_f64()
+        .expect("the dumbbell hits");
+    let impulse = s.disturbance["first_impulse_on_robot_x"].as_f64().unwrap();
+    assert!(impulse < -5.0, "a real, backward impact: {impulse} N s");
+    // Pushed backward...
+    let (t, x) = (
+        floats(&dir, "trace.csv", "t"),
+        floats(&dir, "trace.csv", "x"),
+    );
+    let x0 = recovery(&s)["x_at"].as_f64().unwrap();
+    let lowest = t
+        .iter()
+        .zip(&x)
+        .filter(|(t, _)| **t > impact && **t < impact + 1.5)
+        .map(|(_, x)| x - x0)
+        .fold(0.0, f64::min);
+    assert!(lowest < -0.02, "carried back only {lowest} m");
+    // ...and back within 0.05 m within 5 s.
+    let back = recovery(&s)["back_within_5cm_after"]
+        .as_f64()
+        .expect("comes back");
+    assert!(back < 5.0, "back after {back} s");
+    // Stance centre of pressure inside the foot: heel and toe at 65 mm, plus 1 mm for a
+    // rolled foot whose edge sits a little ahead of its flat position.
+    assert!(
+        s.metrics.zmp_min >= -0.066 && s.metrics.zmp_max <= 0.066,
+        "{} {}",
+        s.metrics.zmp_min,
+        s.metrics.zmp_max
+    );
+    // Two-foot position error: peaks at the impact, then small again.
+    let (st, fe) = (
+        floats(&dir, "steps.csv", "t"),
+        floats(&dir, "steps.csv", "foot_error"),
+    );
+    let peak = st
+        .iter()
+        .zip(&fe)
+        .filter(|(t, _)| **t > impact && **t < impact + 1.5)
+        .map(|(_, e)| e.abs())
+        .fold(0.0, f64::max);
+    let late = st
+        .iter()
+        .zip(&fe)
+        .filter(|(t, _)| **t > impact + 3.5)
+        .map(|(_, e)| e.abs())
+        .fold(0.0, f64::max);
+    assert!(peak > 0.05 && peak < 0.2, "peak two-foot error {peak}");
+    assert!(late < 0.03, "late two-foot error {late}");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn dumbbell_variations_hold() {
+    for (i, extra) in [
+        ["dumbbell.angle_deg=20"],
+        ["dumbbell.angle_deg=40"],
+        ["dumbbell.mass=5"],
+        ["dumbbell.mass=12"],
+    ]
+    .iter()
+    .enumerate()
+    {
+        let (s, dir) = dumbbell(Mode::Fipm, extra, &format!("var{i}"));
+        assert!(!s.fell, "{extra:?}: {:?}", s.fall_reason);
+        let back = recovery(&s)["back_within_5cm_after"].as_f64();
+        assert!(
+            back.is_some_and(|b| b < 5.0),
+            "{extra:?}: back after {back:?}"
+        );
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+}
+
+#[test]
+fn the_ipm_is_carried_further_by_the_same_dumbbell() {
+    let (f, fd) = dumbbell(Mode::Fipm, &[], "cmp-fipm");
+    let (i, id) = dumbbell(Mode::Ipm, &[], "cmp-ipm");
+    let ex = |s: &Summary<WalkMetrics>| recovery(s)["excursion"].as_f64().unwrap();
+    assert!(
+        i.fell || ex(&i) > ex(&f),
+        "IPM {} vs FIPM {}",
+        ex(&i),
+        ex(&f)
+    );
+    std::fs::remove_dir_all(fd).unwrap();
+    std::fs::remove_dir_all(id).unwrap();
+}
+
+#[test]
+fn pushes_of_150_n_forward_and_backward_at_three_phases() {
+    // The robot steps at 2.5 Hz with touchdowns near 0.4 s multiples: early, middle and late
+    // stance of the step that starts at 2.0 s.
+    for force in [150.0, -150.0] {
+        for time in [2.03, 2.17, 2.32] {
+            let sets = [
+                "sim.duration=8".to_string(),
+                format!("push.force={force}"),
+                format!("push.time={time}"),
+            ];
+            let (s, dir) = run(
+                ScenarioKind::Push,
+                Mode::Fipm,
+                Profile::zero(),
+                &sets,
+                &format!("push{force}-{time}"),
+            );
+            assert!(!s.fell, "{force} N at {time} s: {:?}", s.fall_reason);
+            assert!(
+                s.metrics.final_speed < 0.03,
+                "{force} N at {time} s: still moving {}",
+                s.metrics.final_speed
+            );
+            std::fs::remove_dir_all(dir).unwrap();
+        }
+    }
+}
+
+#[test]
+fn a_kick_on_the_calf_is_no_fall() {
+    let (s, dir) = run(
+        ScenarioKind::Kick,
+        Mode::Fipm,
+        Profile::zero(),
+        &["sim.duration=5".into()],
+        "kick",
+    );
+    assert!(!s.fell, "{:?}", s.fall_reason);
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn snow_and_stones_twenty_seconds_stepping_and_walking() {
+    let onto = Profile::from_csv(format!("{PROFILES}/onto-stones-then-step.csv").as_ref()).unwrap();
+    let walk = Profile::from_csv(format!("{PROFILES}/walk-0.3.csv").as_ref()).unwrap();
+    for kind in [ScenarioKind::Snow, ScenarioKind::Stones] {
+        for (name, p, dur) in [("step", onto.clone(), 25.0), ("walk", walk.clone(), 22.0)] {
+            let (s, dir) = run(
+                kind,
+                Mode::Fipm,
+                p,
+                &[format!("sim.duration={dur}")],
+                &format!("{kind:?}-{name}"),
+            );
+            assert!(
+                !s.fell,
+                "{kind:?} {name}: {:?} at {:?}",
+                s.fall_reason, s.fall_time
+            );
+            std::fs::remove_dir_all(dir).unwrap();
+        }
+    }
+}
