@@ -28,18 +28,20 @@ def main():
         sys.exit(__doc__)
     results = sys.argv[1]
     runs = sorted(d for d in os.listdir(results) if os.path.exists(os.path.join(results, d, "summary.json")))
-    print("| run | mode | fell (t) | steps | height p99 (m) | pitch max (rad) | vel. err rms (m/s) | displ. err max (m) | ZMP min..max (m) | x_sw min..max (m) | rest after stop (s) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print("| run | mode | fell (t) | steps | height p99 (m) | pitch max (rad) | vel. err rms (m/s) | displ. err max (m) | ZMP min..max (m) | x_sw min..max (m) | rest after stop (s) | excursion (m) | back within 5 cm after (s) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for run in runs:
         s = load(os.path.join(results, run, "summary.json"))
         m = s.get("metrics")
         if not isinstance(m, dict) or "steps" not in m:
             continue
         fell = f"yes ({s['fall_time']:.2f} s)" if s["fell"] else "no"
+        rec = (s.get("disturbance") or {}).get("recovery") or {}
         print(
             f"| {run} | {s['mode']} | {fell} | {m['steps']} | {fmt(m['height_error_p99'])} | {fmt(m['pitch_error_max_abs'])} "
             f"| {fmt(m['velocity_error_rms'])} | {fmt(m['displacement_error_max'])} | {fmt(m['zmp_min'])}..{fmt(m['zmp_max'])} "
-            f"| {fmt(m['x_sw_min'])}..{fmt(m['x_sw_max'])} | {fmt(m['rest_after_stop'])} |"
+            f"| {fmt(m['x_sw_min'])}..{fmt(m['x_sw_max'])} | {fmt(m['rest_after_stop'])} "
+            f"| {fmt(rec.get('excursion'))} | {fmt(rec.get('back_within_5cm_after'))} |"
         )
     phase = os.path.join(results, "phase", "summary.json")
     if os.path.exists(phase):

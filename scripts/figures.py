@@ -168,6 +168,100 @@ def figure12(results, out_dir, mode):
     save(fig, out_dir, f"fig12_walk_{mode}")
 
 
+def figure14(results, out_dir, mode):
+    base = os.path.join(results, f"dumbbell-{mode}")
+    if not os.path.exists(os.path.join(base, "trace.csv")):
+        print(f"figures: skip Figure 14 {mode} ({base} missing)")
+        return
+    d = read_csv(os.path.join(base, "trace.csv"))
+    st = read_csv(os.path.join(base, "steps.csv"))
+    db = read_csv(os.path.join(base, "dumbbell.csv"))
+    t = floats(d["t"])
+    x0 = float(d["x"][0])
+    tdb = floats(db["t"])
+    fx = floats(db["fx_on_robot"])
+    impact = next((tt for tt, f in zip(tdb, fx) if abs(f) > 1.0), None)
+    fig, ax = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
+    ax[0].plot(t, [0.0] * len(t), **DESIRED, label="desired")
+    ax[0].plot(t, [float(v) - x0 for v in d["x"]], **ACTUAL, label="actual")
+    ax[0].set_ylabel("(a) distance (m)")
+    ax[1].plot(t, floats(d["vx_des"]), **DESIRED, label="v_d")
+    ax[1].plot(t, floats(d["vx"]), **ACTUAL, label="actual")
+    ax[1].set_ylabel("(b) velocity (m/s)")
+    zmp = [float(v) * 1000 for v in d["zmp"]]
+    ax[2].plot(t, zmp, color="tab:blue", linewidth=0.6, label="stance CoP (contact forces)")
+    ax[2].plot(t, [float(v) * 1000 for v in d["zmp_cmd"]], color="tab:green", linewidth=0.6, label="commanded (eq. 9)")
+    for edge in (-65, 65):
+        ax[2].axhline(edge, color="k", linewidth=0.6, linestyle=":")
+    ax[2].set_ylabel("(c) stance ZMP (mm)")
+    if st:
+        ax[3].plot(floats(st["t"]), [float(v) * 1000 for v in st["foot_error"]], "o", color="tab:blue", markersize=4, label="at touchdown")
+    ax[3].axhline(0, color="k", linewidth=0.5)
+    ax[3].set_ylabel("(d) two-foot error (mm)")
+    ax[3].set_xlabel("t (s)")
+    for a in ax:
+        if impact is not None:
+            a.axvline(impact, color="tab:red", linewidth=0.8, alpha=0.6)
+        a.legend(loc="upper right", fontsize=7)
+        a.grid(alpha=0.3)
+    fig.suptitle(f"Figure 14: dumbbell impact while stepping in place, {mode.upper()} (red line: impact)")
+    fig.tight_layout()
+    save(fig, out_dir, f"fig14_dumbbell_{mode}")
+
+
+def figure13(results, out_dir):
+    base = os.path.join(results, "dumbbell-fipm")
+    info_path = os.path.join(results, "info.json")
+    if not (os.path.exists(os.path.join(base, "trace.csv")) and os.path.exists(info_path)):
+        print("figures: skip Figure 13 (dumbbell-fipm or info.json missing)")
+        return
+    with open(info_path) as f:
+        robot = __import__("json").load(f)["robot"]
+    with open(os.path.join(base, "summary.json")) as f:
+        summary = __import__("json").load(f)
+    d = read_csv(os.path.join(base, "trace.csv"))
+    db = read_csv(os.path.join(base, "dumbbell.csv"))
+    release = summary["disturbance"]["config"]["release_time"]
+    rope = summary["disturbance"]["config"]["rope"]
+    t = floats(d["t"])
+    frames = [release + 2.0 * k / 7 for k in range(8)]
+    lt, lc, lh, H = robot["l_t"], robot["l_c"], robot["l_h"], robot["foot_height"]
+    heel, toe = robot["heel"], robot["toe"]
+    fig, axes = plt.subplots(1, len(frames), figsize=(16, 3.6), sharey=True)
+    hook = None
+    for ax, tf in zip(axes, frames):
+        i = min(range(len(t)), key=lambda k: abs(t[k] - tf))
+        hx, hz, p = float(d["hip_x"][i]), float(d["hip_z"][i]), float(d["pitch"][i])
+        top = (hx + 0.47 * math.sin(p), hz + 0.47 * math.cos(p))
+        ax.plot([hx, top[0]], [hz, top[1]], color="tab:blue", linewidth=5, solid_capstyle="round")
+        for side, color in (("l", "0.2"), ("r", "0.55")):
+            qh, qk, qa = (float(d[f"q_{j}_{side}"][i]) for j in ("hip", "knee", "ankle"))
+            a_t, a_c = p + qh, p + qh + qk
+            knee = (hx - lt * math.sin(a_t), hz - lt * math.cos(a_t))
+            ankle = (knee[0] - lc * math.sin(a_c), knee[1] - lc * math.cos(a_c))
+            a_f = a_c + qa
+            sole = (ankle[0] - H * math.sin(a_f), ankle[1] - H * math.cos(a_f))
+            h = (sole[0] + heel * math.cos(a_f), sole[1] - heel * math.sin(a_f))
+            to = (sole[0] + toe * math.cos(a_f), sole[1] - toe * math.sin(a_f))
+            ax.plot([hx, knee[0], ankle[0]], [hz, knee[1], ankle[1]], color=color, linewidth=2.5)
+            ax.plot([ankle[0], h[0], to[0], ankle[0]], [ankle[1], h[1], to[1], ankle[1]], color=color, linewidth=1.5)
+        j = min(range(len(db["t"])), key=lambda k: abs(float(db["t"][k]) - tf))
+        bx, bz = float(db["x"][j]), float(db["z"][j])
+        if hook is None:
+            hook = (float(db["x"][0]) - rope * math.sin(math.radians(summary["disturbance"]["config"]["angle_deg"])), None)
+        ax.add_patch(plt.Circle((bx, bz), 0.06, color="tab:red"))
+        ax.plot([hook[0], bx], [bz + math.sqrt(max(rope * rope - (bx - hook[0]) ** 2, 0)), bz], color="0.6", linewidth=0.8)
+        ax.axhline(0, color="k", linewidth=1)
+        ax.set_xlim(-0.45, 0.75)
+        ax.set_ylim(-0.02, 1.75)
+        ax.set_aspect("equal")
+        ax.set_title(f"t = {tf:.2f} s", fontsize=9)
+        ax.set_xticks([])
+    axes[0].set_ylabel("z (m)")
+    fig.suptitle("Figure 13: time-lapse of the first 2 s after the dumbbell's release (FIPM), from trace.csv and dumbbell.csv")
+    save(fig, out_dir, "fig13_dumbbell_timelapse")
+
+
 def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
@@ -179,6 +273,8 @@ def main():
     figure7(results, out_dir)
     for mode in ("fipm", "ipm"):
         figure12(results, out_dir, mode)
+        figure14(results, out_dir, mode)
+    figure13(results, out_dir)
 
 
 if __name__ == "__main__":
