@@ -5,6 +5,7 @@
 //! stderr, keep warnings for whoever asks, and on a fatal error remove the output files that
 //! are still being written before exiting.
 
+use std::cell::RefCell;
 use std::ffi::{CStr, c_char};
 use std::path::PathBuf;
 use std::sync::{Mutex, Once};
@@ -12,9 +13,13 @@ use std::sync::{Mutex, Once};
 use mujoco_rs_sys as sys;
 
 static INSTALL: Once = Once::new();
-static WARNINGS: Mutex<Vec<String>> = Mutex::new(Vec::new());
 static PARTIAL_FILES: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
+thread_local! {
+    // MuJoCo calls the warning handler on the thread that raised the warning, so a load on
+    // one thread never collects the runtime warnings of a simulation on another.
+    static WARNINGS: RefCell<Vec<String>> = const { RefCell::new(Vec::new()) };
+}
 /// Most warnings kept between two [`take_warnings`] calls; a diverging loop must not grow
 /// memory without bound.
 const MAX_WARNINGS: usize = 64;
@@ -34,9 +39,9 @@ pub fn install() {
     });
 }
 
-/// Warnings raised since the last call, oldest first.
+/// Warnings raised on this thread since the last call, oldest first.
 pub fn take_warnings() -> Vec<String> {
-    std::mem::take(&mut *WARNINGS.lock().unwrap_or_else(|e| e.into_inner()))
+    WARNINGS.with(|w| std::mem::take(&mut *w.borrow_mut()))
 }
 
 /// Registers a file being written, to be deleted if MuJoCo aborts the process.
@@ -67,10 +72,12 @@ fn message(msg: *const c_char) -> String {
 
 extern "C" fn on_warning(msg: *const c_char) {
     let text = message(msg);
-    let mut w = WARNINGS.lock().unwrap_or_else(|e| e.into_inner());
-    if w.len() < MAX_WARNINGS {
-        w.push(text);
-    }
+    WARNINGS.with(|w| {
+        let mut w = w.borrow_mut();
+        if w.len() < MAX_WARNINGS {
+            w.push(text);
+        }
+    });
 }
 
 extern "C" fn on_error(msg: *const c_char) {
