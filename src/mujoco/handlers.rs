@@ -72,7 +72,8 @@ fn message(msg: *const c_char) -> String {
 
 extern "C" fn on_warning(msg: *const c_char) {
     let text = message(msg);
-    WARNINGS.with(|w| {
+    // try_with: never panic inside a C callback, even during thread teardown.
+    let _ = WARNINGS.try_with(|w| {
         let mut w = w.borrow_mut();
         if w.len() < MAX_WARNINGS {
             w.push(text);
