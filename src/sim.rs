@@ -88,6 +88,24 @@ pub struct StepEvent {
     pub vx_est: f64,
 }
 
+impl ControllerView {
+    /// Nothing estimated or commanded yet.
+    pub fn initial(support: Support) -> Self {
+        ControllerView {
+            x_st: 0.0,
+            z_st: 0.0,
+            pitch: 0.0,
+            vx: 0.0,
+            vx_des: 0.0,
+            support,
+            zmp_cmd: 0.0,
+            energy: 0.0,
+            t_hip: 0.0,
+            t_ankle: 0.0,
+        }
+    }
+}
+
 /// A controller stepping at [`CONTROL_PERIOD`].
 pub trait Controller {
     /// One control tick: sensors in, joint torques out.

@@ -1,46 +1,15 @@
 //! The anti-disturbance tests on short runs (Figures 13-15): FIPM targets, IPM comparison.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use fipm::config::Config;
 use fipm::controller::fipm::Mode;
 use fipm::profile::Profile;
-use fipm::scenario::{self, ScenarioKind, Summary, WalkMetrics};
+use fipm::scenario::{ScenarioKind, Summary, WalkMetrics};
 
 const PROFILES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/profiles");
 
-fn out(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("fipm-dist-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
-fn run(
-    kind: ScenarioKind,
-    mode: Mode,
-    profile: Profile,
-    sets: &[String],
-    name: &str,
-) -> (Summary<WalkMetrics>, PathBuf) {
-    let cfg = Config::load(None, sets).unwrap();
-    let model = scenario::prepare_model(kind, kind.default_model().as_ref(), &cfg).unwrap();
-    let dir = out(name);
-    let o = scenario::run_walk(&model, &cfg, kind, mode, profile, &dir).unwrap();
-    (o.summary, dir)
-}
-
-fn floats(dir: &Path, file: &str, name: &str) -> Vec<f64> {
-    let mut rd = csv::Reader::from_path(dir.join(file)).unwrap();
-    let idx = rd
-        .headers()
-        .unwrap()
-        .iter()
-        .position(|h| h == name)
-        .unwrap();
-    rd.records()
-        .map(|r| r.unwrap()[idx].parse().unwrap())
-        .collect()
-}
+mod common;
+use common::{floats, run};
 
 fn recovery(s: &Summary<WalkMetrics>) -> &serde_json::Value {
     &s.disturbance["recovery"]

@@ -8,43 +8,22 @@ use fipm::controller::fipm::Mode;
 use fipm::profile::Profile;
 use fipm::scenario::{self, ScenarioKind};
 
-const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/biped.xml");
+mod common;
+use common::floats;
 
-fn out(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("fipm-walk-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
-fn run(
+fn walk(
     name: &str,
     mode: Mode,
     profile: Profile,
     duration: f64,
 ) -> (scenario::Summary<scenario::WalkMetrics>, PathBuf) {
-    let cfg = Config::load(None, &[format!("sim.duration={duration}")]).unwrap();
-    let model = scenario::load_model(MODEL.as_ref(), &cfg).unwrap();
-    let dir = out(name);
-    let o = scenario::run_walk(&model, &cfg, ScenarioKind::Walk, mode, profile, &dir).unwrap();
-    (o.summary, dir)
-}
-
-fn column(dir: &Path, file: &str, name: &str) -> Vec<String> {
-    let mut rd = csv::Reader::from_path(dir.join(file)).unwrap();
-    let idx = rd
-        .headers()
-        .unwrap()
-        .iter()
-        .position(|h| h == name)
-        .unwrap();
-    rd.records().map(|r| r.unwrap()[idx].to_string()).collect()
-}
-
-fn floats(dir: &Path, file: &str, name: &str) -> Vec<f64> {
-    column(dir, file, name)
-        .iter()
-        .map(|s| s.parse().unwrap())
-        .collect()
+    common::run(
+        ScenarioKind::Walk,
+        mode,
+        profile,
+        &[format!("sim.duration={duration}")],
+        name,
+    )
 }
 
 fn assert_velocity_integrates_to_displacement(dir: &Path) {
@@ -65,7 +44,7 @@ fn assert_velocity_integrates_to_displacement(dir: &Path) {
 #[test]
 fn default_session_meets_the_figure_12_targets() {
     let p = Profile::paper_session();
-    let (s, dir) = run("session", Mode::Fipm, p.clone(), p.last_change() + 4.0);
+    let (s, dir) = walk("session", Mode::Fipm, p.clone(), p.last_change() + 4.0);
     let m = &s.metrics;
     assert!(!s.fell, "fell: {:?}", s.fall_reason);
     assert!(
@@ -101,7 +80,7 @@ fn another_profile_walks_fast_and_stops() {
         (10.0, 0.0),
     ])
     .unwrap();
-    let (s, dir) = run("fast", Mode::Fipm, p, 14.0);
+    let (s, dir) = walk("fast", Mode::Fipm, p, 14.0);
     let m = &s.metrics;
     assert!(!s.fell, "fell: {:?}", s.fall_reason);
     assert!(
@@ -134,17 +113,13 @@ fn a_body_too_fast_gets_its_foot_placed_further_ahead() {
     for force in [150.0, -150.0] {
         let sets = ["sim.duration=3".to_string(), format!("push.force={force}")];
         let cfg = Config::load(None, &sets).unwrap();
-        let model = scenario::load_model(MODEL.as_ref(), &cfg).unwrap();
-        let dir = out(&format!("push{force}"));
-        scenario::run_walk(
-            &model,
-            &cfg,
+        let (_, dir) = common::run(
             ScenarioKind::Push,
             Mode::Fipm,
             Profile::zero(),
-            &dir,
-        )
-        .unwrap();
+            &sets,
+            &format!("push{force}"),
+        );
         let t = floats(&dir, "steps.csv", "t");
         let cmd = floats(&dir, "steps.csv", "x_sw_cmd");
         let before = (0..t.len())
@@ -170,7 +145,7 @@ fn a_body_too_fast_gets_its_foot_placed_further_ahead() {
 
 #[test]
 fn ipm_mode_never_commands_stance_ankle_torque() {
-    let (s, dir) = run("ipm", Mode::Ipm, Profile::zero(), 3.0);
+    let (s, dir) = walk("ipm", Mode::Ipm, Profile::zero(), 3.0);
     assert_eq!(s.mode, "ipm");
     let t_ankle = floats(&dir, "trace.csv", "t_ankle");
     assert!(t_ankle.iter().all(|&t| t == 0.0));
@@ -179,7 +154,7 @@ fn ipm_mode_never_commands_stance_ankle_torque() {
 
 #[test]
 fn fipm_ankle_keeps_the_commanded_zmp_inside_the_foot() {
-    let (s, dir) = run("zmp", Mode::Fipm, Profile::zero(), 4.0);
+    let (s, dir) = walk("zmp", Mode::Fipm, Profile::zero(), 4.0);
     let [lo, hi] = s.metrics.zmp_limits;
     for z in floats(&dir, "trace.csv", "zmp_cmd") {
         assert!(

@@ -7,8 +7,7 @@ use crate::sim::CONTROL_PERIOD;
 /// gets from a displacement sensor.
 #[derive(Debug, Clone, Copy)]
 pub struct FilteredDerivative {
-    /// Filter coefficient per tick, in (0, 1].
-    alpha: f64,
+    filter: LowPass,
     last: Option<f64>,
     rate: f64,
 }
@@ -16,9 +15,8 @@ pub struct FilteredDerivative {
 impl FilteredDerivative {
     /// A filter with the given cut-off frequency, Hz, at the control rate.
     pub fn new(cutoff_hz: f64) -> Self {
-        let tau = 1.0 / (2.0 * std::f64::consts::PI * cutoff_hz);
         FilteredDerivative {
-            alpha: CONTROL_PERIOD / (tau + CONTROL_PERIOD),
+            filter: LowPass::starting_at(cutoff_hz, 0.0),
             last: None,
             rate: 0.0,
         }
@@ -27,8 +25,7 @@ impl FilteredDerivative {
     /// Feeds one sample; returns the filtered rate (0 on the first sample).
     pub fn update(&mut self, value: f64) -> f64 {
         if let Some(last) = self.last {
-            let raw = (value - last) / CONTROL_PERIOD;
-            self.rate += self.alpha * (raw - self.rate);
+            self.rate = self.filter.update((value - last) / CONTROL_PERIOD);
         }
         self.last = Some(value);
         self.rate
@@ -85,12 +82,20 @@ pub struct LowPass {
 }
 
 impl LowPass {
-    /// A filter with the given cut-off, Hz.
+    /// A filter with the given cut-off, Hz, that starts at its first sample.
     pub fn new(cutoff_hz: f64) -> Self {
         let tau = 1.0 / (2.0 * std::f64::consts::PI * cutoff_hz);
         LowPass {
             alpha: CONTROL_PERIOD / (tau + CONTROL_PERIOD),
             value: None,
+        }
+    }
+
+    /// A filter with the given cut-off, Hz, whose state starts at `value`.
+    pub fn starting_at(cutoff_hz: f64, value: f64) -> Self {
+        LowPass {
+            value: Some(value),
+            ..LowPass::new(cutoff_hz)
         }
     }
 

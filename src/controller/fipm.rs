@@ -129,18 +129,7 @@ impl Fipm {
             last_x_sw_cmd: 0.0,
             event: None,
             joints_pitch: 0.0,
-            view: ControllerView {
-                x_st: 0.0,
-                z_st: 0.0,
-                pitch: 0.0,
-                vx: 0.0,
-                vx_des: 0.0,
-                support: Support::Single(Side::L),
-                zmp_cmd: 0.0,
-                energy: 0.0,
-                t_hip: 0.0,
-                t_ankle: 0.0,
-            },
+            view: ControllerView::initial(Support::Single(Side::L)),
             started: false,
         }
     }

@@ -35,18 +35,7 @@ impl Stand {
             gains,
             target,
             integral: [0.0; NJ],
-            view: ControllerView {
-                x_st: 0.0,
-                z_st: 0.0,
-                pitch: 0.0,
-                vx: 0.0,
-                vx_des: 0.0,
-                support: Support::Double,
-                zmp_cmd: 0.0,
-                energy: 0.0,
-                t_hip: 0.0,
-                t_ankle: 0.0,
-            },
+            view: ControllerView::initial(Support::Double),
         })
     }
 
