@@ -129,7 +129,50 @@ def figure7(results, out_dir, z0=0.7):
         "pushes A, F, O: dot before, triangle after; squares: touchdowns; grey: E = 0.1, 0.05, 0.03, 0.003, 0, -0.003",
         fontsize=10,
     )
+    fig.subplots_adjust(top=0.84)
     save(fig, out_dir, "fig7_ipm_vs_fipm")
+
+
+def figure7_mujoco(results, out_dir, z0=0.7):
+    path = os.path.join(results, "phase", "mujoco.csv")
+    if not os.path.exists(path):
+        print(f"figures: skip Figure 7 MuJoCo overlay ({path} missing)")
+        return
+    d = read_csv(path)
+    colors = {"A": "tab:red", "F": "tab:green", "O": "tab:purple"}
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5), sharey=True)
+    for ax, model, title in zip(axes, ["ipm", "fipm"], ["(c) IPM", "(d) FIPM"]):
+        iso_curves(ax, [0.1, 0.05, 0.03, 0.003, 0.0, -0.003], z0, (-0.35, 0.35), label=False, color="0.8", linewidth=0.6)
+        for push, color in colors.items():
+            for source, style in (("mujoco", "-"), ("reduced", "--")):
+                idx = [i for i in range(len(d["t"])) if d["model"][i] == model and d["push"][i] == push and d["source"][i] == source]
+                # Break at touchdowns, where the state jumps to the new ankle.
+                seg_x, seg_v = [], []
+                for i in idx:
+                    if d["event"][i] == "TD" and seg_x:
+                        ax.plot(seg_x, seg_v, style, color=color, linewidth=0.9)
+                        seg_x, seg_v = [], []
+                    seg_x.append(float(d["x"][i]))
+                    seg_v.append(float(d["xdot"][i]))
+                if seg_x:
+                    ax.plot(seg_x, seg_v, style, color=color, linewidth=0.9, label=f"{push} {source}")
+                if idx and source == "mujoco":
+                    ax.plot(float(d["x"][idx[0]]), float(d["xdot"][idx[0]]), "o", color=color, markersize=4)
+        ax.axhline(0, color="k", linewidth=0.5)
+        ax.axvline(0, color="k", linewidth=0.5)
+        ax.set_xlim(-0.35, 0.35)
+        ax.set_ylim(-0.8, 0.8)
+        ax.set_xlabel("x_st: COM relative to the stance ankle (m)")
+        ax.set_title(title)
+        ax.legend(fontsize=7, loc="lower right")
+    axes[0].set_ylabel("xdot_st (m/s)")
+    fig.suptitle(
+        "Figure 7 beyond the paper: the whole robot in MuJoCo (solid, the controller's view) pushed by A, F, O while\n"
+        "stepping in place, and the reduced model's prediction from the same state (dashed); dots: state after the push",
+        fontsize=10,
+    )
+    fig.subplots_adjust(top=0.84)
+    save(fig, out_dir, "fig7_mujoco_vs_reduced")
 
 
 def figure12(results, out_dir, mode):
@@ -271,6 +314,7 @@ def main():
     os.makedirs(out_dir, exist_ok=True)
     figure6(out_dir)
     figure7(results, out_dir)
+    figure7_mujoco(results, out_dir)
     for mode in ("fipm", "ipm"):
         figure12(results, out_dir, mode)
         figure14(results, out_dir, mode)

@@ -12,7 +12,7 @@ $fipm info > results/info.txt
 $fipm info --json > results/info.json
 $fipm bench > results/bench.txt
 $fipm run stand --out results/stand --duration 10
-$fipm phase-plane --out results/phase > results/phase-report.txt
+$fipm phase-plane --out results/phase --mujoco > results/phase-report.txt
 for mode in fipm ipm; do
   $fipm run walk --mode "$mode" --out "results/walk-$mode"
   $fipm run step --mode "$mode" --out "results/step-$mode" --duration 20

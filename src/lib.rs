@@ -15,6 +15,7 @@ pub mod info;
 pub mod kinematics;
 pub mod lipm;
 pub mod mujoco;
+pub mod phase_compare;
 pub mod phase_plane;
 pub mod profile;
 pub mod robot;

@@ -71,6 +71,10 @@ enum Command {
         /// Output folder (created if missing).
         #[arg(long)]
         out: PathBuf,
+        /// Also push the whole robot in MuJoCo with the same velocity changes while it steps
+        /// in place, and compare (DIR/mujoco.csv, DIR/mujoco-summary.json).
+        #[arg(long)]
+        mujoco: bool,
         #[command(flatten)]
         common: Common,
     },
@@ -151,7 +155,11 @@ fn run(cli: Cli) -> Result<()> {
                 }
             }
         }
-        Command::PhasePlane { out, common } => {
+        Command::PhasePlane {
+            out,
+            mujoco,
+            common,
+        } => {
             let cfg = load_config(&common, None)?;
             let path = common.model.clone().unwrap_or_else(|| DEFAULT_MODEL.into());
             let model = scenario::load_model(&path, &cfg)?;
@@ -170,6 +178,21 @@ fn run(cli: Cli) -> Result<()> {
                         r.steps,
                         r.excursion,
                         r.settled
+                    );
+                }
+            }
+            if mujoco {
+                for c in fipm::phase_compare::run(&model, &cfg, &robot, &out)? {
+                    println!(
+                        "MuJoCo {} {:4}: E after {:.4}, excursion robot {:.3} m / reduced {:.3} m, steps {} / {}, fell {}",
+                        c.push,
+                        c.model,
+                        c.energy_after,
+                        c.excursion[0],
+                        c.excursion[1],
+                        c.steps[0],
+                        c.steps[1],
+                        c.fell
                     );
                 }
             }

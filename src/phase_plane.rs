@@ -190,6 +190,128 @@ pub fn ankle_alone_recovers(
     v.abs() < 1e-3 && x > laws_.heel && x < laws_.toe
 }
 
+/// The reduced model's state: COM relative to the stance ankle, the ankle in the world, and
+/// the swing in progress.
+#[derive(Debug, Clone, Copy)]
+pub struct Reduced {
+    /// COM relative to the stance ankle, m.
+    pub x: f64,
+    /// Velocity, m/s.
+    pub v: f64,
+    /// Stance ankle, world, m.
+    pub ankle: f64,
+    /// Stance foot is the left one.
+    pub stance_left: bool,
+    swing_clock: Option<f64>,
+}
+
+impl Reduced {
+    /// At (x, v) over an ankle at `ankle`, no swing under way.
+    pub fn new(x: f64, v: f64, ankle: f64) -> Self {
+        Reduced {
+            x,
+            v,
+            ankle,
+            stance_left: true,
+            swing_clock: None,
+        }
+    }
+
+    /// The control half of a tick: the stance ZMP (the ankle law for the FIPM, the ankle
+    /// itself for the IPM) and the stepping: a swing starts while the capture point is outside
+    /// what the foot can hold, and lands `swing_time` later just inside the E = 0 orbit (the
+    /// paper: "just below 0 for guaranteeing the biped motion reverted"). Returns the ZMP to
+    /// integrate with and, at a touchdown, the energy about the pivot just before it.
+    pub fn control(
+        &mut self,
+        mode: Mode,
+        cfg: &PhaseConfig,
+        laws_: &SharedLaws,
+    ) -> (f64, Option<f64>) {
+        let w = omega(laws_.g, cfg.z0);
+        let (heel, toe) = match mode {
+            Mode::Fipm => (laws_.heel, laws_.toe),
+            Mode::Ipm => (0.0, 0.0),
+        };
+        let p = match mode {
+            Mode::Fipm => fipm_zmp(self.x, self.v, cfg.z0, cfg.ankle_dt, laws_),
+            Mode::Ipm => 0.0,
+        };
+        let capture = self.x + self.v / w;
+        if self.swing_clock.is_none() && (capture < heel - 1e-3 || capture > toe + 1e-3) {
+            self.swing_clock = Some(0.0);
+        }
+        if let Some(c) = self.swing_clock.as_mut() {
+            *c += cfg.dt;
+            if *c >= cfg.swing_time {
+                let before = orbit_energy(self.v, self.x - p, laws_.g, cfg.z0);
+                let x_sw = laws::orbit_placement(self.v, w, -cfg.reversal_energy)
+                    .clamp(-laws_.placement_limit, laws_.placement_limit);
+                self.ankle += self.x + x_sw;
+                self.x = -x_sw;
+                self.stance_left = !self.stance_left;
+                self.swing_clock = None;
+                return (0.0, Some(before));
+            }
+        }
+        (p, None)
+    }
+
+    /// The integration half: exact over `dt` with the ZMP `p` held.
+    pub fn integrate(&mut self, p: f64, cfg: &PhaseConfig, laws_: &SharedLaws) {
+        (self.x, self.v) = lipm_step(self.x, self.v, p, omega(laws_.g, cfg.z0), cfg.dt);
+    }
+
+    fn row(
+        &self,
+        model: &'static str,
+        t: f64,
+        p: f64,
+        event: &'static str,
+        cfg: &PhaseConfig,
+        laws_: &SharedLaws,
+    ) -> PhaseRow {
+        PhaseRow {
+            model,
+            t,
+            x: self.x,
+            xdot: self.v,
+            energy: orbit_energy(self.v, self.x - p, laws_.g, cfg.z0),
+            zmp: p,
+            stance: if self.stance_left { "L" } else { "R" },
+            event,
+            x_world: self.ankle + self.x,
+        }
+    }
+}
+
+/// The reduced model from (x, v) relative to the stance ankle, undisturbed, for `duration` s:
+/// its prediction of what the whole robot does from that state.
+pub fn episode(
+    mode: Mode,
+    x: f64,
+    v: f64,
+    cfg: &PhaseConfig,
+    laws_: &SharedLaws,
+    duration: f64,
+) -> Vec<PhaseRow> {
+    let mut r = Reduced::new(x, v, 0.0);
+    let mut rows = Vec::new();
+    for i in 0..=(duration / cfg.dt).round() as u64 {
+        let (p, td) = r.control(mode, cfg, laws_);
+        rows.push(r.row(
+            mode.label(),
+            i as f64 * cfg.dt,
+            p,
+            if td.is_some() { "TD" } else { "" },
+            cfg,
+            laws_,
+        ));
+        r.integrate(p, cfg, laws_);
+    }
+    rows
+}
+
 /// Runs one model through the Figure 7 sequence; returns its rows and reports.
 pub fn simulate(
     mode: Mode,
@@ -198,15 +320,7 @@ pub fn simulate(
 ) -> (Vec<PhaseRow>, Vec<DisturbanceReport>) {
     let w = omega(laws_.g, cfg.z0);
     let label = mode.label();
-    let (heel, toe) = match mode {
-        Mode::Fipm => (laws_.heel, laws_.toe),
-        Mode::Ipm => (0.0, 0.0),
-    };
-    let mut x = cfg.start_x;
-    let mut v = -w * cfg.start_x;
-    let mut ankle = -cfg.start_x;
-    let mut stance_left = true;
-    let mut swing_clock: Option<f64> = None;
+    let mut r = Reduced::new(cfg.start_x, -w * cfg.start_x, -cfg.start_x);
     let mut rows = Vec::new();
     let mut reports: Vec<DisturbanceReport> = Vec::new();
     let mut pending = [
@@ -223,25 +337,24 @@ pub fn simulate(
     for i in 0..=steps {
         let t = i as f64 * cfg.dt;
         let mut event = "";
-        // Disturbances.
         if let Some((name, dv, at)) = next {
-            let approaching = v > 0.0 && x < 0.0;
+            let approaching = r.v > 0.0 && r.x < 0.0;
             let fire = if at >= 0.0 {
                 t >= at
             } else if name == "O" {
                 // At rest over the support point, or (a point foot never is) after 3 s.
-                (rest_since.is_some_and(|r| t - r > 0.5) && x.abs() < 0.005) || since_last > 3.0
+                (rest_since.is_some_and(|s| t - s > 0.5) && r.x.abs() < 0.005) || since_last > 3.0
             } else {
-                approaching && v <= cfg.trigger_speed && (since_last > 0.5 || reports.is_empty())
+                approaching && r.v <= cfg.trigger_speed && (since_last > 0.5 || reports.is_empty())
             };
             if fire {
-                v += dv;
+                r.v += dv;
                 event = name;
                 reports.push(DisturbanceReport {
                     name,
                     t,
                     dv,
-                    energy_after: orbit_energy(v, x, laws_.g, cfg.z0),
+                    energy_after: orbit_energy(r.v, r.x, laws_.g, cfg.z0),
                     energy_after_zmp: f64::NAN,
                     energy_before_touchdown: None,
                     steps: 0,
@@ -253,71 +366,33 @@ pub fn simulate(
                 });
                 since_last = 0.0;
                 rest_since = None;
-                pushed_at = ankle + x;
+                pushed_at = r.ankle + r.x;
                 next = pending.next();
             }
         }
-        let x_world = ankle + x;
-        // Stance ZMP: the ankle law for the FIPM, the ankle itself for the IPM.
-        let mut p = match mode {
-            Mode::Fipm => fipm_zmp(x, v, cfg.z0, cfg.ankle_dt, laws_),
-            Mode::Ipm => 0.0,
-        };
-        // A step is needed while the capture point is outside what the foot can hold.
-        let capture = x + v / w;
-        let needs_step = capture < heel - 1e-3 || capture > toe + 1e-3;
-        if swing_clock.is_none() && needs_step {
-            swing_clock = Some(0.0);
-        }
-        if let Some(c) = swing_clock.as_mut() {
-            *c += cfg.dt;
-            if *c >= cfg.swing_time {
-                // Touchdown lands the state just inside the E = 0 orbit (the paper: "just
-                // below 0 for guaranteeing the biped motion reverted").
-                if let Some(r) = reports.last_mut() {
-                    r.energy_before_touchdown.get_or_insert(orbit_energy(
-                        v,
-                        x - p,
-                        laws_.g,
-                        cfg.z0,
-                    ));
-                    r.steps += 1;
-                }
-                let x_sw = laws::orbit_placement(v, w, -cfg.reversal_energy)
-                    .clamp(-laws_.placement_limit, laws_.placement_limit);
-                ankle = x_world + x_sw;
-                x = -x_sw;
-                stance_left = !stance_left;
-                swing_clock = None;
-                event = "TD";
-                p = 0.0;
+        let (p, touchdown) = r.control(mode, cfg, laws_);
+        if let Some(before) = touchdown {
+            event = "TD";
+            if let Some(rep) = reports.last_mut() {
+                rep.energy_before_touchdown.get_or_insert(before);
+                rep.steps += 1;
             }
         }
-        let energy = orbit_energy(v, x - p, laws_.g, cfg.z0);
-        if let Some(r) = reports.last_mut() {
-            if r.energy_after_zmp.is_nan() && event != r.name {
-                r.energy_after_zmp = energy;
+        let row = r.row(label, t, p, event, cfg, laws_);
+        if let Some(rep) = reports.last_mut() {
+            if rep.energy_after_zmp.is_nan() && event != rep.name {
+                rep.energy_after_zmp = row.energy;
             }
-            r.excursion = r.excursion.max((ankle + x - pushed_at).abs());
+            rep.excursion = rep.excursion.max((row.x_world - pushed_at).abs());
         }
-        rows.push(PhaseRow {
-            model: label,
-            t,
-            x,
-            xdot: v,
-            energy,
-            zmp: p,
-            stance: if stance_left { "L" } else { "R" },
-            event,
-            x_world: ankle + x,
-        });
-        if v.abs() < 0.01 {
+        rows.push(row);
+        if r.v.abs() < 0.01 {
             rest_since.get_or_insert(t);
         } else {
             rest_since = None;
         }
         since_last += cfg.dt;
-        (x, v) = lipm_step(x, v, p, w, cfg.dt);
+        r.integrate(p, cfg, laws_);
     }
     // Settling and residual energy per disturbance window.
     let n = reports.len();

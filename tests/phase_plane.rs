@@ -113,3 +113,32 @@ fn figure_7_numbers() {
     assert!(!io.settled);
     assert!(io.excursion > 0.1, "{}", io.excursion);
 }
+
+#[test]
+fn the_whole_robot_under_the_figure_7_pushes() {
+    // The same velocity changes applied to the robot in MuJoCo while it steps in place.
+    let cfg = Config::default();
+    let model = Model::from_xml(MODEL).unwrap();
+    let robot = RobotParams::from_model(&model).unwrap();
+    let dir = std::env::temp_dir().join(format!("fipm-phase-mujoco-{}", std::process::id()));
+    let reports = fipm::phase_compare::run(&model, &cfg, &robot, &dir).unwrap();
+    assert_eq!(reports.len(), 6);
+    for push in ["A", "F", "O"] {
+        let get = |m: &str| {
+            reports
+                .iter()
+                .find(|r| r.push == push && r.model == m)
+                .unwrap()
+        };
+        let (ipm, fipm) = (get("ipm"), get("fipm"));
+        assert!(!ipm.fell && !fipm.fell, "{push}");
+        // The foot is what the paper claims: the FIPM robot is carried less far.
+        assert!(
+            fipm.excursion[0] < ipm.excursion[0],
+            "{push}: FIPM {} vs IPM {}",
+            fipm.excursion[0],
+            ipm.excursion[0]
+        );
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}

@@ -1,0 +1,200 @@
+//! Beyond the paper: the phase portrait of the whole robot in MuJoCo under the pushes of
+//! Figure 7 (same velocity changes, while stepping in place), beside what the reduced model
+//! predicts from the same state, to show how well the reduced model stands for the robot.
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use serde::Serialize;
+
+use crate::config::Config;
+use crate::controller::fipm::Mode;
+use crate::disturbance::PulseConfig;
+use crate::lipm::orbit_energy;
+use crate::mujoco::Model;
+use crate::phase_plane::{SharedLaws, episode};
+use crate::profile::Profile;
+use crate::robot::RobotParams;
+use crate::scenario::{self, ScenarioKind};
+use crate::trace::{CsvFile, write_json};
+
+/// How long a push lasts, s: short against the 0.4 s step, as the paper's instantaneous jumps.
+const PUSH_DURATION: f64 = 0.02;
+/// When the push comes, s: stepping in place has settled by then.
+const PUSH_TIME: f64 = 2.0;
+/// How long after the push the two are compared, s.
+const HORIZON: f64 = 3.0;
+
+/// One row of `mujoco.csv`.
+#[derive(Debug, Serialize)]
+struct Row {
+    /// mujoco or reduced.
+    source: &'static str,
+    model: &'static str,
+    push: &'static str,
+    /// Time since the end of the push, s.
+    t: f64,
+    /// COM relative to the stance ankle (the controller's view for MuJoCo), m.
+    x: f64,
+    /// Velocity, m/s.
+    xdot: f64,
+    /// COM, world, relative to where it was at the end of the push, m.
+    x_world: f64,
+    /// TD at a touchdown.
+    event: &'static str,
+}
+
+/// Whole robot against reduced model for one push and one mode.
+#[derive(Debug, Serialize)]
+pub struct Comparison {
+    /// A, F or O.
+    pub push: &'static str,
+    /// ipm or fipm.
+    pub model: &'static str,
+    /// Velocity change asked for, m/s.
+    pub dv: f64,
+    /// COM height above the ankle the reduced model used (the robot's mean), m.
+    pub z0: f64,
+    /// State right after the push, as the controller saw it: x (m), xdot (m/s).
+    pub after_push: [f64; 2],
+    /// Orbit energy about the ankle right after the push, J/kg.
+    pub energy_after: f64,
+    /// Largest world excursion within the horizon: robot, reduced model, m.
+    pub excursion: [f64; 2],
+    /// Touchdowns within the horizon: robot, reduced model.
+    pub steps: [u32; 2],
+    /// The robot fell.
+    pub fell: bool,
+}
+
+/// Runs the pushes A, F, O in both modes; writes `DIR/mujoco.csv`, `DIR/mujoco-summary.json`
+/// and each run's files under `DIR/mujoco-<push>-<mode>/`.
+pub fn run(
+    model: &Model,
+    cfg: &Config,
+    robot: &RobotParams,
+    out: &Path,
+) -> Result<Vec<Comparison>> {
+    crate::trace::prepare_out_dir(out)?;
+    let shared = SharedLaws::from_walk(&cfg.walk, robot);
+    let mut csv = CsvFile::create(out, "mujoco.csv")?;
+    let mut reports = Vec::new();
+    for (push, dv) in [
+        ("A", cfg.phase.a_dv),
+        ("F", cfg.phase.f_dv),
+        ("O", cfg.phase.o_dv),
+    ] {
+        for mode in [Mode::Ipm, Mode::Fipm] {
+            let mut c = cfg.clone();
+            c.sim.duration = PUSH_TIME + PUSH_DURATION + HORIZON;
+            c.push = PulseConfig {
+                force: robot.mass * dv / PUSH_DURATION,
+                duration: PUSH_DURATION,
+                time: PUSH_TIME,
+                body: "body".into(),
+            };
+            let dir = out.join(format!("mujoco-{push}-{}", mode.label()));
+            let o = scenario::run_walk(model, &c, ScenarioKind::Push, mode, Profile::zero(), &dir)?;
+            let trace = read_trace(&dir.join("trace.csv"))?;
+            let start = PUSH_TIME + PUSH_DURATION;
+            let after: Vec<&TraceRow> = trace.iter().filter(|r| r.t >= start - 1e-9).collect();
+            let first = after.first().context("the run ended before the push")?;
+            let z0 = after.iter().map(|r| r.z_st).sum::<f64>() / after.len() as f64;
+            let mut phase = cfg.phase.clone();
+            phase.z0 = z0;
+            let reduced = episode(mode, first.x_st, first.vx_est, &phase, &shared, HORIZON);
+            let mut robot_steps = 0;
+            let mut robot_excursion: f64 = 0.0;
+            for (k, r) in after.iter().enumerate() {
+                let td = k > 0 && r.stance != after[k - 1].stance;
+                robot_steps += td as u32;
+                robot_excursion = robot_excursion.max((r.x_world_est - first.x_world_est).abs());
+                csv.row(&Row {
+                    source: "mujoco",
+                    model: mode.label(),
+                    push,
+                    t: r.t - start,
+                    x: r.x_st,
+                    xdot: r.vx_est,
+                    x_world: r.x_world_est - first.x_world_est,
+                    event: if td { "TD" } else { "" },
+                })?;
+            }
+            let mut reduced_excursion: f64 = 0.0;
+            let x0 = reduced.first().map_or(0.0, |r| r.x_world);
+            for r in &reduced {
+                reduced_excursion = reduced_excursion.max((r.x_world - x0).abs());
+                csv.row(&Row {
+                    source: "reduced",
+                    model: mode.label(),
+                    push,
+                    t: r.t,
+                    x: r.x,
+                    xdot: r.xdot,
+                    x_world: r.x_world - x0,
+                    event: r.event,
+                })?;
+            }
+            reports.push(Comparison {
+                push,
+                model: mode.label(),
+                dv,
+                z0,
+                after_push: [first.x_st, first.vx_est],
+                energy_after: orbit_energy(first.vx_est, first.x_st, robot.g, z0),
+                excursion: [robot_excursion, reduced_excursion],
+                steps: [
+                    robot_steps,
+                    reduced.iter().filter(|r| r.event == "TD").count() as u32,
+                ],
+                fell: o.summary.fell,
+            });
+        }
+    }
+    csv.commit()?;
+    write_json(out, "mujoco-summary.json", &reports)?;
+    Ok(reports)
+}
+
+struct TraceRow {
+    t: f64,
+    x_st: f64,
+    z_st: f64,
+    vx_est: f64,
+    stance: String,
+    /// Trunk COM world x, m (ground truth, for the excursion).
+    x_world_est: f64,
+}
+
+fn read_trace(path: &Path) -> Result<Vec<TraceRow>> {
+    let mut rd =
+        csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let h = rd.headers()?.clone();
+    let col = |n: &str| {
+        h.iter()
+            .position(|x| x == n)
+            .with_context(|| format!("{} has no column {n}", path.display()))
+    };
+    let (t, xs, zs, v, st, x) = (
+        col("t")?,
+        col("x_st")?,
+        col("z_st")?,
+        col("vx_est")?,
+        col("stance")?,
+        col("x")?,
+    );
+    let mut rows = Vec::new();
+    for rec in rd.records() {
+        let rec = rec?;
+        let f = |i: usize| -> Result<f64> { Ok(rec[i].parse::<f64>()?) };
+        rows.push(TraceRow {
+            t: f(t)?,
+            x_st: f(xs)?,
+            z_st: f(zs)?,
+            vx_est: f(v)?,
+            stance: rec[st].to_string(),
+            x_world_est: f(x)?,
+        });
+    }
+    Ok(rows)
+}
