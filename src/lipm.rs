@@ -10,3 +10,11 @@ pub fn orbit_energy(xdot: f64, x_minus_pivot: f64, g: f64, z0: f64) -> f64 {
 pub fn omega(g: f64, z0: f64) -> f64 {
     (g / z0).sqrt()
 }
+
+/// Exact solution of x'' = w^2 (x - p) over `dt` with the ZMP `p` held: (x, xdot) after it.
+/// The orbit energy about `p` is conserved to rounding.
+pub fn step(x: f64, v: f64, p: f64, w: f64, dt: f64) -> (f64, f64) {
+    let (s, c) = ((w * dt).sinh(), (w * dt).cosh());
+    let y = x - p;
+    (p + y * c + v / w * s, y * w * s + v * c)
+}

@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::controller::fipm::Mode;
 use crate::controller::laws::{self, Plant};
-use crate::lipm::{omega, orbit_energy};
+use crate::lipm::{omega, orbit_energy, step};
 
 /// Reduced-model settings (`[phase]` in the configuration).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -140,14 +140,6 @@ pub struct DisturbanceReport {
     pub energy_residual: f64,
 }
 
-/// Exact solution of x'' = w^2 (x - p) over `dt` with the ZMP `p` held: the orbit energy
-/// about `p` is conserved to rounding.
-pub fn lipm_step(x: f64, v: f64, p: f64, w: f64, dt: f64) -> (f64, f64) {
-    let (s, c) = ((w * dt).sinh(), (w * dt).cosh());
-    let y = x - p;
-    (p + y * c + v / w * s, y * w * s + v * c)
-}
-
 /// The reduced FIPM's stance ZMP (m from the ankle) at state (x, v), by eq. 22 within
 /// eq. 16 with the goal "stop over the support point": the E = 0 orbit v_d = -w x, its rate
 /// w^2 x fed forward (eq. 21 before the paper approximates x'' by the velocity error), so that
@@ -182,7 +174,7 @@ pub fn ankle_alone_recovers(
     let (mut x, mut v) = (x, v);
     for _ in 0..(horizon / cfg.dt) as usize {
         let p = fipm_zmp(x, v, cfg.z0, cfg.ankle_dt, laws_);
-        (x, v) = lipm_step(x, v, p, w, cfg.dt);
+        (x, v) = step(x, v, p, w, cfg.dt);
         if x.abs() > 1.0 {
             return false;
         }
@@ -259,7 +251,7 @@ impl Reduced {
 
     /// The integration half: exact over `dt` with the ZMP `p` held.
     pub fn integrate(&mut self, p: f64, cfg: &PhaseConfig, laws_: &SharedLaws) {
-        (self.x, self.v) = lipm_step(self.x, self.v, p, omega(laws_.g, cfg.z0), cfg.dt);
+        (self.x, self.v) = step(self.x, self.v, p, omega(laws_.g, cfg.z0), cfg.dt);
     }
 
     fn row(

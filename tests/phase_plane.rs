@@ -2,9 +2,9 @@
 
 use fipm::config::Config;
 use fipm::controller::fipm::Mode;
-use fipm::lipm::{omega, orbit_energy};
+use fipm::lipm::{omega, orbit_energy, step as lipm_step};
 use fipm::mujoco::Model;
-use fipm::phase_plane::{self, PhaseConfig, SharedLaws, ankle_alone_recovers, lipm_step};
+use fipm::phase_plane::{self, PhaseConfig, SharedLaws, ankle_alone_recovers};
 use fipm::robot::RobotParams;
 
 const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/biped.xml");

@@ -81,8 +81,6 @@ pub struct Fipm {
     x_des: f64,
     last_x_sw_cmd: f64,
     event: Option<StepEvent>,
-    /// Pitch of this tick, for the foot angles.
-    joints_pitch: f64,
     view: ControllerView,
     started: bool,
 }
@@ -128,7 +126,6 @@ impl Fipm {
             x_des: 0.0,
             last_x_sw_cmd: 0.0,
             event: None,
-            joints_pitch: 0.0,
             view: ControllerView::initial(Support::Single(Side::L)),
             started: false,
         }
@@ -157,14 +154,14 @@ impl Fipm {
     }
 
     /// Levelling torque on a foot, N m: PD on its world angle and rate.
-    fn foot_level(&self, side: Side, pitch_rate: f64) -> f64 {
+    fn foot_level(&self, side: Side, pitch: f64, pitch_rate: f64) -> f64 {
         let q = &self.joints;
         let (h, k, a) = (
             jidx(side, Joint::Hip),
             jidx(side, Joint::Knee),
             jidx(side, Joint::Ankle),
         );
-        let angle = self.joints_pitch + q.q[h] + q.q[k] + q.q[a];
+        let angle = pitch + q.q[h] + q.q[k] + q.q[a];
         let rate = pitch_rate + q.qd[h] + q.qd[k] + q.qd[a];
         -self.cfg.foot_level_kp * angle - self.cfg.foot_level_kd * rate
     }
@@ -192,7 +189,6 @@ impl Controller for Fipm {
         self.joints.update(p, s);
         let pitch = s.pitch();
         let pitch_rate = s.gyro[1];
-        self.joints_pitch = pitch;
         // World-frame COM acceleration from the IMU (specific force rotated by the pitch).
         let (sp, cp) = pitch.sin_cos();
         let ax_raw = cp * s.accel[0] + sp * s.accel[2];
@@ -296,7 +292,6 @@ impl Controller for Fipm {
         };
 
         let mut torque = [0.0; NJ];
-        let ja = |side, j| jidx(side, j);
 
         // Stance knee holds the height (eq. 33), with the static load as feedforward.
         let knee_target = p
@@ -307,19 +302,20 @@ impl Controller for Fipm {
         // The static knee torque for the body's weight.
         let phi_c = pitch + q_st.hip + q_st.knee;
         let knee_ff = -t_a + p.leg.l_c * (phi_c.cos() * fx - phi_c.sin() * fz);
-        let k = ja(stance, Joint::Knee);
+        let k = jidx(stance, Joint::Knee);
         torque[k] = self.gains.knee_kp * (knee_target - self.joints.q[k])
             - self.gains.knee_kd * self.joints.qd[k]
             + knee_ff;
-        torque[ja(stance, Joint::Ankle)] = -t_a;
+        torque[jidx(stance, Joint::Ankle)] = -t_a;
 
         // Swing foot placement (eq. 24), evaluated for the state expected at touchdown (the
-        // COM coasting on at v for the rest of the step), and the swing foot's path to it in
-        // the stance-ankle frame; the swing leg follows by inverse kinematics (eq. 34-35).
+        // pendulum run on about the commanded ZMP for the rest of the step), and the swing
+        // foot's path to it in the stance-ankle frame; the swing leg follows by inverse
+        // kinematics (eq. 34-35).
         let remaining = (self.gains.period - tau).max(0.0);
         let w = crate::lipm::omega(g, z_st);
-        let zmp_now = laws::zmp_of_torque(&plant, t_a, xdd, zdd);
-        let (x_td, v_td) = crate::phase_plane::lipm_step(x_st, v, zmp_now, w, remaining);
+        let zmp_cmd = laws::zmp_of_torque(&plant, t_a, xdd, zdd);
+        let (x_td, v_td) = crate::lipm::step(x_st, v, zmp_cmd, w, remaining);
         let neutral = match self.cfg.placement_neutral {
             Neutral::Mirror => x_td,
             Neutral::Orbit => laws::orbit_placement(v_td, w, 0.5 * v_des * v_des.abs()),
@@ -343,9 +339,9 @@ impl Controller for Fipm {
             .inverse(x_tr - foot_x, z_tr - foot_z, pitch)
             .unwrap_or(q_sw);
         let (h, kn, an) = (
-            ja(swing, Joint::Hip),
-            ja(swing, Joint::Knee),
-            ja(swing, Joint::Ankle),
+            jidx(swing, Joint::Hip),
+            jidx(swing, Joint::Knee),
+            jidx(swing, Joint::Ankle),
         );
         torque[h] = self.cfg.swing_kp * (q_target.hip - self.joints.q[h])
             - self.cfg.swing_kd * self.joints.qd[h];
@@ -354,14 +350,14 @@ impl Controller for Fipm {
         // Eq. 36 asks for no swing ankle torque; a free foot lags the swinging leg and lands
         // on its heel, so both feet get a levelling term on their world angle (zero for a
         // foot flat on the ground).
-        torque[an] = self.foot_level(swing, pitch_rate);
+        torque[an] = self.foot_level(swing, pitch, pitch_rate);
         // IPM: a point foot, so no stance ankle torque at all.
         if self.mode == Mode::Fipm {
-            torque[ja(stance, Joint::Ankle)] += self.foot_level(stance, pitch_rate);
+            torque[jidx(stance, Joint::Ankle)] += self.foot_level(stance, pitch, pitch_rate);
         }
 
         // Stance hip: the trunk gets t_h net of the swing hip's reaction.
-        torque[ja(stance, Joint::Hip)] = -t_h - torque[h];
+        torque[jidx(stance, Joint::Hip)] = -t_h - torque[h];
 
         self.view = ControllerView {
             x_st,
@@ -370,7 +366,7 @@ impl Controller for Fipm {
             vx: v,
             vx_des: v_des,
             support: Support::Single(stance),
-            zmp_cmd: laws::zmp_of_torque(&plant, t_a, xdd, zdd),
+            zmp_cmd,
             energy: orbit_energy(v, x_st, g, z_st),
             t_hip: t_h,
             t_ankle: t_a,
