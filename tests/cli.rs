@@ -173,3 +173,76 @@ fn info_json_reports_the_model() {
     assert!(v["robot"]["l_t"].as_f64().unwrap() > 0.0);
     std::fs::remove_dir_all(cwd).unwrap();
 }
+
+#[test]
+fn bad_profile_file() {
+    let dir = scratch("profile");
+    let f = dir.join("bad.csv");
+    std::fs::write(&f, "t,v_d\n0,0\n1,fast\n").unwrap();
+    let path = f.to_str().unwrap().to_string();
+    let out = dir.join("out");
+    let (code, err) = fipm(
+        &[
+            "run",
+            "walk",
+            "--profile",
+            &path,
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &dir,
+    );
+    assert_ne!(code, 0);
+    assert!(
+        err.contains("bad.csv") && err.contains("line 3") && err.contains("v_d"),
+        "{err}"
+    );
+    assert!(!out.exists());
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn profile_on_stand_is_refused() {
+    let dir = scratch("stand-profile");
+    let (code, err) = fipm(
+        &["run", "stand", "--profile", "x.csv", "--out", "out"],
+        &dir,
+    );
+    assert_ne!(code, 0);
+    assert!(err.contains("--profile"), "{err}");
+    assert_nothing_left(&dir);
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn a_fall_is_a_result_not_a_crash() {
+    let dir = scratch("fall");
+    let args = [
+        "run",
+        "push",
+        "--mode",
+        "ipm",
+        "--set",
+        "push.force=1500",
+        "--set",
+        "push.duration=0.2",
+        "--duration",
+        "5",
+        "--out",
+        "out",
+    ];
+    let (code, err) = fipm(&args, &dir);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("fell"), "{err}");
+    let s: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("out/summary.json")).unwrap()).unwrap();
+    assert_eq!(s["fell"], true);
+    let t = s["fall_time"].as_f64().unwrap();
+    assert!(t > 2.0 && t < 5.0, "{t}");
+    let trace = std::fs::read_to_string(dir.join("out/trace.csv")).unwrap();
+    assert!(
+        trace.trim_end().ends_with(",1"),
+        "the last row is the one flagged fell"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
