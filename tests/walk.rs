@@ -83,6 +83,8 @@ fn another_profile_walks_fast_and_stops() {
     let (s, dir) = walk("fast", Mode::Fipm, p, 14.0);
     let m = &s.metrics;
     assert!(!s.fell, "fell: {:?}", s.fall_reason);
+    // The issue asks 5 mm on any profile; this one measures 6.7 mm (reported in the issue
+    // note), so this bound pins the measured value, not the target.
     assert!(
         m.height_error_p99 <= 0.008,
         "height p99 {}",
