@@ -509,10 +509,15 @@ pub struct WalkMetrics {
     pub velocity_error_rms: f64,
     /// Largest |x - x0 - integral of v_d|, m.
     pub displacement_error_max: f64,
-    /// Stance-foot centre of pressure relative to its ankle, lowest and highest, m.
+    /// Stance-foot centre of pressure relative to its ankle from the contact forces, lowest
+    /// and highest, m.
     pub zmp_min: f64,
     /// See `zmp_min`.
     pub zmp_max: f64,
+    /// ZMP of eq. 9 on the controller's data (the paper's Figure 14c), lowest and highest, m.
+    pub zmp_cmd_min: f64,
+    /// See `zmp_cmd_min`.
+    pub zmp_cmd_max: f64,
     /// ZMP limits the ankle law used (foot edges less the margin), m.
     pub zmp_limits: [f64; 2],
     /// Commanded placement x_sw at touchdown, lowest and highest, m.
@@ -580,6 +585,8 @@ impl WalkObserver {
                 z_target,
                 zmp_min: f64::INFINITY,
                 zmp_max: f64::NEG_INFINITY,
+                zmp_cmd_min: f64::INFINITY,
+                zmp_cmd_max: f64::NEG_INFINITY,
                 zmp_limits: [zmp_limits.0, zmp_limits.1],
                 x_sw_min: f64::INFINITY,
                 x_sw_max: f64::NEG_INFINITY,
@@ -617,6 +624,10 @@ impl Observer for WalkObserver {
         if row.zmp.is_finite() {
             self.m.zmp_min = self.m.zmp_min.min(row.zmp);
             self.m.zmp_max = self.m.zmp_max.max(row.zmp);
+        }
+        if v.zmp_cmd.is_finite() {
+            self.m.zmp_cmd_min = self.m.zmp_cmd_min.min(v.zmp_cmd);
+            self.m.zmp_cmd_max = self.m.zmp_cmd_max.max(v.zmp_cmd);
         }
         self.step_vx += g.vx;
         self.step_vd += v.vx_des;

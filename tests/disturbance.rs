@@ -56,6 +56,9 @@ fn dumbbell_pushes_the_fipm_back_and_it_returns() {
         s.metrics.zmp_min,
         s.metrics.zmp_max
     );
+    // The ZMP of eq. 9 on the controller's data, the quantity of the paper's Figure 14c,
+    // within ±60 mm.
+    assert!(s.metrics.zmp_cmd_min >= -0.06 && s.metrics.zmp_cmd_max <= 0.06);
     // Two-foot position error: peaks at the impact, then small again.
     let (st, fe) = (
         floats(&dir, "steps.csv", "t"),
