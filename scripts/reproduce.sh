@@ -25,6 +25,9 @@ for mode in fipm ipm; do
     $fipm run "$ground" --mode "$mode" --out "results/$ground-walk-$mode" --duration 22 --profile profiles/walk-0.3.csv
   done
 done
+# Gain comparison between IPM and FIPM (parallel; same bytes whatever the thread count).
+$fipm sweep dumbbell --out results/sweep-placement-kp --param walk.placement_kp --values 0.05,0.1,0.2,0.3 > results/sweep-placement-kp.txt
+$fipm sweep walk --out results/sweep-ankle-dt --param walk.ankle_dt --values 0.15,0.2,0.3,0.4 --modes fipm > results/sweep-ankle-dt.txt
 python3 scripts/figures.py results figures
 python3 scripts/compare.py results > results/comparison.md
 cat results/comparison.md

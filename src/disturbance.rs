@@ -514,7 +514,10 @@ pub fn stones_scene(robot_xml: &Path, cfg: &StonesConfig, dir: &Path) -> Result<
     let xml = format!(
         "<mujoco model=\"fipm_biped_stones\">\n  <include file=\"{rel}\"/>\n  <worldbody>\n{geoms}  </worldbody>\n</mujoco>\n"
     );
-    let path = dir.join(format!("stones-{}.xml", std::process::id()));
+    // Unique per process and call: a sweep prepares several scenes at once.
+    static SCENES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = SCENES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let path = dir.join(format!("fipm-stones-{}-{n}.xml", std::process::id()));
     std::fs::write(&path, xml).with_context(|| format!("cannot write {}", path.display()))?;
     Ok(path)
 }

@@ -21,4 +21,5 @@ pub mod profile;
 pub mod robot;
 pub mod scenario;
 pub mod sim;
+pub mod sweep;
 pub mod trace;

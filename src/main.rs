@@ -78,6 +78,32 @@ enum Command {
         #[command(flatten)]
         common: Common,
     },
+    /// One parameter over a list of values, in both modes, runs in parallel; writes
+    /// DIR/sweep.csv and a folder per run.
+    Sweep {
+        /// Scenario (a walking one).
+        scenario: ScenarioKind,
+        /// Output folder (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// Parameter to sweep, e.g. walk.placement_kp.
+        #[arg(long)]
+        param: String,
+        /// Comma-separated values, e.g. 0.05,0.1,0.2.
+        #[arg(long, value_delimiter = ',', required = true)]
+        values: Vec<String>,
+        /// Modes to run (default both).
+        #[arg(long, value_enum, value_delimiter = ',', default_values_t = [Mode::Ipm, Mode::Fipm])]
+        modes: Vec<Mode>,
+        /// Desired-velocity profile (CSV t,v_d); default: the scenario's.
+        #[arg(long)]
+        profile: Option<PathBuf>,
+        /// Threads (default: all cores; results do not depend on it).
+        #[arg(long)]
+        threads: Option<usize>,
+        #[command(flatten)]
+        common: Common,
+    },
     /// Co-simulation against bare mj_step on the same model: steps/s and their ratio.
     Bench {
         #[command(flatten)]
@@ -197,6 +223,66 @@ fn run(cli: Cli) -> Result<()> {
                 }
             }
             Ok(())
+        }
+        Command::Sweep {
+            scenario,
+            out,
+            param,
+            values,
+            modes,
+            profile,
+            threads,
+            common,
+        } => {
+            let profile = match (profile, scenario) {
+                (Some(p), _) => Profile::from_csv(&p)?,
+                (None, ScenarioKind::Walk) => Profile::paper_session(),
+                (None, _) => Profile::zero(),
+            };
+            let path = common
+                .model
+                .clone()
+                .unwrap_or_else(|| scenario.default_model().into());
+            let existed = out.exists();
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads.unwrap_or(0))
+                .build()
+                .context("cannot start the worker threads")?;
+            let spec = fipm::sweep::SweepSpec {
+                kind: scenario,
+                model: &path,
+                config: common.config.as_deref(),
+                sets: &common.sets,
+                key: &param,
+                values: &values,
+                modes: &modes,
+                profile: &profile,
+            };
+            let result = pool.install(|| fipm::sweep::run(&spec, &out));
+            match result {
+                Ok(rows) => {
+                    for r in rows {
+                        println!(
+                            "{:4} {}={}: fell {}, height p99 {:.4} m, velocity rms {:.3} m/s, displacement {:.3} m, excursion {:.3} m",
+                            r.mode,
+                            r.key,
+                            r.value,
+                            r.fell,
+                            r.height_error_p99,
+                            r.velocity_error_rms,
+                            r.displacement_error_max,
+                            r.excursion
+                        );
+                    }
+                    Ok(())
+                }
+                Err(e) => {
+                    if !existed {
+                        let _ = std::fs::remove_dir_all(&out);
+                    }
+                    Err(e)
+                }
+            }
         }
         Command::Bench { common, json } => {
             let cfg = load_config(&common, None)?;

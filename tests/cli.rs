@@ -246,3 +246,63 @@ fn a_fall_is_a_result_not_a_crash() {
     );
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn sweep_gives_the_same_bytes_whatever_the_thread_count() {
+    let dir = scratch("sweep");
+    let run = |threads: &str, out: &str| {
+        let args = [
+            "sweep",
+            "push",
+            "--out",
+            out,
+            "--param",
+            "push.force",
+            "--values",
+            "100,-100",
+            "--threads",
+            threads,
+            "--set",
+            "sim.duration=2.5",
+        ];
+        let (code, err) = fipm(&args, &dir);
+        assert_eq!(code, 0, "{err}");
+    };
+    run("1", "one");
+    run("2", "two");
+    let a = std::fs::read(dir.join("one/sweep.csv")).unwrap();
+    assert_eq!(a, std::fs::read(dir.join("two/sweep.csv")).unwrap());
+    assert_eq!(
+        String::from_utf8_lossy(&a).lines().count(),
+        5,
+        "header + 2 modes x 2 values"
+    );
+    for run in ["fipm-push.force=100", "ipm-push.force=-100"] {
+        let t1 = std::fs::read(dir.join("one").join(run).join("trace.csv")).unwrap();
+        let t2 = std::fs::read(dir.join("two").join(run).join("trace.csv")).unwrap();
+        assert_eq!(t1, t2, "{run}");
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn sweep_rejects_a_bad_value_before_running_anything() {
+    let dir = scratch("sweep-bad");
+    let (code, err) = fipm(
+        &[
+            "sweep",
+            "step",
+            "--out",
+            "out",
+            "--param",
+            "walk.ankle_dt",
+            "--values",
+            "0.3,-1",
+        ],
+        &dir,
+    );
+    assert_ne!(code, 0);
+    assert!(err.contains("walk.ankle_dt"), "{err}");
+    assert_nothing_left(&dir);
+    std::fs::remove_dir_all(dir).unwrap();
+}
