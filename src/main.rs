@@ -123,6 +123,16 @@ fn load_config(common: &Common, shorthand: Option<String>) -> Result<Config> {
     Ok(Config::load(common.config.as_deref(), &sets)?)
 }
 
+/// The duration a scenario runs for unless told: a walk to its profile's end plus 4 s to
+/// come to rest, 20 s on snow and stones (the test length), else `sim.duration`.
+fn default_duration(scenario: ScenarioKind, profile: &Profile) -> Option<f64> {
+    match scenario {
+        ScenarioKind::Walk => Some(profile.last_change().max(0.0) + 4.0),
+        ScenarioKind::Snow | ScenarioKind::Stones => Some(20.0),
+        _ => None,
+    }
+}
+
 fn main() -> ExitCode {
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
@@ -152,11 +162,7 @@ fn run(cli: Cli) -> Result<()> {
                 (ScenarioKind::Walk, None) => Profile::paper_session(),
                 (_, None) => Profile::zero(),
             };
-            let duration = duration.or(match scenario {
-                ScenarioKind::Walk => Some(profile.last_change().max(0.0) + 4.0),
-                ScenarioKind::Snow | ScenarioKind::Stones => Some(20.0),
-                _ => None,
-            });
+            let duration = duration.or(default_duration(scenario, &profile));
             let cfg = load_config(&common, duration.map(|d| format!("sim.duration={d}")))?;
             let path = common
                 .model
@@ -248,11 +254,17 @@ fn run(cli: Cli) -> Result<()> {
                 .num_threads(threads.unwrap_or(0))
                 .build()
                 .context("cannot start the worker threads")?;
+            // The scenario's default duration, then the user's --set list.
+            let sets: Vec<String> = default_duration(scenario, &profile)
+                .map(|d| format!("sim.duration={d}"))
+                .into_iter()
+                .chain(common.sets.iter().cloned())
+                .collect();
             let spec = fipm::sweep::SweepSpec {
                 kind: scenario,
                 model: &path,
                 config: common.config.as_deref(),
-                sets: &common.sets,
+                sets: &sets,
                 key: &param,
                 values: &values,
                 modes: &modes,
