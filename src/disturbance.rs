@@ -77,7 +77,11 @@ impl Recovery {
             self.last_outside = Some(truth.t);
         }
         self.final_offset = d.abs();
-        self.back_within_5cm_after = Some(self.last_outside.map_or(0.0, |t| t + 0.001 - t0));
+        // Back from the tick after the last one outside the 5 cm band.
+        self.back_within_5cm_after = Some(
+            self.last_outside
+                .map_or(0.0, |t| t + crate::sim::CONTROL_PERIOD - t0),
+        );
     }
     fn finish(mut self) -> Self {
         if self.final_offset >= 0.05 {

@@ -237,8 +237,8 @@ impl RobotParams {
         })
     }
 
-    /// Trunk COM height above the floor with both feet flat, the COM `x_st` ahead of the
-    /// ankles at height `z0` above them, m.
+    /// Trunk COM height above the floor with the feet flat and the trunk COM `z0` above the
+    /// ankles, m.
     pub fn com_height(&self, z0: f64) -> f64 {
         self.foot_height + z0
     }
