@@ -41,14 +41,14 @@ fn assert_velocity_integrates_to_displacement(dir: &Path) {
     assert!(worst < 0.005, "integral of vx drifts {worst} m from x");
 }
 
-#[test]
-fn default_session_meets_the_figure_12_targets() {
-    let p = Profile::paper_session();
-    let (s, dir) = walk("session", Mode::Fipm, p.clone(), p.last_change() + 4.0);
+/// The issue's walking targets: no fall, height p99 within `height` (5 mm asked), pitch
+/// within 0.1 rad, displacement within 0.1 m, x_sw within the 0.2 m range, at rest within 3 s
+/// of the stop; and the logged velocity integrates to the logged displacement.
+fn assert_walk_targets(s: &scenario::Summary<scenario::WalkMetrics>, dir: &Path, height: f64) {
     let m = &s.metrics;
     assert!(!s.fell, "fell: {:?}", s.fall_reason);
     assert!(
-        m.height_error_p99 <= 0.005,
+        m.height_error_p99 <= height,
         "height p99 {}",
         m.height_error_p99
     );
@@ -65,7 +65,14 @@ fn default_session_meets_the_figure_12_targets() {
     assert!(m.x_sw_min >= -0.2 && m.x_sw_max <= 0.2);
     let rest = m.rest_after_stop.expect("comes to rest");
     assert!(rest < 3.0, "rest after {rest} s");
-    assert_velocity_integrates_to_displacement(&dir);
+    assert_velocity_integrates_to_displacement(dir);
+}
+
+#[test]
+fn default_session_meets_the_figure_12_targets() {
+    let p = Profile::paper_session();
+    let (s, dir) = walk("session", Mode::Fipm, p.clone(), p.last_change() + 4.0);
+    assert_walk_targets(&s, &dir, 0.005);
     std::fs::remove_dir_all(dir).unwrap();
 }
 
@@ -81,30 +88,9 @@ fn another_profile_walks_fast_and_stops() {
     ])
     .unwrap();
     let (s, dir) = walk("fast", Mode::Fipm, p, 14.0);
-    let m = &s.metrics;
-    assert!(!s.fell, "fell: {:?}", s.fall_reason);
-    // The issue asks 5 mm on any profile; this one measures 6.7 mm (reported in the issue
-    // note), so this bound pins the measured value, not the target.
-    assert!(
-        m.height_error_p99 <= 0.008,
-        "height p99 {}",
-        m.height_error_p99
-    );
-    assert!(
-        m.pitch_error_max_abs <= 0.1,
-        "pitch {}",
-        m.pitch_error_max_abs
-    );
-    // Measured above the default session's 0.1 m here (see the issue note): a regression
-    // guard, not the target.
-    assert!(
-        m.displacement_error_max <= 0.15,
-        "displacement {}",
-        m.displacement_error_max
-    );
-    assert!(m.x_sw_min >= -0.2 && m.x_sw_max <= 0.2);
-    assert!(m.rest_after_stop.expect("comes to rest") < 3.0);
-    assert_velocity_integrates_to_displacement(&dir);
+    // The issue asks 5 mm on any profile; this one measures 6.5 mm (reported in the issue
+    // note), so this height bound pins the measured value, not the target.
+    assert_walk_targets(&s, &dir, 0.008);
     std::fs::remove_dir_all(dir).unwrap();
 }
 
