@@ -183,8 +183,8 @@ impl Dumbbell {
         }
         let rest_z = model.body_pos()[3 * b + 2];
         model.site_pos_mut()[3 * hook.index() + 2] = rest_z + cfg.rope;
-        let tendon = find_tendon(model, "rope")?;
-        model.tendon_range_mut()[2 * tendon + 1] = cfg.rope;
+        let tendon: Id<kind::Tendon> = model.id("rope")?;
+        model.tendon_range_mut()[2 * tendon.index() + 1] = cfg.rope;
         Ok(())
     }
 
@@ -221,14 +221,6 @@ impl Dumbbell {
             recovery: Recovery::default(),
         })
     }
-}
-
-fn find_tendon(model: &Model, name: &str) -> Result<usize> {
-    (0..model.ntendon())
-        .find(|&i| model.name_of(crate::mujoco::ObjKind::Tendon, i).as_deref() == Some(name))
-        .with_context(|| {
-            format!("model has no tendon named {name:?} (models/dumbbell.xml defines it)")
-        })
 }
 
 impl Disturbance for Dumbbell {

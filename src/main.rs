@@ -171,10 +171,11 @@ fn run(cli: Cli) -> Result<()> {
             let model = scenario::prepare_model(scenario, &path, &cfg)?;
             let existed = out.exists();
             let result = match scenario {
-                ScenarioKind::Stand => scenario::run_stand(&model, &cfg, &out)
-                    .map(|o| (o.summary.fell, o.summary.fall_time)),
+                ScenarioKind::Stand => {
+                    scenario::run_stand(&model, &cfg, &out).map(|o| (o.fell, o.fall_time))
+                }
                 _ => scenario::run_walk(&model, &cfg, scenario, mode, profile, &out)
-                    .map(|o| (o.summary.fell, o.summary.fall_time)),
+                    .map(|o| (o.fell, o.fall_time)),
             };
             match result {
                 Ok((fell, fall_time)) => report(fell, fall_time, &out),

@@ -147,7 +147,7 @@ pub fn run(
                     robot_steps,
                     reduced.iter().filter(|r| r.event == "TD").count() as u32,
                 ],
-                fell: o.summary.fell,
+                fell: o.fell,
             });
         }
     }

@@ -202,12 +202,6 @@ pub struct Summary<M> {
     pub disturbance: serde_json::Value,
 }
 
-/// How a run ended.
-pub struct Outcome<M> {
-    /// The summary also written to disk.
-    pub summary: Summary<M>,
-}
-
 /// Why a state counts as a fall, if it does.
 pub fn fall_reason(g: &GroundTruth, z_nominal: f64, cfg: &Config) -> Option<String> {
     if g.z < cfg.sim.fall_height_ratio * z_nominal {
@@ -277,7 +271,7 @@ pub fn run_loop<O: Observer>(
     actors: Actors<O>,
     cfg: &Config,
     out: &Path,
-) -> Result<Outcome<O::Metrics>> {
+) -> Result<Summary<O::Metrics>> {
     let Actors {
         controller,
         mut observer,
@@ -307,8 +301,9 @@ pub fn run_loop<O: Observer>(
         disturbance.after_tick(sim, &truth)?;
         done += 1;
         let reason = fall_reason(&truth, z_nominal, cfg);
-        let row = TraceRow::new(&truth, &controller.view(), reason.is_some());
-        observer.observe(&sensors, &truth, &controller.view(), &row);
+        let view = controller.view();
+        let row = TraceRow::new(&truth, &view, reason.is_some());
+        observer.observe(&sensors, &truth, &view, &row);
         trace.row(&row)?;
         if let Some(ev) = controller.take_step() {
             observer.step(&ev, &truth);
@@ -348,7 +343,7 @@ pub fn run_loop<O: Observer>(
         f.commit()?;
     }
     write_json(out, "summary.json", &summary)?;
-    Ok(Outcome { summary })
+    Ok(summary)
 }
 
 struct StandObserver {
@@ -429,7 +424,7 @@ pub fn prepare_model(kind: ScenarioKind, path: &Path, cfg: &Config) -> Result<Mo
 }
 
 /// `fipm run stand`.
-pub fn run_stand(model: &Model, cfg: &Config, out: &Path) -> Result<Outcome<StandMetrics>> {
+pub fn run_stand(model: &Model, cfg: &Config, out: &Path) -> Result<Summary<StandMetrics>> {
     prepare_out_dir(out)?;
     let mut sim = CoSim::new(model)?;
     sim.place_standing(0.0, cfg.stand.z0, 0.0, 0.0)?;
@@ -678,7 +673,7 @@ pub fn run_walk(
     mode: Mode,
     profile: Profile,
     out: &Path,
-) -> Result<Outcome<WalkMetrics>> {
+) -> Result<Summary<WalkMetrics>> {
     prepare_out_dir(out)?;
     let mut sim = CoSim::new(model)?;
     sim.place_standing(0.0, cfg.walk.z0, cfg.walk.pitch_des, 0.0)?;

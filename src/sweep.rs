@@ -104,7 +104,7 @@ pub fn run(spec: &SweepSpec, out: &Path) -> Result<Vec<SweepRow>> {
             let model = scenario::prepare_model(kind, model_path, cfg)?;
             let o = scenario::run_walk(&model, cfg, kind, *mode, profile.clone(), &out.join(&run))
                 .with_context(|| format!("run {run}"))?;
-            let s = o.summary;
+            let s = o;
             let m = &s.metrics;
             let rec = &s.disturbance["recovery"];
             let num = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::NAN);

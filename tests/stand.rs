@@ -17,7 +17,7 @@ fn stands_ten_seconds_without_drift() {
     let model = scenario::load_model(MODEL.as_ref(), &cfg).unwrap();
     let dir = out("stand");
     let o = scenario::run_stand(&model, &cfg, &dir).unwrap();
-    let s = &o.summary;
+    let s = &o;
     assert!(!s.fell, "fell: {:?}", s.fall_reason);
     assert!(
         s.metrics.com_height_drift < 0.005,

@@ -126,6 +126,9 @@ pub mod kind {
     /// A sensor.
     #[derive(Debug)]
     pub enum Sensor {}
+    /// A tendon.
+    #[derive(Debug)]
+    pub enum Tendon {}
 }
 
 /// Ties a marker type to its MuJoCo object kind.
@@ -150,6 +153,9 @@ impl Kind for kind::Actuator {
 }
 impl Kind for kind::Sensor {
     const KIND: ObjKind = ObjKind::Sensor;
+}
+impl Kind for kind::Tendon {
+    const KIND: ObjKind = ObjKind::Tendon;
 }
 
 /// Generates `&[T]` accessors over model arrays, sized `count * width`.

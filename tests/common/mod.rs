@@ -27,7 +27,7 @@ pub fn run(
     let model = scenario::prepare_model(kind, kind.default_model().as_ref(), &cfg).unwrap();
     let dir = out(name);
     let o = scenario::run_walk(&model, &cfg, kind, mode, profile, &dir).unwrap();
-    (o.summary, dir)
+    (o, dir)
 }
 
 /// One numeric column of a CSV output.
