@@ -88,6 +88,31 @@ def figure6(out_dir, z0=0.7):
     save(fig, out_dir, "fig6_phase_plane")
 
 
+PHASE_LEVELS = [0.1, 0.05, 0.03, 0.003, 0.0, -0.003]
+
+
+def plot_broken(ax, x, v, ev, color, style="-", linewidth=1.0, jumps=False, label=None):
+    """Draws a phase trajectory broken at touchdowns ("TD"), where the state jumps to the new
+    ankle (C -> D in Figure 7); `jumps` joins the two sides with a dotted line."""
+    start = 0
+    for k in range(1, len(x) + 1):
+        if k == len(x) or ev[k] == "TD":
+            last = k == len(x)
+            ax.plot(x[start:k], v[start:k], style, color=color, linewidth=linewidth, label=label if last else None)
+            if jumps and not last:
+                ax.plot([x[k - 1], x[k]], [v[k - 1], v[k]], color=color, linestyle=":", linewidth=0.8)
+            start = k
+
+
+def finish_phase_axes(ax, title):
+    ax.axhline(0, color="k", linewidth=0.5)
+    ax.axvline(0, color="k", linewidth=0.5)
+    ax.set_xlim(-0.35, 0.35)
+    ax.set_ylim(-0.8, 0.8)
+    ax.set_xlabel("x_st: COM relative to the stance ankle (m)")
+    ax.set_title(title)
+
+
 def figure7(results, out_dir, z0=0.7):
     path = os.path.join(results, "phase", "phase.csv")
     if not os.path.exists(path):
@@ -100,15 +125,8 @@ def figure7(results, out_dir, z0=0.7):
         x = [float(d["x"][i]) for i in idx]
         v = [float(d["xdot"][i]) for i in idx]
         ev = [d["event"][i] for i in idx]
-        iso_curves(ax, [0.1, 0.05, 0.03, 0.003, 0.0, -0.003], z0, (-0.35, 0.35), color="0.75", linewidth=0.7)
-        # Break the line at touchdowns: the state jumps to the new ankle (C -> D).
-        start = 0
-        for k in range(1, len(x) + 1):
-            if k == len(x) or ev[k] == "TD":
-                ax.plot(x[start:k], v[start:k], color="tab:blue", linewidth=1.1)
-                if k < len(x):
-                    ax.plot([x[k - 1], x[k]], [v[k - 1], v[k]], color="tab:blue", linestyle=":", linewidth=0.8)
-                start = k
+        iso_curves(ax, PHASE_LEVELS, z0, (-0.35, 0.35), color="0.75", linewidth=0.7)
+        plot_broken(ax, x, v, ev, "tab:blue", linewidth=1.1, jumps=True)
         for k, e in enumerate(ev):
             if e in ("A", "F", "O"):
                 ax.plot(x[k - 1], v[k - 1], "ko", markersize=4)
@@ -117,12 +135,7 @@ def figure7(results, out_dir, z0=0.7):
                 ax.plot(x[k], v[k], "k^", markersize=4)
             elif e == "TD":
                 ax.plot(x[k], v[k], "s", color="tab:orange", markersize=3)
-        ax.axhline(0, color="k", linewidth=0.5)
-        ax.axvline(0, color="k", linewidth=0.5)
-        ax.set_xlim(-0.35, 0.35)
-        ax.set_ylim(-0.8, 0.8)
-        ax.set_xlabel("x_st: COM relative to the stance ankle (m)")
-        ax.set_title(title)
+        finish_phase_axes(ax, title)
     axes[0].set_ylabel("xdot_st (m/s)")
     fig.suptitle(
         "Figure 7: IPM versus FIPM in the phase plane (reduced model, fipm phase-plane)\n"
@@ -142,28 +155,17 @@ def figure7_mujoco(results, out_dir, z0=0.7):
     colors = {"A": "tab:red", "F": "tab:green", "O": "tab:purple"}
     fig, axes = plt.subplots(1, 2, figsize=(12, 5), sharey=True)
     for ax, model, title in zip(axes, ["ipm", "fipm"], ["(c) IPM", "(d) FIPM"]):
-        iso_curves(ax, [0.1, 0.05, 0.03, 0.003, 0.0, -0.003], z0, (-0.35, 0.35), label=False, color="0.8", linewidth=0.6)
+        iso_curves(ax, PHASE_LEVELS, z0, (-0.35, 0.35), label=False, color="0.8", linewidth=0.6)
         for push, color in colors.items():
             for source, style in (("mujoco", "-"), ("reduced", "--")):
                 idx = [i for i in range(len(d["t"])) if d["model"][i] == model and d["push"][i] == push and d["source"][i] == source]
-                # Break at touchdowns, where the state jumps to the new ankle.
-                seg_x, seg_v = [], []
-                for i in idx:
-                    if d["event"][i] == "TD" and seg_x:
-                        ax.plot(seg_x, seg_v, style, color=color, linewidth=0.9)
-                        seg_x, seg_v = [], []
-                    seg_x.append(float(d["x"][i]))
-                    seg_v.append(float(d["xdot"][i]))
-                if seg_x:
-                    ax.plot(seg_x, seg_v, style, color=color, linewidth=0.9, label=f"{push} {source}")
+                x = [float(d["x"][i]) for i in idx]
+                v = [float(d["xdot"][i]) for i in idx]
+                ev = [d["event"][i] for i in idx]
+                plot_broken(ax, x, v, ev, color, style=style, linewidth=0.9, label=f"{push} {source}")
                 if idx and source == "mujoco":
-                    ax.plot(float(d["x"][idx[0]]), float(d["xdot"][idx[0]]), "o", color=color, markersize=4)
-        ax.axhline(0, color="k", linewidth=0.5)
-        ax.axvline(0, color="k", linewidth=0.5)
-        ax.set_xlim(-0.35, 0.35)
-        ax.set_ylim(-0.8, 0.8)
-        ax.set_xlabel("x_st: COM relative to the stance ankle (m)")
-        ax.set_title(title)
+                    ax.plot(x[0], v[0], "o", color=color, markersize=4)
+        finish_phase_axes(ax, title)
         ax.legend(fontsize=7, loc="lower right")
     axes[0].set_ylabel("xdot_st (m/s)")
     fig.suptitle(
