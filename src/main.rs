@@ -1,17 +1,23 @@
-//! The `fipm` command line.
+//! The `fipm` command line: one small function per command over [`fipm::experiment`].
 
-use std::path::PathBuf;
+use std::io::Write;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 
 use fipm::config::Config;
-use fipm::controller::fipm::Mode;
-use fipm::profile::Profile;
-use fipm::scenario::{self, ScenarioKind};
+use fipm::controller::Mode;
+use fipm::experiment::scenario::{self, ScenarioKind};
+use fipm::experiment::{bench, figure7, figure7_mujoco, info, models, sweep};
+use fipm::robot::RobotParams;
+use fipm::trace;
 
 /// Co-simulation of the FIPM hydraulic biped in MuJoCo 2.2.2.
+///
+/// Models are found at run time: --model, else $FIPM_MODELS, ./models, or models/ beside
+/// the executable or one of its parent folders.
 #[derive(Parser)]
 #[command(version, about)]
 struct Cli {
@@ -19,11 +25,10 @@ struct Cli {
     command: Command,
 }
 
-const DEFAULT_MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/biped.xml");
-
 #[derive(clap::Args)]
 struct Common {
-    /// MJCF model of the biped (default: models/biped.xml; models/dumbbell.xml for `dumbbell`).
+    /// MJCF model of the biped (default: biped.xml, dumbbell.xml for `dumbbell`, found as
+    /// `fipm --help` says).
     #[arg(long)]
     model: Option<PathBuf>,
     /// TOML file of parameters (see README.md, "Parameters").
@@ -38,28 +43,29 @@ struct Common {
 enum Command {
     /// MuJoCo version, model counts and the robot as the controller reads it.
     Info {
-        /// MJCF model of the biped.
-        #[arg(long, default_value = DEFAULT_MODEL)]
-        model: PathBuf,
+        /// MJCF model of the biped (default: biped.xml on the model search path).
+        #[arg(long)]
+        model: Option<PathBuf>,
         /// Print JSON instead of text.
         #[arg(long)]
         json: bool,
     },
-    /// Run a scenario; writes DIR/trace.csv and DIR/summary.json.
+    /// Run a scenario (stand, walk, step, dumbbell, push, kick, snow, stones); writes
+    /// DIR/trace.csv and DIR/summary.json.
     Run {
-        /// Scenario.
+        /// Scenario: stand, walk, step, dumbbell, push, kick, snow or stones.
         scenario: ScenarioKind,
         /// Output folder (created if missing).
         #[arg(long)]
         out: PathBuf,
         /// Simulated duration, s (same as --set sim.duration=S; default: the profile's length
-        /// plus 4 s for walk, 10 s otherwise).
+        /// plus 4 s for walk, 20 s on snow and stones, 10 s otherwise).
         #[arg(long)]
         duration: Option<f64>,
-        /// Controller mode for walking scenarios.
-        #[arg(long, value_enum, default_value_t = Mode::Fipm)]
+        /// Controller mode for walking scenarios: fipm or ipm.
+        #[arg(long, default_value_t = Mode::Fipm)]
         mode: Mode,
-        /// Desired-velocity profile for `walk`: CSV with columns t,v_d (s, m/s).
+        /// Desired-velocity profile for the walking scenarios: CSV with columns t,v_d (s, m/s).
         #[arg(long)]
         profile: Option<PathBuf>,
         #[command(flatten)]
@@ -92,8 +98,8 @@ enum Command {
         /// Comma-separated values, e.g. 0.05,0.1,0.2.
         #[arg(long, value_delimiter = ',', required = true)]
         values: Vec<String>,
-        /// Modes to run (default both).
-        #[arg(long, value_enum, value_delimiter = ',', default_values_t = [Mode::Ipm, Mode::Fipm])]
+        /// Modes to run, comma-separated (default both: ipm,fipm).
+        #[arg(long, value_delimiter = ',', default_values_t = Mode::BOTH)]
         modes: Vec<Mode>,
         /// Desired-velocity profile (CSV t,v_d); default: the scenario's.
         #[arg(long)]
@@ -104,8 +110,12 @@ enum Command {
         #[command(flatten)]
         common: Common,
     },
-    /// Co-simulation against bare mj_step on the same model: steps/s and their ratio.
+    /// Co-simulation against bare mj_step on the same model: steps/s and their ratio, for
+    /// stand, step and walk (FIPM), or the one --scenario names.
     Bench {
+        /// Time only this scenario: stand, step or walk.
+        #[arg(long)]
+        scenario: Option<ScenarioKind>,
         #[command(flatten)]
         common: Common,
         /// Print JSON instead of text.
@@ -114,28 +124,14 @@ enum Command {
     },
 }
 
-/// `--duration` is shorthand applied before the `--set` list, so an explicit `--set` wins.
-fn load_config(common: &Common, shorthand: Option<String>) -> Result<Config> {
-    let sets: Vec<String> = shorthand
-        .into_iter()
-        .chain(common.sets.iter().cloned())
-        .collect();
-    Ok(Config::load(common.config.as_deref(), &sets)?)
-}
-
-/// The duration a scenario runs for unless told: a walk to its profile's end plus 4 s to
-/// come to rest, 20 s on snow and stones (the test length), else `sim.duration`.
-fn default_duration(scenario: ScenarioKind, profile: &Profile) -> Option<f64> {
-    match scenario {
-        ScenarioKind::Walk => Some(profile.last_change().max(0.0) + 4.0),
-        ScenarioKind::Snow | ScenarioKind::Stones => Some(20.0),
-        _ => None,
-    }
-}
-
 fn main() -> ExitCode {
-    match run(Cli::parse()) {
+    let cli = Cli::parse();
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    match dispatch(cli, &mut out).and_then(|()| Ok(out.flush()?)) {
         Ok(()) => ExitCode::SUCCESS,
+        // A closed pipe (`fipm info --json | head -1`) is the reader's choice, not an error.
+        Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("fipm: error: {e:#}");
             ExitCode::FAILURE
@@ -143,97 +139,36 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(cli: Cli) -> Result<()> {
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
+}
+
+fn dispatch(cli: Cli, out: &mut dyn Write) -> Result<()> {
     match cli.command {
-        Command::Info { model, json } => fipm::info::print(&model, json),
+        Command::Info { model, json } => info::print(
+            &models::resolve(model.as_deref(), models::BIPED)?,
+            json,
+            out,
+        ),
         Command::Run {
             scenario,
-            out,
+            out: dir,
             duration,
             mode,
             profile,
             common,
-        } => {
-            let profile = match (scenario, profile) {
-                (ScenarioKind::Stand, Some(_)) => {
-                    anyhow::bail!("--profile applies to the walking scenarios, not `stand`")
-                }
-                (_, Some(p)) => Profile::from_csv(&p)?,
-                (ScenarioKind::Walk, None) => Profile::paper_session(),
-                (_, None) => Profile::zero(),
-            };
-            let duration = duration.or(default_duration(scenario, &profile));
-            let cfg = load_config(&common, duration.map(|d| format!("sim.duration={d}")))?;
-            let path = common
-                .model
-                .clone()
-                .unwrap_or_else(|| scenario.default_model().into());
-            let model = scenario::prepare_model(scenario, &path, &cfg)?;
-            let existed = out.exists();
-            let result = match scenario {
-                ScenarioKind::Stand => {
-                    scenario::run_stand(&model, &cfg, &out).map(|o| (o.fell, o.fall_time))
-                }
-                _ => scenario::run_walk(&model, &cfg, scenario, mode, profile, &out)
-                    .map(|o| (o.fell, o.fall_time)),
-            };
-            match result {
-                Ok((fell, fall_time)) => report(fell, fall_time, &out),
-                Err(e) => {
-                    // A folder we created for a run that failed holds nothing: remove it.
-                    if !existed {
-                        let _ = std::fs::remove_dir(&out);
-                    }
-                    Err(e)
-                }
-            }
-        }
+        } => run(scenario, &dir, duration, mode, profile.as_deref(), &common),
         Command::PhasePlane {
-            out,
+            out: dir,
             mujoco,
             common,
-        } => {
-            let cfg = load_config(&common, None)?;
-            let path = common.model.clone().unwrap_or_else(|| DEFAULT_MODEL.into());
-            let model = scenario::load_model(&path, &cfg)?;
-            let robot = fipm::robot::RobotParams::from_model(&model)?;
-            let s = fipm::phase_plane::run(&cfg, &robot, &out)?;
-            for (name, reports) in [("IPM", &s.ipm), ("FIPM", &s.fipm)] {
-                for r in reports {
-                    println!(
-                        "{name:4} {}: t {:.3} s, E after {:.4}, after ZMP {:.4}, before touchdown {}, steps {}, excursion {:.3} m, settled {}",
-                        r.name,
-                        r.t,
-                        r.energy_after,
-                        r.energy_after_zmp,
-                        r.energy_before_touchdown
-                            .map_or("-".into(), |e| format!("{e:.4}")),
-                        r.steps,
-                        r.excursion,
-                        r.settled
-                    );
-                }
-            }
-            if mujoco {
-                for c in fipm::phase_compare::run(&model, &cfg, &robot, &out)? {
-                    println!(
-                        "MuJoCo {} {:4}: E after {:.4}, excursion robot {:.3} m / reduced {:.3} m, steps {} / {}, fell {}",
-                        c.push,
-                        c.model,
-                        c.energy_after,
-                        c.excursion[0],
-                        c.excursion[1],
-                        c.steps[0],
-                        c.steps[1],
-                        c.fell
-                    );
-                }
-            }
-            Ok(())
-        }
+        } => phase_plane(&dir, mujoco, &common, out),
         Command::Sweep {
             scenario,
-            out,
+            out: dir,
             param,
             values,
             modes,
@@ -241,96 +176,197 @@ fn run(cli: Cli) -> Result<()> {
             threads,
             common,
         } => {
-            let profile = match (profile, scenario) {
-                (Some(p), _) => Profile::from_csv(&p)?,
-                (None, ScenarioKind::Walk) => Profile::paper_session(),
-                (None, _) => Profile::zero(),
-            };
-            let path = common
-                .model
-                .clone()
-                .unwrap_or_else(|| scenario.default_model().into());
-            let existed = out.exists();
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads.unwrap_or(0))
-                .build()
-                .context("cannot start the worker threads")?;
-            // The scenario's default duration, then the user's --set list.
-            let sets: Vec<String> = default_duration(scenario, &profile)
-                .map(|d| format!("sim.duration={d}"))
-                .into_iter()
-                .chain(common.sets.iter().cloned())
-                .collect();
-            let spec = fipm::sweep::SweepSpec {
-                kind: scenario,
-                model: &path,
-                config: common.config.as_deref(),
-                sets: &sets,
-                key: &param,
+            let spec = SweepArgs {
+                scenario,
+                param: &param,
                 values: &values,
                 modes: &modes,
-                profile: &profile,
+                profile: profile.as_deref(),
+                threads,
             };
-            let result = pool.install(|| fipm::sweep::run(&spec, &out));
-            match result {
-                Ok(rows) => {
-                    for r in rows {
-                        println!(
-                            "{:4} {}={}: fell {}, height p99 {:.4} m, velocity rms {:.3} m/s, displacement {:.3} m, excursion {:.3} m",
-                            r.mode,
-                            r.key,
-                            r.value,
-                            r.fell,
-                            r.height_error_p99,
-                            r.velocity_error_rms,
-                            r.displacement_error_max,
-                            r.excursion
-                        );
-                    }
-                    Ok(())
-                }
-                Err(e) => {
-                    if !existed {
-                        let _ = std::fs::remove_dir_all(&out);
-                    }
-                    Err(e)
-                }
-            }
+            run_sweep(&spec, &dir, &common, out)
         }
-        Command::Bench { common, json } => {
-            let cfg = load_config(&common, None)?;
-            let path = common.model.clone().unwrap_or_else(|| DEFAULT_MODEL.into());
-            let model = scenario::load_model(&path, &cfg)?;
-            let scratch = tempdir()?;
-            let r = fipm::bench::run(&model, &cfg, &scratch);
-            let _ = std::fs::remove_dir_all(&scratch);
-            let r = r?;
-            if json {
-                println!("{}", serde_json::to_string_pretty(&r)?);
-            } else {
-                println!(
-                    "co-simulation: {:.0} steps/s\nbare mj_step:  {:.0} steps/s\nratio:         {:.3}\n({} physics steps per 1 ms tick, best of {} alternated rounds, trace written at 1 kHz)",
-                    r.cosim_steps_per_s, r.bare_steps_per_s, r.ratio, r.substeps, r.rounds
-                );
-            }
-            Ok(())
-        }
+        Command::Bench {
+            scenario,
+            common,
+            json,
+        } => run_bench(scenario, &common, json, out),
     }
 }
 
-fn report(fell: bool, fall_time: Option<f64>, out: &std::path::Path) -> Result<()> {
+/// Defaults, `--config`, then `defaults` (the scenario's own, e.g. its duration), then the
+/// `--set` list: an explicit `--set` always wins.
+fn load_config(common: &Common, defaults: &[String]) -> Result<Config> {
+    let sets: Vec<String> = defaults.iter().chain(common.sets.iter()).cloned().collect();
+    Ok(Config::load(common.config.as_deref(), &sets)?)
+}
+
+fn duration_set(d: Option<f64>) -> Vec<String> {
+    d.map(|d| format!("sim.duration={d}")).into_iter().collect()
+}
+
+fn run(
+    kind: ScenarioKind,
+    dir: &Path,
+    duration: Option<f64>,
+    mode: Mode,
+    profile: Option<&Path>,
+    common: &Common,
+) -> Result<()> {
+    let profile = kind.profile(profile)?;
+    let cfg = load_config(
+        common,
+        &duration_set(duration.or(kind.default_duration(&profile))),
+    )?;
+    let path = models::resolve(common.model.as_deref(), kind.model_file())?;
+    let model = scenario::prepare_model(kind, &path, &cfg)?;
+    let (fell, fall_time) = trace::in_out_dir(dir, || match kind {
+        ScenarioKind::Stand => {
+            scenario::run_stand(&model, &cfg, dir).map(|s| (s.fell, s.fall_time))
+        }
+        _ => scenario::run_walk(&model, &cfg, kind, mode, profile, dir)
+            .map(|s| (s.fell, s.fall_time)),
+    })?;
     match (fell, fall_time) {
         (true, Some(t)) => eprintln!(
             "fipm: the robot fell at t = {t:.3} s (see {}/summary.json)",
-            out.display()
+            dir.display()
         ),
-        _ => eprintln!("fipm: done, outputs in {}", out.display()),
+        _ => eprintln!("fipm: done, outputs in {}", dir.display()),
     }
     Ok(())
 }
 
-fn tempdir() -> Result<PathBuf> {
-    let dir = std::env::temp_dir().join(format!("fipm-bench-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    Ok(dir)
+fn phase_plane(dir: &Path, mujoco: bool, common: &Common, out: &mut dyn Write) -> Result<()> {
+    let cfg = load_config(common, &[])?;
+    let path = models::resolve(common.model.as_deref(), models::BIPED)?;
+    let model = scenario::load_model(&path, &cfg)?;
+    let robot = RobotParams::from_model(&model)?;
+    let s = trace::in_out_dir(dir, || figure7::run(&cfg, &robot, dir))?;
+    for (name, reports) in [("IPM", &s.ipm), ("FIPM", &s.fipm)] {
+        for r in reports {
+            writeln!(
+                out,
+                "{name:4} {}: t {:.3} s, E after {:.4}, after ZMP {:.4}, before touchdown {}, steps {}, excursion {:.3} m, settled {}",
+                r.name,
+                r.t,
+                r.energy_after,
+                r.energy_after_zmp,
+                r.energy_before_touchdown
+                    .map_or("-".into(), |e| format!("{e:.4}")),
+                r.steps,
+                r.excursion,
+                r.settled
+            )?;
+        }
+    }
+    if mujoco {
+        for c in figure7_mujoco::run(&model, &cfg, &robot, dir)? {
+            writeln!(
+                out,
+                "MuJoCo {} {:4}: E after {:.4}, excursion robot {:.3} m / reduced {:.3} m, steps {} / {}, fell {}",
+                c.push,
+                c.model,
+                c.energy_after,
+                c.excursion[0],
+                c.excursion[1],
+                c.steps[0],
+                c.steps[1],
+                c.fell
+            )?;
+        }
+    }
+    Ok(())
+}
+
+struct SweepArgs<'a> {
+    scenario: ScenarioKind,
+    param: &'a str,
+    values: &'a [String],
+    modes: &'a [Mode],
+    profile: Option<&'a Path>,
+    threads: Option<usize>,
+}
+
+fn run_sweep(a: &SweepArgs, dir: &Path, common: &Common, out: &mut dyn Write) -> Result<()> {
+    let profile = a.scenario.profile(a.profile)?;
+    let path = models::resolve(common.model.as_deref(), a.scenario.model_file())?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.threads.unwrap_or(0))
+        .build()
+        .context("cannot start the worker threads")?;
+    // The scenario's default duration, then the user's --set list.
+    let sets: Vec<String> = duration_set(a.scenario.default_duration(&profile))
+        .into_iter()
+        .chain(common.sets.iter().cloned())
+        .collect();
+    let spec = sweep::SweepSpec {
+        kind: a.scenario,
+        model: &path,
+        config: common.config.as_deref(),
+        sets: &sets,
+        key: a.param,
+        values: a.values,
+        modes: a.modes,
+        profile: &profile,
+    };
+    let rows = trace::in_out_dir(dir, || pool.install(|| sweep::run(&spec, dir)))?;
+    for r in rows {
+        writeln!(
+            out,
+            "{:4} {}={}: fell {}, height p99 {:.4} m, velocity rms {:.3} m/s, displacement {:.3} m, excursion {:.3} m",
+            r.mode,
+            r.key,
+            r.value,
+            r.fell,
+            r.height_error_p99,
+            r.velocity_error_rms,
+            r.displacement_error_max,
+            r.excursion
+        )?;
+    }
+    Ok(())
+}
+
+fn run_bench(
+    only: Option<ScenarioKind>,
+    common: &Common,
+    json: bool,
+    out: &mut dyn Write,
+) -> Result<()> {
+    let cfg = load_config(common, &[])?;
+    let path = models::resolve(common.model.as_deref(), models::BIPED)?;
+    let model = scenario::load_model(&path, &cfg)?;
+    let scratch = std::env::temp_dir().join(format!("fipm-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&scratch)
+        .with_context(|| format!("cannot create {}", scratch.display()))?;
+    let kinds = only.map_or(bench::SCENARIOS.to_vec(), |k| vec![k]);
+    let results: Result<Vec<_>> = kinds
+        .into_iter()
+        .map(|k| bench::run(k, &model, &cfg, &scratch))
+        .collect();
+    let _ = std::fs::remove_dir_all(&scratch);
+    let results = results?;
+    if json {
+        writeln!(out, "{}", serde_json::to_string_pretty(&results)?)?;
+        return Ok(());
+    }
+    for r in &results {
+        writeln!(
+            out,
+            "{:5}: co-simulation {:.0} steps/s, bare mj_step {:.0} steps/s, ratio {:.3}",
+            r.scenario.name(),
+            r.cosim_steps_per_s,
+            r.bare_steps_per_s,
+            r.ratio
+        )?;
+    }
+    if let Some(r) = results.first() {
+        writeln!(
+            out,
+            "({} physics steps per 1 ms tick, best of {} alternated rounds of {} s, trace written at 1 kHz; walking scenarios in FIPM mode)",
+            r.substeps, r.rounds, r.round_seconds
+        )?;
+    }
+    Ok(())
 }

@@ -10,113 +10,10 @@
 //!    substeps of the millisecond run with the same commands;
 //! 4. ground truth is read from the simulator for the log, never for the controller.
 
+use crate::controller::{CONTROL_PERIOD, Controller};
 use crate::kinematics::LegAngles;
 use crate::mujoco::{Data, MjError, Model};
 use crate::robot::{Joint, NJ, RobotIds, RobotParams, SensorLayout, SensorSnapshot, Side, jidx};
-
-/// Control period, s (the paper's 1000 Hz).
-pub const CONTROL_PERIOD: f64 = 0.001;
-
-/// Joint torques a controller asks for, N m, in [`jidx`] order. Sign: torque on the distal
-/// link about +y (the model's joint convention).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Command {
-    /// Desired joint torques, N m.
-    pub torque: [f64; NJ],
-}
-
-/// Which feet the controller treats as supporting.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-pub enum Support {
-    /// Both feet.
-    Double,
-    /// Single support on this leg.
-    Single(Side),
-}
-
-impl Support {
-    /// `D`, `L` or `R`, for the trace.
-    pub fn label(self) -> &'static str {
-        match self {
-            Support::Double => "D",
-            Support::Single(Side::L) => "L",
-            Support::Single(Side::R) => "R",
-        }
-    }
-}
-
-/// The controller's own view of the robot at a tick, logged beside the ground truth.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ControllerView {
-    /// Estimated COM x relative to the stance ankle, m.
-    pub x_st: f64,
-    /// Estimated COM height above the stance ankle, m.
-    pub z_st: f64,
-    /// Estimated pitch, rad.
-    pub pitch: f64,
-    /// Estimated forward velocity, m/s.
-    pub vx: f64,
-    /// Desired forward velocity, m/s.
-    pub vx_des: f64,
-    /// Support the controller assumes.
-    pub support: Support,
-    /// ZMP implied by the commanded stance ankle torque (eq. 9), relative to the ankle, m.
-    pub zmp_cmd: f64,
-    /// Orbit energy about the stance ankle (eq. 28), J/kg.
-    pub energy: f64,
-    /// Commanded stance hip torque on the trunk (paper's t_h), N m.
-    pub t_hip: f64,
-    /// Commanded stance ankle torque on the leg (paper's t_a), N m.
-    pub t_ankle: f64,
-}
-
-/// A swing-foot touchdown: one row of `steps.csv`.
-#[derive(Debug, Clone, Copy, serde::Serialize)]
-pub struct StepEvent {
-    /// Time, s.
-    pub t: f64,
-    /// The foot that touched down.
-    pub foot: Side,
-    /// Commanded placement x_sw (eq. 24), swing ankle relative to the COM, m.
-    pub x_sw_cmd: f64,
-    /// Achieved placement (swing ankle relative to the COM at touchdown) minus the neutral
-    /// point x_st: the two-foot position error of the paper's Figure 14d, m. Positive brakes.
-    pub foot_error: f64,
-    /// New ankle minus old ankle, as the controller measures it, m.
-    pub step_length: f64,
-    /// Controller's velocity estimate at touchdown, m/s.
-    pub vx_est: f64,
-}
-
-impl ControllerView {
-    /// Nothing estimated or commanded yet.
-    pub fn initial(support: Support) -> Self {
-        ControllerView {
-            x_st: 0.0,
-            z_st: 0.0,
-            pitch: 0.0,
-            vx: 0.0,
-            vx_des: 0.0,
-            support,
-            zmp_cmd: 0.0,
-            energy: 0.0,
-            t_hip: 0.0,
-            t_ankle: 0.0,
-        }
-    }
-}
-
-/// A controller stepping at [`CONTROL_PERIOD`].
-pub trait Controller {
-    /// One control tick: sensors in, joint torques out.
-    fn tick(&mut self, sensors: &SensorSnapshot) -> Command;
-    /// What the controller currently believes, for the log.
-    fn view(&self) -> ControllerView;
-    /// The support exchange of the last tick, if there was one (taken once).
-    fn take_step(&mut self) -> Option<StepEvent> {
-        None
-    }
-}
 
 /// Simulator state at a tick, for the log and the metrics only.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -159,12 +56,21 @@ pub struct CoSim<'m> {
 }
 
 impl<'m> CoSim<'m> {
-    /// Prepares a simulation of `model` (laid out as `models/biped.xml`).
-    pub fn new(model: &'m Model) -> Result<Self, MjError> {
+    /// Prepares a simulation of `model` (laid out as `models/biped.xml`), whose timestep
+    /// must divide the control period.
+    pub fn new(model: &'m Model) -> anyhow::Result<Self> {
         let ids = RobotIds::resolve(model)?;
         let layout = SensorLayout::resolve(model)?;
         let params = RobotParams::from_model(model)?;
-        let substeps = (CONTROL_PERIOD / model.timestep()).round().max(1.0) as usize;
+        let dt = model.timestep();
+        let ratio = CONTROL_PERIOD / dt;
+        if !(dt > 0.0 && dt <= CONTROL_PERIOD && (ratio - ratio.round()).abs() < 1e-9) {
+            anyhow::bail!(
+                "physics timestep {dt} s (sim.timestep) must divide the {} ms control period (e.g. 0.001, 0.0005, 0.00025)",
+                CONTROL_PERIOD * 1e3
+            );
+        }
+        let substeps = ratio.round() as usize;
         let robot_body = |b: usize| {
             let mut b = b;
             // Walk up to the child of the world: the robot's root is the trunk.
@@ -260,7 +166,7 @@ impl<'m> CoSim<'m> {
     ) -> Result<(SensorSnapshot, GroundTruth), MjError> {
         self.data.step1()?;
         let sensors = self.layout.read(&self.data);
-        let mut truth = self.truth_kinematics();
+        let mut truth = self.truth_kinematics()?;
         let cmd = controller.tick(&sensors);
         let ctrl = self.data.ctrl_mut();
         for s in Side::BOTH {
@@ -289,13 +195,13 @@ impl<'m> CoSim<'m> {
         Ok(())
     }
 
-    fn truth_kinematics(&self) -> GroundTruth {
+    fn truth_kinematics(&self) -> Result<GroundTruth, MjError> {
         let d = &self.data;
         let m = d.model();
         let b = self.ids.trunk.index();
         let xi = d.xipos();
         let xp = d.xpos();
-        let vel = d.body_com_velocity(self.ids.trunk);
+        let vel = d.body_com_velocity(self.ids.trunk)?;
         let qadr = m.jnt_qposadr();
         let qpos = d.qpos();
         let mut q = [0.0; NJ];
@@ -308,7 +214,7 @@ impl<'m> CoSim<'m> {
             let f = leg.foot.index();
             ankle[s.index()] = [xp[3 * f], xp[3 * f + 2]];
         }
-        GroundTruth {
+        Ok(GroundTruth {
             t: d.time(),
             x: xi[3 * b],
             z: xi[3 * b + 2],
@@ -321,7 +227,7 @@ impl<'m> CoSim<'m> {
             grf: [0.0; 2],
             cop: [f64::NAN; 2],
             body_on_floor: false,
-        }
+        })
     }
 
     /// Contact forces are only consistent with the contact list after the acceleration stage,
@@ -331,11 +237,9 @@ impl<'m> CoSim<'m> {
         let floor = self.ids.floor.index();
         let mut fz = [0.0; 2];
         let mut moment = [0.0; 2];
-        for i in 0..d.ncon() {
-            let c = d.contact(i);
-            let other = match c.geom {
-                [g, o] | [o, g] if g == floor => o,
-                _ => continue,
+        for c in d.contacts() {
+            let Some((other, _)) = c.involving(floor) else {
+                continue;
             };
             let Some(s) = Side::BOTH
                 .into_iter()
@@ -344,11 +248,9 @@ impl<'m> CoSim<'m> {
                 truth.body_on_floor |= self.robot_geom[other];
                 continue;
             };
-            let f = d.contact_force(i);
-            // World z of the contact-frame force: frame rows are the axes.
-            let z = (f[0] * c.frame[2] + f[1] * c.frame[5] + f[2] * c.frame[8]).abs();
+            let z = c.force.z.abs();
             fz[s.index()] += z;
-            moment[s.index()] += z * c.pos[0];
+            moment[s.index()] += z * c.pos.x;
         }
         for s in 0..2 {
             truth.grf[s] = fz[s];

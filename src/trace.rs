@@ -118,3 +118,14 @@ pub fn prepare_out_dir(dir: &Path) -> Result<()> {
     drop(AtomicFile::create(dir, "write-check")?);
     Ok(())
 }
+
+/// Runs `f`, which writes into `dir`; if it fails and `dir` did not exist before, removes
+/// `dir` again, so that a failed command leaves nothing behind.
+pub fn in_out_dir<T>(dir: &Path, f: impl FnOnce() -> Result<T>) -> Result<T> {
+    let existed = dir.exists();
+    let result = f();
+    if result.is_err() && !existed {
+        let _ = std::fs::remove_dir_all(dir);
+    }
+    result
+}

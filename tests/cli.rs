@@ -93,6 +93,11 @@ fn nan_parameter() {
 }
 
 #[test]
+fn timestep_that_does_not_divide_the_control_period() {
+    rejects(&["--set", "sim.timestep=0.0003"], "sim.timestep");
+}
+
+#[test]
 fn negative_parameter() {
     rejects(&["--set", "sim.duration=-1"], "sim.duration");
 }
@@ -305,4 +310,84 @@ fn sweep_rejects_a_bad_value_before_running_anything() {
     assert!(err.contains("walk.ankle_dt"), "{err}");
     assert_nothing_left(&dir);
     std::fs::remove_dir_all(dir).unwrap();
+}
+
+const NCONMAX: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/nconmax.xml");
+
+#[test]
+fn a_full_contact_buffer_fails_the_run_and_says_how_to_raise_it() {
+    let cwd = scratch("nconmax");
+    let (code, err) = fipm(
+        &[
+            "run",
+            "stand",
+            "--model",
+            NCONMAX,
+            "--out",
+            "out",
+            "--duration",
+            "0.2",
+        ],
+        &cwd,
+    );
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("contact buffer full") && err.contains("nconmax"),
+        "{err}"
+    );
+    assert_nothing_left(&cwd);
+    std::fs::remove_dir_all(cwd).unwrap();
+}
+
+#[test]
+fn a_copied_binary_finds_the_models_at_run_time_or_says_where_it_looked() {
+    let dir = scratch("copied");
+    let bin = dir.join("bin").join("fipm");
+    std::fs::create_dir_all(bin.parent().unwrap()).unwrap();
+    std::fs::copy(BIN, &bin).unwrap();
+    let info = |cwd: &Path, models: Option<&str>| {
+        let mut c = Command::new(&bin);
+        c.args(["info", "--json"])
+            .current_dir(cwd)
+            .env_remove("FIPM_MODELS");
+        if let Some(m) = models {
+            c.env("FIPM_MODELS", m);
+        }
+        c.stdin(Stdio::null()).output().unwrap()
+    };
+    // From the checkout: ./models.
+    let o = info(Path::new(env!("CARGO_MANIFEST_DIR")), None);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Elsewhere: an error that lists the folders searched.
+    let elsewhere = dir.join("elsewhere");
+    std::fs::create_dir_all(&elsewhere).unwrap();
+    let o = info(&elsewhere, None);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("biped.xml") && err.contains("looked in") && err.contains("FIPM_MODELS"),
+        "{err}"
+    );
+    // Elsewhere with FIPM_MODELS.
+    let models = concat!(env!("CARGO_MANIFEST_DIR"), "/models");
+    let o = info(&elsewhere, Some(models));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn a_closed_pipe_ends_quietly() {
+    // `fipm info --json | head -1`: the reader is gone before fipm writes.
+    let mut child = Command::new(BIN)
+        .args(["info", "--json"])
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(out.status.code(), Some(0), "{err}");
 }

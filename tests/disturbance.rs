@@ -2,17 +2,27 @@
 
 use std::path::PathBuf;
 
-use fipm::controller::fipm::Mode;
+use fipm::controller::Mode;
+use fipm::experiment::disturbance::{DisturbanceReport, DumbbellSummary, Recovery};
+use fipm::experiment::metrics::WalkMetrics;
+use fipm::experiment::runner::Summary;
+use fipm::experiment::scenario::{self, ScenarioKind};
 use fipm::profile::Profile;
-use fipm::scenario::{ScenarioKind, Summary, WalkMetrics};
 
 const PROFILES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/profiles");
 
 mod common;
 use common::{floats, run};
 
-fn recovery(s: &Summary<WalkMetrics>) -> &serde_json::Value {
-    &s.disturbance["recovery"]
+fn recovery(s: &Summary<WalkMetrics>) -> &Recovery {
+    s.disturbance.recovery().expect("a disturbance acted")
+}
+
+fn dumbbell_report(s: &Summary<WalkMetrics>) -> &DumbbellSummary {
+    match &s.disturbance {
+        DisturbanceReport::Dumbbell(d) => d,
+        other => panic!("not a dumbbell report: {other:?}"),
+    }
 }
 
 fn dumbbell(mode: Mode, extra: &[&str], name: &str) -> (Summary<WalkMetrics>, PathBuf) {
@@ -25,17 +35,16 @@ fn dumbbell(mode: Mode, extra: &[&str], name: &str) -> (Summary<WalkMetrics>, Pa
 fn dumbbell_pushes_the_fipm_back_and_it_returns() {
     let (s, dir) = dumbbell(Mode::Fipm, &[], "dumbbell");
     assert!(!s.fell, "{:?}", s.fall_reason);
-    let impact = s.disturbance["first_contact_time"]
-        .as_f64()
-        .expect("the dumbbell hits");
-    let impulse = s.disturbance["first_impulse_on_robot_x"].as_f64().unwrap();
+    let d = dumbbell_report(&s);
+    let impact = d.first_contact_time.expect("the dumbbell hits");
+    let impulse = d.first_impulse_on_robot_x.unwrap();
     assert!(impulse < -5.0, "a real, backward impact: {impulse} N s");
     // Pushed backward...
     let (t, x) = (
         floats(&dir, "trace.csv", "t"),
         floats(&dir, "trace.csv", "x"),
     );
-    let x0 = recovery(&s)["x_at"].as_f64().unwrap();
+    let x0 = recovery(&s).x_at.unwrap();
     let lowest = t
         .iter()
         .zip(&x)
@@ -44,9 +53,7 @@ fn dumbbell_pushes_the_fipm_back_and_it_returns() {
         .fold(0.0, f64::min);
     assert!(lowest < -0.02, "carried back only {lowest} m");
     // ...and back within 0.05 m within 5 s.
-    let back = recovery(&s)["back_within_5cm_after"]
-        .as_f64()
-        .expect("comes back");
+    let back = recovery(&s).back_within_5cm_after.expect("comes back");
     assert!(back < 5.0, "back after {back} s");
     // Stance centre of pressure inside the foot: heel and toe at 65 mm, plus 1 mm for a
     // rolled foot whose edge sits a little ahead of its flat position.
@@ -94,7 +101,7 @@ fn dumbbell_variations_hold() {
     {
         let (s, dir) = dumbbell(Mode::Fipm, extra, &format!("var{i}"));
         assert!(!s.fell, "{extra:?}: {:?}", s.fall_reason);
-        let back = recovery(&s)["back_within_5cm_after"].as_f64();
+        let back = recovery(&s).back_within_5cm_after;
         assert!(
             back.is_some_and(|b| b < 5.0),
             "{extra:?}: back after {back:?}"
@@ -107,7 +114,7 @@ fn dumbbell_variations_hold() {
 fn the_ipm_is_carried_further_by_the_same_dumbbell() {
     let (f, fd) = dumbbell(Mode::Fipm, &[], "cmp-fipm");
     let (i, id) = dumbbell(Mode::Ipm, &[], "cmp-ipm");
-    let ex = |s: &Summary<WalkMetrics>| recovery(s)["excursion"].as_f64().unwrap();
+    let ex = |s: &Summary<WalkMetrics>| recovery(s).excursion;
     assert!(
         i.fell || ex(&i) > ex(&f),
         "IPM {} vs FIPM {}",
@@ -181,4 +188,40 @@ fn snow_and_stones_twenty_seconds_stepping_and_walking() {
             std::fs::remove_dir_all(dir).unwrap();
         }
     }
+}
+
+#[test]
+fn a_dumbbell_resized_at_run_time_moves_as_one_compiled_at_that_size() {
+    // models/dumbbell.xml edited to 5 kg, against the 10 kg file resized by the scenario:
+    // the same --set, so the same physics only if MuJoCo's derived constants follow the edit.
+    let models = common::model_path("");
+    let dir = common::out("dumbbell-5kg-model");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(models.join("biped.xml"), dir.join("biped.xml")).unwrap();
+    let xml = std::fs::read_to_string(models.join("dumbbell.xml")).unwrap();
+    let edited = xml.replace(r#"mass="10""#, r#"mass="5""#);
+    assert_ne!(xml, edited, "the dumbbell's mass is written as mass=\"10\"");
+    std::fs::write(dir.join("dumbbell.xml"), edited).unwrap();
+    let sets = ["sim.duration=4".to_string(), "dumbbell.mass=5".to_string()];
+    let cfg = fipm::config::Config::load(None, &sets).unwrap();
+    let trace = |path: &std::path::Path, name: &str| {
+        let model = scenario::prepare_model(ScenarioKind::Dumbbell, path, &cfg).unwrap();
+        let out = common::out(name);
+        scenario::run_walk(
+            &model,
+            &cfg,
+            ScenarioKind::Dumbbell,
+            Mode::Fipm,
+            Profile::zero(),
+            &out,
+        )
+        .unwrap();
+        let bytes = std::fs::read(out.join("trace.csv")).unwrap();
+        std::fs::remove_dir_all(out).unwrap();
+        bytes
+    };
+    let compiled = trace(&dir.join("dumbbell.xml"), "dumbbell-5kg-compiled");
+    let edited = trace(&models.join("dumbbell.xml"), "dumbbell-5kg-edited");
+    assert!(compiled == edited, "the resized dumbbell moves differently");
+    std::fs::remove_dir_all(dir).unwrap();
 }

@@ -1,10 +1,11 @@
 //! The reduced model of Figures 6-7: analytic checks and the paper's numbers.
 
 use fipm::config::Config;
-use fipm::controller::fipm::Mode;
+use fipm::controller::Mode;
+use fipm::experiment::figure7;
 use fipm::lipm::{omega, orbit_energy, step as lipm_step};
 use fipm::mujoco::Model;
-use fipm::phase_plane::{self, PhaseConfig, SharedLaws, ankle_alone_recovers};
+use fipm::reduced::{PhaseConfig, SharedLaws, ankle_alone_recovers};
 use fipm::robot::RobotParams;
 
 const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/biped.xml");
@@ -34,7 +35,7 @@ fn passive_orbit_energy_is_conserved() {
 #[test]
 fn a_push_raises_the_energy_by_v_dv_plus_half_dv_squared() {
     let cfg = PhaseConfig::default();
-    let (_, reports) = phase_plane::simulate(Mode::Ipm, &cfg, &shared());
+    let (_, reports) = figure7::simulate(Mode::Ipm, &cfg, &shared());
     let a = &reports[0];
     assert_eq!(a.name, "A");
     // Pushed on the E = 0 line at the trigger speed v: E = v dv + dv^2 / 2.
@@ -78,8 +79,8 @@ fn the_ankle_alone_recovers_when_the_capture_point_is_inside_the_foot() {
 fn figure_7_numbers() {
     let cfg = PhaseConfig::default();
     let s = shared();
-    let (_, ipm) = phase_plane::simulate(Mode::Ipm, &cfg, &s);
-    let (_, fipm) = phase_plane::simulate(Mode::Fipm, &cfg, &s);
+    let (_, ipm) = figure7::simulate(Mode::Ipm, &cfg, &s);
+    let (_, fipm) = figure7::simulate(Mode::Fipm, &cfg, &s);
     for reports in [&ipm, &fipm] {
         let names: Vec<_> = reports.iter().map(|r| r.name).collect();
         assert_eq!(names, ["A", "F", "O"]);
@@ -121,7 +122,7 @@ fn the_whole_robot_under_the_figure_7_pushes() {
     let model = Model::from_xml(MODEL).unwrap();
     let robot = RobotParams::from_model(&model).unwrap();
     let dir = std::env::temp_dir().join(format!("fipm-phase-mujoco-{}", std::process::id()));
-    let reports = fipm::phase_compare::run(&model, &cfg, &robot, &dir).unwrap();
+    let reports = fipm::experiment::figure7_mujoco::run(&model, &cfg, &robot, &dir).unwrap();
     assert_eq!(reports.len(), 6);
     for push in ["A", "F", "O"] {
         let get = |m: &str| {

@@ -1,7 +1,7 @@
 //! `stand`: 10 s on both feet, and determinism.
 
 use fipm::config::Config;
-use fipm::scenario;
+use fipm::experiment::scenario;
 
 const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/biped.xml");
 

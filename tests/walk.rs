@@ -4,9 +4,14 @@
 use std::path::{Path, PathBuf};
 
 use fipm::config::Config;
-use fipm::controller::fipm::Mode;
+use fipm::controller::Mode;
+use fipm::controller::Support;
+use fipm::experiment::metrics::WalkMetrics;
+use fipm::experiment::runner::Summary;
+use fipm::experiment::runner::{Observer, Tick};
+use fipm::experiment::scenario::{self, ScenarioKind};
 use fipm::profile::Profile;
-use fipm::scenario::{self, ScenarioKind};
+use fipm::robot::{Joint, RobotIds, Side};
 
 mod common;
 use common::floats;
@@ -16,7 +21,7 @@ fn walk(
     mode: Mode,
     profile: Profile,
     duration: f64,
-) -> (scenario::Summary<scenario::WalkMetrics>, PathBuf) {
+) -> (Summary<WalkMetrics>, PathBuf) {
     common::run(
         ScenarioKind::Walk,
         mode,
@@ -44,7 +49,7 @@ fn assert_velocity_integrates_to_displacement(dir: &Path) {
 /// The issue's walking targets: no fall, height p99 within `height` (5 mm asked), pitch
 /// within 0.1 rad, displacement within 0.1 m, x_sw within the 0.2 m range, at rest within 3 s
 /// of the stop; and the logged velocity integrates to the logged displacement.
-fn assert_walk_targets(s: &scenario::Summary<scenario::WalkMetrics>, dir: &Path, height: f64) {
+fn assert_walk_targets(s: &Summary<WalkMetrics>, dir: &Path, height: f64) {
     let m = &s.metrics;
     assert!(!s.fell, "fell: {:?}", s.fall_reason);
     assert!(
@@ -131,24 +136,144 @@ fn a_body_too_fast_gets_its_foot_placed_further_ahead() {
     }
 }
 
-#[test]
-fn ipm_mode_never_commands_stance_ankle_torque() {
-    let (s, dir) = walk("ipm", Mode::Ipm, Profile::zero(), 3.0);
-    assert_eq!(s.mode, "ipm");
-    let t_ankle = floats(&dir, "trace.csv", "t_ankle");
-    assert!(t_ankle.iter().all(|&t| t == 0.0));
+/// Per tick: the support the controller assumed, the ctrl sent to each stance ankle
+/// cylinder, and the ZMP commanded and demanded.
+#[derive(Default)]
+struct Probe {
+    ankle: [usize; 2],
+    ticks: Vec<(Support, f64, f64, f64, f64)>,
+}
+
+impl Observer for Probe {
+    fn observe(&mut self, tick: &Tick) {
+        let ctrl = match tick.view.support {
+            Support::Single(s) => tick.ctrl[self.ankle[s.index()]],
+            Support::Double => f64::NAN,
+        };
+        let v = tick.view;
+        self.ticks
+            .push((v.support, ctrl, v.zmp_cmd, v.zmp_demand, tick.stance_cop));
+    }
+}
+
+/// Runs `kind` for `duration` s with a [`Probe`]; returns it and the summary.
+fn probed(
+    kind: ScenarioKind,
+    mode: Mode,
+    duration: f64,
+    name: &str,
+) -> (Probe, Summary<WalkMetrics>) {
+    let cfg = Config::load(None, &[format!("sim.duration={duration}")]).unwrap();
+    let model =
+        scenario::prepare_model(kind, &common::model_path(kind.model_file()), &cfg).unwrap();
+    let ids = RobotIds::resolve(&model).unwrap();
+    let ankle = [Side::L, Side::R].map(|s| {
+        model
+            .index_of(ids.legs[s.index()].actuators[Joint::Ankle as usize])
+            .unwrap()
+    });
+    let mut probe = Probe {
+        ankle,
+        ..Probe::default()
+    };
+    let dir = common::out(name);
+    let s = scenario::run_walk_probed(&model, &cfg, kind, mode, Profile::zero(), &dir, &mut probe)
+        .unwrap();
     std::fs::remove_dir_all(dir).unwrap();
+    (probe, s)
 }
 
 #[test]
-fn fipm_ankle_keeps_the_commanded_zmp_inside_the_foot() {
-    let (s, dir) = walk("zmp", Mode::Fipm, Profile::zero(), 4.0);
+fn ipm_mode_sends_no_pressure_to_the_stance_ankle_cylinder() {
+    let (ipm, s) = probed(ScenarioKind::Step, Mode::Ipm, 3.0, "ipm-ctrl");
+    assert_eq!(s.mode, "ipm");
+    assert!(s.metrics.steps >= 5, "it steps");
+    for (k, &(_, ctrl, ..)) in ipm.ticks.iter().enumerate() {
+        assert_eq!(ctrl, 0.0, "tick {k}: stance ankle cylinder ctrl {ctrl} Pa");
+    }
+    // The same probe sees the FIPM's ankle at work, so it would see a non-zero IPM command.
+    let (fipm, _) = probed(ScenarioKind::Step, Mode::Fipm, 3.0, "fipm-ctrl");
+    assert!(fipm.ticks.iter().any(|t| t.1.abs() > 1e4));
+}
+
+/// Share of single-support ticks whose measured CoP is beyond `bound`, leaving out the
+/// first 20 ms after each support change (touchdown transients).
+fn cop_beyond(ticks: &[(Support, f64, f64, f64, f64)], bound: f64) -> f64 {
+    let mut since_change = 0;
+    let (mut n, mut out) = (0, 0);
+    for (k, t) in ticks.iter().enumerate() {
+        since_change = if k > 0 && t.0 != ticks[k - 1].0 {
+            0
+        } else {
+            since_change + 1
+        };
+        if matches!(t.0, Support::Single(_)) && since_change >= 20 && t.4.is_finite() {
+            n += 1;
+            out += (t.4.abs() > bound) as u32;
+        }
+    }
+    out as f64 / n.max(1) as f64
+}
+
+#[test]
+fn stepping_in_place_the_stance_foot_does_not_roll_onto_its_edge() {
+    // The measured centre of pressure (contact forces), which nothing in the controller
+    // clamps, stays within 60 mm of the ankle (the sole reaches 65 mm) outside touchdowns.
+    let (p, s) = probed(ScenarioKind::Step, Mode::Fipm, 6.0, "cop-step");
+    assert!(!s.fell);
+    let beyond = cop_beyond(&p.ticks, 0.06);
+    assert!(
+        beyond <= 0.01,
+        "{:.1} % of single-support ticks beyond 60 mm",
+        100.0 * beyond
+    );
+}
+
+#[test]
+fn the_ankle_clamp_acts_on_a_real_demand_and_only_clips_it() {
+    // The dumbbell's impact asks the ankle for more than the foot can hold (eq. 22's demand
+    // leaves eq. 16's range); the command is that demand clipped to the range, no more.
+    let (p, s) = probed(ScenarioKind::Dumbbell, Mode::Fipm, 4.0, "clamp");
     let [lo, hi] = s.metrics.zmp_limits;
-    for z in floats(&dir, "trace.csv", "zmp_cmd") {
+    let outside = p.ticks.iter().filter(|t| t.3 < lo || t.3 > hi).count();
+    assert!(outside > 0, "the demand never left [{lo}, {hi}]");
+    for t in &p.ticks {
         assert!(
-            z >= lo - 1e-9 && z <= hi + 1e-9,
-            "zmp_cmd {z} outside [{lo}, {hi}]"
+            (t.2 - t.3.clamp(lo, hi)).abs() < 1e-9,
+            "cmd {} demand {}",
+            t.2,
+            t.3
         );
     }
-    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn stepping_in_place_touches_down_once_per_period_plus_a_fixed_landing_lag() {
+    // Eq. 25-26: the swing foot's target rises and falls at 2 f z_sw0, reaching the ground
+    // after 1/f. The real foot lags its target by a servo delay that does not depend on f,
+    // so the measured step period is 1/f plus one constant (about 70 ms, see the note of
+    // issue 8: the 2.5 Hz setting steps at about 2.1 Hz).
+    let lag = |f: f64| {
+        let (s, dir) = common::run(
+            ScenarioKind::Step,
+            Mode::Fipm,
+            Profile::zero(),
+            &["sim.duration=5".into(), format!("walk.step_frequency={f}")],
+            &format!("freq{f}"),
+        );
+        assert!(!s.fell);
+        let t = floats(&dir, "steps.csv", "t");
+        let gaps: Vec<f64> = t.windows(2).skip(2).map(|w| w[1] - w[0]).collect();
+        std::fs::remove_dir_all(dir).unwrap();
+        gaps.iter().sum::<f64>() / gaps.len() as f64 - 1.0 / f
+    };
+    let (slow, fast) = (lag(2.0), lag(2.5));
+    assert!(
+        (0.0..0.1).contains(&slow) && (0.0..0.1).contains(&fast),
+        "{slow} {fast}"
+    );
+    assert!(
+        (slow - fast).abs() < 0.005,
+        "lag {slow} s at 2 Hz, {fast} s at 2.5 Hz"
+    );
 }

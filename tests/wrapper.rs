@@ -99,3 +99,44 @@ fn model_is_shared_by_threads_one_data_each() {
     });
     assert_eq!(a, b, "same model, same inputs, same state");
 }
+
+const DUMBBELL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/dumbbell.xml");
+
+#[test]
+fn an_id_from_another_model_is_an_error_not_a_read() {
+    let biped = Model::from_xml(MODEL).unwrap();
+    let scene = Model::from_xml(DUMBBELL).unwrap();
+    // The dumbbell is body 9 of its scene; the biped has fewer bodies.
+    let dumbbell = scene.id::<kind::Body>("dumbbell").unwrap();
+    assert!(dumbbell.index() >= biped.nbody());
+    let d = Data::new(&biped);
+    match d.body_com_velocity(dumbbell) {
+        Err(MjError::ForeignId { kind, index, .. }) => {
+            assert_eq!((kind, index), ("body", dumbbell.index()))
+        }
+        other => panic!("expected a foreign-id error, got {other:?}"),
+    }
+    // Even an id that is in range on both (the trunk) is refused on the other model.
+    let trunk = scene.id::<kind::Body>("body").unwrap();
+    assert!(d.body_com_velocity(trunk).is_err());
+    assert!(
+        d.body_com_velocity(biped.id::<kind::Body>("body").unwrap())
+            .is_ok()
+    );
+}
+
+#[test]
+fn mj_set_const_follows_a_model_edit() {
+    // Moving the dumbbell's hook changes the rope's rest length, which MuJoCo derives at
+    // compile time; the edit must recompute it.
+    let mut m = Model::from_xml(DUMBBELL).unwrap();
+    let hook = m.index_of(m.id::<kind::Site>("hook").unwrap()).unwrap();
+    let rope = m.index_of(m.id::<kind::Tendon>("rope").unwrap()).unwrap();
+    let before = m.tendon_length0()[rope];
+    m.edit(|e| e.site_pos_mut()[3 * hook + 2] += 0.1);
+    let after = m.tendon_length0()[rope];
+    assert!(
+        (after - before - 0.1).abs() < 1e-9,
+        "rope rest length {before} -> {after}"
+    );
+}

@@ -1,7 +1,7 @@
 //! State estimation from sensors only.
 
+use super::CONTROL_PERIOD;
 use crate::robot::{NJ, RobotParams, SensorSnapshot};
-use crate::sim::CONTROL_PERIOD;
 
 /// A first-order low-pass on a finite-difference derivative: the velocity a real controller
 /// gets from a displacement sensor.

@@ -10,37 +10,16 @@
 //!
 //! Signs: see [`super::laws`].
 
-use serde::Serialize;
-
 use crate::config::{Neutral, WalkConfig};
 use crate::kinematics::LegAngles;
 use crate::lipm::orbit_energy;
 use crate::profile::Profile;
 use crate::robot::{Joint, NJ, RobotParams, SensorSnapshot, Side, jidx};
-use crate::sim::{CONTROL_PERIOD, Command, Controller, ControllerView, StepEvent, Support};
 
 use super::estimate::{JointEstimator, LowPass, VelocityEstimator};
+use super::gait::{Phase, SwingStage};
 use super::laws;
-
-/// Whether the stance ankle helps (the paper's FIPM) or is limp (the point-foot IPM).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Mode {
-    /// Footed inverted pendulum: ankle torque by eq. 22 within eq. 16.
-    Fipm,
-    /// Inverted pendulum: stance ankle torque zero, balance by foot placement only.
-    Ipm,
-}
-
-impl Mode {
-    /// Lower-case name.
-    pub fn label(self) -> &'static str {
-        match self {
-            Mode::Fipm => "fipm",
-            Mode::Ipm => "ipm",
-        }
-    }
-}
+use super::{CONTROL_PERIOD, Command, Controller, ControllerView, Mode, StepEvent, Support};
 
 /// Derived gains, computed once from the configuration and the model.
 #[derive(Debug, Clone, Copy)]
@@ -70,11 +49,7 @@ pub struct Fipm {
     velocity: VelocityEstimator,
     accel_x: LowPass,
     accel_z: LowPass,
-    stance: Side,
-    /// Time of the last support exchange, s.
-    exchange_t: f64,
-    /// Swing ankle relative to the stance ankle when it lifted off, m.
-    lift_x: f64,
+    phase: Phase,
     /// World x of the stance ankle as the controller dead-reckons it, m.
     ankle_x: f64,
     /// Integral of v_d: where the body should be, m.
@@ -82,7 +57,47 @@ pub struct Fipm {
     last_x_sw_cmd: f64,
     event: Option<StepEvent>,
     view: ControllerView,
-    started: bool,
+}
+
+/// What the IMU says this tick, in world axes.
+#[derive(Debug, Clone, Copy)]
+struct Imu {
+    /// Trunk pitch, rad, and its rate, rad/s.
+    pitch: f64,
+    pitch_rate: f64,
+    /// sin and cos of the pitch.
+    sp: f64,
+    cp: f64,
+    /// Unfiltered horizontal COM acceleration, m/s^2 (for the velocity estimate).
+    ax_raw: f64,
+    /// Filtered COM acceleration, horizontal and vertical (gravity removed), m/s^2.
+    xdd: f64,
+    zdd: f64,
+}
+
+/// The pendulum as the controller sees it this tick, and where it should be.
+#[derive(Debug, Clone, Copy)]
+struct Pendulum {
+    /// Whole-robot COM relative to the stance ankle, m.
+    x: f64,
+    z: f64,
+    /// Estimated and desired velocity, m/s.
+    v: f64,
+    v_des: f64,
+    /// Displacement error x - x_d (the integral of the velocity error), m.
+    x_err: f64,
+}
+
+/// The stance leg's part of a tick: pitch and velocity (eq. 17, 22 within 16).
+#[derive(Debug, Clone, Copy)]
+struct StanceOutput {
+    /// Hip torque on the trunk, N m.
+    t_h: f64,
+    /// Ankle torque on the leg, N m, and the ZMP it implies (eq. 9), m.
+    t_a: f64,
+    zmp_cmd: f64,
+    /// The ZMP of the ankle law's torque before the clamp, m.
+    zmp_demand: f64,
 }
 
 /// How far below the ground the swing foot target may go while waiting for touchdown, m.
@@ -119,15 +134,12 @@ impl Fipm {
             mode,
             profile,
             gains,
-            stance: Side::L,
-            exchange_t: 0.0,
-            lift_x: 0.0,
+            phase: Phase::Start,
             ankle_x: 0.0,
             x_des: 0.0,
             last_x_sw_cmd: 0.0,
             event: None,
             view: ControllerView::initial(Support::Single(Side::L)),
-            started: false,
         }
     }
 
@@ -172,23 +184,38 @@ impl Fipm {
     fn swing_height(&self, tau: f64) -> f64 {
         let half = 0.5 * self.gains.period;
         let v = self.gains.lift_speed;
-        if tau <= half {
-            (v * tau).min(self.cfg.lift_height)
-        } else {
-            (self.cfg.lift_height - v * (tau - half)).max(-TOUCHDOWN_REACH)
+        match Phase::swing_stage(tau, self.gains.period) {
+            SwingStage::Lift => (v * tau).min(self.cfg.lift_height),
+            SwingStage::Lower => (self.cfg.lift_height - v * (tau - half)).max(-TOUCHDOWN_REACH),
         }
     }
-}
 
-impl Controller for Fipm {
-    fn tick(&mut self, s: &SensorSnapshot) -> Command {
-        let p = &self.params;
-        let m = p.mass;
-        let g = p.g;
-        let t = s.t;
-        self.joints.update(p, s);
+    /// The stance foot, the time its support began and where the swing foot lifted off
+    /// (m from the stance ankle).
+    fn support(&self) -> (Side, f64, f64) {
+        match self.phase {
+            Phase::Single {
+                stance,
+                since,
+                lift_x,
+            } => (stance, since, lift_x),
+            Phase::Start => (Side::L, 0.0, 0.0),
+        }
+    }
+
+    /// Whole-robot COM relative to the ankle of `side`, m: the pendulum point. The paper's
+    /// eq. 31 treats the legs as massless, but ours carry a quarter of the mass and ignoring
+    /// them biases every velocity law.
+    fn com(&self, side: Side, pitch: f64) -> (f64, f64) {
+        self.params
+            .mass_model
+            .com_from_ankle(side, pitch, &self.joints.q)
+    }
+
+    /// Pitch and COM acceleration from the IMU.
+    fn read_imu(&mut self, s: &SensorSnapshot) -> Imu {
+        let g = self.params.g;
         let pitch = s.pitch();
-        let pitch_rate = s.gyro[1];
         // World-frame COM acceleration from the IMU (specific force rotated by the pitch).
         let (sp, cp) = pitch.sin_cos();
         let ax_raw = cp * s.accel[0] + sp * s.accel[2];
@@ -199,32 +226,37 @@ impl Controller for Fipm {
             .accel_z
             .update(-sp * s.accel[0] + cp * s.accel[2] - g)
             .clamp(-0.5 * g, g);
-
-        let v_des = self.profile.at(t);
-        // The profile's own acceleration, fed forward (eq. 21 before the paper approximates
-        // x'' by the velocity error).
-        let a_des = if self.cfg.accel_feedforward {
-            (self.profile.at(t + CONTROL_PERIOD) - v_des) / CONTROL_PERIOD
-        } else {
-            0.0
-        };
-        // The pendulum point is the whole robot's COM, from the joint angles and the model's
-        // mass distribution: the paper's eq. 31 treats the legs as massless, but ours carry a
-        // quarter of the mass and ignoring them biases every velocity law.
-        let com = |side: Side| p.mass_model.com_from_ankle(side, pitch, &self.joints.q);
-        if !self.started {
-            self.started = true;
-            self.ankle_x = -com(self.stance).0;
-            self.lift_x = com(self.stance).0 - com(self.stance.other()).0;
+        Imu {
+            pitch,
+            pitch_rate: s.gyro[1],
+            sp,
+            cp,
+            ax_raw,
+            xdd,
+            zdd,
         }
-        self.x_des += v_des * CONTROL_PERIOD;
+    }
 
-        // Support exchange at swing-foot touchdown.
-        let swing = self.stance.other();
-        let tau = t - self.exchange_t;
-        if tau > 0.6 * self.gains.period && s.touch[swing.index()] > self.cfg.touchdown_force {
-            let (x_old, _) = com(self.stance);
-            let (x_new, _) = com(swing);
+    /// The phase transitions: the first support at the first tick, a support exchange when
+    /// the swing foot touches down (with its [`StepEvent`]).
+    fn advance_phase(&mut self, s: &SensorSnapshot, pitch: f64) {
+        let t = s.t;
+        if self.phase == Phase::Start {
+            let (x_st, _) = self.com(Side::L, pitch);
+            let (x_sw, _) = self.com(Side::R, pitch);
+            self.ankle_x = -x_st;
+            self.phase = Phase::begin(Side::L, x_st - x_sw, 0.0);
+        }
+        let (stance, _, _) = self.support();
+        let swing = stance.other();
+        if self.phase.touches_down(
+            t,
+            s.touch[swing.index()],
+            self.gains.period,
+            self.cfg.touchdown_force,
+        ) {
+            let (x_old, _) = self.com(stance, pitch);
+            let (x_new, _) = self.com(swing, pitch);
             self.velocity.rebase(x_new - x_old);
             let step_length = x_old - x_new;
             self.ankle_x += step_length;
@@ -236,86 +268,95 @@ impl Controller for Fipm {
                 step_length,
                 vx_est: self.velocity.velocity(),
             });
-            self.lift_x = -step_length;
-            self.stance = swing;
-            self.exchange_t = t;
+            self.phase = self.phase.exchange(t, step_length);
         }
-        let stance = self.stance;
-        let swing = stance.other();
-        let tau = t - self.exchange_t;
-        let q_st = self.angles(stance);
-        let q_sw = self.angles(swing);
-        let (x_st, z_st) = com(stance);
-        // The trunk point of eq. 31, which the height servo and the leg kinematics use.
-        let (x_tr, z_tr) = p.leg.forward(pitch, q_st);
-        let v = self.velocity.update(x_st, ax_raw);
-        let x_err = self.ankle_x + x_st - self.x_des;
+    }
 
-        // Pitch (eq. 17), plus the moment the leg force makes about the trunk COM, which the
-        // paper's model (hip at the COM) does not have.
+    /// Pitch by the stance hip (eq. 17 with the leg force's moment about the trunk COM) and
+    /// velocity by the stance ankle (eq. 22 within eq. 16; nothing in IPM mode).
+    fn stance_laws(&self, imu: &Imu, pend: &Pendulum, a_des: f64) -> StanceOutput {
+        let p = &self.params;
+        let (m, g) = (p.mass, p.g);
         let t_h_servo = laws::pitch_servo(
             self.gains.pitch_kp,
             self.gains.pitch_kd,
             self.cfg.pitch_des,
-            pitch,
-            pitch_rate,
+            imu.pitch,
+            imu.pitch_rate,
         );
-        let (fx, fz) = (m * xdd, m * (g + zdd));
-        let leg_moment = -p.leg.l_h * (cp * fx - sp * fz);
+        // The moment the leg force makes about the trunk COM, which the paper's model (hip at
+        // the COM) does not have.
+        let (fx, fz) = (m * imu.xdd, m * (g + imu.zdd));
+        let leg_moment = -p.leg.l_h * (imu.cp * fx - imu.sp * fz);
         let t_h = t_h_servo - leg_moment;
-
-        // Stance ankle (eq. 22 within eq. 16), or nothing in IPM mode.
-        let plant = laws::Plant {
-            mass: m,
-            g,
-            foot_height: p.foot_height,
-        };
-        let (lo, hi) = laws::ankle_torque_range(&plant, self.gains.heel, self.gains.toe, xdd, zdd);
-        let t_a = match self.mode {
+        let plant = self.plant();
+        let (lo, hi) =
+            laws::ankle_torque_range(&plant, self.gains.heel, self.gains.toe, imu.xdd, imu.zdd);
+        let demand = match self.mode {
             Mode::Fipm => {
                 // The ankle aims at v_d corrected by the displacement error: eq. 22 alone
                 // holds the body wherever a push left it (it cancels gravity), so eq. 24's
                 // integral term could never bring a FIPM body back once it is at rest.
-                let v_ref = v_des - self.cfg.position_gain * x_err;
+                let v_ref = pend.v_des - self.cfg.position_gain * pend.x_err;
                 laws::ankle_velocity_law(
                     &plant,
-                    z_st,
+                    pend.z,
                     self.cfg.ankle_dt,
                     t_h_servo,
-                    x_st,
+                    pend.x,
                     laws::VelocityTarget { v: v_ref, a: a_des },
-                    v,
+                    pend.v,
                 )
-                .clamp(lo, hi)
             }
             Mode::Ipm => 0.0,
         };
+        // A point foot holds no torque: the IPM's zero is not clamped into a foot's range.
+        let t_a = match self.mode {
+            Mode::Fipm => demand.clamp(lo, hi),
+            Mode::Ipm => 0.0,
+        };
+        StanceOutput {
+            t_h,
+            t_a,
+            zmp_cmd: laws::zmp_of_torque(&plant, t_a, imu.xdd, imu.zdd),
+            zmp_demand: laws::zmp_of_torque(&plant, demand, imu.xdd, imu.zdd),
+        }
+    }
 
-        let mut torque = [0.0; NJ];
+    fn plant(&self) -> laws::Plant {
+        laws::Plant {
+            mass: self.params.mass,
+            g: self.params.g,
+            foot_height: self.params.foot_height,
+        }
+    }
 
-        // Stance knee holds the height (eq. 33), with the static load as feedforward.
+    /// The stance knee holds the height (eq. 33), with the static load as feedforward, N m.
+    fn knee_torque(&self, imu: &Imu, stance: Side, x_tr: f64, t_a: f64) -> f64 {
+        let p = &self.params;
+        let q_st = self.angles(stance);
         let knee_target = p
             .leg
-            .inverse(x_tr, self.cfg.z0, pitch)
+            .inverse(x_tr, self.cfg.z0, imu.pitch)
             .map(|q| q.knee)
             .unwrap_or(q_st.knee);
-        // The static knee torque for the body's weight.
-        let phi_c = pitch + q_st.hip + q_st.knee;
+        let (fx, fz) = (p.mass * imu.xdd, p.mass * (p.g + imu.zdd));
+        let phi_c = imu.pitch + q_st.hip + q_st.knee;
         let knee_ff = -t_a + p.leg.l_c * (phi_c.cos() * fx - phi_c.sin() * fz);
         let k = jidx(stance, Joint::Knee);
-        torque[k] = self.gains.knee_kp * (knee_target - self.joints.q[k])
+        self.gains.knee_kp * (knee_target - self.joints.q[k])
             - self.gains.knee_kd * self.joints.qd[k]
-            + knee_ff;
-        torque[jidx(stance, Joint::Ankle)] = -t_a;
+            + knee_ff
+    }
 
-        // Swing foot placement (eq. 24), evaluated for the state expected at touchdown (the
-        // pendulum run on about the commanded ZMP for the rest of the step), and the swing
-        // foot's path to it in the stance-ankle frame; the swing leg follows by inverse
-        // kinematics (eq. 34-35).
+    /// Where the swing foot lands (eq. 24), m from the COM, evaluated for the state expected
+    /// at touchdown (the pendulum run on the commanded ZMP for the rest of the step); also
+    /// returns the COM expected at touchdown, m from the stance ankle.
+    fn placement(&self, tau: f64, pend: &Pendulum, zmp_cmd: f64) -> (f64, f64) {
+        let Pendulum { v, v_des, .. } = *pend;
         let remaining = (self.gains.period - tau).max(0.0);
-        let w = crate::lipm::omega(g, z_st);
-        let zmp_cmd = laws::zmp_of_torque(&plant, t_a, xdd, zdd);
-        let (x_td, v_td) = crate::lipm::step(x_st, v, zmp_cmd, w, remaining);
+        let w = crate::lipm::omega(self.params.g, pend.z);
+        let (x_td, v_td) = crate::lipm::step(pend.x, v, zmp_cmd, w, remaining);
         let neutral = match self.cfg.placement_neutral {
             Neutral::Mirror => x_td,
             Neutral::Orbit => laws::orbit_placement(v_td, w, 0.5 * v_des * v_des.abs()),
@@ -326,50 +367,107 @@ impl Controller for Fipm {
             self.cfg.placement_ki,
             v,
             v_des,
-            x_err,
+            pend.x_err,
         )
         .clamp(-self.cfg.placement_limit, self.cfg.placement_limit);
-        self.last_x_sw_cmd = x_sw_cmd;
+        (x_sw_cmd, x_td)
+    }
+
+    /// The swing hip and knee follow the foot's path to its placement by inverse kinematics
+    /// (eq. 34-35) in the stance-ankle frame, N m.
+    fn swing_torques(
+        &self,
+        imu: &Imu,
+        swing: Side,
+        tau: f64,
+        path: (f64, f64),
+        trunk: (f64, f64),
+    ) -> (f64, f64) {
+        let (lift_x, target_x) = path;
         let reach = smoothstep(tau / (self.cfg.swing_fraction * self.gains.period));
-        let foot_x = self.lift_x + (x_td + x_sw_cmd - self.lift_x) * reach;
+        let foot_x = lift_x + (target_x - lift_x) * reach;
         let foot_z = self.swing_height(tau);
+        let q_sw = self.angles(swing);
         // The IK places the trunk point relative to the swing ankle.
-        let q_target = p
+        let q_target = self
+            .params
             .leg
-            .inverse(x_tr - foot_x, z_tr - foot_z, pitch)
+            .inverse(trunk.0 - foot_x, trunk.1 - foot_z, imu.pitch)
             .unwrap_or(q_sw);
-        let (h, kn, an) = (
-            jidx(swing, Joint::Hip),
-            jidx(swing, Joint::Knee),
-            jidx(swing, Joint::Ankle),
-        );
-        torque[h] = self.cfg.swing_kp * (q_target.hip - self.joints.q[h])
-            - self.cfg.swing_kd * self.joints.qd[h];
-        torque[kn] = self.cfg.swing_kp * (q_target.knee - self.joints.q[kn])
-            - self.cfg.swing_kd * self.joints.qd[kn];
+        let (h, kn) = (jidx(swing, Joint::Hip), jidx(swing, Joint::Knee));
+        let q = &self.joints;
+        (
+            self.cfg.swing_kp * (q_target.hip - q.q[h]) - self.cfg.swing_kd * q.qd[h],
+            self.cfg.swing_kp * (q_target.knee - q.q[kn]) - self.cfg.swing_kd * q.qd[kn],
+        )
+    }
+}
+
+impl Controller for Fipm {
+    fn tick(&mut self, s: &SensorSnapshot) -> Command {
+        let t = s.t;
+        self.joints.update(&self.params, s);
+        let imu = self.read_imu(s);
+        let v_des = self.profile.at(t);
+        // The profile's own acceleration, fed forward (eq. 21 before the paper approximates
+        // x'' by the velocity error).
+        let a_des = if self.cfg.accel_feedforward {
+            (self.profile.at(t + CONTROL_PERIOD) - v_des) / CONTROL_PERIOD
+        } else {
+            0.0
+        };
+        self.advance_phase(s, imu.pitch);
+        self.x_des += v_des * CONTROL_PERIOD;
+        let (stance, since, lift_x) = self.support();
+        let swing = stance.other();
+        let tau = t - since;
+        let (x_st, z_st) = self.com(stance, imu.pitch);
+        // The trunk point of eq. 31, which the height servo and the leg kinematics use.
+        let (x_tr, z_tr) = self.params.leg.forward(imu.pitch, self.angles(stance));
+        let v = self.velocity.update(x_st, imu.ax_raw);
+        let pend = Pendulum {
+            x: x_st,
+            z: z_st,
+            v,
+            v_des,
+            x_err: self.ankle_x + x_st - self.x_des,
+        };
+
+        let st = self.stance_laws(&imu, &pend, a_des);
+        let (x_sw_cmd, x_td) = self.placement(tau, &pend, st.zmp_cmd);
+        self.last_x_sw_cmd = x_sw_cmd;
+        let (swing_hip, swing_knee) =
+            self.swing_torques(&imu, swing, tau, (lift_x, x_td + x_sw_cmd), (x_tr, z_tr));
+
+        let mut torque = [0.0; NJ];
+        torque[jidx(stance, Joint::Knee)] = self.knee_torque(&imu, stance, x_tr, st.t_a);
+        torque[jidx(stance, Joint::Ankle)] = -st.t_a;
+        torque[jidx(swing, Joint::Hip)] = swing_hip;
+        torque[jidx(swing, Joint::Knee)] = swing_knee;
         // Eq. 36 asks for no swing ankle torque; a free foot lags the swinging leg and lands
         // on its heel, so both feet get a levelling term on their world angle (zero for a
         // foot flat on the ground).
-        torque[an] = self.foot_level(swing, pitch, pitch_rate);
+        torque[jidx(swing, Joint::Ankle)] = self.foot_level(swing, imu.pitch, imu.pitch_rate);
         // IPM: a point foot, so no stance ankle torque at all.
         if self.mode == Mode::Fipm {
-            torque[jidx(stance, Joint::Ankle)] += self.foot_level(stance, pitch, pitch_rate);
+            torque[jidx(stance, Joint::Ankle)] +=
+                self.foot_level(stance, imu.pitch, imu.pitch_rate);
         }
-
         // Stance hip: the trunk gets t_h net of the swing hip's reaction.
-        torque[jidx(stance, Joint::Hip)] = -t_h - torque[h];
+        torque[jidx(stance, Joint::Hip)] = -st.t_h - swing_hip;
 
         self.view = ControllerView {
             x_st,
             z_st,
-            pitch,
+            pitch: imu.pitch,
             vx: v,
             vx_des: v_des,
             support: Support::Single(stance),
-            zmp_cmd,
-            energy: orbit_energy(v, x_st, g, z_st),
-            t_hip: t_h,
-            t_ankle: t_a,
+            zmp_cmd: st.zmp_cmd,
+            zmp_demand: st.zmp_demand,
+            energy: orbit_energy(v, x_st, self.params.g, z_st),
+            t_hip: st.t_h,
+            t_ankle: st.t_a,
         };
         Command { torque }
     }

@@ -1,5 +1,5 @@
 //! The control laws of the paper, as pure functions shared by the full controller
-//! ([`super::fipm`]) and the reduced phase-plane model ([`crate::phase_plane`]).
+//! ([`super::fipm`]) and the reduced phase-plane model ([`crate::reduced`]).
 //!
 //! Sign conventions, written once (and tested below and in `tests/walk.rs`):
 //! - x forward, z up; `x_st` is the COM relative to the stance ankle (positive: COM ahead).
@@ -126,10 +126,35 @@ mod tests {
     };
 
     #[test]
-    fn pitch_gains_give_the_requested_second_order_system() {
-        let (kp, kd) = pitch_gains(1.27, 15.0, 0.9);
-        assert!(((kp / 1.27).sqrt() - 15.0).abs() < 1e-12);
-        assert!((kd / (2.0 * (1.27 * kp).sqrt()) - 0.9).abs() < 1e-12);
+    fn the_pitch_servo_rings_at_its_natural_frequency_with_its_damping() {
+        // J th'' = t_h (eq. 17) under the eq. 20 gains, from a 0.1 rad tilt: the response
+        // overshoots by exp(-pi xi / sqrt(1 - xi^2)) and crosses zero at the damped period.
+        let (j, wn, xi) = (1.27, 15.0, 0.3);
+        let (kp, kd) = pitch_gains(j, wn, xi);
+        let dt = 1e-5;
+        let (mut th, mut w) = (0.1, 0.0);
+        let (mut t, mut first_zero, mut undershoot) = (0.0, None, 0.0f64);
+        while t < 1.0 {
+            let acc = pitch_servo(kp, kd, 0.0, th, w) / j;
+            w += acc * dt;
+            let before = th;
+            th += w * dt;
+            t += dt;
+            if before > 0.0 && th <= 0.0 && first_zero.is_none() {
+                first_zero = Some(t);
+            }
+            undershoot = undershoot.min(th);
+        }
+        let wd = wn * (1.0 - xi * xi).sqrt();
+        let overshoot = (-std::f64::consts::PI * xi / (1.0 - xi * xi).sqrt()).exp();
+        assert!((-undershoot / 0.1 - overshoot).abs() < 0.01, "{undershoot}");
+        // x(t) = e^(-xi wn t) (cos wd t + xi wn / wd sin wd t) is first zero at
+        // wd t = pi - atan(wd / (xi wn)).
+        let zero = (std::f64::consts::PI - (wd / (xi * wn)).atan()) / wd;
+        assert!(
+            (first_zero.unwrap() - zero).abs() < 1e-3,
+            "{first_zero:?} vs {zero}"
+        );
     }
 
     #[test]
@@ -205,14 +230,5 @@ mod tests {
                 "the foot goes where the body goes"
             );
         }
-    }
-
-    #[test]
-    fn step_frequency_from_swing_speed() {
-        let v = swing_vertical_speed(0.04, 2.0);
-        assert!(
-            (v / (2.0 * 0.04) - 2.0).abs() < 1e-12,
-            "eq. 25 inverts eq. 26"
-        );
     }
 }

@@ -1,9 +1,163 @@
-//! Controllers. Each sees only a [`crate::robot::SensorSnapshot`] per tick.
+//! Controllers and the interface the loop ([`crate::sim`]) drives them through. Each sees
+//! only a [`crate::robot::SensorSnapshot`] per tick.
 //!
 //! - [`stand`]: joint servos holding a nominal posture on both feet.
-//! - [`fipm`]: the walking controller of the paper, FIPM or IPM mode; its laws in [`laws`].
+//! - [`fipm`]: the walking controller of the paper, FIPM or IPM mode; its laws in [`laws`],
+//!   its support phases in [`gait`], its state estimation in [`estimate`].
 
 pub mod estimate;
 pub mod fipm;
+pub mod gait;
 pub mod laws;
 pub mod stand;
+
+use serde::Serialize;
+
+use crate::robot::{NJ, SensorSnapshot, Side};
+
+/// Control period, s (the paper's 1000 Hz).
+pub const CONTROL_PERIOD: f64 = 0.001;
+
+/// Joint torques a controller asks for, N m, in [`jidx`] order. Sign: torque on the distal
+/// link about +y (the model's joint convention).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Command {
+    /// Desired joint torques, N m.
+    pub torque: [f64; NJ],
+}
+
+/// Which feet the controller treats as supporting.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum Support {
+    /// Both feet.
+    Double,
+    /// Single support on this leg.
+    Single(Side),
+}
+
+impl Support {
+    /// `D`, `L` or `R`, for the trace.
+    pub fn label(self) -> &'static str {
+        match self {
+            Support::Double => "D",
+            Support::Single(Side::L) => "L",
+            Support::Single(Side::R) => "R",
+        }
+    }
+}
+
+/// The controller's own view of the robot at a tick, logged beside the ground truth.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControllerView {
+    /// Estimated COM x relative to the stance ankle, m.
+    pub x_st: f64,
+    /// Estimated COM height above the stance ankle, m.
+    pub z_st: f64,
+    /// Estimated pitch, rad.
+    pub pitch: f64,
+    /// Estimated forward velocity, m/s.
+    pub vx: f64,
+    /// Desired forward velocity, m/s.
+    pub vx_des: f64,
+    /// Support the controller assumes.
+    pub support: Support,
+    /// ZMP implied by the commanded stance ankle torque (eq. 9), relative to the ankle, m.
+    pub zmp_cmd: f64,
+    /// ZMP the ankle law asked for before eq. 16's clamp, m: equal to `zmp_cmd` unless the
+    /// clamp acted (the FIPM's demand; the IPM's is its zero torque).
+    pub zmp_demand: f64,
+    /// Orbit energy about the stance ankle (eq. 28), J/kg.
+    pub energy: f64,
+    /// Commanded stance hip torque on the trunk (paper's t_h), N m.
+    pub t_hip: f64,
+    /// Commanded stance ankle torque on the leg (paper's t_a), N m.
+    pub t_ankle: f64,
+}
+
+/// A swing-foot touchdown: one row of `steps.csv`.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct StepEvent {
+    /// Time, s.
+    pub t: f64,
+    /// The foot that touched down.
+    pub foot: Side,
+    /// Commanded placement x_sw (eq. 24), swing ankle relative to the COM, m.
+    pub x_sw_cmd: f64,
+    /// Achieved placement (swing ankle relative to the COM at touchdown) minus the neutral
+    /// point x_st: the two-foot position error of the paper's Figure 14d, m. Positive brakes.
+    pub foot_error: f64,
+    /// New ankle minus old ankle, as the controller measures it, m.
+    pub step_length: f64,
+    /// Controller's velocity estimate at touchdown, m/s.
+    pub vx_est: f64,
+}
+
+impl ControllerView {
+    /// Nothing estimated or commanded yet.
+    pub fn initial(support: Support) -> Self {
+        ControllerView {
+            x_st: 0.0,
+            z_st: 0.0,
+            pitch: 0.0,
+            vx: 0.0,
+            vx_des: 0.0,
+            support,
+            zmp_cmd: 0.0,
+            zmp_demand: 0.0,
+            energy: 0.0,
+            t_hip: 0.0,
+            t_ankle: 0.0,
+        }
+    }
+}
+
+/// A controller stepping at [`CONTROL_PERIOD`].
+pub trait Controller {
+    /// One control tick: sensors in, joint torques out.
+    fn tick(&mut self, sensors: &SensorSnapshot) -> Command;
+    /// What the controller currently believes, for the log.
+    fn view(&self) -> ControllerView;
+    /// The support exchange of the last tick, if there was one (taken once).
+    fn take_step(&mut self) -> Option<StepEvent> {
+        None
+    }
+}
+
+/// Whether the stance ankle helps (the paper's FIPM) or is limp (the point-foot IPM).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    /// Footed inverted pendulum: ankle torque by eq. 22 within eq. 16.
+    Fipm,
+    /// Inverted pendulum: stance ankle torque zero, balance by foot placement only.
+    Ipm,
+}
+
+impl Mode {
+    /// Both modes, IPM first (the order of every table).
+    pub const BOTH: [Mode; 2] = [Mode::Ipm, Mode::Fipm];
+
+    /// Lower-case name.
+    pub fn label(self) -> &'static str {
+        match self {
+            Mode::Fipm => "fipm",
+            Mode::Ipm => "ipm",
+        }
+    }
+}
+
+impl std::fmt::Display for Mode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.label())
+    }
+}
+
+impl std::str::FromStr for Mode {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Mode::BOTH
+            .into_iter()
+            .find(|m| m.label() == s)
+            .ok_or_else(|| format!("unknown mode {s:?}, expected fipm or ipm"))
+    }
+}

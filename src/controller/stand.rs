@@ -1,10 +1,10 @@
 //! `stand`: hold the nominal posture (COM over the ankles at z0, trunk upright, feet flat)
 //! on both feet with a PID servo per joint on the displacement-sensor angles.
 
+use super::{CONTROL_PERIOD, Command, Controller, ControllerView, Support};
 use crate::config::StandConfig;
 use crate::kinematics::LegGeometry;
 use crate::robot::{Joint, NJ, RobotParams, SensorSnapshot, Side, jidx};
-use crate::sim::{CONTROL_PERIOD, Command, Controller, ControllerView, Support};
 
 use super::estimate::JointEstimator;
 

@@ -4,6 +4,7 @@ use std::ffi::c_int;
 use std::ptr::NonNull;
 
 use mujoco_rs_sys as sys;
+use nalgebra::{Matrix3, Vector3};
 
 use super::error::MjError;
 use super::model::{Id, Model, ObjKind, kind};
@@ -55,17 +56,30 @@ macro_rules! data_arrays {
     };
 }
 
-/// One active contact, copied out of mjData.
+/// One active contact, copied out of mjData, with its force in world axes.
 #[derive(Debug, Clone, Copy)]
 pub struct Contact {
     /// Contact point in world coordinates, m.
-    pub pos: [f64; 3],
-    /// Contact frame, rows: normal, then two tangents (world coordinates).
-    pub frame: [f64; 9],
+    pub pos: Vector3<f64>,
+    /// Contact frame, rows: normal (from geom 0 to geom 1), then two tangents, world axes.
+    pub frame: Matrix3<f64>,
     /// Penetration distance, m (negative when penetrating).
     pub dist: f64,
     /// The two geoms in contact.
     pub geom: [usize; 2],
+    /// Force of the contact on `geom[1]` (from `geom[0]`), world axes, N.
+    pub force: Vector3<f64>,
+}
+
+impl Contact {
+    /// If `g` is one of the two geoms: the other one, and the contact force on `g`, world, N.
+    pub fn involving(&self, g: usize) -> Option<(usize, Vector3<f64>)> {
+        match self.geom {
+            [a, b] if b == g => Some((a, self.force)),
+            [a, b] if a == g => Some((b, -self.force)),
+            _ => None,
+        }
+    }
 }
 
 impl<'m> Data<'m> {
@@ -81,6 +95,10 @@ impl<'m> Data<'m> {
     /// The model this state belongs to.
     pub fn model(&self) -> &'m Model {
         self.model
+    }
+
+    pub(super) fn as_ptr(&self) -> *mut sys::mjData {
+        self.ptr.as_ptr()
     }
 
     fn raw(&self) -> &sys::mjData {
@@ -125,60 +143,54 @@ impl<'m> Data<'m> {
         self.raw().ncon.max(0) as usize
     }
 
-    /// The `i`-th active contact. Panics if `i >= ncon()`.
-    pub fn contact(&self, i: usize) -> Contact {
-        assert!(
-            i < self.ncon(),
-            "contact {i} out of range ({})",
-            self.ncon()
-        );
-        // SAFETY: `contact` holds at least `ncon` elements and `i < ncon`.
-        let c = unsafe { &*self.raw().contact.add(i) };
-        Contact {
-            pos: c.pos,
-            frame: c.frame,
-            dist: c.dist,
-            geom: [c.geom1 as usize, c.geom2 as usize],
-        }
-    }
-
-    /// Force and torque of contact `i` in its contact frame (normal first), N and N m.
-    pub fn contact_force(&self, i: usize) -> [f64; 6] {
-        assert!(
-            i < self.ncon(),
-            "contact {i} out of range ({})",
-            self.ncon()
-        );
-        let mut out = [0.0; 6];
-        // SAFETY: valid model/data pointers, `i < ncon`, and `out` holds the 6 numbers
-        // mj_contactForce writes.
-        unsafe {
-            sys::mj_contactForce(
-                self.model.as_ptr(),
-                self.ptr.as_ptr(),
-                i as c_int,
-                out.as_mut_ptr(),
-            )
-        };
-        out
+    /// The active contacts with their forces. Forces are consistent with the contact list
+    /// only after the acceleration stage (mj_step2, mj_step, mj_forward).
+    pub fn contacts(&self) -> impl Iterator<Item = Contact> + '_ {
+        (0..self.ncon()).map(move |i| {
+            // SAFETY: `contact` holds at least `ncon` elements and `i < ncon`.
+            let c = unsafe { &*self.raw().contact.add(i) };
+            let mut f = [0.0; 6];
+            // SAFETY: valid model/data pointers of one model, `i < ncon`, and `f` holds the 6
+            // numbers mj_contactForce writes.
+            unsafe {
+                sys::mj_contactForce(
+                    self.model.as_ptr(),
+                    self.ptr.as_ptr(),
+                    i as c_int,
+                    f.as_mut_ptr(),
+                )
+            };
+            // MuJoCo stores the frame row-major, one axis per row; the force is in those axes.
+            let frame = Matrix3::from_row_slice(&c.frame);
+            Contact {
+                pos: Vector3::from(c.pos),
+                frame,
+                dist: c.dist,
+                geom: [c.geom1 as usize, c.geom2 as usize],
+                force: frame.transpose() * Vector3::new(f[0], f[1], f[2]),
+            }
+        })
     }
 
     /// Velocity of a body's centre of mass in world coordinates: [angular (rad/s), linear (m/s)].
     /// Valid after the velocity stage (mj_step1, mj_forward).
-    pub fn body_com_velocity(&self, body: Id<kind::Body>) -> [f64; 6] {
+    /// Fails for an id resolved on another model.
+    pub fn body_com_velocity(&self, body: Id<kind::Body>) -> Result<[f64; 6], MjError> {
+        let index = self.model.index_of(body)?;
         let mut out = [0.0; 6];
-        // SAFETY: valid pointers, `body` was resolved against this model, `out` has 6 slots.
+        // SAFETY: valid pointers; `index_of` proved `body` belongs to this model, so it is
+        // below nbody; `out` has the 6 slots mj_objectVelocity writes.
         unsafe {
             sys::mj_objectVelocity(
                 self.model.as_ptr(),
                 self.ptr.as_ptr(),
                 sys::mjtObj::BODY as c_int,
-                body.index() as c_int,
+                index as c_int,
                 out.as_mut_ptr(),
                 0,
             )
         };
-        out
+        Ok(out)
     }
 
     /// Recomputes all derived quantities (kinematics, sensors, forces) without advancing time.
@@ -220,6 +232,8 @@ impl<'m> Data<'m> {
         self.check(t0)
     }
 
+    /// Every MuJoCo warning ends the step with an error: the BADQ* ones mean MuJoCo reset
+    /// the state, the others that it dropped contacts or constraints or ignored a control.
     fn check(&self, t0: f64) -> Result<(), MjError> {
         use sys::mjtWarning as W;
         let w = &self.raw().warning;
@@ -237,6 +251,38 @@ impl<'m> Data<'m> {
                     what,
                     dof: index,
                     joint,
+                });
+            }
+        }
+        for (warn, what, fix) in [
+            (
+                W::CONTACTFULL,
+                "contact buffer full: contacts were dropped",
+                "raise nconmax in the model's <size> element",
+            ),
+            (
+                W::CNSTRFULL,
+                "constraint buffer full: constraints were dropped",
+                "raise njmax in the model's <size> element",
+            ),
+            (
+                W::BADCTRL,
+                "bad control (NaN, Inf or huge): MuJoCo zeroed ctrl",
+                "check the controller's output",
+            ),
+            (
+                W::INERTIA,
+                "(near) singular inertia matrix",
+                "check the model's masses and inertias",
+            ),
+        ] {
+            let stat = &w[warn as usize];
+            if stat.number > 0 {
+                return Err(MjError::Warning {
+                    time: t0,
+                    what,
+                    info: stat.lastinfo,
+                    fix,
                 });
             }
         }

@@ -46,6 +46,30 @@ pub enum MjError {
         /// Name of the joint owning that DOF, when known.
         joint: Option<String>,
     },
+    /// MuJoCo raised a runtime warning other than divergence while stepping.
+    #[error("MuJoCo warning at t = {time:.6} s: {what} (info {info}); {fix}")]
+    Warning {
+        /// Simulation time at the start of the failing step, s.
+        time: f64,
+        /// The warning (contact or constraint buffer full, bad control, singular inertia).
+        what: &'static str,
+        /// MuJoCo's info for it (the buffer size, or the offending index).
+        info: i32,
+        /// How to fix it.
+        fix: &'static str,
+    },
+    /// An id resolved on one model was handed to another.
+    #[error(
+        "{kind} id {index} was resolved on another model, not on {model} (resolve names on the model you simulate)"
+    )]
+    ForeignId {
+        /// Object kind.
+        kind: &'static str,
+        /// The id's index.
+        index: usize,
+        /// The model it was used on.
+        model: PathBuf,
+    },
     /// The library we are linked against is not the one the bindings were made for.
     #[error(
         "MuJoCo library version {found} does not match the headers (2.2.x expected, built for {expected}); reinstall libmujoco-dev 2.2.2"

@@ -6,7 +6,7 @@
 //! are still being written before exiting.
 
 use std::cell::RefCell;
-use std::ffi::{CStr, c_char};
+use std::ffi::{CStr, c_char, c_int};
 use std::path::PathBuf;
 use std::sync::{Mutex, Once};
 
@@ -81,14 +81,26 @@ extern "C" fn on_warning(msg: *const c_char) {
     });
 }
 
+unsafe extern "C" {
+    /// POSIX `_exit`: ends the process at once, without atexit handlers or C++ static
+    /// destructors.
+    fn _exit(status: c_int) -> !;
+}
+
 extern "C" fn on_error(msg: *const c_char) {
     // MuJoCo requires this handler not to return, and unwinding into C is undefined, so the
     // only sound way out is to end the process, after removing half-written outputs.
     eprintln!("fipm: fatal MuJoCo error: {}", message(msg));
-    if let Ok(files) = PARTIAL_FILES.lock() {
+    // try_lock: the thread that holds the lock may be the one stopped inside MuJoCo.
+    if let Ok(files) = PARTIAL_FILES.try_lock() {
         for f in files.iter() {
             let _ = std::fs::remove_file(f);
         }
     }
-    std::process::exit(FATAL_EXIT_CODE);
+    // SAFETY: `_exit` takes no pointers and never returns. Unlike `exit`, it runs no atexit
+    // handlers and no C++ static destructors, so it cannot tear down MuJoCo's globals under
+    // another thread (a sweep worker) that is still inside MuJoCo; those threads simply stop
+    // with the process. stderr is unbuffered, so the message above is already out, and the
+    // files we own were removed just before.
+    unsafe { _exit(FATAL_EXIT_CODE) }
 }

@@ -12,4 +12,4 @@ mod model;
 
 pub use data::{Contact, Data};
 pub use error::MjError;
-pub use model::{Id, Kind, Model, ObjKind, check_version, kind, version};
+pub use model::{Id, Kind, Model, ModelEdit, ObjKind, check_version, kind, version};

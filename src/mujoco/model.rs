@@ -4,9 +4,11 @@ use std::ffi::{CStr, CString, c_char, c_int};
 use std::marker::PhantomData;
 use std::path::{Path, PathBuf};
 use std::ptr::NonNull;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use mujoco_rs_sys as sys;
 
+use super::data::Data;
 use super::error::MjError;
 use super::handlers;
 
@@ -16,7 +18,13 @@ pub struct Model {
     ptr: NonNull<sys::mjModel>,
     warnings: Vec<String>,
     path: PathBuf,
+    /// Unique per loaded model in this process: ids carry it, so an id resolved on one model
+    /// is refused by another instead of indexing its arrays.
+    serial: u64,
 }
+
+/// Serials of loaded models, never reused within a process.
+static NEXT_SERIAL: AtomicU64 = AtomicU64::new(1);
 
 // SAFETY: an mjModel is never written after `mj_loadXML` returns (all our accessors take
 // `&self` and hand out shared slices), and MuJoCo documents concurrent read-only use of one
@@ -80,10 +88,12 @@ impl ObjKind {
 }
 
 /// An index into one of the model's object arrays, typed by what it indexes so that a
-/// joint id cannot be used as a body id.
+/// joint id cannot be used as a body id, and stamped with the model it was resolved on so
+/// that the wrapper refuses it on any other model (see [`Model::index_of`]).
 #[derive(Debug)]
 pub struct Id<K> {
     index: usize,
+    model: u64,
     _kind: PhantomData<K>,
 }
 impl<K> Clone for Id<K> {
@@ -94,13 +104,15 @@ impl<K> Clone for Id<K> {
 impl<K> Copy for Id<K> {}
 impl<K> PartialEq for Id<K> {
     fn eq(&self, other: &Self) -> bool {
-        self.index == other.index
+        self.index == other.index && self.model == other.model
     }
 }
 impl<K> Eq for Id<K> {}
 
 impl<K> Id<K> {
-    /// The raw index.
+    /// The raw index into the arrays of the model it was resolved on. Indexing a slice with
+    /// it is bounds-checked; anything that hands an id to MuJoCo goes through
+    /// [`Model::index_of`], which also checks the model.
     pub fn index(self) -> usize {
         self.index
     }
@@ -178,20 +190,20 @@ macro_rules! model_arrays {
     };
 }
 
-/// Generates `&mut [T]` accessors over model arrays, for adjusting a model before it is shared.
+/// Generates `&mut [T]` accessors over model arrays for [`ModelEdit`].
 macro_rules! model_arrays_mut {
     ($($(#[$doc:meta])* $name:ident => $field:ident : $ty:ty = $count:ident * $width:expr;)*) => {
         $(
             $(#[$doc])*
             pub fn $name(&mut self) -> &mut [$ty] {
-                let m = self.raw();
+                let m = self.model.raw();
                 let len = m.$count as usize * $width as usize;
                 let ptr = m.$field;
                 if len == 0 {
                     return &mut [];
                 }
-                // SAFETY: as for the shared accessors; `&mut self` proves no Data and no other
-                // view of the model exists, so this is the only live reference.
+                // SAFETY: as for the shared accessors; the edit holds `&mut Model`, so no Data
+                // and no other view of the model exists and this is the only live reference.
                 unsafe { std::slice::from_raw_parts_mut(ptr, len) }
             }
         )*
@@ -252,6 +264,7 @@ impl Model {
                     ptr,
                     warnings,
                     path,
+                    serial: NEXT_SERIAL.fetch_add(1, Ordering::Relaxed),
                 })
             }
         }
@@ -290,9 +303,39 @@ impl Model {
         } else {
             Ok(Id {
                 index: id as usize,
+                model: self.serial,
                 _kind: PhantomData,
             })
         }
+    }
+
+    /// The index of `id` in this model, or an error if it was resolved on another model.
+    /// Every wrapper call that passes an id to MuJoCo goes through here.
+    pub fn index_of<K: Kind>(&self, id: Id<K>) -> Result<usize, MjError> {
+        if id.model == self.serial {
+            Ok(id.index)
+        } else {
+            Err(MjError::ForeignId {
+                kind: K::KIND.label(),
+                index: id.index,
+                model: self.path.clone(),
+            })
+        }
+    }
+
+    /// Changes model parameters, then recomputes the constants MuJoCo derives from them
+    /// (`mj_setConst`: subtree masses, inverse weights, tendon rest lengths, actuator
+    /// accelerations, ...), so that an edited model behaves as if compiled with the new values.
+    /// The only way to write model arrays.
+    pub fn edit<R>(&mut self, f: impl FnOnce(&mut ModelEdit) -> R) -> R {
+        let result = f(&mut ModelEdit { model: self });
+        let scratch = Data::new(self);
+        // SAFETY: both pointers are valid; `scratch` was made from this model and nothing
+        // else reads the model while `&mut self` is held. mj_setConst writes only the model's
+        // derived fields and the scratch data.
+        unsafe { sys::mj_setConst(self.ptr.as_ptr(), scratch.as_ptr()) };
+        drop(scratch);
+        result
     }
 
     /// The name of an object, if it has one.
@@ -417,8 +460,26 @@ impl Model {
         sensor_adr: c_int = nsensor * 1;
         /// Sensor noise standard deviations.
         sensor_noise: f64 = nsensor * 1;
+        /// Tendon lengths at qpos0, m (derived by MuJoCo: see [`Model::edit`]).
+        tendon_length0: f64 = ntendon * 1;
+        /// Subtree masses, kg (derived by MuJoCo: see [`Model::edit`]).
+        body_subtreemass: f64 = nbody * 1;
     }
+}
 
+/// Write access to a model's parameters, inside [`Model::edit`]; reads go through [`Model`].
+pub struct ModelEdit<'a> {
+    model: &'a mut Model,
+}
+
+impl std::ops::Deref for ModelEdit<'_> {
+    type Target = Model;
+    fn deref(&self) -> &Model {
+        self.model
+    }
+}
+
+impl ModelEdit<'_> {
     model_arrays_mut! {
         /// Body masses, kg (mutable).
         body_mass_mut => body_mass: f64 = nbody * 1;
@@ -433,7 +494,9 @@ impl Model {
         /// Geom contact solver reference (timeconst, dampratio) (mutable).
         geom_solref_mut => geom_solref: f64 = ngeom * sys::mjNREF;
     }
+}
 
+impl Model {
     /// Number of tendons.
     pub fn ntendon(&self) -> usize {
         self.raw().ntendon as usize

@@ -4,9 +4,18 @@
 use std::path::{Path, PathBuf};
 
 use fipm::config::Config;
-use fipm::controller::fipm::Mode;
+use fipm::controller::Mode;
+use fipm::experiment::metrics::WalkMetrics;
+use fipm::experiment::runner::Summary;
+use fipm::experiment::scenario::{self, ScenarioKind};
 use fipm::profile::Profile;
-use fipm::scenario::{self, ScenarioKind, Summary, WalkMetrics};
+
+/// A model file of the checkout.
+pub fn model_path(file: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("models")
+        .join(file)
+}
 
 /// A fresh, empty output folder for a test.
 pub fn out(name: &str) -> PathBuf {
@@ -24,7 +33,7 @@ pub fn run(
     name: &str,
 ) -> (Summary<WalkMetrics>, PathBuf) {
     let cfg = Config::load(None, sets).unwrap();
-    let model = scenario::prepare_model(kind, kind.default_model().as_ref(), &cfg).unwrap();
+    let model = scenario::prepare_model(kind, &model_path(kind.model_file()), &cfg).unwrap();
     let dir = out(name);
     let o = scenario::run_walk(&model, &cfg, kind, mode, profile, &dir).unwrap();
     (o, dir)

@@ -11,10 +11,11 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::config::Config;
-use crate::controller::fipm::Mode;
+use crate::controller::Mode;
 use crate::profile::Profile;
-use crate::scenario::{self, ScenarioKind};
 use crate::trace::{CsvFile, prepare_out_dir};
+
+use super::scenario::{self, ScenarioKind};
 
 /// One row of `sweep.csv`.
 #[derive(Debug, Serialize)]
@@ -106,8 +107,7 @@ pub fn run(spec: &SweepSpec, out: &Path) -> Result<Vec<SweepRow>> {
                 .with_context(|| format!("run {run}"))?;
             let s = o;
             let m = &s.metrics;
-            let rec = &s.disturbance["recovery"];
-            let num = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::NAN);
+            let rec = s.disturbance.recovery();
             Ok(SweepRow {
                 mode: mode.label(),
                 key: key.to_string(),
@@ -119,8 +119,10 @@ pub fn run(spec: &SweepSpec, out: &Path) -> Result<Vec<SweepRow>> {
                 pitch_error_max_abs: m.pitch_error_max_abs,
                 velocity_error_rms: m.velocity_error_rms,
                 displacement_error_max: m.displacement_error_max,
-                excursion: num(&rec["excursion"]),
-                back_within_5cm_after: num(&rec["back_within_5cm_after"]),
+                excursion: rec.map_or(f64::NAN, |r| r.excursion),
+                back_within_5cm_after: rec
+                    .and_then(|r| r.back_within_5cm_after)
+                    .unwrap_or(f64::NAN),
                 steps: m.steps,
             })
         })

@@ -7,16 +7,17 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use serde::Serialize;
 
-use crate::config::Config;
-use crate::controller::fipm::Mode;
-use crate::disturbance::PulseConfig;
+use crate::config::{Config, PulseConfig};
+use crate::controller::{Mode, Support};
 use crate::lipm::orbit_energy;
 use crate::mujoco::Model;
-use crate::phase_plane::{SharedLaws, episode};
 use crate::profile::Profile;
+use crate::reduced::{SharedLaws, episode};
 use crate::robot::RobotParams;
-use crate::scenario::{self, ScenarioKind};
 use crate::trace::{CsvFile, write_json};
+
+use super::runner::{Observer, Tick};
+use super::scenario::{self, ScenarioKind};
 
 /// How long a push lasts, s: short against the 0.4 s step, as the paper's instantaneous jumps.
 const PUSH_DURATION: f64 = 0.02;
@@ -84,7 +85,7 @@ pub fn run(
         ("F", cfg.phase.f_dv),
         ("O", cfg.phase.o_dv),
     ] {
-        for mode in [Mode::Ipm, Mode::Fipm] {
+        for mode in Mode::BOTH {
             let mut c = cfg.clone();
             c.sim.duration = PUSH_TIME + PUSH_DURATION + HORIZON;
             c.push = PulseConfig {
@@ -94,10 +95,21 @@ pub fn run(
                 body: "body".into(),
             };
             let dir = out.join(format!("mujoco-{push}-{}", mode.label()));
-            let o = scenario::run_walk(model, &c, ScenarioKind::Push, mode, Profile::zero(), &dir)?;
-            let trace = read_trace(&dir.join("trace.csv"))?;
             let start = PUSH_TIME + PUSH_DURATION;
-            let after: Vec<&TraceRow> = trace.iter().filter(|r| r.t >= start - 1e-9).collect();
+            let mut collect = Collect {
+                from: start,
+                rows: Vec::new(),
+            };
+            let o = scenario::run_walk_probed(
+                model,
+                &c,
+                ScenarioKind::Push,
+                mode,
+                Profile::zero(),
+                &dir,
+                &mut collect,
+            )?;
+            let after = collect.rows;
             let first = after.first().context("the run ended before the push")?;
             let z0 = after.iter().map(|r| r.z_st).sum::<f64>() / after.len() as f64;
             let mut phase = cfg.phase.clone();
@@ -106,9 +118,9 @@ pub fn run(
             let mut robot_steps = 0;
             let mut robot_excursion: f64 = 0.0;
             for (k, r) in after.iter().enumerate() {
-                let td = k > 0 && r.stance != after[k - 1].stance;
+                let td = k > 0 && r.support != after[k - 1].support;
                 robot_steps += td as u32;
-                robot_excursion = robot_excursion.max((r.x_world_est - first.x_world_est).abs());
+                robot_excursion = robot_excursion.max((r.x_world - first.x_world).abs());
                 csv.row(&Row {
                     source: "mujoco",
                     model: mode.label(),
@@ -116,7 +128,7 @@ pub fn run(
                     t: r.t - start,
                     x: r.x_st,
                     xdot: r.vx_est,
-                    x_world: r.x_world_est - first.x_world_est,
+                    x_world: r.x_world - first.x_world,
                     event: if td { "TD" } else { "" },
                 })?;
             }
@@ -156,45 +168,33 @@ pub fn run(
     Ok(reports)
 }
 
-struct TraceRow {
+/// The controller's view of the pendulum and the true trunk position, per tick after `from`.
+struct Collect {
+    from: f64,
+    rows: Vec<Sample>,
+}
+
+struct Sample {
     t: f64,
     x_st: f64,
     z_st: f64,
     vx_est: f64,
-    stance: String,
+    support: Support,
     /// Trunk COM world x, m (ground truth, for the excursion).
-    x_world_est: f64,
+    x_world: f64,
 }
 
-fn read_trace(path: &Path) -> Result<Vec<TraceRow>> {
-    let mut rd =
-        csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let h = rd.headers()?.clone();
-    let col = |n: &str| {
-        h.iter()
-            .position(|x| x == n)
-            .with_context(|| format!("{} has no column {n}", path.display()))
-    };
-    let (t, xs, zs, v, st, x) = (
-        col("t")?,
-        col("x_st")?,
-        col("z_st")?,
-        col("vx_est")?,
-        col("stance")?,
-        col("x")?,
-    );
-    let mut rows = Vec::new();
-    for rec in rd.records() {
-        let rec = rec?;
-        let f = |i: usize| -> Result<f64> { Ok(rec[i].parse::<f64>()?) };
-        rows.push(TraceRow {
-            t: f(t)?,
-            x_st: f(xs)?,
-            z_st: f(zs)?,
-            vx_est: f(v)?,
-            stance: rec[st].to_string(),
-            x_world_est: f(x)?,
-        });
+impl Observer for Collect {
+    fn observe(&mut self, tick: &Tick) {
+        if tick.truth.t >= self.from - 1e-9 {
+            self.rows.push(Sample {
+                t: tick.truth.t,
+                x_st: tick.view.x_st,
+                z_st: tick.view.z_st,
+                vx_est: tick.view.vx,
+                support: tick.view.support,
+                x_world: tick.truth.x,
+            });
+        }
     }
-    Ok(rows)
 }

@@ -1,5 +1,6 @@
 //! `fipm info`: the MuJoCo library, the model's counts and the robot as the controller reads it.
 
+use std::io::Write;
 use std::path::Path;
 
 use anyhow::Result;
@@ -34,7 +35,9 @@ pub struct Info {
     pub timestep: f64,
     /// Total mass, kg.
     pub total_mass: f64,
-    /// Trunk COM height above the floor standing at z0 = 0.70 m, m.
+    /// The z0 of the standing posture below (`stand.z0` default), m.
+    pub standing_z0: f64,
+    /// Trunk COM height above the floor standing at `standing_z0`, m.
     pub standing_com_height: f64,
     /// The robot as the controller reads it.
     pub robot: RobotParams,
@@ -60,58 +63,66 @@ pub fn gather(path: &Path) -> Result<Info> {
         nsensor: model.nsensor(),
         timestep: model.timestep(),
         total_mass: model.total_mass(),
+        standing_z0: z0,
         standing_com_height: standing,
         robot: RobotParams::from_model(&model)?,
     })
 }
 
 /// Prints [`Info`] as text or JSON.
-pub fn print(path: &Path, json: bool) -> Result<()> {
+pub fn print(path: &Path, json: bool, out: &mut dyn Write) -> Result<()> {
     let i = gather(path)?;
     if json {
-        println!("{}", serde_json::to_string_pretty(&i)?);
+        writeln!(out, "{}", serde_json::to_string_pretty(&i)?)?;
         return Ok(());
     }
     let r = &i.robot;
-    println!(
+    writeln!(
+        out,
         "MuJoCo {}.{}.{}",
         i.mujoco_version / 100,
         i.mujoco_version / 10 % 10,
         i.mujoco_version % 10
-    );
-    println!("model {}", i.model);
+    )?;
+    writeln!(out, "model {}", i.model)?;
     for w in &i.warnings {
-        println!("  warning: {w}");
+        writeln!(out, "  warning: {w}")?;
     }
-    println!(
+    writeln!(
+        out,
         "nq {} nv {} nu {} nbody {} njnt {} nsensor {}, timestep {} s",
         i.nq, i.nv, i.nu, i.nbody, i.njnt, i.nsensor, i.timestep
-    );
-    println!(
+    )?;
+    writeln!(
+        out,
         "total mass {:.3} kg (trunk {:.3} kg, trunk pitch inertia {:.3} kg m^2)",
         i.total_mass, r.trunk_mass, r.trunk_inertia
-    );
-    println!(
-        "standing trunk COM height {:.4} m (ankle height {:.3} m + z0 0.70 m)",
-        i.standing_com_height, r.foot_height
-    );
-    println!(
+    )?;
+    writeln!(
+        out,
+        "standing trunk COM height {:.4} m (ankle height {:.3} m + z0 {:.2} m)",
+        i.standing_com_height, r.foot_height, i.standing_z0
+    )?;
+    writeln!(
+        out,
         "links: calf l_c {:.3} m, thigh l_t {:.3} m, hip-COM l_h {:.3} m",
         r.leg.l_c, r.leg.l_t, r.leg.l_h
-    );
-    println!(
+    )?;
+    writeln!(
+        out,
         "foot: heel {:+.3} m, toe {:+.3} m from the ankle, height H {:.3} m",
         r.heel, r.toe, r.foot_height
-    );
+    )?;
     for (k, c) in r.cylinders.iter().enumerate() {
-        println!(
+        writeln!(
+            out,
             "cylinder {k}: arm {:.3} m, area {:.2e} m^2, valve {:.4} s, max force {:.0} N, max torque {:.0} N m",
             c.arm,
             c.area,
             c.timeconst,
             c.max_force,
             c.max_torque()
-        );
+        )?;
     }
     Ok(())
 }

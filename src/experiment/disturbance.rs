@@ -7,8 +7,10 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
+pub use crate::config::{DumbbellConfig, GroundConfig, PulseConfig, StonesConfig};
+use crate::controller::CONTROL_PERIOD;
 use crate::mujoco::{Id, Model, kind};
 use crate::sim::{CoSim, GroundTruth};
 use crate::trace::CsvFile;
@@ -20,7 +22,30 @@ pub trait Disturbance {
     /// After the tick, with its ground truth.
     fn after_tick(&mut self, sim: &CoSim, truth: &GroundTruth) -> Result<()>;
     /// Finishes its files and returns its part of `summary.json`.
-    fn finish(self: Box<Self>) -> Result<serde_json::Value>;
+    fn finish(self: Box<Self>) -> Result<DisturbanceReport>;
+}
+
+/// What a disturbance did: the `disturbance` section of `summary.json`.
+#[derive(Debug, Serialize)]
+#[serde(untagged)]
+pub enum DisturbanceReport {
+    /// No disturbance (null).
+    None,
+    /// The dumbbell.
+    Dumbbell(DumbbellSummary),
+    /// A force pulse (push, kick).
+    Pulse(PulseSummary),
+}
+
+impl DisturbanceReport {
+    /// How far the body was carried and whether it came back, if anything hit it.
+    pub fn recovery(&self) -> Option<&Recovery> {
+        match self {
+            DisturbanceReport::None => None,
+            DisturbanceReport::Dumbbell(d) => Some(&d.recovery),
+            DisturbanceReport::Pulse(p) => Some(&p.recovery),
+        }
+    }
 }
 
 /// No disturbance.
@@ -33,8 +58,8 @@ impl Disturbance for Undisturbed {
     fn after_tick(&mut self, _sim: &CoSim, _truth: &GroundTruth) -> Result<()> {
         Ok(())
     }
-    fn finish(self: Box<Self>) -> Result<serde_json::Value> {
-        Ok(serde_json::Value::Null)
+    fn finish(self: Box<Self>) -> Result<DisturbanceReport> {
+        Ok(DisturbanceReport::None)
     }
 }
 
@@ -78,46 +103,14 @@ impl Recovery {
         }
         self.final_offset = d.abs();
         // Back from the tick after the last one outside the 5 cm band.
-        self.back_within_5cm_after = Some(
-            self.last_outside
-                .map_or(0.0, |t| t + crate::sim::CONTROL_PERIOD - t0),
-        );
+        self.back_within_5cm_after =
+            Some(self.last_outside.map_or(0.0, |t| t + CONTROL_PERIOD - t0));
     }
     fn finish(mut self) -> Self {
         if self.final_offset >= 0.05 {
             self.back_within_5cm_after = None;
         }
         self
-    }
-}
-
-/// `[dumbbell]`: the pendulum that hits the trunk.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields, default)]
-pub struct DumbbellConfig {
-    /// Dumbbell mass, kg.
-    pub mass: f64,
-    /// Rope length, m.
-    pub rope: f64,
-    /// Pull-up angle from the vertical, away from the robot, deg.
-    pub angle_deg: f64,
-    /// Release time, s.
-    pub release_time: f64,
-    /// The experimenter catches the dumbbell this long after its first contact and pulls it
-    /// back up out of the robot's way, so that one impact is measured rather than a series of
-    /// ever weaker ones as the robot walks back into the hanging mass, s (0: never).
-    pub catch_after: f64,
-}
-
-impl Default for DumbbellConfig {
-    fn default() -> Self {
-        DumbbellConfig {
-            mass: 10.0,
-            rope: 0.85,
-            angle_deg: 30.0,
-            release_time: 1.5,
-            catch_after: 0.8,
-        }
     }
 }
 
@@ -157,34 +150,50 @@ pub struct Dumbbell {
 
 /// `summary.json` section of the dumbbell.
 #[derive(Debug, Serialize)]
-struct DumbbellSummary {
-    config: DumbbellConfig,
-    first_contact_time: Option<f64>,
-    impact_speed: Option<f64>,
-    peak_force_on_robot: f64,
+pub struct DumbbellSummary {
+    /// The dumbbell as configured (an input, not a result).
+    pub config: DumbbellConfig,
+    /// First contact with the robot, s.
+    pub first_contact_time: Option<f64>,
+    /// Dumbbell speed just before it, m/s.
+    pub impact_speed: Option<f64>,
+    /// Largest contact force on the robot, N.
+    pub peak_force_on_robot: f64,
     /// Impulse of the first contact, N s (world x, on the robot).
-    first_impulse_on_robot_x: Option<f64>,
+    pub first_impulse_on_robot_x: Option<f64>,
     /// Impulse of all contacts, N s.
-    impulse_on_robot_x: f64,
-    caught_at: Option<f64>,
-    recovery: Recovery,
+    pub impulse_on_robot_x: f64,
+    /// When the experimenter caught it, s.
+    pub caught_at: Option<f64>,
+    /// The robot's recovery from the first contact.
+    pub recovery: Recovery,
+}
+
+/// `summary.json` section of a force pulse.
+#[derive(Debug, Serialize)]
+pub struct PulseSummary {
+    /// The pulse as configured (an input, not a result).
+    pub pulse: PulseConfig,
+    /// The robot's recovery from the pulse's start.
+    pub recovery: Recovery,
 }
 
 impl Dumbbell {
     /// Adjusts `model` (models/dumbbell.xml) to the configured mass and rope.
     pub fn configure(model: &mut Model, cfg: &DumbbellConfig) -> Result<()> {
-        let body: Id<kind::Body> = model.id("dumbbell")?;
-        let hook: Id<kind::Site> = model.id("hook")?;
-        let b = body.index();
-        let scale = cfg.mass / model.body_mass()[b];
-        model.body_mass_mut()[b] = cfg.mass;
-        for i in 0..3 {
-            model.body_inertia_mut()[3 * b + i] *= scale;
-        }
-        let rest_z = model.body_pos()[3 * b + 2];
-        model.site_pos_mut()[3 * hook.index() + 2] = rest_z + cfg.rope;
-        let tendon: Id<kind::Tendon> = model.id("rope")?;
-        model.tendon_range_mut()[2 * tendon.index() + 1] = cfg.rope;
+        let b = model.index_of(model.id::<kind::Body>("dumbbell")?)?;
+        let hook = model.index_of(model.id::<kind::Site>("hook")?)?;
+        let tendon = model.index_of(model.id::<kind::Tendon>("rope")?)?;
+        model.edit(|m| {
+            let scale = cfg.mass / m.body_mass()[b];
+            m.body_mass_mut()[b] = cfg.mass;
+            for i in 0..3 {
+                m.body_inertia_mut()[3 * b + i] *= scale;
+            }
+            let rest_z = m.body_pos()[3 * b + 2];
+            m.site_pos_mut()[3 * hook + 2] = rest_z + cfg.rope;
+            m.tendon_range_mut()[2 * tendon + 1] = cfg.rope;
+        });
         Ok(())
     }
 
@@ -244,36 +253,26 @@ impl Disturbance for Dumbbell {
 
     fn after_tick(&mut self, sim: &CoSim, truth: &GroundTruth) -> Result<()> {
         let d = sim.data();
-        let mut fx = 0.0;
-        let mut fz = 0.0;
-        for i in 0..d.ncon() {
-            let c = d.contact(i);
-            let other = match c.geom {
-                [g, o] if g == self.geom => o,
-                [o, g] if g == self.geom => o,
-                _ => continue,
-            };
-            if !sim.is_robot_geom(other) {
-                continue;
+        let mut force = nalgebra::Vector3::zeros();
+        for c in d.contacts() {
+            if let Some((other, f)) = c.involving(self.geom)
+                && sim.is_robot_geom(other)
+            {
+                // The contact force on the dumbbell, so minus it on the robot.
+                force -= f;
             }
-            let f = d.contact_force(i);
-            // World force on geom2 from geom1; flip when the robot is geom1.
-            let sign = if c.geom[1] == other { 1.0 } else { -1.0 };
-            let world =
-                |k: usize| f[0] * c.frame[k] + f[1] * c.frame[3 + k] + f[2] * c.frame[6 + k];
-            fx += sign * world(0);
-            fz += sign * world(2);
         }
+        let (fx, fz) = (force.x, force.z);
         let b = self.body.index();
         let pos = &d.xipos()[3 * b..3 * b + 3];
-        let vel = d.body_com_velocity(self.body);
+        let vel = d.body_com_velocity(self.body)?;
         if fx.abs() > 1.0 && self.first_contact.is_none() {
             self.first_contact = Some(truth.t);
             self.impact_speed = Some(self.last_vx.abs());
             self.recovery.start(truth.t, truth.x);
         }
         self.last_vx = vel[3];
-        self.impulse += fx * crate::sim::CONTROL_PERIOD;
+        self.impulse += fx * CONTROL_PERIOD;
         let touching = fx.abs() > 1.0;
         if self.in_contact && !touching && self.first_impulse.is_none() {
             self.first_impulse = Some(self.impulse);
@@ -292,10 +291,10 @@ impl Disturbance for Dumbbell {
         })
     }
 
-    fn finish(self: Box<Self>) -> Result<serde_json::Value> {
+    fn finish(self: Box<Self>) -> Result<DisturbanceReport> {
         let s = *self;
         s.csv.commit()?;
-        Ok(serde_json::to_value(DumbbellSummary {
+        Ok(DisturbanceReport::Dumbbell(DumbbellSummary {
             config: s.cfg,
             first_contact_time: s.first_contact,
             impact_speed: s.impact_speed,
@@ -304,48 +303,7 @@ impl Disturbance for Dumbbell {
             impulse_on_robot_x: s.impulse,
             caught_at: s.caught_at,
             recovery: s.recovery.finish(),
-        })?)
-    }
-}
-
-/// `[push]` and `[kick]`: a horizontal force pulse on a body.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields, default)]
-pub struct PulseConfig {
-    /// Force along x, N (negative: backward).
-    pub force: f64,
-    /// Duration, s.
-    pub duration: f64,
-    /// Start, s.
-    pub time: f64,
-    /// Body it acts on (its COM): `body`, `calf_L`, ...
-    pub body: String,
-}
-
-impl PulseConfig {
-    /// The hand push of Figure 15(a): 150 N for 0.1 s on the trunk.
-    pub fn push() -> Self {
-        PulseConfig {
-            force: 150.0,
-            duration: 0.1,
-            time: 2.0,
-            body: "body".into(),
-        }
-    }
-    /// The foot kick of Figure 15(b): 100 N for 0.1 s on the left calf.
-    pub fn kick() -> Self {
-        PulseConfig {
-            force: 100.0,
-            duration: 0.1,
-            time: 2.0,
-            body: "calf_L".into(),
-        }
-    }
-}
-
-impl Default for PulseConfig {
-    fn default() -> Self {
-        PulseConfig::push()
+        }))
     }
 }
 
@@ -381,86 +339,29 @@ impl Disturbance for Pulse {
         self.recovery.track(truth);
         Ok(())
     }
-    fn finish(self: Box<Self>) -> Result<serde_json::Value> {
+    fn finish(self: Box<Self>) -> Result<DisturbanceReport> {
         let s = *self;
-        Ok(serde_json::json!({ "pulse": s.cfg, "recovery": s.recovery.finish() }))
-    }
-}
-
-/// `[ground]`: the contact properties of the floor (and stones), for snow.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields, default)]
-pub struct GroundConfig {
-    /// Sliding friction of the ground.
-    pub friction: f64,
-    /// Contact time constant (MuJoCo solref[0]), s: larger is softer.
-    pub timeconst: f64,
-    /// Contact damping ratio (solref[1]).
-    pub dampratio: f64,
-}
-
-impl GroundConfig {
-    /// Snow: a soft (contact time constant 0.05 s instead of MuJoCo's 0.02 s) and slippery
-    /// (friction 0.3 instead of 1.0) ground.
-    pub fn snow() -> Self {
-        GroundConfig {
-            friction: 0.3,
-            timeconst: 0.05,
-            dampratio: 1.0,
-        }
-    }
-}
-
-impl Default for GroundConfig {
-    fn default() -> Self {
-        GroundConfig {
-            friction: 1.0,
-            timeconst: 0.02,
-            dampratio: 1.0,
-        }
+        Ok(DisturbanceReport::Pulse(PulseSummary {
+            pulse: s.cfg,
+            recovery: s.recovery.finish(),
+        }))
     }
 }
 
 /// Sets the floor's (and every world geom's) friction and softness.
 pub fn set_ground(model: &mut Model, g: &GroundConfig) -> Result<()> {
-    let floor: Id<kind::Geom> = model.id("floor")?;
-    let bodies = model.geom_bodyid().to_vec();
-    for (geom, &b) in bodies.iter().enumerate() {
-        if b == 0 || geom == floor.index() {
-            model.geom_friction_mut()[3 * geom] = g.friction;
-            model.geom_solref_mut()[2 * geom] = g.timeconst;
-            model.geom_solref_mut()[2 * geom + 1] = g.dampratio;
+    let floor = model.index_of(model.id::<kind::Geom>("floor")?)?;
+    model.edit(|m| {
+        let bodies = m.geom_bodyid().to_vec();
+        for (geom, &b) in bodies.iter().enumerate() {
+            if b == 0 || geom == floor {
+                m.geom_friction_mut()[3 * geom] = g.friction;
+                m.geom_solref_mut()[2 * geom] = g.timeconst;
+                m.geom_solref_mut()[2 * geom + 1] = g.dampratio;
+            }
         }
-    }
+    });
     Ok(())
-}
-
-/// `[stones]`: fixed stones on the floor.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields, default)]
-pub struct StonesConfig {
-    /// Seed of the stone layout.
-    pub seed: f64,
-    /// Highest stone, m.
-    pub max_height: f64,
-    /// Stones per metre of floor.
-    pub density: f64,
-    /// Stretch of floor covered, from x = -from to x = to, m.
-    pub from: f64,
-    /// See `from`.
-    pub to: f64,
-}
-
-impl Default for StonesConfig {
-    fn default() -> Self {
-        StonesConfig {
-            seed: 1.0,
-            max_height: 0.02,
-            density: 12.0,
-            from: 1.0,
-            to: 8.0,
-        }
-    }
 }
 
 /// A small deterministic generator (SplitMix64): same seed, same stones, everywhere.
@@ -477,18 +378,26 @@ impl SplitMix {
 
 /// Writes a scene with the robot of `robot_xml` and stones into `dir`; returns its path.
 /// The stones are flat-topped boxes (2-10 cm long, up to `max_height` high) laid on the
-/// floor, none under the feet where they stand at the start (they would start inside one).
-pub fn stones_scene(robot_xml: &Path, cfg: &StonesConfig, dir: &Path) -> Result<PathBuf> {
+/// floor, none under the feet where they stand at the start (they would start inside one):
+/// `foot` is the sole's reach from the ankle, m, as (heel, toe).
+pub fn stones_scene(
+    robot_xml: &Path,
+    foot: (f64, f64),
+    cfg: &StonesConfig,
+    dir: &Path,
+) -> Result<PathBuf> {
     let robot = std::fs::canonicalize(robot_xml)
         .with_context(|| format!("cannot find model {}", robot_xml.display()))?;
-    let mut rng = SplitMix(cfg.seed as u64);
+    let mut rng = SplitMix(cfg.seed);
+    // 5 mm of clearance: a stone touching the sole's edge at the start would tilt the foot.
+    let reach = foot.0.abs().max(foot.1.abs()) + 0.005;
     let mut geoms = String::new();
     let n = ((cfg.from + cfg.to) * cfg.density).round() as usize;
     for i in 0..n {
         let x = -cfg.from + (cfg.from + cfg.to) * rng.next();
         let len = 0.02 + 0.08 * rng.next();
         let h = cfg.max_height * (0.25 + 0.75 * rng.next());
-        if x.abs() < 0.07 + len / 2.0 {
+        if x.abs() < reach + len / 2.0 {
             continue;
         }
         geoms.push_str(&format!(

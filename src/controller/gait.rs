@@ -1,0 +1,115 @@
+//! The walking controller's support phases and their transitions.
+//!
+//! ```text
+//!   Start --first tick--> Single(L) --touchdown of R--> Single(R) --touchdown of L--> ...
+//! ```
+//! A touchdown is the swing foot's contact force above a threshold once the step is well
+//! under way (so that the foot leaving the ground does not count). Within a single support,
+//! the swing foot lifts at the eq. 26 speed for half a step period, then lowers at the same
+//! speed until it touches ([`SwingStage`]).
+
+use crate::robot::Side;
+
+/// Share of the step period before which a swing foot's contact is not a touchdown.
+const TOUCHDOWN_AFTER: f64 = 0.6;
+
+/// Where the walking controller is in the gait.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Phase {
+    /// Before the first tick: nothing measured yet.
+    Start,
+    /// Single support.
+    Single {
+        /// The supporting foot.
+        stance: Side,
+        /// When this support began, s.
+        since: f64,
+        /// Swing ankle relative to the stance ankle when it lifted off, m.
+        lift_x: f64,
+    },
+}
+
+/// The two halves of a swing (eq. 25).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SwingStage {
+    /// Rising at the eq. 26 speed to the lift height.
+    Lift,
+    /// Coming down at the same speed until the foot touches.
+    Lower,
+}
+
+impl Phase {
+    /// The first support: on `stance`, the other foot `lift_x` from it, at time `t`.
+    pub fn begin(stance: Side, lift_x: f64, t: f64) -> Self {
+        Phase::Single {
+            stance,
+            since: t,
+            lift_x,
+        }
+    }
+
+    /// Whether the swing foot's contact force `swing_touch` (N) at time `t` is a touchdown,
+    /// for a step `period` (s) and a contact `threshold` (N).
+    pub fn touches_down(&self, t: f64, swing_touch: f64, period: f64, threshold: f64) -> bool {
+        match *self {
+            Phase::Start => false,
+            Phase::Single { since, .. } => {
+                t - since > TOUCHDOWN_AFTER * period && swing_touch > threshold
+            }
+        }
+    }
+
+    /// The support after a touchdown at `t` of a foot that landed `step_length` (m) ahead
+    /// of the old stance ankle: the old stance foot becomes the swing foot, `-step_length`
+    /// from the new one.
+    pub fn exchange(self, t: f64, step_length: f64) -> Self {
+        match self {
+            Phase::Start => self,
+            Phase::Single { stance, .. } => Phase::Single {
+                stance: stance.other(),
+                since: t,
+                lift_x: -step_length,
+            },
+        }
+    }
+
+    /// The stage of the swing `tau` s into a step of `period` s.
+    pub fn swing_stage(tau: f64, period: f64) -> SwingStage {
+        if tau <= 0.5 * period {
+            SwingStage::Lift
+        } else {
+            SwingStage::Lower
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_foot_still_on_the_ground_at_lift_off_is_not_a_touchdown() {
+        let p = Phase::begin(Side::L, 0.0, 1.0);
+        assert!(!p.touches_down(1.1, 500.0, 0.4, 100.0), "too early");
+        assert!(!p.touches_down(1.3, 50.0, 0.4, 100.0), "too light");
+        assert!(p.touches_down(1.3, 500.0, 0.4, 100.0));
+        assert!(!Phase::Start.touches_down(9.0, 500.0, 0.4, 100.0));
+    }
+
+    #[test]
+    fn supports_alternate() {
+        let p = Phase::begin(Side::L, 0.0, 0.0).exchange(0.4, 0.1);
+        assert_eq!(
+            p,
+            Phase::Single {
+                stance: Side::R,
+                since: 0.4,
+                lift_x: -0.1
+            }
+        );
+        match p.exchange(0.8, 0.05) {
+            Phase::Single { stance, .. } => assert_eq!(stance, Side::L),
+            Phase::Start => panic!("a support never goes back to the start"),
+        }
+    }
+}

@@ -1,0 +1,293 @@
+//! Metrics: observers of a run that end in the `metrics` section of `summary.json`.
+
+use serde::Serialize;
+
+use crate::controller::{CONTROL_PERIOD, StepEvent};
+use crate::profile::Profile;
+use crate::sim::GroundTruth;
+
+use super::runner::{Metrics, Observer, Tick};
+
+/// Metrics of a `stand` run.
+#[derive(Debug, Serialize, Default)]
+pub struct StandMetrics {
+    /// Trunk COM height the controller aims for (foot height + z0), m.
+    pub z_target: f64,
+    /// Largest |z(t) - z(1 s)| after the first second: drift of the COM height, m.
+    pub com_height_drift: f64,
+    /// Mean |z - z_target| after the first second (static sag of the servos), m.
+    pub com_height_offset: f64,
+    /// Largest |pitch| after the first second, rad.
+    pub pitch_max_abs: f64,
+    /// Largest |x - x(0)|, m.
+    pub x_excursion: f64,
+    /// Largest |zmp| (combined centre of pressure relative to the ankles), m.
+    pub zmp_max_abs: f64,
+}
+
+/// The metrics of `stand`.
+pub struct StandObserver {
+    z_target: f64,
+    z_ref: Option<f64>,
+    x0: Option<f64>,
+    offset_sum: f64,
+    n: u64,
+    m: StandMetrics,
+}
+
+impl StandObserver {
+    /// Judged against the trunk COM height `z_target`, m.
+    pub fn new(z_target: f64) -> Self {
+        StandObserver {
+            z_target,
+            z_ref: None,
+            x0: None,
+            offset_sum: 0.0,
+            n: 0,
+            m: StandMetrics::default(),
+        }
+    }
+}
+
+impl Observer for StandObserver {
+    fn observe(&mut self, tick: &Tick) {
+        let g = tick.truth;
+        let zmp = tick.stance_cop;
+        let x0 = *self.x0.get_or_insert(g.x);
+        self.m.x_excursion = self.m.x_excursion.max((g.x - x0).abs());
+        if zmp.is_finite() {
+            self.m.zmp_max_abs = self.m.zmp_max_abs.max(zmp.abs());
+        }
+        if g.t >= 1.0 {
+            let z_ref = *self.z_ref.get_or_insert(g.z);
+            self.m.com_height_drift = self.m.com_height_drift.max((g.z - z_ref).abs());
+            self.m.pitch_max_abs = self.m.pitch_max_abs.max(g.pitch.abs());
+            self.offset_sum += (g.z - self.z_target).abs();
+            self.n += 1;
+        }
+    }
+}
+
+impl Metrics for StandObserver {
+    type Output = StandMetrics;
+    fn finish(mut self) -> StandMetrics {
+        self.m.z_target = self.z_target;
+        self.m.com_height_offset = if self.n > 0 {
+            self.offset_sum / self.n as f64
+        } else {
+            f64::NAN
+        };
+        self.m
+    }
+}
+
+/// |error| histogram with 0.05 mm bins up to 0.1 m: percentiles in flat memory.
+#[derive(Debug, Clone)]
+struct Histogram {
+    bins: Vec<u64>,
+    n: u64,
+}
+
+impl Histogram {
+    const BIN: f64 = 5e-5;
+    fn new() -> Self {
+        Histogram {
+            bins: vec![0; 2001],
+            n: 0,
+        }
+    }
+    fn add(&mut self, v: f64) {
+        let i = ((v.abs() / Self::BIN) as usize).min(self.bins.len() - 1);
+        self.bins[i] += 1;
+        self.n += 1;
+    }
+    /// Upper edge of the bin holding the `q` quantile (an over-estimate by at most one bin).
+    fn quantile(&self, q: f64) -> f64 {
+        let want = (q * self.n as f64).ceil() as u64;
+        let mut acc = 0;
+        for (i, &c) in self.bins.iter().enumerate() {
+            acc += c;
+            if acc >= want.max(1) {
+                return (i + 1) as f64 * Self::BIN;
+            }
+        }
+        f64::NAN
+    }
+}
+
+/// Metrics of `walk` and `step` (all errors against ground truth).
+#[derive(Debug, Serialize, Default)]
+pub struct WalkMetrics {
+    /// Trunk COM height the controller aims for (foot height + z0), m.
+    pub z_target: f64,
+    /// RMS of |z - z_target| after the first second, m.
+    pub height_error_rms: f64,
+    /// 99th percentile of |z - z_target| after the first second, m.
+    pub height_error_p99: f64,
+    /// RMS pitch error, rad.
+    pub pitch_error_rms: f64,
+    /// Largest |pitch error|, rad.
+    pub pitch_error_max_abs: f64,
+    /// RMS over steps of (mean vx - mean v_d) during the step, m/s.
+    pub velocity_error_rms: f64,
+    /// Largest |x - x0 - integral of v_d|, m.
+    pub displacement_error_max: f64,
+    /// Stance-foot centre of pressure relative to its ankle from the contact forces, lowest
+    /// and highest, m.
+    pub zmp_min: f64,
+    /// See `zmp_min`.
+    pub zmp_max: f64,
+    /// ZMP of eq. 9 on the controller's data (the paper's Figure 14c), lowest and highest, m.
+    pub zmp_cmd_min: f64,
+    /// See `zmp_cmd_min`.
+    pub zmp_cmd_max: f64,
+    /// ZMP limits the ankle law used (foot edges less the margin), m.
+    pub zmp_limits: [f64; 2],
+    /// Commanded placement x_sw at touchdown, lowest and highest, m.
+    pub x_sw_min: f64,
+    /// See `x_sw_min`.
+    pub x_sw_max: f64,
+    /// Two-foot position error at touchdown (Figure 14d), largest |value|, m.
+    pub foot_error_max_abs: f64,
+    /// Touchdowns.
+    pub steps: u64,
+    /// Time after the profile's last change at which the step-averaged |vx| first fell
+    /// below 0.02 m/s (null if never, or if the profile does not end at rest), s.
+    pub rest_after_stop: Option<f64>,
+    /// Largest step-averaged |vx| over the last 2 s, m/s.
+    pub final_speed: f64,
+}
+
+/// The metrics of the walking scenarios.
+pub struct WalkObserver {
+    z_target: f64,
+    pitch_des: f64,
+    x0: Option<f64>,
+    x_des: f64,
+    height: Histogram,
+    height_sq: f64,
+    pitch_sq: f64,
+    n: u64,
+    n_height: u64,
+    step_start: f64,
+    step_vx: f64,
+    step_vd: f64,
+    step_n: u64,
+    vel_sq: f64,
+    stop_time: Option<f64>,
+    duration: f64,
+    m: WalkMetrics,
+}
+
+impl WalkObserver {
+    /// Judged against `z_target` (m), `pitch_des` (rad) and the profile's integral.
+    pub fn new(
+        z_target: f64,
+        pitch_des: f64,
+        zmp_limits: (f64, f64),
+        profile: &Profile,
+        duration: f64,
+    ) -> Self {
+        let ends_at_rest = profile.points().last().is_some_and(|p| p.1 == 0.0);
+        WalkObserver {
+            z_target,
+            pitch_des,
+            x0: None,
+            x_des: 0.0,
+            height: Histogram::new(),
+            height_sq: 0.0,
+            pitch_sq: 0.0,
+            n: 0,
+            n_height: 0,
+            step_start: 0.0,
+            step_vx: 0.0,
+            step_vd: 0.0,
+            step_n: 0,
+            vel_sq: 0.0,
+            stop_time: ends_at_rest.then(|| profile.last_change()),
+            duration,
+            m: WalkMetrics {
+                z_target,
+                zmp_min: f64::INFINITY,
+                zmp_max: f64::NEG_INFINITY,
+                zmp_cmd_min: f64::INFINITY,
+                zmp_cmd_max: f64::NEG_INFINITY,
+                zmp_limits: [zmp_limits.0, zmp_limits.1],
+                x_sw_min: f64::INFINITY,
+                x_sw_max: f64::NEG_INFINITY,
+                ..Default::default()
+            },
+        }
+    }
+}
+
+impl Observer for WalkObserver {
+    fn observe(&mut self, tick: &Tick) {
+        let (g, v, zmp) = (tick.truth, tick.view, tick.stance_cop);
+        let x0 = *self.x0.get_or_insert(g.x);
+        self.x_des += v.vx_des * CONTROL_PERIOD;
+        self.m.displacement_error_max = self
+            .m
+            .displacement_error_max
+            .max((g.x - x0 - self.x_des).abs());
+        let pe = g.pitch - self.pitch_des;
+        self.pitch_sq += pe * pe;
+        self.n += 1;
+        self.m.pitch_error_max_abs = self.m.pitch_error_max_abs.max(pe.abs());
+        if g.t >= 1.0 {
+            let he = g.z - self.z_target;
+            self.height.add(he);
+            self.height_sq += he * he;
+            self.n_height += 1;
+        }
+        if zmp.is_finite() {
+            self.m.zmp_min = self.m.zmp_min.min(zmp);
+            self.m.zmp_max = self.m.zmp_max.max(zmp);
+        }
+        if v.zmp_cmd.is_finite() {
+            self.m.zmp_cmd_min = self.m.zmp_cmd_min.min(v.zmp_cmd);
+            self.m.zmp_cmd_max = self.m.zmp_cmd_max.max(v.zmp_cmd);
+        }
+        self.step_vx += g.vx;
+        self.step_vd += v.vx_des;
+        self.step_n += 1;
+    }
+
+    fn step(&mut self, ev: &StepEvent, g: &GroundTruth) {
+        self.m.steps += 1;
+        self.m.x_sw_min = self.m.x_sw_min.min(ev.x_sw_cmd);
+        self.m.x_sw_max = self.m.x_sw_max.max(ev.x_sw_cmd);
+        self.m.foot_error_max_abs = self.m.foot_error_max_abs.max(ev.foot_error.abs());
+        if self.step_n > 0 {
+            let n = self.step_n as f64;
+            let (vx, vd) = (self.step_vx / n, self.step_vd / n);
+            self.vel_sq += (vx - vd).powi(2);
+            if let Some(stop) = self.stop_time
+                && self.step_start >= stop
+                && self.m.rest_after_stop.is_none()
+                && vx.abs() < 0.02
+            {
+                self.m.rest_after_stop = Some(g.t - stop);
+            }
+            if g.t >= self.duration - 2.0 {
+                self.m.final_speed = self.m.final_speed.max(vx.abs());
+            }
+        }
+        self.step_start = g.t;
+        self.step_vx = 0.0;
+        self.step_vd = 0.0;
+        self.step_n = 0;
+    }
+}
+
+impl Metrics for WalkObserver {
+    type Output = WalkMetrics;
+    fn finish(mut self) -> WalkMetrics {
+        let nh = self.n_height.max(1) as f64;
+        self.m.height_error_rms = (self.height_sq / nh).sqrt();
+        self.m.height_error_p99 = self.height.quantile(0.99);
+        self.m.pitch_error_rms = (self.pitch_sq / self.n.max(1) as f64).sqrt();
+        self.m.velocity_error_rms = (self.vel_sq / self.m.steps.max(1) as f64).sqrt();
+        self.m
+    }
+}

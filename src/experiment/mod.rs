@@ -1,0 +1,22 @@
+//! Experiments on the co-simulation: the scenarios of `fipm run` and what each command
+//! builds on them.
+//!
+//! - [`scenario`]: which model, controller, disturbance and metrics a scenario runs;
+//! - [`runner`]: the run loop, fall detection, `trace.csv`, `steps.csv`, `summary.json`;
+//! - [`metrics`]: observers that end in a summary's metrics;
+//! - [`disturbance`]: dumbbell, force pulses, snow, stones;
+//! - [`models`]: where the model files are found at run time;
+//! - [`figure7`], [`figure7_mujoco`]: the phase-plane experiment on the reduced model and on
+//!   the whole robot;
+//! - [`sweep`], [`bench`], [`info`]: the batch, benchmark and model-report commands.
+
+pub mod bench;
+pub mod disturbance;
+pub mod figure7;
+pub mod figure7_mujoco;
+pub mod info;
+pub mod metrics;
+pub mod models;
+pub mod runner;
+pub mod scenario;
+pub mod sweep;

@@ -1,0 +1,51 @@
+//! Where the model files are found at run time, so that a copied or installed binary works
+//! from a checkout and says where it looked when it cannot.
+//!
+//! Searched in order: `$FIPM_MODELS` (a folder), `./models` in the working directory, then
+//! `models/` beside the executable and beside each of its ancestors (a `target/release/fipm`
+//! finds the checkout's).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Result, bail};
+
+/// The biped's model file.
+pub const BIPED: &str = "biped.xml";
+
+/// The environment variable naming a models folder.
+pub const ENV: &str = "FIPM_MODELS";
+
+/// The folders searched, in order.
+pub fn search_path() -> Vec<PathBuf> {
+    let mut dirs = Vec::new();
+    if let Some(d) = std::env::var_os(ENV) {
+        dirs.push(PathBuf::from(d));
+    }
+    dirs.push(PathBuf::from("models"));
+    if let Ok(exe) = std::env::current_exe() {
+        let exe = exe.canonicalize().unwrap_or(exe);
+        dirs.extend(exe.ancestors().skip(1).map(|a| a.join("models")));
+    }
+    dirs
+}
+
+/// The first `file` on the search path.
+pub fn find(file: &str) -> Result<PathBuf> {
+    let dirs = search_path();
+    if let Some(p) = dirs.iter().map(|d| d.join(file)).find(|p| p.is_file()) {
+        return Ok(p);
+    }
+    let looked: Vec<String> = dirs.iter().map(|d| d.display().to_string()).collect();
+    bail!(
+        "cannot find the model {file}: looked in {} (give --model PATH, set {ENV} to the models folder, or run from the checkout)",
+        looked.join(", ")
+    )
+}
+
+/// `given` if there is one, else [`find`]`(file)`.
+pub fn resolve(given: Option<&Path>, file: &str) -> Result<PathBuf> {
+    match given {
+        Some(p) => Ok(p.to_path_buf()),
+        None => find(file),
+    }
+}

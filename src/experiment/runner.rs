@@ -1,0 +1,329 @@
+//! The run loop: ticks the co-simulation for a duration, detects falls, feeds observers,
+//! writes `trace.csv`, `steps.csv` and `summary.json`.
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use serde::Serialize;
+
+use crate::config::Config;
+use crate::controller::{CONTROL_PERIOD, Controller, ControllerView, StepEvent, Support};
+use crate::robot::SensorSnapshot;
+use crate::sim::{CoSim, GroundTruth};
+use crate::trace::{CsvFile, write_json};
+
+use super::disturbance::{Disturbance, DisturbanceReport};
+use super::scenario::ScenarioKind;
+
+/// One row of `trace.csv`: ground truth, then the controller's view (suffix `_est` or
+/// `_cmd`). Units SI (m, s, rad, N, N m); documented in README.md.
+#[derive(Debug, Serialize)]
+pub struct TraceRow {
+    t: f64,
+    x: f64,
+    z: f64,
+    pitch: f64,
+    vx: f64,
+    vz: f64,
+    vx_des: f64,
+    x_st: f64,
+    z_st: f64,
+    pitch_est: f64,
+    vx_est: f64,
+    stance: &'static str,
+    zmp: f64,
+    zmp_cmd: f64,
+    energy: f64,
+    t_hip: f64,
+    t_ankle: f64,
+    grf_l: f64,
+    grf_r: f64,
+    hip_x: f64,
+    hip_z: f64,
+    q_hip_l: f64,
+    q_knee_l: f64,
+    q_ankle_l: f64,
+    q_hip_r: f64,
+    q_knee_r: f64,
+    q_ankle_r: f64,
+    fell: u8,
+}
+
+impl TraceRow {
+    /// Combines the truth and the controller's view of one tick.
+    pub fn new(g: &GroundTruth, v: &ControllerView, fell: bool) -> Self {
+        let stance_cop = stance_cop(g, v.support);
+        let q = |k: usize| g.q[k];
+        TraceRow {
+            t: g.t,
+            x: g.x,
+            z: g.z,
+            pitch: g.pitch,
+            vx: g.vx,
+            vz: g.vz,
+            vx_des: v.vx_des,
+            x_st: v.x_st,
+            z_st: v.z_st,
+            pitch_est: v.pitch,
+            vx_est: v.vx,
+            stance: v.support.label(),
+            zmp: stance_cop,
+            zmp_cmd: v.zmp_cmd,
+            energy: v.energy,
+            t_hip: v.t_hip,
+            t_ankle: v.t_ankle,
+            grf_l: g.grf[0],
+            grf_r: g.grf[1],
+            hip_x: g.hip[0],
+            hip_z: g.hip[1],
+            q_hip_l: q(0),
+            q_knee_l: q(1),
+            q_ankle_l: q(2),
+            q_hip_r: q(3),
+            q_knee_r: q(4),
+            q_ankle_r: q(5),
+            fell: fell as u8,
+        }
+    }
+}
+
+/// Measured centre of pressure of the supporting foot relative to its ankle, m (both feet:
+/// the combined one relative to the mean ankle), from the contact forces; NaN when unloaded.
+pub fn stance_cop(g: &GroundTruth, support: Support) -> f64 {
+    match support {
+        Support::Single(s) => g.cop[s.index()],
+        Support::Double => {
+            // Both feet: the combined centre of pressure relative to the mean ankle.
+            let f = g.grf[0] + g.grf[1];
+            if f > 1.0 {
+                let c = |i: usize| {
+                    if g.cop[i].is_nan() {
+                        0.0
+                    } else {
+                        (g.cop[i] + g.ankle[i][0]) * g.grf[i]
+                    }
+                };
+                (c(0) + c(1)) / f - 0.5 * (g.ankle[0][0] + g.ankle[1][0])
+            } else {
+                f64::NAN
+            }
+        }
+    }
+}
+
+/// Final state in `summary.json`.
+#[derive(Debug, Serialize)]
+pub struct FinalState {
+    /// Time, s.
+    pub t: f64,
+    /// Trunk COM x, m.
+    pub x: f64,
+    /// Trunk COM height, m.
+    pub z: f64,
+    /// Pitch, rad.
+    pub pitch: f64,
+    /// Forward velocity, m/s.
+    pub vx: f64,
+}
+
+/// `summary.json`.
+#[derive(Debug, Serialize)]
+pub struct Summary<M> {
+    /// Scenario name.
+    pub scenario: ScenarioKind,
+    /// Controller mode.
+    pub mode: &'static str,
+    /// Requested duration, s.
+    pub duration: f64,
+    /// Whether the robot fell.
+    pub fell: bool,
+    /// When, s (null if it did not).
+    pub fall_time: Option<f64>,
+    /// Why, in words.
+    pub fall_reason: Option<String>,
+    /// State at the end.
+    pub final_state: FinalState,
+    /// Control ticks run.
+    pub ticks: u64,
+    /// Physics substeps per tick.
+    pub substeps: usize,
+    /// Scenario metrics.
+    pub metrics: M,
+    /// What the disturbance did (dumbbell, pulse), or null.
+    pub disturbance: DisturbanceReport,
+}
+
+/// Why a state counts as a fall, if it does.
+pub fn fall_reason(g: &GroundTruth, z_nominal: f64, cfg: &Config) -> Option<String> {
+    if g.z < cfg.sim.fall_height_ratio * z_nominal {
+        Some(format!(
+            "trunk COM at {:.3} m, below {:.2} of its nominal {:.3} m",
+            g.z, cfg.sim.fall_height_ratio, z_nominal
+        ))
+    } else if g.pitch.abs() > cfg.sim.fall_pitch {
+        Some(format!(
+            "pitch {:.3} rad beyond {:.3} rad",
+            g.pitch, cfg.sim.fall_pitch
+        ))
+    } else if g.body_on_floor {
+        Some("a part other than a foot touches the floor".into())
+    } else {
+        None
+    }
+}
+
+/// Everything known about one control tick, for observers.
+#[derive(Debug, Clone, Copy)]
+pub struct Tick<'a> {
+    /// What the controller was shown.
+    pub sensors: &'a SensorSnapshot,
+    /// The simulator's state at the tick's start (contact forces from its last substep).
+    pub truth: &'a GroundTruth,
+    /// What the controller believed and commanded.
+    pub view: &'a ControllerView,
+    /// The commands sent to MuJoCo this tick (`ctrl`, one per actuator), Pa.
+    pub ctrl: &'a [f64],
+    /// Measured centre of pressure of the supporting foot, m ([`stance_cop`]).
+    pub stance_cop: f64,
+}
+
+/// Sees every tick of a run; never feeds the controller.
+pub trait Observer {
+    /// One tick.
+    fn observe(&mut self, tick: &Tick);
+    /// A support exchange (walking controllers only).
+    fn step(&mut self, _event: &StepEvent, _truth: &GroundTruth) {}
+}
+
+/// An observer that ends in the metrics of `summary.json`.
+pub trait Metrics: Observer {
+    /// What it reports.
+    type Output: Serialize;
+    /// Final metrics.
+    fn finish(self) -> Self::Output;
+}
+
+/// Observes nothing: for runs with only their metrics.
+pub struct NoProbe;
+impl Observer for NoProbe {
+    fn observe(&mut self, _tick: &Tick) {}
+}
+
+/// Who acts in a run besides the physics.
+pub struct Actors<'a, M> {
+    /// The controller.
+    pub controller: &'a mut dyn Controller,
+    /// The scenario's metrics.
+    pub metrics: M,
+    /// Any other observer (an experiment collecting data in memory).
+    pub probe: &'a mut dyn Observer,
+    /// Disturbance acting on the simulation.
+    pub disturbance: Box<dyn Disturbance>,
+}
+
+/// What is being run, for the summary and the fall test.
+#[derive(Debug, Clone, Copy)]
+pub struct RunSpec {
+    /// Scenario.
+    pub scenario: ScenarioKind,
+    /// Controller mode, as written in the summary.
+    pub mode: &'static str,
+    /// Nominal trunk COM height above the floor, m (falls are judged against it).
+    pub z_nominal: f64,
+    /// Write `steps.csv`, one row per touchdown.
+    pub steps: bool,
+}
+
+/// Runs the controller for the configured duration, writing `trace.csv` and `summary.json`
+/// into `out`. Stops early at a fall (a result, not an error). Divergence is an error and
+/// leaves no output.
+pub fn run_loop<M: Metrics>(
+    spec: RunSpec,
+    sim: &mut CoSim,
+    actors: Actors<M>,
+    cfg: &Config,
+    out: &Path,
+) -> Result<Summary<M::Output>> {
+    let Actors {
+        controller,
+        mut metrics,
+        probe,
+        mut disturbance,
+    } = actors;
+    let RunSpec {
+        scenario,
+        mode,
+        z_nominal,
+        steps,
+    } = spec;
+    let mut trace = CsvFile::create(out, "trace.csv")?;
+    let mut steps_csv = if steps {
+        Some(CsvFile::create(out, "steps.csv")?)
+    } else {
+        None
+    };
+    let ticks = (cfg.sim.duration / CONTROL_PERIOD).round() as u64;
+    let mut fell = None;
+    let mut last = None;
+    let mut done = 0;
+    for k in 0..ticks {
+        disturbance.before_tick(k as f64 * CONTROL_PERIOD, sim)?;
+        let (sensors, truth) = sim
+            .tick(controller)
+            .with_context(|| format!("scenario {scenario} ({mode})"))?;
+        disturbance.after_tick(sim, &truth)?;
+        done += 1;
+        let reason = fall_reason(&truth, z_nominal, cfg);
+        let view = controller.view();
+        let row = TraceRow::new(&truth, &view, reason.is_some());
+        let tick = Tick {
+            sensors: &sensors,
+            truth: &truth,
+            view: &view,
+            ctrl: sim.data().ctrl(),
+            stance_cop: row.zmp,
+        };
+        metrics.observe(&tick);
+        probe.observe(&tick);
+        trace.row(&row)?;
+        if let Some(ev) = controller.take_step() {
+            metrics.step(&ev, &truth);
+            probe.step(&ev, &truth);
+            if let Some(f) = steps_csv.as_mut() {
+                f.row(&ev)?;
+            }
+        }
+        last = Some(truth);
+        if let Some(r) = reason {
+            fell = Some((truth.t, r));
+            break;
+        }
+    }
+    let g = last.context("duration shorter than one control tick")?;
+    let summary = Summary {
+        scenario,
+        mode,
+        duration: cfg.sim.duration,
+        fell: fell.is_some(),
+        fall_time: fell.as_ref().map(|f| f.0),
+        fall_reason: fell.map(|f| f.1),
+        final_state: FinalState {
+            t: g.t,
+            x: g.x,
+            z: g.z,
+            pitch: g.pitch,
+            vx: g.vx,
+        },
+        ticks: done,
+        substeps: sim.substeps(),
+        metrics: metrics.finish(),
+        disturbance: disturbance.finish()?,
+    };
+    // Summary last: its presence means the files beside it are complete.
+    trace.commit()?;
+    if let Some(f) = steps_csv {
+        f.commit()?;
+    }
+    write_json(out, "summary.json", &summary)?;
+    Ok(summary)
+}

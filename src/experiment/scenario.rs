@@ -1,0 +1,248 @@
+//! The scenarios of `fipm run`: which model, which controller, which disturbance, which
+//! metrics; then [`super::runner::run_loop`].
+
+use std::path::Path;
+
+use anyhow::{Result, bail};
+use serde::Serialize;
+
+use crate::config::Config;
+use crate::controller::Mode;
+use crate::controller::fipm::Fipm;
+use crate::controller::stand::Stand;
+use crate::mujoco::Model;
+use crate::profile::Profile;
+use crate::robot::RobotParams;
+use crate::sim::CoSim;
+use crate::trace::prepare_out_dir;
+
+use super::disturbance::{Disturbance, Dumbbell, Pulse, Undisturbed};
+use super::metrics::{StandMetrics, StandObserver, WalkMetrics, WalkObserver};
+use super::runner::{Actors, NoProbe, Observer, RunSpec, Summary, run_loop};
+
+/// Scenarios `fipm run` knows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ScenarioKind {
+    /// Stand on both feet with joint servos.
+    Stand,
+    /// Walk after a desired-velocity profile (Figure 12).
+    Walk,
+    /// Step in place, v_d = 0.
+    Step,
+    /// Stepping in place, hit by the dumbbell (Figures 13-14; model models/dumbbell.xml).
+    Dumbbell,
+    /// A force pulse on the trunk (Figure 15a).
+    Push,
+    /// A force pulse on a calf (Figure 15b).
+    Kick,
+    /// Soft, slippery ground (Figure 15c).
+    Snow,
+    /// Rough ground of fixed stones (Figure 15d).
+    Stones,
+}
+
+impl ScenarioKind {
+    /// Every scenario, in the order of the help text.
+    pub const ALL: [ScenarioKind; 8] = [
+        ScenarioKind::Stand,
+        ScenarioKind::Walk,
+        ScenarioKind::Step,
+        ScenarioKind::Dumbbell,
+        ScenarioKind::Push,
+        ScenarioKind::Kick,
+        ScenarioKind::Snow,
+        ScenarioKind::Stones,
+    ];
+
+    /// Lower-case name, as on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            ScenarioKind::Stand => "stand",
+            ScenarioKind::Walk => "walk",
+            ScenarioKind::Step => "step",
+            ScenarioKind::Dumbbell => "dumbbell",
+            ScenarioKind::Push => "push",
+            ScenarioKind::Kick => "kick",
+            ScenarioKind::Snow => "snow",
+            ScenarioKind::Stones => "stones",
+        }
+    }
+
+    /// Whether the walking controller runs it.
+    pub fn walks(self) -> bool {
+        !matches!(self, ScenarioKind::Stand)
+    }
+
+    /// The model file it runs on unless `--model` says otherwise, found by
+    /// [`super::models::find`].
+    pub fn model_file(self) -> &'static str {
+        match self {
+            ScenarioKind::Dumbbell => "dumbbell.xml",
+            _ => super::models::BIPED,
+        }
+    }
+
+    /// The desired-velocity profile: the file given, else the paper's session for `walk`
+    /// and standing still for the others. `stand` takes none.
+    pub fn profile(self, file: Option<&Path>) -> Result<Profile> {
+        match (self, file) {
+            (ScenarioKind::Stand, Some(_)) => {
+                bail!("--profile applies to the walking scenarios, not `stand`")
+            }
+            (_, Some(p)) => Profile::from_csv(p),
+            (ScenarioKind::Walk, None) => Ok(Profile::paper_session()),
+            (_, None) => Ok(Profile::zero()),
+        }
+    }
+
+    /// The duration it runs for unless told: a walk to its profile's end plus 4 s to come to
+    /// rest, 20 s on snow and stones, else `sim.duration`.
+    pub fn default_duration(self, profile: &Profile) -> Option<f64> {
+        match self {
+            ScenarioKind::Walk => Some(profile.last_change().max(0.0) + 4.0),
+            ScenarioKind::Snow | ScenarioKind::Stones => Some(20.0),
+            _ => None,
+        }
+    }
+}
+
+impl std::fmt::Display for ScenarioKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for ScenarioKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        ScenarioKind::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<_> = ScenarioKind::ALL.iter().map(|k| k.name()).collect();
+                format!(
+                    "unknown scenario {s:?}, expected one of {}",
+                    names.join(", ")
+                )
+            })
+    }
+}
+
+/// Loads the model with the configured timestep.
+pub fn load_model(path: &Path, cfg: &Config) -> Result<Model> {
+    let mut model = Model::from_xml(path)?;
+    for w in model.warnings() {
+        eprintln!("fipm: MuJoCo warning while loading {}: {w}", path.display());
+    }
+    model.set_timestep(cfg.sim.timestep);
+    Ok(model)
+}
+
+/// Loads the model a scenario runs on: the dumbbell sized as configured, the snow's ground,
+/// the stones laid on the floor of `path`.
+pub fn prepare_model(kind: ScenarioKind, path: &Path, cfg: &Config) -> Result<Model> {
+    match kind {
+        ScenarioKind::Stones => {
+            let dir = std::env::temp_dir();
+            let robot = RobotParams::from_model(&load_model(path, cfg)?)?;
+            let scene =
+                super::disturbance::stones_scene(path, (robot.heel, robot.toe), &cfg.stones, &dir)?;
+            let model = load_model(&scene, cfg);
+            let _ = std::fs::remove_file(&scene);
+            model
+        }
+        ScenarioKind::Snow => {
+            let mut model = load_model(path, cfg)?;
+            super::disturbance::set_ground(&mut model, &cfg.snow)?;
+            Ok(model)
+        }
+        ScenarioKind::Dumbbell => {
+            let mut model = load_model(path, cfg)?;
+            Dumbbell::configure(&mut model, &cfg.dumbbell)?;
+            Ok(model)
+        }
+        _ => load_model(path, cfg),
+    }
+}
+
+/// `fipm run stand`.
+pub fn run_stand(model: &Model, cfg: &Config, out: &Path) -> Result<Summary<StandMetrics>> {
+    prepare_out_dir(out)?;
+    let mut sim = CoSim::new(model)?;
+    sim.place_standing(0.0, cfg.stand.z0, 0.0, 0.0)?;
+    let params = sim.params().clone();
+    let z_target = params.com_height(cfg.stand.z0);
+    let mut ctl = Stand::new(params, cfg.stand.clone())?;
+    let spec = RunSpec {
+        scenario: ScenarioKind::Stand,
+        mode: "joint-servo",
+        z_nominal: z_target,
+        steps: false,
+    };
+    let actors = Actors {
+        controller: &mut ctl,
+        metrics: StandObserver::new(z_target),
+        probe: &mut NoProbe,
+        disturbance: Box::new(Undisturbed),
+    };
+    run_loop(spec, &mut sim, actors, cfg, out)
+}
+
+/// The walking scenarios: the walking controller after `profile`, with the scenario's
+/// disturbance.
+pub fn run_walk(
+    model: &Model,
+    cfg: &Config,
+    scenario: ScenarioKind,
+    mode: Mode,
+    profile: Profile,
+    out: &Path,
+) -> Result<Summary<WalkMetrics>> {
+    run_walk_probed(model, cfg, scenario, mode, profile, out, &mut NoProbe)
+}
+
+/// [`run_walk`], with `probe` seeing every tick beside the metrics.
+pub fn run_walk_probed(
+    model: &Model,
+    cfg: &Config,
+    scenario: ScenarioKind,
+    mode: Mode,
+    profile: Profile,
+    out: &Path,
+    probe: &mut dyn Observer,
+) -> Result<Summary<WalkMetrics>> {
+    prepare_out_dir(out)?;
+    let mut sim = CoSim::new(model)?;
+    sim.place_standing(0.0, cfg.walk.z0, cfg.walk.pitch_des, 0.0)?;
+    let params = sim.params().clone();
+    let z_target = params.com_height(cfg.walk.z0);
+    let ctl = Fipm::new(params, cfg.walk.clone(), mode, profile.clone());
+    let obs = WalkObserver::new(
+        z_target,
+        cfg.walk.pitch_des,
+        ctl.zmp_limits(),
+        &profile,
+        cfg.sim.duration,
+    );
+    let mut ctl = ctl;
+    let disturbance: Box<dyn Disturbance> = match scenario {
+        ScenarioKind::Dumbbell => Box::new(Dumbbell::new(&sim, &cfg.dumbbell, out)?),
+        ScenarioKind::Push => Box::new(Pulse::new(&sim, &cfg.push)?),
+        ScenarioKind::Kick => Box::new(Pulse::new(&sim, &cfg.kick)?),
+        _ => Box::new(Undisturbed),
+    };
+    let spec = RunSpec {
+        scenario,
+        mode: mode.label(),
+        z_nominal: z_target,
+        steps: true,
+    };
+    let actors = Actors {
+        controller: &mut ctl,
+        metrics: obs,
+        probe,
+        disturbance,
+    };
+    run_loop(spec, &mut sim, actors, cfg, out)
+}
