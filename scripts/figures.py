@@ -8,6 +8,7 @@ writes each figure as SVG and PNG into FIGURES_DIR (written beside, then renamed
 Figures whose inputs are missing are skipped with a note.
 """
 import csv
+import json
 import math
 import os
 import sys
@@ -18,7 +19,7 @@ matplotlib.use("Agg")
 matplotlib.rcParams["svg.hashsalt"] = "fipm"  # deterministic SVG ids
 import matplotlib.pyplot as plt  # noqa: E402
 
-G = 9.81
+G = None  # gravity, m/s^2, read from the run's info.json (the model's) by main()
 DESIRED = dict(color="tab:red", linestyle="--", linewidth=1.2)
 ACTUAL = dict(color="tab:blue", linewidth=1.0)
 
@@ -73,7 +74,7 @@ def iso_curves(ax, levels, z0, xlim, label=True, **style):
             ax.annotate(f"E={e:g}", (x_l, v_l), fontsize=7, color=style.get("color", "k"))
 
 
-def figure6(out_dir, z0=0.7):
+def figure6(out_dir, z0):
     fig, ax = plt.subplots(figsize=(6, 5))
     iso_curves(ax, [0, 0.3, 0.6, 0.9, -0.3, -0.6, -0.9], z0, (-0.6, 0.6), color="0.3", linewidth=0.9)
     ax.axhline(0, color="k", linewidth=0.5)
@@ -113,7 +114,7 @@ def finish_phase_axes(ax, title):
     ax.set_title(title)
 
 
-def figure7(results, out_dir, z0=0.7):
+def figure7(results, out_dir, z0):
     path = os.path.join(results, "phase", "phase.csv")
     if not os.path.exists(path):
         print(f"figures: skip Figure 7 ({path} missing)")
@@ -146,7 +147,7 @@ def figure7(results, out_dir, z0=0.7):
     save(fig, out_dir, "fig7_ipm_vs_fipm")
 
 
-def figure7_mujoco(results, out_dir, z0=0.7):
+def figure7_mujoco(results, out_dir, z0):
     path = os.path.join(results, "phase", "mujoco.csv")
     if not os.path.exists(path):
         print(f"figures: skip Figure 7 MuJoCo overlay ({path} missing)")
@@ -213,7 +214,7 @@ def figure12(results, out_dir, mode):
     save(fig, out_dir, f"fig12_walk_{mode}")
 
 
-def figure14(results, out_dir, mode):
+def figure14(results, out_dir, mode, robot):
     base = os.path.join(results, f"dumbbell-{mode}")
     if not os.path.exists(os.path.join(base, "trace.csv")):
         print(f"figures: skip Figure 14 {mode} ({base} missing)")
@@ -236,7 +237,7 @@ def figure14(results, out_dir, mode):
     zmp = [float(v) * 1000 for v in d["zmp"]]
     ax[2].plot(t, zmp, color="tab:blue", linewidth=0.6, label="stance CoP (contact forces)")
     ax[2].plot(t, [float(v) * 1000 for v in d["zmp_cmd"]], color="tab:green", linewidth=0.6, label="commanded (eq. 9)")
-    for edge in (-65, 65):
+    for edge in (robot["heel"] * 1000, robot["toe"] * 1000):
         ax[2].axhline(edge, color="k", linewidth=0.6, linestyle=":")
     ax[2].set_ylabel("(c) stance ZMP (mm)")
     if st:
@@ -254,14 +255,12 @@ def figure14(results, out_dir, mode):
     save(fig, out_dir, f"fig14_dumbbell_{mode}")
 
 
-def figure13(results, out_dir):
+def figure13(results, out_dir, info):
     base = os.path.join(results, "dumbbell-fipm")
-    info_path = os.path.join(results, "info.json")
-    if not (os.path.exists(os.path.join(base, "trace.csv")) and os.path.exists(info_path)):
-        print("figures: skip Figure 13 (dumbbell-fipm or info.json missing)")
+    if not os.path.exists(os.path.join(base, "trace.csv")):
+        print("figures: skip Figure 13 (dumbbell-fipm missing)")
         return
-    with open(info_path) as f:
-        robot = __import__("json").load(f)["robot"]
+    robot = info["robot"]
     with open(os.path.join(base, "summary.json")) as f:
         summary = __import__("json").load(f)
     d = read_csv(os.path.join(base, "trace.csv"))
@@ -277,7 +276,7 @@ def figure13(results, out_dir):
     for ax, tf in zip(axes, frames):
         i = min(range(len(t)), key=lambda k: abs(t[k] - tf))
         hx, hz, p = float(d["hip_x"][i]), float(d["hip_z"][i]), float(d["pitch"][i])
-        top = (hx + 0.47 * math.sin(p), hz + 0.47 * math.cos(p))
+        top = (hx + info["trunk_top"] * math.sin(p), hz + info["trunk_top"] * math.cos(p))
         ax.plot([hx, top[0]], [hz, top[1]], color="tab:blue", linewidth=5, solid_capstyle="round")
         for side, color in (("l", "0.2"), ("r", "0.55")):
             qh, qk, qa = (float(d[f"q_{j}_{side}"][i]) for j in ("hip", "knee", "ankle"))
@@ -314,13 +313,25 @@ def main():
     if not os.path.isdir(results):
         sys.exit(f"figures: results folder {results!r} does not exist (run scripts/reproduce.sh)")
     os.makedirs(out_dir, exist_ok=True)
-    figure6(out_dir)
-    figure7(results, out_dir)
-    figure7_mujoco(results, out_dir)
+    # The model's numbers (gravity, foot, trunk) and the reduced model's pendulum height come
+    # from the run's own outputs, never from constants repeated here.
+    global G
+    with open(os.path.join(results, "info.json")) as f:
+        info = json.load(f)
+    G = info["robot"]["g"]
+    phase_summary = os.path.join(results, "phase", "summary.json")
+    if os.path.exists(phase_summary):
+        with open(phase_summary) as f:
+            z0 = json.load(f)["z0"]
+        figure6(out_dir, z0)
+        figure7(results, out_dir, z0)
+        figure7_mujoco(results, out_dir, z0)
+    else:
+        print(f"figures: skip Figures 6 and 7 ({phase_summary} missing)")
     for mode in ("fipm", "ipm"):
         figure12(results, out_dir, mode)
-        figure14(results, out_dir, mode)
-    figure13(results, out_dir)
+        figure14(results, out_dir, mode, info["robot"])
+    figure13(results, out_dir, info)
 
 
 if __name__ == "__main__":

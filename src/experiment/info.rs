@@ -6,7 +6,7 @@ use std::path::Path;
 use anyhow::Result;
 use serde::Serialize;
 
-use crate::mujoco::{Model, version};
+use crate::mujoco::{Model, kind, version};
 use crate::robot::RobotParams;
 use crate::sim::CoSim;
 
@@ -39,6 +39,9 @@ pub struct Info {
     pub standing_z0: f64,
     /// Trunk COM height above the floor standing at `standing_z0`, m.
     pub standing_com_height: f64,
+    /// Height of the trunk's top (site `top`) above the trunk frame origin (the hip), m:
+    /// for drawing the robot.
+    pub trunk_top: f64,
     /// The robot as the controller reads it.
     pub robot: RobotParams,
 }
@@ -65,6 +68,7 @@ pub fn gather(path: &Path) -> Result<Info> {
         total_mass: model.total_mass(),
         standing_z0: z0,
         standing_com_height: standing,
+        trunk_top: model.site_pos()[3 * model.index_of(model.id::<kind::Site>("top")?)? + 2],
         robot: RobotParams::from_model(&model)?,
     })
 }
