@@ -245,7 +245,7 @@ impl Fipm {
             let (x_st, _) = self.com(Side::L, pitch);
             let (x_sw, _) = self.com(Side::R, pitch);
             self.ankle_x = -x_st;
-            self.phase = Phase::begin(Side::L, x_st - x_sw, 0.0);
+            self.phase = Phase::begin(Side::L, x_st - x_sw, t);
         }
         let (stance, _, _) = self.support();
         let swing = stance.other();
