@@ -248,7 +248,7 @@ impl<'m> CoSim<'m> {
                 truth.body_on_floor |= self.robot_geom[other];
                 continue;
             };
-            let z = c.force.z.abs();
+            let z = d.contact_force(&c).z.abs();
             fz[s.index()] += z;
             moment[s.index()] += z * c.pos.x;
         }

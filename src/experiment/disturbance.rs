@@ -255,11 +255,11 @@ impl Disturbance for Dumbbell {
         let d = sim.data();
         let mut force = nalgebra::Vector3::zeros();
         for c in d.contacts() {
-            if let Some((other, f)) = c.involving(self.geom)
+            if let Some((other, sign)) = c.involving(self.geom)
                 && sim.is_robot_geom(other)
             {
-                // The contact force on the dumbbell, so minus it on the robot.
-                force -= f;
+                // `sign` gives the force on the dumbbell, so minus that on the robot.
+                force -= sign * d.contact_force(&c);
             }
         }
         let (fx, fz) = (force.x, force.z);

@@ -56,7 +56,8 @@ macro_rules! data_arrays {
     };
 }
 
-/// One active contact, copied out of mjData, with its force in world axes.
+/// One active contact, copied out of mjData. Its force is computed only when asked for
+/// ([`Data::contact_force`]): most contacts a caller meets are not the ones it measures.
 #[derive(Debug, Clone, Copy)]
 pub struct Contact {
     /// Contact point in world coordinates, m.
@@ -67,16 +68,17 @@ pub struct Contact {
     pub dist: f64,
     /// The two geoms in contact.
     pub geom: [usize; 2],
-    /// Force of the contact on `geom[1]` (from `geom[0]`), world axes, N.
-    pub force: Vector3<f64>,
+    /// Index in mjData's contact list.
+    index: usize,
 }
 
 impl Contact {
-    /// If `g` is one of the two geoms: the other one, and the contact force on `g`, world, N.
-    pub fn involving(&self, g: usize) -> Option<(usize, Vector3<f64>)> {
+    /// If `g` is one of the two geoms: the other one, and the sign that turns
+    /// [`Data::contact_force`] (the force on `geom[1]`) into the force on `g`.
+    pub fn involving(&self, g: usize) -> Option<(usize, f64)> {
         match self.geom {
-            [a, b] if b == g => Some((a, self.force)),
-            [a, b] if a == g => Some((b, -self.force)),
+            [a, b] if b == g => Some((a, 1.0)),
+            [a, b] if a == g => Some((b, -1.0)),
             _ => None,
         }
     }
@@ -143,33 +145,45 @@ impl<'m> Data<'m> {
         self.raw().ncon.max(0) as usize
     }
 
-    /// The active contacts with their forces. Forces are consistent with the contact list
-    /// only after the acceleration stage (mj_step2, mj_step, mj_forward).
+    /// The active contacts (valid after the position stage).
     pub fn contacts(&self) -> impl Iterator<Item = Contact> + '_ {
         (0..self.ncon()).map(move |i| {
             // SAFETY: `contact` holds at least `ncon` elements and `i < ncon`.
             let c = unsafe { &*self.raw().contact.add(i) };
-            let mut f = [0.0; 6];
-            // SAFETY: valid model/data pointers of one model, `i < ncon`, and `f` holds the 6
-            // numbers mj_contactForce writes.
-            unsafe {
-                sys::mj_contactForce(
-                    self.model.as_ptr(),
-                    self.ptr.as_ptr(),
-                    i as c_int,
-                    f.as_mut_ptr(),
-                )
-            };
-            // MuJoCo stores the frame row-major, one axis per row; the force is in those axes.
-            let frame = Matrix3::from_row_slice(&c.frame);
             Contact {
                 pos: Vector3::from(c.pos),
-                frame,
+                // MuJoCo stores the frame row-major, one axis per row.
+                frame: Matrix3::from_row_slice(&c.frame),
                 dist: c.dist,
                 geom: [c.geom1 as usize, c.geom2 as usize],
-                force: frame.transpose() * Vector3::new(f[0], f[1], f[2]),
+                index: i,
             }
         })
+    }
+
+    /// Force of contact `c` on its `geom[1]` (from `geom[0]`), world axes, N. Consistent
+    /// with the contact list only after the acceleration stage (mj_step2, mj_step,
+    /// mj_forward), and only for a contact of this step's list.
+    pub fn contact_force(&self, c: &Contact) -> Vector3<f64> {
+        assert!(
+            c.index < self.ncon(),
+            "contact {} is not in this step's list ({})",
+            c.index,
+            self.ncon()
+        );
+        let mut f = [0.0; 6];
+        // SAFETY: valid model/data pointers of one model, `index < ncon` (checked above), and
+        // `f` holds the 6 numbers mj_contactForce writes.
+        unsafe {
+            sys::mj_contactForce(
+                self.model.as_ptr(),
+                self.ptr.as_ptr(),
+                c.index as c_int,
+                f.as_mut_ptr(),
+            )
+        };
+        // The force is in the contact frame's axes.
+        c.frame.transpose() * Vector3::new(f[0], f[1], f[2])
     }
 
     /// Velocity of a body's centre of mass in world coordinates: [angular (rad/s), linear (m/s)].
