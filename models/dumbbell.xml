@@ -1,5 +1,5 @@
 <!--
-  The anti-disturbance experiment of the paper (Figures 13, 14): the biped of biped.xml and a
+  The anti-disturbance experiment of the paper (Figures 13, 14): the biped of robot.xml and a
   10 kg dumbbell hung on a 0.85 m rope just in front of it.
 
   The rope is a spatial tendon with a length limit (0 .. 0.85 m) between the hook and the
@@ -12,7 +12,7 @@
   the configuration): the scenario rescales this body and places it at the pull-up angle.
 -->
 <mujoco model="fipm_biped_dumbbell">
-  <include file="biped.xml"/>
+  <include file="robot.xml"/>
   <worldbody>
     <!-- Hook 0.85 m above the dumbbell's resting point, which is 0.05 m in front of the
          trunk's front face (x = 0.14) at trunk height. -->
@@ -31,4 +31,8 @@
       <site site="dumbbell_eye"/>
     </spatial>
   </tendon>
+  <!-- biped.xml's standing pose, the dumbbell hanging at rest (the scenario pulls it up). -->
+  <keyframe>
+    <key name="stand" qpos="0 -0.19 0  -0.6167 1.2334 -0.6167  -0.6167 1.2334 -0.6167  0 0"/>
+  </keyframe>
 </mujoco>

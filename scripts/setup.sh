@@ -1,23 +1,31 @@
 #!/usr/bin/env bash
-# Installs what fipm needs on Debian bookworm: MuJoCo 2.2.2 (libmujoco-dev, and
-# libmujoco-samples for mujoco-testxml), libclang for bindgen, matplotlib for the figures.
-# Idempotent: silent and quick when everything is already there.
+# Installs what fipm needs on Debian bookworm, all from Debian's own packages:
+#   libmujoco-dev, libmujoco-samples  MuJoCo 2.2.2 (and mujoco-testxml, mujoco-simulate)
+#   libclang-dev                      bindgen's libclang
+#   python3-matplotlib                the figures, run by Debian's /usr/bin/python3 (not pip:
+#                                     Debian's python3 refuses pip installs, PEP 668)
+#   ffmpeg, libegl1, libegl-mesa0     `fipm render`: headless EGL (Mesa) and the encoder
+# Idempotent and quiet when everything is there. Needs root for apt-get: run as root, or
+# with password-less sudo; it never asks for a password, it says what to run instead.
 set -euo pipefail
 
-packages=(libmujoco-dev libmujoco-samples libclang-dev)
+packages=(libmujoco-dev libmujoco-samples libclang-dev python3-matplotlib ffmpeg libegl1 libegl-mesa0)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 if ((${#missing[@]})); then
-  sudo=""
-  if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
-  echo "setup: installing ${missing[*]}" >&2
-  $sudo apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}" >/dev/null
-fi
-
-if ! python3 -c "import matplotlib" 2>/dev/null; then
-  echo "setup: installing matplotlib" >&2
-  python3 -m pip install --quiet --disable-pip-version-check --root-user-action=ignore "matplotlib>=3.7,<4"
+  sudo=()
+  if [ "$(id -u)" -ne 0 ]; then
+    if sudo -n true 2>/dev/null; then
+      sudo=(sudo -n)
+    else
+      echo "setup: missing Debian packages: ${missing[*]}" >&2
+      echo "setup: install them as root: apt-get update && apt-get install -y ${missing[*]}" >&2
+      exit 1
+    fi
+  fi
+  echo "setup: installing Debian packages: ${missing[*]}" >&2
+  "${sudo[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq "${missing[@]}" >/dev/null
 fi

@@ -5,6 +5,7 @@
 
 use std::path::Path;
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// A configuration problem, naming the offending key.
@@ -39,7 +40,7 @@ pub enum ConfigError {
 }
 
 /// Simulation settings.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimConfig {
     /// Simulated duration, s.
@@ -64,7 +65,7 @@ impl Default for SimConfig {
 }
 
 /// Gains of the `stand` controller: a PID servo per joint.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct StandConfig {
     /// Trunk COM height above the ankles to hold, m (the paper's z0).
@@ -93,7 +94,7 @@ impl Default for StandConfig {
 
 /// The walking controller (`walk`, `step`). Units in each field; values and reasons in
 /// README.md, "Controller parameters".
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct WalkConfig {
     /// COM height above the stance ankle to hold (eq. 14), m.
@@ -189,7 +190,7 @@ impl Default for WalkConfig {
 }
 
 /// The neutral point of eq. 24: where the swing foot goes when the velocity is right.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Neutral {
     /// The paper's: x_sw = x_st at touchdown (mirror the stance), which keeps the orbit
@@ -201,7 +202,7 @@ pub enum Neutral {
 }
 
 /// Benchmark settings.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct BenchConfig {
     /// Simulated seconds per timed round.
@@ -220,7 +221,7 @@ impl Default for BenchConfig {
 }
 
 /// Reduced-model settings (`[phase]` in the configuration).
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct PhaseConfig {
     /// Pendulum height, m (the paper's 0.7).
@@ -279,7 +280,7 @@ impl Default for PhaseConfig {
 }
 
 /// `[dumbbell]`: the pendulum that hits the trunk.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct DumbbellConfig {
     /// Dumbbell mass, kg.
@@ -309,7 +310,7 @@ impl Default for DumbbellConfig {
 }
 
 /// `[push]` and `[kick]`: a horizontal force pulse on a body.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct PulseConfig {
     /// Force along x, N (negative: backward).
@@ -350,7 +351,7 @@ impl Default for PulseConfig {
 }
 
 /// `[ground]`: the contact properties of the floor (and stones), for snow.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct GroundConfig {
     /// Sliding friction of the ground.
@@ -384,7 +385,7 @@ impl Default for GroundConfig {
 }
 
 /// `[stones]`: fixed stones on the floor.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct StonesConfig {
     /// Seed of the stone layout.
@@ -412,7 +413,7 @@ impl Default for StonesConfig {
 }
 
 /// The whole configuration.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct Config {
     /// Simulation.
@@ -498,10 +499,20 @@ impl Config {
             let overlay: toml::Table =
                 text.parse()
                     .map_err(|e: toml::de::Error| ConfigError::Parse {
-                        origin: origin.clone(),
+                        origin: match e.span() {
+                            Some(span) => {
+                                let before = &text[..span.start.min(text.len())];
+                                let line = before.matches('\n').count() + 1;
+                                let column =
+                                    before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+                                format!("{origin}, line {line}, column {column}")
+                            }
+                            None => origin.clone(),
+                        },
                         message: e.message().to_string(),
                     })?;
             merge(&mut table, overlay, "", &origin)?;
+            typed(&table, &origin)?;
         }
         for set in sets {
             let origin = format!("--set {set}");
@@ -526,15 +537,56 @@ impl Config {
             }
             cur.insert(parts[parts.len() - 1].to_string(), value);
             merge(&mut table, overlay, "", &origin)?;
+            typed(&table, &origin)?;
         }
-        let cfg: Config = toml::Value::Table(table)
-            .try_into()
-            .map_err(|e: toml::de::Error| ConfigError::Parse {
-                origin: "configuration".into(),
-                message: e.message().to_string(),
-            })?;
+        let cfg = typed(&table, "configuration")?;
         cfg.validate()?;
         Ok(cfg)
+    }
+
+    /// Every key with its default and meaning, in file order.
+    pub fn keys() -> Vec<KeyDoc> {
+        let defaults = toml::Table::try_from(Config::default()).expect("defaults serialize");
+        let schema = serde_json::to_value(schemars::schema_for!(Config)).expect("schema");
+        let defs = &schema["$defs"];
+        let mut keys = Vec::new();
+        let sections = schema["properties"].as_object().expect("sections");
+        for (section, sub) in sections {
+            let def = sub["$ref"]
+                .as_str()
+                .and_then(|r| r.strip_prefix("#/$defs/"))
+                .expect("sections are structs");
+            let values = defaults[section].as_table().expect("section table");
+            for (key, field) in defs[def]["properties"].as_object().expect("fields") {
+                keys.push(KeyDoc {
+                    key: format!("{section}.{key}"),
+                    section_doc: doc_line(&sub["description"]),
+                    default: values[key].clone(),
+                    doc: doc_line(&field["description"]),
+                });
+            }
+        }
+        keys
+    }
+
+    /// A complete configuration file of these values, each key under its meaning, which
+    /// `--config` loads back to the same configuration.
+    pub fn to_toml(&self) -> String {
+        let values = toml::Table::try_from(self).expect("config serializes");
+        let mut text = String::new();
+        let mut section = String::new();
+        for k in Config::keys() {
+            let (s, key) = k.key.split_once('.').expect("dotted");
+            if s != section {
+                if !section.is_empty() {
+                    text.push('\n');
+                }
+                text.push_str(&format!("# {}\n[{s}]\n", k.section_doc));
+                section = s.to_string();
+            }
+            text.push_str(&format!("# {}\n{key} = {}\n", k.doc, values[s][key]));
+        }
+        text
     }
 
     /// Range checks, by key.
@@ -697,6 +749,38 @@ fn merge(
     Ok(())
 }
 
+/// One configuration key, as `fipm config` lists it. The meaning (with its unit) is the
+/// doc comment of its field above: the one place a key is described.
+#[derive(Debug, Clone)]
+pub struct KeyDoc {
+    /// Dotted key, e.g. `walk.ankle_dt`.
+    pub key: String,
+    /// Meaning of its section.
+    pub section_doc: String,
+    /// Default value.
+    pub default: toml::Value,
+    /// Meaning and unit.
+    pub doc: String,
+}
+
+fn doc_line(v: &serde_json::Value) -> String {
+    v.as_str()
+        .unwrap_or("")
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// The table as a [`Config`], or the first key whose value has the wrong type or variant.
+fn typed(table: &toml::Table, origin: &str) -> Result<Config, ConfigError> {
+    serde_path_to_error::deserialize(toml::Value::Table(table.clone())).map_err(|e| {
+        ConfigError::Parse {
+            origin: origin.into(),
+            message: format!("{}: {}", e.path(), e.inner().message()),
+        }
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -718,6 +802,47 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("sim.durration"), "{e}");
+    }
+
+    #[test]
+    fn a_bad_variant_names_its_key_and_the_choices() {
+        let e = Config::load(None, &sets(&["walk.placement_neutral=foo"]))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("walk.placement_neutral: unknown variant `foo`")
+                && e.contains("mirror")
+                && e.contains("orbit"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_toml_syntax_error_gives_its_line() {
+        let path = std::env::temp_dir().join(format!("fipm-syntax-{}.toml", std::process::id()));
+        std::fs::write(&path, "[walk]\nankle_dt = 0.3\nplacement_kp = = 1\n").unwrap();
+        let e = Config::load(Some(&path), &[]).unwrap_err().to_string();
+        std::fs::remove_file(&path).unwrap();
+        assert!(e.contains(", line 3, column "), "{e}");
+    }
+
+    #[test]
+    fn the_printed_file_loads_back_to_the_same_configuration() {
+        let cfg = Config::load(None, &sets(&["walk.ankle_dt=0.25", "push.body=calf_R"])).unwrap();
+        let path = std::env::temp_dir().join(format!("fipm-roundtrip-{}.toml", std::process::id()));
+        std::fs::write(&path, cfg.to_toml()).unwrap();
+        let back = Config::load(Some(&path), &[]).unwrap();
+        std::fs::remove_file(&path).unwrap();
+        assert_eq!(back, cfg);
+        // Every key carries a meaning from its doc comment.
+        for k in Config::keys() {
+            assert!(
+                k.doc.split_whitespace().count() >= 2,
+                "{}: {:?}",
+                k.key,
+                k.doc
+            );
+        }
     }
 
     #[test]

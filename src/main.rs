@@ -10,7 +10,7 @@ use clap::{Parser, Subcommand};
 use fipm::config::Config;
 use fipm::controller::Mode;
 use fipm::experiment::scenario::{self, ScenarioKind};
-use fipm::experiment::{bench, figure7, figure7_mujoco, info, models, sweep};
+use fipm::experiment::{bench, figure7, figure7_mujoco, info, models, render, sweep};
 use fipm::robot::RobotParams;
 use fipm::trace;
 
@@ -31,7 +31,8 @@ struct Common {
     /// `fipm --help` says).
     #[arg(long)]
     model: Option<PathBuf>,
-    /// TOML file of parameters (see README.md, "Parameters").
+    /// TOML file of parameters (`fipm config` lists every key; `fipm config --toml` prints a
+    /// complete file to start from).
     #[arg(long)]
     config: Option<PathBuf>,
     /// Override one parameter, e.g. --set sim.duration=5 (repeatable, applied after --config).
@@ -109,6 +110,43 @@ enum Command {
         threads: Option<usize>,
         #[command(flatten)]
         common: Common,
+    },
+    /// Every configuration key with its default, unit and meaning.
+    Config {
+        /// Print a complete TOML file of the defaults (or of --config and --set), which
+        /// --config loads back to the same run.
+        #[arg(long)]
+        toml: bool,
+        /// TOML file to start from.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Override one parameter (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+    },
+    /// Replay a run folder through MuJoCo's renderer (offscreen, headless EGL) into an MP4
+    /// video, or into PNG stills with --stills.
+    Render {
+        /// A folder `fipm run --out` wrote (it holds qpos.csv, trace.csv, config.toml).
+        run: PathBuf,
+        /// The video file (.mp4), or with --stills the folder for the PNGs.
+        #[arg(long)]
+        out: PathBuf,
+        /// Still frames instead of a video: FROM:TO:N, N frames evenly from FROM to TO s.
+        #[arg(long, value_name = "FROM:TO:N")]
+        stills: Option<String>,
+        /// Video frames per second (the video plays in real time).
+        #[arg(long, default_value_t = 30)]
+        fps: u32,
+        /// Frame width, pixels (at most the model's offwidth).
+        #[arg(long, default_value_t = 640)]
+        width: i32,
+        /// Frame height, pixels (at most the model's offheight).
+        #[arg(long, default_value_t = 480)]
+        height: i32,
+        /// The model the run used, if not the scenario's default.
+        #[arg(long)]
+        model: Option<PathBuf>,
     },
     /// Co-simulation against bare mj_step on the same model: steps/s and their ratio, for
     /// stand, step and walk (FIPM), or the one --scenario names.
@@ -191,6 +229,22 @@ fn dispatch(cli: Cli, out: &mut dyn Write) -> Result<()> {
             common,
             json,
         } => run_bench(scenario, &common, json, out),
+        Command::Config { toml, config, sets } => {
+            let cfg = Config::load(config.as_deref(), &sets)?;
+            print_config(&cfg, toml, out)
+        }
+        Command::Render {
+            run,
+            out: file,
+            stills,
+            fps,
+            width,
+            height,
+            model,
+        } => {
+            let spec = render::RenderSpec { fps, width, height };
+            run_render(&run, &file, stills.as_deref(), &spec, model.as_deref())
+        }
     }
 }
 
@@ -220,19 +274,46 @@ fn run(
     )?;
     let path = models::resolve(common.model.as_deref(), kind.model_file())?;
     let model = scenario::prepare_model(kind, &path, &cfg)?;
-    let (fell, fall_time) = trace::in_out_dir(dir, || match kind {
-        ScenarioKind::Stand => {
-            scenario::run_stand(&model, &cfg, dir).map(|s| (s.fell, s.fall_time))
-        }
-        _ => scenario::run_walk(&model, &cfg, kind, mode, profile, dir)
-            .map(|s| (s.fell, s.fall_time)),
+    let result = trace::in_out_dir(dir, || match kind {
+        ScenarioKind::Stand => scenario::run_stand(&model, &cfg, dir).map(|s| {
+            let line = format!(
+                "COM height drift {:.4} m, pitch max {:.4} rad",
+                s.metrics.com_height_drift, s.metrics.pitch_max_abs
+            );
+            (s.fell, s.fall_time, s.fall_reason, line)
+        }),
+        _ => scenario::run_walk(&model, &cfg, kind, mode, profile, dir).map(|s| {
+            let m = &s.metrics;
+            let line = match s.disturbance.recovery() {
+                Some(r) => format!(
+                    "excursion {:.3} m, back within 5 cm after {}",
+                    r.excursion,
+                    r.back_within_5cm_after
+                        .map_or("never".into(), |t| format!("{t:.2} s"))
+                ),
+                None => format!(
+                    "velocity error rms {:.3} m/s, displacement error max {:.3} m",
+                    m.velocity_error_rms, m.displacement_error_max
+                ),
+            };
+            (s.fell, s.fall_time, s.fall_reason, line)
+        }),
     })?;
-    match (fell, fall_time) {
-        (true, Some(t)) => eprintln!(
-            "fipm: the robot fell at t = {t:.3} s (see {}/summary.json)",
-            dir.display()
+    let who = if kind.walks() {
+        format!("{kind} ({mode})")
+    } else {
+        kind.to_string()
+    };
+    match result {
+        (true, t, reason, _) => eprintln!(
+            "fipm: wrote {}: {who} fell at t = {:.3} s ({})",
+            dir.display(),
+            t.unwrap_or(f64::NAN),
+            reason.unwrap_or_default()
         ),
-        _ => eprintln!("fipm: done, outputs in {}", dir.display()),
+        (false, _, _, line) => {
+            eprintln!("fipm: wrote {}: {who} did not fall; {line}", dir.display())
+        }
     }
     Ok(())
 }
@@ -242,7 +323,15 @@ fn phase_plane(dir: &Path, mujoco: bool, common: &Common, out: &mut dyn Write) -
     let path = models::resolve(common.model.as_deref(), models::BIPED)?;
     let model = scenario::load_model(&path, &cfg)?;
     let robot = RobotParams::from_model(&model)?;
-    let s = trace::in_out_dir(dir, || figure7::run(&cfg, &robot, dir))?;
+    let (s, comparisons) = trace::in_out_dir(dir, || {
+        let s = figure7::run(&cfg, &robot, dir)?;
+        let c = if mujoco {
+            figure7_mujoco::run(&model, &cfg, &robot, dir)?
+        } else {
+            Vec::new()
+        };
+        Ok((s, c))
+    })?;
     for (name, reports) in [("IPM", &s.ipm), ("FIPM", &s.fipm)] {
         for r in reports {
             writeln!(
@@ -260,22 +349,44 @@ fn phase_plane(dir: &Path, mujoco: bool, common: &Common, out: &mut dyn Write) -
             )?;
         }
     }
-    if mujoco {
-        for c in figure7_mujoco::run(&model, &cfg, &robot, dir)? {
-            writeln!(
-                out,
-                "MuJoCo {} {:4}: E after {:.4}, excursion robot {:.3} m / reduced {:.3} m, steps {} / {}, fell {}",
-                c.push,
-                c.model,
-                c.energy_after,
-                c.excursion[0],
-                c.excursion[1],
-                c.steps[0],
-                c.steps[1],
-                c.fell
-            )?;
-        }
+    for c in &comparisons {
+        writeln!(
+            out,
+            "MuJoCo {} {:4}: E after {:.4}, excursion robot {:.3} m / reduced {:.3} m, steps {} / {}, fell {}",
+            c.push,
+            c.model,
+            c.energy_after,
+            c.excursion[0],
+            c.excursion[1],
+            c.steps[0],
+            c.steps[1],
+            c.fell
+        )?;
     }
+    let settled = |reports: &[figure7::DisturbanceReport]| {
+        let names: Vec<_> = reports
+            .iter()
+            .filter(|r| r.settled)
+            .map(|r| r.name)
+            .collect();
+        if names.is_empty() {
+            "none".to_string()
+        } else {
+            names.join(", ")
+        }
+    };
+    eprintln!(
+        "fipm: wrote {}: reduced model settled after FIPM {} / IPM {}{}",
+        dir.display(),
+        settled(&s.fipm),
+        settled(&s.ipm),
+        if mujoco {
+            let falls = comparisons.iter().filter(|c| c.fell).count();
+            format!("; MuJoCo: {} pushes, {falls} falls", comparisons.len())
+        } else {
+            String::new()
+        }
+    );
     Ok(())
 }
 
@@ -310,11 +421,11 @@ fn run_sweep(a: &SweepArgs, dir: &Path, common: &Common, out: &mut dyn Write) ->
         modes: a.modes,
         profile: &profile,
     };
-    let rows = trace::in_out_dir(dir, || pool.install(|| sweep::run(&spec, dir)))?;
-    for r in rows {
+    let result = trace::in_out_dir(dir, || pool.install(|| sweep::run(&spec, dir)))?;
+    for r in &result.rows {
         writeln!(
             out,
-            "{:4} {}={}: fell {}, height p99 {:.4} m, velocity rms {:.3} m/s, displacement {:.3} m, excursion {:.3} m",
+            "{:4} {} {}: fell {}, height p99 {:.4} m, velocity rms {:.3} m/s, displacement {:.3} m, excursion {:.3} m",
             r.mode,
             r.key,
             r.value,
@@ -325,6 +436,30 @@ fn run_sweep(a: &SweepArgs, dir: &Path, common: &Common, out: &mut dyn Write) ->
             r.excursion
         )?;
     }
+    for mode in &result.no_effect {
+        eprintln!(
+            "fipm: note: {} has no effect in {mode} mode: its {} runs wrote identical traces",
+            a.param,
+            a.values.len()
+        );
+    }
+    let fell: Vec<_> = result
+        .rows
+        .iter()
+        .filter(|r| r.fell == 1)
+        .map(|r| r.run.as_str())
+        .collect();
+    eprintln!(
+        "fipm: wrote {}: {} runs, {} fell{}",
+        dir.display(),
+        result.rows.len(),
+        fell.len(),
+        if fell.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", fell.join(", "))
+        }
+    );
     Ok(())
 }
 
@@ -367,6 +502,94 @@ fn run_bench(
             "({} physics steps per 1 ms tick, best of {} alternated rounds of {} s, trace written at 1 kHz; walking scenarios in FIPM mode)",
             r.substeps, r.rounds, r.round_seconds
         )?;
+    }
+    Ok(())
+}
+
+fn print_config(cfg: &Config, toml: bool, out: &mut dyn Write) -> Result<()> {
+    if toml {
+        write!(out, "{}", cfg.to_toml())?;
+        return Ok(());
+    }
+    let values = ::toml::Table::try_from(cfg)?;
+    for k in Config::keys() {
+        let (s, key) = k.key.split_once('.').expect("dotted");
+        writeln!(
+            out,
+            "{:32} {:>12}  {}",
+            k.key,
+            values[s][key].to_string(),
+            k.doc
+        )?;
+    }
+    Ok(())
+}
+
+fn parse_stills(text: &str) -> Result<Vec<f64>> {
+    let bad = || {
+        anyhow::anyhow!(
+            "--stills {text}: expected FROM:TO:N, e.g. 1.5:3.5:8 (N >= 1 frames, FROM <= TO, in s)"
+        )
+    };
+    let parts: Vec<&str> = text.split(':').collect();
+    let [from, to, n] = parts[..] else {
+        return Err(bad());
+    };
+    let (from, to): (f64, f64) = (
+        from.parse().map_err(|_| bad())?,
+        to.parse().map_err(|_| bad())?,
+    );
+    let n: usize = n.parse().map_err(|_| bad())?;
+    if n == 0 || !from.is_finite() || !to.is_finite() || from > to {
+        return Err(bad());
+    }
+    Ok((0..n)
+        .map(|k| {
+            if n == 1 {
+                from
+            } else {
+                from + (to - from) * k as f64 / (n - 1) as f64
+            }
+        })
+        .collect())
+}
+
+fn run_render(
+    run: &Path,
+    out: &Path,
+    stills: Option<&str>,
+    spec: &render::RenderSpec,
+    model: Option<&Path>,
+) -> Result<()> {
+    if spec.fps == 0 || spec.fps > 240 {
+        anyhow::bail!("--fps {}: must be within 1 to 240", spec.fps);
+    }
+    let times = stills.map(parse_stills).transpose()?;
+    let replay = render::Replay::load(run, model)?;
+    match times {
+        Some(times) => {
+            let files = trace::in_out_dir(out, || {
+                trace::prepare_out_dir(out)?;
+                render::stills(&replay, out, &times, spec)
+            })?;
+            eprintln!(
+                "fipm: wrote {} stills of {} into {}",
+                files.len(),
+                run.display(),
+                out.display()
+            );
+        }
+        None => {
+            let r = render::video(&replay, out, spec)?;
+            eprintln!(
+                "fipm: wrote {}: {} frames, {:.3} s of {} at {} fps",
+                r.file.display(),
+                r.frames,
+                r.duration,
+                run.display(),
+                spec.fps
+            );
+        }
     }
     Ok(())
 }

@@ -3,6 +3,11 @@
 //! Each file is written as `DIR/.NAME.partial` and renamed to `DIR/NAME` by
 //! [`AtomicFile::commit`]; dropped uncommitted (an error, a fall-through, a panic) it is
 //! removed, so a failed or killed run never leaves a file that looks finished.
+//!
+//! Numbers are written at the resolution they carry, not as 17-digit doubles: each CSV
+//! column rounds to a fixed number of decimals ([`decimals`], named on the row's field), JSON
+//! to [`JSON_DIGITS`] significant digits. A value rounded to `d` decimals prints as that
+//! decimal, because the double nearest to k / 10^d has it as its shortest representation.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -41,6 +46,18 @@ impl AtomicFile {
         ))
     }
 
+    /// Where the partial file is: for another program to write it.
+    pub fn partial_path(&self) -> &Path {
+        &self.partial
+    }
+
+    /// Renames into place a partial file that another program wrote.
+    pub fn commit_written(self) -> Result<PathBuf> {
+        let file = File::open(&self.partial)
+            .with_context(|| format!("{} was not written", self.partial.display()))?;
+        self.commit(file)
+    }
+
     /// Syncs `file` (the one [`AtomicFile::create`] returned, fully written) and renames it
     /// into place.
     pub fn commit(mut self, file: File) -> Result<PathBuf> {
@@ -64,13 +81,64 @@ impl Drop for AtomicFile {
     }
 }
 
-/// Writes a serializable value as pretty JSON, atomically.
+/// `x` rounded to `d` decimals (NaN and infinities unchanged, -0 written as 0).
+pub fn round_to(x: f64, d: i32) -> f64 {
+    if !x.is_finite() {
+        return x;
+    }
+    let scale = 10f64.powi(d);
+    (x * scale).round() / scale + 0.0
+}
+
+/// `serialize_with` for a CSV column kept to `D` decimals.
+pub fn decimals<const D: i32, S: serde::Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_f64(round_to(*x, D))
+}
+
+/// Significant digits of the numbers in JSON summaries.
+pub const JSON_DIGITS: usize = 6;
+
+/// `x` to `digits` significant digits.
+pub fn round_significant(x: f64, digits: usize) -> f64 {
+    if !x.is_finite() || x == 0.0 {
+        return x + 0.0;
+    }
+    format!("{x:.*e}", digits - 1)
+        .parse()
+        .expect("formatted float")
+}
+
+fn round_json(v: &mut serde_json::Value) {
+    match v {
+        serde_json::Value::Number(n) if n.is_f64() => {
+            let x = round_significant(n.as_f64().expect("f64"), JSON_DIGITS);
+            if let Some(r) = serde_json::Number::from_f64(x) {
+                *n = r;
+            }
+        }
+        serde_json::Value::Array(a) => a.iter_mut().for_each(round_json),
+        serde_json::Value::Object(o) => o.values_mut().for_each(round_json),
+        _ => {}
+    }
+}
+
+/// Writes a serializable value as pretty JSON, atomically, floats to [`JSON_DIGITS`]
+/// significant digits.
 pub fn write_json<T: serde::Serialize>(dir: &Path, name: &str, value: &T) -> Result<PathBuf> {
+    let mut json = serde_json::to_value(value)?;
+    round_json(&mut json);
     let (guard, file) = AtomicFile::create(dir, name)?;
     let mut out = BufWriter::new(file);
-    serde_json::to_writer_pretty(&mut out, value)?;
+    serde_json::to_writer_pretty(&mut out, &json)?;
     out.write_all(b"\n")?;
     let file = out.into_inner().map_err(|e| e.into_error())?;
+    guard.commit(file)
+}
+
+/// Writes `text` to `dir/name`, atomically.
+pub fn write_text(dir: &Path, name: &str, text: &str) -> Result<PathBuf> {
+    let (guard, mut file) = AtomicFile::create(dir, name)?;
+    file.write_all(text.as_bytes())?;
     guard.commit(file)
 }
 
@@ -97,6 +165,12 @@ impl CsvFile {
         Ok(())
     }
 
+    /// Appends one row of plain fields (a header, or values already formatted).
+    pub fn record<I: AsRef<[u8]>>(&mut self, fields: impl IntoIterator<Item = I>) -> Result<()> {
+        self.csv.write_record(fields)?;
+        Ok(())
+    }
+
     /// Finishes the file.
     pub fn commit(self) -> Result<PathBuf> {
         let file = self
@@ -119,13 +193,92 @@ pub fn prepare_out_dir(dir: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Runs `f`, which writes into `dir`; if it fails and `dir` did not exist before, removes
-/// `dir` again, so that a failed command leaves nothing behind.
+/// The file that marks an output folder as fipm's and lists what the last command wrote
+/// there, one name per line.
+pub const MANIFEST: &str = ".fipm-outputs";
+
+/// Runs `f`, which writes into `dir`, so that `dir` holds exactly this command's outputs:
+/// - a missing or empty `dir` is used as it is;
+/// - a `dir` fipm wrote before (it has a [`MANIFEST`]) first loses what the manifest lists,
+///   so no file of an earlier run stays beside the new ones; anything else in it is kept;
+/// - any other non-empty `dir` is refused, before anything runs, naming one of its files.
+///
+/// Afterwards the manifest lists what `f` added. If `f` fails and `dir` did not exist
+/// before, `dir` is removed again, so that a failed command leaves nothing behind.
 pub fn in_out_dir<T>(dir: &Path, f: impl FnOnce() -> Result<T>) -> Result<T> {
     let existed = dir.exists();
+    if existed {
+        clear_previous_outputs(dir)?;
+    }
+    let before = entries(dir)?;
     let result = f();
-    if result.is_err() && !existed {
-        let _ = std::fs::remove_dir_all(dir);
+    match &result {
+        Err(_) if !existed => {
+            let _ = std::fs::remove_dir_all(dir);
+        }
+        Err(_) => {}
+        Ok(_) => {
+            let mut added: Vec<String> = entries(dir)?
+                .into_iter()
+                .filter(|e| !before.contains(e) && e != MANIFEST)
+                .collect();
+            added.sort();
+            let mut text = added.join("\n");
+            text.push('\n');
+            write_text(dir, MANIFEST, &text)?;
+        }
     }
     result
+}
+
+/// Names in `dir` (none if it does not exist).
+fn entries(dir: &Path) -> Result<Vec<String>> {
+    if !dir.exists() {
+        return Ok(Vec::new());
+    }
+    std::fs::read_dir(dir)
+        .with_context(|| format!("cannot list output folder {}", dir.display()))?
+        .map(|e| Ok(e?.file_name().to_string_lossy().into_owned()))
+        .collect()
+}
+
+fn clear_previous_outputs(dir: &Path) -> Result<()> {
+    if !dir.is_dir() {
+        anyhow::bail!(
+            "--out {} is a file, not a folder; pick a folder",
+            dir.display()
+        );
+    }
+    let manifest = dir.join(MANIFEST);
+    let Ok(listed) = std::fs::read_to_string(&manifest) else {
+        if let Some(other) = entries(dir)?.first() {
+            anyhow::bail!(
+                "output folder {} holds files fipm did not write (e.g. {other}); pick an empty or new --out folder",
+                dir.display()
+            );
+        }
+        return Ok(());
+    };
+    for name in listed.lines().filter(|l| !l.is_empty()) {
+        // Only plain names: a manifest edited to point outside the folder is ignored.
+        if name.contains('/') || name == ".." || name == "." {
+            continue;
+        }
+        let path = dir.join(name);
+        let gone = if path.is_dir() {
+            std::fs::remove_dir_all(&path)
+        } else {
+            std::fs::remove_file(&path)
+        };
+        match gone {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => {
+                return Err(e).with_context(|| {
+                    format!("cannot remove the previous output {}", path.display())
+                });
+            }
+        }
+    }
+    std::fs::remove_file(&manifest).with_context(|| format!("cannot remove {}", manifest.display()))
 }

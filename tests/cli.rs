@@ -158,7 +158,16 @@ fn good_run_leaves_exactly_its_outputs_and_no_mujoco_log() {
         .map(|e| e.unwrap().file_name())
         .collect();
     files.sort();
-    assert_eq!(files, vec!["summary.json", "trace.csv"]);
+    assert_eq!(
+        files,
+        vec![
+            ".fipm-outputs",
+            "config.toml",
+            "qpos.csv",
+            "summary.json",
+            "trace.csv"
+        ]
+    );
     assert!(!cwd.join("MUJOCO_LOG.TXT").exists());
     std::fs::remove_dir_all(cwd).unwrap();
 }
@@ -282,7 +291,7 @@ fn sweep_gives_the_same_bytes_whatever_the_thread_count() {
         5,
         "header + 2 modes x 2 values"
     );
-    for run in ["fipm-push.force=100", "ipm-push.force=-100"] {
+    for run in ["fipm-push.force-100", "ipm-push.force--100"] {
         let t1 = std::fs::read(dir.join("one").join(run).join("trace.csv")).unwrap();
         let t2 = std::fs::read(dir.join("two").join(run).join("trace.csv")).unwrap();
         assert_eq!(t1, t2, "{run}");
@@ -390,4 +399,227 @@ fn a_closed_pipe_ends_quietly() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!err.contains("panicked"), "{err}");
     assert_eq!(out.status.code(), Some(0), "{err}");
+}
+
+/// Runs fipm to completion; (exit code, stdout, stderr).
+fn fipm_full(args: &[&str], cwd: &Path) -> (i32, String, String) {
+    let out = Command::new(BIN)
+        .args(args)
+        .current_dir(cwd)
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn a_reused_out_folder_keeps_no_file_of_the_earlier_run() {
+    let cwd = scratch("reuse");
+    let (code, err) = fipm(&["run", "step", "--out", "out", "--duration", "0.6"], &cwd);
+    assert_eq!(code, 0, "{err}");
+    assert!(cwd.join("out/steps.csv").exists());
+    // A file the user put there is theirs: kept.
+    std::fs::write(cwd.join("out/notes.txt"), "mine").unwrap();
+    let (code, err) = fipm(&["run", "stand", "--out", "out", "--duration", "0.2"], &cwd);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(
+        names(&cwd.join("out")),
+        vec![
+            ".fipm-outputs",
+            "config.toml",
+            "notes.txt",
+            "qpos.csv",
+            "summary.json",
+            "trace.csv"
+        ]
+    );
+    let summary = std::fs::read_to_string(cwd.join("out/summary.json")).unwrap();
+    assert!(summary.contains("\"stand\""), "{summary}");
+    std::fs::remove_dir_all(cwd).unwrap();
+}
+
+#[test]
+fn a_non_empty_folder_fipm_did_not_write_is_refused_and_left_alone() {
+    let cwd = scratch("foreign");
+    std::fs::create_dir(cwd.join("data")).unwrap();
+    std::fs::write(cwd.join("data/thesis.tex"), "x").unwrap();
+    let (code, err) = fipm(
+        &["run", "stand", "--out", "data", "--duration", "0.2"],
+        &cwd,
+    );
+    assert_eq!(code, 1);
+    assert!(
+        err.contains("fipm did not write") && err.contains("thesis.tex"),
+        "{err}"
+    );
+    assert_eq!(names(&cwd.join("data")), vec!["thesis.tex"]);
+    std::fs::remove_dir_all(cwd).unwrap();
+}
+
+#[test]
+fn every_run_ends_with_where_it_wrote_and_its_result() {
+    let cwd = scratch("endline");
+    let (code, err) = fipm(&["run", "push", "--out", "p", "--duration", "3"], &cwd);
+    assert_eq!(code, 0, "{err}");
+    let last = err.lines().last().unwrap();
+    assert!(
+        last.starts_with("fipm: wrote p: push (fipm) did not fall; excursion "),
+        "{last}"
+    );
+    // A push big enough to topple it: the fall is the result, with exit 0.
+    let (code, err) = fipm(
+        &[
+            "run",
+            "push",
+            "--out",
+            "q",
+            "--duration",
+            "3",
+            "--set",
+            "push.force=2000",
+        ],
+        &cwd,
+    );
+    assert_eq!(code, 0, "{err}");
+    let last = err.lines().last().unwrap();
+    assert!(
+        last.starts_with("fipm: wrote q: push (fipm) fell at t = "),
+        "{last}"
+    );
+    std::fs::remove_dir_all(cwd).unwrap();
+}
+
+#[test]
+fn config_lists_every_key_and_its_toml_loads_back_to_the_same_run() {
+    let cwd = scratch("config");
+    let (code, list, err) = fipm_full(&["config"], &cwd);
+    assert_eq!(code, 0, "{err}");
+    let defaults = toml::Table::try_from(fipm::config::Config::default()).unwrap();
+    let n_keys: usize = defaults.values().map(|s| s.as_table().unwrap().len()).sum();
+    assert_eq!(list.lines().count(), n_keys, "{list}");
+    for line in list.lines() {
+        // key, default, then a meaning of at least a few words.
+        let words: Vec<_> = line.split_whitespace().collect();
+        assert!(words.len() >= 4, "no meaning: {line}");
+    }
+    assert!(
+        list.contains("walk.ankle_dt") && list.contains("0.3"),
+        "{list}"
+    );
+
+    let (code, toml_text, err) = fipm_full(&["config", "--toml", "--set", "stand.kp=2500"], &cwd);
+    assert_eq!(code, 0, "{err}");
+    std::fs::write(cwd.join("c.toml"), &toml_text).unwrap();
+    let run = |args: &[&str]| {
+        let (code, err) = fipm(args, &cwd);
+        assert_eq!(code, 0, "{err}");
+    };
+    run(&[
+        "run",
+        "stand",
+        "--out",
+        "a",
+        "--duration",
+        "0.3",
+        "--set",
+        "stand.kp=2500",
+    ]);
+    run(&[
+        "run",
+        "stand",
+        "--out",
+        "b",
+        "--duration",
+        "0.3",
+        "--config",
+        "c.toml",
+    ]);
+    let a = std::fs::read(cwd.join("a/trace.csv")).unwrap();
+    let b = std::fs::read(cwd.join("b/trace.csv")).unwrap();
+    assert!(a == b, "the printed config does not reproduce the run");
+    // The run folder's own config.toml is the same file.
+    let own = std::fs::read_to_string(cwd.join("a/config.toml")).unwrap();
+    assert!(own.contains("kp = 2500.0"), "{own}");
+    std::fs::remove_dir_all(cwd).unwrap();
+}
+
+#[test]
+fn sweep_folders_have_no_equals_sign_and_a_key_without_effect_is_named() {
+    let cwd = scratch("sweep-names");
+    let (code, _, err) = fipm_full(
+        &[
+            "sweep",
+            "step",
+            "--out",
+            "s",
+            "--param",
+            "walk.ankle_dt",
+            "--values",
+            "0.2,0.3",
+            "--set",
+            "sim.duration=1",
+        ],
+        &cwd,
+    );
+    assert_eq!(code, 0, "{err}");
+    let runs: Vec<_> = names(&cwd.join("s"))
+        .into_iter()
+        .filter(|n| n != "sweep.csv" && n != ".fipm-outputs")
+        .collect();
+    assert_eq!(
+        runs,
+        vec![
+            "fipm-walk.ankle_dt-0.2",
+            "fipm-walk.ankle_dt-0.3",
+            "ipm-walk.ankle_dt-0.2",
+            "ipm-walk.ankle_dt-0.3"
+        ]
+    );
+    // The ankle law is FIPM's: IPM mode ignores it, and the sweep says so; FIPM does not.
+    assert!(
+        err.contains("walk.ankle_dt has no effect in ipm mode"),
+        "{err}"
+    );
+    assert!(!err.contains("no effect in fipm mode"), "{err}");
+    assert!(
+        err.lines()
+            .last()
+            .unwrap()
+            .starts_with("fipm: wrote s: 4 runs, 0 fell"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(cwd).unwrap();
+}
+
+#[test]
+fn a_40_s_walk_writes_at_most_8_mb_of_trace_at_its_documented_resolution() {
+    let cwd = scratch("size");
+    let (code, err) = fipm(&["run", "walk", "--out", "w"], &cwd);
+    assert_eq!(code, 0, "{err}");
+    let bytes = std::fs::metadata(cwd.join("w/trace.csv")).unwrap().len();
+    let text = std::fs::read_to_string(cwd.join("w/trace.csv")).unwrap();
+    let rows = text.lines().count() - 1;
+    assert_eq!(rows, 40_000, "the default walk is 40 s at 1 kHz");
+    assert!(bytes <= 8_000_000, "{bytes} bytes");
+    // Time is an exact decimal: the 5000th tick is 4.999 s, not 4.998999999999949.
+    let t: Vec<&str> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
+    assert_eq!(t[4999], "4.999");
+    std::fs::remove_dir_all(cwd).unwrap();
 }

@@ -197,7 +197,7 @@ fn a_dumbbell_resized_at_run_time_moves_as_one_compiled_at_that_size() {
     let models = common::model_path("");
     let dir = common::out("dumbbell-5kg-model");
     std::fs::create_dir_all(&dir).unwrap();
-    std::fs::copy(models.join("biped.xml"), dir.join("biped.xml")).unwrap();
+    std::fs::copy(models.join("robot.xml"), dir.join("robot.xml")).unwrap();
     let xml = std::fs::read_to_string(models.join("dumbbell.xml")).unwrap();
     let edited = xml.replace(r#"mass="10""#, r#"mass="5""#);
     assert_ne!(xml, edited, "the dumbbell's mass is written as mass=\"10\"");

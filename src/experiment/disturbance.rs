@@ -407,18 +407,37 @@ pub fn stones_scene(
             h / 2.0
         ));
     }
-    // MuJoCo 2.2.2 joins even an absolute include path to the including file's folder, so
-    // the robot is named relative to `dir` (through the root).
+    // The scene is the robot's file with the stones added. MuJoCo 2.2.2 resolves every
+    // include, nested ones too, against the folder of the file it loads, and joins even an
+    // absolute path to it; so the robot file's includes are rewritten relative to `dir`
+    // (through the root).
     let dir = std::fs::canonicalize(dir)
         .with_context(|| format!("cannot use folder {}", dir.display()))?;
     let up = "../".repeat(dir.components().count().saturating_sub(1));
-    let rel = format!(
-        "{up}{}",
-        robot.strip_prefix("/").unwrap_or(&robot).display()
-    );
-    let xml = format!(
-        "<mujoco model=\"fipm_biped_stones\">\n  <include file=\"{rel}\"/>\n  <worldbody>\n{geoms}  </worldbody>\n</mujoco>\n"
-    );
+    let base = robot.parent().unwrap_or(Path::new("/"));
+    let text = std::fs::read_to_string(&robot)
+        .with_context(|| format!("cannot read model {}", robot.display()))?;
+    let mut xml = String::new();
+    let mut rest = text.as_str();
+    const INCLUDE: &str = "<include file=\"";
+    while let Some(i) = rest.find(INCLUDE) {
+        let (head, tail) = rest.split_at(i + INCLUDE.len());
+        let end = tail
+            .find('"')
+            .with_context(|| format!("{}: unterminated include", robot.display()))?;
+        let target = base.join(&tail[..end]);
+        xml.push_str(head);
+        xml.push_str(&format!(
+            "{up}{}",
+            target.strip_prefix("/").unwrap_or(&target).display()
+        ));
+        rest = &tail[end..];
+    }
+    xml.push_str(rest);
+    let close = xml
+        .rfind("</mujoco>")
+        .with_context(|| format!("{}: no </mujoco>", robot.display()))?;
+    xml.insert_str(close, &format!("  <worldbody>\n{geoms}  </worldbody>\n"));
     // Unique per process and call: a sweep prepares several scenes at once.
     static SCENES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let n = SCENES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);

@@ -8,6 +8,7 @@
 //! - [`models`]: where the model files are found at run time;
 //! - [`figure7`], [`figure7_mujoco`]: the phase-plane experiment on the reduced model and on
 //!   the whole robot;
+//! - [`render`]: replays a run folder through MuJoCo's renderer into a video or stills;
 //! - [`sweep`], [`bench`], [`info`]: the batch, benchmark and model-report commands.
 
 pub mod bench;
@@ -17,6 +18,7 @@ pub mod figure7_mujoco;
 pub mod info;
 pub mod metrics;
 pub mod models;
+pub mod render;
 pub mod runner;
 pub mod scenario;
 pub mod sweep;

@@ -8,43 +8,73 @@ use serde::Serialize;
 
 use crate::config::Config;
 use crate::controller::{CONTROL_PERIOD, Controller, ControllerView, StepEvent, Support};
+use crate::mujoco::{Data, Model, ObjKind};
 use crate::robot::SensorSnapshot;
 use crate::sim::{CoSim, GroundTruth};
-use crate::trace::{CsvFile, write_json};
+use crate::trace::{CsvFile, decimals, round_to, write_json, write_text};
 
 use super::disturbance::{Disturbance, DisturbanceReport};
 use super::scenario::ScenarioKind;
 
 /// One row of `trace.csv`: ground truth, then the controller's view (suffix `_est` or
-/// `_cmd`). Units SI (m, s, rad, N, N m); documented in README.md.
+/// `_cmd`). Units SI (m, s, rad, N, N m); documented in README.md. Resolution: time 1 us,
+/// trunk COM x and z 10 um, the other positions (x_st, z_st, zmp, zmp_cmd, hip_x, hip_z)
+/// 0.1 mm, angles 1e-5 rad, velocities 0.1 mm/s, energy 1e-6 J/kg, torques 0.01 N m,
+/// forces 0.1 N: finer than the sensors' noise and than any figure shows.
 #[derive(Debug, Serialize)]
 pub struct TraceRow {
+    #[serde(serialize_with = "decimals::<6, _>")]
     t: f64,
+    #[serde(serialize_with = "decimals::<5, _>")]
     x: f64,
+    #[serde(serialize_with = "decimals::<5, _>")]
     z: f64,
+    #[serde(serialize_with = "decimals::<5, _>")]
     pitch: f64,
+    #[serde(serialize_with = "decimals::<4, _>")]
     vx: f64,
+    #[serde(serialize_with = "decimals::<4, _>")]
     vz: f64,
+    #[serde(serialize_with = "decimals::<4, _>")]
     vx_des: f64,
+    #[serde(serialize_with = "decimals::<4, _>")]
     x_st: f64,
+    #[serde(serialize_with = "decimals::<4, _>")]
     z_st: f64,
+    #[serde(serialize_with = "decimals::<5, _>")]
     pitch_est: f64,
+    #[serde(serialize_with = "decimals::<4, _>")]
     vx_est: f64,
     stance: &'static str,
+    #[serde(serialize_with = "decimals::<4, _>")]
     zmp: f64,
+    #[serde(serialize_with = "decimals::<4, _>")]
     zmp_cmd: f64,
+    #[serde(serialize_with = "decimals::<6, _>")]
     energy: f64,
+    #[serde(serialize_with = "decimals::<2, _>")]
     t_hip: f64,
+    #[serde(serialize_with = "decimals::<2, _>")]
     t_ankle: f64,
+    #[serde(serialize_with = "decimals::<1, _>")]
     grf_l: f64,
+    #[serde(serialize_with = "decimals::<1, _>")]
     grf_r: f64,
+    #[serde(serialize_with = "decimals::<4, _>")]
     hip_x: f64,
+    #[serde(serialize_with = "decimals::<4, _>")]
     hip_z: f64,
+    #[serde(serialize_with = "decimals::<5, _>")]
     q_hip_l: f64,
+    #[serde(serialize_with = "decimals::<5, _>")]
     q_knee_l: f64,
+    #[serde(serialize_with = "decimals::<5, _>")]
     q_ankle_l: f64,
+    #[serde(serialize_with = "decimals::<5, _>")]
     q_hip_r: f64,
+    #[serde(serialize_with = "decimals::<5, _>")]
     q_knee_r: f64,
+    #[serde(serialize_with = "decimals::<5, _>")]
     q_ankle_r: f64,
     fell: u8,
 }
@@ -85,6 +115,72 @@ impl TraceRow {
             fell: fell as u8,
         }
     }
+}
+
+/// The run's configuration as resolved, beside its outputs: `--config` loads it back to the
+/// same run, and `fipm render` rebuilds the run's scene from it.
+pub const CONFIG_FILE: &str = "config.toml";
+
+/// Decimals of `qpos.csv` (m and rad: 10 um, 1e-5 rad).
+const QPOS_DECIMALS: i32 = 5;
+
+/// `qpos.csv`: MuJoCo's generalised coordinates at the start of every tick, one column per
+/// coordinate named after its joint (`name_0`, `name_1`, ... for a joint with several), so
+/// that a replay sets `mjData.qpos` from it without re-simulating.
+struct QposFile {
+    file: CsvFile,
+    line: Vec<String>,
+}
+
+impl QposFile {
+    fn create(model: &Model, dir: &Path) -> Result<Self> {
+        let mut header = vec!["t".to_string()];
+        header.extend(qpos_columns(model));
+        let mut file = CsvFile::create(dir, QPOS_FILE)?;
+        file.record(&header)?;
+        Ok(QposFile {
+            file,
+            line: Vec::with_capacity(header.len()),
+        })
+    }
+
+    fn row(&mut self, data: &Data) -> Result<()> {
+        self.line.clear();
+        self.line.push(round_to(data.time(), 6).to_string());
+        self.line.extend(
+            data.qpos()
+                .iter()
+                .map(|&q| round_to(q, QPOS_DECIMALS).to_string()),
+        );
+        self.file.record(&self.line)
+    }
+}
+
+/// The file name of the per-tick generalised coordinates.
+pub const QPOS_FILE: &str = "qpos.csv";
+
+/// Column names of `qpos.csv` after `t`, in qpos order.
+pub fn qpos_columns(model: &Model) -> Vec<String> {
+    let mut names = vec![String::new(); model.nq()];
+    let adr = model.jnt_qposadr();
+    for (j, &a) in adr.iter().enumerate() {
+        let width = match model.jnt_type()[j] {
+            0 => 7, // free
+            1 => 4, // ball
+            _ => 1, // slide, hinge
+        };
+        let name = model
+            .name_of(ObjKind::Joint, j)
+            .unwrap_or_else(|| format!("joint{j}"));
+        for k in 0..width {
+            names[a as usize + k] = if width == 1 {
+                name.clone()
+            } else {
+                format!("{name}_{k}")
+            };
+        }
+    }
+    names
 }
 
 /// Measured centre of pressure of the supporting foot relative to its ankle, m (both feet:
@@ -257,6 +353,7 @@ pub fn run_loop<M: Metrics>(
         steps,
     } = spec;
     let mut trace = CsvFile::create(out, "trace.csv")?;
+    let mut qpos = QposFile::create(sim.data().model(), out)?;
     let mut steps_csv = if steps {
         Some(CsvFile::create(out, "steps.csv")?)
     } else {
@@ -268,6 +365,7 @@ pub fn run_loop<M: Metrics>(
     let mut done = 0;
     for k in 0..ticks {
         disturbance.before_tick(k as f64 * CONTROL_PERIOD, sim)?;
+        qpos.row(sim.data())?;
         let (sensors, truth) = sim
             .tick(controller)
             .with_context(|| format!("scenario {scenario} ({mode})"))?;
@@ -321,9 +419,11 @@ pub fn run_loop<M: Metrics>(
     };
     // Summary last: its presence means the files beside it are complete.
     trace.commit()?;
+    qpos.file.commit()?;
     if let Some(f) = steps_csv {
         f.commit()?;
     }
+    write_text(out, CONFIG_FILE, &cfg.to_toml())?;
     write_json(out, "summary.json", &summary)?;
     Ok(summary)
 }

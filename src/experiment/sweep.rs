@@ -69,8 +69,33 @@ pub struct SweepSpec<'a> {
     pub profile: &'a Profile,
 }
 
+/// A run's folder name: `MODE-KEY-VALUE`, with characters other than letters, digits, `.`,
+/// `-` and `_` (a string value's quotes, a slash) as `_`, so the name needs no quoting.
+pub fn run_folder(mode: &str, key: &str, value: &str) -> String {
+    format!("{mode}-{key}-{value}")
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "._-".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// What a sweep found.
+#[derive(Debug)]
+pub struct SweepResult {
+    /// One row per run, modes then values in the order given.
+    pub rows: Vec<SweepRow>,
+    /// Modes in which every value wrote the same `trace.csv` bytes: the key does nothing
+    /// there (the ankle gains in IPM mode, say). Empty with fewer than two values.
+    pub no_effect: Vec<Mode>,
+}
+
 /// Runs the sweep; writes `out/sweep.csv` and one folder per run.
-pub fn run(spec: &SweepSpec, out: &Path) -> Result<Vec<SweepRow>> {
+pub fn run(spec: &SweepSpec, out: &Path) -> Result<SweepResult> {
     let SweepSpec {
         kind,
         model: model_path,
@@ -101,7 +126,7 @@ pub fn run(spec: &SweepSpec, out: &Path) -> Result<Vec<SweepRow>> {
     let rows: Vec<Result<SweepRow>> = jobs
         .par_iter()
         .map(|(mode, value, cfg)| {
-            let run = format!("{}-{key}={value}", mode.label());
+            let run = run_folder(mode.label(), key, value);
             let model = scenario::prepare_model(kind, model_path, cfg)?;
             let o = scenario::run_walk(&model, cfg, kind, *mode, profile.clone(), &out.join(&run))
                 .with_context(|| format!("run {run}"))?;
@@ -133,5 +158,19 @@ pub fn run(spec: &SweepSpec, out: &Path) -> Result<Vec<SweepRow>> {
         csv.row(r)?;
     }
     csv.commit()?;
-    Ok(rows)
+    let mut no_effect = Vec::new();
+    if values.len() > 1 {
+        for &mode in modes {
+            let traces = rows
+                .iter()
+                .filter(|r| r.mode == mode.label())
+                .map(|r| std::fs::read(out.join(&r.run).join("trace.csv")))
+                .collect::<std::io::Result<Vec<_>>>()
+                .context("cannot read back a sweep trace")?;
+            if traces.windows(2).all(|w| w[0] == w[1]) {
+                no_effect.push(mode);
+            }
+        }
+    }
+    Ok(SweepResult { rows, no_effect })
 }

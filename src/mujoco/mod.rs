@@ -9,6 +9,7 @@ mod data;
 mod error;
 pub mod handlers;
 mod model;
+pub mod render;
 
 pub use data::{Contact, Data};
 pub use error::MjError;

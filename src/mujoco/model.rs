@@ -57,6 +57,8 @@ pub enum ObjKind {
     Sensor,
     /// `mjOBJ_TENDON`.
     Tendon,
+    /// `mjOBJ_KEY`.
+    Key,
 }
 
 impl ObjKind {
@@ -69,6 +71,7 @@ impl ObjKind {
             ObjKind::Actuator => sys::mjtObj::ACTUATOR,
             ObjKind::Sensor => sys::mjtObj::SENSOR,
             ObjKind::Tendon => sys::mjtObj::TENDON,
+            ObjKind::Key => sys::mjtObj::KEY,
         };
         o as c_int
     }
@@ -83,6 +86,7 @@ impl ObjKind {
             ObjKind::Actuator => "actuator",
             ObjKind::Sensor => "sensor",
             ObjKind::Tendon => "tendon",
+            ObjKind::Key => "keyframe",
         }
     }
 }
@@ -366,6 +370,23 @@ impl Model {
     /// Gravity vector, m/s^2.
     pub fn gravity(&self) -> [f64; 3] {
         self.raw().opt.gravity
+    }
+
+    /// The positions (nq) of the keyframe called `name`, if the model has one.
+    pub fn keyframe_qpos(&self, name: &str) -> Option<&[f64]> {
+        let m = self.raw();
+        let nq = m.nq as usize;
+        let key = (0..m.nkey as usize)
+            .find(|&k| self.name_of(ObjKind::Key, k).as_deref() == Some(name))?;
+        // SAFETY: MuJoCo allocates key_qpos with nkey * nq elements; it lives as long as the
+        // model and is read-only under `&self`.
+        Some(unsafe { std::slice::from_raw_parts(m.key_qpos.add(key * nq), nq) })
+    }
+
+    /// Offscreen framebuffer size, pixels (`<visual><global offwidth offheight>`).
+    pub fn offscreen_size(&self) -> (i32, i32) {
+        let g = &self.raw().vis.global;
+        (g.offwidth, g.offheight)
     }
 
     /// Number of position coordinates.

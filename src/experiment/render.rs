@@ -1,0 +1,304 @@
+//! `fipm render`: replays a run folder's `qpos.csv` through MuJoCo's renderer into a video.
+//!
+//! The replay does not simulate: it rebuilds the run's scene (scenario and `config.toml`
+//! beside the outputs: the dumbbell, the stones, the snow), sets `qpos` row by row, runs
+//! `mj_forward` for the positions, renders offscreen ([`crate::mujoco::render`]) and pipes raw
+//! frames into ffmpeg (H.264, bit-exact flags, so the same run gives the same file).
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+use anyhow::{Context, Result, bail};
+use serde::Serialize;
+
+use crate::config::Config;
+use crate::mujoco::render::{Renderer, View};
+use crate::mujoco::{Data, Model};
+
+use crate::trace::AtomicFile;
+
+use super::models;
+use super::runner::{CONFIG_FILE, QPOS_FILE, qpos_columns};
+use super::scenario::{self, ScenarioKind};
+
+/// How to film a run.
+#[derive(Debug, Clone, Copy)]
+pub struct RenderSpec {
+    /// Frames per second of video (and of simulated time: the video plays in real time).
+    pub fps: u32,
+    /// Frame size, pixels.
+    pub width: i32,
+    /// Frame size, pixels.
+    pub height: i32,
+}
+
+/// What was rendered.
+#[derive(Debug, Clone, Serialize)]
+pub struct RenderReport {
+    /// The video.
+    pub file: PathBuf,
+    /// Frames written.
+    pub frames: usize,
+    /// Simulated time covered, s.
+    pub duration: f64,
+}
+
+/// The run folder's scene, and its coordinates over time.
+pub struct Replay {
+    /// The run's scenario.
+    pub scenario: ScenarioKind,
+    /// The scene, built as the run built it.
+    pub model: Model,
+    /// Sample times, s.
+    pub t: Vec<f64>,
+    /// qpos at each sample.
+    pub qpos: Vec<Vec<f64>>,
+    /// The desired velocity at each sample (from `trace.csv`), m/s.
+    pub vx_des: Vec<f64>,
+}
+
+impl Replay {
+    /// Reads `dir` (a folder `fipm run` wrote); `model` overrides the scenario's model file.
+    pub fn load(dir: &Path, model: Option<&Path>) -> Result<Self> {
+        let summary_path = dir.join("summary.json");
+        let summary: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(&summary_path).with_context(|| {
+                format!(
+                    "{} is not a finished run folder (no summary.json); give a folder `fipm run --out` wrote",
+                    dir.display()
+                )
+            })?,
+        )
+        .with_context(|| format!("cannot parse {}", summary_path.display()))?;
+        let scenario: ScenarioKind = summary["scenario"]
+            .as_str()
+            .unwrap_or("")
+            .parse()
+            .map_err(|e: String| anyhow::anyhow!("{}: {e}", summary_path.display()))?;
+        let cfg_path = dir.join(CONFIG_FILE);
+        if !cfg_path.exists() {
+            bail!(
+                "{} has no {CONFIG_FILE} (written by fipm since qpos.csv was added); re-run the scenario",
+                dir.display()
+            );
+        }
+        let cfg = Config::load(Some(&cfg_path), &[])?;
+        let path = models::resolve(model, scenario.model_file())?;
+        let model = scenario::prepare_model(scenario, &path, &cfg)?;
+        let (t, qpos) = read_qpos(&dir.join(QPOS_FILE), &model)?;
+        let vx_des = read_column(&dir.join("trace.csv"), "vx_des")?;
+        if vx_des.len() != t.len() {
+            bail!(
+                "{}: trace.csv has {} rows but {QPOS_FILE} {}; the folder mixes two runs, re-run it",
+                dir.display(),
+                vx_des.len(),
+                t.len()
+            );
+        }
+        Ok(Replay {
+            scenario,
+            model,
+            t,
+            qpos,
+            vx_des,
+        })
+    }
+
+    /// Index of the last sample at or before `t`.
+    fn sample_at(&self, t: f64) -> usize {
+        self.t.partition_point(|&s| s <= t + 1e-9).saturating_sub(1)
+    }
+}
+
+fn read_qpos(path: &Path, model: &Model) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
+    let mut r = csv::Reader::from_path(path)
+        .with_context(|| format!("cannot read {}; re-run the scenario", path.display()))?;
+    let header: Vec<String> = r.headers()?.iter().map(str::to_string).collect();
+    let mut want = vec!["t".to_string()];
+    want.extend(qpos_columns(model));
+    if header != want {
+        bail!(
+            "{}: columns {} do not match the model's coordinates {} (was the run made with another --model?)",
+            path.display(),
+            header.join(","),
+            want.join(",")
+        );
+    }
+    let (mut t, mut q) = (Vec::new(), Vec::new());
+    for (i, rec) in r.records().enumerate() {
+        let rec = rec?;
+        let row: Vec<f64> = rec
+            .iter()
+            .map(|s| s.parse::<f64>())
+            .collect::<Result<_, _>>()
+            .with_context(|| format!("{}: row {} is not numbers", path.display(), i + 2))?;
+        t.push(row[0]);
+        q.push(row[1..].to_vec());
+    }
+    if t.is_empty() {
+        bail!("{} has no rows", path.display());
+    }
+    Ok((t, q))
+}
+
+fn read_column(path: &Path, name: &str) -> Result<Vec<f64>> {
+    let mut r =
+        csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let col = r
+        .headers()?
+        .iter()
+        .position(|h| h == name)
+        .with_context(|| format!("{} has no column {name}", path.display()))?;
+    r.records()
+        .map(|rec| Ok(rec?[col].parse::<f64>()?))
+        .collect()
+}
+
+/// Draws one frame of `replay` at simulated time `t`.
+struct Camera<'r> {
+    replay: &'r Replay,
+    renderer: Renderer<'r>,
+    data: Data<'r>,
+    trunk: usize,
+    rgb: Vec<u8>,
+}
+
+impl<'r> Camera<'r> {
+    fn new(replay: &'r Replay, spec: &RenderSpec) -> Result<Self> {
+        let renderer = Renderer::new(&replay.model, spec.width, spec.height)?;
+        let trunk = replay.model.id::<crate::mujoco::kind::Body>("body")?;
+        Ok(Camera {
+            replay,
+            renderer,
+            data: Data::new(&replay.model),
+            trunk: replay.model.index_of(trunk)?,
+            rgb: Vec::new(),
+        })
+    }
+
+    /// The frame at `t` (rows bottom-up, RGB).
+    fn shoot(&mut self, t: f64) -> &[u8] {
+        let r = self.replay;
+        let i = r.sample_at(t);
+        self.data.qpos_mut().copy_from_slice(&r.qpos[i]);
+        self.data.forward();
+        // Follow the trunk along the walk; height and angle stay put so the floor stays still.
+        let x = self.data.xpos()[3 * self.trunk];
+        let view = View {
+            lookat: [x, 0.0, 0.55],
+            distance: 2.6,
+            azimuth: 90.0,
+            elevation: -8.0,
+        };
+        let text = format!(
+            "{} t = {:.2} s   v_d = {:+.2} m/s",
+            r.scenario, r.t[i], r.vx_des[i]
+        );
+        self.renderer
+            .frame(&mut self.data, &view, &text, &mut self.rgb);
+        &self.rgb
+    }
+}
+
+/// ffmpeg reading raw RGB frames of `spec`'s size from its stdin, then `args`.
+fn ffmpeg(spec: &RenderSpec, fps: u32, args: &[&str], out: &Path) -> Result<std::process::Child> {
+    Command::new("ffmpeg")
+        .args([
+            "-loglevel",
+            "error",
+            "-y",
+            "-f",
+            "rawvideo",
+            "-pix_fmt",
+            "rgb24",
+        ])
+        .args(["-s", &format!("{}x{}", spec.width, spec.height)])
+        .args(["-r", &fps.to_string(), "-i", "-"])
+        // OpenGL reads rows bottom-up.
+        .args(["-vf", "vflip", "-threads", "1", "-fflags", "+bitexact"])
+        .args(["-flags", "+bitexact", "-map_metadata", "-1"])
+        .args(args)
+        .arg(out)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::null())
+        .spawn()
+        .context("cannot start ffmpeg; install Debian's ffmpeg (scripts/setup.sh does)")
+}
+
+/// Feeds `frames` to a started ffmpeg and waits for it.
+fn feed(
+    mut child: std::process::Child,
+    frames: impl IntoIterator<Item = f64>,
+    camera: &mut Camera,
+    out: &Path,
+) -> Result<()> {
+    let mut stdin = child.stdin.take().expect("piped");
+    let mut fed = Ok(());
+    for t in frames {
+        if let Err(e) = stdin.write_all(camera.shoot(t)) {
+            fed = Err(e);
+            break;
+        }
+    }
+    drop(stdin);
+    let status = child.wait().context("ffmpeg did not finish")?;
+    if !status.success() {
+        bail!("ffmpeg failed ({status}) writing {}", out.display());
+    }
+    fed.context("cannot feed frames to ffmpeg")
+}
+
+fn split_out(file: &Path) -> Result<(&Path, &str)> {
+    let dir = match file.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let name = file
+        .file_name()
+        .and_then(|n| n.to_str())
+        .with_context(|| format!("--out {}: give a file name", file.display()))?;
+    Ok((dir, name))
+}
+
+/// Films the whole of `replay` into `file` (MP4, H.264), in real time at `spec.fps`.
+pub fn video(replay: &Replay, file: &Path, spec: &RenderSpec) -> Result<RenderReport> {
+    let (dir, name) = split_out(file)?;
+    let mut camera = Camera::new(replay, spec)?;
+    let end = *replay.t.last().expect("non-empty");
+    let frames = (end * spec.fps as f64).floor() as usize + 1;
+    let guard = AtomicFile::create(dir, name)?.0;
+    let args = ["-c:v", "libx264", "-pix_fmt", "yuv420p", "-f", "mp4"];
+    let child = ffmpeg(spec, spec.fps, &args, guard.partial_path())?;
+    let times = (0..frames).map(|f| f as f64 / spec.fps as f64);
+    feed(child, times, &mut camera, file)?;
+    Ok(RenderReport {
+        file: guard.commit_written()?,
+        frames,
+        duration: end,
+    })
+}
+
+/// Still frames of `replay` at `times` into `dir/still-T.png` (T in ms, zero-padded).
+pub fn stills(
+    replay: &Replay,
+    dir: &Path,
+    times: &[f64],
+    spec: &RenderSpec,
+) -> Result<Vec<PathBuf>> {
+    let mut camera = Camera::new(replay, spec)?;
+    let end = *replay.t.last().expect("non-empty");
+    let mut files = Vec::new();
+    for &t in times {
+        if !(0.0..=end).contains(&t) {
+            bail!("--stills: t = {t} s is outside the run (0 to {end} s)");
+        }
+        let name = format!("still-{:06}.png", (t * 1000.0).round() as u64);
+        let guard = AtomicFile::create(dir, &name)?.0;
+        let args = ["-frames:v", "1", "-c:v", "png", "-f", "image2"];
+        let child = ffmpeg(spec, 1, &args, guard.partial_path())?;
+        feed(child, [t], &mut camera, &dir.join(&name))?;
+        files.push(guard.commit_written()?);
+    }
+    Ok(files)
+}

@@ -1,0 +1,101 @@
+//! `fipm render`: a run replayed through MuJoCo's renderer, headless, into a video.
+
+use std::path::Path;
+use std::process::Command;
+
+const BIN: &str = env!("CARGO_BIN_EXE_fipm");
+
+fn fipm(args: &[&str], cwd: &Path) -> String {
+    let out = Command::new(BIN)
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "fipm {args:?}: {err}");
+    err
+}
+
+/// ffprobe's count of decoded frames and the stream duration, s.
+fn probe(file: &Path) -> (usize, f64) {
+    let out = Command::new("ffprobe")
+        .args(["-v", "error", "-count_frames", "-select_streams", "v:0"])
+        .args([
+            "-show_entries",
+            "stream=nb_read_frames,duration",
+            "-of",
+            "csv=p=0",
+        ])
+        .arg(file)
+        .output()
+        .expect("ffprobe (Debian's ffmpeg; scripts/setup.sh installs it)");
+    let text = String::from_utf8_lossy(&out.stdout);
+    let fields: Vec<&str> = text.trim().split(',').collect();
+    (fields[1].parse().unwrap(), fields[0].parse().unwrap())
+}
+
+#[test]
+fn a_2_s_run_renders_to_a_2_s_video_frame_for_frame() {
+    let cwd = std::env::temp_dir().join(format!("fipm-render-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&cwd);
+    std::fs::create_dir_all(&cwd).unwrap();
+    fipm(
+        &["run", "dumbbell", "--out", "run", "--duration", "2"],
+        &cwd,
+    );
+    let err = fipm(&["render", "run", "--out", "run.mp4", "--fps", "25"], &cwd);
+    // 2 s of 1 ms ticks end at t = 1.999 s: frames at 0, 0.04, ... 1.96 s.
+    assert!(err.contains("50 frames"), "{err}");
+    let (frames, duration) = probe(&cwd.join("run.mp4"));
+    assert_eq!(frames, 50);
+    assert!((duration - 2.0).abs() < 1e-6, "{duration}");
+    // The same run renders to the same bytes.
+    fipm(
+        &["render", "run", "--out", "again.mp4", "--fps", "25"],
+        &cwd,
+    );
+    assert!(
+        std::fs::read(cwd.join("run.mp4")).unwrap()
+            == std::fs::read(cwd.join("again.mp4")).unwrap()
+    );
+    // Stills: PNG files at the times asked for, nothing half-written.
+    fipm(
+        &["render", "run", "--out", "stills", "--stills", "0.5:1.5:3"],
+        &cwd,
+    );
+    let mut names: Vec<_> = std::fs::read_dir(cwd.join("stills"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        vec![
+            ".fipm-outputs",
+            "still-000500.png",
+            "still-001000.png",
+            "still-001500.png"
+        ]
+    );
+    let png = std::fs::read(cwd.join("stills/still-001000.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    assert!(!cwd.join("MUJOCO_LOG.TXT").exists());
+    std::fs::remove_dir_all(cwd).unwrap();
+}
+
+#[test]
+fn rendering_a_folder_that_is_not_a_run_says_so_and_writes_nothing() {
+    let cwd = std::env::temp_dir().join(format!("fipm-render-bad-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&cwd);
+    std::fs::create_dir_all(cwd.join("empty")).unwrap();
+    let out = Command::new(BIN)
+        .args(["render", "empty", "--out", "x.mp4"])
+        .current_dir(&cwd)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(err.contains("not a finished run folder"), "{err}");
+    assert!(!cwd.join("x.mp4").exists());
+    std::fs::remove_dir_all(cwd).unwrap();
+}
