@@ -1,11 +1,15 @@
 #!/usr/bin/env python3
-"""Regenerates the figures from the CSV traces of a results folder.
+"""Regenerates the figures from the CSV traces of a results folder, or plots one run.
 
 usage: scripts/figures.py RESULTS_DIR FIGURES_DIR
+       scripts/figures.py run RUN_DIR [OUT_DIR]
 
-Reads RESULTS_DIR/{phase,walk-fipm,walk-ipm,...}/ as written by scripts/reproduce.sh and
-writes each figure as SVG and PNG into FIGURES_DIR (written beside, then renamed into place).
-Figures whose inputs are missing are skipped with a note.
+The first form reads RESULTS_DIR/{phase,walk-fipm,walk-ipm,...}/ as written by
+scripts/reproduce.sh and writes each figure as SVG and PNG into FIGURES_DIR (written beside,
+then renamed into place); figures whose inputs are missing are skipped with a note.
+The second plots any folder `fipm run --out` wrote (displacement, velocity, height, pitch,
+stance ZMP against time) into OUT_DIR (default RUN_DIR) as run.svg and run.png.
+Run with Debian's /usr/bin/python3 and python3-matplotlib (scripts/setup.sh installs it).
 """
 import csv
 import json
@@ -17,6 +21,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 matplotlib.rcParams["svg.hashsalt"] = "fipm"  # deterministic SVG ids
+import matplotlib.image as mpimg  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 
 G = None  # gravity, m/s^2, read from the run's info.json (the model's) by main()
@@ -68,10 +73,11 @@ def iso_curves(ax, levels, z0, xlim, label=True, **style):
                     xs, vs = [], []
             if xs:
                 ax.plot(xs, vs, **style)
-        if label:
-            x_l = xlim[1] * 0.92
-            v_l = math.sqrt(max(2 * e + w2 * x_l * x_l, 0))
-            ax.annotate(f"E={e:g}", (x_l, v_l), fontsize=7, color=style.get("color", "k"))
+        if label and e != 0:
+            # Where the orbit crosses an axis: xdot = sqrt(2E) at x = 0 for E > 0, x =
+            # sqrt(-2E z0 / g) at rest for E < 0.
+            at = (0.0, math.sqrt(2 * e)) if e > 0 else (math.sqrt(-2 * e / w2), 0.0)
+            ax.annotate(f"{e:g} J/kg", at, xytext=(3, 2), textcoords="offset points", fontsize=6.5, color="0.35")
 
 
 def figure6(out_dir, z0):
@@ -126,24 +132,29 @@ def figure7(results, out_dir, z0):
         x = [float(d["x"][i]) for i in idx]
         v = [float(d["xdot"][i]) for i in idx]
         ev = [d["event"][i] for i in idx]
-        iso_curves(ax, PHASE_LEVELS, z0, (-0.35, 0.35), color="0.75", linewidth=0.7)
+        iso_curves(ax, [e for e in PHASE_LEVELS if e >= 0.03], z0, (-0.35, 0.35), color="0.75", linewidth=0.7)
+        iso_curves(ax, [e for e in PHASE_LEVELS if e < 0.03], z0, (-0.35, 0.35), label=False, color="0.75", linewidth=0.7)
         plot_broken(ax, x, v, ev, "tab:blue", linewidth=1.1, jumps=True)
         for k, e in enumerate(ev):
             if e in ("A", "F", "O"):
                 ax.plot(x[k - 1], v[k - 1], "ko", markersize=4)
-                offset = {"A": (-14, 4), "F": (-14, -12), "O": (-14, 4)}[e]
-                ax.annotate(e, (x[k - 1], v[k - 1]), xytext=offset, textcoords="offset points", fontsize=10)
+                # Each push label in its own direction, with a leader line: A and O can fire
+                # at nearly the same state.
+                offset = {"A": (-30, 18), "F": (-30, -22), "O": (22, 18)}[e]
+                ax.annotate(e, (x[k - 1], v[k - 1]), xytext=offset, textcoords="offset points", fontsize=10,
+                            fontweight="bold", arrowprops=dict(arrowstyle="-", color="0.4", linewidth=0.6))
                 ax.plot(x[k], v[k], "k^", markersize=4)
             elif e == "TD":
                 ax.plot(x[k], v[k], "s", color="tab:orange", markersize=3)
         finish_phase_axes(ax, title)
-    axes[0].set_ylabel("xdot_st (m/s)")
+    axes[0].set_ylabel("xdot_st: COM velocity (m/s)")
     fig.suptitle(
-        "Figure 7: IPM versus FIPM in the phase plane (reduced model, fipm phase-plane)\n"
-        "pushes A, F, O: dot before, triangle after; squares: touchdowns; grey: E = 0.1, 0.05, 0.03, 0.003, 0, -0.003",
-        fontsize=10,
+        "Figure 7: IPM versus FIPM in the phase plane (reduced model, fipm phase-plane). x_st, xdot_st: COM position and\n"
+        "velocity relative to the stance ankle. A, F, O: the three pushes (dot: state before, triangle: after); squares:\n"
+        "touchdowns, dotted: the jump to the new ankle; grey: orbits of constant energy E = xdot^2/2 - g x^2/(2 z0) (eq. 28)",
+        fontsize=9,
     )
-    fig.subplots_adjust(top=0.84)
+    fig.subplots_adjust(top=0.82)
     save(fig, out_dir, "fig7_ipm_vs_fipm")
 
 
@@ -168,7 +179,7 @@ def figure7_mujoco(results, out_dir, z0):
                     ax.plot(x[0], v[0], "o", color=color, markersize=4)
         finish_phase_axes(ax, title)
         ax.legend(fontsize=7, loc="lower right")
-    axes[0].set_ylabel("xdot_st (m/s)")
+    axes[0].set_ylabel("xdot_st: COM velocity (m/s)")
     fig.suptitle(
         "Figure 7 beyond the paper: the whole robot in MuJoCo (solid, the controller's view) pushed by A, F, O while\n"
         "stepping in place, and the reduced model's prediction from the same state (dashed); dots: state after the push",
@@ -227,7 +238,7 @@ def figure14(results, out_dir, mode, robot):
     tdb = floats(db["t"])
     fx = floats(db["fx_on_robot"])
     impact = next((tt for tt, f in zip(tdb, fx) if abs(f) > 1.0), None)
-    fig, ax = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
+    fig, ax = plt.subplots(4, 1, figsize=(10.5, 9), sharex=True)
     ax[0].plot(t, [0.0] * len(t), **DESIRED, label="desired")
     ax[0].plot(t, [float(v) - x0 for v in d["x"]], **ACTUAL, label="actual")
     ax[0].set_ylabel("(a) distance (m)")
@@ -237,76 +248,151 @@ def figure14(results, out_dir, mode, robot):
     zmp = [float(v) * 1000 for v in d["zmp"]]
     ax[2].plot(t, zmp, color="tab:blue", linewidth=0.6, label="stance CoP (contact forces)")
     ax[2].plot(t, [float(v) * 1000 for v in d["zmp_cmd"]], color="tab:green", linewidth=0.6, label="commanded (eq. 9)")
-    for edge in (robot["heel"] * 1000, robot["toe"] * 1000):
-        ax[2].axhline(edge, color="k", linewidth=0.6, linestyle=":")
+    heel, toe = robot["heel"] * 1000, robot["toe"] * 1000
+    ax[2].axhline(heel, color="k", linewidth=0.6, linestyle=":", label=f"heel / toe ({heel:+.0f} / {toe:+.0f} mm)")
+    ax[2].axhline(toe, color="k", linewidth=0.6, linestyle=":")
     ax[2].set_ylabel("(c) stance ZMP (mm)")
     if st:
-        ax[3].plot(floats(st["t"]), [float(v) * 1000 for v in st["foot_error"]], "o", color="tab:blue", markersize=4, label="at touchdown")
+        ax[3].plot(floats(st["t"]), [float(v) * 1000 for v in st["foot_error"]], "o", color="tab:blue", markersize=4,
+                   label="at touchdown: placed minus neutral point;\npositive: ahead of it (brakes)")
     ax[3].axhline(0, color="k", linewidth=0.5)
     ax[3].set_ylabel("(d) two-foot error (mm)")
     ax[3].set_xlabel("t (s)")
     for a in ax:
         if impact is not None:
             a.axvline(impact, color="tab:red", linewidth=0.8, alpha=0.6)
-        a.legend(loc="upper right", fontsize=7)
+        # Legends beside the axes, never over the data.
+        a.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
         a.grid(alpha=0.3)
     fig.suptitle(f"Figure 14: dumbbell impact while stepping in place, {mode.upper()} (red line: impact)")
     fig.tight_layout()
     save(fig, out_dir, f"fig14_dumbbell_{mode}")
 
 
-def figure13(results, out_dir, info):
-    base = os.path.join(results, "dumbbell-fipm")
-    if not os.path.exists(os.path.join(base, "trace.csv")):
-        print("figures: skip Figure 13 (dumbbell-fipm missing)")
+def figure13(results, out_dir):
+    base = os.path.join(results, "dumbbell-fipm-stills")
+    stills = sorted(f for f in os.listdir(base) if f.startswith("still-") and f.endswith(".png")) if os.path.isdir(base) else []
+    if not stills:
+        print(f"figures: skip Figure 13 (no stills in {base}: fipm render ... --stills)")
         return
-    robot = info["robot"]
-    with open(os.path.join(base, "summary.json")) as f:
-        summary = __import__("json").load(f)
-    d = read_csv(os.path.join(base, "trace.csv"))
-    db = read_csv(os.path.join(base, "dumbbell.csv"))
-    release = summary["disturbance"]["config"]["release_time"]
-    rope = summary["disturbance"]["config"]["rope"]
-    t = floats(d["t"])
-    frames = [release + 2.0 * k / 7 for k in range(8)]
-    lt, lc, lh, H = robot["l_t"], robot["l_c"], robot["l_h"], robot["foot_height"]
-    heel, toe = robot["heel"], robot["toe"]
-    fig, axes = plt.subplots(1, len(frames), figsize=(16, 3.6), sharey=True)
-    hook = None
-    for ax, tf in zip(axes, frames):
-        i = min(range(len(t)), key=lambda k: abs(t[k] - tf))
-        hx, hz, p = float(d["hip_x"][i]), float(d["hip_z"][i]), float(d["pitch"][i])
-        top = (hx + info["trunk_top"] * math.sin(p), hz + info["trunk_top"] * math.cos(p))
-        ax.plot([hx, top[0]], [hz, top[1]], color="tab:blue", linewidth=5, solid_capstyle="round")
-        for side, color in (("l", "0.2"), ("r", "0.55")):
-            qh, qk, qa = (float(d[f"q_{j}_{side}"][i]) for j in ("hip", "knee", "ankle"))
-            a_t, a_c = p + qh, p + qh + qk
-            knee = (hx - lt * math.sin(a_t), hz - lt * math.cos(a_t))
-            ankle = (knee[0] - lc * math.sin(a_c), knee[1] - lc * math.cos(a_c))
-            a_f = a_c + qa
-            sole = (ankle[0] - H * math.sin(a_f), ankle[1] - H * math.cos(a_f))
-            h = (sole[0] + heel * math.cos(a_f), sole[1] - heel * math.sin(a_f))
-            to = (sole[0] + toe * math.cos(a_f), sole[1] - toe * math.sin(a_f))
-            ax.plot([hx, knee[0], ankle[0]], [hz, knee[1], ankle[1]], color=color, linewidth=2.5)
-            ax.plot([ankle[0], h[0], to[0], ankle[0]], [ankle[1], h[1], to[1], ankle[1]], color=color, linewidth=1.5)
-        j = min(range(len(db["t"])), key=lambda k: abs(float(db["t"][k]) - tf))
-        bx, bz = float(db["x"][j]), float(db["z"][j])
-        if hook is None:
-            hook = (float(db["x"][0]) - rope * math.sin(math.radians(summary["disturbance"]["config"]["angle_deg"])), None)
-        ax.add_patch(plt.Circle((bx, bz), 0.06, color="tab:red"))
-        ax.plot([hook[0], bx], [bz + math.sqrt(max(rope * rope - (bx - hook[0]) ** 2, 0)), bz], color="0.6", linewidth=0.8)
-        ax.axhline(0, color="k", linewidth=1)
-        ax.set_xlim(-0.45, 0.75)
-        ax.set_ylim(-0.02, 1.75)
-        ax.set_aspect("equal")
-        ax.set_title(f"t = {tf:.2f} s", fontsize=9)
-        ax.set_xticks([])
-    axes[0].set_ylabel("z (m)")
-    fig.suptitle("Figure 13: time-lapse of the first 2 s after the dumbbell's release (FIPM), from trace.csv and dumbbell.csv")
+    fig, axes = plt.subplots(1, len(stills), figsize=(2.0 * len(stills), 3.6))
+    for ax, name in zip(axes, stills):
+        ax.imshow(mpimg.imread(os.path.join(base, name)))
+        ax.set_title(f"t = {int(name[6:12]) / 1000:.2f} s", fontsize=9)
+        ax.axis("off")
+    fig.suptitle("Figure 13: time-lapse of the 2 s after the dumbbell's release (FIPM), rendered by MuJoCo from qpos.csv (fipm render --stills)", fontsize=10)
+    fig.subplots_adjust(left=0.01, right=0.99, bottom=0.01, top=0.86, wspace=0.03)
     save(fig, out_dir, "fig13_dumbbell_timelapse")
 
 
+FIG15_ROWS = [
+    ("push-fwd", "(a) 150 N push on the trunk"),
+    ("kick", "(b) 100 N kick on the left calf"),
+    ("snow-walk", "(c) walking on snow"),
+    ("stones-walk", "(d) walking over stones"),
+]
+MODE_STYLE = {"fipm": dict(color="tab:blue", linewidth=0.9), "ipm": dict(color="tab:orange", linewidth=0.9)}
+
+
+def desired_x(t, vd, x0):
+    x = [x0]
+    for i in range(1, len(t)):
+        x.append(x[-1] + vd[i - 1] * (t[i] - t[i - 1]))
+    return x
+
+
+def figure15(results, out_dir):
+    rows = [(name, title) for name, title in FIG15_ROWS if all(os.path.exists(os.path.join(results, f"{name}-{m}", "trace.csv")) for m in MODE_STYLE)]
+    if not rows:
+        print("figures: skip Figure 15 (no push/kick/snow/stones runs in both modes)")
+        return
+    fig, ax = plt.subplots(len(rows), 3, figsize=(14, 2.6 * len(rows)), squeeze=False)
+    for r, (name, title) in enumerate(rows):
+        for mode, style in MODE_STYLE.items():
+            base = os.path.join(results, f"{name}-{mode}")
+            d = read_csv(os.path.join(base, "trace.csv"))
+            with open(os.path.join(base, "summary.json")) as f:
+                summary = json.load(f)
+            t = floats(d["t"])
+            x = floats(d["x"])
+            vd = floats(d["vx_des"])
+            label = mode.upper() + (f" (fell at {summary['fall_time']:.2f} s)" if summary["fell"] else "")
+            ax[r][0].plot(t, [v - x[0] for v in x], **style, label=label)
+            ax[r][1].plot(t, floats(d["vx"]), **style, label=label)
+            ax[r][2].plot(t, [float(v) * 1000 for v in d["zmp"]], **dict(style, linewidth=0.5), label=label)
+            if mode == "fipm":
+                ax[r][0].plot(t, [v - x[0] for v in desired_x(t, vd, x[0])], **DESIRED, label="desired")
+                ax[r][1].plot(t, vd, **DESIRED, label="v_d")
+                lo, hi = summary["metrics"]["zmp_limits"]
+                for k, lim in enumerate((lo, hi)):
+                    ax[r][2].axhline(lim * 1000, color="k", linestyle=":", linewidth=0.6,
+                                     label=f"ZMP limits ({lo * 1000:+.0f} / {hi * 1000:+.0f} mm)" if k == 0 else None)
+                rec = (summary.get("disturbance") or {}).get("recovery") if isinstance(summary.get("disturbance"), dict) else None
+                if rec and rec.get("t") is not None:
+                    for a in ax[r]:
+                        a.axvline(rec["t"], color="tab:red", linewidth=0.8, alpha=0.6)
+        ax[r][0].set_ylabel(f"{title}\ndisplacement (m)", fontsize=8)
+        ax[r][1].set_ylabel("velocity (m/s)", fontsize=8)
+        ax[r][2].set_ylabel("stance ZMP (mm)", fontsize=8)
+        for a in ax[r]:
+            a.grid(alpha=0.3)
+            a.tick_params(labelsize=7)
+        ax[r][2].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
+    for a in ax[-1]:
+        a.set_xlabel("t (s)")
+    fig.suptitle("Figure 15: other disturbances, FIPM (blue) and IPM (orange); red line: the push or kick; stance ZMP from the contact forces", fontsize=10)
+    fig.tight_layout()
+    save(fig, out_dir, "fig15_disturbances")
+
+
+def plot_run(run_dir, out_dir):
+    """Any run folder: what its trace holds, against time."""
+    trace = os.path.join(run_dir, "trace.csv")
+    if not os.path.exists(trace) or not os.path.exists(os.path.join(run_dir, "summary.json")):
+        sys.exit(f"figures: {run_dir!r} is not a finished run folder (no trace.csv and summary.json)")
+    with open(os.path.join(run_dir, "summary.json")) as f:
+        summary = json.load(f)
+    d = read_csv(trace)
+    t = floats(d["t"])
+    x = floats(d["x"])
+    vd = floats(d["vx_des"])
+    fig, ax = plt.subplots(5, 1, figsize=(10, 11), sharex=True)
+    ax[0].plot(t, [v - x[0] for v in desired_x(t, vd, x[0])], **DESIRED, label="desired (integral of v_d)")
+    ax[0].plot(t, [v - x[0] for v in x], **ACTUAL, label="actual")
+    ax[0].set_ylabel("displacement (m)")
+    ax[1].plot(t, vd, **DESIRED, label="v_d")
+    ax[1].plot(t, floats(d["vx"]), **ACTUAL, label="actual")
+    ax[1].set_ylabel("velocity (m/s)")
+    z_target = summary["metrics"].get("z_target")
+    if z_target is not None:
+        ax[2].axhline(z_target * 1000, **DESIRED, label="target")
+    ax[2].plot(t, [v * 1000 for v in floats(d["z"])], **ACTUAL, label="actual")
+    ax[2].set_ylabel("trunk COM height (mm)")
+    ax[3].plot(t, floats(d["pitch"]), **ACTUAL, label="actual")
+    ax[3].set_ylabel("pitch (rad)")
+    ax[4].plot(t, [float(v) * 1000 for v in d["zmp"]], color="tab:blue", linewidth=0.5, label="stance CoP (contact forces)")
+    ax[4].plot(t, [float(v) * 1000 for v in d["zmp_cmd"]], color="tab:green", linewidth=0.5, label="commanded (eq. 9)")
+    limits = summary["metrics"].get("zmp_limits")
+    if limits:
+        for k, lim in enumerate(limits):
+            ax[4].axhline(lim * 1000, color="k", linestyle=":", linewidth=0.6, label="ZMP limits" if k == 0 else None)
+    ax[4].set_ylabel("stance ZMP (mm)")
+    ax[4].set_xlabel("t (s)")
+    for a in ax:
+        a.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
+        a.grid(alpha=0.3)
+    fell = f"fell at t = {summary['fall_time']:.3f} s" if summary["fell"] else "did not fall"
+    fig.suptitle(f"{os.path.basename(os.path.normpath(run_dir))}: {summary['scenario']} ({summary['mode']}), {fell}")
+    fig.tight_layout()
+    os.makedirs(out_dir, exist_ok=True)
+    save(fig, out_dir, "run")
+
+
 def main():
+    if len(sys.argv) in (3, 4) and sys.argv[1] == "run":
+        run_dir = sys.argv[2]
+        plot_run(run_dir, sys.argv[3] if len(sys.argv) == 4 else run_dir)
+        return
     if len(sys.argv) != 3:
         sys.exit(__doc__)
     results, out_dir = sys.argv[1], sys.argv[2]
@@ -331,7 +417,8 @@ def main():
     for mode in ("fipm", "ipm"):
         figure12(results, out_dir, mode)
         figure14(results, out_dir, mode, info["robot"])
-    figure13(results, out_dir, info)
+    figure13(results, out_dir)
+    figure15(results, out_dir)
 
 
 if __name__ == "__main__":

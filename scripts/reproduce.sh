@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
-# The main job: set-up, build, run every scenario in both modes into results/, regenerate
-# figures/ (Figures 6, 7, 12, 13, 14) and the IPM/FIPM comparison table.
+# The main job: set-up, build, run every scenario in both modes into results/, film the
+# dumbbell run, regenerate figures/ (Figures 6, 7, 12, 13, 14, 15) and the IPM/FIPM table.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
-cargo build --release --quiet
+if [ ! -x target/release/fipm ]; then
+  echo "reproduce: building fipm (the first build takes about 2 minutes on 2 cores)" >&2
+fi
+cargo build --release
 fipm=target/release/fipm
 rm -rf results
 mkdir -p results
@@ -25,9 +28,14 @@ for mode in fipm ipm; do
     $fipm run "$ground" --mode "$mode" --out "results/$ground-walk-$mode" --duration 22 --profile profiles/walk-0.3.csv
   done
 done
+# Watching the robot: the dumbbell run as a video, and Figure 13's time-lapse frames (the
+# 2 s after the release at dumbbell.release_time = 1.5 s).
+$fipm render results/dumbbell-fipm --out results/dumbbell-fipm.mp4
+$fipm render results/dumbbell-fipm --out results/dumbbell-fipm-stills --stills 1.5:3.5:8 --width 320 --height 480
 # Gain comparison between IPM and FIPM (parallel; same bytes whatever the thread count).
 $fipm sweep dumbbell --out results/sweep-placement-kp --param walk.placement_kp --values 0.05,0.1,0.2,0.3 > results/sweep-placement-kp.txt
 $fipm sweep walk --out results/sweep-ankle-dt --param walk.ankle_dt --values 0.15,0.2,0.3,0.4 --modes fipm > results/sweep-ankle-dt.txt
-python3 scripts/figures.py results figures
-python3 scripts/compare.py results > results/comparison.md
+# Debian's python3 and python3-matplotlib (scripts/setup.sh), whatever python3 is on PATH.
+/usr/bin/python3 scripts/figures.py results figures
+/usr/bin/python3 scripts/compare.py results > results/comparison.md
 cat results/comparison.md
