@@ -17,7 +17,8 @@ use fipm::trace;
 /// Co-simulation of the FIPM hydraulic biped in MuJoCo 2.2.2.
 ///
 /// Models are found at run time: --model, else $FIPM_MODELS, ./models, or models/ beside
-/// the executable or one of its parent folders.
+/// the executable or one of its parent folders. Every parameter, with its default, unit and
+/// meaning: `fipm config`.
 #[derive(Parser)]
 #[command(version, about)]
 struct Cli {

@@ -129,7 +129,8 @@ const QPOS_DECIMALS: i32 = 5;
 /// that a replay sets `mjData.qpos` from it without re-simulating.
 struct QposFile {
     file: CsvFile,
-    line: Vec<String>,
+    // Reused each tick: t, then qpos, rounded.
+    row: Vec<f64>,
 }
 
 impl QposFile {
@@ -140,19 +141,16 @@ impl QposFile {
         file.record(&header)?;
         Ok(QposFile {
             file,
-            line: Vec::with_capacity(header.len()),
+            row: Vec::with_capacity(header.len()),
         })
     }
 
     fn row(&mut self, data: &Data) -> Result<()> {
-        self.line.clear();
-        self.line.push(round_to(data.time(), 6).to_string());
-        self.line.extend(
-            data.qpos()
-                .iter()
-                .map(|&q| round_to(q, QPOS_DECIMALS).to_string()),
-        );
-        self.file.record(&self.line)
+        self.row.clear();
+        self.row.push(round_to(data.time(), 6));
+        self.row
+            .extend(data.qpos().iter().map(|&q| round_to(q, QPOS_DECIMALS)));
+        self.file.row(&self.row)
     }
 }
 
