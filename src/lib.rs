@@ -2,7 +2,8 @@
 //! algorithm for controlling biped dynamic walking with stopping ability based on the footed
 //! inverted pendulum model", in MuJoCo 2.2.2.
 //!
-//! Layout, bottom up: [`config`] (parameters, a leaf); [`mujoco`] the safe FFI layer;
+//! Layout, bottom up: [`config`] (parameters) and [`precision`] (output resolution), leaves;
+//! [`mujoco`] the safe FFI layer;
 //! [`robot`] the biped read from its model; [`kinematics`] eq. 31-35; [`lipm`] the linear
 //! pendulum and [`reduced`] the phase-plane model built on it; [`profile`] desired
 //! velocities; [`controller`] the controllers and their interface; [`sim`] the 1 kHz loop;
@@ -15,6 +16,7 @@ pub mod experiment;
 pub mod kinematics;
 pub mod lipm;
 pub mod mujoco;
+pub mod precision;
 pub mod profile;
 pub mod reduced;
 pub mod robot;

@@ -37,20 +37,26 @@ pub struct PhaseRow {
     /// ipm or fipm.
     pub model: &'static str,
     /// Time, s.
+    #[serde(serialize_with = "crate::precision::decimals::<6, _>")]
     pub t: f64,
     /// COM relative to the stance ankle, m.
+    #[serde(serialize_with = "crate::precision::decimals::<5, _>")]
     pub x: f64,
     /// Velocity, m/s.
+    #[serde(serialize_with = "crate::precision::decimals::<5, _>")]
     pub xdot: f64,
     /// Orbit energy about the pivot, J/kg.
+    #[serde(serialize_with = "crate::precision::decimals::<7, _>")]
     pub energy: f64,
     /// Stance ZMP relative to the ankle, m.
+    #[serde(serialize_with = "crate::precision::decimals::<5, _>")]
     pub zmp: f64,
     /// Stance foot, L or R.
     pub stance: &'static str,
     /// A, F, O (a disturbance), TD (touchdown) or empty.
     pub event: &'static str,
     /// COM world position, m.
+    #[serde(serialize_with = "crate::precision::decimals::<5, _>")]
     pub x_world: f64,
 }
 

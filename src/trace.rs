@@ -4,10 +4,7 @@
 //! [`AtomicFile::commit`]; dropped uncommitted (an error, a fall-through, a panic) it is
 //! removed, so a failed or killed run never leaves a file that looks finished.
 //!
-//! Numbers are written at the resolution they carry, not as 17-digit doubles: each CSV
-//! column rounds to a fixed number of decimals ([`decimals`], named on the row's field), JSON
-//! to [`JSON_DIGITS`] significant digits. A value rounded to `d` decimals prints as that
-//! decimal, because the double nearest to k / 10^d has it as its shortest representation.
+//! Numbers are written at the resolution they carry ([`crate::precision`]).
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -16,6 +13,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 
 use crate::mujoco::handlers;
+pub use crate::precision::{JSON_DIGITS, decimals, round_significant, round_to};
 
 /// A file being written in place of `path`; removed on drop unless committed.
 pub struct AtomicFile {
@@ -79,33 +77,6 @@ impl Drop for AtomicFile {
             handlers::forget_partial(&self.partial);
         }
     }
-}
-
-/// `x` rounded to `d` decimals (NaN and infinities unchanged, -0 written as 0).
-pub fn round_to(x: f64, d: i32) -> f64 {
-    if !x.is_finite() {
-        return x;
-    }
-    let scale = 10f64.powi(d);
-    (x * scale).round() / scale + 0.0
-}
-
-/// `serialize_with` for a CSV column kept to `D` decimals.
-pub fn decimals<const D: i32, S: serde::Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
-    s.serialize_f64(round_to(*x, D))
-}
-
-/// Significant digits of the numbers in JSON summaries.
-pub const JSON_DIGITS: usize = 6;
-
-/// `x` to `digits` significant digits.
-pub fn round_significant(x: f64, digits: usize) -> f64 {
-    if !x.is_finite() || x == 0.0 {
-        return x + 0.0;
-    }
-    format!("{x:.*e}", digits - 1)
-        .parse()
-        .expect("formatted float")
 }
 
 fn round_json(v: &mut serde_json::Value) {

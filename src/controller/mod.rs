@@ -78,17 +78,22 @@ pub struct ControllerView {
 #[derive(Debug, Clone, Copy, serde::Serialize)]
 pub struct StepEvent {
     /// Time, s.
+    #[serde(serialize_with = "crate::precision::decimals::<6, _>")]
     pub t: f64,
     /// The foot that touched down.
     pub foot: Side,
     /// Commanded placement x_sw (eq. 24), swing ankle relative to the COM, m.
+    #[serde(serialize_with = "crate::precision::decimals::<5, _>")]
     pub x_sw_cmd: f64,
     /// Achieved placement (swing ankle relative to the COM at touchdown) minus the neutral
     /// point x_st: the two-foot position error of the paper's Figure 14d, m. Positive brakes.
+    #[serde(serialize_with = "crate::precision::decimals::<5, _>")]
     pub foot_error: f64,
     /// New ankle minus old ankle, as the controller measures it, m.
+    #[serde(serialize_with = "crate::precision::decimals::<5, _>")]
     pub step_length: f64,
     /// Controller's velocity estimate at touchdown, m/s.
+    #[serde(serialize_with = "crate::precision::decimals::<4, _>")]
     pub vx_est: f64,
 }
 

@@ -117,14 +117,21 @@ impl Recovery {
 /// One row of `dumbbell.csv`.
 #[derive(Debug, Serialize)]
 struct DumbbellRow {
+    #[serde(serialize_with = "crate::precision::decimals::<6, _>")]
     t: f64,
+    #[serde(serialize_with = "crate::precision::decimals::<5, _>")]
     x: f64,
+    #[serde(serialize_with = "crate::precision::decimals::<5, _>")]
     z: f64,
+    #[serde(serialize_with = "crate::precision::decimals::<4, _>")]
     vx: f64,
+    #[serde(serialize_with = "crate::precision::decimals::<4, _>")]
     vz: f64,
     /// Contact force of the dumbbell on the robot, world x, N.
+    #[serde(serialize_with = "crate::precision::decimals::<1, _>")]
     fx_on_robot: f64,
     /// Running integral of `fx_on_robot`, N s.
+    #[serde(serialize_with = "crate::precision::decimals::<4, _>")]
     impulse_x: f64,
 }
 

@@ -34,12 +34,16 @@ struct Row {
     model: &'static str,
     push: &'static str,
     /// Time since the end of the push, s.
+    #[serde(serialize_with = "crate::precision::decimals::<6, _>")]
     t: f64,
     /// COM relative to the stance ankle (the controller's view for MuJoCo), m.
+    #[serde(serialize_with = "crate::precision::decimals::<5, _>")]
     x: f64,
     /// Velocity, m/s.
+    #[serde(serialize_with = "crate::precision::decimals::<5, _>")]
     xdot: f64,
     /// COM, world, relative to where it was at the end of the push, m.
+    #[serde(serialize_with = "crate::precision::decimals::<5, _>")]
     x_world: f64,
     /// TD at a touchdown.
     event: &'static str,
