@@ -412,6 +412,94 @@ impl Default for StonesConfig {
     }
 }
 
+/// `[model]`: the simulated robot differs from the one the controller believes in (model
+/// error). The controller keeps reading the nominal model; only the physics changes, through
+/// `mj_setConst` after the edit. 1 (and the floor's friction as in the file) is no error.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, JsonSchema)]
+#[serde(deny_unknown_fields, default)]
+pub struct ModelErrorConfig {
+    /// Trunk mass and inertia, times the nominal, 1.
+    pub trunk_mass_scale: f64,
+    /// Thigh, calf and foot masses and inertias, times the nominal, 1.
+    pub leg_mass_scale: f64,
+    /// Servo-valve time constant of every cylinder, times the nominal, 1.
+    pub valve_timeconst_scale: f64,
+    /// Cylinder leakage (the velocity term of the cylinder's bias force), times the nominal, 1.
+    pub leakage_scale: f64,
+    /// Sliding friction of the floor (and stones), times the scenario's, 1.
+    pub friction_scale: f64,
+}
+
+impl Default for ModelErrorConfig {
+    fn default() -> Self {
+        ModelErrorConfig {
+            trunk_mass_scale: 1.0,
+            leg_mass_scale: 1.0,
+            valve_timeconst_scale: 1.0,
+            leakage_scale: 1.0,
+            friction_scale: 1.0,
+        }
+    }
+}
+
+impl ModelErrorConfig {
+    /// Whether the simulated robot is the nominal one.
+    pub fn is_nominal(&self) -> bool {
+        *self == ModelErrorConfig::default()
+    }
+}
+
+/// `[noise]`: zero-mean Gaussian noise on what the controller reads (never on the physics or
+/// the log's ground truth), independent per reading and per tick, seeded per run.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, JsonSchema)]
+#[serde(deny_unknown_fields, default)]
+pub struct NoiseConfig {
+    /// Seed of this run's noise.
+    pub seed: u64,
+    /// IMU attitude (a rotation about the pitch axis), standard deviation, rad.
+    pub imu_angle: f64,
+    /// Gyro, standard deviation per axis, rad/s.
+    pub gyro: f64,
+    /// Accelerometer, standard deviation per axis, m/s^2.
+    pub accel: f64,
+    /// Cylinder displacement sensors, standard deviation, m.
+    pub displacement: f64,
+    /// Cylinder force sensors, standard deviation, N.
+    pub force: f64,
+    /// Foot touch sensors, standard deviation, N.
+    pub touch: f64,
+}
+
+impl Default for NoiseConfig {
+    fn default() -> Self {
+        NoiseConfig {
+            seed: 0,
+            imu_angle: 0.0,
+            gyro: 0.0,
+            accel: 0.0,
+            displacement: 0.0,
+            force: 0.0,
+            touch: 0.0,
+        }
+    }
+}
+
+impl NoiseConfig {
+    /// Whether every reading is exact.
+    pub fn is_silent(&self) -> bool {
+        [
+            self.imu_angle,
+            self.gyro,
+            self.accel,
+            self.displacement,
+            self.force,
+            self.touch,
+        ]
+        .iter()
+        .all(|&s| s == 0.0)
+    }
+}
+
 /// The whole configuration.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
@@ -438,6 +526,10 @@ pub struct Config {
     pub snow: GroundConfig,
     /// `stones` scenario.
     pub stones: StonesConfig,
+    /// Model error: the simulated robot against the believed one.
+    pub model: ModelErrorConfig,
+    /// Sensor noise.
+    pub noise: NoiseConfig,
 }
 
 impl Default for Config {
@@ -453,6 +545,8 @@ impl Default for Config {
             kick: PulseConfig::kick(),
             snow: GroundConfig::snow(),
             stones: StonesConfig::default(),
+            model: ModelErrorConfig::default(),
+            noise: NoiseConfig::default(),
         }
     }
 }
@@ -678,6 +772,27 @@ impl Config {
         within("stones.density", st.density, 0.0, 50.0)?;
         within("stones.from", st.from, 0.0, 50.0)?;
         within("stones.to", st.to, 0.0, 50.0)?;
+        let me = &self.model;
+        for (k, v) in [
+            ("model.trunk_mass_scale", me.trunk_mass_scale),
+            ("model.leg_mass_scale", me.leg_mass_scale),
+            ("model.valve_timeconst_scale", me.valve_timeconst_scale),
+            ("model.leakage_scale", me.leakage_scale),
+            ("model.friction_scale", me.friction_scale),
+        ] {
+            within(k, v, 0.1, 10.0)?;
+        }
+        let n = &self.noise;
+        for (k, v, hi) in [
+            ("noise.imu_angle", n.imu_angle, 0.2),
+            ("noise.gyro", n.gyro, 5.0),
+            ("noise.accel", n.accel, 20.0),
+            ("noise.displacement", n.displacement, 0.01),
+            ("noise.force", n.force, 2000.0),
+            ("noise.touch", n.touch, 500.0),
+        ] {
+            within(k, v, 0.0, hi)?;
+        }
         positive("bench.round_seconds", self.bench.round_seconds)?;
         if !(1..=1000).contains(&self.bench.rounds) {
             return Err(ConfigError::Range {

@@ -112,6 +112,12 @@ enum Command {
         #[command(flatten)]
         common: Common,
     },
+    /// Studies: grids, seeded samples, push-recovery envelopes and gain tuning, resumable and
+    /// shardable (README.md, "Studies").
+    Study {
+        #[command(subcommand)]
+        command: StudyCommand,
+    },
     /// Every configuration key with its default, unit and meaning.
     Config {
         /// Print a complete TOML file of the defaults (or of --config and --set), which
@@ -160,6 +166,39 @@ enum Command {
         /// Print JSON instead of text.
         #[arg(long)]
         json: bool,
+    },
+}
+
+#[derive(Subcommand)]
+enum StudyCommand {
+    /// Run (or resume) a study file into DIR: DIR/results.csv, DIR/study.json, DIR/runs/.
+    Run {
+        /// The study file (TOML).
+        file: PathBuf,
+        /// Output folder: new, empty, or this study's (then it resumes).
+        #[arg(long)]
+        out: PathBuf,
+        /// Threads (default: all cores; results do not depend on it).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Run only shard K of N (1-based), for a job array; merge the shards after.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<fipm::study::Shard>,
+        /// Also write each run's per-tick files under DIR/traces/.
+        #[arg(long)]
+        traces: bool,
+        /// The model, if not the scenario's default.
+        #[arg(long)]
+        model: Option<PathBuf>,
+    },
+    /// Merge finished shard folders of one study into DIR (the same results.csv as one run).
+    Merge {
+        /// The shard folders.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
     },
 }
 
@@ -230,6 +269,7 @@ fn dispatch(cli: Cli, out: &mut dyn Write) -> Result<()> {
             common,
             json,
         } => run_bench(scenario, &common, json, out),
+        Command::Study { command } => run_study(command),
         Command::Config { toml, config, sets } => {
             let cfg = Config::load(config.as_deref(), &sets)?;
             print_config(&cfg, toml, out)
@@ -592,5 +632,48 @@ fn run_render(
             );
         }
     }
+    Ok(())
+}
+
+fn run_study(command: StudyCommand) -> Result<()> {
+    use fipm::study::{Shard, Study, output};
+    let done = match command {
+        StudyCommand::Run {
+            file,
+            out,
+            threads,
+            shard,
+            traces,
+            model,
+        } => {
+            let study = Study::load(&file)?;
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads.unwrap_or(0))
+                .build()
+                .context("cannot start the worker threads")?;
+            let shard = shard.unwrap_or(Shard::ALL);
+            let done =
+                pool.install(|| output::run(&study, &out, shard, traces, model.as_deref()))?;
+            (done, out)
+        }
+        StudyCommand::Merge { shards, out } => (output::merge(&shards, &out)?, out),
+    };
+    let (done, out) = done;
+    let c = done.report.counts;
+    eprintln!(
+        "fipm: wrote {}: {}; {} runs simulated, {} reused, {} failed, {:.1} s{}",
+        out.display(),
+        done.summary,
+        c.simulated,
+        c.reused,
+        c.failed,
+        done.report.wall_time,
+        if done.extra.is_empty() {
+            String::new()
+        } else {
+            let names: Vec<_> = done.extra.iter().map(|p| p.display().to_string()).collect();
+            format!("; {}", names.join(", "))
+        }
+    );
     Ok(())
 }

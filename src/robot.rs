@@ -105,7 +105,7 @@ impl Cylinder {
 }
 
 /// Everything the controller needs to know about the robot, from the model.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RobotParams {
     /// Link lengths (both legs are checked to be equal), m.
     #[serde(flatten)]
@@ -252,7 +252,7 @@ fn rot(a: f64, (x, z): (f64, f64)) -> (f64, f64) {
 
 /// Where the mass is: each link's COM and joint offsets in its parent's frame (x, z), read
 /// from the model, so the whole robot's COM can be found from the joint angles alone.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct MassModel {
     trunk: (f64, (f64, f64)),
     /// Per leg: (hip in trunk, thigh COM, knee in thigh, calf COM, ankle in calf, foot COM),
@@ -261,7 +261,7 @@ pub struct MassModel {
     total: f64,
 }
 
-#[derive(Debug, Clone, Copy, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 struct LegMass {
     hip: (f64, f64),
     knee: (f64, f64),

@@ -10,9 +10,11 @@
 //!    substeps of the millisecond run with the same commands;
 //! 4. ground truth is read from the simulator for the log, never for the controller.
 
+use crate::config::NoiseConfig;
 use crate::controller::{CONTROL_PERIOD, Controller};
 use crate::kinematics::LegAngles;
 use crate::mujoco::{Data, MjError, Model};
+use crate::rng::SplitMix;
 use crate::robot::{Joint, NJ, RobotIds, RobotParams, SensorLayout, SensorSnapshot, Side, jidx};
 
 /// Simulator state at a tick, for the log and the metrics only.
@@ -53,15 +55,69 @@ pub struct CoSim<'m> {
     layout: SensorLayout,
     params: RobotParams,
     substeps: usize,
+    noise: Option<SensorNoise>,
+}
+
+/// Gaussian noise on the controller's readings ([`NoiseConfig`]).
+struct SensorNoise {
+    cfg: NoiseConfig,
+    rng: SplitMix,
+}
+
+impl SensorNoise {
+    fn apply(&mut self, s: &mut SensorSnapshot) {
+        let c = &self.cfg;
+        let rng = &mut self.rng;
+        let mut add = |x: &mut f64, sd: f64| {
+            if sd > 0.0 {
+                *x += sd * rng.normal();
+            }
+        };
+        for d in &mut s.displacement {
+            add(d, c.displacement);
+        }
+        for f in &mut s.force {
+            add(f, c.force);
+        }
+        for t in &mut s.touch {
+            add(t, c.touch);
+        }
+        for g in &mut s.gyro {
+            add(g, c.gyro);
+        }
+        for a in &mut s.accel {
+            add(a, c.accel);
+        }
+        // Attitude error: the reading rotated by a small angle about the pitch axis (y).
+        let mut e = 0.0;
+        add(&mut e, c.imu_angle);
+        if e != 0.0 {
+            let [w, x, y, z] = s.quat;
+            let (cw, sy) = ((0.5 * e).cos(), (0.5 * e).sin());
+            // q_err * q, q_err = (cos e/2, 0, sin e/2, 0).
+            s.quat = [
+                cw * w - sy * y,
+                cw * x + sy * z,
+                cw * y + sy * w,
+                cw * z - sy * x,
+            ];
+        }
+    }
 }
 
 impl<'m> CoSim<'m> {
     /// Prepares a simulation of `model` (laid out as `models/biped.xml`), whose timestep
     /// must divide the control period.
     pub fn new(model: &'m Model) -> anyhow::Result<Self> {
+        Self::believing(model, RobotParams::from_model(model)?)
+    }
+
+    /// [`CoSim::new`] with the robot the controller believes in given apart from the model
+    /// simulated (model error): `params` convert torques into cylinder commands and place the
+    /// robot, as they would on the real machine.
+    pub fn believing(model: &'m Model, params: RobotParams) -> anyhow::Result<Self> {
         let ids = RobotIds::resolve(model)?;
         let layout = SensorLayout::resolve(model)?;
-        let params = RobotParams::from_model(model)?;
         let dt = model.timestep();
         let ratio = CONTROL_PERIOD / dt;
         if !(dt > 0.0 && dt <= CONTROL_PERIOD && (ratio - ratio.round()).abs() < 1e-9) {
@@ -91,7 +147,16 @@ impl<'m> CoSim<'m> {
             layout,
             params,
             substeps,
+            noise: None,
         })
+    }
+
+    /// Adds `noise` to every reading the controller gets from now on (none if it is silent).
+    pub fn set_noise(&mut self, noise: &NoiseConfig) {
+        self.noise = (!noise.is_silent()).then(|| SensorNoise {
+            cfg: noise.clone(),
+            rng: SplitMix::new(noise.seed),
+        });
     }
 
     /// Robot parameters read from the model.
@@ -165,7 +230,10 @@ impl<'m> CoSim<'m> {
         controller: &mut dyn Controller,
     ) -> Result<(SensorSnapshot, GroundTruth), MjError> {
         self.data.step1()?;
-        let sensors = self.layout.read(&self.data);
+        let mut sensors = self.layout.read(&self.data);
+        if let Some(n) = self.noise.as_mut() {
+            n.apply(&mut sensors);
+        }
         let mut truth = self.truth_kinematics()?;
         let cmd = controller.tick(&sensors);
         let ctrl = self.data.ctrl_mut();

@@ -177,8 +177,16 @@ fn probed(
         ..Probe::default()
     };
     let dir = common::out(name);
-    let s = scenario::run_walk_probed(&model, &cfg, kind, mode, Profile::zero(), &dir, &mut probe)
-        .unwrap();
+    let s = scenario::run_walk_probed(
+        &model,
+        &cfg,
+        kind,
+        mode,
+        Profile::zero(),
+        Some(&dir),
+        &mut probe,
+    )
+    .unwrap();
     std::fs::remove_dir_all(dir).unwrap();
     (probe, s)
 }

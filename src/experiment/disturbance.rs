@@ -12,6 +12,7 @@ use serde::Serialize;
 pub use crate::config::{DumbbellConfig, GroundConfig, PulseConfig, StonesConfig};
 use crate::controller::CONTROL_PERIOD;
 use crate::mujoco::{Id, Model, kind};
+use crate::rng::SplitMix;
 use crate::sim::{CoSim, GroundTruth};
 use crate::trace::CsvFile;
 
@@ -143,7 +144,7 @@ pub struct Dumbbell {
     qadr: [usize; 2],
     dadr: [usize; 2],
     held: [f64; 2],
-    csv: CsvFile,
+    csv: Option<CsvFile>,
     impulse: f64,
     peak_force: f64,
     first_contact: Option<f64>,
@@ -204,8 +205,8 @@ impl Dumbbell {
         Ok(())
     }
 
-    /// The disturbance for a simulation of the configured model, logging into `out`.
-    pub fn new(sim: &CoSim, cfg: &DumbbellConfig, out: &Path) -> Result<Self> {
+    /// The disturbance for a simulation of the configured model, logging into `out` if given.
+    pub fn new(sim: &CoSim, cfg: &DumbbellConfig, out: Option<&Path>) -> Result<Self> {
         let m = sim.data().model();
         let body: Id<kind::Body> = m.id("dumbbell")?;
         let geom: Id<kind::Geom> = m.id("dumbbell")?;
@@ -225,7 +226,9 @@ impl Dumbbell {
                 m.jnt_dofadr()[jz.index()] as usize,
             ],
             held: [cfg.rope * a.sin(), cfg.rope * (1.0 - a.cos())],
-            csv: CsvFile::create(out, "dumbbell.csv")?,
+            csv: out
+                .map(|o| CsvFile::create(o, "dumbbell.csv"))
+                .transpose()?,
             impulse: 0.0,
             peak_force: 0.0,
             first_contact: None,
@@ -287,7 +290,10 @@ impl Disturbance for Dumbbell {
         self.in_contact = touching;
         self.peak_force = self.peak_force.max(fx.hypot(fz));
         self.recovery.track(truth);
-        self.csv.row(&DumbbellRow {
+        let Some(csv) = self.csv.as_mut() else {
+            return Ok(());
+        };
+        csv.row(&DumbbellRow {
             t: truth.t,
             x: pos[0],
             z: pos[2],
@@ -300,7 +306,9 @@ impl Disturbance for Dumbbell {
 
     fn finish(self: Box<Self>) -> Result<DisturbanceReport> {
         let s = *self;
-        s.csv.commit()?;
+        if let Some(csv) = s.csv {
+            csv.commit()?;
+        }
         Ok(DisturbanceReport::Dumbbell(DumbbellSummary {
             config: s.cfg,
             first_contact_time: s.first_contact,
@@ -371,18 +379,6 @@ pub fn set_ground(model: &mut Model, g: &GroundConfig) -> Result<()> {
     Ok(())
 }
 
-/// A small deterministic generator (SplitMix64): same seed, same stones, everywhere.
-struct SplitMix(u64);
-impl SplitMix {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 /// Writes a scene with the robot of `robot_xml` and stones into `dir`; returns its path.
 /// The stones are flat-topped boxes (2-10 cm long, up to `max_height` high) laid on the
 /// floor, none under the feet where they stand at the start (they would start inside one):
@@ -395,15 +391,15 @@ pub fn stones_scene(
 ) -> Result<PathBuf> {
     let robot = std::fs::canonicalize(robot_xml)
         .with_context(|| format!("cannot find model {}", robot_xml.display()))?;
-    let mut rng = SplitMix(cfg.seed);
+    let mut rng = SplitMix::new(cfg.seed);
     // 5 mm of clearance: a stone touching the sole's edge at the start would tilt the foot.
     let reach = foot.0.abs().max(foot.1.abs()) + 0.005;
     let mut geoms = String::new();
     let n = ((cfg.from + cfg.to) * cfg.density).round() as usize;
     for i in 0..n {
-        let x = -cfg.from + (cfg.from + cfg.to) * rng.next();
-        let len = 0.02 + 0.08 * rng.next();
-        let h = cfg.max_height * (0.25 + 0.75 * rng.next());
+        let x = -cfg.from + (cfg.from + cfg.to) * rng.uniform();
+        let len = 0.02 + 0.08 * rng.uniform();
+        let h = cfg.max_height * (0.25 + 0.75 * rng.uniform());
         if x.abs() < reach + len / 2.0 {
             continue;
         }

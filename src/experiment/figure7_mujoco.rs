@@ -110,7 +110,7 @@ pub fn run(
                 ScenarioKind::Push,
                 mode,
                 Profile::zero(),
-                &dir,
+                Some(&dir),
                 &mut collect,
             )?;
             let after = collect.rows;

@@ -5,6 +5,7 @@
 //! - [`runner`]: the run loop, fall detection, `trace.csv`, `steps.csv`, `summary.json`;
 //! - [`metrics`]: observers that end in a summary's metrics;
 //! - [`disturbance`]: dumbbell, force pulses, snow, stones;
+//! - [`perturb`]: model error (the simulated robot against the believed one);
 //! - [`models`]: where the model files are found at run time;
 //! - [`figure7`], [`figure7_mujoco`]: the phase-plane experiment on the reduced model and on
 //!   the whole robot;
@@ -18,6 +19,7 @@ pub mod figure7_mujoco;
 pub mod info;
 pub mod metrics;
 pub mod models;
+pub mod perturb;
 pub mod render;
 pub mod runner;
 pub mod scenario;

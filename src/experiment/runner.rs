@@ -328,15 +328,23 @@ pub struct RunSpec {
     pub steps: bool,
 }
 
-/// Runs the controller for the configured duration, writing `trace.csv` and `summary.json`
-/// into `out`. Stops early at a fall (a result, not an error). Divergence is an error and
-/// leaves no output.
+/// The per-tick files of a run folder.
+struct RunFiles {
+    trace: CsvFile,
+    qpos: QposFile,
+    steps: Option<CsvFile>,
+}
+
+/// Runs the controller for the configured duration, writing `trace.csv`, `qpos.csv`,
+/// `steps.csv`, `config.toml` and `summary.json` into `out` (nothing when `out` is `None`: a
+/// study keeps only the summary). Stops early at a fall (a result, not an error). Divergence
+/// is an error and leaves no output.
 pub fn run_loop<M: Metrics>(
     spec: RunSpec,
     sim: &mut CoSim,
     actors: Actors<M>,
     cfg: &Config,
-    out: &Path,
+    out: Option<&Path>,
 ) -> Result<Summary<M::Output>> {
     let Actors {
         controller,
@@ -350,12 +358,17 @@ pub fn run_loop<M: Metrics>(
         z_nominal,
         steps,
     } = spec;
-    let mut trace = CsvFile::create(out, "trace.csv")?;
-    let mut qpos = QposFile::create(sim.data().model(), out)?;
-    let mut steps_csv = if steps {
-        Some(CsvFile::create(out, "steps.csv")?)
-    } else {
-        None
+    let mut files = match out {
+        Some(dir) => Some(RunFiles {
+            trace: CsvFile::create(dir, "trace.csv")?,
+            qpos: QposFile::create(sim.data().model(), dir)?,
+            steps: if steps {
+                Some(CsvFile::create(dir, "steps.csv")?)
+            } else {
+                None
+            },
+        }),
+        None => None,
     };
     let ticks = (cfg.sim.duration / CONTROL_PERIOD).round() as u64;
     let mut fell = None;
@@ -363,7 +376,9 @@ pub fn run_loop<M: Metrics>(
     let mut done = 0;
     for k in 0..ticks {
         disturbance.before_tick(k as f64 * CONTROL_PERIOD, sim)?;
-        qpos.row(sim.data())?;
+        if let Some(f) = files.as_mut() {
+            f.qpos.row(sim.data())?;
+        }
         let (sensors, truth) = sim
             .tick(controller)
             .with_context(|| format!("scenario {scenario} ({mode})"))?;
@@ -371,21 +386,24 @@ pub fn run_loop<M: Metrics>(
         done += 1;
         let reason = fall_reason(&truth, z_nominal, cfg);
         let view = controller.view();
-        let row = TraceRow::new(&truth, &view, reason.is_some());
+        let cop = stance_cop(&truth, view.support);
         let tick = Tick {
             sensors: &sensors,
             truth: &truth,
             view: &view,
             ctrl: sim.data().ctrl(),
-            stance_cop: row.zmp,
+            stance_cop: cop,
         };
         metrics.observe(&tick);
         probe.observe(&tick);
-        trace.row(&row)?;
+        if let Some(f) = files.as_mut() {
+            f.trace
+                .row(&TraceRow::new(&truth, &view, reason.is_some()))?;
+        }
         if let Some(ev) = controller.take_step() {
             metrics.step(&ev, &truth);
             probe.step(&ev, &truth);
-            if let Some(f) = steps_csv.as_mut() {
+            if let Some(f) = files.as_mut().and_then(|f| f.steps.as_mut()) {
                 f.row(&ev)?;
             }
         }
@@ -415,13 +433,15 @@ pub fn run_loop<M: Metrics>(
         metrics: metrics.finish(),
         disturbance: disturbance.finish()?,
     };
-    // Summary last: its presence means the files beside it are complete.
-    trace.commit()?;
-    qpos.file.commit()?;
-    if let Some(f) = steps_csv {
-        f.commit()?;
+    if let (Some(f), Some(dir)) = (files, out) {
+        f.trace.commit()?;
+        f.qpos.file.commit()?;
+        if let Some(s) = f.steps {
+            s.commit()?;
+        }
+        write_text(dir, CONFIG_FILE, &cfg.to_toml())?;
+        // Summary last: its presence means the files beside it are complete.
+        write_json(dir, "summary.json", &summary)?;
     }
-    write_text(out, CONFIG_FILE, &cfg.to_toml())?;
-    write_json(out, "summary.json", &summary)?;
     Ok(summary)
 }

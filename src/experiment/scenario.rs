@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use anyhow::{Result, bail};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::config::Config;
 use crate::controller::Mode;
@@ -18,10 +18,11 @@ use crate::trace::prepare_out_dir;
 
 use super::disturbance::{Disturbance, Dumbbell, Pulse, Undisturbed};
 use super::metrics::{StandMetrics, StandObserver, WalkMetrics, WalkObserver};
+use super::perturb;
 use super::runner::{Actors, NoProbe, Observer, RunSpec, Summary, run_loop};
 
 /// Scenarios `fipm run` knows.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ScenarioKind {
     /// Stand on both feet with joint servos.
@@ -166,10 +167,31 @@ pub fn prepare_model(kind: ScenarioKind, path: &Path, cfg: &Config) -> Result<Mo
     }
 }
 
+/// The simulation of `model` under the configured model error and sensor noise: the
+/// controller believes `model`, the physics runs `physics` when there is model error.
+fn cosim<'m>(model: &'m Model, physics: &'m Option<Model>, cfg: &Config) -> Result<CoSim<'m>> {
+    let believed = RobotParams::from_model(model)?;
+    let mut sim = CoSim::believing(physics.as_ref().unwrap_or(model), believed)?;
+    sim.set_noise(&cfg.noise);
+    Ok(sim)
+}
+
 /// `fipm run stand`.
 pub fn run_stand(model: &Model, cfg: &Config, out: &Path) -> Result<Summary<StandMetrics>> {
-    prepare_out_dir(out)?;
-    let mut sim = CoSim::new(model)?;
+    run_stand_to(model, cfg, Some(out))
+}
+
+/// [`run_stand`], writing into `out` only if given.
+pub fn run_stand_to(
+    model: &Model,
+    cfg: &Config,
+    out: Option<&Path>,
+) -> Result<Summary<StandMetrics>> {
+    if let Some(out) = out {
+        prepare_out_dir(out)?;
+    }
+    let physics = perturb::physics_model(model, &cfg.model)?;
+    let mut sim = cosim(model, &physics, cfg)?;
     sim.place_standing(0.0, cfg.stand.z0, 0.0, 0.0)?;
     let params = sim.params().clone();
     let z_target = params.com_height(cfg.stand.z0);
@@ -199,21 +221,25 @@ pub fn run_walk(
     profile: Profile,
     out: &Path,
 ) -> Result<Summary<WalkMetrics>> {
-    run_walk_probed(model, cfg, scenario, mode, profile, out, &mut NoProbe)
+    run_walk_probed(model, cfg, scenario, mode, profile, Some(out), &mut NoProbe)
 }
 
-/// [`run_walk`], with `probe` seeing every tick beside the metrics.
+/// [`run_walk`], with `probe` seeing every tick beside the metrics, writing into `out` only
+/// if given.
 pub fn run_walk_probed(
     model: &Model,
     cfg: &Config,
     scenario: ScenarioKind,
     mode: Mode,
     profile: Profile,
-    out: &Path,
+    out: Option<&Path>,
     probe: &mut dyn Observer,
 ) -> Result<Summary<WalkMetrics>> {
-    prepare_out_dir(out)?;
-    let mut sim = CoSim::new(model)?;
+    if let Some(out) = out {
+        prepare_out_dir(out)?;
+    }
+    let physics = perturb::physics_model(model, &cfg.model)?;
+    let mut sim = cosim(model, &physics, cfg)?;
     sim.place_standing(0.0, cfg.walk.z0, cfg.walk.pitch_des, 0.0)?;
     let params = sim.params().clone();
     let z_target = params.com_height(cfg.walk.z0);

@@ -215,6 +215,20 @@ macro_rules! model_arrays_mut {
 }
 
 impl Model {
+    /// An independent copy (`mj_copyModel`), e.g. to edit without touching the original. It
+    /// gets its own serial: ids resolved on the original are refused on the copy.
+    pub fn duplicate(&self) -> Self {
+        // SAFETY: a NULL destination makes mj_copyModel allocate; the source is a valid model
+        // not written during the copy (`&self`). An allocation failure goes to mju_error.
+        let raw = unsafe { sys::mj_copyModel(std::ptr::null_mut(), self.ptr.as_ptr()) };
+        Model {
+            ptr: NonNull::new(raw).expect("mj_copyModel returned NULL after mju_error"),
+            warnings: self.warnings.clone(),
+            path: self.path.clone(),
+            serial: NEXT_SERIAL.fetch_add(1, Ordering::Relaxed),
+        }
+    }
+
     /// Loads and compiles an MJCF file. Installs our MuJoCo error and warning handlers first
     /// and checks the library version. Compile warnings are kept in [`Model::warnings`].
     pub fn from_xml(path: impl AsRef<Path>) -> Result<Self, MjError> {
@@ -459,6 +473,8 @@ impl Model {
         site_bodyid: c_int = nsite * 1;
         /// Site positions in their body's frame, m.
         site_pos: f64 = nsite * 3;
+        /// Geom friction (sliding, torsional, rolling).
+        geom_friction: f64 = ngeom * 3;
         /// Actuator transmission gear (moment arm for a joint transmission, m).
         actuator_gear: f64 = nu * 6;
         /// Actuator gain parameters (cylinder: area, m^2, first).
@@ -514,6 +530,10 @@ impl ModelEdit<'_> {
         geom_friction_mut => geom_friction: f64 = ngeom * 3;
         /// Geom contact solver reference (timeconst, dampratio) (mutable).
         geom_solref_mut => geom_solref: f64 = ngeom * sys::mjNREF;
+        /// Actuator dynamics parameters (cylinder: time constant, s, first) (mutable).
+        actuator_dynprm_mut => actuator_dynprm: f64 = nu * sys::mjNDYN;
+        /// Actuator bias parameters (cylinder: bias0, bias1, bias2) (mutable).
+        actuator_biasprm_mut => actuator_biasprm: f64 = nu * sys::mjNBIAS;
     }
 }
 

@@ -1,0 +1,65 @@
+//! Model error: the robot simulated differs from the robot the controller believes in.
+//!
+//! The scenario's model stays the controller's (its [`RobotParams`]); the physics runs on an
+//! edited copy whose derived constants MuJoCo recomputes (`Model::edit` ends in
+//! `mj_setConst`). Sensor noise is the other half of a robustness study: see
+//! [`crate::sim::CoSim::set_noise`].
+
+use anyhow::Result;
+
+use crate::config::ModelErrorConfig;
+use crate::mujoco::{Model, ObjKind};
+use crate::robot::{RobotIds, Side};
+
+/// The model to simulate under `error`: `None` when there is none (simulate `believed`
+/// itself), else an edited copy.
+pub fn physics_model(believed: &Model, error: &ModelErrorConfig) -> Result<Option<Model>> {
+    if error.is_nominal() {
+        return Ok(None);
+    }
+    let mut m = believed.duplicate();
+    let ids = RobotIds::resolve(&m)?;
+    let trunk = ids.trunk.index();
+    let legs: Vec<usize> = Side::BOTH
+        .iter()
+        .flat_map(|s| {
+            let l = &ids.legs[s.index()];
+            [l.thigh.index(), l.calf.index(), l.foot.index()]
+        })
+        .collect();
+    let world_geoms: Vec<usize> = (0..m.ngeom())
+        .filter(|&g| m.geom_bodyid()[g] == 0)
+        .collect();
+    let cylinders: Vec<usize> = Side::BOTH
+        .iter()
+        .flat_map(|s| ids.legs[s.index()].actuators.map(|a| a.index()))
+        .collect();
+    debug_assert!(
+        cylinders
+            .iter()
+            .all(|&a| m.name_of(ObjKind::Actuator, a).is_some())
+    );
+    let ndyn = mujoco_rs_sys::mjNDYN as usize;
+    let nbias = mujoco_rs_sys::mjNBIAS as usize;
+    m.edit(|e| {
+        let scale_body = |e: &mut crate::mujoco::ModelEdit, b: usize, k: f64| {
+            e.body_mass_mut()[b] *= k;
+            for i in 0..3 {
+                e.body_inertia_mut()[3 * b + i] *= k;
+            }
+        };
+        scale_body(e, trunk, error.trunk_mass_scale);
+        for &b in &legs {
+            scale_body(e, b, error.leg_mass_scale);
+        }
+        for &a in &cylinders {
+            e.actuator_dynprm_mut()[ndyn * a] *= error.valve_timeconst_scale;
+            // bias = b0 + b1 length + b2 velocity: b2 is the leakage.
+            e.actuator_biasprm_mut()[nbias * a + 2] *= error.leakage_scale;
+        }
+        for &g in &world_geoms {
+            e.geom_friction_mut()[3 * g] *= error.friction_scale;
+        }
+    });
+    Ok(Some(m))
+}

@@ -1,0 +1,375 @@
+//! Runs executed once each: a run is named by what it runs, recorded when it ends, and never
+//! run again for the same study folder.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result, bail};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::config::Config;
+use crate::controller::Mode;
+use crate::experiment::models;
+use crate::experiment::scenario::{self, ScenarioKind};
+use crate::trace::write_json;
+
+use super::spec::fnv1a;
+
+/// Metric names a study can report or optimise (the walking scenarios' summary metrics, the
+/// disturbance recovery's, and the stand's).
+pub const METRIC_NAMES: &[&str] = &[
+    "height_error_rms",
+    "height_error_p99",
+    "pitch_error_rms",
+    "pitch_error_max_abs",
+    "velocity_error_rms",
+    "displacement_error_max",
+    "zmp_min",
+    "zmp_max",
+    "zmp_cmd_min",
+    "zmp_cmd_max",
+    "x_sw_min",
+    "x_sw_max",
+    "foot_error_max_abs",
+    "steps",
+    "rest_after_stop",
+    "final_speed",
+    "excursion",
+    "excursion_signed",
+    "back_within_5cm_after",
+    "final_offset",
+    "com_height_drift",
+    "com_height_offset",
+    "pitch_max_abs",
+    "x_excursion",
+    "zmp_max_abs",
+];
+
+/// What one run runs: its identity.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunKey {
+    /// Scenario.
+    pub scenario: ScenarioKind,
+    /// ipm or fipm.
+    pub mode: String,
+    /// Desired-velocity profile file, if not the scenario's.
+    pub profile: Option<PathBuf>,
+    /// `--set` list, in order (later wins).
+    pub sets: Vec<(String, String)>,
+}
+
+impl RunKey {
+    /// The record's file name: a digest of the key.
+    pub fn id(&self) -> String {
+        let text = serde_json::to_string(self).expect("key serializes");
+        format!("{:016x}", fnv1a(text.as_bytes()))
+    }
+}
+
+/// What a run gave: the summary's numbers, flat.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Outcome {
+    /// Whether it fell.
+    pub fell: bool,
+    /// When, s.
+    pub fall_time: Option<f64>,
+    /// A MuJoCo error that ended it (divergence), if any: a result too.
+    pub error: Option<String>,
+    /// Metric name -> value (null where it does not apply), in the summary's order.
+    pub metrics: Vec<(String, Option<f64>)>,
+    /// Physics steps simulated.
+    pub physics_steps: u64,
+}
+
+impl Outcome {
+    /// A metric's value.
+    pub fn metric(&self, name: &str) -> Option<f64> {
+        self.metrics
+            .iter()
+            .find(|(k, _)| k == name)
+            .and_then(|(_, v)| *v)
+    }
+}
+
+/// `runs/<id>.json`.
+#[derive(Debug, Serialize, Deserialize)]
+struct Record {
+    key: RunKey,
+    outcome: Outcome,
+}
+
+/// Runs keys against a study folder's records.
+pub struct Executor {
+    runs: PathBuf,
+    traces: Option<PathBuf>,
+    model: Option<PathBuf>,
+    /// Merging: every run must already be recorded.
+    cache_only: bool,
+    progress: Progress,
+}
+
+/// How the executor went.
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct Counts {
+    /// Runs simulated now.
+    pub simulated: usize,
+    /// Runs found already recorded.
+    pub reused: usize,
+    /// Runs ended by an error (recorded as results).
+    pub failed: usize,
+    /// Physics steps simulated now.
+    pub physics_steps: u64,
+}
+
+impl Executor {
+    /// Records under `dir/runs`; per-tick traces under `dir/traces/<id>/` if `traces`.
+    pub fn new(dir: &Path, traces: bool, model: Option<&Path>, cache_only: bool) -> Result<Self> {
+        let runs = dir.join("runs");
+        std::fs::create_dir_all(&runs)
+            .with_context(|| format!("cannot create {}", runs.display()))?;
+        Ok(Executor {
+            runs,
+            traces: traces.then(|| dir.join("traces")),
+            model: model.map(Path::to_path_buf),
+            cache_only,
+            progress: Progress::new(),
+        })
+    }
+
+    /// The counts so far.
+    pub fn counts(&self) -> Counts {
+        self.progress.counts()
+    }
+
+    /// Announces `n` more runs to come (for the progress and the time left).
+    pub fn expect(&self, n: usize) {
+        self.progress.add(n);
+    }
+
+    /// The outcomes of `keys`, in order; the missing ones simulated in parallel.
+    pub fn run_all(&self, keys: &[RunKey]) -> Result<Vec<Outcome>> {
+        keys.par_iter().map(|k| self.run(k)).collect()
+    }
+
+    /// The outcome of one run: its record, or a simulation recorded now.
+    pub fn run(&self, key: &RunKey) -> Result<Outcome> {
+        let id = key.id();
+        let path = self.runs.join(format!("{id}.json"));
+        if let Ok(text) = std::fs::read_to_string(&path) {
+            let rec: Record = serde_json::from_str(&text)
+                .with_context(|| format!("corrupt run record {}", path.display()))?;
+            if rec.key != *key {
+                bail!(
+                    "run record {} belongs to another run (digest collision); remove it",
+                    path.display()
+                );
+            }
+            self.progress.done(false, true);
+            return Ok(rec.outcome);
+        }
+        if self.cache_only {
+            bail!(
+                "run {id} ({} {} {:?}) is in no shard: merge every shard of the study, each finished",
+                key.scenario,
+                key.mode,
+                key.sets
+            );
+        }
+        let outcome = self.simulate(key, &id)?;
+        write_json(
+            &self.runs,
+            &format!("{id}.json"),
+            &Record {
+                key: key.clone(),
+                outcome: outcome.clone(),
+            },
+        )?;
+        self.progress
+            .done(outcome.error.is_some(), false)
+            .add_steps(outcome.physics_steps);
+        Ok(outcome)
+    }
+
+    fn simulate(&self, key: &RunKey, id: &str) -> Result<Outcome> {
+        let kind = key.scenario;
+        let profile = kind.profile(key.profile.as_deref())?;
+        let mut sets: Vec<String> = kind
+            .default_duration(&profile)
+            .map(|d| format!("sim.duration={d}"))
+            .into_iter()
+            .collect();
+        sets.extend(key.sets.iter().map(|(k, v)| format!("{k}={v}")));
+        let cfg = Config::load(None, &sets)?;
+        let path = models::resolve(self.model.as_deref(), kind.model_file())?;
+        let model = scenario::prepare_model(kind, &path, &cfg)?;
+        let out = self.traces.as_ref().map(|t| t.join(id));
+        let mode: Mode = key.mode.parse().map_err(|e: String| anyhow::anyhow!(e))?;
+        let summary = match kind {
+            ScenarioKind::Stand => {
+                scenario::run_stand_to(&model, &cfg, out.as_deref()).map(|s| to_value(&s))
+            }
+            _ => scenario::run_walk_probed(
+                &model,
+                &cfg,
+                kind,
+                mode,
+                profile,
+                out.as_deref(),
+                &mut crate::experiment::runner::NoProbe,
+            )
+            .map(|s| to_value(&s)),
+        };
+        match summary {
+            Ok(v) => Ok(flatten(&v)),
+            // Divergence and MuJoCo warnings are outcomes of the physics, recorded as such;
+            // anything else (a file that cannot be written) stops the study.
+            Err(e) if e.chain().any(|c| c.is::<crate::mujoco::MjError>()) => Ok(Outcome {
+                fell: false,
+                fall_time: None,
+                error: Some(format!("{e:#}")),
+                metrics: Vec::new(),
+                physics_steps: 0,
+            }),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// Ends the progress display.
+    pub fn finish(&self) {
+        self.progress.finish();
+    }
+}
+
+fn to_value<T: Serialize>(s: &T) -> serde_json::Value {
+    serde_json::to_value(s).expect("summary serializes")
+}
+
+/// The summary's numbers: metrics, then the disturbance's recovery.
+fn flatten(summary: &serde_json::Value) -> Outcome {
+    let mut metrics = Vec::new();
+    let mut take = |obj: &serde_json::Value| {
+        if let Some(o) = obj.as_object() {
+            for (k, v) in o {
+                // The recovery's start is when and where the disturbance struck.
+                let name = match k.as_str() {
+                    "t" => "disturbance_time",
+                    "x_at" => "disturbance_x",
+                    k => k,
+                };
+                if v.is_number() || v.is_null() {
+                    metrics.push((name.to_string(), v.as_f64()));
+                }
+            }
+        }
+    };
+    take(&summary["metrics"]);
+    take(&summary["disturbance"]["recovery"]);
+    let ticks = summary["ticks"].as_u64().unwrap_or(0);
+    let substeps = summary["substeps"].as_u64().unwrap_or(0);
+    Outcome {
+        fell: summary["fell"].as_bool().unwrap_or(false),
+        fall_time: summary["fall_time"].as_f64(),
+        error: None,
+        metrics,
+        physics_steps: ticks * substeps,
+    }
+}
+
+/// Runs done, failures and the time left: a bar on a terminal, plain lines otherwise.
+struct Progress {
+    bar: Option<indicatif::ProgressBar>,
+    total: AtomicUsize,
+    state: Mutex<ProgressState>,
+}
+
+#[derive(Default)]
+struct ProgressState {
+    counts: Counts,
+    last_line: Option<Instant>,
+    started: Option<Instant>,
+}
+
+impl Progress {
+    fn new() -> Self {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let b = indicatif::ProgressBar::new(0);
+            b.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "study {bar:30} {pos}/{len} runs, {msg} eta {eta}",
+                )
+                .expect("template"),
+            );
+            b
+        });
+        Progress {
+            bar,
+            total: AtomicUsize::new(0),
+            state: Mutex::new(ProgressState::default()),
+        }
+    }
+
+    fn add(&self, n: usize) {
+        let total = self.total.fetch_add(n, Ordering::Relaxed) + n;
+        if let Some(b) = &self.bar {
+            b.set_length(total as u64);
+        }
+    }
+
+    fn counts(&self) -> Counts {
+        self.state.lock().expect("progress lock").counts
+    }
+
+    fn done(&self, failed: bool, reused: bool) -> &Self {
+        let mut s = self.state.lock().expect("progress lock");
+        let now = Instant::now();
+        s.started.get_or_insert(now);
+        if reused {
+            s.counts.reused += 1;
+        } else {
+            s.counts.simulated += 1;
+        }
+        s.counts.failed += failed as usize;
+        let done = s.counts.reused + s.counts.simulated;
+        let total = self.total.load(Ordering::Relaxed).max(done);
+        match &self.bar {
+            Some(b) => {
+                b.set_position(done as u64);
+                b.set_message(format!("{} failed,", s.counts.failed));
+            }
+            None => {
+                let due = s
+                    .last_line
+                    .is_none_or(|t| now.duration_since(t) >= Duration::from_secs(10));
+                if due || done == total {
+                    let elapsed = now.duration_since(s.started.expect("set")).as_secs_f64();
+                    let fresh = s.counts.simulated.max(1) as f64;
+                    let left = elapsed / fresh * (total - done) as f64;
+                    eprintln!(
+                        "study: {done}/{total} runs ({} reused), {} failed, about {left:.0} s left",
+                        s.counts.reused, s.counts.failed
+                    );
+                    s.last_line = Some(now);
+                }
+            }
+        }
+        self
+    }
+
+    fn add_steps(&self, steps: u64) {
+        self.state
+            .lock()
+            .expect("progress lock")
+            .counts
+            .physics_steps += steps;
+    }
+
+    fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}

@@ -1,0 +1,438 @@
+//! A study folder: `study-spec.json` (what it runs, written first), `runs/` (one record per
+//! run), `results.csv` and `study.json` (written last); `fipm study run` and `merge`.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use serde::{Deserialize, Serialize};
+
+use crate::precision::round_significant;
+use crate::trace::{CsvFile, write_json, write_text};
+
+use super::exec::{Counts, Executor, Outcome};
+use super::optimize;
+use super::plan::{self, Point};
+use super::search;
+use super::spec::{Method, Shard, Study};
+
+const SPEC_FILE: &str = "study-spec.json";
+
+/// `study-spec.json`: the study a folder holds, so a resume or a merge can check it.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+struct SpecFile {
+    digest: String,
+    shard: Shard,
+    study: Study,
+}
+
+/// `study.json`.
+#[derive(Debug, Serialize)]
+pub struct StudyReport {
+    /// The study file's digest (equal for every shard of one study).
+    pub digest: String,
+    /// The study as resolved.
+    pub study: Study,
+    /// This folder's part.
+    pub shard: Shard,
+    /// fipm's version.
+    pub fipm_version: &'static str,
+    /// MuJoCo's version (e.g. 222).
+    pub mujoco_version: i32,
+    /// Rows of results.csv.
+    pub rows: usize,
+    /// Runs simulated now, reused from records, failed with an error.
+    pub counts: Counts,
+    /// Threads used.
+    pub threads: usize,
+    /// Wall time of this command, s.
+    pub wall_time: f64,
+    /// Physics steps simulated per second of wall time, per thread.
+    pub physics_steps_per_second_per_thread: f64,
+}
+
+/// What `fipm study run` did, for its last line.
+#[derive(Debug)]
+pub struct Done {
+    /// The report written.
+    pub report: StudyReport,
+    /// Files written besides results.csv and study.json (tuned configurations).
+    pub extra: Vec<PathBuf>,
+    /// One line on the results.
+    pub summary: String,
+}
+
+/// Runs (or resumes) `study` into `dir`.
+pub fn run(
+    study: &Study,
+    dir: &Path,
+    shard: Shard,
+    traces: bool,
+    model: Option<&Path>,
+) -> Result<Done> {
+    if study.method() == Method::Optimize && shard != Shard::ALL {
+        bail!(
+            "--shard applies to grid, random and search studies; an optimisation runs its generations in order"
+        );
+    }
+    let spec = SpecFile {
+        digest: study.digest(),
+        shard,
+        study: study.clone(),
+    };
+    claim(dir, &spec)?;
+    let start = Instant::now();
+    let ex = Executor::new(dir, traces, model, false)?;
+    let done = assemble(study, dir, shard, &ex, start);
+    ex.finish();
+    done
+}
+
+/// Makes `dir` this study's: new, empty, or holding the same study and shard (a resume).
+fn claim(dir: &Path, spec: &SpecFile) -> Result<()> {
+    let path = dir.join(SPEC_FILE);
+    if dir.exists() {
+        match std::fs::read_to_string(&path) {
+            Ok(text) => {
+                let old: SpecFile = serde_json::from_str(&text)
+                    .with_context(|| format!("corrupt {}", path.display()))?;
+                if old.digest != spec.digest || old.shard != spec.shard {
+                    bail!(
+                        "{} holds another study (or shard); pick another --out, or remove it to start over",
+                        dir.display()
+                    );
+                }
+                eprintln!("study: resuming in {}", dir.display());
+                return Ok(());
+            }
+            Err(_) => {
+                let any = std::fs::read_dir(dir)
+                    .with_context(|| format!("cannot list {}", dir.display()))?
+                    .next();
+                if let Some(e) = any {
+                    bail!(
+                        "output folder {} holds files that are not a study's (e.g. {}); pick an empty or new --out folder",
+                        dir.display(),
+                        e?.file_name().to_string_lossy()
+                    );
+                }
+            }
+        }
+    }
+    crate::trace::prepare_out_dir(dir)?;
+    write_json(dir, SPEC_FILE, spec)?;
+    Ok(())
+}
+
+/// Runs whatever is missing (nothing, when merging) and writes results.csv and study.json.
+fn assemble(
+    study: &Study,
+    dir: &Path,
+    shard: Shard,
+    ex: &Executor,
+    start: Instant,
+) -> Result<Done> {
+    let mut extra = Vec::new();
+    let (rows, summary) = match study.method() {
+        Method::Grid | Method::Random => {
+            let points: Vec<Point> = plan::points(study)
+                .into_iter()
+                .enumerate()
+                .filter(|(i, _)| shard.owns(*i))
+                .map(|(_, p)| p)
+                .collect();
+            ex.expect(points.len());
+            let keys: Vec<_> = points.iter().map(|p| p.key(study, &[])).collect();
+            let outcomes = ex.run_all(&keys)?;
+            let fell = outcomes.iter().filter(|o| o.fell).count();
+            let n = write_runs(dir, study, &points, &outcomes)?;
+            (n, format!("{n} runs, {fell} fell"))
+        }
+        Method::Search => {
+            let cells: Vec<Point> = plan::points(study)
+                .into_iter()
+                .enumerate()
+                .filter(|(i, _)| shard.owns(*i))
+                .map(|(_, p)| p)
+                .collect();
+            let found = search::run(ex, study, &cells)?;
+            let n = write_cells(dir, study, &found)?;
+            let s = study.search.as_ref().expect("search");
+            let limits: Vec<String> = study
+                .modes
+                .iter()
+                .map(|m| {
+                    let l: Vec<f64> = found
+                        .iter()
+                        .filter(|c| &c.point.mode == m)
+                        .map(|c| c.limit.unwrap_or(0.0))
+                        .collect();
+                    let min = l.iter().copied().fold(f64::INFINITY, f64::min);
+                    let max = l.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                    format!("{m} {} {min}..{max}", s.key)
+                })
+                .collect();
+            (n, format!("{n} cells; limits {}", limits.join(", ")))
+        }
+        Method::Optimize => {
+            let cands = optimize::run(ex, study)?;
+            let n = write_candidates(dir, study, &cands)?;
+            let mut lines = Vec::new();
+            for mode in &study.modes {
+                if let Some(b) = optimize::best(&cands, mode) {
+                    let first = cands.iter().find(|c| &c.mode == mode).expect("one");
+                    extra.push(write_tuned(dir, study, b, first.cost)?);
+                    lines.push(format!(
+                        "{mode} cost {} (defaults {})",
+                        round_significant(b.cost, 4),
+                        round_significant(first.cost, 4)
+                    ));
+                }
+            }
+            (n, format!("{n} candidates; best {}", lines.join(", ")))
+        }
+    };
+    let counts = ex.counts();
+    let wall = start.elapsed().as_secs_f64();
+    let threads = rayon::current_num_threads();
+    let report = StudyReport {
+        digest: study.digest(),
+        study: study.clone(),
+        shard,
+        fipm_version: env!("CARGO_PKG_VERSION"),
+        mujoco_version: crate::mujoco::version(),
+        rows,
+        counts,
+        threads,
+        wall_time: wall,
+        physics_steps_per_second_per_thread: counts.physics_steps as f64 / wall / threads as f64,
+    };
+    write_json(dir, "study.json", &report)?;
+    Ok(Done {
+        report,
+        extra,
+        summary,
+    })
+}
+
+fn cell(v: Option<f64>) -> String {
+    v.map_or(String::new(), |x| format!("{}", round_significant(x, 6)))
+}
+
+/// Metric columns: every metric any outcome has, in order of first appearance.
+fn metric_columns<'a>(outcomes: impl Iterator<Item = &'a Outcome>) -> Vec<String> {
+    let mut seen = BTreeSet::new();
+    let mut cols = Vec::new();
+    for o in outcomes {
+        for (k, _) in &o.metrics {
+            if seen.insert(k.clone()) {
+                cols.push(k.clone());
+            }
+        }
+    }
+    cols
+}
+
+fn axis_names(points: &[Point]) -> Vec<String> {
+    points
+        .first()
+        .map(|p| p.axes.iter().map(|a| a.0.clone()).collect())
+        .unwrap_or_default()
+}
+
+fn write_runs(dir: &Path, study: &Study, points: &[Point], outcomes: &[Outcome]) -> Result<usize> {
+    let axes = axis_names(points);
+    let metrics = metric_columns(outcomes.iter());
+    let random = study.random.is_some();
+    let mut csv = CsvFile::create(dir, "results.csv")?;
+    let mut header = vec!["mode".to_string()];
+    if random {
+        header.push("sample".into());
+    }
+    header.extend(axes.iter().cloned());
+    header.extend(["fell", "fall_time", "error"].map(String::from));
+    header.extend(metrics.iter().cloned());
+    csv.record(&header)?;
+    for (p, o) in points.iter().zip(outcomes) {
+        let mut row = vec![p.mode.clone()];
+        if random {
+            row.push(p.sample.map_or(String::new(), |s| s.to_string()));
+        }
+        row.extend(p.axes.iter().map(|a| a.1.clone()));
+        row.push((o.fell as u8).to_string());
+        row.push(cell(o.fall_time));
+        row.push(o.error.clone().unwrap_or_default());
+        row.extend(metrics.iter().map(|m| cell(o.metric(m))));
+        csv.record(&row)?;
+    }
+    csv.commit()?;
+    Ok(points.len())
+}
+
+fn write_cells(dir: &Path, study: &Study, cells: &[search::Cell]) -> Result<usize> {
+    let points: Vec<Point> = cells.iter().map(|c| c.point.clone()).collect();
+    let axes = axis_names(&points);
+    let s = study.search.as_ref().expect("search");
+    let mut csv = CsvFile::create(dir, "results.csv")?;
+    let mut header = vec!["mode".to_string()];
+    header.extend(axes.iter().cloned());
+    header.extend(["key", "sign", "limit", "bracket", "runs"].map(String::from));
+    csv.record(&header)?;
+    for c in cells {
+        let mut row = vec![c.point.mode.clone()];
+        row.extend(c.point.axes.iter().map(|a| a.1.clone()));
+        row.push(s.key.clone());
+        row.push(format!("{}", s.sign));
+        row.push(cell(c.limit));
+        row.push(cell(c.bracket));
+        row.push(c.runs.to_string());
+        csv.record(&row)?;
+    }
+    csv.commit()?;
+    Ok(cells.len())
+}
+
+fn write_candidates(dir: &Path, study: &Study, cands: &[optimize::Candidate]) -> Result<usize> {
+    let o = study.optimize.as_ref().expect("optimize");
+    let terms = o.objective.terms(study.kind())?;
+    let mut csv = CsvFile::create(dir, "results.csv")?;
+    let mut header = vec!["mode".to_string(), "generation".into(), "candidate".into()];
+    header.extend(o.keys.keys().cloned());
+    header.push("cost".into());
+    header.push("fell".into());
+    header.extend(terms.iter().map(|(s, m, _)| format!("{s}.{m}")));
+    csv.record(&header)?;
+    for c in cands {
+        let mut row = vec![
+            c.mode.clone(),
+            c.generation.to_string(),
+            c.index.to_string(),
+        ];
+        row.extend(c.values.iter().map(|v| format!("{}", v.1)));
+        row.push(cell(Some(c.cost)));
+        row.push((c.fell as u8).to_string());
+        row.extend(c.terms.iter().map(|t| cell(*t)));
+        csv.record(&row)?;
+    }
+    csv.commit()?;
+    Ok(cands.len())
+}
+
+/// `DIR/tuned-MODE.toml`: the best candidate as a configuration file for `--config`.
+fn write_tuned(
+    dir: &Path,
+    study: &Study,
+    best: &optimize::Candidate,
+    defaults_cost: f64,
+) -> Result<PathBuf> {
+    let mut table = toml::Table::new();
+    for (k, v) in &best.values {
+        let (s, f) = k.split_once('.').expect("a config key");
+        table
+            .entry(s.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+            .as_table_mut()
+            .expect("section")
+            .insert(f.to_string(), toml::Value::Float(*v));
+    }
+    let o = study.optimize.as_ref().expect("optimize");
+    let terms = o.objective.terms(study.kind())?;
+    let objective: Vec<String> = terms
+        .iter()
+        .map(|(s, m, w)| format!("{w} x {s}.{m}"))
+        .collect();
+    let text = format!(
+        "# {} gains tuned by `fipm study run` (cross-entropy method, seed {}, {} candidates):\n\
+         # cost {} against {} at the defaults; cost = {} (a fall costs {}).\n{}",
+        best.mode.to_uppercase(),
+        o.seed,
+        o.budget,
+        round_significant(best.cost, 4),
+        round_significant(defaults_cost, 4),
+        objective.join(" + "),
+        optimize::FALL_COST,
+        toml::to_string(&table)?
+    );
+    write_text(dir, &format!("tuned-{}.toml", best.mode), &text)
+}
+
+/// Merges finished shard folders of one study into `out`: their run records, then the
+/// results assembled exactly as an unsharded run would.
+pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Done> {
+    if shards.is_empty() {
+        bail!("give the shard folders to merge");
+    }
+    let mut specs = Vec::new();
+    for d in shards {
+        let path = d.join(SPEC_FILE);
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("{} is not a study folder (no {SPEC_FILE})", d.display()))?;
+        let spec: SpecFile =
+            serde_json::from_str(&text).with_context(|| format!("corrupt {}", path.display()))?;
+        if !d.join("study.json").exists() {
+            bail!(
+                "{} is unfinished (no study.json); resume it with fipm study run first",
+                d.display()
+            );
+        }
+        specs.push(spec);
+    }
+    let first = &specs[0];
+    for (d, s) in shards.iter().zip(&specs) {
+        if s.digest != first.digest {
+            bail!(
+                "{} is a shard of another study than {} (digests {} and {})",
+                d.display(),
+                shards[0].display(),
+                s.digest,
+                first.digest
+            );
+        }
+        if s.shard.count != first.shard.count {
+            bail!(
+                "{} was cut into {} shards, {} into {}",
+                d.display(),
+                s.shard.count,
+                shards[0].display(),
+                first.shard.count
+            );
+        }
+    }
+    let mut have: Vec<u32> = specs.iter().map(|s| s.shard.index).collect();
+    have.sort();
+    let want: Vec<u32> = (1..=first.shard.count).collect();
+    if have != want {
+        bail!(
+            "the shards given are {:?} of {}: merge each of 1..{} exactly once",
+            have,
+            first.shard.count,
+            first.shard.count
+        );
+    }
+    let study = first.study.clone();
+    let spec = SpecFile {
+        digest: first.digest.clone(),
+        shard: Shard::ALL,
+        study: study.clone(),
+    };
+    crate::trace::in_out_dir(out, || {
+        claim(out, &spec)?;
+        let runs = out.join("runs");
+        std::fs::create_dir_all(&runs)?;
+        for d in shards {
+            for e in std::fs::read_dir(d.join("runs"))
+                .with_context(|| format!("cannot list {}/runs", d.display()))?
+            {
+                let e = e?;
+                let name = e.file_name();
+                if name.to_string_lossy().ends_with(".json") {
+                    std::fs::copy(e.path(), runs.join(&name))
+                        .with_context(|| format!("cannot copy {}", e.path().display()))?;
+                }
+            }
+        }
+        let ex = Executor::new(out, false, None, true)?;
+        assemble(&study, out, Shard::ALL, &ex, Instant::now())
+    })
+}

@@ -1,0 +1,429 @@
+//! The study file, as documented in README.md ("Studies"), and its checks.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use serde::{Deserialize, Serialize};
+
+use crate::config::Config;
+use crate::controller::Mode;
+use crate::experiment::scenario::ScenarioKind;
+
+/// A study file.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Study {
+    /// Any scenario of `fipm run`.
+    pub scenario: String,
+    /// Controller modes, each run separately.
+    #[serde(default = "both_modes")]
+    pub modes: Vec<String>,
+    /// Simulated duration of every run, s (default: each scenario's own).
+    #[serde(default)]
+    pub duration: Option<f64>,
+    /// `default`; `paper` is not implemented yet (the paper preset of issue 9).
+    #[serde(default = "default_preset")]
+    pub preset: String,
+    /// Desired-velocity profile (CSV t,v_d), relative to the working folder.
+    #[serde(default)]
+    pub profile: Option<PathBuf>,
+    /// Fixed overrides, as `--set`.
+    #[serde(default)]
+    pub set: BTreeMap<String, toml::Value>,
+    /// Every combination of these values.
+    #[serde(default)]
+    pub grid: BTreeMap<String, Vec<toml::Value>>,
+    /// Seeded samples.
+    #[serde(default)]
+    pub random: Option<Random>,
+    /// The largest value of one key that does not fall, per combination of the grid.
+    #[serde(default)]
+    pub search: Option<Search>,
+    /// Gains tuned per mode against an objective.
+    #[serde(default)]
+    pub optimize: Option<Optimize>,
+}
+
+fn both_modes() -> Vec<String> {
+    vec!["ipm".into(), "fipm".into()]
+}
+
+fn default_preset() -> String {
+    "default".into()
+}
+
+/// `[random]`.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Random {
+    /// Samples per mode (and per grid combination).
+    pub samples: u32,
+    /// Seed of the samples; run k's noise seed derives from it.
+    pub seed: u64,
+    /// Key -> distribution.
+    #[serde(flatten)]
+    pub axes: BTreeMap<String, Distribution>,
+}
+
+/// A sampled axis: uniform in [min, max], or normal.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum Distribution {
+    /// Uniform.
+    Uniform {
+        /// Lowest.
+        min: f64,
+        /// Highest.
+        max: f64,
+    },
+    /// Normal.
+    Normal {
+        /// Mean.
+        mean: f64,
+        /// Standard deviation.
+        sd: f64,
+    },
+}
+
+/// `[search]`.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Search {
+    /// The key searched.
+    pub key: String,
+    /// Lowest value.
+    pub lo: f64,
+    /// Highest value.
+    pub hi: f64,
+    /// Bisection ends when the bracket is this narrow.
+    pub tol: f64,
+    /// The value applied is `sign` x the searched one: -1 searches a negative direction (a
+    /// backward push) by its magnitude.
+    #[serde(default = "plus_one")]
+    pub sign: f64,
+}
+
+fn plus_one() -> f64 {
+    1.0
+}
+
+/// `[optimize]`.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Optimize {
+    /// Key -> [lo, hi].
+    pub keys: BTreeMap<String, [f64; 2]>,
+    /// A metric of the study's scenario, or `scenario.metric` -> weight over several.
+    pub objective: Objective,
+    /// Candidates evaluated per mode.
+    pub budget: u32,
+    /// Seed of the search.
+    pub seed: u64,
+}
+
+/// What an optimisation minimises.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum Objective {
+    /// One metric of the study's scenario.
+    Metric(String),
+    /// `scenario.metric` -> weight.
+    Weighted(BTreeMap<String, f64>),
+}
+
+impl Objective {
+    /// (scenario, metric, weight) terms.
+    pub fn terms(&self, scenario: ScenarioKind) -> Result<Vec<(ScenarioKind, String, f64)>> {
+        match self {
+            Objective::Metric(m) => Ok(vec![(scenario, m.clone(), 1.0)]),
+            Objective::Weighted(w) => w
+                .iter()
+                .map(|(k, &weight)| {
+                    let (s, m) = k.split_once('.').with_context(|| {
+                        format!("optimize.objective key {k:?}: write SCENARIO.METRIC, e.g. walk.velocity_error_rms")
+                    })?;
+                    let s: ScenarioKind = s
+                        .parse()
+                        .map_err(|e: String| anyhow::anyhow!("optimize.objective {k:?}: {e}"))?;
+                    if !weight.is_finite() {
+                        bail!("optimize.objective {k:?} = {weight}: give a finite weight");
+                    }
+                    Ok((s, m.to_string(), weight))
+                })
+                .collect(),
+        }
+    }
+}
+
+/// One shard of a study: runs (or cells) `i` with `i % count == index - 1`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// 1-based.
+    pub index: u32,
+    /// Number of shards.
+    pub count: u32,
+}
+
+impl Shard {
+    /// The whole study.
+    pub const ALL: Shard = Shard { index: 1, count: 1 };
+
+    /// Whether item `i` is this shard's.
+    pub fn owns(&self, i: usize) -> bool {
+        i % self.count as usize == (self.index - 1) as usize
+    }
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || format!("--shard {s}: expected K/N with 1 <= K <= N, e.g. 2/8");
+        let (k, n) = s.split_once('/').ok_or_else(bad)?;
+        let (index, count): (u32, u32) = (
+            k.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        if index == 0 || count == 0 || index > count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+}
+
+/// What the study does with its runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// Every grid combination (one run if there is no grid).
+    Grid,
+    /// Seeded samples (per grid combination).
+    Random,
+    /// Bisection per grid combination.
+    Search,
+    /// Tuning per mode.
+    Optimize,
+}
+
+impl Study {
+    /// Reads and checks `path`: every key by name, every axis on a known configuration key,
+    /// every value loadable, before anything runs.
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read study file {}", path.display()))?;
+        let value: toml::Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| anyhow::anyhow!("{}: {}", path.display(), e))?;
+        let study: Study = serde_path_to_error::deserialize(toml::Value::Table(value))
+            .map_err(|e| {
+                let key = e.path().to_string();
+                anyhow::anyhow!(
+                    "{}: {}{} (study keys: scenario, modes, duration, preset, profile, [set], [grid], [random], [search], [optimize]; see README.md, \"Studies\")",
+                    path.display(),
+                    if key == "." { String::new() } else { format!("{key}: ") },
+                    e.inner().message()
+                )
+            })?;
+        study.check().with_context(|| path.display().to_string())?;
+        Ok(study)
+    }
+
+    /// The scenario.
+    pub fn kind(&self) -> ScenarioKind {
+        self.scenario.parse().expect("checked")
+    }
+
+    /// The modes.
+    pub fn modes(&self) -> Vec<Mode> {
+        self.modes
+            .iter()
+            .map(|m| m.parse().expect("checked"))
+            .collect()
+    }
+
+    /// Which method.
+    pub fn method(&self) -> Method {
+        if self.optimize.is_some() {
+            Method::Optimize
+        } else if self.search.is_some() {
+            Method::Search
+        } else if self.random.is_some() {
+            Method::Random
+        } else {
+            Method::Grid
+        }
+    }
+
+    /// The fixed `--set` list: `set`, then the duration.
+    pub fn fixed_sets(&self) -> Vec<(String, String)> {
+        let mut v: Vec<(String, String)> = self
+            .set
+            .iter()
+            .map(|(k, v)| (k.clone(), v.to_string()))
+            .collect();
+        if let Some(d) = self.duration {
+            v.push(("sim.duration".into(), format!("{d}")));
+        }
+        v
+    }
+
+    fn check(&self) -> Result<()> {
+        let kind: ScenarioKind = self
+            .scenario
+            .parse()
+            .map_err(|e: String| anyhow::anyhow!("scenario: {e}"))?;
+        if self.modes.is_empty() {
+            bail!("modes is empty: give [\"ipm\"], [\"fipm\"] or both");
+        }
+        for m in &self.modes {
+            m.parse::<Mode>()
+                .map_err(|e| anyhow::anyhow!("modes: {e}"))?;
+        }
+        if kind == ScenarioKind::Stand && self.modes != ["fipm"] && self.modes != both_modes() {
+            bail!("scenario stand has no controller modes");
+        }
+        if self.preset != "default" {
+            bail!(
+                "preset = {:?}: only \"default\" exists yet (the paper preset is issue 9's)",
+                self.preset
+            );
+        }
+        if let Some(d) = self.duration
+            && !(d.is_finite() && d > 0.0)
+        {
+            bail!("duration = {d}: give a positive number of seconds");
+        }
+        let methods = [
+            self.random.is_some(),
+            self.search.is_some(),
+            self.optimize.is_some(),
+        ]
+        .iter()
+        .filter(|&&b| b)
+        .count();
+        if methods > 1 {
+            bail!("use one of [random], [search] and [optimize] per study");
+        }
+        if self.optimize.is_some() && !self.grid.is_empty() {
+            bail!("[optimize] tunes its own keys: drop the [grid]");
+        }
+        // Every key must be a configuration key with a loadable value; the config's own
+        // checks name the key.
+        let mut probe: Vec<String> = self
+            .fixed_sets()
+            .iter()
+            .map(|(k, v)| format!("{k}={v}"))
+            .collect();
+        Config::load(None, &probe).context("[set]")?;
+        for (k, values) in &self.grid {
+            if values.is_empty() {
+                bail!("[grid] {k:?} has no values: give at least one");
+            }
+            for v in values {
+                probe.push(format!("{k}={v}"));
+                Config::load(None, &probe).with_context(|| format!("[grid] {k:?}"))?;
+                probe.pop();
+            }
+        }
+        if let Some(r) = &self.random {
+            if r.samples == 0 {
+                bail!("[random] samples = 0: give at least 1");
+            }
+            if r.axes.is_empty() {
+                bail!("[random] has no axes: add KEY = {{ min = .., max = .. }}");
+            }
+            for (k, d) in &r.axes {
+                let (a, b) = match *d {
+                    Distribution::Uniform { min, max } => {
+                        if !(min.is_finite() && max.is_finite() && min <= max) {
+                            bail!("[random] {k:?}: min {min} must not exceed max {max}");
+                        }
+                        (min, max)
+                    }
+                    Distribution::Normal { mean, sd } => {
+                        if !(mean.is_finite() && sd.is_finite() && sd >= 0.0) {
+                            bail!("[random] {k:?}: sd {sd} must be >= 0");
+                        }
+                        (mean, mean)
+                    }
+                };
+                for v in [a, b] {
+                    probe.push(format!("{k}={v:?}"));
+                    Config::load(None, &probe).with_context(|| format!("[random] {k:?}"))?;
+                    probe.pop();
+                }
+            }
+        }
+        if let Some(s) = &self.search {
+            if !(s.lo.is_finite() && s.hi.is_finite() && s.lo < s.hi) {
+                bail!("[search] lo = {} must be below hi = {}", s.lo, s.hi);
+            }
+            if !(s.tol > 0.0 && s.tol < s.hi - s.lo) {
+                bail!(
+                    "[search] tol = {}: must be > 0 and below hi - lo = {}",
+                    s.tol,
+                    s.hi - s.lo
+                );
+            }
+            if s.sign != 1.0 && s.sign != -1.0 {
+                bail!("[search] sign = {}: give 1 or -1", s.sign);
+            }
+            if self.grid.contains_key(&s.key) || self.set.contains_key(&s.key) {
+                bail!("[search] key {:?} is also fixed by [set] or [grid]", s.key);
+            }
+            for v in [s.lo * s.sign, s.hi * s.sign] {
+                probe.push(format!("{}={v:?}", s.key));
+                Config::load(None, &probe).with_context(|| format!("[search] key {:?}", s.key))?;
+                probe.pop();
+            }
+        }
+        if let Some(o) = &self.optimize {
+            if o.budget == 0 {
+                bail!("[optimize] budget = 0: give the number of candidates per mode");
+            }
+            if o.keys.is_empty() {
+                bail!("[optimize] keys is empty");
+            }
+            for (k, [lo, hi]) in &o.keys {
+                if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                    bail!("[optimize] keys {k:?}: [{lo}, {hi}] must have lo < hi");
+                }
+                for v in [lo, hi] {
+                    probe.push(format!("{k}={v:?}"));
+                    Config::load(None, &probe).with_context(|| format!("[optimize] keys {k:?}"))?;
+                    probe.pop();
+                }
+            }
+            let terms = o.objective.terms(kind)?;
+            if terms.is_empty() {
+                bail!("[optimize] objective has no terms");
+            }
+            for (s, m, _) in &terms {
+                if !s.walks() {
+                    bail!("[optimize] objective {s}.{m}: tuning needs a walking scenario");
+                }
+                if !crate::study::exec::METRIC_NAMES.contains(&m.as_str()) {
+                    bail!(
+                        "[optimize] objective metric {m:?} is not a metric; known: {}",
+                        crate::study::exec::METRIC_NAMES.join(", ")
+                    );
+                }
+            }
+        }
+        if let Some(p) = &self.profile {
+            crate::profile::Profile::from_csv(p).context("profile")?;
+        }
+        Ok(())
+    }
+
+    /// A digest of everything that decides the results (not of the file's layout).
+    pub fn digest(&self) -> String {
+        let text = serde_json::to_string(self).expect("study serializes");
+        format!("{:016x}", fnv1a(text.as_bytes()))
+    }
+}
+
+/// FNV-1a, 64 bits: stable names for runs and studies across machines and versions.
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}

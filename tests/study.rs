@@ -1,0 +1,341 @@
+//! `fipm study`: the same bytes whatever the threads and the shards, resumable, envelopes
+//! that bracket the fall, tuning that repeats itself, bad input refused before any run.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const BIN: &str = env!("CARGO_BIN_EXE_fipm");
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("fipm-study-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn fipm(args: &[&str], cwd: &Path) -> (i32, String) {
+    let out = Command::new(BIN)
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn ok(args: &[&str], cwd: &Path) -> String {
+    let (code, err) = fipm(args, cwd);
+    assert_eq!(code, 0, "fipm {args:?}: {err}");
+    err
+}
+
+const GRID: &str = r#"
+scenario = "push"
+modes = ["ipm", "fipm"]
+duration = 4
+[set]
+"push.time" = 2.0
+[grid]
+"push.force" = [100, 700]
+"walk.placement_kp" = [0.1, 0.2]
+"#;
+
+#[test]
+fn results_are_the_same_bytes_whatever_the_threads_and_the_shards() {
+    let d = scratch("shards");
+    std::fs::write(d.join("g.toml"), GRID).unwrap();
+    ok(
+        &["study", "run", "g.toml", "--out", "one", "--threads", "1"],
+        &d,
+    );
+    ok(
+        &["study", "run", "g.toml", "--out", "two", "--threads", "2"],
+        &d,
+    );
+    for k in 1..=3 {
+        ok(
+            &[
+                "study",
+                "run",
+                "g.toml",
+                "--out",
+                &format!("s{k}"),
+                "--shard",
+                &format!("{k}/3"),
+            ],
+            &d,
+        );
+    }
+    let err = ok(&["study", "merge", "s1", "s2", "s3", "--out", "merged"], &d);
+    assert!(err.contains("0 runs simulated, 8 reused"), "{err}");
+    let one = std::fs::read(d.join("one/results.csv")).unwrap();
+    assert_eq!(one, std::fs::read(d.join("two/results.csv")).unwrap());
+    assert_eq!(one, std::fs::read(d.join("merged/results.csv")).unwrap());
+    let text = String::from_utf8(one).unwrap();
+    // Header + 2 modes x 2 forces x 2 gains; every varied key under its own name.
+    assert_eq!(text.lines().count(), 9);
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    assert_eq!(
+        &header[..5],
+        [
+            "mode",
+            "push.force",
+            "walk.placement_kp",
+            "fell",
+            "fall_time"
+        ]
+    );
+    assert!(header.contains(&"excursion") && header.contains(&"velocity_error_rms"));
+    // The IPM falls at 700 N (fipm sweep push measured it falling at 600 N), the FIPM not.
+    let fell: Vec<(&str, &str, &str)> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[0], f[1], f[3])
+        })
+        .collect();
+    assert!(fell.contains(&("ipm", "700", "1")), "{text}");
+    assert!(
+        fell.iter().filter(|r| r.0 == "fipm").all(|r| r.2 == "0"),
+        "{text}"
+    );
+    std::fs::remove_dir_all(d).unwrap();
+}
+
+#[test]
+fn a_killed_study_resumes_without_redoing_or_losing_a_finished_run() {
+    let d = scratch("resume");
+    let study = GRID.replace("[100, 700]", "[100, 200, 300, 400, 500, 600, 700]");
+    std::fs::write(d.join("g.toml"), &study).unwrap();
+    ok(&["study", "run", "g.toml", "--out", "whole"], &d);
+    // Kill a second copy once its first runs are recorded.
+    let mut child = Command::new(BIN)
+        .args(["study", "run", "g.toml", "--out", "cut", "--threads", "1"])
+        .current_dir(&d)
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let runs = d.join("cut/runs");
+    let start = std::time::Instant::now();
+    loop {
+        let n = std::fs::read_dir(&runs).map_or(0, |r| {
+            r.filter(|e| {
+                e.as_ref()
+                    .unwrap()
+                    .file_name()
+                    .to_string_lossy()
+                    .ends_with(".json")
+            })
+            .count()
+        });
+        if n >= 3 || start.elapsed().as_secs() > 60 {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(!d.join("cut/results.csv").exists(), "killed before the end");
+    // Finished records only: a write cut by the kill is a hidden .partial file.
+    let recorded = std::fs::read_dir(&runs)
+        .unwrap()
+        .filter(|e| {
+            let n = e
+                .as_ref()
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .into_owned();
+            n.ends_with(".json") && !n.starts_with('.')
+        })
+        .count();
+    let err = ok(&["study", "run", "g.toml", "--out", "cut"], &d);
+    assert!(err.contains("resuming"), "{err}");
+    assert!(
+        err.contains(&format!(
+            "{} runs simulated, {recorded} reused",
+            28 - recorded
+        )),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read(d.join("whole/results.csv")).unwrap(),
+        std::fs::read(d.join("cut/results.csv")).unwrap()
+    );
+    std::fs::remove_dir_all(d).unwrap();
+}
+
+#[test]
+fn a_search_brackets_the_fall_within_its_tolerance() {
+    let d = scratch("search");
+    std::fs::write(
+        d.join("s.toml"),
+        r#"
+scenario = "push"
+modes = ["ipm"]
+duration = 4
+[set]
+"push.time" = 2.0
+[search]
+key = "push.force"
+lo = 0
+hi = 1500
+tol = 25
+"#,
+    )
+    .unwrap();
+    ok(&["study", "run", "s.toml", "--out", "s"], &d);
+    let text = std::fs::read_to_string(d.join("s/results.csv")).unwrap();
+    let row: Vec<&str> = text.lines().nth(1).unwrap().split(',').collect();
+    let (limit, bracket): (f64, f64) = (row[3].parse().unwrap(), row[4].parse().unwrap());
+    assert!(bracket > limit && bracket - limit <= 25.0, "{text}");
+    // Observed with plain runs, not read back from the study's records.
+    let fell = |force: f64| {
+        ok(
+            &[
+                "run",
+                "push",
+                "--mode",
+                "ipm",
+                "--out",
+                &format!("f{force}"),
+                "--duration",
+                "4",
+                "--set",
+                "push.time=2.0",
+                "--set",
+                &format!("push.force={force}"),
+            ],
+            &d,
+        )
+        .contains(" fell at ")
+    };
+    assert!(!fell(limit), "the IPM fell at its limit {limit} N");
+    assert!(fell(bracket), "the IPM survived its bracket {bracket} N");
+    std::fs::remove_dir_all(d).unwrap();
+}
+
+#[test]
+fn tuning_repeats_itself_and_writes_a_config_that_loads() {
+    let d = scratch("optimize");
+    std::fs::write(
+        d.join("o.toml"),
+        r#"
+scenario = "push"
+modes = ["fipm"]
+duration = 4
+[optimize]
+keys = { "walk.placement_kp" = [0.0, 0.4] }
+objective = "excursion"
+budget = 10
+seed = 3
+"#,
+    )
+    .unwrap();
+    ok(
+        &["study", "run", "o.toml", "--out", "a", "--threads", "1"],
+        &d,
+    );
+    ok(
+        &["study", "run", "o.toml", "--out", "b", "--threads", "2"],
+        &d,
+    );
+    let a = std::fs::read_to_string(d.join("a/results.csv")).unwrap();
+    assert_eq!(a, std::fs::read_to_string(d.join("b/results.csv")).unwrap());
+    assert_eq!(a.lines().count(), 11);
+    // The tuned file is a configuration, and its value is the best row's.
+    let tuned = std::fs::read_to_string(d.join("a/tuned-fipm.toml")).unwrap();
+    let cfg = fipm::config::Config::load(Some(&d.join("a/tuned-fipm.toml")), &[]).unwrap();
+    let best = a
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .min_by(|x, y| {
+            x[4].parse::<f64>()
+                .unwrap()
+                .total_cmp(&y[4].parse().unwrap())
+        })
+        .unwrap();
+    assert_eq!(
+        cfg.walk.placement_kp,
+        best[3].parse::<f64>().unwrap(),
+        "{tuned}"
+    );
+    // Candidate 0 is the default gain.
+    assert!(
+        a.lines().nth(1).unwrap().starts_with("fipm,0,0,0.1,"),
+        "{a}"
+    );
+    std::fs::remove_dir_all(d).unwrap();
+}
+
+#[test]
+fn bad_studies_are_refused_before_any_run_and_leave_nothing() {
+    let d = scratch("bad");
+    let cases: &[(&str, &str, &str)] = &[
+        (
+            "unknown key",
+            "scenario = \"push\"\ngird = 1\n",
+            "unknown field `gird`",
+        ),
+        (
+            "unknown config key",
+            "scenario = \"push\"\n[grid]\n\"push.forse\" = [1, 2]\n",
+            "push.forse",
+        ),
+        (
+            "empty grid",
+            "scenario = \"push\"\n[grid]\n\"push.force\" = []\n",
+            "has no values",
+        ),
+        (
+            "lo >= hi",
+            "scenario = \"push\"\n[search]\nkey = \"push.force\"\nlo = 10\nhi = 5\ntol = 1\n",
+            "lo = 10 must be below hi = 5",
+        ),
+        ("bad scenario", "scenario = \"fly\"\n", "unknown scenario"),
+    ];
+    for (what, text, want) in cases {
+        std::fs::write(d.join("x.toml"), text).unwrap();
+        let (code, err) = fipm(&["study", "run", "x.toml", "--out", "out"], &d);
+        assert_eq!(code, 1, "{what}");
+        assert!(err.contains(want), "{what}: {err}");
+        assert!(!d.join("out").exists(), "{what}: left an output folder");
+    }
+    std::fs::write(d.join("g.toml"), GRID).unwrap();
+    for shard in ["0/2", "3/2", "2", "a/b"] {
+        let (code, err) = fipm(
+            &["study", "run", "g.toml", "--out", "out", "--shard", shard],
+            &d,
+        );
+        assert_eq!(code, 2, "{shard}: {err}");
+        assert!(err.contains("expected K/N"), "{err}");
+    }
+    // Shards of two different studies do not merge.
+    ok(
+        &["study", "run", "g.toml", "--out", "a1", "--shard", "1/2"],
+        &d,
+    );
+    std::fs::write(
+        d.join("h.toml"),
+        GRID.replace("duration = 4", "duration = 3"),
+    )
+    .unwrap();
+    ok(
+        &["study", "run", "h.toml", "--out", "b2", "--shard", "2/2"],
+        &d,
+    );
+    let (code, err) = fipm(&["study", "merge", "a1", "b2", "--out", "m"], &d);
+    assert_eq!(code, 1);
+    assert!(err.contains("another study"), "{err}");
+    assert!(!d.join("m").exists());
+    // A shard missing.
+    let (code, err) = fipm(&["study", "merge", "a1", "--out", "m"], &d);
+    assert_eq!(code, 1);
+    assert!(err.contains("exactly once"), "{err}");
+    assert!(!d.join("m").exists());
+    std::fs::remove_dir_all(d).unwrap();
+}
