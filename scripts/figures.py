@@ -52,7 +52,7 @@ def save(fig, out_dir, name):
         fig.savefig(tmp, dpi=130, metadata={"Date": None} if ext == "svg" else {"Software": None})
         os.replace(tmp, final)
     plt.close(fig)
-    print(f"figures: {name}.svg/.png")
+    print(f"figures: {name}.svg/.png", file=sys.stderr)
 
 
 def iso_curves(ax, levels, z0, xlim, label=True, **style):

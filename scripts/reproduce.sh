@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job: set-up, build, run every scenario in both modes into results/, film the
-# dumbbell run, regenerate figures/ (Figures 6, 7, 12, 13, 14, 15) and the IPM/FIPM table.
+# dumbbell run, run the shipped studies, regenerate figures/ (Figures 6, 7, 12-18), the
+# IPM/FIPM table and the studies' tables (results/comparison.md, results/studies.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -35,7 +36,21 @@ $fipm render results/dumbbell-fipm --out results/dumbbell-fipm-stills --stills 1
 # Gain comparison between IPM and FIPM (parallel; same bytes whatever the thread count).
 $fipm sweep dumbbell --out results/sweep-placement-kp --param walk.placement_kp --values 0.05,0.1,0.2,0.3 > results/sweep-placement-kp.txt
 $fipm sweep walk --out results/sweep-ankle-dt --param walk.ankle_dt --values 0.15,0.2,0.3,0.4 --modes fipm > results/sweep-ankle-dt.txt
+# Studies (studies/*.toml, README "Studies"): each mode tuned on its own, the push and
+# dumbbell envelopes, Monte Carlo robustness. The tuned gains are shipped as config files.
+for s in tune-ipm tune-fipm envelope-push-forward envelope-push-backward envelope-dumbbell montecarlo-walk; do
+  $fipm study run "studies/$s.toml" --out "results/studies/$s"
+done
+for mode in ipm fipm; do
+  cp "results/studies/tune-$mode/tuned-$mode.toml" "studies/tuned-$mode.toml"
+  tuned=(--mode "$mode" --config "studies/tuned-$mode.toml")
+  $fipm run walk "${tuned[@]}" --out "results/tuned-walk-$mode"
+  $fipm run step "${tuned[@]}" --out "results/tuned-step-$mode" --duration 20
+  $fipm run dumbbell "${tuned[@]}" --out "results/tuned-dumbbell-$mode"
+  $fipm run push "${tuned[@]}" --out "results/tuned-push-fwd-$mode" --duration 8
+done
 # Debian's python3 and python3-matplotlib (scripts/setup.sh), whatever python3 is on PATH.
 /usr/bin/python3 scripts/figures.py results figures
+/usr/bin/python3 scripts/studies.py results figures > results/studies.md
 /usr/bin/python3 scripts/compare.py results > results/comparison.md
-cat results/comparison.md
+cat results/comparison.md results/studies.md

@@ -5,11 +5,16 @@
 #   python3-matplotlib                the figures, run by Debian's /usr/bin/python3 (not pip:
 #                                     Debian's python3 refuses pip installs, PEP 668)
 #   ffmpeg, libegl1, libegl-mesa0     `fipm render`: headless EGL (Mesa) and the encoder
+# and with --test (scripts/test.sh) also what only the tests need:
+#   slurm-wlm, munge                  tests/slurm.rs runs a study on a one-node Slurm
 # Idempotent and quiet when everything is there. Needs root for apt-get: run as root, or
 # with password-less sudo; it never asks for a password, it says what to run instead.
 set -euo pipefail
 
 packages=(libmujoco-dev libmujoco-samples libclang-dev python3-matplotlib ffmpeg libegl1 libegl-mesa0)
+if [ "${1:-}" = "--test" ]; then
+  packages+=(slurm-wlm munge)
+fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

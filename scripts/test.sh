@@ -3,5 +3,5 @@
 # tens of seconds).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/setup.sh
+scripts/setup.sh --test
 cargo test --release --all-targets "$@"

@@ -638,6 +638,38 @@ impl Config {
         Ok(cfg)
     }
 
+    /// The keys a TOML configuration file sets, as `--set` pairs (dotted key, TOML value),
+    /// checked: a study names its runs by these, whatever file they came from.
+    pub fn file_sets(path: &Path) -> Result<Vec<(String, String)>, ConfigError> {
+        Config::load(Some(path), &[])?;
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+            path: path.display().to_string(),
+            source,
+        })?;
+        let table: toml::Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| ConfigError::Parse {
+                origin: path.display().to_string(),
+                message: e.message().to_string(),
+            })?;
+        fn walk(t: &toml::Table, prefix: &str, out: &mut Vec<(String, String)>) {
+            for (k, v) in t {
+                let key = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                match v {
+                    toml::Value::Table(sub) => walk(sub, &key, out),
+                    v => out.push((key, v.to_string())),
+                }
+            }
+        }
+        let mut out = Vec::new();
+        walk(&table, "", &mut out);
+        Ok(out)
+    }
+
     /// Every key with its default and meaning, in file order.
     pub fn keys() -> Vec<KeyDoc> {
         let defaults = toml::Table::try_from(Config::default()).expect("defaults serialize");

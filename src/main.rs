@@ -10,8 +10,9 @@ use clap::{Parser, Subcommand};
 use fipm::config::Config;
 use fipm::controller::Mode;
 use fipm::experiment::scenario::{self, ScenarioKind};
-use fipm::experiment::{bench, figure7, figure7_mujoco, info, models, render, sweep};
+use fipm::experiment::{bench, figure7, figure7_mujoco, info, models, render};
 use fipm::robot::RobotParams;
+use fipm::study::sweep;
 use fipm::trace;
 
 /// Co-simulation of the FIPM hydraulic biped in MuJoCo 2.2.2.
@@ -441,26 +442,22 @@ struct SweepArgs<'a> {
 }
 
 fn run_sweep(a: &SweepArgs, dir: &Path, common: &Common, out: &mut dyn Write) -> Result<()> {
-    let profile = a.scenario.profile(a.profile)?;
+    // Checked now, before any folder is made.
+    a.scenario.profile(a.profile)?;
     let path = models::resolve(common.model.as_deref(), a.scenario.model_file())?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(a.threads.unwrap_or(0))
         .build()
         .context("cannot start the worker threads")?;
-    // The scenario's default duration, then the user's --set list.
-    let sets: Vec<String> = duration_set(a.scenario.default_duration(&profile))
-        .into_iter()
-        .chain(common.sets.iter().cloned())
-        .collect();
     let spec = sweep::SweepSpec {
         kind: a.scenario,
         model: &path,
         config: common.config.as_deref(),
-        sets: &sets,
+        sets: &common.sets,
         key: a.param,
         values: a.values,
         modes: a.modes,
-        profile: &profile,
+        profile: a.profile,
     };
     let result = trace::in_out_dir(dir, || pool.install(|| sweep::run(&spec, dir)))?;
     for r in &result.rows {

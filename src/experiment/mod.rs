@@ -10,7 +10,7 @@
 //! - [`figure7`], [`figure7_mujoco`]: the phase-plane experiment on the reduced model and on
 //!   the whole robot;
 //! - [`render`]: replays a run folder through MuJoCo's renderer into a video or stills;
-//! - [`sweep`], [`bench`], [`info`]: the batch, benchmark and model-report commands.
+//! - [`bench`], [`info`]: the benchmark and model-report commands.
 
 pub mod bench;
 pub mod disturbance;
@@ -23,4 +23,3 @@ pub mod perturb;
 pub mod render;
 pub mod runner;
 pub mod scenario;
-pub mod sweep;

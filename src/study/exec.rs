@@ -102,10 +102,22 @@ struct Record {
     outcome: Outcome,
 }
 
+/// Where runs write their per-tick files.
+#[derive(Debug, Clone)]
+pub enum Traces {
+    /// Nowhere: a study's cost is the physics.
+    None,
+    /// `DIR/traces/<id>/`.
+    ById,
+    /// A folder per run id, given (`fipm sweep`'s `MODE-KEY-VALUE`).
+    Named(std::collections::HashMap<String, PathBuf>),
+}
+
 /// Runs keys against a study folder's records.
 pub struct Executor {
     runs: PathBuf,
-    traces: Option<PathBuf>,
+    traces: Traces,
+    dir: PathBuf,
     model: Option<PathBuf>,
     /// Merging: every run must already be recorded.
     cache_only: bool,
@@ -126,14 +138,15 @@ pub struct Counts {
 }
 
 impl Executor {
-    /// Records under `dir/runs`; per-tick traces under `dir/traces/<id>/` if `traces`.
-    pub fn new(dir: &Path, traces: bool, model: Option<&Path>, cache_only: bool) -> Result<Self> {
+    /// Records under `dir/runs`; per-tick files as `traces` says.
+    pub fn new(dir: &Path, traces: Traces, model: Option<&Path>, cache_only: bool) -> Result<Self> {
         let runs = dir.join("runs");
         std::fs::create_dir_all(&runs)
             .with_context(|| format!("cannot create {}", runs.display()))?;
         Ok(Executor {
             runs,
-            traces: traces.then(|| dir.join("traces")),
+            traces,
+            dir: dir.to_path_buf(),
             model: model.map(Path::to_path_buf),
             cache_only,
             progress: Progress::new(),
@@ -206,7 +219,11 @@ impl Executor {
         let cfg = Config::load(None, &sets)?;
         let path = models::resolve(self.model.as_deref(), kind.model_file())?;
         let model = scenario::prepare_model(kind, &path, &cfg)?;
-        let out = self.traces.as_ref().map(|t| t.join(id));
+        let out = match &self.traces {
+            Traces::None => None,
+            Traces::ById => Some(self.dir.join("traces").join(id)),
+            Traces::Named(names) => names.get(id).map(|n| self.dir.join(n)),
+        };
         let mode: Mode = key.mode.parse().map_err(|e: String| anyhow::anyhow!(e))?;
         let summary = match kind {
             ScenarioKind::Stand => {

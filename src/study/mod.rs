@@ -5,7 +5,8 @@
 //! - [`plan`]: the runs a grid or seeded random study makes, and the cells of a search;
 //! - [`exec`]: runs executed once each, recorded under `DIR/runs/`, in parallel, with progress;
 //! - [`search`], [`optimize`]: the envelope by bisection, gains tuned per mode;
-//! - [`output`]: `results.csv` and `study.json` from the records; `fipm study merge`.
+//! - [`output`]: `results.csv` and `study.json` from the records; `fipm study merge`;
+//! - [`sweep`]: `fipm sweep`, a one-key study with per-run folders.
 //!
 //! Every run is identified by what it runs ([`exec::RunKey`]: scenario, mode, profile and
 //! the `--set` list), and its summary is recorded in `DIR/runs/<hash>.json` as soon as it
@@ -19,5 +20,6 @@ pub mod output;
 pub mod plan;
 pub mod search;
 pub mod spec;
+pub mod sweep;
 
 pub use spec::{Shard, Study};

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use crate::precision::round_significant;
 use crate::trace::{CsvFile, write_json, write_text};
 
-use super::exec::{Counts, Executor, Outcome};
+use super::exec::{Counts, Executor, Outcome, Traces};
 use super::optimize;
 use super::plan::{self, Point};
 use super::search;
@@ -83,6 +83,7 @@ pub fn run(
     };
     claim(dir, &spec)?;
     let start = Instant::now();
+    let traces = if traces { Traces::ById } else { Traces::None };
     let ex = Executor::new(dir, traces, model, false)?;
     let done = assemble(study, dir, shard, &ex, start);
     ex.finish();
@@ -170,7 +171,12 @@ fn assemble(
                         .collect();
                     let min = l.iter().copied().fold(f64::INFINITY, f64::min);
                     let max = l.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                    format!("{m} {} {min}..{max}", s.key)
+                    format!(
+                        "{m} {} {}..{}",
+                        s.key,
+                        round_significant(min, 4),
+                        round_significant(max, 4)
+                    )
                 })
                 .collect();
             (n, format!("{n} cells; limits {}", limits.join(", ")))
@@ -432,7 +438,7 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Done> {
                 }
             }
         }
-        let ex = Executor::new(out, false, None, true)?;
+        let ex = Executor::new(out, Traces::None, None, true)?;
         assemble(&study, out, Shard::ALL, &ex, Instant::now())
     })
 }

@@ -1,21 +1,22 @@
-//! `fipm sweep`: one parameter over a list of values, in both modes, runs in parallel
-//! (headless batches for CI and gain comparisons between IPM and FIPM).
+//! `fipm sweep`: one parameter over a list of values, in each mode: a one-key study whose
+//! runs also write their per-tick files, each into `DIR/MODE-KEY-VALUE/`, and whose table is
+//! `DIR/sweep.csv`.
 //!
-//! Each run is independent and writes its own folder; the table is assembled in the order of
-//! the inputs, so the outputs are the same bytes whatever the number of threads.
+//! The runs go through the study executor, in parallel, and the table is assembled in the
+//! order of the inputs, so the outputs are the same bytes whatever the number of threads.
 
-use std::path::Path;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::config::Config;
 use crate::controller::Mode;
-use crate::profile::Profile;
-use crate::trace::{CsvFile, prepare_out_dir};
+use crate::experiment::scenario::ScenarioKind;
+use crate::trace::CsvFile;
 
-use super::scenario::{self, ScenarioKind};
+use super::exec::{Executor, RunKey, Traces};
 
 /// One row of `sweep.csv`.
 #[derive(Debug, Serialize)]
@@ -65,8 +66,8 @@ pub struct SweepSpec<'a> {
     pub values: &'a [String],
     /// Modes.
     pub modes: &'a [Mode],
-    /// Desired velocity.
-    pub profile: &'a Profile,
+    /// Desired-velocity profile file, if not the scenario's.
+    pub profile: Option<&'a Path>,
 }
 
 /// A run's folder name: `MODE-KEY-VALUE`, with characters other than letters, digits, `.`,
@@ -112,47 +113,72 @@ pub fn run(spec: &SweepSpec, out: &Path) -> Result<SweepResult> {
     if values.is_empty() {
         bail!("--values is empty: give a comma-separated list, e.g. --values 0.1,0.2");
     }
-    // Check every configuration before running any.
+    // The configuration file's keys become part of each run's name, then the --set list,
+    // then the swept value; every configuration is checked before any run.
+    let mut fixed: Vec<(String, String)> = match file {
+        Some(f) => Config::file_sets(f)?,
+        None => Vec::new(),
+    };
+    for s in sets {
+        let (k, v) = s
+            .split_once('=')
+            .with_context(|| format!("--set {s}: expected KEY=VALUE"))?;
+        fixed.push((k.trim().to_string(), v.trim().to_string()));
+    }
     let mut jobs = Vec::new();
+    let mut names = HashMap::new();
     for &mode in modes {
         for value in values {
-            let mut s = sets.to_vec();
-            s.push(format!("{key}={value}"));
-            let cfg = Config::load(file, &s)?;
-            jobs.push((mode, value.clone(), cfg));
+            let mut s = fixed.clone();
+            s.push((key.to_string(), value.clone()));
+            let list: Vec<String> = s.iter().map(|(k, v)| format!("{k}={v}")).collect();
+            Config::load(None, &list)?;
+            let run = RunKey {
+                scenario: kind,
+                mode: mode.label().to_string(),
+                profile: profile.map(Path::to_path_buf),
+                sets: s,
+            };
+            let folder = run_folder(mode.label(), key, value);
+            names.insert(run.id(), PathBuf::from(&folder));
+            jobs.push((mode, value.clone(), folder, run));
         }
     }
-    prepare_out_dir(out)?;
-    let rows: Vec<Result<SweepRow>> = jobs
-        .par_iter()
-        .map(|(mode, value, cfg)| {
-            let run = run_folder(mode.label(), key, value);
-            let model = scenario::prepare_model(kind, model_path, cfg)?;
-            let o = scenario::run_walk(&model, cfg, kind, *mode, profile.clone(), &out.join(&run))
-                .with_context(|| format!("run {run}"))?;
-            let s = o;
-            let m = &s.metrics;
-            let rec = s.disturbance.recovery();
-            Ok(SweepRow {
-                mode: mode.label(),
-                key: key.to_string(),
-                value: value.clone(),
-                run,
-                fell: s.fell as u8,
-                fall_time: s.fall_time.unwrap_or(f64::NAN),
-                height_error_p99: m.height_error_p99,
-                pitch_error_max_abs: m.pitch_error_max_abs,
-                velocity_error_rms: m.velocity_error_rms,
-                displacement_error_max: m.displacement_error_max,
-                excursion: rec.map_or(f64::NAN, |r| r.excursion),
-                back_within_5cm_after: rec
-                    .and_then(|r| r.back_within_5cm_after)
-                    .unwrap_or(f64::NAN),
-                steps: m.steps,
-            })
+    crate::trace::prepare_out_dir(out)?;
+    let ex = Executor::new(out, Traces::Named(names), Some(model_path), false)?;
+    ex.expect(jobs.len());
+    let keys: Vec<RunKey> = jobs.iter().map(|j| j.3.clone()).collect();
+    let outcomes = ex.run_all(&keys);
+    ex.finish();
+    // The records were the executor's bookkeeping; a sweep's outputs are its folders.
+    let _ = std::fs::remove_dir_all(out.join("runs"));
+    let outcomes = outcomes?;
+    let nan = |v: Option<f64>| v.unwrap_or(f64::NAN);
+    let rows: Vec<SweepRow> = jobs
+        .into_iter()
+        .zip(&outcomes)
+        .map(|((mode, value, run, _), o)| SweepRow {
+            mode: mode.label(),
+            key: key.to_string(),
+            value,
+            run,
+            fell: o.fell as u8,
+            fall_time: nan(o.fall_time),
+            height_error_p99: nan(o.metric("height_error_p99")),
+            pitch_error_max_abs: nan(o.metric("pitch_error_max_abs")),
+            velocity_error_rms: nan(o.metric("velocity_error_rms")),
+            displacement_error_max: nan(o.metric("displacement_error_max")),
+            excursion: nan(o.metric("excursion")),
+            back_within_5cm_after: nan(o.metric("back_within_5cm_after")),
+            steps: o.metric("steps").unwrap_or(0.0) as u64,
         })
         .collect();
-    let rows = rows.into_iter().collect::<Result<Vec<_>>>()?;
+    if let Some(o) = outcomes.iter().find(|o| o.error.is_some()) {
+        bail!(
+            "a sweep run failed: {}",
+            o.error.as_deref().unwrap_or_default()
+        );
+    }
     let mut csv = CsvFile::create(out, "sweep.csv")?;
     for r in &rows {
         csv.row(r)?;
