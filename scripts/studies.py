@@ -184,8 +184,27 @@ def montecarlo(results, out_dir):
         axes[0].bar(i, 100 * p, color=COLORS[m])
         axes[0].errorbar(i, 100 * p, yerr=[[100 * (p - lo)], [100 * (hi - p)]], color="k", capsize=4)
         for ax, (key, label) in zip(axes[1:], MC_METRICS):
-            ax.hist([float(r[key]) for r in ok if r[key]], bins=25, alpha=0.6, color=COLORS[m], label=m.upper())
+            # The same bins for both modes, over both modes' range.
+            every = [float(r[key]) for r in rs if r[key] and r["fell"] == "0" and not r["error"]]
+            lo_, hi_ = min(every), max(every)
+            edges = [lo_ + (hi_ - lo_) * k / 30 for k in range(31)]
+            ax.hist([float(r[key]) for r in ok if r[key]], bins=edges, alpha=0.6, color=COLORS[m], label=m.upper())
             ax.set_xlabel(label, fontsize=8)
+    print()
+    # Which perturbation matters: the fall rate of each mode in the lower and upper half of
+    # each sampled axis (samples are paired, so both modes see the same halves).
+    axes_sampled = [k for k in d if k not in ("mode", "sample", "fell", "fall_time", "error", "noise.seed") and "." in k]
+    print("Falls by half of each sampled range (below / above its median), per mode:\n")
+    print("| axis | " + " | ".join(f"{m.upper()} falls, low half | {m.upper()} falls, high half" for m in MODES) + " |")
+    print("|---|" + "---|---|" * len(MODES))
+    for key in axes_sampled:
+        cells = []
+        for m in MODES:
+            mine = sorted((float(r[key]), r["fell"] == "1" or bool(r["error"])) for r in rs if r["mode"] == m)
+            half = len(mine) // 2
+            lo, hi = mine[:half], mine[half:]
+            cells += [f"{sum(f for _, f in lo)}/{len(lo)}", f"{sum(f for _, f in hi)}/{len(hi)}"]
+        print(f"| `{key}` | " + " | ".join(cells) + " |")
     print()
     axes[0].set_xticks(range(len(MODES)), [m.upper() for m in MODES])
     axes[0].set_ylabel("success rate (%), 95 % interval")

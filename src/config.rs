@@ -428,6 +428,8 @@ pub struct ModelErrorConfig {
     pub leakage_scale: f64,
     /// Sliding friction of the floor (and stones), times the scenario's, 1.
     pub friction_scale: f64,
+    /// Length of each foot's sole (heel and toe about the ankle), times the nominal, 1.
+    pub foot_length_scale: f64,
 }
 
 impl Default for ModelErrorConfig {
@@ -438,6 +440,7 @@ impl Default for ModelErrorConfig {
             valve_timeconst_scale: 1.0,
             leakage_scale: 1.0,
             friction_scale: 1.0,
+            foot_length_scale: 1.0,
         }
     }
 }
@@ -814,6 +817,7 @@ impl Config {
         ] {
             within(k, v, 0.1, 10.0)?;
         }
+        within("model.foot_length_scale", me.foot_length_scale, 0.5, 2.0)?;
         let n = &self.noise;
         for (k, v, hi) in [
             ("noise.imu_angle", n.imu_angle, 0.2),

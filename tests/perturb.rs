@@ -19,6 +19,7 @@ fn model_error_edits_the_simulated_model_and_not_the_believed_one() {
         valve_timeconst_scale: 2.0,
         leakage_scale: 0.5,
         friction_scale: 0.7,
+        foot_length_scale: 1.0,
     };
     let physics = perturb::physics_model(&nominal, &err).unwrap().unwrap();
     let trunk = nominal
@@ -81,6 +82,40 @@ fn model_error_edits_the_simulated_model_and_not_the_believed_one() {
             .unwrap()
             .is_none()
     );
+}
+
+#[test]
+fn a_longer_foot_is_longer_for_the_contacts_the_touch_sensor_and_the_broad_phase() {
+    let nominal = Model::from_xml(common::model_path("biped.xml")).unwrap();
+    let err = ModelErrorConfig {
+        foot_length_scale: 1.5,
+        ..ModelErrorConfig::default()
+    };
+    let physics = perturb::physics_model(&nominal, &err).unwrap().unwrap();
+    let geom = nominal
+        .index_of(nominal.id::<kind::Geom>("foot_R").unwrap())
+        .unwrap();
+    let site = |name: &str| {
+        nominal
+            .index_of(nominal.id::<kind::Site>(name).unwrap())
+            .unwrap()
+    };
+    assert!((physics.geom_size()[3 * geom] - 1.5 * nominal.geom_size()[3 * geom]).abs() < 1e-12);
+    let size = &physics.geom_size()[3 * geom..3 * geom + 3];
+    let r = size.iter().map(|x| x * x).sum::<f64>().sqrt();
+    assert!((physics.geom_rbound()[geom] - r).abs() < 1e-12);
+    assert!(physics.geom_rbound()[geom] > nominal.geom_rbound()[geom]);
+    for name in ["heel_R", "toe_R"] {
+        let s = site(name);
+        assert!(
+            (physics.site_pos()[3 * s] - 1.5 * nominal.site_pos()[3 * s]).abs() < 1e-12,
+            "{name}"
+        );
+    }
+    // The controller still believes the nominal foot.
+    let believed = RobotParams::from_model(&nominal).unwrap();
+    let seen = RobotParams::from_model(&physics).unwrap();
+    assert!((seen.toe - 1.5 * believed.toe).abs() < 1e-12);
 }
 
 /// Records what it is shown; commands nothing, so the physics cannot depend on the noise.

@@ -39,6 +39,17 @@ pub fn physics_model(believed: &Model, error: &ModelErrorConfig) -> Result<Optio
             .iter()
             .all(|&a| m.name_of(ObjKind::Actuator, a).is_some())
     );
+    // Each foot: its box (half-length and centre along x), the touch sensor's zone, and the
+    // heel and toe sites, all scaled about the ankle.
+    let feet: Vec<(usize, [usize; 2], usize)> = Side::BOTH
+        .iter()
+        .map(|s| {
+            let l = &ids.legs[s.index()];
+            let sole =
+                m.index_of(m.id::<crate::mujoco::kind::Site>(&format!("sole_{}", s.suffix()))?)?;
+            Ok((l.foot_geom.index(), [l.heel.index(), l.toe.index()], sole))
+        })
+        .collect::<Result<_>>()?;
     let ndyn = mujoco_rs_sys::mjNDYN as usize;
     let nbias = mujoco_rs_sys::mjNBIAS as usize;
     m.edit(|e| {
@@ -59,6 +70,19 @@ pub fn physics_model(believed: &Model, error: &ModelErrorConfig) -> Result<Optio
         }
         for &g in &world_geoms {
             e.geom_friction_mut()[3 * g] *= error.friction_scale;
+        }
+        let k = error.foot_length_scale;
+        for &(g, ends, sole) in &feet {
+            e.geom_size_mut()[3 * g] *= k;
+            e.geom_pos_mut()[3 * g] *= k;
+            let size = &e.geom_size()[3 * g..3 * g + 3];
+            let r = size.iter().map(|x| x * x).sum::<f64>().sqrt();
+            // The broad phase culls by this radius, which mj_setConst does not recompute.
+            e.geom_rbound_mut()[g] = r;
+            for s in ends {
+                e.site_pos_mut()[3 * s] *= k;
+            }
+            e.site_size_mut()[3 * sole] *= k;
         }
     });
     Ok(Some(m))

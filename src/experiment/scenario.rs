@@ -22,7 +22,7 @@ use super::perturb;
 use super::runner::{Actors, NoProbe, Observer, RunSpec, Summary, run_loop};
 
 /// Scenarios `fipm run` knows.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ScenarioKind {
     /// Stand on both feet with joint servos.
@@ -143,6 +143,18 @@ pub fn load_model(path: &Path, cfg: &Config) -> Result<Model> {
 /// Loads the model a scenario runs on: the dumbbell sized as configured, the snow's ground,
 /// the stones laid on the floor of `path`.
 pub fn prepare_model(kind: ScenarioKind, path: &Path, cfg: &Config) -> Result<Model> {
+    let mut model = load_scene(kind, path, cfg)?;
+    configure(kind, &mut model, cfg)?;
+    Ok(model)
+}
+
+/// The compiled scene of `kind` before [`configure`]: the model file, or for `stones` a
+/// scene of that file and the configured stones. It depends on the configuration only
+/// through `cfg.stones` (and `cfg.sim.timestep`, which [`configure`] sets again), so a batch
+/// can compile it once and [`Model::duplicate`] it for every run: MuJoCo 2.2.2's
+/// `mj_loadXML` leaks about 26 KB per call (heaptrack), which a study's thousands of loads
+/// would pile up.
+pub fn load_scene(kind: ScenarioKind, path: &Path, cfg: &Config) -> Result<Model> {
     match kind {
         ScenarioKind::Stones => {
             let dir = std::env::temp_dir();
@@ -153,17 +165,18 @@ pub fn prepare_model(kind: ScenarioKind, path: &Path, cfg: &Config) -> Result<Mo
             let _ = std::fs::remove_file(&scene);
             model
         }
-        ScenarioKind::Snow => {
-            let mut model = load_model(path, cfg)?;
-            super::disturbance::set_ground(&mut model, &cfg.snow)?;
-            Ok(model)
-        }
-        ScenarioKind::Dumbbell => {
-            let mut model = load_model(path, cfg)?;
-            Dumbbell::configure(&mut model, &cfg.dumbbell)?;
-            Ok(model)
-        }
         _ => load_model(path, cfg),
+    }
+}
+
+/// Sets what the configuration says on a compiled scene: timestep, the snow's ground, the
+/// dumbbell's size.
+pub fn configure(kind: ScenarioKind, model: &mut Model, cfg: &Config) -> Result<()> {
+    model.set_timestep(cfg.sim.timestep);
+    match kind {
+        ScenarioKind::Snow => super::disturbance::set_ground(model, &cfg.snow),
+        ScenarioKind::Dumbbell => Dumbbell::configure(model, &cfg.dumbbell),
+        _ => Ok(()),
     }
 }
 

@@ -475,6 +475,10 @@ impl Model {
         site_pos: f64 = nsite * 3;
         /// Geom friction (sliding, torsional, rolling).
         geom_friction: f64 = ngeom * 3;
+        /// Geom sizes (box: half-lengths), m.
+        geom_size: f64 = ngeom * 3;
+        /// Geom bounding-sphere radii, m.
+        geom_rbound: f64 = ngeom * 1;
         /// Actuator transmission gear (moment arm for a joint transmission, m).
         actuator_gear: f64 = nu * 6;
         /// Actuator gain parameters (cylinder: area, m^2, first).
@@ -530,6 +534,14 @@ impl ModelEdit<'_> {
         geom_friction_mut => geom_friction: f64 = ngeom * 3;
         /// Geom contact solver reference (timeconst, dampratio) (mutable).
         geom_solref_mut => geom_solref: f64 = ngeom * sys::mjNREF;
+        /// Geom sizes (box: half-lengths), m (mutable).
+        geom_size_mut => geom_size: f64 = ngeom * 3;
+        /// Geom bounding-sphere radii, m (mutable: MuJoCo derives them at compile time only).
+        geom_rbound_mut => geom_rbound: f64 = ngeom * 1;
+        /// Geom positions in their body's frame, m (mutable).
+        geom_pos_mut => geom_pos: f64 = ngeom * 3;
+        /// Site sizes, m (mutable).
+        site_size_mut => site_size: f64 = nsite * 3;
         /// Actuator dynamics parameters (cylinder: time constant, s, first) (mutable).
         actuator_dynprm_mut => actuator_dynprm: f64 = nu * sys::mjNDYN;
         /// Actuator bias parameters (cylinder: bias0, bias1, bias2) (mutable).

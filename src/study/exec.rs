@@ -1,10 +1,11 @@
 //! Runs executed once each: a run is named by what it runs, recorded when it ends, and never
 //! run again for the same study folder.
 
+use std::collections::HashMap;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
@@ -15,6 +16,7 @@ use crate::config::Config;
 use crate::controller::Mode;
 use crate::experiment::models;
 use crate::experiment::scenario::{self, ScenarioKind};
+use crate::mujoco::Model;
 use crate::trace::write_json;
 
 use super::spec::fnv1a;
@@ -122,6 +124,8 @@ pub struct Executor {
     /// Merging: every run must already be recorded.
     cache_only: bool,
     progress: Progress,
+    /// Compiled scenes, by (scenario, model file, stones): loaded once, duplicated per run.
+    scenes: Mutex<HashMap<(ScenarioKind, PathBuf, String), Arc<Model>>>,
 }
 
 /// How the executor went.
@@ -150,6 +154,7 @@ impl Executor {
             model: model.map(Path::to_path_buf),
             cache_only,
             progress: Progress::new(),
+            scenes: Mutex::new(HashMap::new()),
         })
     }
 
@@ -168,21 +173,43 @@ impl Executor {
         keys.par_iter().map(|k| self.run(k)).collect()
     }
 
+    /// Makes sure every key of `keys` has a record, in parallel, keeping no outcome in
+    /// memory: a study of any size then reads them back one at a time.
+    pub fn record_all<K: Fn(usize) -> RunKey + Sync>(&self, n: usize, key: K) -> Result<()> {
+        (0..n)
+            .into_par_iter()
+            .try_for_each(|i| self.run(&key(i)).map(drop))
+    }
+
+    /// A recorded run's outcome, if there is a record (an error if it is not this run's).
+    fn recorded(&self, key: &RunKey, id: &str) -> Result<Option<Outcome>> {
+        let path = self.runs.join(format!("{id}.json"));
+        let Ok(text) = std::fs::read_to_string(&path) else {
+            return Ok(None);
+        };
+        let rec: Record = serde_json::from_str(&text)
+            .with_context(|| format!("corrupt run record {}", path.display()))?;
+        if rec.key != *key {
+            bail!(
+                "run record {} belongs to another run (digest collision); remove it",
+                path.display()
+            );
+        }
+        Ok(Some(rec.outcome))
+    }
+
+    /// The outcome of a run recorded earlier in this command, without counting it.
+    pub fn reread(&self, key: &RunKey) -> Result<Outcome> {
+        self.recorded(key, &key.id())?
+            .with_context(|| format!("run {} has no record", key.id()))
+    }
+
     /// The outcome of one run: its record, or a simulation recorded now.
     pub fn run(&self, key: &RunKey) -> Result<Outcome> {
         let id = key.id();
-        let path = self.runs.join(format!("{id}.json"));
-        if let Ok(text) = std::fs::read_to_string(&path) {
-            let rec: Record = serde_json::from_str(&text)
-                .with_context(|| format!("corrupt run record {}", path.display()))?;
-            if rec.key != *key {
-                bail!(
-                    "run record {} belongs to another run (digest collision); remove it",
-                    path.display()
-                );
-            }
+        if let Some(o) = self.recorded(key, &id)? {
             self.progress.done(false, true);
-            return Ok(rec.outcome);
+            return Ok(o);
         }
         if self.cache_only {
             bail!(
@@ -218,7 +245,8 @@ impl Executor {
         sets.extend(key.sets.iter().map(|(k, v)| format!("{k}={v}")));
         let cfg = Config::load(None, &sets)?;
         let path = models::resolve(self.model.as_deref(), kind.model_file())?;
-        let model = scenario::prepare_model(kind, &path, &cfg)?;
+        let mut model = self.scene(kind, &path, &cfg)?.duplicate();
+        scenario::configure(kind, &mut model, &cfg)?;
         let out = match &self.traces {
             Traces::None => None,
             Traces::ById => Some(self.dir.join("traces").join(id)),
@@ -253,6 +281,28 @@ impl Executor {
             }),
             Err(e) => Err(e),
         }
+    }
+
+    /// The compiled scene for a run, compiled on first use.
+    fn scene(&self, kind: ScenarioKind, path: &Path, cfg: &Config) -> Result<Arc<Model>> {
+        let stones = if kind == ScenarioKind::Stones {
+            serde_json::to_string(&cfg.stones)?
+        } else {
+            String::new()
+        };
+        let key = (kind, path.to_path_buf(), stones);
+        if let Some(m) = self.scenes.lock().expect("scene lock").get(&key) {
+            return Ok(m.clone());
+        }
+        // Compiled outside the lock; two threads may both compile a new scene once.
+        let m = Arc::new(scenario::load_scene(kind, path, cfg)?);
+        Ok(self
+            .scenes
+            .lock()
+            .expect("scene lock")
+            .entry(key)
+            .or_insert(m)
+            .clone())
     }
 
     /// Ends the progress display.

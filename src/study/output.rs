@@ -144,10 +144,8 @@ fn assemble(
                 .map(|(_, p)| p)
                 .collect();
             ex.expect(points.len());
-            let keys: Vec<_> = points.iter().map(|p| p.key(study, &[])).collect();
-            let outcomes = ex.run_all(&keys)?;
-            let fell = outcomes.iter().filter(|o| o.fell).count();
-            let n = write_runs(dir, study, &points, &outcomes)?;
+            ex.record_all(points.len(), |i| points[i].key(study, &[]))?;
+            let (n, fell) = write_runs(dir, study, &points, ex)?;
             (n, format!("{n} runs, {fell} fell"))
         }
         Method::Search => {
@@ -227,17 +225,17 @@ fn cell(v: Option<f64>) -> String {
 }
 
 /// Metric columns: every metric any outcome has, in order of first appearance.
-fn metric_columns<'a>(outcomes: impl Iterator<Item = &'a Outcome>) -> Vec<String> {
+fn metric_columns(outcomes: impl Iterator<Item = Result<Outcome>>) -> Result<Vec<String>> {
     let mut seen = BTreeSet::new();
     let mut cols = Vec::new();
     for o in outcomes {
-        for (k, _) in &o.metrics {
+        for (k, _) in o?.metrics {
             if seen.insert(k.clone()) {
-                cols.push(k.clone());
+                cols.push(k);
             }
         }
     }
-    cols
+    Ok(cols)
 }
 
 fn axis_names(points: &[Point]) -> Vec<String> {
@@ -247,9 +245,17 @@ fn axis_names(points: &[Point]) -> Vec<String> {
         .unwrap_or_default()
 }
 
-fn write_runs(dir: &Path, study: &Study, points: &[Point], outcomes: &[Outcome]) -> Result<usize> {
+/// results.csv of a grid or random study, streamed from the records (two passes: the
+/// metric columns, then the rows), so memory does not grow with the number of runs.
+fn write_runs(
+    dir: &Path,
+    study: &Study,
+    points: &[Point],
+    ex: &Executor,
+) -> Result<(usize, usize)> {
+    let outcome = |p: &Point| ex.reread(&p.key(study, &[]));
     let axes = axis_names(points);
-    let metrics = metric_columns(outcomes.iter());
+    let metrics = metric_columns(points.iter().map(outcome))?;
     let random = study.random.is_some();
     let mut csv = CsvFile::create(dir, "results.csv")?;
     let mut header = vec!["mode".to_string()];
@@ -260,7 +266,10 @@ fn write_runs(dir: &Path, study: &Study, points: &[Point], outcomes: &[Outcome])
     header.extend(["fell", "fall_time", "error"].map(String::from));
     header.extend(metrics.iter().cloned());
     csv.record(&header)?;
-    for (p, o) in points.iter().zip(outcomes) {
+    let mut fell = 0;
+    for p in points {
+        let o = outcome(p)?;
+        fell += o.fell as usize;
         let mut row = vec![p.mode.clone()];
         if random {
             row.push(p.sample.map_or(String::new(), |s| s.to_string()));
@@ -273,7 +282,7 @@ fn write_runs(dir: &Path, study: &Study, points: &[Point], outcomes: &[Outcome])
         csv.record(&row)?;
     }
     csv.commit()?;
-    Ok(points.len())
+    Ok((points.len(), fell))
 }
 
 fn write_cells(dir: &Path, study: &Study, cells: &[search::Cell]) -> Result<usize> {
