@@ -33,6 +33,9 @@ done
 # 2 s after the release at dumbbell.release_time = 1.5 s).
 $fipm render results/dumbbell-fipm --out results/dumbbell-fipm.mp4
 $fipm render results/dumbbell-fipm --out results/dumbbell-fipm-stills --stills 1.5:3.5:8 --width 320 --height 480
+# What each departure from the paper buys (README, "Departures from the paper").
+$fipm ablation --out results/ablation
+cp results/ablation/ablation.md results/ablation.md
 # Gain comparison between IPM and FIPM (parallel; same bytes whatever the thread count).
 $fipm sweep dumbbell --out results/sweep-placement-kp --param walk.placement_kp --values 0.05,0.1,0.2,0.3 > results/sweep-placement-kp.txt
 $fipm sweep walk --out results/sweep-ankle-dt --param walk.ankle_dt --values 0.15,0.2,0.3,0.4 --modes fipm > results/sweep-ankle-dt.txt

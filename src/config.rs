@@ -123,6 +123,13 @@ pub struct WalkConfig {
     pub accel_feedforward: bool,
     /// Neutral point of eq. 24: "mirror" (the paper's x_st) or "orbit".
     pub placement_neutral: Neutral,
+    /// The pendulum point: "robot_com" (the whole robot's COM from the joint angles and the
+    /// link masses) or "trunk_com" (the paper's eq. 31: the trunk COM, legs massless).
+    pub pendulum_point: PendulumPoint,
+    /// Swing foot lift and descent (eq. 25): "clock" (up for half the step period, then
+    /// down) or "phase" (the paper's: up while the body moves toward the support, down
+    /// while it moves away).
+    pub swing_timing: SwingTiming,
     /// Step frequency (eq. 25), Hz.
     pub step_frequency: f64,
     /// Swing foot lift height z_sw0 (eq. 25), m.
@@ -170,6 +177,8 @@ impl Default for WalkConfig {
             position_gain: 0.5,
             placement_limit: 0.2,
             placement_neutral: Neutral::Orbit,
+            pendulum_point: PendulumPoint::RobotCom,
+            swing_timing: SwingTiming::Clock,
             accel_feedforward: false,
             step_frequency: 2.5,
             lift_height: 0.04,
@@ -199,6 +208,134 @@ pub enum Neutral {
     /// The placement that lands on the orbit of the desired velocity, E = v_d |v_d| / 2
     /// (eq. 28): the mirror point in steady walking, the capture point at v_d = 0.
     Orbit,
+}
+
+/// The pendulum point of the walking controller's laws.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum PendulumPoint {
+    /// The whole robot's COM (the legs carry a quarter of the mass).
+    RobotCom,
+    /// The trunk COM of eq. 31, as the paper's massless-leg model has it.
+    TrunkCom,
+}
+
+/// When the swing foot rises and falls.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum SwingTiming {
+    /// Up for half a step period, then down until touchdown.
+    Clock,
+    /// Eq. 25: up while the body moves toward the stance ankle, down while it moves away.
+    Phase,
+}
+
+/// A named setting: a set of keys with the values that restore the paper.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, JsonSchema, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Preset {
+    /// Our defaults, every departure from the paper on.
+    #[default]
+    Default,
+    /// Every departure off: the paper's laws as published ([`DEPARTURES`]).
+    Paper,
+}
+
+impl std::str::FromStr for Preset {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "default" => Ok(Preset::Default),
+            "paper" => Ok(Preset::Paper),
+            _ => Err(format!("unknown preset {s:?}, expected default or paper")),
+        }
+    }
+}
+
+/// One departure of our controller from the paper, and the settings that undo it.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Departure {
+    /// Short name, used in tables and file names.
+    pub name: &'static str,
+    /// What it is and why.
+    pub what: &'static str,
+    /// The keys and the values (TOML) that switch it off.
+    pub paper: &'static [(&'static str, &'static str)],
+}
+
+/// Every departure from the paper the walking controller makes; the `paper` preset switches
+/// all of them off.
+pub const DEPARTURES: &[Departure] = &[
+    Departure {
+        name: "robot_com",
+        what: "pendulum point = whole-robot COM, not the trunk COM of eq. 31 (the legs carry 25 % of the mass)",
+        paper: &[("walk.pendulum_point", "\"trunk_com\"")],
+    },
+    Departure {
+        name: "orbit_neutral",
+        what: "eq. 24's neutral point lands on the orbit of v_d, not the mirror point x_st",
+        paper: &[("walk.placement_neutral", "\"mirror\"")],
+    },
+    Departure {
+        name: "position_feedback",
+        what: "displacement error fed into eq. 22's velocity target",
+        paper: &[("walk.position_gain", "0.0")],
+    },
+    Departure {
+        name: "foot_levelling",
+        what: "levelling torque on both feet (eq. 36 has none on the swing ankle)",
+        paper: &[("walk.foot_level_kp", "0.0"), ("walk.foot_level_kd", "0.0")],
+    },
+    Departure {
+        name: "clock_swing",
+        what: "swing foot up for half a period then down, not eq. 25's phase-triggered lift and descent",
+        paper: &[("walk.swing_timing", "\"phase\"")],
+    },
+];
+
+impl Preset {
+    /// Its name in files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Preset::Default => "default",
+            Preset::Paper => "paper",
+        }
+    }
+
+    /// The `--set` pairs of this preset.
+    pub fn sets(self) -> Vec<String> {
+        match self {
+            Preset::Default => Vec::new(),
+            Preset::Paper => DEPARTURES
+                .iter()
+                .flat_map(|d| d.paper.iter().map(|(k, v)| format!("{k}={v}")))
+                .collect(),
+        }
+    }
+}
+
+/// Whether each departure of [`DEPARTURES`] is on in `cfg` (some key differs from the
+/// paper's value), by name, in order.
+pub fn departures_on(cfg: &Config) -> Vec<(&'static str, bool)> {
+    let have = toml::Table::try_from(cfg).expect("config serializes");
+    DEPARTURES
+        .iter()
+        .map(|d| {
+            let on = d.paper.iter().any(|(key, paper)| {
+                let (s, k) = key.split_once('.').expect("dotted");
+                let want = parse_value(paper).expect("a TOML value");
+                let got = &have[s][k];
+                match (
+                    got.as_float(),
+                    want.as_float().or(want.as_integer().map(|i| i as f64)),
+                ) {
+                    (Some(a), Some(b)) => a != b,
+                    _ => *got != want,
+                }
+            });
+            (d.name, on)
+        })
+        .collect()
 }
 
 /// Benchmark settings.
@@ -430,6 +567,9 @@ pub struct ModelErrorConfig {
     pub friction_scale: f64,
     /// Length of each foot's sole (heel and toe about the ankle), times the nominal, 1.
     pub foot_length_scale: f64,
+    /// The ankles' passive damping (their cylinders' leakage and the joints' damping), times
+    /// the nominal, 1 (0: a truly limp point-foot ankle for a fair IPM).
+    pub ankle_passive_scale: f64,
 }
 
 impl Default for ModelErrorConfig {
@@ -441,6 +581,7 @@ impl Default for ModelErrorConfig {
             leakage_scale: 1.0,
             friction_scale: 1.0,
             foot_length_scale: 1.0,
+            ankle_passive_scale: 1.0,
         }
     }
 }
@@ -507,6 +648,9 @@ impl NoiseConfig {
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct Config {
+    /// The preset the configuration started from: "default", or "paper" (every departure
+    /// from the paper off, before the file's other keys and --set).
+    pub preset: Preset,
     /// Simulation.
     pub sim: SimConfig,
     /// `stand` controller.
@@ -538,6 +682,7 @@ pub struct Config {
 impl Default for Config {
     fn default() -> Self {
         Config {
+            preset: Preset::Default,
             sim: SimConfig::default(),
             stand: StandConfig::default(),
             walk: WalkConfig::default(),
@@ -587,54 +732,40 @@ impl Config {
     /// Defaults, then `file`, then each `KEY=VALUE` in order; then validation.
     pub fn load(file: Option<&Path>, sets: &[String]) -> Result<Self, ConfigError> {
         let mut table = toml::Table::try_from(Config::default()).expect("defaults serialize");
-        if let Some(path) = file {
-            let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
-                path: path.display().to_string(),
-                source,
+        let overlay = match file {
+            Some(path) => Some((read_table(path)?, path.display().to_string())),
+            None => None,
+        };
+        // The preset comes first, whether a --set or the file names it, so that the file's
+        // and the command line's own keys override it.
+        let named = sets
+            .iter()
+            .rev()
+            .find_map(|s| s.trim().strip_prefix("preset="))
+            .map(|v| (v.trim().trim_matches('"').to_string(), "--set preset"))
+            .or_else(|| {
+                overlay.as_ref().and_then(|(t, _)| {
+                    t.get("preset")
+                        .and_then(|v| v.as_str())
+                        .map(|v| (v.to_string(), "the configuration file's preset"))
+                })
+            });
+        if let Some((name, origin)) = named {
+            let preset: Preset = name.parse().map_err(|message| ConfigError::Parse {
+                origin: origin.into(),
+                message,
             })?;
-            let origin = path.display().to_string();
-            let overlay: toml::Table =
-                text.parse()
-                    .map_err(|e: toml::de::Error| ConfigError::Parse {
-                        origin: match e.span() {
-                            Some(span) => {
-                                let before = &text[..span.start.min(text.len())];
-                                let line = before.matches('\n').count() + 1;
-                                let column =
-                                    before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
-                                format!("{origin}, line {line}, column {column}")
-                            }
-                            None => origin.clone(),
-                        },
-                        message: e.message().to_string(),
-                    })?;
+            for set in preset.sets() {
+                apply_set(&mut table, &set, &format!("preset {name}"))?;
+            }
+            table.insert("preset".into(), toml::Value::String(name));
+        }
+        if let Some((overlay, origin)) = overlay {
             merge(&mut table, overlay, "", &origin)?;
             typed(&table, &origin)?;
         }
         for set in sets {
-            let origin = format!("--set {set}");
-            let (key, value) = set.split_once('=').ok_or_else(|| ConfigError::Parse {
-                origin: origin.clone(),
-                message: "expected KEY=VALUE, e.g. sim.duration=5".into(),
-            })?;
-            let value: toml::Value =
-                parse_value(value.trim()).map_err(|message| ConfigError::Parse {
-                    origin: origin.clone(),
-                    message,
-                })?;
-            let mut overlay = toml::Table::new();
-            let parts: Vec<&str> = key.trim().split('.').collect();
-            let mut cur = &mut overlay;
-            for p in &parts[..parts.len() - 1] {
-                cur = cur
-                    .entry(p.to_string())
-                    .or_insert_with(|| toml::Value::Table(toml::Table::new()))
-                    .as_table_mut()
-                    .expect("fresh table");
-            }
-            cur.insert(parts[parts.len() - 1].to_string(), value);
-            merge(&mut table, overlay, "", &origin)?;
-            typed(&table, &origin)?;
+            apply_set(&mut table, set, &format!("--set {set}"))?;
         }
         let cfg = typed(&table, "configuration")?;
         cfg.validate()?;
@@ -684,8 +815,17 @@ impl Config {
             let def = sub["$ref"]
                 .as_str()
                 .and_then(|r| r.strip_prefix("#/$defs/"))
-                .expect("sections are structs");
-            let values = defaults[section].as_table().expect("section table");
+                .expect("sections and top-level keys are named types");
+            let Some(values) = defaults[section].as_table() else {
+                // A top-level key (the preset), not a section.
+                keys.push(KeyDoc {
+                    key: section.clone(),
+                    section_doc: String::new(),
+                    default: defaults[section].clone(),
+                    doc: doc_line(&sub["description"]),
+                });
+                continue;
+            };
             for (key, field) in defs[def]["properties"].as_object().expect("fields") {
                 keys.push(KeyDoc {
                     key: format!("{section}.{key}"),
@@ -705,7 +845,10 @@ impl Config {
         let mut text = String::new();
         let mut section = String::new();
         for k in Config::keys() {
-            let (s, key) = k.key.split_once('.').expect("dotted");
+            let Some((s, key)) = k.key.split_once('.') else {
+                text.push_str(&format!("# {}\n{} = {}\n\n", k.doc, k.key, values[&k.key]));
+                continue;
+            };
             if s != section {
                 if !section.is_empty() {
                     text.push('\n');
@@ -818,6 +961,12 @@ impl Config {
             within(k, v, 0.1, 10.0)?;
         }
         within("model.foot_length_scale", me.foot_length_scale, 0.5, 2.0)?;
+        within(
+            "model.ankle_passive_scale",
+            me.ankle_passive_scale,
+            0.0,
+            10.0,
+        )?;
         let n = &self.noise;
         for (k, v, hi) in [
             ("noise.imu_angle", n.imu_angle, 0.2),
@@ -897,6 +1046,54 @@ fn merge(
             }
         }
     }
+    Ok(())
+}
+
+/// A TOML file as a table, a syntax error with its line and column.
+fn read_table(path: &Path) -> Result<toml::Table, ConfigError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+        path: path.display().to_string(),
+        source,
+    })?;
+    let origin = path.display().to_string();
+    text.parse()
+        .map_err(|e: toml::de::Error| ConfigError::Parse {
+            origin: match e.span() {
+                Some(span) => {
+                    let before = &text[..span.start.min(text.len())];
+                    let line = before.matches('\n').count() + 1;
+                    let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+                    format!("{origin}, line {line}, column {column}")
+                }
+                None => origin,
+            },
+            message: e.message().to_string(),
+        })
+}
+
+/// Applies one `KEY=VALUE` to the table, checked against it.
+fn apply_set(table: &mut toml::Table, set: &str, origin: &str) -> Result<(), ConfigError> {
+    let (key, value) = set.split_once('=').ok_or_else(|| ConfigError::Parse {
+        origin: origin.into(),
+        message: "expected KEY=VALUE, e.g. sim.duration=5".into(),
+    })?;
+    let value: toml::Value = parse_value(value.trim()).map_err(|message| ConfigError::Parse {
+        origin: origin.into(),
+        message,
+    })?;
+    let mut overlay = toml::Table::new();
+    let parts: Vec<&str> = key.trim().split('.').collect();
+    let mut cur = &mut overlay;
+    for p in &parts[..parts.len() - 1] {
+        cur = cur
+            .entry(p.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+            .as_table_mut()
+            .expect("fresh table");
+    }
+    cur.insert(parts[parts.len() - 1].to_string(), value);
+    merge(table, overlay, "", origin)?;
+    typed(table, origin)?;
     Ok(())
 }
 

@@ -40,6 +40,21 @@ struct Common {
     /// Override one parameter, e.g. --set sim.duration=5 (repeatable, applied after --config).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     sets: Vec<String>,
+    /// Start from a preset: default, or paper (every departure from the paper off; README,
+    /// "Departures from the paper"), before --config and --set.
+    #[arg(long)]
+    preset: Option<fipm::config::Preset>,
+}
+
+impl Common {
+    /// The --set list with the preset first.
+    fn all_sets(&self) -> Vec<String> {
+        self.preset
+            .map(|p| format!("preset={}", p.name()))
+            .into_iter()
+            .chain(self.sets.iter().cloned())
+            .collect()
+    }
 }
 
 #[derive(Subcommand)]
@@ -118,6 +133,17 @@ enum Command {
     Study {
         #[command(subcommand)]
         command: StudyCommand,
+    },
+    /// What each departure from the paper buys: walk, step, dumbbell and push in both modes
+    /// with every departure on, each one off alone, and the paper preset; writes
+    /// DIR/ablation.csv and DIR/ablation.md.
+    Ablation {
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Threads (default: all cores; results do not depend on it).
+        #[arg(long)]
+        threads: Option<usize>,
     },
     /// Every configuration key with its default, unit and meaning.
     Config {
@@ -271,6 +297,19 @@ fn dispatch(cli: Cli, out: &mut dyn Write) -> Result<()> {
             json,
         } => run_bench(scenario, &common, json, out),
         Command::Study { command } => run_study(command),
+        Command::Ablation { out: dir, threads } => {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads.unwrap_or(0))
+                .build()
+                .context("cannot start the worker threads")?;
+            let n = trace::in_out_dir(&dir, || pool.install(|| fipm::study::ablation::run(&dir)))?;
+            eprintln!(
+                "fipm: wrote {}: {n} runs, table in {}",
+                dir.display(),
+                dir.join("ablation.md").display()
+            );
+            Ok(())
+        }
         Command::Config { toml, config, sets } => {
             let cfg = Config::load(config.as_deref(), &sets)?;
             print_config(&cfg, toml, out)
@@ -293,7 +332,7 @@ fn dispatch(cli: Cli, out: &mut dyn Write) -> Result<()> {
 /// Defaults, `--config`, then `defaults` (the scenario's own, e.g. its duration), then the
 /// `--set` list: an explicit `--set` always wins.
 fn load_config(common: &Common, defaults: &[String]) -> Result<Config> {
-    let sets: Vec<String> = defaults.iter().chain(common.sets.iter()).cloned().collect();
+    let sets: Vec<String> = defaults.iter().cloned().chain(common.all_sets()).collect();
     Ok(Config::load(common.config.as_deref(), &sets)?)
 }
 
@@ -453,7 +492,7 @@ fn run_sweep(a: &SweepArgs, dir: &Path, common: &Common, out: &mut dyn Write) ->
         kind: a.scenario,
         model: &path,
         config: common.config.as_deref(),
-        sets: &common.sets,
+        sets: &common.all_sets(),
         key: a.param,
         values: a.values,
         modes: a.modes,
@@ -551,14 +590,11 @@ fn print_config(cfg: &Config, toml: bool, out: &mut dyn Write) -> Result<()> {
     }
     let values = ::toml::Table::try_from(cfg)?;
     for k in Config::keys() {
-        let (s, key) = k.key.split_once('.').expect("dotted");
-        writeln!(
-            out,
-            "{:32} {:>12}  {}",
-            k.key,
-            values[s][key].to_string(),
-            k.doc
-        )?;
+        let value = match k.key.split_once('.') {
+            Some((s, key)) => &values[s][key],
+            None => &values[&k.key],
+        };
+        writeln!(out, "{:32} {:>12}  {}", k.key, value.to_string(), k.doc)?;
     }
     Ok(())
 }

@@ -508,7 +508,11 @@ fn config_lists_every_key_and_its_toml_loads_back_to_the_same_run() {
     let (code, list, err) = fipm_full(&["config"], &cwd);
     assert_eq!(code, 0, "{err}");
     let defaults = toml::Table::try_from(fipm::config::Config::default()).unwrap();
-    let n_keys: usize = defaults.values().map(|s| s.as_table().unwrap().len()).sum();
+    // Sections' keys, and top-level keys (the preset) as one each.
+    let n_keys: usize = defaults
+        .values()
+        .map(|s| s.as_table().map_or(1, |t| t.len()))
+        .sum();
     assert_eq!(list.lines().count(), n_keys, "{list}");
     for line in list.lines() {
         // key, default, then a meaning of at least a few words.

@@ -66,26 +66,48 @@ fn dumbbell_pushes_the_fipm_back_and_it_returns() {
     // The ZMP of eq. 9 on the controller's data, the quantity of the paper's Figure 14c,
     // within ±60 mm.
     assert!(s.metrics.zmp_cmd_min >= -0.06 && s.metrics.zmp_cmd_max <= 0.06);
-    // Two-foot position error: peaks at the impact, then small again.
-    let (st, fe) = (
-        floats(&dir, "steps.csv", "t"),
-        floats(&dir, "steps.csv", "foot_error"),
+    // Two-foot position error: at the impact larger than the ZMP's range (the paper: the
+    // swing foot takes greater action than the stance foot against a large disturbance),
+    // then near the ZMP's size again.
+    let (peak, late) = foot_error_peak_and_late(&dir, impact);
+    let zmp_limit = s.metrics.zmp_limits[1];
+    assert!(
+        peak > zmp_limit,
+        "peak two-foot error {peak} m, ZMP limit {zmp_limit} m"
     );
-    let peak = st
-        .iter()
-        .zip(&fe)
-        .filter(|(t, _)| **t > impact && **t < impact + 1.5)
-        .map(|(_, e)| e.abs())
-        .fold(0.0, f64::max);
-    let late = st
-        .iter()
-        .zip(&fe)
-        .filter(|(t, _)| **t > impact + 3.5)
-        .map(|(_, e)| e.abs())
-        .fold(0.0, f64::max);
-    assert!(peak > 0.05 && peak < 0.2, "peak two-foot error {peak}");
     assert!(late < 0.03, "late two-foot error {late}");
+    // Its size is the capture step of the velocity the impact gave: dv = impulse / mass,
+    // stepped out at x = dv / w with w = sqrt(g / z) for the pendulum height z the
+    // controller uses. (The paper's ~100 mm needs about twice our impulse: MuJoCo's contact
+    // is nearly inelastic, 14.0 N s from 10 kg at 1.49 m/s.)
+    let model = fipm::mujoco::Model::from_xml(common::model_path("dumbbell.xml")).unwrap();
+    let robot = fipm::robot::RobotParams::from_model(&model).unwrap();
+    let z = floats(&dir, "trace.csv", "z_st")[t.iter().position(|&u| u >= impact).unwrap()];
+    let predicted = impulse.abs() / robot.mass / (robot.g / z).sqrt();
+    assert!(
+        (peak / predicted - 1.0).abs() < 0.25,
+        "two-foot error {peak} m against the capture step {predicted} m"
+    );
     std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// The largest |two-foot error| within 1.5 s after the impact and after 3.5 s, m.
+fn foot_error_peak_and_late(dir: &std::path::Path, impact: f64) -> (f64, f64) {
+    let (st, fe) = (
+        floats(dir, "steps.csv", "t"),
+        floats(dir, "steps.csv", "foot_error"),
+    );
+    let largest = |keep: &dyn Fn(f64) -> bool| {
+        st.iter()
+            .zip(&fe)
+            .filter(|(t, _)| keep(**t))
+            .map(|(_, e)| e.abs())
+            .fold(0.0, f64::max)
+    };
+    (
+        largest(&|t| t > impact && t < impact + 1.5),
+        largest(&|t| t > impact + 3.5),
+    )
 }
 
 #[test]

@@ -20,6 +20,7 @@ fn model_error_edits_the_simulated_model_and_not_the_believed_one() {
         leakage_scale: 0.5,
         friction_scale: 0.7,
         foot_length_scale: 1.0,
+        ankle_passive_scale: 1.0,
     };
     let physics = perturb::physics_model(&nominal, &err).unwrap().unwrap();
     let trunk = nominal

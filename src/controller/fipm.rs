@@ -10,7 +10,7 @@
 //!
 //! Signs: see [`super::laws`].
 
-use crate::config::{Neutral, WalkConfig};
+use crate::config::{Neutral, PendulumPoint, SwingTiming, WalkConfig};
 use crate::kinematics::LegAngles;
 use crate::lipm::orbit_energy;
 use crate::profile::Profile;
@@ -55,6 +55,8 @@ pub struct Fipm {
     /// Integral of v_d: where the body should be, m.
     x_des: f64,
     last_x_sw_cmd: f64,
+    /// Swing foot height target under eq. 25's phase-triggered timing, m.
+    swing_z: f64,
     event: Option<StepEvent>,
     view: ControllerView,
 }
@@ -138,6 +140,7 @@ impl Fipm {
             ankle_x: 0.0,
             x_des: 0.0,
             last_x_sw_cmd: 0.0,
+            swing_z: 0.0,
             event: None,
             view: ControllerView::initial(Support::Single(Side::L)),
         }
@@ -178,16 +181,32 @@ impl Fipm {
         -self.cfg.foot_level_kp * angle - self.cfg.foot_level_kd * rate
     }
 
-    /// Swing foot height above the ground it left, m: up at the eq. 26 speed for half a
-    /// period, then down at the same speed until it touches (the target goes on below the
-    /// ground so that a late touchdown still comes).
+    /// Swing foot height above the ground it left, m: by the clock, up at the eq. 26 speed
+    /// for half a period, then down at the same speed until it touches (the target goes on
+    /// below the ground so that a late touchdown still comes); by eq. 25's phase, the height
+    /// [`Fipm::advance_swing`] integrates.
     fn swing_height(&self, tau: f64) -> f64 {
+        if self.cfg.swing_timing == SwingTiming::Phase {
+            return self.swing_z;
+        }
         let half = 0.5 * self.gains.period;
         let v = self.gains.lift_speed;
         match Phase::swing_stage(tau, self.gains.period) {
             SwingStage::Lift => (v * tau).min(self.cfg.lift_height),
             SwingStage::Lower => (self.cfg.lift_height - v * (tau - half)).max(-TOUCHDOWN_REACH),
         }
+    }
+
+    /// Eq. 25 as the paper words it: the swing foot rises at the eq. 26 speed while the body
+    /// moves toward the supporting point (x v < 0) until the lift height, and comes down at
+    /// that speed while the body moves away, until it touches.
+    fn advance_swing(&mut self, pend: &Pendulum) {
+        let dz = self.gains.lift_speed * CONTROL_PERIOD;
+        self.swing_z = if pend.x * pend.v < 0.0 {
+            (self.swing_z + dz).min(self.cfg.lift_height)
+        } else {
+            (self.swing_z - dz).max(-TOUCHDOWN_REACH)
+        };
     }
 
     /// The stance foot, the time its support began and where the swing foot lifted off
@@ -203,13 +222,19 @@ impl Fipm {
         }
     }
 
-    /// Whole-robot COM relative to the ankle of `side`, m: the pendulum point. The paper's
-    /// eq. 31 treats the legs as massless, but ours carry a quarter of the mass and ignoring
-    /// them biases every velocity law.
+    /// The pendulum point relative to the ankle of `side`, m: by default the whole robot's
+    /// COM. The paper's eq. 31 takes the trunk COM, treating the legs as massless, but ours
+    /// carry a quarter of the mass and ignoring them biases every velocity law
+    /// (`walk.pendulum_point = "trunk_com"` restores it).
     fn com(&self, side: Side, pitch: f64) -> (f64, f64) {
-        self.params
-            .mass_model
-            .com_from_ankle(side, pitch, &self.joints.q)
+        match self.cfg.pendulum_point {
+            PendulumPoint::RobotCom => {
+                self.params
+                    .mass_model
+                    .com_from_ankle(side, pitch, &self.joints.q)
+            }
+            PendulumPoint::TrunkCom => self.params.leg.forward(pitch, self.angles(side)),
+        }
     }
 
     /// Pitch and COM acceleration from the IMU.
@@ -269,6 +294,7 @@ impl Fipm {
                 vx_est: self.velocity.velocity(),
             });
             self.phase = self.phase.exchange(t, step_length);
+            self.swing_z = 0.0;
         }
     }
 
@@ -434,6 +460,9 @@ impl Controller for Fipm {
         };
 
         let st = self.stance_laws(&imu, &pend, a_des);
+        if self.cfg.swing_timing == SwingTiming::Phase {
+            self.advance_swing(&pend);
+        }
         let (x_sw_cmd, x_td) = self.placement(tau, &pend, st.zmp_cmd);
         self.last_x_sw_cmd = x_sw_cmd;
         let (swing_hip, swing_knee) =

@@ -42,6 +42,10 @@ pub struct Info {
     /// Height of the trunk's top (site `top`) above the trunk frame origin (the hip), m:
     /// for drawing the robot.
     pub trunk_top: f64,
+    /// Passive damping of each ankle, N m s/rad: its cylinder's leakage (the bias force's
+    /// velocity term, N per m/s, times the moment arm squared) plus the joint's damping.
+    /// The IPM's "limp" ankle is this damper, not a free pivot (`model.ankle_passive_scale`).
+    pub ankle_passive_damping: f64,
     /// The robot as the controller reads it.
     pub robot: RobotParams,
 }
@@ -69,6 +73,14 @@ pub fn gather(path: &Path) -> Result<Info> {
         standing_z0: z0,
         standing_com_height: standing,
         trunk_top: model.site_pos()[3 * model.index_of(model.id::<kind::Site>("top")?)? + 2],
+        ankle_passive_damping: {
+            let leg = &sim.ids().legs[0];
+            let a = leg.actuators[2].index();
+            let arm = model.actuator_gear()[6 * a];
+            let leakage = -model.actuator_biasprm()[mujoco_rs_sys::mjNBIAS as usize * a + 2];
+            let dof = model.jnt_dofadr()[leg.joints[2].index()] as usize;
+            leakage * arm * arm + model.dof_damping()[dof]
+        },
         robot: RobotParams::from_model(&model)?,
     })
 }
@@ -116,6 +128,11 @@ pub fn print(path: &Path, json: bool, out: &mut dyn Write) -> Result<()> {
         out,
         "foot: heel {:+.3} m, toe {:+.3} m from the ankle, height H {:.3} m",
         r.heel, r.toe, r.foot_height
+    )?;
+    writeln!(
+        out,
+        "ankle passive damping {:.2} N m s/rad (cylinder leakage x arm^2 + joint damping)",
+        i.ankle_passive_damping
     )?;
     for (k, c) in r.cylinders.iter().enumerate() {
         writeln!(

@@ -156,7 +156,16 @@ pub struct WalkMetrics {
     pub rest_after_stop: Option<f64>,
     /// Largest step-averaged |vx| over the last 2 s, m/s.
     pub final_speed: f64,
+    /// Share of single-support ticks whose measured stance CoP lies beyond +-60 mm of the
+    /// ankle (the sole reaches 65 mm): the foot rolling on its edge. The first 20 ms after
+    /// each support change (touchdown transients) are left out, 1.
+    pub cop_beyond_60mm: f64,
 }
+
+/// Edge of the CoP count of [`WalkMetrics::cop_beyond_60mm`], m.
+const COP_EDGE: f64 = 0.06;
+/// Ticks after a support change left out of that count.
+const COP_SETTLE_TICKS: u32 = 20;
 
 /// The metrics of the walking scenarios.
 pub struct WalkObserver {
@@ -174,6 +183,10 @@ pub struct WalkObserver {
     step_vd: f64,
     step_n: u64,
     vel_sq: f64,
+    support: Option<crate::controller::Support>,
+    since_change: u32,
+    cop_n: u64,
+    cop_out: u64,
     stop_time: Option<f64>,
     duration: f64,
     m: WalkMetrics,
@@ -204,6 +217,10 @@ impl WalkObserver {
             step_vd: 0.0,
             step_n: 0,
             vel_sq: 0.0,
+            support: None,
+            since_change: 0,
+            cop_n: 0,
+            cop_out: 0,
             stop_time: ends_at_rest.then(|| profile.last_change()),
             duration,
             m: WalkMetrics {
@@ -243,6 +260,19 @@ impl Observer for WalkObserver {
         if zmp.is_finite() {
             self.m.zmp_min = self.m.zmp_min.min(zmp);
             self.m.zmp_max = self.m.zmp_max.max(zmp);
+        }
+        self.since_change = if self.support == Some(v.support) {
+            self.since_change + 1
+        } else {
+            0
+        };
+        self.support = Some(v.support);
+        if matches!(v.support, crate::controller::Support::Single(_))
+            && self.since_change >= COP_SETTLE_TICKS
+            && zmp.is_finite()
+        {
+            self.cop_n += 1;
+            self.cop_out += (zmp.abs() > COP_EDGE) as u64;
         }
         if v.zmp_cmd.is_finite() {
             self.m.zmp_cmd_min = self.m.zmp_cmd_min.min(v.zmp_cmd);
@@ -288,6 +318,7 @@ impl Metrics for WalkObserver {
         self.m.height_error_p99 = self.height.quantile(0.99);
         self.m.pitch_error_rms = (self.pitch_sq / self.n.max(1) as f64).sqrt();
         self.m.velocity_error_rms = (self.vel_sq / self.m.steps.max(1) as f64).sqrt();
+        self.m.cop_beyond_60mm = self.cop_out as f64 / self.cop_n.max(1) as f64;
         self.m
     }
 }

@@ -50,6 +50,14 @@ pub fn physics_model(believed: &Model, error: &ModelErrorConfig) -> Result<Optio
             Ok((l.foot_geom.index(), [l.heel.index(), l.toe.index()], sole))
         })
         .collect::<Result<_>>()?;
+    let ankles: Vec<(usize, usize)> = Side::BOTH
+        .iter()
+        .map(|s| {
+            let l = &ids.legs[s.index()];
+            let dof = m.jnt_dofadr()[l.joints[2].index()] as usize;
+            (l.actuators[2].index(), dof)
+        })
+        .collect();
     let ndyn = mujoco_rs_sys::mjNDYN as usize;
     let nbias = mujoco_rs_sys::mjNBIAS as usize;
     m.edit(|e| {
@@ -70,6 +78,10 @@ pub fn physics_model(believed: &Model, error: &ModelErrorConfig) -> Result<Optio
         }
         for &g in &world_geoms {
             e.geom_friction_mut()[3 * g] *= error.friction_scale;
+        }
+        for &(a, dof) in &ankles {
+            e.actuator_biasprm_mut()[nbias * a + 2] *= error.ankle_passive_scale;
+            e.dof_damping_mut()[dof] *= error.ankle_passive_scale;
         }
         let k = error.foot_length_scale;
         for &(g, ends, sole) in &feet {

@@ -227,6 +227,10 @@ pub struct Summary<M> {
     pub scenario: ScenarioKind,
     /// Controller mode.
     pub mode: &'static str,
+    /// The configuration's preset (`default` or `paper`).
+    pub preset: crate::config::Preset,
+    /// Each departure from the paper, and whether this run had it on.
+    pub departures: Vec<Switch>,
     /// Requested duration, s.
     pub duration: f64,
     /// Whether the robot fell.
@@ -245,6 +249,15 @@ pub struct Summary<M> {
     pub metrics: M,
     /// What the disturbance did (dumbbell, pulse), or null.
     pub disturbance: DisturbanceReport,
+}
+
+/// One departure from the paper in a summary.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Switch {
+    /// Its name ([`crate::config::DEPARTURES`]).
+    pub name: &'static str,
+    /// On (our law) or off (the paper's).
+    pub on: bool,
 }
 
 /// Why a state counts as a fall, if it does.
@@ -417,6 +430,11 @@ pub fn run_loop<M: Metrics>(
     let summary = Summary {
         scenario,
         mode,
+        preset: cfg.preset,
+        departures: crate::config::departures_on(cfg)
+            .into_iter()
+            .map(|(name, on)| Switch { name, on })
+            .collect(),
         duration: cfg.sim.duration,
         fell: fell.is_some(),
         fall_time: fell.as_ref().map(|f| f.0),

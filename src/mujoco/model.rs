@@ -467,6 +467,8 @@ impl Model {
         jnt_range: f64 = njnt * 2;
         /// Joint each DOF belongs to.
         dof_jntid: c_int = nv * 1;
+        /// Passive damping of each DOF, N m s/rad or N s/m.
+        dof_damping: f64 = nv * 1;
         /// Body each geom belongs to.
         geom_bodyid: c_int = ngeom * 1;
         /// Body each site belongs to.
@@ -542,6 +544,8 @@ impl ModelEdit<'_> {
         geom_pos_mut => geom_pos: f64 = ngeom * 3;
         /// Site sizes, m (mutable).
         site_size_mut => site_size: f64 = nsite * 3;
+        /// Passive damping of each DOF (mutable).
+        dof_damping_mut => dof_damping: f64 = nv * 1;
         /// Actuator dynamics parameters (cylinder: time constant, s, first) (mutable).
         actuator_dynprm_mut => actuator_dynprm: f64 = nu * sys::mjNDYN;
         /// Actuator bias parameters (cylinder: bias0, bias1, bias2) (mutable).

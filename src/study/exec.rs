@@ -40,6 +40,7 @@ pub const METRIC_NAMES: &[&str] = &[
     "steps",
     "rest_after_stop",
     "final_speed",
+    "cop_beyond_60mm",
     "excursion",
     "excursion_signed",
     "back_within_5cm_after",

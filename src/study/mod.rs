@@ -6,7 +6,8 @@
 //! - [`exec`]: runs executed once each, recorded under `DIR/runs/`, in parallel, with progress;
 //! - [`search`], [`optimize`]: the envelope by bisection, gains tuned per mode;
 //! - [`output`]: `results.csv` and `study.json` from the records; `fipm study merge`;
-//! - [`sweep`]: `fipm sweep`, a one-key study with per-run folders.
+//! - [`sweep`]: `fipm sweep`, a one-key study with per-run folders;
+//! - [`ablation`]: `fipm ablation`, what each departure from the paper buys.
 //!
 //! Every run is identified by what it runs ([`exec::RunKey`]: scenario, mode, profile and
 //! the `--set` list), and its summary is recorded in `DIR/runs/<hash>.json` as soon as it
@@ -14,6 +15,7 @@
 //! resumes without redoing a finished run, and shards merged from their records give the
 //! very bytes of the unsharded run.
 
+pub mod ablation;
 pub mod exec;
 pub mod optimize;
 pub mod output;

@@ -22,7 +22,7 @@ pub struct Study {
     /// Simulated duration of every run, s (default: each scenario's own).
     #[serde(default)]
     pub duration: Option<f64>,
-    /// `default`; `paper` is not implemented yet (the paper preset of issue 9).
+    /// `default`, or `paper`: every departure from the paper off.
     #[serde(default = "default_preset")]
     pub preset: String,
     /// Desired-velocity profile (CSV t,v_d), relative to the working folder.
@@ -252,13 +252,13 @@ impl Study {
         }
     }
 
-    /// The fixed `--set` list: `set`, then the duration.
+    /// The fixed `--set` list: the preset, `set`, then the duration.
     pub fn fixed_sets(&self) -> Vec<(String, String)> {
-        let mut v: Vec<(String, String)> = self
-            .set
-            .iter()
-            .map(|(k, v)| (k.clone(), v.to_string()))
-            .collect();
+        let mut v: Vec<(String, String)> = Vec::new();
+        if self.preset != "default" {
+            v.push(("preset".into(), format!("{:?}", self.preset)));
+        }
+        v.extend(self.set.iter().map(|(k, v)| (k.clone(), v.to_string())));
         if let Some(d) = self.duration {
             v.push(("sim.duration".into(), format!("{d}")));
         }
@@ -280,12 +280,9 @@ impl Study {
         if kind == ScenarioKind::Stand && self.modes != ["fipm"] && self.modes != both_modes() {
             bail!("scenario stand has no controller modes");
         }
-        if self.preset != "default" {
-            bail!(
-                "preset = {:?}: only \"default\" exists yet (the paper preset is issue 9's)",
-                self.preset
-            );
-        }
+        self.preset
+            .parse::<crate::config::Preset>()
+            .map_err(|e| anyhow::anyhow!("preset: {e}"))?;
         if let Some(d) = self.duration
             && !(d.is_finite() && d > 0.0)
         {

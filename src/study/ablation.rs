@@ -1,0 +1,202 @@
+//! `fipm ablation`: what each departure from the paper buys. The walk, stepping in place,
+//! the dumbbell and the 150 N push, in both modes, with every departure on (our defaults),
+//! with each one switched back to the paper alone ([`DEPARTURES`]), with the paper preset
+//! (all of them off), and the IPM with its ankles' passive damping removed.
+//!
+//! The runs go through the study executor (recorded under `DIR/runs/`, in parallel, the same
+//! bytes whatever the threads); the table is `DIR/ablation.csv` and `DIR/ablation.md`.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::Result;
+
+use crate::config::DEPARTURES;
+use crate::controller::Mode;
+use crate::experiment::scenario::ScenarioKind;
+use crate::precision::round_significant;
+use crate::trace::{CsvFile, write_text};
+
+use super::exec::{Executor, Outcome, RunKey, Traces};
+
+/// One configuration of the controller.
+#[derive(Debug, Clone)]
+pub struct Variant {
+    /// Short name.
+    pub name: String,
+    /// What differs from our defaults.
+    pub what: String,
+    /// The modes it applies to.
+    pub modes: Vec<Mode>,
+    /// Its `--set` pairs.
+    pub sets: Vec<(String, String)>,
+}
+
+/// Every variant of the table, in its order.
+pub fn variants() -> Vec<Variant> {
+    let both = Mode::BOTH.to_vec();
+    let mut v = vec![Variant {
+        name: "ours".into(),
+        what: "every departure on (the defaults)".into(),
+        modes: both.clone(),
+        sets: Vec::new(),
+    }];
+    for d in DEPARTURES {
+        v.push(Variant {
+            name: format!("without {}", d.name),
+            what: format!("paper's law instead of: {}", d.what),
+            modes: both.clone(),
+            sets: d
+                .paper
+                .iter()
+                .map(|(k, val)| (k.to_string(), val.to_string()))
+                .collect(),
+        });
+    }
+    v.push(Variant {
+        name: "paper".into(),
+        what: "the paper preset: every departure off".into(),
+        modes: both,
+        sets: vec![("preset".into(), "\"paper\"".into())],
+    });
+    v.push(Variant {
+        name: "ours, limp IPM ankle".into(),
+        what: "IPM without the ankles' leakage and joint damping (model.ankle_passive_scale = 0)"
+            .into(),
+        modes: vec![Mode::Ipm],
+        sets: vec![("model.ankle_passive_scale".into(), "0.0".into())],
+    });
+    v
+}
+
+/// A scenario of the table: its label, the scenario and its extra `--set` pairs.
+type Row = (&'static str, ScenarioKind, Vec<(String, String)>);
+
+/// The scenarios of the table.
+fn scenarios() -> Vec<Row> {
+    vec![
+        ("walk", ScenarioKind::Walk, Vec::new()),
+        (
+            "step",
+            ScenarioKind::Step,
+            vec![("sim.duration".into(), "20".into())],
+        ),
+        ("dumbbell", ScenarioKind::Dumbbell, Vec::new()),
+        (
+            "push 150 N",
+            ScenarioKind::Push,
+            vec![("sim.duration".into(), "8".into())],
+        ),
+    ]
+}
+
+const METRICS: &[(&str, &str)] = &[
+    ("height_error_p99", "height p99 (m)"),
+    ("pitch_error_max_abs", "pitch max (rad)"),
+    ("velocity_error_rms", "vel. err rms (m/s)"),
+    ("displacement_error_max", "displ. err max (m)"),
+    ("cop_beyond_60mm", "CoP beyond 60 mm"),
+    ("foot_error_max_abs", "two-foot err max (m)"),
+    ("excursion", "excursion (m)"),
+    ("back_within_5cm_after", "back within 5 cm (s)"),
+];
+
+/// Runs the table into `dir`.
+pub fn run(dir: &Path) -> Result<usize> {
+    crate::trace::prepare_out_dir(dir)?;
+    let ex = Executor::new(dir, Traces::None, None, false)?;
+    let mut rows = Vec::new();
+    for v in variants() {
+        for (label, kind, extra) in scenarios() {
+            for &mode in &v.modes {
+                let mut sets = extra.clone();
+                sets.extend(v.sets.iter().cloned());
+                rows.push((
+                    v.name.clone(),
+                    label,
+                    mode,
+                    RunKey {
+                        scenario: kind,
+                        mode: mode.label().to_string(),
+                        profile: None,
+                        sets,
+                    },
+                ));
+            }
+        }
+    }
+    ex.expect(rows.len());
+    let keys: Vec<RunKey> = rows.iter().map(|r| r.3.clone()).collect();
+    let outcomes = ex.run_all(&keys);
+    ex.finish();
+    let outcomes = outcomes?;
+    let mut csv = CsvFile::create(dir, "ablation.csv")?;
+    let mut header = vec!["variant", "scenario", "mode", "fell", "fall_time"];
+    header.extend(METRICS.iter().map(|m| m.0));
+    csv.record(&header)?;
+    let mut md = String::new();
+    writeln!(
+        md,
+        "| variant | scenario | mode | fell (t) | {} |",
+        METRICS.iter().map(|m| m.1).collect::<Vec<_>>().join(" | ")
+    )?;
+    writeln!(md, "|---|---|---|---|{}", "---|".repeat(METRICS.len()))?;
+    let cell = |o: &Outcome, k: &str| {
+        o.metric(k)
+            .map_or("-".to_string(), |v| format!("{}", round_significant(v, 3)))
+    };
+    for ((variant, label, mode, _), o) in rows.iter().zip(&outcomes) {
+        let mut rec = vec![
+            variant.clone(),
+            label.to_string(),
+            mode.label().to_string(),
+            (o.fell as u8).to_string(),
+            o.fall_time.map_or(String::new(), |t| format!("{t}")),
+        ];
+        rec.extend(METRICS.iter().map(|m| {
+            o.metric(m.0)
+                .map_or(String::new(), |v| format!("{}", round_significant(v, 6)))
+        }));
+        csv.record(&rec)?;
+        let fell = match (o.fell, o.fall_time, &o.error) {
+            (_, _, Some(_)) => "error".to_string(),
+            (true, Some(t), _) => format!("**yes ({t:.2} s)**"),
+            _ => "no".to_string(),
+        };
+        writeln!(
+            md,
+            "| {variant} | {label} | {mode} | {fell} | {} |",
+            METRICS
+                .iter()
+                .map(|m| cell(o, m.0))
+                .collect::<Vec<_>>()
+                .join(" | ")
+        )?;
+    }
+    csv.commit()?;
+    writeln!(md)?;
+    writeln!(md, "Variants:")?;
+    writeln!(md)?;
+    for v in variants() {
+        let sets: Vec<String> = v
+            .sets
+            .iter()
+            .map(|(k, val)| format!("`{k} = {val}`"))
+            .collect();
+        writeln!(
+            md,
+            "- {}: {}{}",
+            v.name,
+            v.what,
+            if sets.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", sets.join(", "))
+            }
+        )?;
+    }
+    write_text(dir, "ablation.md", &md)?;
+    // Records are the executor's bookkeeping; the table is the output.
+    let _ = std::fs::remove_dir_all(dir.join("runs"));
+    Ok(rows.len())
+}

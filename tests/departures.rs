@@ -1,0 +1,150 @@
+//! The paper preset and each departure from the paper as a switch: what they set, and that
+//! the controller really runs the law they name.
+
+mod common;
+
+use fipm::config::{Config, DEPARTURES, Preset, departures_on};
+use fipm::controller::Mode;
+use fipm::experiment::perturb;
+use fipm::experiment::scenario::ScenarioKind;
+use fipm::mujoco::{Model, kind};
+use fipm::profile::Profile;
+
+fn sets(s: &[&str]) -> Vec<String> {
+    s.iter().map(|s| s.to_string()).collect()
+}
+
+#[test]
+fn the_paper_preset_switches_every_departure_off_and_later_keys_still_win() {
+    let ours = Config::default();
+    assert!(
+        departures_on(&ours).iter().all(|d| d.1),
+        "{:?}",
+        departures_on(&ours)
+    );
+    let paper = Config::load(None, &sets(&["preset=paper"])).unwrap();
+    assert_eq!(paper.preset, Preset::Paper);
+    assert!(
+        departures_on(&paper).iter().all(|d| !d.1),
+        "{:?}",
+        departures_on(&paper)
+    );
+    assert_eq!(paper.walk.position_gain, 0.0);
+    assert_eq!(paper.walk.foot_level_kp, 0.0);
+    // A file naming the preset: the preset first, then the file's own keys.
+    let path = std::env::temp_dir().join(format!("fipm-preset-{}.toml", std::process::id()));
+    std::fs::write(&path, "preset = \"paper\"\n[walk]\nfoot_level_kp = 200.0\n").unwrap();
+    let mixed = Config::load(Some(&path), &[]).unwrap();
+    std::fs::remove_file(&path).unwrap();
+    assert_eq!(mixed.preset, Preset::Paper);
+    assert_eq!(mixed.walk.foot_level_kp, 200.0);
+    let on: Vec<_> = departures_on(&mixed)
+        .into_iter()
+        .filter(|d| d.1)
+        .map(|d| d.0)
+        .collect();
+    assert_eq!(on, vec!["foot_levelling"]);
+    // Each departure alone.
+    for d in DEPARTURES {
+        let s: Vec<String> = d.paper.iter().map(|(k, v)| format!("{k}={v}")).collect();
+        let c = Config::load(None, &s).unwrap();
+        let off: Vec<_> = departures_on(&c)
+            .into_iter()
+            .filter(|x| !x.1)
+            .map(|x| x.0)
+            .collect();
+        assert_eq!(off, vec![d.name]);
+    }
+    let e = Config::load(None, &sets(&["preset=papr"]))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("unknown preset") && e.contains("paper"), "{e}");
+}
+
+#[test]
+fn the_trunk_com_pendulum_is_the_trunk_com_of_eq_31() {
+    // Standing at z0 = 0.70 m the trunk COM is 0.70 m above the ankle; the whole robot's COM
+    // is lower (the legs carry a quarter of the mass). The trace's z_st is the controller's.
+    let z_st = |extra: &[&str]| {
+        let mut s = sets(&["sim.duration=0.01"]);
+        s.extend(sets(extra));
+        let (_, dir) = common::run(
+            ScenarioKind::Step,
+            Mode::Fipm,
+            Profile::zero(),
+            &s,
+            &format!("pend-{}", extra.len()),
+        );
+        let z = common::floats(&dir, "trace.csv", "z_st")[0];
+        std::fs::remove_dir_all(dir).unwrap();
+        z
+    };
+    let trunk = z_st(&["walk.pendulum_point=trunk_com"]);
+    let robot = z_st(&[]);
+    assert!((trunk - 0.70).abs() < 1e-3, "{trunk}");
+    assert!(
+        robot < trunk - 0.08,
+        "whole-robot COM {robot} m, trunk {trunk} m"
+    );
+}
+
+#[test]
+fn phase_triggered_swing_is_not_the_clock() {
+    // Eq. 25's timing replaces the clock: stepping in place, the feet land at other times.
+    // (That the height follows the phase is in `Fipm::advance_swing`; this checks the switch
+    // reaches the robot.)
+    let run = |extra: &[&str]| {
+        let mut s = sets(&["sim.duration=3"]);
+        s.extend(sets(extra));
+        let (summary, dir) = common::run(
+            ScenarioKind::Step,
+            Mode::Fipm,
+            Profile::zero(),
+            &s,
+            &format!("swing-{}", extra.len()),
+        );
+        let t = common::floats(&dir, "steps.csv", "t");
+        std::fs::remove_dir_all(dir).unwrap();
+        (summary, t)
+    };
+    let (_, clock) = run(&[]);
+    let (_, phase) = run(&["walk.swing_timing=phase"]);
+    assert!(!phase.is_empty(), "it steps");
+    assert_ne!(
+        clock.first(),
+        phase.first(),
+        "clock {clock:?}, phase {phase:?}"
+    );
+}
+
+#[test]
+fn a_limp_ankle_has_no_passive_damping_in_the_simulated_model() {
+    let nominal = Model::from_xml(common::model_path("biped.xml")).unwrap();
+    let cfg = Config::load(None, &sets(&["model.ankle_passive_scale=0"])).unwrap();
+    let m = perturb::physics_model(&nominal, &cfg.model)
+        .unwrap()
+        .unwrap();
+    let nbias = 10; // mjNBIAS in MuJoCo 2.2
+    for (joint, limp) in [
+        ("ankle_L", true),
+        ("ankle_R", true),
+        ("hip_L", false),
+        ("knee_R", false),
+    ] {
+        let j = m.index_of(m.id::<kind::Joint>(joint).unwrap()).unwrap();
+        let a = m.index_of(m.id::<kind::Actuator>(joint).unwrap()).unwrap();
+        let dof = m.jnt_dofadr()[j] as usize;
+        let (damping, leakage) = (m.dof_damping()[dof], m.actuator_biasprm()[nbias * a + 2]);
+        if limp {
+            assert_eq!((damping, leakage), (0.0, 0.0), "{joint}");
+        } else {
+            assert_eq!(damping, nominal.dof_damping()[dof], "{joint}");
+            assert_eq!(
+                leakage,
+                nominal.actuator_biasprm()[nbias * a + 2],
+                "{joint}"
+            );
+            assert!(leakage < 0.0, "{joint}: the cylinders do leak");
+        }
+    }
+}
