@@ -130,6 +130,9 @@ pub struct WalkConfig {
     /// down) or "phase" (the paper's: up while the body moves toward the support, down
     /// while it moves away).
     pub swing_timing: SwingTiming,
+    /// The vertical force of the ZMP limit (eq. 16): "touch" (the stance foot's touch
+    /// sensor: the load the foot really carries) or "model" (the paper's m (g + z'')).
+    pub zmp_load: ZmpLoad,
     /// Step frequency (eq. 25), Hz.
     pub step_frequency: f64,
     /// Swing foot lift height z_sw0 (eq. 25), m.
@@ -179,6 +182,7 @@ impl Default for WalkConfig {
             placement_neutral: Neutral::Orbit,
             pendulum_point: PendulumPoint::RobotCom,
             swing_timing: SwingTiming::Clock,
+            zmp_load: ZmpLoad::Model,
             accel_feedforward: false,
             step_frequency: 2.5,
             lift_height: 0.04,
@@ -228,6 +232,16 @@ pub enum SwingTiming {
     Clock,
     /// Eq. 25: up while the body moves toward the stance ankle, down while it moves away.
     Phase,
+}
+
+/// The vertical force the ZMP limit divides by.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ZmpLoad {
+    /// Eq. 16's m (g + z''), from the accelerometer.
+    Model,
+    /// The stance foot's touch sensor.
+    Touch,
 }
 
 /// A named setting: a set of keys with the values that restore the paper.
@@ -593,6 +607,26 @@ impl ModelErrorConfig {
     }
 }
 
+/// `[valve]`: the cylinders' force loop, closed at the 1 kHz tick on the rod force sensors
+/// (0 and 0: pressure feedforward only, torque / (arm x area)).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, JsonSchema)]
+#[serde(deny_unknown_fields, default)]
+pub struct ValveConfig {
+    /// Proportional gain on the force error (wanted minus measured, as a joint torque), 1.
+    pub force_kp: f64,
+    /// Integral gain on the force error, 1/s.
+    pub force_ki: f64,
+}
+
+impl Default for ValveConfig {
+    fn default() -> Self {
+        ValveConfig {
+            force_kp: 0.0,
+            force_ki: 0.0,
+        }
+    }
+}
+
 /// `[noise]`: zero-mean Gaussian noise on what the controller reads (never on the physics or
 /// the log's ground truth), independent per reading and per tick, seeded per run.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq, JsonSchema)]
@@ -673,6 +707,8 @@ pub struct Config {
     pub snow: GroundConfig,
     /// `stones` scenario.
     pub stones: StonesConfig,
+    /// The cylinders' force loop.
+    pub valve: ValveConfig,
     /// Model error: the simulated robot against the believed one.
     pub model: ModelErrorConfig,
     /// Sensor noise.
@@ -693,6 +729,7 @@ impl Default for Config {
             kick: PulseConfig::kick(),
             snow: GroundConfig::snow(),
             stones: StonesConfig::default(),
+            valve: ValveConfig::default(),
             model: ModelErrorConfig::default(),
             noise: NoiseConfig::default(),
         }
@@ -950,6 +987,8 @@ impl Config {
         within("stones.density", st.density, 0.0, 50.0)?;
         within("stones.from", st.from, 0.0, 50.0)?;
         within("stones.to", st.to, 0.0, 50.0)?;
+        within("valve.force_kp", self.valve.force_kp, 0.0, 20.0)?;
+        within("valve.force_ki", self.valve.force_ki, 0.0, 2000.0)?;
         let me = &self.model;
         for (k, v) in [
             ("model.trunk_mass_scale", me.trunk_mass_scale),

@@ -44,6 +44,11 @@ pub struct GroundTruth {
     pub cop: [f64; 2],
     /// A geom other than a foot touches the floor.
     pub body_on_floor: bool,
+    /// Joint torques the controller asked for this tick, [`jidx`] order, N m.
+    pub torque_cmd: [f64; NJ],
+    /// Joint torques the cylinders delivered at the tick's last substep (MuJoCo's
+    /// actuator force x moment arm: pressure, valve lag, leakage and limits included), N m.
+    pub torque_out: [f64; NJ],
 }
 
 /// The physics side of the loop.
@@ -56,6 +61,17 @@ pub struct CoSim<'m> {
     params: RobotParams,
     substeps: usize,
     noise: Option<SensorNoise>,
+    force_loop: ForceLoop,
+}
+
+/// The cylinders' force loop ([`crate::config::ValveConfig`]): each cylinder's pressure
+/// command is the one for the wanted force plus a PI correction on the force sensor's error,
+/// as a hydraulic robot's valve controller closes it. Zero gains: feedforward pressure only.
+#[derive(Debug, Clone)]
+struct ForceLoop {
+    kp: f64,
+    ki: f64,
+    integral: [f64; NJ],
 }
 
 /// Gaussian noise on the controller's readings ([`NoiseConfig`]).
@@ -148,7 +164,21 @@ impl<'m> CoSim<'m> {
             params,
             substeps,
             noise: None,
+            force_loop: ForceLoop {
+                kp: 0.0,
+                ki: 0.0,
+                integral: [0.0; NJ],
+            },
         })
+    }
+
+    /// Closes the cylinders' force loop with these gains (1, and 1/s).
+    pub fn set_force_loop(&mut self, kp: f64, ki: f64) {
+        self.force_loop = ForceLoop {
+            kp,
+            ki,
+            integral: [0.0; NJ],
+        };
     }
 
     /// Adds `noise` to every reading the controller gets from now on (none if it is silent).
@@ -236,12 +266,23 @@ impl<'m> CoSim<'m> {
         }
         let mut truth = self.truth_kinematics()?;
         let cmd = controller.tick(&sensors);
+        truth.torque_cmd = cmd.torque;
+        let fl = &mut self.force_loop;
         let ctrl = self.data.ctrl_mut();
         for s in Side::BOTH {
             for j in Joint::ALL {
                 let k = jidx(s, j);
                 let a = self.ids.legs[s.index()].actuators[j as usize].index();
-                ctrl[a] = self.params.cylinders[k].pressure_for(cmd.torque[k]);
+                let c = &self.params.cylinders[k];
+                let mut torque = cmd.torque[k];
+                if fl.kp != 0.0 || fl.ki != 0.0 {
+                    // The error on the measured rod force, as a joint torque.
+                    let err = torque - c.torque(sensors.force[k]);
+                    fl.integral[k] = (fl.integral[k] + err * CONTROL_PERIOD)
+                        .clamp(-c.max_torque(), c.max_torque());
+                    torque += fl.kp * err + fl.ki * fl.integral[k];
+                }
+                ctrl[a] = c.pressure_for(torque);
             }
         }
         self.data.step2()?;
@@ -249,6 +290,14 @@ impl<'m> CoSim<'m> {
             self.data.step()?;
         }
         self.truth_contacts(&mut truth);
+        let force = self.data.actuator_force();
+        for s in Side::BOTH {
+            for j in Joint::ALL {
+                let k = jidx(s, j);
+                let a = self.ids.legs[s.index()].actuators[j as usize].index();
+                truth.torque_out[k] = self.params.cylinders[k].torque(force[a]);
+            }
+        }
         Ok((sensors, truth))
     }
 
@@ -295,6 +344,8 @@ impl<'m> CoSim<'m> {
             grf: [0.0; 2],
             cop: [f64::NAN; 2],
             body_on_floor: false,
+            torque_cmd: [0.0; NJ],
+            torque_out: [0.0; NJ],
         })
     }
 

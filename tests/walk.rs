@@ -285,3 +285,45 @@ fn stepping_in_place_touches_down_once_per_period_plus_a_fixed_landing_lag() {
         "lag {slow} s at 2 Hz, {fast} s at 2.5 Hz"
     );
 }
+
+#[test]
+fn a_force_loop_on_the_cylinders_delivers_the_commanded_ankle_torque() {
+    // Feedforward pressure leaves the stance ankle's torque short by the cylinder's leakage
+    // and valve lag; the loop on the rod force sensors closes most of that gap. Delivered
+    // torque: MuJoCo's actuator force x arm at the tick's end.
+    let err = |extra: &[&str]| {
+        let mut sets = vec!["sim.duration=6".to_string()];
+        sets.extend(extra.iter().map(|s| s.to_string()));
+        let (s, dir) = common::run(
+            ScenarioKind::Dumbbell,
+            Mode::Fipm,
+            Profile::zero(),
+            &sets,
+            &format!("loop-{}", extra.len()),
+        );
+        std::fs::remove_dir_all(dir).unwrap();
+        assert!(!s.fell);
+        s.metrics
+    };
+    let open = err(&[]);
+    let closed = err(&["valve.force_kp=2", "valve.force_ki=100"]);
+    assert!(
+        open.ankle_torque_error_rms > 0.15 * open.ankle_torque_rms,
+        "{open:?}"
+    );
+    assert!(
+        closed.ankle_torque_error_rms < 0.5 * open.ankle_torque_error_rms,
+        "open {} N m, closed {} N m",
+        open.ankle_torque_error_rms,
+        closed.ankle_torque_error_rms
+    );
+    // With the ZMP limit on the load the stance foot's touch sensor measures as well, the
+    // measured CoP stays off the foot's edge after the impact (9 % of the ticks without).
+    let both = err(&[
+        "valve.force_kp=2",
+        "valve.force_ki=100",
+        "walk.zmp_load=touch",
+    ]);
+    assert!(open.cop_beyond_60mm > 0.05, "{}", open.cop_beyond_60mm);
+    assert!(both.cop_beyond_60mm < 0.01, "{}", both.cop_beyond_60mm);
+}

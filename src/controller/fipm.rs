@@ -10,7 +10,7 @@
 //!
 //! Signs: see [`super::laws`].
 
-use crate::config::{Neutral, PendulumPoint, SwingTiming, WalkConfig};
+use crate::config::{Neutral, PendulumPoint, SwingTiming, WalkConfig, ZmpLoad};
 use crate::kinematics::LegAngles;
 use crate::lipm::orbit_energy;
 use crate::profile::Profile;
@@ -300,7 +300,7 @@ impl Fipm {
 
     /// Pitch by the stance hip (eq. 17 with the leg force's moment about the trunk COM) and
     /// velocity by the stance ankle (eq. 22 within eq. 16; nothing in IPM mode).
-    fn stance_laws(&self, imu: &Imu, pend: &Pendulum, a_des: f64) -> StanceOutput {
+    fn stance_laws(&self, imu: &Imu, pend: &Pendulum, a_des: f64, load: f64) -> StanceOutput {
         let p = &self.params;
         let (m, g) = (p.mass, p.g);
         let t_h_servo = laws::pitch_servo(
@@ -317,7 +317,7 @@ impl Fipm {
         let t_h = t_h_servo - leg_moment;
         let plant = self.plant();
         let (lo, hi) =
-            laws::ankle_torque_range(&plant, self.gains.heel, self.gains.toe, imu.xdd, imu.zdd);
+            laws::ankle_torque_range_on(&plant, self.gains.heel, self.gains.toe, imu.xdd, load);
         let demand = match self.mode {
             Mode::Fipm => {
                 // The ankle aims at v_d corrected by the displacement error: eq. 22 alone
@@ -344,8 +344,16 @@ impl Fipm {
         StanceOutput {
             t_h,
             t_a,
-            zmp_cmd: laws::zmp_of_torque(&plant, t_a, imu.xdd, imu.zdd),
-            zmp_demand: laws::zmp_of_torque(&plant, demand, imu.xdd, imu.zdd),
+            zmp_cmd: self.zmp_of(&plant, t_a, imu, load),
+            zmp_demand: self.zmp_of(&plant, demand, imu, load),
+        }
+    }
+
+    /// Eq. 9's ZMP of an ankle torque, on the vertical force `load` of the ZMP limit.
+    fn zmp_of(&self, plant: &laws::Plant, t_a: f64, imu: &Imu, load: f64) -> f64 {
+        match self.cfg.zmp_load {
+            ZmpLoad::Model => laws::zmp_of_torque(plant, t_a, imu.xdd, imu.zdd),
+            ZmpLoad::Touch => laws::zmp_of_torque_on(plant, t_a, imu.xdd, load),
         }
     }
 
@@ -459,7 +467,12 @@ impl Controller for Fipm {
             x_err: self.ankle_x + x_st - self.x_des,
         };
 
-        let st = self.stance_laws(&imu, &pend, a_des);
+        // The vertical force under the stance foot, for the ZMP limit.
+        let load = match self.cfg.zmp_load {
+            ZmpLoad::Model => self.params.mass * (self.params.g + imu.zdd),
+            ZmpLoad::Touch => s.touch[stance.index()],
+        };
+        let st = self.stance_laws(&imu, &pend, a_des, load);
         if self.cfg.swing_timing == SwingTiming::Phase {
             self.advance_swing(&pend);
         }

@@ -59,8 +59,14 @@ pub fn pitch_servo(kp: f64, kd: f64, pitch_des: f64, pitch: f64, pitch_rate: f64
 /// Eq. 16: the range of stance ankle torque (on the leg, N m) that keeps the ZMP between
 /// `heel` and `toe` (m, relative to the ankle), with the COM accelerating at `xdd`, `zdd`.
 pub fn ankle_torque_range(p: &Plant, heel: f64, toe: f64, xdd: f64, zdd: f64) -> (f64, f64) {
+    ankle_torque_range_on(p, heel, toe, xdd, p.mass * (p.g + zdd))
+}
+
+/// [`ankle_torque_range`] for a foot carrying the vertical force `fz` (N): the model's
+/// m (g + z'') in eq. 16, or what the foot's touch sensor measures.
+pub fn ankle_torque_range_on(p: &Plant, heel: f64, toe: f64, xdd: f64, fz: f64) -> (f64, f64) {
     // An unloaded foot (free fall) can hold no torque: the range collapses, never inverts.
-    let fz = p.mass * (p.g + zdd).max(0.0);
+    let fz = fz.max(0.0);
     let shift = p.mass * p.foot_height * xdd;
     (-fz * toe - shift, -fz * heel - shift)
 }
@@ -102,6 +108,11 @@ pub fn orbit_placement(v: f64, w: f64, energy_after: f64) -> f64 {
 /// Eq. 9: the ZMP (m, relative to the ankle) that an ankle torque on the leg implies.
 pub fn zmp_of_torque(p: &Plant, t_a: f64, xdd: f64, zdd: f64) -> f64 {
     -t_a / (p.mass * (p.g + zdd)) - xdd / (p.g + zdd) * p.foot_height
+}
+
+/// [`zmp_of_torque`] for a foot carrying the vertical force `fz` (N).
+pub fn zmp_of_torque_on(p: &Plant, t_a: f64, xdd: f64, fz: f64) -> f64 {
+    (-t_a - p.mass * xdd * p.foot_height) / fz
 }
 
 /// Eq. 24 in our sign convention (module docs): swing ankle relative to the COM at touchdown,

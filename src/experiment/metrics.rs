@@ -160,6 +160,12 @@ pub struct WalkMetrics {
     /// ankle (the sole reaches 65 mm): the foot rolling on its edge. The first 20 ms after
     /// each support change (touchdown transients) are left out, 1.
     pub cop_beyond_60mm: f64,
+    /// RMS over single-support ticks of the stance ankle's delivered torque (MuJoCo's
+    /// actuator force x arm) minus the commanded one, N m.
+    pub ankle_torque_error_rms: f64,
+    /// RMS of the commanded stance ankle torque over the same ticks, N m (the scale of the
+    /// error above).
+    pub ankle_torque_rms: f64,
 }
 
 /// Edge of the CoP count of [`WalkMetrics::cop_beyond_60mm`], m.
@@ -187,6 +193,9 @@ pub struct WalkObserver {
     since_change: u32,
     cop_n: u64,
     cop_out: u64,
+    ankle_n: u64,
+    ankle_err_sq: f64,
+    ankle_sq: f64,
     stop_time: Option<f64>,
     duration: f64,
     m: WalkMetrics,
@@ -221,6 +230,9 @@ impl WalkObserver {
             since_change: 0,
             cop_n: 0,
             cop_out: 0,
+            ankle_n: 0,
+            ankle_err_sq: 0.0,
+            ankle_sq: 0.0,
             stop_time: ends_at_rest.then(|| profile.last_change()),
             duration,
             m: WalkMetrics {
@@ -274,6 +286,13 @@ impl Observer for WalkObserver {
             self.cop_n += 1;
             self.cop_out += (zmp.abs() > COP_EDGE) as u64;
         }
+        if let crate::controller::Support::Single(side) = v.support {
+            let k = crate::robot::jidx(side, crate::robot::Joint::Ankle);
+            let (want, got) = (g.torque_cmd[k], g.torque_out[k]);
+            self.ankle_n += 1;
+            self.ankle_err_sq += (got - want).powi(2);
+            self.ankle_sq += want * want;
+        }
         if v.zmp_cmd.is_finite() {
             self.m.zmp_cmd_min = self.m.zmp_cmd_min.min(v.zmp_cmd);
             self.m.zmp_cmd_max = self.m.zmp_cmd_max.max(v.zmp_cmd);
@@ -319,6 +338,9 @@ impl Metrics for WalkObserver {
         self.m.pitch_error_rms = (self.pitch_sq / self.n.max(1) as f64).sqrt();
         self.m.velocity_error_rms = (self.vel_sq / self.m.steps.max(1) as f64).sqrt();
         self.m.cop_beyond_60mm = self.cop_out as f64 / self.cop_n.max(1) as f64;
+        let na = self.ankle_n.max(1) as f64;
+        self.m.ankle_torque_error_rms = (self.ankle_err_sq / na).sqrt();
+        self.m.ankle_torque_rms = (self.ankle_sq / na).sqrt();
         self.m
     }
 }

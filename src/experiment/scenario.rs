@@ -186,6 +186,7 @@ fn cosim<'m>(model: &'m Model, physics: &'m Option<Model>, cfg: &Config) -> Resu
     let believed = RobotParams::from_model(model)?;
     let mut sim = CoSim::believing(physics.as_ref().unwrap_or(model), believed)?;
     sim.set_noise(&cfg.noise);
+    sim.set_force_loop(cfg.valve.force_kp, cfg.valve.force_ki);
     Ok(sim)
 }
 

@@ -60,6 +60,16 @@ pub fn variants() -> Vec<Variant> {
         sets: vec![("preset".into(), "\"paper\"".into())],
     });
     v.push(Variant {
+        name: "ours + force loop".into(),
+        what: "the cylinders' force loop closed and the ZMP limit on the measured foot load (not yet the defaults)".into(),
+        modes: Mode::BOTH.to_vec(),
+        sets: vec![
+            ("valve.force_kp".into(), "2.0".into()),
+            ("valve.force_ki".into(), "100.0".into()),
+            ("walk.zmp_load".into(), "\"touch\"".into()),
+        ],
+    });
+    v.push(Variant {
         name: "ours, limp IPM ankle".into(),
         what: "IPM without the ankles' leakage and joint damping (model.ankle_passive_scale = 0)"
             .into(),

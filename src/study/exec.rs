@@ -41,6 +41,8 @@ pub const METRIC_NAMES: &[&str] = &[
     "rest_after_stop",
     "final_speed",
     "cop_beyond_60mm",
+    "ankle_torque_error_rms",
+    "ankle_torque_rms",
     "excursion",
     "excursion_signed",
     "back_within_5cm_after",
