@@ -21,38 +21,35 @@ use crate::trace::write_json;
 
 use super::spec::fnv1a;
 
-/// Metric names a study can report or optimise (the walking scenarios' summary metrics, the
-/// disturbance recovery's, and the stand's).
-pub const METRIC_NAMES: &[&str] = &[
-    "height_error_rms",
-    "height_error_p99",
-    "pitch_error_rms",
-    "pitch_error_max_abs",
-    "velocity_error_rms",
-    "displacement_error_max",
-    "zmp_min",
-    "zmp_max",
-    "zmp_cmd_min",
-    "zmp_cmd_max",
-    "x_sw_min",
-    "x_sw_max",
-    "foot_error_max_abs",
-    "steps",
-    "rest_after_stop",
-    "final_speed",
-    "cop_beyond_60mm",
-    "ankle_torque_error_rms",
-    "ankle_torque_rms",
-    "excursion",
-    "excursion_signed",
-    "back_within_5cm_after",
-    "final_offset",
-    "com_height_drift",
-    "com_height_offset",
-    "pitch_max_abs",
-    "x_excursion",
-    "zmp_max_abs",
-];
+/// Metric names a study can report or optimise: the fields of the summaries' metrics (walking
+/// and stand) and of a disturbance's recovery, as [`Outcome`] names them.
+pub fn metric_names() -> Vec<String> {
+    use crate::experiment::{disturbance::Recovery, metrics};
+    let mut names = Vec::new();
+    for v in [
+        serde_json::to_value(metrics::WalkMetrics::default()),
+        serde_json::to_value(metrics::StandMetrics::default()),
+        serde_json::to_value(Recovery::default()),
+    ] {
+        let v = v.expect("metrics serialize");
+        for (k, value) in v.as_object().expect("a struct") {
+            if (value.is_number() || value.is_null()) && !names.contains(&rename(k).to_string()) {
+                names.push(rename(k).to_string());
+            }
+        }
+    }
+    names
+}
+
+/// A summary field's name as a metric: the recovery's start is when and where the
+/// disturbance struck.
+fn rename(k: &str) -> &str {
+    match k {
+        "t" => "disturbance_time",
+        "x_at" => "disturbance_x",
+        k => k,
+    }
+}
 
 /// What one run runs: its identity.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -324,12 +321,7 @@ fn flatten(summary: &serde_json::Value) -> Outcome {
     let mut take = |obj: &serde_json::Value| {
         if let Some(o) = obj.as_object() {
             for (k, v) in o {
-                // The recovery's start is when and where the disturbance struck.
-                let name = match k.as_str() {
-                    "t" => "disturbance_time",
-                    "x_at" => "disturbance_x",
-                    k => k,
-                };
+                let name = rename(k);
                 if v.is_number() || v.is_null() {
                     metrics.push((name.to_string(), v.as_f64()));
                 }

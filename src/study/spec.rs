@@ -397,10 +397,11 @@ impl Study {
                 if !s.walks() {
                     bail!("[optimize] objective {s}.{m}: tuning needs a walking scenario");
                 }
-                if !crate::study::exec::METRIC_NAMES.contains(&m.as_str()) {
+                let known = crate::study::exec::metric_names();
+                if !known.contains(m) {
                     bail!(
                         "[optimize] objective metric {m:?} is not a metric; known: {}",
-                        crate::study::exec::METRIC_NAMES.join(", ")
+                        known.join(", ")
                     );
                 }
             }
