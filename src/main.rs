@@ -431,6 +431,16 @@ fn phase_plane(dir: &Path, mujoco: bool, common: &Common, out: &mut dyn Write) -
         }
     }
     for c in &comparisons {
+        if c.after_push[0].is_nan() {
+            writeln!(
+                out,
+                "MuJoCo {} {:4}: fell at t = {:.3} s, before the push",
+                c.push,
+                c.model,
+                c.fall_time.unwrap_or(f64::NAN)
+            )?;
+            continue;
+        }
         writeln!(
             out,
             "MuJoCo {} {:4}: E after {:.4}, excursion robot {:.3} m / reduced {:.3} m, steps {} / {}, fell {}",

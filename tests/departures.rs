@@ -148,3 +148,27 @@ fn a_limp_ankle_has_no_passive_damping_in_the_simulated_model() {
         }
     }
 }
+
+#[test]
+fn a_fall_before_the_push_is_reported_by_phase_plane_not_an_error() {
+    // With the paper's laws the IPM falls while stepping in place, before the push of
+    // Figure 7's MuJoCo overlay comes: the command reports it and exits 0.
+    let dir = std::env::temp_dir().join(format!("fipm-paper-phase-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_fipm"))
+        .args(["phase-plane", "--mujoco", "--preset", "paper", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(text.contains("MuJoCo A ipm : fell at t = "), "{text}");
+    assert!(text.contains("before the push"), "{text}");
+    let summary = std::fs::read_to_string(dir.join("mujoco-summary.json")).unwrap();
+    assert!(summary.contains("\"fall_time\""), "{summary}");
+    std::fs::remove_dir_all(dir).unwrap();
+}

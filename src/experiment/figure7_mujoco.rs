@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use serde::Serialize;
 
 use crate::config::{Config, PulseConfig};
@@ -70,6 +70,8 @@ pub struct Comparison {
     pub steps: [u32; 2],
     /// The robot fell.
     pub fell: bool,
+    /// When, s (null if it did not; before the push if the fields above are null).
+    pub fall_time: Option<f64>,
 }
 
 /// Runs the pushes A, F, O in both modes; writes `DIR/mujoco.csv`, `DIR/mujoco-summary.json`
@@ -114,7 +116,23 @@ pub fn run(
                 &mut collect,
             )?;
             let after = collect.rows;
-            let first = after.first().context("the run ended before the push")?;
+            let Some(first) = after.first() else {
+                // It fell before the push (the paper preset's IPM does): a result, reported
+                // with nothing to compare.
+                reports.push(Comparison {
+                    push,
+                    model: mode.label(),
+                    dv,
+                    z0: f64::NAN,
+                    after_push: [f64::NAN; 2],
+                    energy_after: f64::NAN,
+                    excursion: [f64::NAN; 2],
+                    steps: [0, 0],
+                    fell: o.fell,
+                    fall_time: o.fall_time,
+                });
+                continue;
+            };
             let z0 = after.iter().map(|r| r.z_st).sum::<f64>() / after.len() as f64;
             let mut phase = cfg.phase.clone();
             phase.z0 = z0;
@@ -164,6 +182,7 @@ pub fn run(
                     reduced.iter().filter(|r| r.event == "TD").count() as u32,
                 ],
                 fell: o.fell,
+                fall_time: o.fall_time,
             });
         }
     }
