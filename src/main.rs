@@ -431,7 +431,7 @@ fn phase_plane(dir: &Path, mujoco: bool, common: &Common, out: &mut dyn Write) -
         }
     }
     for c in &comparisons {
-        if c.after_push[0].is_nan() {
+        if c.fell_before_push {
             writeln!(
                 out,
                 "MuJoCo {} {:4}: fell at t = {:.3} s, before the push",

@@ -14,7 +14,7 @@ use crate::mujoco::Model;
 use crate::sim::CoSim;
 use crate::trace::CsvFile;
 
-use super::runner::TraceRow;
+use super::runner::{TraceRow, stance_cop};
 use super::scenario::ScenarioKind;
 
 /// Benchmark result for one scenario, physics steps per second.
@@ -89,7 +89,9 @@ pub fn run(
         let t0 = Instant::now();
         for chunk in controls.chunks_exact_mut(nu) {
             let (_, g) = sim.tick(ctl.as_mut())?;
-            trace.row(&TraceRow::new(&g, &ctl.view(), false))?;
+            let view = ctl.view();
+            let cop = stance_cop(&g, view.support);
+            trace.row(&TraceRow::new(&g, &view, cop, false))?;
             if let Some(ev) = ctl.take_step() {
                 steps.row(&ev)?;
             }

@@ -70,8 +70,10 @@ pub struct Comparison {
     pub steps: [u32; 2],
     /// The robot fell.
     pub fell: bool,
-    /// When, s (null if it did not; before the push if the fields above are null).
+    /// When, s (null if it did not).
     pub fall_time: Option<f64>,
+    /// It fell before the push came: the fields above it are null, nothing to compare.
+    pub fell_before_push: bool,
 }
 
 /// Runs the pushes A, F, O in both modes; writes `DIR/mujoco.csv`, `DIR/mujoco-summary.json`
@@ -130,6 +132,7 @@ pub fn run(
                     steps: [0, 0],
                     fell: o.fell,
                     fall_time: o.fall_time,
+                    fell_before_push: true,
                 });
                 continue;
             };
@@ -183,6 +186,7 @@ pub fn run(
                 ],
                 fell: o.fell,
                 fall_time: o.fall_time,
+                fell_before_push: false,
             });
         }
     }

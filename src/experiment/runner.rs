@@ -80,9 +80,9 @@ pub struct TraceRow {
 }
 
 impl TraceRow {
-    /// Combines the truth and the controller's view of one tick.
-    pub fn new(g: &GroundTruth, v: &ControllerView, fell: bool) -> Self {
-        let stance_cop = stance_cop(g, v.support);
+    /// Combines the truth, the controller's view of one tick and the measured stance CoP
+    /// ([`stance_cop`]).
+    pub fn new(g: &GroundTruth, v: &ControllerView, stance_cop: f64, fell: bool) -> Self {
         let q = |k: usize| g.q[k];
         TraceRow {
             t: g.t,
@@ -411,7 +411,7 @@ pub fn run_loop<M: Metrics>(
         probe.observe(&tick);
         if let Some(f) = files.as_mut() {
             f.trace
-                .row(&TraceRow::new(&truth, &view, reason.is_some()))?;
+                .row(&TraceRow::new(&truth, &view, cop, reason.is_some()))?;
         }
         if let Some(ev) = controller.take_step() {
             metrics.step(&ev, &truth);
