@@ -413,6 +413,12 @@ fn phase_plane(dir: &Path, mujoco: bool, common: &Common, out: &mut dyn Write) -
         };
         Ok((s, c))
     })?;
+    let i = &s.inputs;
+    writeln!(
+        out,
+        "inputs: dv A/F/O {:?} m/s at {} m/s, sized for E = {:.4}/{:.4}/{:.4} J/kg",
+        i.dv, i.trigger_speed, i.sized_for[0], i.sized_for[1], i.sized_for[2]
+    )?;
     for (name, reports) in [("IPM", &s.ipm), ("FIPM", &s.fipm)] {
         for r in reports {
             writeln!(
@@ -428,6 +434,13 @@ fn phase_plane(dir: &Path, mujoco: bool, common: &Common, out: &mut dyn Write) -
                 r.excursion,
                 r.settled
             )?;
+            if let Some(c) = &r.cycle {
+                writeln!(
+                    out,
+                    "       cycle over {} whole steps: x peak-to-peak {:.3} m, E peak-to-peak {:.4} J/kg, period {:.3} s",
+                    c.steps, c.x_peak_to_peak, c.energy_peak_to_peak, c.period
+                )?;
+            }
         }
     }
     for c in &comparisons {

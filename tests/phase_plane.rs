@@ -113,6 +113,14 @@ fn figure_7_numbers() {
     assert!(io.steps >= 4, "{}", io.steps);
     assert!(!io.settled);
     assert!(io.excursion > 0.1, "{}", io.excursion);
+    // Measured as a cycle over whole steps in the window's second half: still stepping at the
+    // swing time, with a real amplitude.
+    let c = io.cycle.expect("the IPM still steps late after O");
+    assert!(c.steps >= 4, "{c:?}");
+    assert!((c.period - cfg.swing_time).abs() < 2.0 * cfg.dt, "{c:?}");
+    assert!(c.x_peak_to_peak > 0.01, "{c:?}");
+    // The FIPM, at rest after O, has no cycle.
+    assert!(o.cycle.is_none());
 }
 
 #[test]

@@ -40,6 +40,36 @@ pub struct DisturbanceReport {
     pub energy_zero_after: Option<f64>,
     /// Largest |E about the pivot| over the last second before the next disturbance, J/kg.
     pub energy_residual: f64,
+    /// A stepping cycle that does not stop, measured over the whole steps (touchdown to
+    /// touchdown) in the second half of the window, or null with fewer than two: its
+    /// amplitude does not grow with the run's length as the excursion does.
+    pub cycle: Option<Cycle>,
+}
+
+/// Amplitudes of a periodic stepping motion over whole steps.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Cycle {
+    /// Whole steps measured.
+    pub steps: u32,
+    /// Peak-to-peak COM position in the world, m.
+    pub x_peak_to_peak: f64,
+    /// Peak-to-peak orbit energy about the pivot, J/kg.
+    pub energy_peak_to_peak: f64,
+    /// Mean step period, s.
+    pub period: f64,
+}
+
+/// What the setup fixes, apart from the results: the pushes' sizes are chosen so that their
+/// energies come out as the paper's (E = v dv + dv^2 / 2 at the trigger speed).
+#[derive(Debug, Clone, Serialize)]
+pub struct PhaseInputs {
+    /// Speed of the approaching body at which A and F fire, m/s.
+    pub trigger_speed: f64,
+    /// Velocity changes of A, F, O, m/s.
+    pub dv: [f64; 3],
+    /// The energies they are sized for, J/kg: E = v dv + dv^2 / 2 at the trigger speed for A
+    /// and F, and from rest for O (the paper's 0.1, 0.03, 0.003 with the defaults).
+    pub sized_for: [f64; 3],
 }
 
 /// Runs one model through the Figure 7 sequence; returns its rows and reports.
@@ -93,6 +123,7 @@ pub fn simulate(
                     rest_after: None,
                     energy_zero_after: None,
                     energy_residual: 0.0,
+                    cycle: None,
                 });
                 since_last = 0.0;
                 rest_since = None;
@@ -142,6 +173,7 @@ pub fn simulate(
                 Some(_) => None,
             }
         };
+        reports[k].cycle = cycle(&window[window.len() / 2..]);
         let rest = holds_after(&|r| r.xdot.abs() < 0.01);
         reports[k].rest_after = rest;
         reports[k].settled = rest.is_some_and(|t| t <= 2.0);
@@ -155,6 +187,30 @@ pub fn simulate(
     (rows, reports)
 }
 
+/// The whole steps of `rows` (from its first touchdown to its last), if there are two.
+fn cycle(rows: &[&PhaseRow]) -> Option<Cycle> {
+    let tds: Vec<usize> = (0..rows.len()).filter(|&i| rows[i].event == "TD").collect();
+    if tds.len() < 3 {
+        return None;
+    }
+    let whole = &rows[tds[0]..=*tds.last().expect("three")];
+    let range = |f: &dyn Fn(&PhaseRow) -> f64| {
+        let (lo, hi) = whole
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
+                (lo.min(f(r)), hi.max(f(r)))
+            });
+        hi - lo
+    };
+    let steps = (tds.len() - 1) as u32;
+    Some(Cycle {
+        steps,
+        x_peak_to_peak: range(&|r| r.x_world),
+        energy_peak_to_peak: range(&|r| r.energy),
+        period: (rows[*tds.last().expect("three")].t - rows[tds[0]].t) / steps as f64,
+    })
+}
+
 /// `summary.json` of `fipm phase-plane`.
 #[derive(Debug, Serialize)]
 pub struct PhaseSummary {
@@ -164,6 +220,8 @@ pub struct PhaseSummary {
     pub zmp_limits_source: String,
     /// Pendulum height, m.
     pub z0: f64,
+    /// What the setup fixes (inputs, not results).
+    pub inputs: PhaseInputs,
     /// Per model, per disturbance.
     pub ipm: Vec<DisturbanceReport>,
     /// See `ipm`.
@@ -199,6 +257,19 @@ pub fn run(cfg: &Config, robot: &RobotParams, out: &Path) -> Result<PhaseSummary
             robot.heel, robot.toe, cfg.walk.zmp_margin
         ),
         z0: cfg.phase.z0,
+        inputs: {
+            let ph = &cfg.phase;
+            let planned = |v: f64, dv: f64| v * dv + 0.5 * dv * dv;
+            PhaseInputs {
+                trigger_speed: ph.trigger_speed,
+                dv: [ph.a_dv, ph.f_dv, ph.o_dv],
+                sized_for: [
+                    planned(ph.trigger_speed, ph.a_dv),
+                    planned(ph.trigger_speed, ph.f_dv),
+                    planned(0.0, ph.o_dv),
+                ],
+            }
+        },
         ipm,
         fipm,
     };
