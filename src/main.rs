@@ -244,6 +244,14 @@ fn main() -> ExitCode {
     }
 }
 
+/// The worker threads of a batch: `threads`, or one per core.
+fn workers(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .context("cannot start the worker threads")
+}
+
 fn is_broken_pipe(e: &anyhow::Error) -> bool {
     e.chain().any(|c| {
         c.downcast_ref::<std::io::Error>()
@@ -298,10 +306,7 @@ fn dispatch(cli: Cli, out: &mut dyn Write) -> Result<()> {
         } => run_bench(scenario, &common, json, out),
         Command::Study { command } => run_study(command),
         Command::Ablation { out: dir, threads } => {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads.unwrap_or(0))
-                .build()
-                .context("cannot start the worker threads")?;
+            let pool = workers(threads)?;
             let n = trace::in_out_dir(&dir, || pool.install(|| fipm::study::ablation::run(&dir)))?;
             eprintln!(
                 "fipm: wrote {}: {n} runs, table in {}",
@@ -507,10 +512,7 @@ fn run_sweep(a: &SweepArgs, dir: &Path, common: &Common, out: &mut dyn Write) ->
     // Checked now, before any folder is made.
     a.scenario.profile(a.profile)?;
     let path = models::resolve(common.model.as_deref(), a.scenario.model_file())?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(a.threads.unwrap_or(0))
-        .build()
-        .context("cannot start the worker threads")?;
+    let pool = workers(a.threads)?;
     let spec = sweep::SweepSpec {
         kind: a.scenario,
         model: &path,
@@ -703,10 +705,7 @@ fn run_study(command: StudyCommand) -> Result<()> {
             model,
         } => {
             let study = Study::load(&file)?;
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads.unwrap_or(0))
-                .build()
-                .context("cannot start the worker threads")?;
+            let pool = workers(threads)?;
             let shard = shard.unwrap_or(Shard::ALL);
             let done =
                 pool.install(|| output::run(&study, &out, shard, traces, model.as_deref()))?;

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 
 use crate::mujoco::handlers;
-pub use crate::precision::{JSON_DIGITS, decimals, round_significant, round_to};
+use crate::precision::{JSON_DIGITS, round_significant};
 
 /// A file being written in place of `path`; removed on drop unless committed.
 pub struct AtomicFile {

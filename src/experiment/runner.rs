@@ -9,9 +9,10 @@ use serde::Serialize;
 use crate::config::Config;
 use crate::controller::{CONTROL_PERIOD, Controller, ControllerView, StepEvent, Support};
 use crate::mujoco::{Data, Model, ObjKind};
+use crate::precision::{decimals, round_to};
 use crate::robot::SensorSnapshot;
 use crate::sim::{CoSim, GroundTruth};
-use crate::trace::{CsvFile, decimals, round_to, write_json, write_text};
+use crate::trace::{CsvFile, write_json, write_text};
 
 use super::disturbance::{Disturbance, DisturbanceReport};
 use super::scenario::ScenarioKind;

@@ -222,18 +222,19 @@ pub struct View {
     pub elevation: f64,
 }
 
-/// Renders frames of one model's states. Not `Send`: the GL context is this thread's.
+/// Renders frames of one model's states. Not `Send` (its EGL handles are raw pointers): the
+/// GL context is current on the thread that made it.
 pub struct Renderer<'m> {
     model: &'m Model,
-    // Declared before `gl` so that MuJoCo frees its GL objects while the context is current.
+    // Declared before `_gl` so that MuJoCo frees its GL objects while the context is current.
     scene: Box<sys::mjvScene>,
     con: Box<sys::render::mjrContext>,
     option: sys::mjvOption,
     perturb: sys::mjvPerturb,
     camera: sys::mjvCamera,
     viewport: sys::render::mjrRect,
-    gl: GlContext,
-    _not_send: std::marker::PhantomData<*const ()>,
+    // Never read: owning it keeps the GL context MuJoCo's objects live in until `drop`.
+    _gl: GlContext,
 }
 
 impl<'m> Renderer<'m> {
@@ -280,8 +281,7 @@ impl<'m> Renderer<'m> {
                     width,
                     height,
                 },
-                gl,
-                _not_send: std::marker::PhantomData,
+                _gl: gl,
             })
         }
     }
@@ -303,7 +303,6 @@ impl<'m> Renderer<'m> {
         self.camera.elevation = view.elevation;
         // Interior NULs cannot come from our own overlay text; drop them rather than fail.
         let text = CString::new(text.replace('\0', "")).expect("no NUL left");
-        let _ = &self.gl;
         // SAFETY: model and data belong together (Data borrows its Model, checked equal
         // below); scene and context were made for this model on this thread's current GL
         // context; `rgb` holds width x height x 3 bytes.
@@ -342,7 +341,7 @@ impl<'m> Renderer<'m> {
 
 impl Drop for Renderer<'_> {
     fn drop(&mut self) {
-        // SAFETY: made in `new`, freed once, while `gl` (dropped after this) is still current.
+        // SAFETY: made in `new`, freed once, while `_gl` (dropped after this) is still current.
         unsafe {
             sys::mjr_freeContext(&mut *self.con);
             sys::mjv_freeScene(&mut *self.scene);

@@ -208,7 +208,7 @@ impl Executor {
     pub fn run(&self, key: &RunKey) -> Result<Outcome> {
         let id = key.id();
         if let Some(o) = self.recorded(key, &id)? {
-            self.progress.done(false, true);
+            self.progress.done(false, true, 0);
             return Ok(o);
         }
         if self.cache_only {
@@ -229,8 +229,7 @@ impl Executor {
             },
         )?;
         self.progress
-            .done(outcome.error.is_some(), false)
-            .add_steps(outcome.physics_steps);
+            .done(outcome.error.is_some(), false, outcome.physics_steps);
         Ok(outcome)
     }
 
@@ -385,8 +384,10 @@ impl Progress {
         self.state.lock().expect("progress lock").counts
     }
 
-    fn done(&self, failed: bool, reused: bool) -> &Self {
+    /// One run finished: reused from its record, or simulated with `steps` physics steps.
+    fn done(&self, failed: bool, reused: bool, steps: u64) {
         let mut s = self.state.lock().expect("progress lock");
+        s.counts.physics_steps += steps;
         let now = Instant::now();
         s.started.get_or_insert(now);
         if reused {
@@ -418,15 +419,6 @@ impl Progress {
                 }
             }
         }
-        self
-    }
-
-    fn add_steps(&self, steps: u64) {
-        self.state
-            .lock()
-            .expect("progress lock")
-            .counts
-            .physics_steps += steps;
     }
 
     fn finish(&self) {

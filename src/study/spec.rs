@@ -304,20 +304,24 @@ impl Study {
         }
         // Every key must be a configuration key with a loadable value; the config's own
         // checks name the key.
-        let mut probe: Vec<String> = self
+        let fixed: Vec<String> = self
             .fixed_sets()
             .iter()
             .map(|(k, v)| format!("{k}={v}"))
             .collect();
-        Config::load(None, &probe).context("[set]")?;
+        Config::load(None, &fixed).context("[set]")?;
+        // `key = value` on top of the fixed sets must load; `what` names the study's table.
+        let loads = |key: &str, value: String, what: String| -> Result<()> {
+            let mut sets = fixed.clone();
+            sets.push(format!("{key}={value}"));
+            Config::load(None, &sets).map(drop).context(what)
+        };
         for (k, values) in &self.grid {
             if values.is_empty() {
                 bail!("[grid] {k:?} has no values: give at least one");
             }
             for v in values {
-                probe.push(format!("{k}={v}"));
-                Config::load(None, &probe).with_context(|| format!("[grid] {k:?}"))?;
-                probe.pop();
+                loads(k, v.to_string(), format!("[grid] {k:?}"))?;
             }
         }
         if let Some(r) = &self.random {
@@ -343,9 +347,7 @@ impl Study {
                     }
                 };
                 for v in [a, b] {
-                    probe.push(format!("{k}={v:?}"));
-                    Config::load(None, &probe).with_context(|| format!("[random] {k:?}"))?;
-                    probe.pop();
+                    loads(k, format!("{v:?}"), format!("[random] {k:?}"))?;
                 }
             }
         }
@@ -367,9 +369,11 @@ impl Study {
                 bail!("[search] key {:?} is also fixed by [set] or [grid]", s.key);
             }
             for v in [s.lo * s.sign, s.hi * s.sign] {
-                probe.push(format!("{}={v:?}", s.key));
-                Config::load(None, &probe).with_context(|| format!("[search] key {:?}", s.key))?;
-                probe.pop();
+                loads(
+                    &s.key,
+                    format!("{v:?}"),
+                    format!("[search] key {:?}", s.key),
+                )?;
             }
         }
         if let Some(o) = &self.optimize {
@@ -384,9 +388,7 @@ impl Study {
                     bail!("[optimize] keys {k:?}: [{lo}, {hi}] must have lo < hi");
                 }
                 for v in [lo, hi] {
-                    probe.push(format!("{k}={v:?}"));
-                    Config::load(None, &probe).with_context(|| format!("[optimize] keys {k:?}"))?;
-                    probe.pop();
+                    loads(k, format!("{v:?}"), format!("[optimize] keys {k:?}"))?;
                 }
             }
             let terms = o.objective.terms(kind)?;
