@@ -43,21 +43,28 @@ def main():
             f"| {fmt(m['x_sw_min'])}..{fmt(m['x_sw_max'])} | {fmt(m['rest_after_stop'])} "
             f"| {fmt(rec.get('excursion'))} | {fmt(rec.get('back_within_5cm_after'))} |"
         )
-    phase = os.path.join(results, "phase", "summary.json")
-    if os.path.exists(phase):
-        p = load(phase)
+    for folder in ("phase", "phase-default"):
+        path = os.path.join(results, folder, "summary.json")
+        if not os.path.exists(path):
+            continue
+        p = load(path)
+        off = [d for d, on in p["departures"] if not on]
         print()
-        print(f"Reduced model (Figure 7), ZMP limits {p['zmp_limits']} m ({p['zmp_limits_source']}):")
+        print(
+            f"Reduced model (Figure 7, `results/{folder}`), preset {p['preset']} (departures off: {', '.join(off) or 'none'}), "
+            f"z0 {p['z0']} m, ZMP limits {p['zmp_limits']} m ({p['zmp_limits_source']}):"
+        )
         print()
-        print("| model | push | E after (J/kg) | E after ZMP | E before touchdown | steps | excursion (m) | rest after (s) | E~0 after (s) |")
-        print("|---|---|---|---|---|---|---|---|---|")
+        print("| model | push | E after (J/kg) | E after ZMP | E before 1st touchdown | 1st touchdown (s) | steps | excursion (m) | rest after (s) | end (m) | cycle x p-p (m) | cycle E p-p (J/kg) | cycle period (s) |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         for model in ("ipm", "fipm"):
             for r in p[model]:
+                c = r["cycle"] or {}
                 print(
                     f"| {model} | {r['name']} | {fmt(r['energy_after'])} | {fmt(r['energy_after_zmp'])} | {fmt(r['energy_before_touchdown'])} "
-                    f"| {r['steps']} | {fmt(r['excursion'])} | {fmt(r['rest_after'])} | {fmt(r['energy_zero_after'])} |"
+                    f"| {fmt(r['first_touchdown'])} | {r['steps']} | {fmt(r['excursion'])} | {fmt(r['rest_after'])} | {fmt(r['final_offset'])} "
+                    f"| {fmt(c.get('x_peak_to_peak'))} | {fmt(c.get('energy_peak_to_peak'))} | {fmt(c.get('period'))} |"
                 )
-
 
 if __name__ == "__main__":
     main()

@@ -120,51 +120,57 @@ def finish_phase_axes(ax, title):
     ax.set_title(title)
 
 
-def figure7(results, out_dir, z0):
-    path = os.path.join(results, "phase", "phase.csv")
+PUSH_COLORS = {"A": "tab:red", "F": "tab:green", "O": "tab:purple"}
+
+
+def figure7(results, out_dir, z0, folder, name, laws):
+    path = os.path.join(results, folder, "phase.csv")
     if not os.path.exists(path):
-        print(f"figures: skip Figure 7 ({path} missing)")
+        print(f"figures: skip {name} ({path} missing)")
         return
     d = read_csv(path)
     fig, axes = plt.subplots(1, 2, figsize=(12, 5), sharey=True)
     for ax, model, title in zip(axes, ["ipm", "fipm"], ["(a) IPM", "(b) FIPM"]):
-        idx = [i for i, m in enumerate(d["model"]) if m == model]
-        x = [float(d["x"][i]) for i in idx]
-        v = [float(d["xdot"][i]) for i in idx]
-        ev = [d["event"][i] for i in idx]
         iso_curves(ax, [e for e in PHASE_LEVELS if e >= 0.03], z0, (-0.35, 0.35), color="0.75", linewidth=0.7)
         iso_curves(ax, [e for e in PHASE_LEVELS if e < 0.03], z0, (-0.35, 0.35), label=False, color="0.75", linewidth=0.7)
-        plot_broken(ax, x, v, ev, "tab:blue", linewidth=1.1, jumps=True)
-        for k, e in enumerate(ev):
-            if e in ("A", "F", "O"):
-                ax.plot(x[k - 1], v[k - 1], "ko", markersize=4)
-                # Each push label in its own direction, with a leader line: A and O can fire
-                # at nearly the same state.
-                offset = {"A": (-30, 18), "F": (-30, -22), "O": (22, 18)}[e]
-                ax.annotate(e, (x[k - 1], v[k - 1]), xytext=offset, textcoords="offset points", fontsize=10,
-                            fontweight="bold", arrowprops=dict(arrowstyle="-", color="0.4", linewidth=0.6))
-                ax.plot(x[k], v[k], "k^", markersize=4)
-            elif e == "TD":
-                ax.plot(x[k], v[k], "s", color="tab:orange", markersize=3)
+        # Each push is its own episode from the paper's state (A, F: approaching on E = 0;
+        # O: at rest over the support); its first row is the state before the push.
+        for push, color in PUSH_COLORS.items():
+            idx = [i for i, m in enumerate(d["model"]) if m == model and d["push"][i] == push]
+            x = [float(d["x"][i]) for i in idx]
+            v = [float(d["xdot"][i]) for i in idx]
+            ev = [d["event"][i] for i in idx]
+            if not idx:
+                continue
+            plot_broken(ax, x[1:], v[1:], ev[1:], color, linewidth=1.0, jumps=True, label=f"after {push}")
+            ax.plot([x[0], x[1]], [v[0], v[1]], color=color, linewidth=1.0)
+            ax.plot(x[0], v[0], "ko", markersize=4)
+            ax.plot(x[1], v[1], "k^", markersize=4)
+            offset = {"A": (-30, 18), "F": (-30, -22), "O": (22, 18)}[push]
+            ax.annotate(push, (x[0], v[0]), xytext=offset, textcoords="offset points", fontsize=10,
+                        fontweight="bold", arrowprops=dict(arrowstyle="-", color="0.4", linewidth=0.6))
+            tds = [k for k, e in enumerate(ev) if e == "TD"]
+            ax.plot([x[k] for k in tds], [v[k] for k in tds], "s", color=color, markersize=3)
         finish_phase_axes(ax, title)
+        ax.legend(fontsize=7, loc="lower right")
     axes[0].set_ylabel("xdot_st: COM velocity (m/s)")
     fig.suptitle(
-        "Figure 7: IPM versus FIPM in the phase plane (reduced model, fipm phase-plane). x_st, xdot_st: COM position and\n"
-        "velocity relative to the stance ankle. A, F, O: the three pushes (dot: state before, triangle: after); squares:\n"
-        "touchdowns, dotted: the jump to the new ankle; grey: orbits of constant energy E = xdot^2/2 - g x^2/(2 z0) (eq. 28)",
+        f"Figure 7: IPM versus FIPM in the phase plane (reduced model on {laws}, fipm phase-plane). x_st, xdot_st: COM\n"
+        "position and velocity relative to the stance ankle. A, F, O: the three pushes, each from the paper's state (dot: before,\n"
+        "triangle: after); squares: touchdowns, dotted: the jump to the new ankle; grey: orbits E = xdot^2/2 - g x^2/(2 z0) (eq. 28)",
         fontsize=9,
     )
     fig.subplots_adjust(top=0.82)
-    save(fig, out_dir, "fig7_ipm_vs_fipm")
+    save(fig, out_dir, name)
 
 
 def figure7_mujoco(results, out_dir, z0):
-    path = os.path.join(results, "phase", "mujoco.csv")
+    path = os.path.join(results, "phase-default", "mujoco.csv")
     if not os.path.exists(path):
         print(f"figures: skip Figure 7 MuJoCo overlay ({path} missing)")
         return
     d = read_csv(path)
-    colors = {"A": "tab:red", "F": "tab:green", "O": "tab:purple"}
+    colors = PUSH_COLORS
     fig, axes = plt.subplots(1, 2, figsize=(12, 5), sharey=True)
     for ax, model, title in zip(axes, ["ipm", "fipm"], ["(c) IPM", "(d) FIPM"]):
         iso_curves(ax, PHASE_LEVELS, z0, (-0.35, 0.35), label=False, color="0.8", linewidth=0.6)
@@ -410,7 +416,8 @@ def main():
         with open(phase_summary) as f:
             z0 = json.load(f)["z0"]
         figure6(out_dir, z0)
-        figure7(results, out_dir, z0)
+        figure7(results, out_dir, z0, "phase", "fig7_ipm_vs_fipm", "the paper's laws, --preset paper")
+        figure7(results, out_dir, z0, "phase-default", "fig7_default_laws", "our default laws")
         figure7_mujoco(results, out_dir, z0)
     else:
         print(f"figures: skip Figures 6 and 7 ({phase_summary} missing)")

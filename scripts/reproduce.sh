@@ -16,7 +16,10 @@ $fipm info > results/info.txt
 $fipm info --json > results/info.json
 $fipm bench > results/bench.txt
 $fipm run stand --out results/stand --duration 10
-$fipm phase-plane --out results/phase --mujoco > results/phase-report.txt
+# Figure 7 on the paper's laws (the reduced model runs the walking controller's [walk] keys),
+# and on our defaults with the whole robot in MuJoCo beside it.
+$fipm phase-plane --preset paper --out results/phase > results/phase-report.txt
+$fipm phase-plane --out results/phase-default --mujoco > results/phase-default-report.txt
 for mode in fipm ipm; do
   $fipm run walk --mode "$mode" --out "results/walk-$mode"
   $fipm run step --mode "$mode" --out "results/step-$mode" --duration 20

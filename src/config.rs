@@ -371,20 +371,18 @@ impl Default for BenchConfig {
     }
 }
 
-/// Reduced-model settings (`[phase]` in the configuration).
+/// The Figure 7 experiment on the reduced model (`[phase]` in the configuration): its pushes
+/// and its integration; the laws it runs are `[walk]`'s.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct PhaseConfig {
-    /// Pendulum height, m (the paper's 0.7).
-    pub z0: f64,
     /// Integration step, s.
     pub dt: f64,
-    /// Simulated time, s.
+    /// Simulated time after each push, s.
     pub duration: f64,
-    /// Start: COM this far from the ankle on the E = 0 line, moving toward it, m.
-    pub start_x: f64,
-    /// Disturbances A and F fire when the approaching body has slowed to this speed, m/s
-    /// (0.2 m/s makes the paper's energies: E = v dv + dv^2 / 2).
+    /// A and F push a body moving at this speed towards its support on the E = 0 orbit, m/s
+    /// (0.2 m/s makes the paper's energies: E = v dv + dv^2 / 2); O pushes a body at rest over
+    /// its support (the paper's critical point).
     pub trigger_speed: f64,
     /// Velocity change of disturbance A, m/s.
     pub a_dv: f64,
@@ -392,40 +390,17 @@ pub struct PhaseConfig {
     pub f_dv: f64,
     /// Velocity change of disturbance O, m/s.
     pub o_dv: f64,
-    /// Fixed times for A, F, O, s; negative: the default trigger (A, F at `trigger_speed`,
-    /// O when the body is at rest).
-    pub a_time: f64,
-    /// See `a_time`.
-    pub f_time: f64,
-    /// See `a_time`.
-    pub o_time: f64,
-    /// Swing duration before a touchdown, s (the full controller's step period).
-    pub swing_time: f64,
-    /// Eq. 22 response time dT of the reduced FIPM, s. Stopping on the E = 0 orbit needs
-    /// dT < sqrt(z0 / g) = 0.27 s.
-    pub ankle_dt: f64,
-    /// Touchdowns aim at E = -reversal_energy about the new ankle, J/kg: just inside the
-    /// stopping orbit, so that the body turns back before the new ankle.
-    pub reversal_energy: f64,
 }
 
 impl Default for PhaseConfig {
     fn default() -> Self {
         PhaseConfig {
-            z0: 0.7,
             dt: 1e-3,
-            duration: 12.0,
-            start_x: -0.1,
+            duration: 4.0,
             trigger_speed: 0.2,
             a_dv: 0.29,
             f_dv: 0.12,
             o_dv: 0.08,
-            a_time: -1.0,
-            f_time: -1.0,
-            o_time: -1.0,
-            swing_time: 0.4,
-            reversal_energy: 0.003,
-            ankle_dt: 0.15,
         }
     }
 }
@@ -944,29 +919,12 @@ impl Config {
         )?;
         within("walk.accel_cutoff", w.accel_cutoff, 0.5, 200.0)?;
         let ph = &self.phase;
-        within("phase.z0", ph.z0, 0.3, 1.5)?;
         within("phase.dt", ph.dt, 1e-5, 0.01)?;
         within("phase.duration", ph.duration, 0.01, 600.0)?;
-        within("phase.start_x", ph.start_x, -0.3, -0.001)?;
         within("phase.trigger_speed", ph.trigger_speed, 0.0, 1.0)?;
         within("phase.a_dv", ph.a_dv, -1.0, 1.0)?;
         within("phase.f_dv", ph.f_dv, -1.0, 1.0)?;
         within("phase.o_dv", ph.o_dv, -1.0, 1.0)?;
-        for (k, v) in [
-            ("phase.a_time", ph.a_time),
-            ("phase.f_time", ph.f_time),
-            ("phase.o_time", ph.o_time),
-        ] {
-            check(
-                k,
-                v,
-                v < 0.0 || v <= ph.duration,
-                "must be negative (default trigger) or within the duration",
-            )?;
-        }
-        within("phase.swing_time", ph.swing_time, 0.05, 2.0)?;
-        within("phase.reversal_energy", ph.reversal_energy, 0.0, 0.1)?;
-        positive("phase.ankle_dt", ph.ankle_dt)?;
         let d = &self.dumbbell;
         within("dumbbell.mass", d.mass, 0.1, 50.0)?;
         within("dumbbell.rope", d.rope, 0.2, 1.5)?;

@@ -421,23 +421,34 @@ fn phase_plane(dir: &Path, mujoco: bool, common: &Common, out: &mut dyn Write) -
     let i = &s.inputs;
     writeln!(
         out,
-        "inputs: dv A/F/O {:?} m/s at {} m/s, sized for E = {:.4}/{:.4}/{:.4} J/kg",
-        i.dv, i.trigger_speed, i.sized_for[0], i.sized_for[1], i.sized_for[2]
+        "inputs: start (x, xdot) A/F/O {:?}, dv {:?} m/s, sized for E = {:.4}/{:.4}/{:.4} J/kg; laws: preset {}, {}",
+        i.start,
+        i.dv,
+        i.sized_for[0],
+        i.sized_for[1],
+        i.sized_for[2],
+        s.preset,
+        s.departures
+            .iter()
+            .map(|(d, on)| format!("{d} {}", if *on { "on" } else { "off" }))
+            .collect::<Vec<_>>()
+            .join(", ")
     )?;
+    let opt = |e: Option<f64>, unit: &str| e.map_or("-".into(), |e| format!("{e:.4}{unit}"));
     for (name, reports) in [("IPM", &s.ipm), ("FIPM", &s.fipm)] {
         for r in reports {
             writeln!(
                 out,
-                "{name:4} {}: t {:.3} s, E after {:.4}, after ZMP {:.4}, before touchdown {}, steps {}, excursion {:.3} m, settled {}",
+                "{name:4} {}: E after {:.4}, after ZMP {:.4}, before the first touchdown {} (at {}), steps {}, excursion {:.3} m, rest after {}, end {:+.3} m",
                 r.name,
-                r.t,
                 r.energy_after,
                 r.energy_after_zmp,
-                r.energy_before_touchdown
-                    .map_or("-".into(), |e| format!("{e:.4}")),
+                opt(r.energy_before_touchdown, ""),
+                opt(r.first_touchdown, " s"),
                 r.steps,
                 r.excursion,
-                r.settled
+                opt(r.rest_after, " s"),
+                r.final_offset,
             )?;
             if let Some(c) = &r.cycle {
                 writeln!(

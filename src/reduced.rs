@@ -1,9 +1,18 @@
 //! The reduced model of the paper's "Comparative analysis in phase-plane" (Figures 6, 7), the
-//! physics only (the Figure 7 experiment is [`crate::experiment::figure7`]):
-//! the linear inverted pendulum at z0 with support exchange at touchdown (eq. 29), and for
-//! the FIPM a stance ZMP inside the foot driven by the same ankle law as the full controller
-//! (eq. 22 within eq. 16, [`crate::controller::laws`]) (eq. 30). Swing-foot placement is the
-//! full controller's eq. 24. No MuJoCo.
+//! physics only (the Figure 7 experiment is [`crate::experiment::figure7`]): the linear
+//! inverted pendulum at z0 (eq. 29) run by the walking controller's own laws with the same
+//! `walk.*` keys, no MuJoCo:
+//! - the FIPM's stance ZMP by the ankle law (eq. 22 clamped by eq. 16; [`laws::velocity_reference`]
+//!   adds `walk.position_gain`), the IPM's at the ankle (eq. 30 and 29);
+//! - touchdowns timed by the swing foot (eq. 25-26: `walk.swing_timing`, `walk.step_frequency`,
+//!   `walk.lift_height`) and placed by eq. 24 ([`laws::swing_placement`], evaluated at the
+//!   touchdown), the support exchanged at once.
+//!
+//! What it leaves out of the full controller: the pitch and height servos (the pendulum has
+//! neither), the estimators (it reads its exact state) and the swing leg's travel (the foot
+//! lands where eq. 24 says at the moment it touches). The goal is the paper's: stop over the
+//! supporting point, so v_d = 0 and the desired position x_d is where the first support ankle
+//! stands.
 //!
 //! `x` is the COM relative to the current stance ankle, `p` the stance ZMP relative to the
 //! same ankle (0 for the IPM): x'' = g / z0 (x - p). The energy logged is taken about the
@@ -12,23 +21,72 @@
 use serde::Serialize;
 
 pub use crate::config::PhaseConfig;
+use crate::config::{SwingTiming, WalkConfig};
 use crate::controller::Mode;
+use crate::controller::gait::{TOUCHDOWN_AFTER, phase_swing_height};
 use crate::controller::laws::{self, Plant};
 use crate::lipm::{omega, orbit_energy, step};
+use crate::robot::RobotParams;
 
-/// What the reduced model shares with the walking controller and the robot model.
-#[derive(Debug, Clone, Copy)]
-pub struct SharedLaws {
-    /// |x_sw| limit, m.
-    pub placement_limit: f64,
-    /// ZMP limits relative to the ankle, m (the model's heel and toe less the margin).
+/// The walking controller's laws and the model's foot, as the reduced model runs them.
+#[derive(Debug, Clone)]
+pub struct ReducedLaws {
+    /// Pendulum height, m (`walk.z0`; the MuJoCo overlay uses the robot's mean COM height).
+    pub z0: f64,
+    /// ZMP limits relative to the ankle, m (the model's heel and toe less `walk.zmp_margin`).
     pub heel: f64,
     /// See `heel`.
     pub toe: f64,
-    /// Mass, kg, and gravity, m/s^2.
+    /// Mass, kg.
     pub mass: f64,
     /// Gravity, m/s^2.
     pub g: f64,
+    /// The walking controller's keys.
+    pub walk: WalkConfig,
+}
+
+impl ReducedLaws {
+    /// The walking controller's laws and the model's foot.
+    pub fn new(walk: &WalkConfig, robot: &RobotParams) -> Self {
+        ReducedLaws {
+            z0: walk.z0,
+            heel: robot.heel + walk.zmp_margin,
+            toe: robot.toe - walk.zmp_margin,
+            mass: robot.mass,
+            g: robot.g,
+            walk: walk.clone(),
+        }
+    }
+
+    /// sqrt(g / z0), 1/s.
+    pub fn omega(&self) -> f64 {
+        omega(self.g, self.z0)
+    }
+
+    /// Step period, s.
+    pub fn period(&self) -> f64 {
+        1.0 / self.walk.step_frequency
+    }
+
+    /// The FIPM's stance ZMP, m from the ankle, at state (x, v) with displacement error
+    /// `x_err` (m): eq. 22 towards v_d = 0 (corrected by the displacement error), clamped by
+    /// eq. 16 to what the foot can hold, and its ZMP (eq. 9). Unclamped and with no position
+    /// gain this is x'' = -v / dT: the body stops at x + v dT.
+    pub fn fipm_zmp(&self, x: f64, v: f64, x_err: f64) -> f64 {
+        let plant = Plant {
+            mass: self.mass,
+            g: self.g,
+            foot_height: 0.0,
+        };
+        let target = laws::VelocityTarget {
+            v: laws::velocity_reference(0.0, self.walk.position_gain, x_err),
+            a: 0.0,
+        };
+        let (lo, hi) = laws::ankle_torque_range(&plant, self.heel, self.toe, 0.0, 0.0);
+        let t_a = laws::ankle_velocity_law(&plant, self.z0, self.walk.ankle_dt, 0.0, x, target, v)
+            .clamp(lo, hi);
+        laws::zmp_of_torque(&plant, t_a, 0.0, 0.0)
+    }
 }
 
 /// One row of `phase.csv`.
@@ -36,7 +94,9 @@ pub struct SharedLaws {
 pub struct PhaseRow {
     /// ipm or fipm.
     pub model: &'static str,
-    /// Time, s.
+    /// The push of this episode: A, F or O.
+    pub push: &'static str,
+    /// Time since the push, s.
     #[serde(serialize_with = "crate::precision::decimals::<6, _>")]
     pub t: f64,
     /// COM relative to the stance ankle, m.
@@ -51,146 +111,143 @@ pub struct PhaseRow {
     /// Stance ZMP relative to the ankle, m.
     #[serde(serialize_with = "crate::precision::decimals::<5, _>")]
     pub zmp: f64,
+    /// Swing foot height, m.
+    #[serde(serialize_with = "crate::precision::decimals::<5, _>")]
+    pub swing_z: f64,
     /// Stance foot, L or R.
     pub stance: &'static str,
-    /// A, F, O (a disturbance), TD (touchdown) or empty.
+    /// A, F, O (the push: this row is the state after it, the row before the state before),
+    /// TD (touchdown: this row is on the new support) or empty.
     pub event: &'static str,
-    /// COM world position, m.
+    /// COM world position relative to the first support ankle, m.
     #[serde(serialize_with = "crate::precision::decimals::<5, _>")]
     pub x_world: f64,
 }
 
-/// The reduced FIPM's stance ZMP (m from the ankle) at state (x, v), by eq. 22 within
-/// eq. 16 with the goal "stop over the support point": the E = 0 orbit v_d = -w x, its rate
-/// w^2 x fed forward (eq. 21 before the paper approximates x'' by the velocity error), so that
-/// on that orbit the ankle does nothing, as in Figure 7(b). Off the orbit the error
-/// e = v + w x obeys e' = (w - 1/dT) e: dT must be below 1/w.
-pub fn fipm_zmp(x: f64, v: f64, z0: f64, dt_response: f64, laws_: &SharedLaws) -> f64 {
-    let plant = Plant {
-        mass: laws_.mass,
-        g: laws_.g,
-        foot_height: 0.0,
-    };
-    let w = omega(laws_.g, z0);
-    let target = laws::VelocityTarget {
-        v: -w * x,
-        a: w * w * x,
-    };
-    let (lo, hi) = laws::ankle_torque_range(&plant, laws_.heel, laws_.toe, 0.0, 0.0);
-    let t_a = laws::ankle_velocity_law(&plant, z0, dt_response, 0.0, x, target, v).clamp(lo, hi);
-    laws::zmp_of_torque(&plant, t_a, 0.0, 0.0)
-}
-
-/// Whether the reduced FIPM, from (x, v) with no step, comes to rest (|v| < 1 mm/s) over
-/// its foot within `horizon` s.
-pub fn ankle_alone_recovers(
-    x: f64,
-    v: f64,
-    cfg: &PhaseConfig,
-    laws_: &SharedLaws,
-    horizon: f64,
-) -> bool {
-    let w = omega(laws_.g, cfg.z0);
-    let (mut x, mut v) = (x, v);
-    for _ in 0..(horizon / cfg.dt) as usize {
-        let p = fipm_zmp(x, v, cfg.z0, cfg.ankle_dt, laws_);
-        (x, v) = step(x, v, p, w, cfg.dt);
-        if x.abs() > 1.0 {
-            return false;
-        }
-    }
-    v.abs() < 1e-3 && x > laws_.heel && x < laws_.toe
-}
-
-/// The reduced model's state: COM relative to the stance ankle, the ankle in the world, and
-/// the swing in progress.
+/// The reduced model's state: the pendulum on its support and the swing foot.
 #[derive(Debug, Clone, Copy)]
 pub struct Reduced {
     /// COM relative to the stance ankle, m.
     pub x: f64,
     /// Velocity, m/s.
     pub v: f64,
-    /// Stance ankle, world, m.
+    /// Stance ankle, world, m (the first support's is 0, where the body should stop).
     pub ankle: f64,
     /// Stance foot is the left one.
     pub stance_left: bool,
-    swing_clock: Option<f64>,
+    /// Time into the current support, s.
+    pub tau: f64,
+    /// Swing foot height above the ground, m.
+    pub swing_z: f64,
+    /// The swing foot has left the ground in this support.
+    pub rose: bool,
 }
 
 impl Reduced {
-    /// At (x, v) over an ankle at `ankle`, no swing under way.
-    pub fn new(x: f64, v: f64, ankle: f64) -> Self {
+    /// At (x, v) over the first support ankle, half a step period into the support with the
+    /// swing foot at the top of its swing: where both timings of eq. 25 have it in a body that
+    /// has been moving towards its support since the last touchdown.
+    pub fn new(x: f64, v: f64, laws_: &ReducedLaws) -> Self {
         Reduced {
             x,
             v,
-            ankle,
+            ankle: 0.0,
             stance_left: true,
-            swing_clock: None,
+            tau: 0.5 * laws_.period(),
+            swing_z: laws_.walk.lift_height,
+            rose: true,
         }
     }
 
-    /// The control half of a tick: the stance ZMP (the ankle law for the FIPM, the ankle
-    /// itself for the IPM) and the stepping: a swing starts while the capture point is outside
-    /// what the foot can hold, and lands `swing_time` later just inside the E = 0 orbit (the
-    /// paper: "just below 0 for guaranteeing the biped motion reverted"). Returns the ZMP to
-    /// integrate with and, at a touchdown, the energy about the pivot just before it.
-    pub fn control(
-        &mut self,
-        mode: Mode,
-        cfg: &PhaseConfig,
-        laws_: &SharedLaws,
-    ) -> (f64, Option<f64>) {
-        let w = omega(laws_.g, cfg.z0);
-        let (heel, toe) = match mode {
-            Mode::Fipm => (laws_.heel, laws_.toe),
-            Mode::Ipm => (0.0, 0.0),
-        };
-        let p = match mode {
-            Mode::Fipm => fipm_zmp(self.x, self.v, cfg.z0, cfg.ankle_dt, laws_),
+    /// Where the body is against where it should be, m.
+    pub fn x_err(&self) -> f64 {
+        self.ankle + self.x
+    }
+
+    /// The stance ZMP now, m from the ankle: the ankle law's for the FIPM, the ankle for the IPM.
+    pub fn stance_zmp(&self, mode: Mode, laws_: &ReducedLaws) -> f64 {
+        match mode {
+            Mode::Fipm => laws_.fipm_zmp(self.x, self.v, self.x_err()),
             Mode::Ipm => 0.0,
-        };
-        let capture = self.x + self.v / w;
-        if self.swing_clock.is_none() && (capture < heel - 1e-3 || capture > toe + 1e-3) {
-            self.swing_clock = Some(0.0);
         }
-        if let Some(c) = self.swing_clock.as_mut() {
-            *c += cfg.dt;
-            if *c >= cfg.swing_time {
-                let before = orbit_energy(self.v, self.x - p, laws_.g, cfg.z0);
-                let x_sw = laws::orbit_placement(self.v, w, -cfg.reversal_energy)
-                    .clamp(-laws_.placement_limit, laws_.placement_limit);
-                self.ankle += self.x + x_sw;
-                self.x = -x_sw;
-                self.stance_left = !self.stance_left;
-                self.swing_clock = None;
-                return (0.0, Some(before));
+    }
+
+    /// The control half of a tick of `dt` s: the swing foot moves (eq. 25), and if it touches
+    /// down the support changes to where eq. 24 puts it; then the stance ZMP on the support
+    /// in force. Returns that ZMP and, at a touchdown, the energy about the old pivot just
+    /// before it.
+    ///
+    /// A touchdown: by the clock, one step period into the support (the foot reaches the
+    /// ground then); by the phase, the foot on the ground after it rose in this support, from
+    /// the controller's earliest touchdown on ([`TOUCHDOWN_AFTER`] of a period; a foot down
+    /// earlier waits on the ground, as the controller counts it). A foot that never rose does
+    /// not step.
+    pub fn control(&mut self, mode: Mode, dt: f64, laws_: &ReducedLaws) -> (f64, Option<f64>) {
+        let period = laws_.period();
+        let touches = match laws_.walk.swing_timing {
+            // Half a tick of slack: tau is a sum of ticks.
+            SwingTiming::Clock => self.tau + 0.5 * dt >= period,
+            SwingTiming::Phase => {
+                let rise =
+                    laws::swing_vertical_speed(laws_.walk.lift_height, laws_.walk.step_frequency);
+                self.swing_z = phase_swing_height(
+                    self.swing_z,
+                    self.x,
+                    self.v,
+                    rise * dt,
+                    laws_.walk.lift_height,
+                    0.0,
+                );
+                self.rose |= self.swing_z > 0.0;
+                self.rose && self.swing_z <= 0.0 && self.tau > TOUCHDOWN_AFTER * period
             }
+        };
+        let mut before = None;
+        if touches {
+            let p = self.stance_zmp(mode, laws_);
+            before = Some(orbit_energy(self.v, self.x - p, laws_.g, laws_.z0));
+            let x_sw = laws::swing_placement(
+                &laws_.walk,
+                laws_.omega(),
+                (self.x, self.v),
+                self.v,
+                0.0,
+                self.x_err(),
+            );
+            self.ankle += self.x + x_sw;
+            self.x = -x_sw;
+            self.stance_left = !self.stance_left;
+            self.tau = 0.0;
+            self.swing_z = 0.0;
+            self.rose = false;
         }
-        (p, None)
+        (self.stance_zmp(mode, laws_), before)
     }
 
     /// The integration half: exact over `dt` with the ZMP `p` held.
-    pub fn integrate(&mut self, p: f64, cfg: &PhaseConfig, laws_: &SharedLaws) {
-        (self.x, self.v) = step(self.x, self.v, p, omega(laws_.g, cfg.z0), cfg.dt);
+    pub fn integrate(&mut self, p: f64, dt: f64, laws_: &ReducedLaws) {
+        (self.x, self.v) = step(self.x, self.v, p, laws_.omega(), dt);
+        self.tau += dt;
     }
 
     /// The sample of the current state, ZMP `p`, for `phase.csv`.
     pub fn row(
         &self,
-        model: &'static str,
+        (model, push): (&'static str, &'static str),
         t: f64,
         p: f64,
         event: &'static str,
-        cfg: &PhaseConfig,
-        laws_: &SharedLaws,
+        laws_: &ReducedLaws,
     ) -> PhaseRow {
         PhaseRow {
             model,
+            push,
             t,
             x: self.x,
             xdot: self.v,
-            energy: orbit_energy(self.v, self.x - p, laws_.g, cfg.z0),
+            energy: orbit_energy(self.v, self.x - p, laws_.g, laws_.z0),
             zmp: p,
+            swing_z: self.swing_z,
             stance: if self.stance_left { "L" } else { "R" },
             event,
             x_world: self.ankle + self.x,
@@ -198,42 +255,41 @@ impl Reduced {
     }
 }
 
-/// The reduced model from (x, v) relative to the stance ankle, undisturbed, for `duration` s:
-/// its prediction of what the whole robot does from that state.
+/// The reduced model from (x, v) relative to the stance ankle, undisturbed, for `duration` s
+/// at steps of `dt`: its prediction of what the whole robot does from that state.
 pub fn episode(
     mode: Mode,
-    x: f64,
-    v: f64,
-    cfg: &PhaseConfig,
-    laws_: &SharedLaws,
+    (x, v): (f64, f64),
+    laws_: &ReducedLaws,
+    dt: f64,
     duration: f64,
 ) -> Vec<PhaseRow> {
-    let mut r = Reduced::new(x, v, 0.0);
+    let mut r = Reduced::new(x, v, laws_);
     let mut rows = Vec::new();
-    for i in 0..=(duration / cfg.dt).round() as u64 {
-        let (p, td) = r.control(mode, cfg, laws_);
+    for i in 0..=(duration / dt).round() as u64 {
+        let (p, td) = r.control(mode, dt, laws_);
         rows.push(r.row(
-            mode.label(),
-            i as f64 * cfg.dt,
+            (mode.label(), ""),
+            i as f64 * dt,
             p,
             if td.is_some() { "TD" } else { "" },
-            cfg,
             laws_,
         ));
-        r.integrate(p, cfg, laws_);
+        r.integrate(p, dt, laws_);
     }
     rows
 }
 
-impl SharedLaws {
-    /// The walking controller's laws and the model's foot.
-    pub fn from_walk(w: &crate::config::WalkConfig, robot: &crate::robot::RobotParams) -> Self {
-        SharedLaws {
-            placement_limit: w.placement_limit,
-            heel: robot.heel + w.zmp_margin,
-            toe: robot.toe - w.zmp_margin,
-            mass: robot.mass,
-            g: robot.g,
+/// Whether the reduced FIPM, from (x, v) over its first support with its swing foot held up
+/// (no step), comes to rest (|v| < 1 mm/s) within `horizon` s with the COM over the foot.
+pub fn ankle_alone_recovers(x: f64, v: f64, laws_: &ReducedLaws, dt: f64, horizon: f64) -> bool {
+    let mut r = Reduced::new(x, v, laws_);
+    for _ in 0..(horizon / dt) as usize {
+        let p = r.stance_zmp(Mode::Fipm, laws_);
+        r.integrate(p, dt, laws_);
+        if r.x.abs() > 1.0 {
+            return false;
         }
     }
+    r.v.abs() < 1e-3 && r.x > laws_.heel && r.x < laws_.toe
 }

@@ -5,17 +5,18 @@ use fipm::controller::Mode;
 use fipm::experiment::figure7;
 use fipm::lipm::{omega, orbit_energy, step as lipm_step};
 use fipm::mujoco::Model;
-use fipm::reduced::{PhaseConfig, SharedLaws, ankle_alone_recovers};
+use fipm::reduced::{Reduced, ReducedLaws, ankle_alone_recovers};
 use fipm::robot::RobotParams;
 
 const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/biped.xml");
 
-fn shared() -> SharedLaws {
+fn laws(cfg: &Config) -> ReducedLaws {
     let m = Model::from_xml(MODEL).unwrap();
-    SharedLaws::from_walk(
-        &Config::default().walk,
-        &RobotParams::from_model(&m).unwrap(),
-    )
+    ReducedLaws::new(&cfg.walk, &RobotParams::from_model(&m).unwrap())
+}
+
+fn paper() -> Config {
+    Config::load(None, &["preset=paper".into()]).unwrap()
 }
 
 #[test]
@@ -34,93 +35,150 @@ fn passive_orbit_energy_is_conserved() {
 
 #[test]
 fn a_push_raises_the_energy_by_v_dv_plus_half_dv_squared() {
-    let cfg = PhaseConfig::default();
-    let (_, reports) = figure7::simulate(Mode::Ipm, &cfg, &shared());
+    let cfg = Config::default();
+    let (_, reports) = figure7::simulate(Mode::Ipm, &cfg.phase, &laws(&cfg));
     let a = &reports[0];
     assert_eq!(a.name, "A");
     // Pushed on the E = 0 line at the trigger speed v: E = v dv + dv^2 / 2.
-    let (v, dv) = (cfg.trigger_speed, cfg.a_dv);
+    let (v, dv) = (cfg.phase.trigger_speed, cfg.phase.a_dv);
     assert!(
-        (a.energy_after - (v * dv + dv * dv / 2.0)).abs() < 2e-3,
+        (a.energy_after - (v * dv + dv * dv / 2.0)).abs() < 1e-9,
         "{}",
         a.energy_after
     );
 }
 
 #[test]
-fn the_ankle_alone_recovers_when_the_capture_point_is_inside_the_foot() {
-    let cfg = PhaseConfig::default();
-    let s = shared();
-    let w = omega(s.g, cfg.z0);
-    let mut inside = 0;
+fn unsaturated_eq_22_stops_the_body_one_response_time_of_travel_on() {
+    // With v_d = 0 and no position gain, eq. 15 under eq. 22 is x'' = -v / dT: v decays with
+    // time constant dT and the body stops at x0 + v0 dT, wherever that is (gravity cancelled).
+    let cfg = paper();
+    let l = laws(&cfg);
+    let dt_r = cfg.walk.ankle_dt;
+    for (x0, v0) in [(0.0, 0.05), (-0.03, 0.08), (0.02, -0.06)] {
+        let mut r = Reduced::new(x0, v0, &l);
+        for _ in 0..6000 {
+            let p = r.stance_zmp(Mode::Fipm, &l);
+            assert!(p > l.heel && p < l.toe, "{x0} {v0}: saturated at {p}");
+            r.integrate(p, 1e-3, &l);
+        }
+        assert!(r.v.abs() < 1e-6, "{}", r.v);
+        // Within one tick of travel: the ZMP is held over each 1 ms tick.
+        assert!(
+            (r.x - (x0 + v0 * dt_r)).abs() < v0.abs() * 1e-3,
+            "{x0} {v0}: {}",
+            r.x
+        );
+    }
+}
+
+/// Over a grid of states on the first support, whether the ankle alone (no step) recovers,
+/// with the capture point x + v / w of each.
+fn recoveries(cfg: &Config) -> Vec<(f64, f64, f64, bool)> {
+    let s = laws(cfg);
+    let mut out = Vec::new();
     for i in 0..=20 {
         for j in 0..=20 {
-            let x = -0.1 + 0.2 * i as f64 / 20.0;
+            let x = -0.04 + 0.08 * i as f64 / 20.0;
             let v = -0.4 + 0.8 * j as f64 / 20.0;
-            let c = x + v / w;
-            if c > s.heel + 0.002 && c < s.toe - 0.002 && x > -0.1 && x < 0.1 {
-                inside += 1;
-                assert!(
-                    ankle_alone_recovers(x, v, &cfg, &s, 4.0),
-                    "x {x} v {v} capture {c}"
-                );
-            } else if c < s.heel - 0.002 || c > s.toe + 0.002 {
-                assert!(
-                    !ankle_alone_recovers(x, v, &cfg, &s, 4.0),
-                    "x {x} v {v} capture {c}"
-                );
-            }
+            let c = x + v / s.omega();
+            out.push((x, v, c, ankle_alone_recovers(x, v, &s, 1e-3, 6.0)));
+        }
+    }
+    out
+}
+
+#[test]
+fn with_dt_below_one_over_w_the_ankle_alone_recovers_every_capture_point_inside_the_foot() {
+    // Unsaturated, eq. 22 moves the capture point c = x + v / w at c' = v (1 - 1 / (w dT)):
+    // backwards for dT < 1 / w, so every state with c inside the foot is recovered; saturated
+    // at the toe, c' = w (c - toe) < 0 as well.
+    let mut cfg = paper();
+    cfg.walk.ankle_dt = 0.15;
+    let s = laws(&cfg);
+    assert!(cfg.walk.ankle_dt < 1.0 / s.omega());
+    let mut inside = 0;
+    for (x, v, c, ok) in recoveries(&cfg) {
+        if c > s.heel + 0.002 && c < s.toe - 0.002 {
+            inside += 1;
+            assert!(ok, "x {x} v {v} capture {c}");
+        } else if c < s.heel - 0.002 || c > s.toe + 0.002 {
+            assert!(!ok, "x {x} v {v} capture {c}");
         }
     }
     assert!(inside > 20);
 }
 
 #[test]
-fn figure_7_numbers() {
-    let cfg = PhaseConfig::default();
-    let s = shared();
-    let (_, ipm) = figure7::simulate(Mode::Ipm, &cfg, &s);
-    let (_, fipm) = figure7::simulate(Mode::Fipm, &cfg, &s);
+fn with_the_default_dt_above_one_over_w_the_ankle_wastes_part_of_the_foot() {
+    // dT = 0.3 s > 1 / w = 0.267 s: unsaturated, eq. 22 pushes the capture point forward as the
+    // body moves, so some states the foot could hold are lost; none outside is ever recovered.
+    for cfg in [Config::default(), paper()] {
+        let s = laws(&cfg);
+        assert!(cfg.walk.ankle_dt > 1.0 / s.omega());
+        let all = recoveries(&cfg);
+        let lost = all
+            .iter()
+            .filter(|(_, _, c, ok)| !ok && *c > s.heel + 0.002 && *c < s.toe - 0.002)
+            .count();
+        assert!(lost > 0);
+        for (x, v, c, ok) in all {
+            assert!(
+                !ok || (c > s.heel - 0.002 && c < s.toe + 0.002),
+                "x {x} v {v} capture {c}"
+            );
+        }
+    }
+}
+
+#[test]
+fn figure_7_numbers_under_the_papers_laws() {
+    let cfg = paper();
+    let s = laws(&cfg);
+    let (_, ipm) = figure7::simulate(Mode::Ipm, &cfg.phase, &s);
+    let (_, fipm) = figure7::simulate(Mode::Fipm, &cfg.phase, &s);
     for reports in [&ipm, &fipm] {
         let names: Vec<_> = reports.iter().map(|r| r.name).collect();
         assert_eq!(names, ["A", "F", "O"]);
-        assert!((reports[0].energy_after - 0.1).abs() <= 0.02);
-        assert!((reports[1].energy_after - 0.03).abs() <= 0.006);
     }
     let (a, f, o) = (&fipm[0], &fipm[1], &fipm[2]);
-    // A: the ZMP shift takes E to 0.035-0.065, then it coasts there until the touchdown.
-    assert!(
-        a.energy_after_zmp > 0.035 && a.energy_after_zmp < 0.065,
-        "{}",
-        a.energy_after_zmp
-    );
+    // A: the ZMP shift takes E from 0.1 to 0.035-0.065 (the paper's 0.05), then it coasts
+    // there until the touchdown, which the body then needs.
+    assert!((a.energy_after - 0.1).abs() < 0.002);
     let before = a.energy_before_touchdown.unwrap();
+    assert!(before > 0.035 && before < 0.065, "{before}");
     assert!((before - a.energy_after_zmp).abs() < 0.005);
-    assert!(a.steps >= 1);
-    // F: the ankle alone, no step, |E| < 0.003 within 1 s.
-    assert_eq!(f.steps, 0);
-    assert!(f.energy_zero_after.unwrap() < 1.0);
-    // O: from rest over the support, E = dv^2 / 2; the FIPM comes to rest within 2 s.
-    assert!(
-        (o.energy_after - 0.003).abs() <= 0.001,
-        "{}",
-        o.energy_after
-    );
-    assert_eq!(o.steps, 0);
-    assert!(o.rest_after.unwrap() < 2.0);
-    // The IPM cannot stop: it keeps stepping after O and travels back and forth.
-    let io = &ipm[2];
-    assert!(io.steps >= 4, "{}", io.steps);
-    assert!(!io.settled);
-    assert!(io.excursion > 0.1, "{}", io.excursion);
-    // Measured as a cycle over whole steps in the window's second half: still stepping at the
-    // swing time, with a real amplitude.
-    let c = io.cycle.expect("the IPM still steps late after O");
-    assert!(c.steps >= 4, "{c:?}");
-    assert!((c.period - cfg.swing_time).abs() < 2.0 * cfg.dt, "{c:?}");
-    assert!(c.x_peak_to_peak > 0.01, "{c:?}");
-    // The FIPM, at rest after O, has no cycle.
+    // F: the ankle alone balances it before any touchdown (the paper's G -> H); the one
+    // touchdown that still comes (eq. 25 lowers the foot once the body drifts past its
+    // support) finds it on E = 0 already.
+    assert!(f.energy_before_touchdown.unwrap().abs() < 0.003, "{f:?}");
+    assert!(f.steps <= 1, "{f:?}");
+    assert!(f.rest_after.unwrap() < 2.0, "{f:?}");
+    // O: the FIPM is at rest within 2 s, stepping at most once.
+    assert!(o.steps <= 1 && o.rest_after.unwrap() < 2.0, "{o:?}");
     assert!(o.cycle.is_none());
+    // The IPM pushed at O from rest over its support: E = dv^2 / 2, and it never stops.
+    let io = &ipm[2];
+    assert!((io.energy_after - 0.003).abs() <= 0.001, "{io:?}");
+    for r in &ipm {
+        assert!(r.rest_after.is_none(), "{r:?}");
+        let c = r.cycle.expect("the IPM still steps late in the episode");
+        assert!(c.steps >= 4 && c.x_peak_to_peak > 0.01, "{c:?}");
+    }
+}
+
+#[test]
+fn the_capture_point_neutral_lets_the_reduced_ipm_stop() {
+    // Our default eq. 24 neutral point (the orbit of v_d: the capture point at v_d = 0) puts
+    // each touchdown on E = 0, so the point-foot model, reading its state exactly, comes to
+    // rest, which the paper says the IPM cannot; the mirror neutral (the paper's) keeps it
+    // stepping (previous test).
+    let cfg = Config::default();
+    let (_, ipm) = figure7::simulate(Mode::Ipm, &cfg.phase, &laws(&cfg));
+    for r in &ipm {
+        assert!(r.rest_after.is_some_and(|t| t < 3.5), "{r:?}");
+        assert!(r.final_offset.abs() < 0.01, "{r:?}");
+    }
 }
 
 #[test]

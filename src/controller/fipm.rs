@@ -10,7 +10,7 @@
 //!
 //! Signs: see [`super::laws`].
 
-use crate::config::{Neutral, PendulumPoint, SwingTiming, WalkConfig, ZmpLoad};
+use crate::config::{PendulumPoint, SwingTiming, WalkConfig, ZmpLoad};
 use crate::kinematics::LegAngles;
 use crate::lipm::orbit_energy;
 use crate::profile::Profile;
@@ -197,16 +197,16 @@ impl Fipm {
         }
     }
 
-    /// Eq. 25 as the paper words it: the swing foot rises at the eq. 26 speed while the body
-    /// moves toward the supporting point (x v < 0) until the lift height, and comes down at
-    /// that speed while the body moves away, until it touches.
+    /// Eq. 25's phase-triggered swing height, one tick on ([`super::gait::phase_swing_height`]).
     fn advance_swing(&mut self, pend: &Pendulum) {
-        let dz = self.gains.lift_speed * CONTROL_PERIOD;
-        self.swing_z = if pend.x * pend.v < 0.0 {
-            (self.swing_z + dz).min(self.cfg.lift_height)
-        } else {
-            (self.swing_z - dz).max(-TOUCHDOWN_REACH)
-        };
+        self.swing_z = super::gait::phase_swing_height(
+            self.swing_z,
+            pend.x,
+            pend.v,
+            self.gains.lift_speed * CONTROL_PERIOD,
+            self.cfg.lift_height,
+            -TOUCHDOWN_REACH,
+        );
     }
 
     /// The stance foot, the time its support began and where the swing foot lifted off
@@ -320,10 +320,8 @@ impl Fipm {
             laws::ankle_torque_range_on(&plant, self.gains.heel, self.gains.toe, imu.xdd, load);
         let demand = match self.mode {
             Mode::Fipm => {
-                // The ankle aims at v_d corrected by the displacement error: eq. 22 alone
-                // holds the body wherever a push left it (it cancels gravity), so eq. 24's
-                // integral term could never bring a FIPM body back once it is at rest.
-                let v_ref = pend.v_des - self.cfg.position_gain * pend.x_err;
+                let v_ref =
+                    laws::velocity_reference(pend.v_des, self.cfg.position_gain, pend.x_err);
                 laws::ankle_velocity_law(
                     &plant,
                     pend.z,
@@ -391,19 +389,7 @@ impl Fipm {
         let remaining = (self.gains.period - tau).max(0.0);
         let w = crate::lipm::omega(self.params.g, pend.z);
         let (x_td, v_td) = crate::lipm::step(pend.x, v, zmp_cmd, w, remaining);
-        let neutral = match self.cfg.placement_neutral {
-            Neutral::Mirror => x_td,
-            Neutral::Orbit => laws::orbit_placement(v_td, w, 0.5 * v_des * v_des.abs()),
-        };
-        let x_sw_cmd = laws::foot_placement(
-            neutral,
-            self.cfg.placement_kp,
-            self.cfg.placement_ki,
-            v,
-            v_des,
-            pend.x_err,
-        )
-        .clamp(-self.cfg.placement_limit, self.cfg.placement_limit);
+        let x_sw_cmd = laws::swing_placement(&self.cfg, w, (x_td, v_td), v, v_des, pend.x_err);
         (x_sw_cmd, x_td)
     }
 

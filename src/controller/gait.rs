@@ -11,7 +11,7 @@
 use crate::robot::Side;
 
 /// Share of the step period before which a swing foot's contact is not a touchdown.
-const TOUCHDOWN_AFTER: f64 = 0.6;
+pub const TOUCHDOWN_AFTER: f64 = 0.6;
 
 /// Where the walking controller is in the gait.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -80,6 +80,17 @@ impl Phase {
         } else {
             SwingStage::Lower
         }
+    }
+}
+
+/// Eq. 25 as the paper words it, one tick of it: the swing foot height `z` (m) rises by `dz`
+/// while the body moves toward the supporting point (x v < 0: COM `x` m from the stance ankle,
+/// velocity `v`) until `lift_height`, and otherwise comes down by `dz`, to `floor` at the lowest.
+pub fn phase_swing_height(z: f64, x: f64, v: f64, dz: f64, lift_height: f64, floor: f64) -> f64 {
+    if x * v < 0.0 {
+        (z + dz).min(lift_height)
+    } else {
+        (z - dz).max(floor)
     }
 }
 

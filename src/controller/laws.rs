@@ -15,6 +15,8 @@
 //!   foot relative to the body (the paper's `v_d - v` sign fits the body relative to the foot).
 //!   The integral of the velocity error is the displacement error `x - x_d`.
 
+use crate::config::{Neutral, WalkConfig};
+
 /// The reduced plant the laws are written for: the pendulum mass on a foot of height H.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Plant {
@@ -103,6 +105,34 @@ pub fn ankle_velocity_law(
 /// approximates linearly.
 pub fn orbit_placement(v: f64, w: f64, energy_after: f64) -> f64 {
     v.signum() * (v * v - 2.0 * energy_after).max(0.0).sqrt() / w
+}
+
+/// The ankle law's velocity target, m/s: v_d corrected by the displacement error `x_err` (m)
+/// through `position_gain` (1/s). With 0 this is eq. 22 as written, which holds a body at rest
+/// wherever a push left it (it cancels gravity), so eq. 24's integral term could never bring a
+/// FIPM body back once it is at rest.
+pub fn velocity_reference(v_des: f64, position_gain: f64, x_err: f64) -> f64 {
+    v_des - position_gain * x_err
+}
+
+/// Eq. 24 as the walking controller runs it: the swing ankle relative to the COM at touchdown,
+/// m, from the state expected at touchdown (`x_td` m from the stance ankle, `v_td` m/s), the
+/// velocity now `v` (m/s) against `v_des`, and the displacement error `x_err` (m); the neutral
+/// point by `walk.placement_neutral`, the result within `walk.placement_limit`.
+pub fn swing_placement(
+    cfg: &WalkConfig,
+    w: f64,
+    (x_td, v_td): (f64, f64),
+    v: f64,
+    v_des: f64,
+    x_err: f64,
+) -> f64 {
+    let neutral = match cfg.placement_neutral {
+        Neutral::Mirror => x_td,
+        Neutral::Orbit => orbit_placement(v_td, w, 0.5 * v_des * v_des.abs()),
+    };
+    foot_placement(neutral, cfg.placement_kp, cfg.placement_ki, v, v_des, x_err)
+        .clamp(-cfg.placement_limit, cfg.placement_limit)
 }
 
 /// Eq. 9: the ZMP (m, relative to the ankle) that an ankle torque on the leg implies.

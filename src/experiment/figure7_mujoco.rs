@@ -12,7 +12,7 @@ use crate::controller::{Mode, Support};
 use crate::lipm::orbit_energy;
 use crate::mujoco::Model;
 use crate::profile::Profile;
-use crate::reduced::{SharedLaws, episode};
+use crate::reduced::{ReducedLaws, episode};
 use crate::robot::RobotParams;
 use crate::trace::{CsvFile, write_json};
 
@@ -85,7 +85,6 @@ pub fn run(
     out: &Path,
 ) -> Result<Vec<Comparison>> {
     crate::trace::prepare_out_dir(out)?;
-    let shared = SharedLaws::from_walk(&cfg.walk, robot);
     let mut csv = CsvFile::create(out, "mujoco.csv")?;
     let mut reports = Vec::new();
     for (push, dv) in [
@@ -137,9 +136,17 @@ pub fn run(
                 continue;
             };
             let z0 = after.iter().map(|r| r.z_st).sum::<f64>() / after.len() as f64;
-            let mut phase = cfg.phase.clone();
-            phase.z0 = z0;
-            let reduced = episode(mode, first.x_st, first.vx_est, &phase, &shared, HORIZON);
+            let laws_ = ReducedLaws {
+                z0,
+                ..ReducedLaws::new(&cfg.walk, robot)
+            };
+            let reduced = episode(
+                mode,
+                (first.x_st, first.vx_est),
+                &laws_,
+                cfg.phase.dt,
+                HORIZON,
+            );
             let mut robot_steps = 0;
             let mut robot_excursion: f64 = 0.0;
             for (k, r) in after.iter().enumerate() {
