@@ -173,23 +173,23 @@ impl Default for WalkConfig {
             pitch_des: 0.0,
             pitch_wn: 15.0,
             pitch_xi: 0.9,
-            ankle_dt: 0.3,
+            ankle_dt: 0.2,
             zmp_margin: 0.015,
             placement_kp: 0.1,
             placement_ki: 0.15,
-            position_gain: 0.5,
+            position_gain: 1.5,
             placement_limit: 0.2,
             placement_neutral: Neutral::Orbit,
             pendulum_point: PendulumPoint::RobotCom,
             swing_timing: SwingTiming::Clock,
-            zmp_load: ZmpLoad::Model,
+            zmp_load: ZmpLoad::Touch,
             accel_feedforward: false,
             step_frequency: 2.5,
             lift_height: 0.04,
             swing_fraction: 0.8,
             touchdown_force: 100.0,
-            height_wn: 30.0,
-            height_xi: 0.8,
+            height_wn: 40.0,
+            height_xi: 1.2,
             swing_kp: 800.0,
             swing_kd: 60.0,
             foot_level_kp: 200.0,
@@ -299,6 +299,11 @@ pub const DEPARTURES: &[Departure] = &[
         name: "foot_levelling",
         what: "levelling torque on both feet (eq. 36 has none on the swing ankle)",
         paper: &[("walk.foot_level_kp", "0.0"), ("walk.foot_level_kd", "0.0")],
+    },
+    Departure {
+        name: "touch_load",
+        what: "eq. 16's vertical force is what the stance foot's touch sensor measures, not m (g + z'')",
+        paper: &[("walk.zmp_load", "\"model\"")],
     },
     Departure {
         name: "clock_swing",
@@ -596,8 +601,8 @@ pub struct ValveConfig {
 impl Default for ValveConfig {
     fn default() -> Self {
         ValveConfig {
-            force_kp: 0.0,
-            force_ki: 0.0,
+            force_kp: 2.0,
+            force_ki: 100.0,
         }
     }
 }

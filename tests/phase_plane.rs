@@ -92,28 +92,32 @@ fn recoveries(cfg: &Config) -> Vec<(f64, f64, f64, bool)> {
 fn with_dt_below_one_over_w_the_ankle_alone_recovers_every_capture_point_inside_the_foot() {
     // Unsaturated, eq. 22 moves the capture point c = x + v / w at c' = v (1 - 1 / (w dT)):
     // backwards for dT < 1 / w, so every state with c inside the foot is recovered; saturated
-    // at the toe, c' = w (c - toe) < 0 as well.
-    let mut cfg = paper();
-    cfg.walk.ankle_dt = 0.15;
-    let s = laws(&cfg);
-    assert!(cfg.walk.ankle_dt < 1.0 / s.omega());
-    let mut inside = 0;
-    for (x, v, c, ok) in recoveries(&cfg) {
-        if c > s.heel + 0.002 && c < s.toe - 0.002 {
-            inside += 1;
-            assert!(ok, "x {x} v {v} capture {c}");
-        } else if c < s.heel - 0.002 || c > s.toe + 0.002 {
-            assert!(!ok, "x {x} v {v} capture {c}");
+    // at the toe, c' = w (c - toe) < 0 as well. The default dT (0.2 s) is below 1 / w.
+    for dt in [Config::default().walk.ankle_dt, 0.15] {
+        let mut cfg = paper();
+        cfg.walk.ankle_dt = dt;
+        let s = laws(&cfg);
+        assert!(cfg.walk.ankle_dt < 1.0 / s.omega());
+        let mut inside = 0;
+        for (x, v, c, ok) in recoveries(&cfg) {
+            if c > s.heel + 0.002 && c < s.toe - 0.002 {
+                inside += 1;
+                assert!(ok, "dT {dt}: x {x} v {v} capture {c}");
+            } else if c < s.heel - 0.002 || c > s.toe + 0.002 {
+                assert!(!ok, "dT {dt}: x {x} v {v} capture {c}");
+            }
         }
+        assert!(inside > 20);
     }
-    assert!(inside > 20);
 }
 
 #[test]
-fn with_the_default_dt_above_one_over_w_the_ankle_wastes_part_of_the_foot() {
-    // dT = 0.3 s > 1 / w = 0.267 s: unsaturated, eq. 22 pushes the capture point forward as the
-    // body moves, so some states the foot could hold are lost; none outside is ever recovered.
-    for cfg in [Config::default(), paper()] {
+fn with_dt_above_one_over_w_the_ankle_wastes_part_of_the_foot() {
+    // dT = 0.3 s (our default before the force loop) > 1 / w = 0.267 s: unsaturated, eq. 22
+    // pushes the capture point forward as the body moves, so some states the foot could hold
+    // are lost; none outside is ever recovered.
+    for mut cfg in [Config::default(), paper()] {
+        cfg.walk.ankle_dt = 0.3;
         let s = laws(&cfg);
         assert!(cfg.walk.ankle_dt > 1.0 / s.omega());
         let all = recoveries(&cfg);

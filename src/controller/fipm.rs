@@ -102,6 +102,10 @@ struct StanceOutput {
     zmp_demand: f64,
 }
 
+/// The least vertical force the ZMP limit divides by, N: a stance foot that its touch sensor
+/// says is unloaded holds (almost) no torque, and its ZMP stays a number.
+const MIN_LOAD: f64 = 1.0;
+
 /// How far below the ground the swing foot target may go while waiting for touchdown, m.
 const TOUCHDOWN_REACH: f64 = 0.01;
 
@@ -316,8 +320,13 @@ impl Fipm {
         let leg_moment = -p.leg.l_h * (imu.cp * fx - imu.sp * fz);
         let t_h = t_h_servo - leg_moment;
         let plant = self.plant();
-        let (lo, hi) =
-            laws::ankle_torque_range_on(&plant, self.gains.heel, self.gains.toe, imu.xdd, load);
+        let (heel, toe) = (self.gains.heel, self.gains.toe);
+        let (lo, hi) = match self.cfg.zmp_load {
+            ZmpLoad::Model => laws::ankle_torque_range(&plant, heel, toe, imu.xdd, imu.zdd),
+            ZmpLoad::Touch => {
+                laws::ankle_torque_range_on(&plant, heel, toe, (imu.xdd, imu.zdd), load)
+            }
+        };
         let demand = match self.mode {
             Mode::Fipm => {
                 let v_ref =
@@ -351,7 +360,7 @@ impl Fipm {
     fn zmp_of(&self, plant: &laws::Plant, t_a: f64, imu: &Imu, load: f64) -> f64 {
         match self.cfg.zmp_load {
             ZmpLoad::Model => laws::zmp_of_torque(plant, t_a, imu.xdd, imu.zdd),
-            ZmpLoad::Touch => laws::zmp_of_torque_on(plant, t_a, imu.xdd, load),
+            ZmpLoad::Touch => laws::zmp_of_torque_on(plant, t_a, (imu.xdd, imu.zdd), load),
         }
     }
 
@@ -456,7 +465,7 @@ impl Controller for Fipm {
         // The vertical force under the stance foot, for the ZMP limit.
         let load = match self.cfg.zmp_load {
             ZmpLoad::Model => self.params.mass * (self.params.g + imu.zdd),
-            ZmpLoad::Touch => s.touch[stance.index()],
+            ZmpLoad::Touch => s.touch[stance.index()].max(MIN_LOAD),
         };
         let st = self.stance_laws(&imu, &pend, a_des, load);
         if self.cfg.swing_timing == SwingTiming::Phase {

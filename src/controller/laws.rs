@@ -61,15 +61,26 @@ pub fn pitch_servo(kp: f64, kd: f64, pitch_des: f64, pitch: f64, pitch_rate: f64
 /// Eq. 16: the range of stance ankle torque (on the leg, N m) that keeps the ZMP between
 /// `heel` and `toe` (m, relative to the ankle), with the COM accelerating at `xdd`, `zdd`.
 pub fn ankle_torque_range(p: &Plant, heel: f64, toe: f64, xdd: f64, zdd: f64) -> (f64, f64) {
-    ankle_torque_range_on(p, heel, toe, xdd, p.mass * (p.g + zdd))
+    // An unloaded foot (free fall) can hold no torque: the range collapses, never inverts.
+    let fz = (p.mass * (p.g + zdd)).max(0.0);
+    let shift = p.mass * p.foot_height * xdd;
+    (-fz * toe - shift, -fz * heel - shift)
 }
 
-/// [`ankle_torque_range`] for a foot carrying the vertical force `fz` (N): the model's
-/// m (g + z'') in eq. 16, or what the foot's touch sensor measures.
-pub fn ankle_torque_range_on(p: &Plant, heel: f64, toe: f64, xdd: f64, fz: f64) -> (f64, f64) {
-    // An unloaded foot (free fall) can hold no torque: the range collapses, never inverts.
+/// [`ankle_torque_range`] for a foot carrying the vertical force `fz` (N), as its touch
+/// sensor measures it. The foot's horizontal force is taken along the whole ground force,
+/// `fz xdd / (g + zdd)`, not the whole robot's `m xdd`: a foot that carries a tenth of the
+/// weight carries a tenth of the horizontal force too, and its moment about the sole (the
+/// ankle height H times it) must not be charged in full to the little load it holds.
+pub fn ankle_torque_range_on(
+    p: &Plant,
+    heel: f64,
+    toe: f64,
+    (xdd, zdd): (f64, f64),
+    fz: f64,
+) -> (f64, f64) {
     let fz = fz.max(0.0);
-    let shift = p.mass * p.foot_height * xdd;
+    let shift = fz * p.foot_height * xdd / (p.g + zdd);
     (-fz * toe - shift, -fz * heel - shift)
 }
 
@@ -140,9 +151,10 @@ pub fn zmp_of_torque(p: &Plant, t_a: f64, xdd: f64, zdd: f64) -> f64 {
     -t_a / (p.mass * (p.g + zdd)) - xdd / (p.g + zdd) * p.foot_height
 }
 
-/// [`zmp_of_torque`] for a foot carrying the vertical force `fz` (N).
-pub fn zmp_of_torque_on(p: &Plant, t_a: f64, xdd: f64, fz: f64) -> f64 {
-    (-t_a - p.mass * xdd * p.foot_height) / fz
+/// [`zmp_of_torque`] for a foot carrying the vertical force `fz` (N), its horizontal force
+/// along the whole ground force ([`ankle_torque_range_on`]).
+pub fn zmp_of_torque_on(p: &Plant, t_a: f64, (xdd, zdd): (f64, f64), fz: f64) -> f64 {
+    -t_a / fz - xdd / (p.g + zdd) * p.foot_height
 }
 
 /// Eq. 24 in our sign convention (module docs): swing ankle relative to the COM at touchdown,

@@ -60,13 +60,12 @@ pub fn variants() -> Vec<Variant> {
         sets: vec![("preset".into(), "\"paper\"".into())],
     });
     v.push(Variant {
-        name: "ours + force loop".into(),
-        what: "the cylinders' force loop closed and the ZMP limit on the measured foot load (not yet the defaults)".into(),
+        name: "ours, no force loop".into(),
+        what: "the cylinders on pressure feedforward alone, torque / (arm x area) (valve.force_kp = valve.force_ki = 0)".into(),
         modes: Mode::BOTH.to_vec(),
         sets: vec![
-            ("valve.force_kp".into(), "2.0".into()),
-            ("valve.force_ki".into(), "100.0".into()),
-            ("walk.zmp_load".into(), "\"touch\"".into()),
+            ("valve.force_kp".into(), "0.0".into()),
+            ("valve.force_ki".into(), "0.0".into()),
         ],
     });
     v.push(Variant {
