@@ -240,6 +240,26 @@ mod tests {
     }
 
     #[test]
+    fn on_a_measured_load_the_limits_still_put_the_zmp_on_heel_and_toe() {
+        for (xdd, zdd, fz) in [(0.0, 0.0, 300.0), (0.8, -0.3, 60.0), (-1.2, 0.5, 900.0)] {
+            let (lo, hi) = ankle_torque_range_on(&P, -0.05, 0.06, (xdd, zdd), fz);
+            assert!((zmp_of_torque_on(&P, lo, (xdd, zdd), fz) - 0.06).abs() < 1e-12);
+            assert!((zmp_of_torque_on(&P, hi, (xdd, zdd), fz) + 0.05).abs() < 1e-12);
+            // With the model's load m (g + z'') the two forms agree.
+            let m = P.mass * (P.g + zdd);
+            let (a, b) = (
+                ankle_torque_range(&P, -0.05, 0.06, xdd, zdd),
+                ankle_torque_range_on(&P, -0.05, 0.06, (xdd, zdd), m),
+            );
+            assert!((a.0 - b.0).abs() < 1e-9 && (a.1 - b.1).abs() < 1e-9);
+        }
+        // A tenth of the load holds a tenth of the torque range.
+        let full = ankle_torque_range_on(&P, -0.05, 0.06, (0.5, 0.0), 637.0);
+        let tenth = ankle_torque_range_on(&P, -0.05, 0.06, (0.5, 0.0), 63.7);
+        assert!(((full.1 - full.0) / (tenth.1 - tenth.0) - 10.0).abs() < 1e-9);
+    }
+
+    #[test]
     fn a_too_fast_body_gets_its_foot_placed_further_ahead() {
         let neutral = foot_placement(0.1, 0.25, 0.1, 0.3, 0.3, 0.0);
         assert_eq!(neutral, 0.1, "no error: the neutral point x_sw = x_st");
