@@ -20,7 +20,7 @@ pub struct DisturbanceReport {
     pub name: &'static str,
     /// Orbit energy about the ankle just after it, J/kg.
     pub energy_after: f64,
-    /// Orbit energy about the pivot just after the ZMP responded (one step later), J/kg.
+    /// Orbit energy about the pivot just after the ZMP responded (one tick later), J/kg.
     pub energy_after_zmp: f64,
     /// Energy about the pivot just before the first touchdown (null if none came), J/kg.
     pub energy_before_touchdown: Option<f64>,
