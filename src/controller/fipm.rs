@@ -304,7 +304,8 @@ impl Fipm {
 
     /// Pitch by the stance hip (eq. 17 with the leg force's moment about the trunk COM) and
     /// velocity by the stance ankle (eq. 22 within eq. 16; nothing in IPM mode).
-    fn stance_laws(&self, imu: &Imu, pend: &Pendulum, a_des: f64, load: f64) -> StanceOutput {
+    /// `touch`: the stance foot's measured load, N, used when `walk.zmp_load = "touch"`.
+    fn stance_laws(&self, imu: &Imu, pend: &Pendulum, a_des: f64, touch: f64) -> StanceOutput {
         let p = &self.params;
         let (m, g) = (p.mass, p.g);
         let t_h_servo = laws::pitch_servo(
@@ -324,7 +325,7 @@ impl Fipm {
         let (lo, hi) = match self.cfg.zmp_load {
             ZmpLoad::Model => laws::ankle_torque_range(&plant, heel, toe, imu.xdd, imu.zdd),
             ZmpLoad::Touch => {
-                laws::ankle_torque_range_on(&plant, heel, toe, (imu.xdd, imu.zdd), load)
+                laws::ankle_torque_range_on(&plant, heel, toe, (imu.xdd, imu.zdd), touch)
             }
         };
         let demand = match self.mode {
@@ -351,16 +352,17 @@ impl Fipm {
         StanceOutput {
             t_h,
             t_a,
-            zmp_cmd: self.zmp_of(&plant, t_a, imu, load),
-            zmp_demand: self.zmp_of(&plant, demand, imu, load),
+            zmp_cmd: self.zmp_of(&plant, t_a, imu, touch),
+            zmp_demand: self.zmp_of(&plant, demand, imu, touch),
         }
     }
 
-    /// Eq. 9's ZMP of an ankle torque, on the vertical force `load` of the ZMP limit.
-    fn zmp_of(&self, plant: &laws::Plant, t_a: f64, imu: &Imu, load: f64) -> f64 {
+    /// Eq. 9's ZMP of an ankle torque, on the vertical force of the ZMP limit (`touch`, N, the
+    /// measured one, or the model's m (g + z'')).
+    fn zmp_of(&self, plant: &laws::Plant, t_a: f64, imu: &Imu, touch: f64) -> f64 {
         match self.cfg.zmp_load {
             ZmpLoad::Model => laws::zmp_of_torque(plant, t_a, imu.xdd, imu.zdd),
-            ZmpLoad::Touch => laws::zmp_of_torque_on(plant, t_a, (imu.xdd, imu.zdd), load),
+            ZmpLoad::Touch => laws::zmp_of_torque_on(plant, t_a, (imu.xdd, imu.zdd), touch),
         }
     }
 
@@ -462,12 +464,9 @@ impl Controller for Fipm {
             x_err: self.ankle_x + x_st - self.x_des,
         };
 
-        // The vertical force under the stance foot, for the ZMP limit.
-        let load = match self.cfg.zmp_load {
-            ZmpLoad::Model => self.params.mass * (self.params.g + imu.zdd),
-            ZmpLoad::Touch => s.touch[stance.index()].max(MIN_LOAD),
-        };
-        let st = self.stance_laws(&imu, &pend, a_des, load);
+        // What the stance foot carries by its touch sensor, for `walk.zmp_load = "touch"`.
+        let touch = s.touch[stance.index()].max(MIN_LOAD);
+        let st = self.stance_laws(&imu, &pend, a_des, touch);
         if self.cfg.swing_timing == SwingTiming::Phase {
             self.advance_swing(&pend);
         }

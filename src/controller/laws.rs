@@ -61,9 +61,19 @@ pub fn pitch_servo(kp: f64, kd: f64, pitch_des: f64, pitch: f64, pitch_rate: f64
 /// Eq. 16: the range of stance ankle torque (on the leg, N m) that keeps the ZMP between
 /// `heel` and `toe` (m, relative to the ankle), with the COM accelerating at `xdd`, `zdd`.
 pub fn ankle_torque_range(p: &Plant, heel: f64, toe: f64, xdd: f64, zdd: f64) -> (f64, f64) {
+    torque_range(
+        p.mass * (p.g + zdd),
+        p.mass * p.foot_height * xdd,
+        heel,
+        toe,
+    )
+}
+
+/// The torques that put the ZMP on `toe` and `heel` for a foot carrying `fz` (N) whose
+/// horizontal force makes the moment `shift` (N m) about the sole.
+fn torque_range(fz: f64, shift: f64, heel: f64, toe: f64) -> (f64, f64) {
     // An unloaded foot (free fall) can hold no torque: the range collapses, never inverts.
-    let fz = (p.mass * (p.g + zdd)).max(0.0);
-    let shift = p.mass * p.foot_height * xdd;
+    let fz = fz.max(0.0);
     (-fz * toe - shift, -fz * heel - shift)
 }
 
@@ -80,8 +90,7 @@ pub fn ankle_torque_range_on(
     fz: f64,
 ) -> (f64, f64) {
     let fz = fz.max(0.0);
-    let shift = fz * p.foot_height * xdd / (p.g + zdd);
-    (-fz * toe - shift, -fz * heel - shift)
+    torque_range(fz, fz * p.foot_height * xdd / (p.g + zdd), heel, toe)
 }
 
 /// What the ankle law tracks: a desired velocity and its rate of change.
