@@ -195,8 +195,10 @@ def figure7_mujoco(results, out_dir, z0):
     save(fig, out_dir, "fig7_mujoco_vs_reduced")
 
 
-def figure12(results, out_dir, mode):
-    path = os.path.join(results, f"walk-{mode}", "trace.csv")
+def figure12(results, out_dir, mode, preset="default"):
+    # The paper preset's runs are in results/paper-*, ours in results/*.
+    prefix = "paper-" if preset == "paper" else ""
+    path = os.path.join(results, f"{prefix}walk-{mode}", "trace.csv")
     if not os.path.exists(path):
         print(f"figures: skip Figure 12 {mode} ({path} missing)")
         return
@@ -226,13 +228,15 @@ def figure12(results, out_dir, mode):
     for a in ax:
         a.legend(loc="upper right", fontsize=7)
         a.grid(alpha=0.3)
-    fig.suptitle(f"Figure 12: velocity tracking, {mode.upper()} (fipm run walk --mode {mode})")
+    laws = "the paper's laws, --preset paper" if preset == "paper" else "our default laws"
+    fig.suptitle(f"Figure 12: velocity tracking, {mode.upper()}, {laws} (fipm run walk --mode {mode})")
     fig.tight_layout()
-    save(fig, out_dir, f"fig12_walk_{mode}")
+    save(fig, out_dir, f"fig12_{prefix}walk_{mode}")
 
 
-def figure14(results, out_dir, mode, robot):
-    base = os.path.join(results, f"dumbbell-{mode}")
+def figure14(results, out_dir, mode, robot, preset="default"):
+    prefix = "paper-" if preset == "paper" else ""
+    base = os.path.join(results, f"{prefix}dumbbell-{mode}")
     if not os.path.exists(os.path.join(base, "trace.csv")):
         print(f"figures: skip Figure 14 {mode} ({base} missing)")
         return
@@ -270,9 +274,10 @@ def figure14(results, out_dir, mode, robot):
         # Legends beside the axes, never over the data.
         a.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
         a.grid(alpha=0.3)
-    fig.suptitle(f"Figure 14: dumbbell impact while stepping in place, {mode.upper()} (red line: impact)")
+    laws = "the paper's laws, --preset paper" if preset == "paper" else "our default laws"
+    fig.suptitle(f"Figure 14: dumbbell impact while stepping in place, {mode.upper()}, {laws} (red line: impact)")
     fig.tight_layout()
-    save(fig, out_dir, f"fig14_dumbbell_{mode}")
+    save(fig, out_dir, f"fig14_{prefix}dumbbell_{mode}")
 
 
 def figure13(results, out_dir):
@@ -422,8 +427,9 @@ def main():
     else:
         print(f"figures: skip Figures 6 and 7 ({phase_summary} missing)")
     for mode in ("fipm", "ipm"):
-        figure12(results, out_dir, mode)
-        figure14(results, out_dir, mode, info["robot"])
+        for preset in ("paper", "default"):
+            figure12(results, out_dir, mode, preset)
+            figure14(results, out_dir, mode, info["robot"], preset)
     figure13(results, out_dir)
     figure15(results, out_dir)
 

@@ -32,6 +32,13 @@ for mode in fipm ipm; do
     $fipm run "$ground" --mode "$mode" --out "results/$ground-walk-$mode" --duration 22 --profile profiles/walk-0.3.csv
   done
 done
+# Figures 12 and 14 on the paper's controller (--preset paper: every departure off, every
+# reading on), beside ours above.
+for mode in fipm ipm; do
+  $fipm run walk --mode "$mode" --preset paper --out "results/paper-walk-$mode"
+  $fipm run step --mode "$mode" --preset paper --out "results/paper-step-$mode" --duration 20
+  $fipm run dumbbell --mode "$mode" --preset paper --out "results/paper-dumbbell-$mode"
+done
 # Watching the robot: the dumbbell run as a video, and Figure 13's time-lapse frames (the
 # 2 s after the release at dumbbell.release_time = 1.5 s).
 $fipm render results/dumbbell-fipm --out results/dumbbell-fipm.mp4

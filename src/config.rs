@@ -164,6 +164,33 @@ pub struct WalkConfig {
     pub joint_velocity_cutoff: f64,
     /// Cut-off of the accelerometer filter used by eq. 16, Hz.
     pub accel_cutoff: f64,
+    /// Under eq. 25's phase timing, the swing foot first rises to z_sw0 at the start of each
+    /// support, then follows eq. 25 (held at z_sw0 while the body approaches the support,
+    /// down while it moves away), and a touchdown counts only once the foot has risen and
+    /// its touch sensor has read it unloaded (a reading: `lift_each_support`). false: eq. 25
+    /// from the first tick, a touchdown any time after 0.6 of the step period.
+    pub lift_each_support: bool,
+    /// The swing foot's horizontal path to its placement: "clock" (a smooth step over
+    /// `swing_fraction` of the period) or "lift" (in proportion to how far it has risen:
+    /// over the target once it reaches z_sw0).
+    pub swing_path: SwingPath,
+    /// The swing ankle holds the foot level on its world angle (`foot_level_kp`, `kd`;
+    /// a reading of eq. 36's t_asw = 0); false: no swing ankle torque at all.
+    pub swing_foot_level: bool,
+    /// The stance ankle adds the same levelling term (a departure: not in eq. 22).
+    pub stance_foot_level: bool,
+    /// The stance hip supplies eq. 17's t_h net of the swing hip's reaction on the trunk (a
+    /// reading: t_h is the torque on the body); false: the stance hip applies t_h alone.
+    pub hip_reaction: bool,
+    /// Eq. 17 plus a feedforward of the leg force's moment about the trunk COM (a
+    /// departure: the paper's hip is at the COM).
+    pub pitch_leg_moment: bool,
+    /// Eq. 24 on the state predicted at touchdown, the pendulum run on the commanded ZMP for
+    /// the rest of the clock's period (a departure); false: on the state now, as written.
+    pub placement_predict: bool,
+    /// Eq. 22's gain k = m z / dT on the measured pendulum height z_st (a departure); false:
+    /// the paper's k = m z0 / dT.
+    pub ankle_gain_measured: bool,
 }
 
 impl Default for WalkConfig {
@@ -198,8 +225,26 @@ impl Default for WalkConfig {
             velocity_crossover: 3.0,
             joint_velocity_cutoff: 60.0,
             accel_cutoff: 20.0,
+            lift_each_support: true,
+            swing_path: SwingPath::Clock,
+            swing_foot_level: true,
+            stance_foot_level: true,
+            hip_reaction: true,
+            pitch_leg_moment: true,
+            placement_predict: true,
+            ankle_gain_measured: true,
         }
     }
+}
+
+/// How the swing foot moves forward to its placement.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum SwingPath {
+    /// A smooth step in time over `walk.swing_fraction` of the step period.
+    Clock,
+    /// In proportion to the foot's rise: over its target once it has reached z_sw0.
+    Lift,
 }
 
 /// The neutral point of eq. 24: where the swing foot goes when the velocity is right.
@@ -277,8 +322,8 @@ pub struct Departure {
     pub paper: &'static [(&'static str, &'static str)],
 }
 
-/// Every departure from the paper the walking controller makes; the `paper` preset switches
-/// all of them off.
+/// Every departure from the paper the walking controller makes: a law the paper states,
+/// replaced by another. The `paper` preset switches all of them off.
 pub const DEPARTURES: &[Departure] = &[
     Departure {
         name: "robot_com",
@@ -297,8 +342,8 @@ pub const DEPARTURES: &[Departure] = &[
     },
     Departure {
         name: "foot_levelling",
-        what: "levelling torque on both feet (eq. 36 has none on the swing ankle)",
-        paper: &[("walk.foot_level_kp", "0.0"), ("walk.foot_level_kd", "0.0")],
+        what: "a levelling torque on the stance ankle too (eq. 22 alone sets it)",
+        paper: &[("walk.stance_foot_level", "false")],
     },
     Departure {
         name: "touch_load",
@@ -310,7 +355,87 @@ pub const DEPARTURES: &[Departure] = &[
         what: "swing foot up for half a period then down, not eq. 25's phase-triggered lift and descent",
         paper: &[("walk.swing_timing", "\"phase\"")],
     },
+    Departure {
+        name: "leg_moment",
+        what: "eq. 17 plus a feedforward of the leg force's moment about the trunk COM",
+        paper: &[("walk.pitch_leg_moment", "false")],
+    },
+    Departure {
+        name: "touchdown_prediction",
+        what: "eq. 24 on the state the pendulum predicts at the clock's touchdown, not on the state now",
+        paper: &[("walk.placement_predict", "false")],
+    },
+    Departure {
+        name: "measured_height_gain",
+        what: "eq. 22's k = m z_st / dT on the measured height, not m z0 / dT",
+        paper: &[("walk.ankle_gain_measured", "false")],
+    },
 ];
+
+/// One reading: where the paper is silent and any implementation must choose, the choice,
+/// the paper's words it rests on, and the settings of the reading and of its alternative.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Reading {
+    /// Short name, used in tables and file names.
+    pub name: &'static str,
+    /// What the reading is.
+    pub what: &'static str,
+    /// The paper's words it rests on.
+    pub rests_on: &'static str,
+    /// The keys and values (TOML) of the reading; the `paper` preset sets them.
+    pub paper: &'static [(&'static str, &'static str)],
+    /// The keys and values of the alternative (the reading switched off).
+    pub off: &'static [(&'static str, &'static str)],
+}
+
+/// Every reading of the paper the walking controller makes; the `paper` preset switches all
+/// of them on.
+pub const READINGS: &[Reading] = &[
+    Reading {
+        name: "lift_each_support",
+        what: "under eq. 25 the swing foot first rises to z_sw0 at the start of each support (the first support's at the first tick: how a gait starts from rest), then is held while the body approaches the support and lowered while it moves away; a touchdown counts only after the foot rose and left the ground",
+        rests_on: "\"One single step is composed of the swing foot's lifting up and touchdown\" (eq. 26 assumes a full rise each step); eq. 25 does not say what starts a rise when the body is at rest over its support",
+        paper: &[("walk.lift_each_support", "true")],
+        off: &[("walk.lift_each_support", "false")],
+    },
+    Reading {
+        name: "lift_path",
+        what: "the swing foot moves forward in proportion to its rise, over its placement once at z_sw0",
+        rests_on: "eq. 34-35 give the swing leg from x_sw and z_sw; the paper gives no horizontal path, and under eq. 25 the rise is the swing's only clock",
+        paper: &[("walk.swing_path", "\"lift\"")],
+        off: &[("walk.swing_path", "\"clock\"")],
+    },
+    Reading {
+        name: "swing_attitude",
+        what: "the swing ankle holds the foot level on its world angle (a PD of 200 N m/rad, 3 N m s/rad: the foot's own weight and inertia, not the pendulum's)",
+        rests_on: "eq. 36, t_asw = 0, read as no swing ankle torque on the pendulum (\"the torque of the swing ankle is set to zero\"); the paper does not say how its swing foot stays flat, and a hydraulic ankle at zero command is not a free hinge",
+        paper: &[("walk.swing_foot_level", "true")],
+        off: &[("walk.swing_foot_level", "false")],
+    },
+    Reading {
+        name: "trunk_torque",
+        what: "the stance hip supplies eq. 17's t_h net of the swing hip's reaction, so the trunk feels t_h",
+        rests_on: "eq. 15 and 17: J th_b'' = t_h is the torque on the body; the paper's massless swing leg needs no hip torque, ours does",
+        paper: &[("walk.hip_reaction", "true")],
+        off: &[("walk.hip_reaction", "false")],
+    },
+];
+
+/// Whether every key of `pairs` has its value in the serialized configuration `have`.
+fn keys_match(have: &toml::Table, pairs: &[(&str, &str)]) -> bool {
+    pairs.iter().all(|(key, value)| {
+        let (s, k) = key.split_once('.').expect("dotted");
+        let want = parse_value(value).expect("a TOML value");
+        let got = &have[s][k];
+        match (
+            got.as_float(),
+            want.as_float().or(want.as_integer().map(|i| i as f64)),
+        ) {
+            (Some(a), Some(b)) => a == b,
+            _ => *got == want,
+        }
+    })
+}
 
 impl Preset {
     /// Its name in files and on the command line.
@@ -327,7 +452,9 @@ impl Preset {
             Preset::Default => Vec::new(),
             Preset::Paper => DEPARTURES
                 .iter()
-                .flat_map(|d| d.paper.iter().map(|(k, v)| format!("{k}={v}")))
+                .flat_map(|d| d.paper.iter())
+                .chain(READINGS.iter().flat_map(|r| r.paper.iter()))
+                .map(|(k, v)| format!("{k}={v}"))
                 .collect(),
         }
     }
@@ -339,20 +466,29 @@ pub fn departures_on(cfg: &Config) -> Vec<(&'static str, bool)> {
     let have = toml::Table::try_from(cfg).expect("config serializes");
     DEPARTURES
         .iter()
-        .map(|d| {
-            let on = d.paper.iter().any(|(key, paper)| {
-                let (s, k) = key.split_once('.').expect("dotted");
-                let want = parse_value(paper).expect("a TOML value");
-                let got = &have[s][k];
-                match (
-                    got.as_float(),
-                    want.as_float().or(want.as_integer().map(|i| i as f64)),
-                ) {
-                    (Some(a), Some(b)) => a != b,
-                    _ => *got != want,
-                }
-            });
-            (d.name, on)
+        .map(|d| (d.name, !keys_match(&have, d.paper)))
+        .collect()
+}
+
+/// Whether each reading of [`READINGS`] is on in `cfg` (every key at the reading's value),
+/// by name, in order.
+pub fn readings_on(cfg: &Config) -> Vec<(&'static str, bool)> {
+    let have = toml::Table::try_from(cfg).expect("config serializes");
+    READINGS
+        .iter()
+        .map(|r| (r.name, keys_match(&have, r.paper)))
+        .collect()
+}
+
+/// The values our defaults give the keys of `pairs`, as `--set` pairs (a departure switched
+/// on from the paper preset).
+pub fn default_values(pairs: &[(&str, &str)]) -> Vec<(String, String)> {
+    let have = toml::Table::try_from(Config::default()).expect("config serializes");
+    pairs
+        .iter()
+        .map(|(key, _)| {
+            let (s, k) = key.split_once('.').expect("dotted");
+            (key.to_string(), have[s][k].to_string())
         })
         .collect()
 }

@@ -40,8 +40,8 @@ struct Common {
     /// Override one parameter, e.g. --set sim.duration=5 (repeatable, applied after --config).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     sets: Vec<String>,
-    /// Start from a preset: default, or paper (every departure from the paper off; README,
-    /// "Departures from the paper"), before --config and --set.
+    /// Start from a preset: default, or paper (every departure from the paper off, every
+    /// reading of it on; README, "Readings and departures"), before --config and --set.
     #[arg(long)]
     preset: Option<fipm::config::Preset>,
 }
@@ -134,9 +134,9 @@ enum Command {
         #[command(subcommand)]
         command: StudyCommand,
     },
-    /// What each departure from the paper buys: walk, step, dumbbell and push in both modes
-    /// with every departure on, each one off alone, and the paper preset; writes
-    /// DIR/ablation.csv and DIR/ablation.md.
+    /// What each departure from the paper buys: walk, step, dumbbell and push in both modes,
+    /// from our defaults with each departure off alone, and from the paper preset with each
+    /// departure on alone and each reading off alone; writes DIR/ablation.csv and .md.
     Ablation {
         /// Output folder.
         #[arg(long)]
@@ -430,6 +430,7 @@ fn phase_plane(dir: &Path, mujoco: bool, common: &Common, out: &mut dyn Write) -
         s.preset,
         s.departures
             .iter()
+            .chain(&s.readings)
             .map(|(d, on)| format!("{d} {}", if *on { "on" } else { "off" }))
             .collect::<Vec<_>>()
             .join(", ")

@@ -23,7 +23,7 @@ use serde::Serialize;
 pub use crate::config::PhaseConfig;
 use crate::config::{SwingTiming, WalkConfig};
 use crate::controller::Mode;
-use crate::controller::gait::{TOUCHDOWN_AFTER, phase_swing_height};
+use crate::controller::gait::{PhaseSwing, TOUCHDOWN_AFTER};
 use crate::controller::laws::{self, Plant};
 use crate::lipm::{omega, orbit_energy, step};
 use crate::robot::RobotParams;
@@ -137,10 +137,8 @@ pub struct Reduced {
     pub stance_left: bool,
     /// Time into the current support, s.
     pub tau: f64,
-    /// Swing foot height above the ground, m.
-    pub swing_z: f64,
-    /// The swing foot has left the ground in this support.
-    pub rose: bool,
+    /// The swing foot under eq. 25's phase timing.
+    pub swing: PhaseSwing,
 }
 
 impl Reduced {
@@ -154,8 +152,7 @@ impl Reduced {
             ankle: 0.0,
             stance_left: true,
             tau: 0.5 * laws_.period(),
-            swing_z: laws_.walk.lift_height,
-            rose: true,
+            swing: PhaseSwing::at_top(laws_.walk.lift_height),
         }
     }
 
@@ -180,8 +177,9 @@ impl Reduced {
     /// A touchdown: by the clock, one step period into the support (the foot reaches the
     /// ground then); by the phase, the foot on the ground after it rose in this support, from
     /// the controller's earliest touchdown on ([`TOUCHDOWN_AFTER`] of a period; a foot down
-    /// earlier waits on the ground, as the controller counts it). A foot that never rose does
-    /// not step.
+    /// earlier waits on the ground, as the controller counts it), or with the
+    /// `lift_each_support` reading once it has risen to z_sw0 and come back down. A foot that
+    /// never rose does not step.
     pub fn control(&mut self, mode: Mode, dt: f64, laws_: &ReducedLaws) -> (f64, Option<f64>) {
         let period = laws_.period();
         let touches = match laws_.walk.swing_timing {
@@ -190,16 +188,14 @@ impl Reduced {
             SwingTiming::Phase => {
                 let rise =
                     laws::swing_vertical_speed(laws_.walk.lift_height, laws_.walk.step_frequency);
-                self.swing_z = phase_swing_height(
-                    self.swing_z,
-                    self.x,
-                    self.v,
-                    rise * dt,
-                    laws_.walk.lift_height,
-                    0.0,
-                );
-                self.rose |= self.swing_z > 0.0;
-                self.rose && self.swing_z <= 0.0 && self.tau > TOUCHDOWN_AFTER * period
+                self.swing
+                    .advance(self.x, self.v, rise * dt, laws_.walk.lift_height, 0.0);
+                let down = self.swing.z <= 0.0;
+                if laws_.walk.lift_each_support {
+                    self.swing.risen && down
+                } else {
+                    self.swing.rose && down && self.tau > TOUCHDOWN_AFTER * period
+                }
             }
         };
         let mut before = None;
@@ -218,8 +214,7 @@ impl Reduced {
             self.x = -x_sw;
             self.stance_left = !self.stance_left;
             self.tau = 0.0;
-            self.swing_z = 0.0;
-            self.rose = false;
+            self.swing = PhaseSwing::start(laws_.walk.lift_each_support);
         }
         (self.stance_zmp(mode, laws_), before)
     }
@@ -247,7 +242,7 @@ impl Reduced {
             xdot: self.v,
             energy: orbit_energy(self.v, self.x - p, laws_.g, laws_.z0),
             zmp: p,
-            swing_z: self.swing_z,
+            swing_z: self.swing.z,
             stance: if self.stance_left { "L" } else { "R" },
             event,
             x_world: self.ankle + self.x,

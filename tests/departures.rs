@@ -3,7 +3,7 @@
 
 mod common;
 
-use fipm::config::{Config, DEPARTURES, Preset, departures_on};
+use fipm::config::{Config, DEPARTURES, Preset, READINGS, departures_on, readings_on};
 use fipm::controller::Mode;
 use fipm::experiment::perturb;
 use fipm::experiment::scenario::ScenarioKind;
@@ -30,14 +30,25 @@ fn the_paper_preset_switches_every_departure_off_and_later_keys_still_win() {
         departures_on(&paper)
     );
     assert_eq!(paper.walk.position_gain, 0.0);
-    assert_eq!(paper.walk.foot_level_kp, 0.0);
+    assert!(!paper.walk.stance_foot_level);
+    // Every reading on in the paper preset.
+    assert!(
+        readings_on(&paper).iter().all(|r| r.1),
+        "{:?}",
+        readings_on(&paper)
+    );
+    assert!(paper.walk.lift_each_support && paper.walk.swing_foot_level);
     // A file naming the preset: the preset first, then the file's own keys.
     let path = std::env::temp_dir().join(format!("fipm-preset-{}.toml", std::process::id()));
-    std::fs::write(&path, "preset = \"paper\"\n[walk]\nfoot_level_kp = 200.0\n").unwrap();
+    std::fs::write(
+        &path,
+        "preset = \"paper\"\n[walk]\nstance_foot_level = true\n",
+    )
+    .unwrap();
     let mixed = Config::load(Some(&path), &[]).unwrap();
     std::fs::remove_file(&path).unwrap();
     assert_eq!(mixed.preset, Preset::Paper);
-    assert_eq!(mixed.walk.foot_level_kp, 200.0);
+    assert!(mixed.walk.stance_foot_level);
     let on: Vec<_> = departures_on(&mixed)
         .into_iter()
         .filter(|d| d.1)
@@ -54,6 +65,19 @@ fn the_paper_preset_switches_every_departure_off_and_later_keys_still_win() {
             .map(|x| x.0)
             .collect();
         assert_eq!(off, vec![d.name]);
+    }
+    // Each reading switched off alone, from the paper preset.
+    for r in READINGS {
+        let mut s = sets(&["preset=paper"]);
+        s.extend(r.off.iter().map(|(k, v)| format!("{k}={v}")));
+        let c = Config::load(None, &s).unwrap();
+        let off: Vec<_> = readings_on(&c)
+            .into_iter()
+            .filter(|x| !x.1)
+            .map(|x| x.0)
+            .collect();
+        assert_eq!(off, vec![r.name]);
+        assert!(departures_on(&c).iter().all(|d| !d.1), "{}", r.name);
     }
     let e = Config::load(None, &sets(&["preset=papr"]))
         .unwrap_err()
@@ -151,12 +175,14 @@ fn a_limp_ankle_has_no_passive_damping_in_the_simulated_model() {
 
 #[test]
 fn a_fall_before_the_push_is_reported_by_phase_plane_not_an_error() {
-    // With the paper's laws the IPM falls while stepping in place, before the push of
-    // Figure 7's MuJoCo overlay comes: the command reports it and exits 0.
+    // With the paper's laws and eq. 25 read literally (no lift at the start of a support) the
+    // IPM falls while stepping in place, before the push of Figure 7's MuJoCo overlay comes:
+    // the command reports it and exits 0.
     let dir = std::env::temp_dir().join(format!("fipm-paper-phase-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_fipm"))
-        .args(["phase-plane", "--mujoco", "--preset", "paper", "--out"])
+        .args(["phase-plane", "--mujoco", "--preset", "paper"])
+        .args(["--set", "walk.lift_each_support=false", "--out"])
         .arg(&dir)
         .output()
         .unwrap();

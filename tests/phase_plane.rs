@@ -166,8 +166,10 @@ fn figure_7_numbers_under_the_papers_laws() {
     assert!((io.energy_after - 0.003).abs() <= 0.001, "{io:?}");
     for r in &ipm {
         assert!(r.rest_after.is_none(), "{r:?}");
+        // With the lift_each_support reading each step is a full rise and descent, so the
+        // IPM steps every 0.40-0.47 s: 3 or 4 whole steps in the measured window.
         let c = r.cycle.expect("the IPM still steps late in the episode");
-        assert!(c.steps >= 4 && c.x_peak_to_peak > 0.01, "{c:?}");
+        assert!(c.steps >= 3 && c.x_peak_to_peak > 0.01, "{c:?}");
     }
 }
 

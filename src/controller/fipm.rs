@@ -10,14 +10,14 @@
 //!
 //! Signs: see [`super::laws`].
 
-use crate::config::{PendulumPoint, SwingTiming, WalkConfig, ZmpLoad};
+use crate::config::{PendulumPoint, SwingPath, SwingTiming, WalkConfig, ZmpLoad};
 use crate::kinematics::LegAngles;
 use crate::lipm::orbit_energy;
 use crate::profile::Profile;
 use crate::robot::{Joint, NJ, RobotParams, SensorSnapshot, Side, jidx};
 
 use super::estimate::{JointEstimator, LowPass, VelocityEstimator};
-use super::gait::{Phase, SwingStage};
+use super::gait::{Phase, PhaseSwing, SwingStage};
 use super::laws;
 use super::{CONTROL_PERIOD, Command, Controller, ControllerView, Mode, StepEvent, Support};
 
@@ -55,8 +55,13 @@ pub struct Fipm {
     /// Integral of v_d: where the body should be, m.
     x_des: f64,
     last_x_sw_cmd: f64,
-    /// Swing foot height target under eq. 25's phase-triggered timing, m.
-    swing_z: f64,
+    /// The swing foot under eq. 25's phase-triggered timing.
+    swing: PhaseSwing,
+    /// The swing foot's touch sensor has read it unloaded in this support.
+    swing_unloaded: bool,
+    /// How far the swing foot's height target has risen in this support, share of z_sw0
+    /// (the horizontal path of `walk.swing_path = "lift"`).
+    lift_progress: f64,
     event: Option<StepEvent>,
     view: ControllerView,
 }
@@ -131,6 +136,7 @@ impl Fipm {
             toe: params.toe - cfg.zmp_margin,
         };
         Fipm {
+            swing: PhaseSwing::start(cfg.lift_each_support),
             joints: JointEstimator::new(cfg.joint_velocity_cutoff),
             velocity: VelocityEstimator::new(cfg.velocity_cutoff, cfg.velocity_crossover),
             accel_x: LowPass::new(cfg.accel_cutoff),
@@ -144,7 +150,8 @@ impl Fipm {
             ankle_x: 0.0,
             x_des: 0.0,
             last_x_sw_cmd: 0.0,
-            swing_z: 0.0,
+            swing_unloaded: false,
+            lift_progress: 0.0,
             event: None,
             view: ControllerView::initial(Support::Single(Side::L)),
         }
@@ -191,7 +198,7 @@ impl Fipm {
     /// [`Fipm::advance_swing`] integrates.
     fn swing_height(&self, tau: f64) -> f64 {
         if self.cfg.swing_timing == SwingTiming::Phase {
-            return self.swing_z;
+            return self.swing.z;
         }
         let half = 0.5 * self.gains.period;
         let v = self.gains.lift_speed;
@@ -201,16 +208,32 @@ impl Fipm {
         }
     }
 
-    /// Eq. 25's phase-triggered swing height, one tick on ([`super::gait::phase_swing_height`]).
+    /// Eq. 25's phase-triggered swing height, one tick on ([`PhaseSwing`]).
     fn advance_swing(&mut self, pend: &Pendulum) {
-        self.swing_z = super::gait::phase_swing_height(
-            self.swing_z,
+        self.swing.advance(
             pend.x,
             pend.v,
             self.gains.lift_speed * CONTROL_PERIOD,
             self.cfg.lift_height,
             -TOUCHDOWN_REACH,
         );
+    }
+
+    /// Whether the swing foot's contact now is a touchdown: with eq. 25's timing and the
+    /// `lift_each_support` reading, once its target has risen to z_sw0 and its touch sensor
+    /// has read it off the ground; otherwise from [`super::gait::TOUCHDOWN_AFTER`] of the
+    /// clock's period on.
+    fn touches_down(&self, t: f64, swing_touch: f64) -> bool {
+        let threshold = self.cfg.touchdown_force;
+        if self.cfg.swing_timing == SwingTiming::Phase && self.cfg.lift_each_support {
+            self.phase != Phase::Start
+                && self.swing.risen
+                && self.swing_unloaded
+                && swing_touch > threshold
+        } else {
+            self.phase
+                .touches_down(t, swing_touch, self.gains.period, threshold)
+        }
     }
 
     /// The stance foot, the time its support began and where the swing foot lifted off
@@ -278,12 +301,8 @@ impl Fipm {
         }
         let (stance, _, _) = self.support();
         let swing = stance.other();
-        if self.phase.touches_down(
-            t,
-            s.touch[swing.index()],
-            self.gains.period,
-            self.cfg.touchdown_force,
-        ) {
+        let swing_touch = s.touch[swing.index()];
+        if self.touches_down(t, swing_touch) {
             let (x_old, _) = self.com(stance, pitch);
             let (x_new, _) = self.com(swing, pitch);
             self.velocity.rebase(x_new - x_old);
@@ -298,7 +317,11 @@ impl Fipm {
                 vx_est: self.velocity.velocity(),
             });
             self.phase = self.phase.exchange(t, step_length);
-            self.swing_z = 0.0;
+            self.swing = PhaseSwing::start(self.cfg.lift_each_support);
+            self.swing_unloaded = false;
+            self.lift_progress = 0.0;
+        } else {
+            self.swing_unloaded |= swing_touch < self.cfg.touchdown_force;
         }
     }
 
@@ -318,7 +341,11 @@ impl Fipm {
         // The moment the leg force makes about the trunk COM, which the paper's model (hip at
         // the COM) does not have.
         let (fx, fz) = (m * imu.xdd, m * (g + imu.zdd));
-        let leg_moment = -p.leg.l_h * (imu.cp * fx - imu.sp * fz);
+        let leg_moment = if self.cfg.pitch_leg_moment {
+            -p.leg.l_h * (imu.cp * fx - imu.sp * fz)
+        } else {
+            0.0
+        };
         let t_h = t_h_servo - leg_moment;
         let plant = self.plant();
         let (heel, toe) = (self.gains.heel, self.gains.toe);
@@ -332,9 +359,15 @@ impl Fipm {
             Mode::Fipm => {
                 let v_ref =
                     laws::velocity_reference(pend.v_des, self.cfg.position_gain, pend.x_err);
+                // k = m z / dT (eq. 22): the paper's z0, or the height measured now.
+                let z = if self.cfg.ankle_gain_measured {
+                    pend.z
+                } else {
+                    self.cfg.z0
+                };
                 laws::ankle_velocity_law(
                     &plant,
-                    pend.z,
+                    z,
                     self.cfg.ankle_dt,
                     t_h_servo,
                     pend.x,
@@ -392,14 +425,19 @@ impl Fipm {
             + knee_ff
     }
 
-    /// Where the swing foot lands (eq. 24), m from the COM, evaluated for the state expected
-    /// at touchdown (the pendulum run on the commanded ZMP for the rest of the step); also
-    /// returns the COM expected at touchdown, m from the stance ankle.
+    /// Where the swing foot lands (eq. 24), m from the COM, evaluated for the state now or,
+    /// with `walk.placement_predict`, for the state expected at the clock's touchdown (the
+    /// pendulum run on the commanded ZMP for the rest of the step); also returns the COM at
+    /// that state, m from the stance ankle.
     fn placement(&self, tau: f64, pend: &Pendulum, zmp_cmd: f64) -> (f64, f64) {
         let Pendulum { v, v_des, .. } = *pend;
-        let remaining = (self.gains.period - tau).max(0.0);
         let w = crate::lipm::omega(self.params.g, pend.z);
-        let (x_td, v_td) = crate::lipm::step(pend.x, v, zmp_cmd, w, remaining);
+        let (x_td, v_td) = if self.cfg.placement_predict {
+            let remaining = (self.gains.period - tau).max(0.0);
+            crate::lipm::step(pend.x, v, zmp_cmd, w, remaining)
+        } else {
+            (pend.x, v)
+        };
         let x_sw_cmd = laws::swing_placement(&self.cfg, w, (x_td, v_td), v, v_des, pend.x_err);
         (x_sw_cmd, x_td)
     }
@@ -415,9 +453,12 @@ impl Fipm {
         trunk: (f64, f64),
     ) -> (f64, f64) {
         let (lift_x, target_x) = path;
-        let reach = smoothstep(tau / (self.cfg.swing_fraction * self.gains.period));
-        let foot_x = lift_x + (target_x - lift_x) * reach;
         let foot_z = self.swing_height(tau);
+        let reach = match self.cfg.swing_path {
+            SwingPath::Clock => smoothstep(tau / (self.cfg.swing_fraction * self.gains.period)),
+            SwingPath::Lift => smoothstep(self.lift_progress),
+        };
+        let foot_x = lift_x + (target_x - lift_x) * reach;
         let q_sw = self.angles(swing);
         // The IK places the trunk point relative to the swing ankle.
         let q_target = self
@@ -470,6 +511,9 @@ impl Controller for Fipm {
         if self.cfg.swing_timing == SwingTiming::Phase {
             self.advance_swing(&pend);
         }
+        self.lift_progress = self
+            .lift_progress
+            .max(self.swing_height(tau) / self.cfg.lift_height);
         let (x_sw_cmd, x_td) = self.placement(tau, &pend, st.zmp_cmd);
         self.last_x_sw_cmd = x_sw_cmd;
         let (swing_hip, swing_knee) =
@@ -481,16 +525,24 @@ impl Controller for Fipm {
         torque[jidx(swing, Joint::Hip)] = swing_hip;
         torque[jidx(swing, Joint::Knee)] = swing_knee;
         // Eq. 36 asks for no swing ankle torque; a free foot lags the swinging leg and lands
-        // on its heel, so both feet get a levelling term on their world angle (zero for a
-        // foot flat on the ground).
-        torque[jidx(swing, Joint::Ankle)] = self.foot_level(swing, imu.pitch, imu.pitch_rate);
+        // on its heel, so the swing_attitude reading holds it level on its world angle (zero
+        // torque for a level foot), and the foot_levelling departure does the same in stance.
+        if self.cfg.swing_foot_level {
+            torque[jidx(swing, Joint::Ankle)] = self.foot_level(swing, imu.pitch, imu.pitch_rate);
+        }
         // IPM: a point foot, so no stance ankle torque at all.
-        if self.mode == Mode::Fipm {
+        if self.mode == Mode::Fipm && self.cfg.stance_foot_level {
             torque[jidx(stance, Joint::Ankle)] +=
                 self.foot_level(stance, imu.pitch, imu.pitch_rate);
         }
-        // Stance hip: the trunk gets t_h net of the swing hip's reaction.
-        torque[jidx(stance, Joint::Hip)] = -st.t_h - swing_hip;
+        // Stance hip: with the trunk_torque reading, the trunk gets t_h net of the swing
+        // hip's reaction.
+        let reaction = if self.cfg.hip_reaction {
+            swing_hip
+        } else {
+            0.0
+        };
+        torque[jidx(stance, Joint::Hip)] = -st.t_h - reaction;
 
         self.view = ControllerView {
             x_st,

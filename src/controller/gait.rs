@@ -94,6 +94,56 @@ pub fn phase_swing_height(z: f64, x: f64, v: f64, dz: f64, lift_height: f64, flo
     }
 }
 
+/// The swing foot under eq. 25's phase timing, with the `lift_each_support` reading
+/// (`walk.lift_each_support`): at the start of each support the foot first rises to z_sw0,
+/// then follows [`phase_swing_height`]. Without the reading it follows eq. 25 from the start.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PhaseSwing {
+    /// Height target above the ground the foot left, m.
+    pub z: f64,
+    /// In the first rise of this support.
+    rising: bool,
+    /// The target has been above the ground in this support.
+    pub rose: bool,
+    /// The target has reached z_sw0 in this support.
+    pub risen: bool,
+}
+
+impl PhaseSwing {
+    /// At the start of a support, the foot on the ground.
+    pub fn start(lift_each_support: bool) -> Self {
+        PhaseSwing {
+            z: 0.0,
+            rising: lift_each_support,
+            rose: false,
+            risen: false,
+        }
+    }
+
+    /// At the top of a swing, under way (the reduced model's episodes start here).
+    pub fn at_top(lift_height: f64) -> Self {
+        PhaseSwing {
+            z: lift_height,
+            rising: false,
+            rose: true,
+            risen: true,
+        }
+    }
+
+    /// One tick on: rise by `dz` (m) while in the first rise, else eq. 25 with the body at
+    /// `x` (m from the stance ankle) moving at `v` (m/s); never below `floor`.
+    pub fn advance(&mut self, x: f64, v: f64, dz: f64, lift_height: f64, floor: f64) {
+        if self.rising {
+            self.z = (self.z + dz).min(lift_height);
+            self.rising = self.z < lift_height;
+        } else {
+            self.z = phase_swing_height(self.z, x, v, dz, lift_height, floor);
+        }
+        self.rose |= self.z > 0.0;
+        self.risen |= self.z >= lift_height;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -105,6 +155,27 @@ mod tests {
         assert!(!p.touches_down(1.3, 50.0, 0.4, 100.0), "too light");
         assert!(p.touches_down(1.3, 500.0, 0.4, 100.0));
         assert!(!Phase::Start.touches_down(9.0, 500.0, 0.4, 100.0));
+    }
+
+    #[test]
+    fn with_the_lift_reading_a_foot_rises_first_even_when_the_body_moves_away() {
+        // x v > 0 (moving away from the support): eq. 25 alone keeps the foot down; the
+        // reading lifts it to z_sw0 first, then lowers it.
+        let (dz, top) = (0.001, 0.04);
+        let mut literal = PhaseSwing::start(false);
+        let mut read = PhaseSwing::start(true);
+        for _ in 0..40 {
+            literal.advance(0.01, 0.1, dz, top, -0.01);
+            read.advance(0.01, 0.1, dz, top, -0.01);
+        }
+        assert!(literal.z < 0.0 && !literal.risen, "{literal:?}");
+        assert!((read.z - top).abs() < 1e-12 && read.risen, "{read:?}");
+        read.advance(0.01, 0.1, dz, top, -0.01);
+        assert!(read.z < top, "then eq. 25 lowers it: {read:?}");
+        // Held at the top while the body approaches its support.
+        let mut held = PhaseSwing::at_top(top);
+        held.advance(-0.01, 0.1, dz, top, -0.01);
+        assert_eq!(held.z, top);
     }
 
     #[test]

@@ -219,6 +219,8 @@ pub struct PhaseSummary {
     pub preset: String,
     /// See `preset`.
     pub departures: Vec<(&'static str, bool)>,
+    /// Each reading of [`crate::config::READINGS`] on or off.
+    pub readings: Vec<(&'static str, bool)>,
     /// What the setup fixes (inputs, not results).
     pub inputs: PhaseInputs,
     /// Per model, per disturbance.
@@ -251,6 +253,7 @@ pub fn run(cfg: &Config, robot: &RobotParams, out: &Path) -> Result<PhaseSummary
         z0: laws_.z0,
         preset: cfg.preset.name().to_string(),
         departures: crate::config::departures_on(cfg),
+        readings: crate::config::readings_on(cfg),
         inputs: PhaseInputs::of(&cfg.phase, laws_.omega()),
         ipm,
         fipm,

@@ -232,6 +232,8 @@ pub struct Summary<M> {
     pub preset: crate::config::Preset,
     /// Each departure from the paper, and whether this run had it on.
     pub departures: Vec<Switch>,
+    /// Each reading of the paper, and whether this run had it on.
+    pub readings: Vec<Switch>,
     /// Requested duration, s.
     pub duration: f64,
     /// Whether the robot fell.
@@ -252,12 +254,14 @@ pub struct Summary<M> {
     pub disturbance: DisturbanceReport,
 }
 
-/// One departure from the paper in a summary.
+/// One departure from the paper ([`crate::config::DEPARTURES`]: on is our law, off the
+/// paper's) or one reading of it ([`crate::config::READINGS`]: on is the reading, off its
+/// alternative) in a summary.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct Switch {
-    /// Its name ([`crate::config::DEPARTURES`]).
+    /// Its name.
     pub name: &'static str,
-    /// On (our law) or off (the paper's).
+    /// Whether it is on.
     pub on: bool,
 }
 
@@ -433,6 +437,10 @@ pub fn run_loop<M: Metrics>(
         mode,
         preset: cfg.preset,
         departures: crate::config::departures_on(cfg)
+            .into_iter()
+            .map(|(name, on)| Switch { name, on })
+            .collect(),
+        readings: crate::config::readings_on(cfg)
             .into_iter()
             .map(|(name, on)| Switch { name, on })
             .collect(),

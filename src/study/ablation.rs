@@ -1,7 +1,9 @@
-//! `fipm ablation`: what each departure from the paper buys. The walk, stepping in place,
-//! the dumbbell and the 150 N push, in both modes, with every departure on (our defaults),
-//! with each one switched back to the paper alone ([`DEPARTURES`]), with the paper preset
-//! (all of them off), and the IPM with its ankles' passive damping removed.
+//! `fipm ablation`: what each departure from the paper buys, measured both ways. The walk,
+//! stepping in place, the dumbbell and the 150 N push, in both modes; from our defaults
+//! (every departure on), each departure switched back to the paper alone ([`DEPARTURES`]),
+//! the force loop off, and the IPM with its ankles' passive damping removed; from the paper
+//! preset (every departure off, every reading on), each departure switched on alone and each
+//! reading ([`READINGS`]) switched off alone.
 //!
 //! The runs go through the study executor (recorded under `DIR/runs/`, in parallel, the same
 //! bytes whatever the threads); the table is `DIR/ablation.csv` and `DIR/ablation.md`.
@@ -11,7 +13,7 @@ use std::path::Path;
 
 use anyhow::Result;
 
-use crate::config::DEPARTURES;
+use crate::config::{DEPARTURES, READINGS, default_values};
 use crate::controller::Mode;
 use crate::experiment::scenario::ScenarioKind;
 use crate::precision::round_significant;
@@ -19,9 +21,30 @@ use crate::trace::{CsvFile, write_text};
 
 use super::exec::{Executor, Outcome, RunKey, Traces};
 
+/// Where a variant starts from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Base {
+    /// Our defaults.
+    Ours,
+    /// The paper preset.
+    Paper,
+}
+
+impl Base {
+    /// Its name in the table.
+    pub fn name(self) -> &'static str {
+        match self {
+            Base::Ours => "ours",
+            Base::Paper => "paper",
+        }
+    }
+}
+
 /// One configuration of the controller.
 #[derive(Debug, Clone)]
 pub struct Variant {
+    /// The table it belongs to.
+    pub base: Base,
     /// Short name.
     pub name: String,
     /// What differs from our defaults.
@@ -35,7 +58,14 @@ pub struct Variant {
 /// Every variant of the table, in its order.
 pub fn variants() -> Vec<Variant> {
     let both = Mode::BOTH.to_vec();
+    let pairs = |p: &[(&str, &str)]| -> Vec<(String, String)> {
+        p.iter()
+            .map(|(k, val)| (k.to_string(), val.to_string()))
+            .collect()
+    };
+    let paper = || vec![("preset".to_string(), "\"paper\"".to_string())];
     let mut v = vec![Variant {
+        base: Base::Ours,
         name: "ours".into(),
         what: "every departure on (the defaults)".into(),
         modes: both.clone(),
@@ -43,23 +73,15 @@ pub fn variants() -> Vec<Variant> {
     }];
     for d in DEPARTURES {
         v.push(Variant {
+            base: Base::Ours,
             name: format!("without {}", d.name),
             what: format!("paper's law instead of: {}", d.what),
             modes: both.clone(),
-            sets: d
-                .paper
-                .iter()
-                .map(|(k, val)| (k.to_string(), val.to_string()))
-                .collect(),
+            sets: pairs(d.paper),
         });
     }
     v.push(Variant {
-        name: "paper".into(),
-        what: "the paper preset: every departure off".into(),
-        modes: both,
-        sets: vec![("preset".into(), "\"paper\"".into())],
-    });
-    v.push(Variant {
+        base: Base::Ours,
         name: "ours, no force loop".into(),
         what: "the cylinders on pressure feedforward alone, torque / (arm x area) (valve.force_kp = valve.force_ki = 0)".into(),
         modes: Mode::BOTH.to_vec(),
@@ -69,12 +91,42 @@ pub fn variants() -> Vec<Variant> {
         ],
     });
     v.push(Variant {
+        base: Base::Ours,
         name: "ours, limp IPM ankle".into(),
         what: "IPM without the ankles' leakage and joint damping (model.ankle_passive_scale = 0)"
             .into(),
         modes: vec![Mode::Ipm],
         sets: vec![("model.ankle_passive_scale".into(), "0.0".into())],
     });
+    v.push(Variant {
+        base: Base::Paper,
+        name: "paper".into(),
+        what: "the paper preset: every departure off, every reading on".into(),
+        modes: both.clone(),
+        sets: paper(),
+    });
+    for d in DEPARTURES {
+        let mut sets = paper();
+        sets.extend(default_values(d.paper));
+        v.push(Variant {
+            base: Base::Paper,
+            name: format!("paper + {}", d.name),
+            what: format!("our law on alone: {}", d.what),
+            modes: both.clone(),
+            sets,
+        });
+    }
+    for r in READINGS {
+        let mut sets = paper();
+        sets.extend(pairs(r.off));
+        v.push(Variant {
+            base: Base::Paper,
+            name: format!("paper - {}", r.name),
+            what: format!("reading off alone: {}", r.what),
+            modes: both.clone(),
+            sets,
+        });
+    }
     v
 }
 
@@ -121,6 +173,7 @@ pub fn run(dir: &Path) -> Result<usize> {
                 let mut sets = extra.clone();
                 sets.extend(v.sets.iter().cloned());
                 rows.push((
+                    v.base,
                     v.name.clone(),
                     label,
                     mode,
@@ -135,27 +188,38 @@ pub fn run(dir: &Path) -> Result<usize> {
         }
     }
     ex.expect(rows.len());
-    let keys: Vec<RunKey> = rows.iter().map(|r| r.3.clone()).collect();
+    let keys: Vec<RunKey> = rows.iter().map(|r| r.4.clone()).collect();
     let outcomes = ex.run_all(&keys);
     ex.finish();
     let outcomes = outcomes?;
     let mut csv = CsvFile::create(dir, "ablation.csv")?;
-    let mut header = vec!["variant", "scenario", "mode", "fell", "fall_time"];
+    let mut header = vec!["base", "variant", "scenario", "mode", "fell", "fall_time"];
     header.extend(METRICS.iter().map(|m| m.0));
     csv.record(&header)?;
     let mut md = String::new();
-    writeln!(
-        md,
-        "| variant | scenario | mode | fell (t) | {} |",
-        METRICS.iter().map(|m| m.1).collect::<Vec<_>>().join(" | ")
-    )?;
-    writeln!(md, "|---|---|---|---|{}", "---|".repeat(METRICS.len()))?;
+    let table_head = format!(
+        "| variant | scenario | mode | fell (t) | {} |\n|---|---|---|---|{}\n",
+        METRICS.iter().map(|m| m.1).collect::<Vec<_>>().join(" | "),
+        "---|".repeat(METRICS.len())
+    );
+    let mut table = None;
     let cell = |o: &Outcome, k: &str| {
         o.metric(k)
             .map_or("-".to_string(), |v| format!("{}", round_significant(v, 3)))
     };
-    for ((variant, label, mode, _), o) in rows.iter().zip(&outcomes) {
+    for ((base, variant, label, mode, _), o) in rows.iter().zip(&outcomes) {
+        if table != Some(*base) {
+            table = Some(*base);
+            let title = match base {
+                Base::Ours => "From our defaults: each departure switched back to the paper alone",
+                Base::Paper => {
+                    "From the paper preset: each departure switched on alone, each reading off alone"
+                }
+            };
+            write!(md, "\n## {title}\n\n{table_head}")?;
+        }
         let mut rec = vec![
+            base.name().to_string(),
             variant.clone(),
             label.to_string(),
             mode.label().to_string(),

@@ -1,0 +1,145 @@
+//! The paper's controller (`--preset paper`: every departure off, every reading on) on our
+//! robot: it walks, steps in place and takes every disturbance of Figures 14 and 15, and what
+//! it does not reach (the displacement targets) is the bias the paper's massless-leg pendulum
+//! point predicts.
+
+mod common;
+
+use std::path::Path;
+
+use fipm::controller::Mode;
+use fipm::experiment::scenario::ScenarioKind;
+use fipm::profile::Profile;
+
+fn sets(s: &[&str]) -> Vec<String> {
+    s.iter().map(|s| s.to_string()).collect()
+}
+
+/// Share of the ticks 0.03-0.20 s into each support on which the swing foot carries more than
+/// 20 N by MuJoCo's contact forces (the trace's ground truth `grf_l`, `grf_r`).
+fn loaded_swing_share(dir: &Path) -> f64 {
+    let mut rd = csv::Reader::from_path(dir.join("trace.csv")).unwrap();
+    let h = rd.headers().unwrap().clone();
+    let col = |n: &str| h.iter().position(|c| c == n).unwrap();
+    let (t, stance, grf_l, grf_r) = (col("t"), col("stance"), col("grf_l"), col("grf_r"));
+    let (mut since, mut prev, mut n, mut loaded) = (0.0, String::new(), 0usize, 0usize);
+    for r in rd.records() {
+        let r = r.unwrap();
+        let now: f64 = r[t].parse().unwrap();
+        if r[stance] != *prev {
+            prev = r[stance].to_string();
+            since = now;
+        }
+        if (0.03..=0.20).contains(&(now - since)) {
+            let swing = if prev == "L" { &r[grf_r] } else { &r[grf_l] };
+            n += 1;
+            loaded += usize::from(swing.parse::<f64>().unwrap() > 20.0);
+        }
+    }
+    assert!(n > 100, "{n} ticks");
+    loaded as f64 / n as f64
+}
+
+#[test]
+fn the_papers_controller_walks_steps_and_takes_every_disturbance() {
+    let paper = sets(&["preset=paper"]);
+    let runs = [
+        (ScenarioKind::Walk, Mode::Fipm),
+        (ScenarioKind::Step, Mode::Fipm),
+        (ScenarioKind::Dumbbell, Mode::Fipm),
+        (ScenarioKind::Push, Mode::Fipm),
+        (ScenarioKind::Kick, Mode::Fipm),
+        (ScenarioKind::Snow, Mode::Fipm),
+        (ScenarioKind::Stones, Mode::Fipm),
+        (ScenarioKind::Walk, Mode::Ipm),
+        (ScenarioKind::Step, Mode::Ipm),
+    ];
+    for (kind, mode) in runs {
+        let profile = kind.profile(None).unwrap();
+        let name = format!("paper-{kind}-{}", mode.label());
+        let (s, dir) = common::run(kind, mode, profile, &paper, &name);
+        assert!(
+            !s.fell,
+            "{kind} {mode:?} fell at {:?}: {:?}",
+            s.fall_time, s.fall_reason
+        );
+        assert!(s.metrics.pitch_error_max_abs < 0.1, "{kind} {mode:?}");
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+    // A velocity profile the readings were not chosen on: 0.3 m/s for 20 s.
+    let p = Profile::from_csv(&Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/walk-0.3.csv"))
+        .unwrap();
+    for mode in Mode::BOTH {
+        let (s, dir) = common::run(ScenarioKind::Walk, mode, p.clone(), &paper, "paper-0.3");
+        assert!(!s.fell, "{mode:?} at 0.3 m/s fell at {:?}", s.fall_time);
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+}
+
+#[test]
+fn the_lift_reading_lifts_the_swing_foot_off_the_ground() {
+    // Stepping in place from rest, eq. 25 as printed keeps the swing foot down (x v >= 0 from
+    // the first ticks): MuJoCo's contact forces show it loaded early in most supports. With
+    // the lift at the start of each support, it is off the ground.
+    let run = |extra: &[&str]| {
+        let mut s = sets(&["preset=paper", "sim.duration=4"]);
+        s.extend(sets(extra));
+        let (summary, dir) = common::run(
+            ScenarioKind::Step,
+            Mode::Fipm,
+            Profile::zero(),
+            &s,
+            &format!("lift-{}", extra.len()),
+        );
+        let share = loaded_swing_share(&dir);
+        let steps = common::floats(&dir, "steps.csv", "t").len();
+        std::fs::remove_dir_all(dir).unwrap();
+        (summary, share, steps)
+    };
+    let (read, read_share, read_steps) = run(&[]);
+    let (literal, literal_share, _) = run(&["walk.lift_each_support=false"]);
+    assert!(!read.fell && read_steps >= 4, "{read_steps} steps");
+    assert!(read_share < 0.05, "swing foot loaded on {read_share}");
+    assert!(
+        literal_share > 0.5,
+        "literal eq. 25: swing foot loaded on {literal_share} (fell {})",
+        literal.fell
+    );
+}
+
+#[test]
+fn the_papers_drift_is_the_bias_of_its_massless_leg_pendulum_point() {
+    // Eq. 22 cancels gravity on the trunk COM (eq. 31), but the whole robot's COM is delta
+    // ahead of it (the legs' mass, the knees bent forward). Then m z x'' = m g delta - k v
+    // with k = m z0 / dT, so the body settles at v = g delta dT / z0 instead of 0: a drift no
+    // foot placement removes while the ankle holds the ZMP inside the foot.
+    let start = |pp: &str| {
+        let s = sets(&["sim.duration=0.01", &format!("walk.pendulum_point={pp}")]);
+        let (_, dir) = common::run(ScenarioKind::Step, Mode::Fipm, Profile::zero(), &s, pp);
+        let x = common::floats(&dir, "trace.csv", "x_st")[0];
+        std::fs::remove_dir_all(dir).unwrap();
+        x
+    };
+    let delta = start("robot_com") - start("trunk_com");
+    let cfg = fipm::config::Config::load(None, &sets(&["preset=paper"])).unwrap();
+    let g = 9.81;
+    let predicted = g * delta * cfg.walk.ankle_dt / cfg.walk.z0;
+    let s = sets(&["preset=paper", "sim.duration=6"]);
+    let (summary, dir) = common::run(ScenarioKind::Step, Mode::Fipm, Profile::zero(), &s, "drift");
+    let t = common::floats(&dir, "trace.csv", "t");
+    let vx = common::floats(&dir, "trace.csv", "vx");
+    std::fs::remove_dir_all(dir).unwrap();
+    assert!(!summary.fell);
+    let late: Vec<f64> = t
+        .iter()
+        .zip(&vx)
+        .filter(|(t, _)| (1.0..6.0).contains(*t))
+        .map(|(_, v)| *v)
+        .collect();
+    let mean = late.iter().sum::<f64>() / late.len() as f64;
+    assert!(delta > 0.01, "delta {delta}");
+    assert!(
+        (mean / predicted - 1.0).abs() < 0.25,
+        "drift {mean} m/s, predicted {predicted} m/s from delta {delta} m"
+    );
+}
