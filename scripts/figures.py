@@ -280,6 +280,34 @@ def figure14(results, out_dir, mode, robot, preset="default"):
     save(fig, out_dir, f"fig14_{prefix}dumbbell_{mode}")
 
 
+def figure11(results, out_dir):
+    path = os.path.join(results, "workspace", "figure11.csv")
+    if not os.path.exists(path):
+        print(f"figures: skip Figure 11 ({path} missing)")
+        return
+    rows = read_csv(path)
+    fig, ax = plt.subplots(1, 2, figsize=(10, 4))
+    for a, sweep, col, label in ((ax[0], "pitch", "pitch", "(a) body pitch (rad)"),
+                                 (ax[1], "height", "z", "(b) body height z_st (mm)")):
+        pick = [i for i, s in enumerate(rows["sweep"]) if s == sweep and rows["x_sw_min"][i] != ""]
+        scale = 1000.0 if sweep == "height" else 1.0
+        xs = [float(rows[col][i]) * scale for i in pick]
+        a.plot(xs, [float(rows["x_sw_max"][i]) * 1000 for i in pick], color="tab:blue", label="largest x_sw (model)")
+        a.plot(xs, [float(rows["x_sw_min"][i]) * 1000 for i in pick], color="tab:orange", label="smallest x_sw (model)")
+        for v in (-200, 200):
+            a.axhline(v, color="k", linestyle=":", linewidth=0.8,
+                      label="paper: -200 / +200 mm at pitch 0, 700 mm" if v > 0 else None)
+        if sweep == "height":
+            a.axvline(684, color="tab:red", linewidth=0.8, label="paper: range falls below 684 mm")
+        a.set_xlabel(label)
+        a.set_ylabel("swing foot placement x_sw (mm)")
+        a.grid(alpha=0.3)
+        a.legend(fontsize=7, loc="best")
+    fig.suptitle("Figure 11: x_sw range from the model's joint limits (fipm workspace), against the paper's numbers")
+    fig.tight_layout()
+    save(fig, out_dir, "fig11_workspace")
+
+
 def figure13(results, out_dir):
     base = os.path.join(results, "dumbbell-fipm-stills")
     stills = sorted(f for f in os.listdir(base) if f.startswith("still-") and f.endswith(".png")) if os.path.isdir(base) else []
@@ -430,6 +458,7 @@ def main():
         for preset in ("paper", "default"):
             figure12(results, out_dir, mode, preset)
             figure14(results, out_dir, mode, info["robot"], preset)
+    figure11(results, out_dir)
     figure13(results, out_dir)
     figure15(results, out_dir)
 

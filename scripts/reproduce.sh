@@ -16,6 +16,8 @@ $fipm info > results/info.txt
 $fipm info --json > results/info.json
 $fipm bench > results/bench.txt
 $fipm run stand --out results/stand --duration 10
+# Figure 11 from the model's joint limits.
+$fipm workspace --out results/workspace > results/workspace.txt
 # Figure 7 on the paper's laws (the reduced model runs the walking controller's [walk] keys),
 # and on our defaults with the whole robot in MuJoCo beside it.
 $fipm phase-plane --preset paper --out results/phase > results/phase-report.txt

@@ -115,8 +115,61 @@ impl LegGeometry {
     }
 }
 
+/// Figure 11: the range of the swing foot placement x_sw (m, the ankle relative to the
+/// pendulum point, as in eq. 24) over which a leg of geometry `leg` can put its ankle `z` m
+/// below the pendulum point with the trunk at `pitch` (rad) and the foot flat on level ground,
+/// its hip, knee and ankle within `limits` (rad, [lo, hi] each). The feasible placements
+/// are scanned every `resolution` m from -1 m to 1 m; the range is the unbroken run of them
+/// nearest x_sw = 0, or None when no placement is feasible.
+pub fn swing_range(
+    leg: &LegGeometry,
+    limits: &[[f64; 2]; 3],
+    pitch: f64,
+    z: f64,
+    resolution: f64,
+) -> Option<(f64, f64)> {
+    let within = |v: f64, [lo, hi]: [f64; 2]| (lo..=hi).contains(&v);
+    let feasible = |x_sw: f64| {
+        // The pendulum point relative to the swing ankle is (-x_sw, z).
+        leg.inverse(-x_sw, z, pitch).is_ok_and(|q| {
+            within(q.hip, limits[0])
+                && within(q.knee, limits[1])
+                && within(LegGeometry::flat_foot_ankle(pitch, q), limits[2])
+        })
+    };
+    let n = (1.0 / resolution).round() as i64;
+    let xs: Vec<f64> = (-n..=n).map(|i| i as f64 * resolution).collect();
+    let ok: Vec<bool> = xs.iter().map(|&x| feasible(x)).collect();
+    let centre = (0..xs.len())
+        .filter(|&i| ok[i])
+        .min_by(|&a, &b| xs[a].abs().total_cmp(&xs[b].abs()))?;
+    let lo = (0..=centre).rev().take_while(|&i| ok[i]).last()?;
+    let hi = (centre..xs.len()).take_while(|&i| ok[i]).last()?;
+    Some((xs[lo], xs[hi]))
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn the_swing_range_is_the_reach_of_a_straight_leg_when_nothing_else_binds() {
+        // Wide limits: the range ends where the hip-ankle distance reaches l_t + l_c.
+        let leg = super::LegGeometry {
+            l_c: 0.38,
+            l_t: 0.38,
+            l_h: 0.08,
+        };
+        let wide = [[-3.0, 3.0], [0.0, 3.0], [-3.0, 3.0]];
+        let (lo, hi) = super::swing_range(&leg, &wide, 0.0, 0.70, 1e-3).unwrap();
+        let reach = (0.76f64.powi(2) - 0.62f64.powi(2)).sqrt();
+        assert!(
+            (hi - reach).abs() < 2e-3 && (lo + reach).abs() < 2e-3,
+            "{lo} {hi} {reach}"
+        );
+        // A knee that cannot bend past 1.0 rad cannot bring the foot under the hip.
+        let stiff = [[-3.0, 3.0], [0.0, 1.0], [-3.0, 3.0]];
+        let (lo, hi) = super::swing_range(&leg, &stiff, 0.0, 0.55, 1e-3).unwrap();
+        assert!(lo > 0.0 || hi < 0.0, "{lo} {hi}");
+    }
     use super::*;
 
     const LEG: LegGeometry = LegGeometry {

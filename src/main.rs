@@ -10,7 +10,7 @@ use clap::{Parser, Subcommand};
 use fipm::config::Config;
 use fipm::controller::Mode;
 use fipm::experiment::scenario::{self, ScenarioKind};
-use fipm::experiment::{bench, figure7, figure7_mujoco, info, models, render};
+use fipm::experiment::{bench, figure7, figure7_mujoco, info, models, render, workspace};
 use fipm::robot::RobotParams;
 use fipm::study::sweep;
 use fipm::trace;
@@ -67,6 +67,15 @@ enum Command {
         /// Print JSON instead of text.
         #[arg(long)]
         json: bool,
+    },
+    /// Figure 11 from the model: the swing foot placement range the joint limits allow
+    /// against the trunk pitch and the pendulum height; writes DIR/figure11.csv.
+    Workspace {
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        #[command(flatten)]
+        common: Common,
     },
     /// Run a scenario (stand, walk, step, dumbbell, push, kick, snow, stones); writes
     /// DIR/trace.csv and DIR/summary.json.
@@ -261,6 +270,22 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
 
 fn dispatch(cli: Cli, out: &mut dyn Write) -> Result<()> {
     match cli.command {
+        Command::Workspace { out: dir, common } => {
+            let cfg = load_config(&common, &[])?;
+            let path = models::resolve(common.model.as_deref(), models::BIPED)?;
+            let robot = RobotParams::from_model(&scenario::load_model(&path, &cfg)?)?;
+            let z0 = cfg.walk.z0;
+            let range = trace::in_out_dir(&dir, || workspace::run(&robot, z0, &dir))?;
+            match range {
+                Some((lo, hi)) => writeln!(
+                    out,
+                    "x_sw range at pitch 0, z0 = {z0:.3} m: {lo:+.3} to {hi:+.3} m (the paper's Figure 11: -0.200 to +0.200 m)"
+                )?,
+                None => writeln!(out, "no feasible x_sw at pitch 0, z0 = {z0:.3} m")?,
+            }
+            eprintln!("fipm: wrote {}", dir.join("figure11.csv").display());
+            Ok(())
+        }
         Command::Info { model, json } => info::print(
             &models::resolve(model.as_deref(), models::BIPED)?,
             json,
