@@ -231,7 +231,7 @@ def figure12(results, out_dir, mode, preset="default"):
     laws = "the paper's laws, --preset paper" if preset == "paper" else "our default laws"
     fig.suptitle(f"Figure 12: velocity tracking, {mode.upper()}, {laws} (fipm run walk --mode {mode})")
     fig.tight_layout()
-    save(fig, out_dir, f"fig12_{prefix}walk_{mode}")
+    save(fig, out_dir, f"fig12_{prefix.replace('-', '_')}walk_{mode}")
 
 
 def figure14(results, out_dir, mode, robot, preset="default"):
@@ -277,7 +277,7 @@ def figure14(results, out_dir, mode, robot, preset="default"):
     laws = "the paper's laws, --preset paper" if preset == "paper" else "our default laws"
     fig.suptitle(f"Figure 14: dumbbell impact while stepping in place, {mode.upper()}, {laws} (red line: impact)")
     fig.tight_layout()
-    save(fig, out_dir, f"fig14_{prefix}dumbbell_{mode}")
+    save(fig, out_dir, f"fig14_{prefix.replace('-', '_')}dumbbell_{mode}")
 
 
 def figure11(results, out_dir):
