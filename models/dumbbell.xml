@@ -33,6 +33,6 @@
   </tendon>
   <!-- biped.xml's standing pose, the dumbbell hanging at rest (the scenario pulls it up). -->
   <keyframe>
-    <key name="stand" qpos="0 -0.19 0  -0.6167 1.2334 -0.6167  -0.6167 1.2334 -0.6167  0 0"/>
+    <key name="stand" qpos="0 -0.082 0  -0.3146 0.6292 -0.3146  -0.3146 0.6292 -0.3146  0 0"/>
   </keyframe>
 </mujoco>

@@ -47,54 +47,54 @@
     <geom name="floor" type="plane" size="20 2 0.1" material="grid" contype="1" conaffinity="3"/>
 
     <!-- The trunk frame origin is the hip axis. The bracket gives it slide x, slide z and
-         pitch; at qpos = 0 the hip is 0.88 m above the floor (legs straight, soles 0.05 m up). -->
-    <body name="body" pos="0 0 0.88">
+         pitch; at qpos = 0 the hip is 0.772 m above the floor (legs straight, soles 0.05 m up). -->
+    <body name="body" pos="0 0 0.772">
       <joint name="root_x" type="slide" axis="1 0 0" limited="false" damping="0" armature="0"/>
       <joint name="root_z" type="slide" axis="0 0 1" limited="false" damping="0" armature="0"/>
       <joint name="root_pitch" type="hinge" axis="0 1 0" limited="false" damping="0" armature="0"/>
       <!-- Pump, accumulator and valve block sit low: trunk COM 0.08 m above the hip (l_h). -->
       <inertial pos="0 0 0.08" mass="49" diaginertia="1.1 1.27 0.9"/>
       <geom name="body_block" type="box" pos="0 0 0.08" size="0.14 0.12 0.10" rgba="0.3 0.4 0.6 1"/>
-      <geom name="body_frame" type="box" pos="0 0 0.35" size="0.08 0.10 0.12" rgba="0.4 0.5 0.7 1"/>
+      <geom name="body_frame" type="box" pos="0 0 0.45" size="0.08 0.10 0.128" rgba="0.4 0.5 0.7 1"/>
       <site name="com" pos="0 0 0.08" size="0.02"/>
       <site name="imu" pos="0 0 0.08" size="0.015" rgba="0.2 1 0.2 1"/>
-      <site name="top" pos="0 0 0.47" size="0.01"/>
+      <site name="top" pos="0 0 0.578" size="0.01"/>
 
       <body name="thigh_L" pos="0 0.09 0">
         <joint name="hip_L" range="-1.8 1.2"/>
-        <inertial pos="0 0 -0.19" mass="3.5" diaginertia="0.042 0.042 0.004"/>
-        <geom name="thigh_L" type="capsule" fromto="0 0 0 0 0 -0.38" size="0.035"/>
-        <body name="calf_L" pos="0 0 -0.38">
+        <inertial pos="-0.053 0 -0.163" mass="3.5" diaginertia="0.031 0.031 0.004"/>
+        <geom name="thigh_L" type="capsule" fromto="0 0 0 0 0 -0.326" size="0.035"/>
+        <body name="calf_L" pos="0 0 -0.326">
           <joint name="knee_L" range="0 2.4"/>
-          <inertial pos="0 0 -0.19" mass="2.5" diaginertia="0.030 0.030 0.002"/>
-          <geom name="calf_L" type="capsule" fromto="0 0 0 0 0 -0.38" size="0.03"/>
-          <body name="foot_L" pos="0 0 -0.38">
-            <joint name="ankle_L" range="-1.2 1.2"/>
+          <inertial pos="-0.053 0 -0.163" mass="2.5" diaginertia="0.022 0.022 0.002"/>
+          <geom name="calf_L" type="capsule" fromto="0 0 0 0 0 -0.326" size="0.03"/>
+          <body name="foot_L" pos="0 0 -0.326">
+            <joint name="ankle_L" range="-0.56 0.56"/>
             <inertial pos="0 0 -0.035" mass="2.0" diaginertia="0.002 0.0036 0.004"/>
-            <geom name="foot_L" type="box" pos="0 0 -0.035" size="0.065 0.05 0.035" rgba="0.25 0.25 0.25 1"/>
+            <geom name="foot_L" type="box" pos="0 0 -0.035" size="0.1 0.05 0.035" rgba="0.25 0.25 0.25 1"/>
             <!-- Support region read by the controller: heel and toe edges of the sole. -->
-            <site name="heel_L" pos="-0.065 0 -0.07"/>
-            <site name="toe_L" pos="0.065 0 -0.07"/>
-            <site name="sole_L" type="box" pos="0 0 -0.07" size="0.066 0.051 0.01" rgba="0 0 0 0"/>
+            <site name="heel_L" pos="-0.1 0 -0.07"/>
+            <site name="toe_L" pos="0.1 0 -0.07"/>
+            <site name="sole_L" type="box" pos="0 0 -0.07" size="0.101 0.051 0.01" rgba="0 0 0 0"/>
           </body>
         </body>
       </body>
 
       <body name="thigh_R" pos="0 -0.09 0">
         <joint name="hip_R" range="-1.8 1.2"/>
-        <inertial pos="0 0 -0.19" mass="3.5" diaginertia="0.042 0.042 0.004"/>
-        <geom name="thigh_R" type="capsule" fromto="0 0 0 0 0 -0.38" size="0.035"/>
-        <body name="calf_R" pos="0 0 -0.38">
+        <inertial pos="-0.053 0 -0.163" mass="3.5" diaginertia="0.031 0.031 0.004"/>
+        <geom name="thigh_R" type="capsule" fromto="0 0 0 0 0 -0.326" size="0.035"/>
+        <body name="calf_R" pos="0 0 -0.326">
           <joint name="knee_R" range="0 2.4"/>
-          <inertial pos="0 0 -0.19" mass="2.5" diaginertia="0.030 0.030 0.002"/>
-          <geom name="calf_R" type="capsule" fromto="0 0 0 0 0 -0.38" size="0.03"/>
-          <body name="foot_R" pos="0 0 -0.38">
-            <joint name="ankle_R" range="-1.2 1.2"/>
+          <inertial pos="-0.053 0 -0.163" mass="2.5" diaginertia="0.022 0.022 0.002"/>
+          <geom name="calf_R" type="capsule" fromto="0 0 0 0 0 -0.326" size="0.03"/>
+          <body name="foot_R" pos="0 0 -0.326">
+            <joint name="ankle_R" range="-0.56 0.56"/>
             <inertial pos="0 0 -0.035" mass="2.0" diaginertia="0.002 0.0036 0.004"/>
-            <geom name="foot_R" type="box" pos="0 0 -0.035" size="0.065 0.05 0.035" rgba="0.25 0.25 0.25 1"/>
-            <site name="heel_R" pos="-0.065 0 -0.07"/>
-            <site name="toe_R" pos="0.065 0 -0.07"/>
-            <site name="sole_R" type="box" pos="0 0 -0.07" size="0.066 0.051 0.01" rgba="0 0 0 0"/>
+            <geom name="foot_R" type="box" pos="0 0 -0.035" size="0.1 0.05 0.035" rgba="0.25 0.25 0.25 1"/>
+            <site name="heel_R" pos="-0.1 0 -0.07"/>
+            <site name="toe_R" pos="0.1 0 -0.07"/>
+            <site name="sole_R" type="box" pos="0 0 -0.07" size="0.101 0.051 0.01" rgba="0 0 0 0"/>
           </body>
         </body>
       </body>

@@ -215,7 +215,7 @@ impl Default for WalkConfig {
             lift_height: 0.04,
             swing_fraction: 0.8,
             touchdown_force: 100.0,
-            height_wn: 40.0,
+            height_wn: 70.0,
             height_xi: 1.2,
             swing_kp: 800.0,
             swing_kd: 60.0,

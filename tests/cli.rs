@@ -490,6 +490,8 @@ fn every_run_ends_with_where_it_wrote_and_its_result() {
             "3",
             "--set",
             "push.force=2000",
+            "--set",
+            "push.duration=0.2",
         ],
         &cwd,
     );

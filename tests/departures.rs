@@ -118,7 +118,8 @@ fn phase_triggered_swing_is_not_the_clock() {
     // (That the height follows the phase is in `Fipm::advance_swing`; this checks the switch
     // reaches the robot.)
     let run = |extra: &[&str]| {
-        let mut s = sets(&["sim.duration=3"]);
+        // Eq. 25's phases last longer than the clock's period near rest: 8 s for steps.
+        let mut s = sets(&["sim.duration=8"]);
         s.extend(sets(extra));
         let (summary, dir) = common::run(
             ScenarioKind::Step,
@@ -175,14 +176,14 @@ fn a_limp_ankle_has_no_passive_damping_in_the_simulated_model() {
 
 #[test]
 fn a_fall_before_the_push_is_reported_by_phase_plane_not_an_error() {
-    // With the paper's laws and eq. 25 read literally (no lift at the start of a support) the
-    // IPM falls while stepping in place, before the push of Figure 7's MuJoCo overlay comes:
+    // With the paper's laws and a pitch servo too soft to hold the trunk (1 rad/s), both
+    // modes fall while stepping in place, before the push of Figure 7's MuJoCo overlay comes:
     // the command reports it and exits 0.
     let dir = std::env::temp_dir().join(format!("fipm-paper-phase-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_fipm"))
         .args(["phase-plane", "--mujoco", "--preset", "paper"])
-        .args(["--set", "walk.lift_each_support=false", "--out"])
+        .args(["--set", "walk.pitch_wn=1", "--out"])
         .arg(&dir)
         .output()
         .unwrap();

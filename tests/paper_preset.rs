@@ -41,6 +41,35 @@ fn loaded_swing_share(dir: &Path) -> f64 {
 }
 
 #[test]
+fn the_papers_controller_meets_figure_12s_targets_on_the_fitted_robot() {
+    // The paper's walk session (Figure 12), on which walk.height_wn was picked, and a
+    // faster profile nothing was picked on (0.5 m/s reached at 0.25 m/s^2, then a stop):
+    // height p99 within 5 mm, pitch within 0.1 rad, displacement within 0.1 m.
+    let fast = Profile::new(vec![
+        (0.0, 0.0),
+        (1.0, 0.0),
+        (3.0, 0.5),
+        (8.0, 0.5),
+        (10.0, 0.0),
+    ])
+    .unwrap();
+    for (name, profile, duration) in [
+        ("session", ScenarioKind::Walk.profile(None).unwrap(), None),
+        ("fast", fast, Some(14.0)),
+    ] {
+        let mut s = sets(&["preset=paper"]);
+        s.extend(duration.map(|d| format!("sim.duration={d}")));
+        let (summary, dir) = common::run(ScenarioKind::Walk, Mode::Fipm, profile, &s, name);
+        std::fs::remove_dir_all(dir).unwrap();
+        let m = &summary.metrics;
+        assert!(!summary.fell, "{name}: fell at {:?}", summary.fall_time);
+        assert!(m.height_error_p99 <= 0.005, "{name}: {m:?}");
+        assert!(m.pitch_error_max_abs <= 0.1, "{name}: {m:?}");
+        assert!(m.displacement_error_max <= 0.1, "{name}: {m:?}");
+    }
+}
+
+#[test]
 fn the_papers_controller_walks_steps_and_takes_every_disturbance() {
     let paper = sets(&["preset=paper"]);
     let runs = [
@@ -82,7 +111,7 @@ fn the_lift_reading_lifts_the_swing_foot_off_the_ground() {
     // the first ticks): MuJoCo's contact forces show it loaded early in most supports. With
     // the lift at the start of each support, it is off the ground.
     let run = |extra: &[&str]| {
-        let mut s = sets(&["preset=paper", "sim.duration=4"]);
+        let mut s = sets(&["preset=paper", "sim.duration=6"]);
         s.extend(sets(extra));
         let (summary, dir) = common::run(
             ScenarioKind::Step,
@@ -110,36 +139,44 @@ fn the_lift_reading_lifts_the_swing_foot_off_the_ground() {
 #[test]
 fn the_papers_drift_is_the_bias_of_its_massless_leg_pendulum_point() {
     // Eq. 22 cancels gravity on the trunk COM (eq. 31), but the whole robot's COM is delta
-    // ahead of it (the legs' mass, the knees bent forward). Then m z x'' = m g delta - k v
-    // with k = m z0 / dT, so the body settles at v = g delta dT / z0 instead of 0: a drift no
-    // foot placement removes while the ankle holds the ZMP inside the foot.
-    let start = |pp: &str| {
-        let s = sets(&["sim.duration=0.01", &format!("walk.pendulum_point={pp}")]);
-        let (_, dir) = common::run(ScenarioKind::Step, Mode::Fipm, Profile::zero(), &s, pp);
-        let x = common::floats(&dir, "trace.csv", "x_st")[0];
-        std::fs::remove_dir_all(dir).unwrap();
-        x
-    };
-    let delta = start("robot_com") - start("trunk_com");
+    // ahead of it wherever the legs' mass is not under the trunk COM. Then
+    // m z x'' = m g delta - k v with k = m z0 / dT, so the body settles at
+    // v = g delta dT / z0 instead of 0: a drift no foot placement removes while the ankle
+    // holds the ZMP inside the foot. The model puts delta at 0 in the standing pose
+    // (models/README.md); stepping in place the lifted leg moves it. delta here is MuJoCo's
+    // joint angles through the model's mass layout, tick by tick.
+    let model = fipm::mujoco::Model::from_xml(common::model_path("biped.xml")).unwrap();
+    let robot = fipm::robot::RobotParams::from_model(&model).unwrap();
     let cfg = fipm::config::Config::load(None, &sets(&["preset=paper"])).unwrap();
-    let g = 9.81;
-    let predicted = g * delta * cfg.walk.ankle_dt / cfg.walk.z0;
-    let s = sets(&["preset=paper", "sim.duration=6"]);
+    let s = sets(&["preset=paper", "sim.duration=8"]);
     let (summary, dir) = common::run(ScenarioKind::Step, Mode::Fipm, Profile::zero(), &s, "drift");
-    let t = common::floats(&dir, "trace.csv", "t");
-    let vx = common::floats(&dir, "trace.csv", "vx");
+    let col = |n: &str| common::floats(&dir, "trace.csv", n);
+    let (t, vx, pitch) = (col("t"), col("vx"), col("pitch"));
+    let q: Vec<Vec<f64>> = ["hip_l", "knee_l", "ankle_l", "hip_r", "knee_r", "ankle_r"]
+        .iter()
+        .map(|j| col(&format!("q_{j}")))
+        .collect();
     std::fs::remove_dir_all(dir).unwrap();
     assert!(!summary.fell);
-    let late: Vec<f64> = t
-        .iter()
-        .zip(&vx)
-        .filter(|(t, _)| (1.0..6.0).contains(*t))
-        .map(|(_, v)| *v)
-        .collect();
-    let mean = late.iter().sum::<f64>() / late.len() as f64;
-    assert!(delta > 0.01, "delta {delta}");
+    let (mut delta, mut drift, mut n) = (0.0, 0.0, 0.0);
+    for i in (0..t.len()).filter(|&i| (1.0..8.0).contains(&t[i])) {
+        let angles: fipm::robot::JointAngles = std::array::from_fn(|k| q[k][i]);
+        let side = fipm::robot::Side::L;
+        let whole = robot.mass_model.com_from_ankle(side, pitch[i], &angles);
+        let leg = fipm::kinematics::LegAngles {
+            hip: angles[fipm::robot::jidx(side, fipm::robot::Joint::Hip)],
+            knee: angles[fipm::robot::jidx(side, fipm::robot::Joint::Knee)],
+        };
+        let trunk = robot.leg.forward(pitch[i], leg);
+        delta += whole.0 - trunk.0;
+        drift += vx[i];
+        n += 1.0;
+    }
+    let (delta, drift) = (delta / n, drift / n);
+    let predicted = robot.g * delta * cfg.walk.ankle_dt / cfg.walk.z0;
+    assert!(delta.abs() > 1e-3, "delta {delta} m: no bias to test");
     assert!(
-        (mean / predicted - 1.0).abs() < 0.25,
-        "drift {mean} m/s, predicted {predicted} m/s from delta {delta} m"
+        (drift / predicted - 1.0).abs() < 0.25,
+        "drift {drift} m/s, predicted {predicted} m/s from delta {delta} m"
     );
 }

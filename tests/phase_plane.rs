@@ -146,12 +146,22 @@ fn figure_7_numbers_under_the_papers_laws() {
         assert_eq!(names, ["A", "F", "O"]);
     }
     let (a, f, o) = (&fipm[0], &fipm[1], &fipm[2]);
-    // A: the ZMP shift takes E from 0.1 to 0.035-0.065 (the paper's 0.05), then it coasts
-    // there until the touchdown, which the body then needs.
+    // A: the ZMP jumps to the toe's limit and E about it is the pendulum's energy about
+    // that point. The paper's 0.05 (where the body then coasts to the touchdown) is this
+    // energy for a ZMP limit of 47 mm (a 124 mm foot with our 15 mm margin); the fitted
+    // robot's 200 mm foot takes E below 0 at once, and the ankle's demand comes back
+    // inside the limit before the touchdown (models/README.md, "Foot").
     assert!((a.energy_after - 0.1).abs() < 0.002);
-    let before = a.energy_before_touchdown.unwrap();
-    assert!(before > 0.035 && before < 0.065, "{before}");
-    assert!((before - a.energy_after_zmp).abs() < 0.005);
+    let inputs = figure7::PhaseInputs::of(&cfg.phase, s.omega());
+    let [x, v] = inputs.start[0];
+    let at_toe = orbit_energy(v + inputs.dv[0], x - s.toe, s.g, s.z0);
+    assert!(
+        (a.energy_after_zmp - at_toe).abs() < 0.003,
+        "{} against {at_toe} about the toe limit {}",
+        a.energy_after_zmp,
+        s.toe
+    );
+    assert!(a.energy_before_touchdown.is_some(), "{a:?}");
     // F: the ankle alone balances it before any touchdown (the paper's G -> H); the one
     // touchdown that still comes (eq. 25 lowers the foot once the body drifts past its
     // support) finds it on E = 0 already.

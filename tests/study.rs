@@ -38,7 +38,7 @@ duration = 4
 [set]
 "push.time" = 2.0
 [grid]
-"push.force" = [100, 700]
+"push.force" = [100, 800]
 "walk.placement_kp" = [0.1, 0.2]
 "#;
 
@@ -88,7 +88,7 @@ fn results_are_the_same_bytes_whatever_the_threads_and_the_shards() {
         ]
     );
     assert!(header.contains(&"excursion") && header.contains(&"velocity_error_rms"));
-    // The IPM falls at 700 N (fipm sweep push measured it falling at 600 N), the FIPM not.
+    // The IPM falls at 800 N (`fipm run push --mode ipm --set push.force=800`), the FIPM not.
     let fell: Vec<(&str, &str, &str)> = text
         .lines()
         .skip(1)
@@ -97,7 +97,7 @@ fn results_are_the_same_bytes_whatever_the_threads_and_the_shards() {
             (f[0], f[1], f[3])
         })
         .collect();
-    assert!(fell.contains(&("ipm", "700", "1")), "{text}");
+    assert!(fell.contains(&("ipm", "800", "1")), "{text}");
     assert!(
         fell.iter().filter(|r| r.0 == "fipm").all(|r| r.2 == "0"),
         "{text}"
@@ -108,7 +108,7 @@ fn results_are_the_same_bytes_whatever_the_threads_and_the_shards() {
 #[test]
 fn a_killed_study_resumes_without_redoing_or_losing_a_finished_run() {
     let d = scratch("resume");
-    let study = GRID.replace("[100, 700]", "[100, 200, 300, 400, 500, 600, 700]");
+    let study = GRID.replace("[100, 800]", "[100, 200, 300, 400, 500, 600, 700]");
     std::fs::write(d.join("g.toml"), &study).unwrap();
     ok(&["study", "run", "g.toml", "--out", "whole"], &d);
     // Kill a second copy once its first runs are recorded.

@@ -94,11 +94,10 @@ fn another_profile_walks_fast_and_stops() {
     ])
     .unwrap();
     let (s, dir) = walk("fast", Mode::Fipm, p, 14.0);
-    // The issue asks 5 mm and 0.1 m on any profile; this one measures 8.1 mm and 0.114 m
-    // since the cylinders' force loop and the touch-sensor ZMP limit (6.8 mm and 0.073 m on
-    // pressure feedforward; issue 9's note), so these bounds pin the measured values, not
-    // the targets.
-    assert_walk_targets(&s, &dir, (0.009, 0.12));
+    // The targets are 5 mm and 0.1 m on any profile; on the fitted robot this one measures
+    // 5.4 mm and 0.098 m at our defaults (the paper preset: 3.8 mm, 0.093 m, tested in
+    // tests/paper_preset.rs), so the height bound pins the measured value, not the target.
+    assert_walk_targets(&s, &dir, (0.006, 0.1));
     std::fs::remove_dir_all(dir).unwrap();
 }
 
@@ -243,14 +242,18 @@ fn ipm_mode_asks_no_stance_ankle_torque_and_the_force_loop_delivers_none() {
         closed < 0.3 * open,
         "delivered {closed} N m rms, {open} without the loop"
     );
-    // The same probe sees the FIPM's ankle at work.
-    let (fipm, _) = probed(ScenarioKind::Step, Mode::Fipm, (3.0, &[]), "fipm-ctrl");
-    assert!(delivered_rms(&fipm) > 3.0 * closed);
+    // The same probe sees the FIPM's ankle at work (stepping in place, pushed at 2 s).
+    let (fipm, _) = probed(ScenarioKind::Push, Mode::Fipm, (3.0, &[]), "fipm-ctrl");
+    let fipm_rms = delivered_rms(&fipm);
+    assert!(
+        fipm_rms > 3.0 * closed,
+        "fipm {fipm_rms} N m rms, ipm {closed}"
+    );
 }
 
-/// Share of single-support ticks whose measured CoP is beyond `bound`, leaving out the
-/// first 20 ms after each support change (touchdown transients).
-fn cop_beyond(ticks: &[Sample], bound: f64) -> f64 {
+/// Share of single-support ticks whose measured CoP is outside `inner` (m from the ankle),
+/// leaving out the first 20 ms after each support change (touchdown transients).
+fn cop_outside(ticks: &[Sample], inner: (f64, f64)) -> f64 {
     let mut since_change = 0;
     let (mut n, mut out) = (0, 0);
     for (k, t) in ticks.iter().enumerate() {
@@ -261,7 +264,7 @@ fn cop_beyond(ticks: &[Sample], bound: f64) -> f64 {
         };
         if matches!(t.support, Support::Single(_)) && since_change >= 20 && t.cop.is_finite() {
             n += 1;
-            out += (t.cop.abs() > bound) as u32;
+            out += !(inner.0..=inner.1).contains(&t.cop) as u32;
         }
     }
     out as f64 / n.max(1) as f64
@@ -270,13 +273,16 @@ fn cop_beyond(ticks: &[Sample], bound: f64) -> f64 {
 #[test]
 fn stepping_in_place_the_stance_foot_does_not_roll_onto_its_edge() {
     // The measured centre of pressure (contact forces), which nothing in the controller
-    // clamps, stays within 60 mm of the ankle (the sole reaches 65 mm) outside touchdowns.
+    // clamps, stays off the last 5 mm of the heel and the toe outside touchdowns.
     let (p, s) = probed(ScenarioKind::Step, Mode::Fipm, (6.0, &[]), "cop-step");
     assert!(!s.fell);
-    let beyond = cop_beyond(&p.ticks, 0.06);
+    let model = fipm::mujoco::Model::from_xml(common::model_path("biped.xml")).unwrap();
+    let robot = fipm::robot::RobotParams::from_model(&model).unwrap();
+    let band = fipm::experiment::metrics::COP_EDGE_BAND;
+    let beyond = cop_outside(&p.ticks, (robot.heel + band, robot.toe - band));
     assert!(
         beyond <= 0.01,
-        "{:.1} % of single-support ticks beyond 60 mm",
+        "{:.1} % of single-support ticks on the foot's edge",
         100.0 * beyond
     );
 }
@@ -369,6 +375,6 @@ fn the_force_loop_delivers_the_commanded_ankle_torque_and_keeps_the_foot_off_its
         "{closed:?}"
     );
     // The same gains on feedforward pressure: the foot on its edge beyond the 1 % target.
-    assert!(open.cop_beyond_60mm > 0.01, "{}", open.cop_beyond_60mm);
-    assert!(closed.cop_beyond_60mm < 0.01, "{}", closed.cop_beyond_60mm);
+    assert!(open.cop_on_edge > 0.01, "{}", open.cop_on_edge);
+    assert!(closed.cop_on_edge < 0.01, "{}", closed.cop_on_edge);
 }

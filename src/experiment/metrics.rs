@@ -156,10 +156,10 @@ pub struct WalkMetrics {
     pub rest_after_stop: Option<f64>,
     /// Largest step-averaged |vx| over the last 2 s, m/s.
     pub final_speed: f64,
-    /// Share of single-support ticks whose measured stance CoP lies beyond +-60 mm of the
-    /// ankle (the sole reaches 65 mm): the foot rolling on its edge. The first 20 ms after
-    /// each support change (touchdown transients) are left out, 1.
-    pub cop_beyond_60mm: f64,
+    /// Share of single-support ticks whose measured stance CoP lies within 5 mm of the heel
+    /// or the toe (the model's `heel_*`, `toe_*` sites): the foot rolling on its edge. The
+    /// first 20 ms after each support change (touchdown transients) are left out, 1.
+    pub cop_on_edge: f64,
     /// RMS over single-support ticks of the stance ankle's delivered torque (MuJoCo's
     /// actuator force x arm) minus the commanded one, N m.
     pub ankle_torque_error_rms: f64,
@@ -168,8 +168,8 @@ pub struct WalkMetrics {
     pub ankle_torque_rms: f64,
 }
 
-/// Edge of the CoP count of [`WalkMetrics::cop_beyond_60mm`], m.
-const COP_EDGE: f64 = 0.06;
+/// Band inside the heel and toe edges that [`WalkMetrics::cop_on_edge`] counts, m.
+pub const COP_EDGE_BAND: f64 = 0.005;
 /// Ticks after a support change left out of that count.
 const COP_SETTLE_TICKS: u32 = 20;
 
@@ -191,6 +191,8 @@ pub struct WalkObserver {
     vel_sq: f64,
     support: Option<crate::controller::Support>,
     since_change: u32,
+    /// Heel and toe from the ankle less [`COP_EDGE_BAND`], m.
+    cop_inner: (f64, f64),
     cop_n: u64,
     cop_out: u64,
     ankle_n: u64,
@@ -202,11 +204,13 @@ pub struct WalkObserver {
 }
 
 impl WalkObserver {
-    /// Judged against `z_target` (m), `pitch_des` (rad) and the profile's integral.
+    /// Judged against `z_target` (m), `pitch_des` (rad) and the profile's integral; `foot`
+    /// is the heel and the toe from the ankle (m).
     pub fn new(
         z_target: f64,
         pitch_des: f64,
         zmp_limits: (f64, f64),
+        foot: (f64, f64),
         profile: &Profile,
         duration: f64,
     ) -> Self {
@@ -228,6 +232,7 @@ impl WalkObserver {
             vel_sq: 0.0,
             support: None,
             since_change: 0,
+            cop_inner: (foot.0 + COP_EDGE_BAND, foot.1 - COP_EDGE_BAND),
             cop_n: 0,
             cop_out: 0,
             ankle_n: 0,
@@ -284,7 +289,7 @@ impl Observer for WalkObserver {
             && zmp.is_finite()
         {
             self.cop_n += 1;
-            self.cop_out += (zmp.abs() > COP_EDGE) as u64;
+            self.cop_out += !(self.cop_inner.0..=self.cop_inner.1).contains(&zmp) as u64;
         }
         if let crate::controller::Support::Single(side) = v.support {
             let k = crate::robot::jidx(side, crate::robot::Joint::Ankle);
@@ -337,7 +342,7 @@ impl Metrics for WalkObserver {
         self.m.height_error_p99 = self.height.quantile(0.99);
         self.m.pitch_error_rms = (self.pitch_sq / self.n.max(1) as f64).sqrt();
         self.m.velocity_error_rms = (self.vel_sq / self.m.steps.max(1) as f64).sqrt();
-        self.m.cop_beyond_60mm = self.cop_out as f64 / self.cop_n.max(1) as f64;
+        self.m.cop_on_edge = self.cop_out as f64 / self.cop_n.max(1) as f64;
         let na = self.ankle_n.max(1) as f64;
         self.m.ankle_torque_error_rms = (self.ankle_err_sq / na).sqrt();
         self.m.ankle_torque_rms = (self.ankle_sq / na).sqrt();

@@ -257,11 +257,13 @@ pub fn run_walk_probed(
     sim.place_standing(0.0, cfg.walk.z0, cfg.walk.pitch_des, 0.0)?;
     let params = sim.params().clone();
     let z_target = params.com_height(cfg.walk.z0);
+    let foot = (params.heel, params.toe);
     let ctl = Fipm::new(params, cfg.walk.clone(), mode, profile.clone());
     let obs = WalkObserver::new(
         z_target,
         cfg.walk.pitch_des,
         ctl.zmp_limits(),
+        foot,
         &profile,
         cfg.sim.duration,
     );

@@ -156,7 +156,7 @@ const METRICS: &[(&str, &str)] = &[
     ("pitch_error_max_abs", "pitch max (rad)"),
     ("velocity_error_rms", "vel. err rms (m/s)"),
     ("displacement_error_max", "displ. err max (m)"),
-    ("cop_beyond_60mm", "CoP beyond 60 mm"),
+    ("cop_on_edge", "CoP on the edge"),
     ("foot_error_max_abs", "two-foot err max (m)"),
     ("excursion", "excursion (m)"),
     ("back_within_5cm_after", "back within 5 cm (s)"),
