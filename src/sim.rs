@@ -42,7 +42,8 @@ pub struct GroundTruth {
     pub grf: [f64; 2],
     /// Centre of pressure per foot relative to its ankle, m (NaN when the foot is unloaded).
     pub cop: [f64; 2],
-    /// A geom other than a foot touches the floor.
+    /// A geom other than a foot touches the ground (any geom of the world body: the floor,
+    /// the stones).
     pub body_on_floor: bool,
     /// Joint torques the controller asked for this tick, [`jidx`] order, N m.
     pub torque_cmd: [f64; NJ],
@@ -57,6 +58,9 @@ pub struct CoSim<'m> {
     ids: RobotIds,
     /// Which geoms belong to the robot (the rest: floor, stones, dumbbell).
     robot_geom: Vec<bool>,
+    /// Which geoms are the ground: the world body's (the floor, with the snow's contact
+    /// parameters on snow, and the stones).
+    ground_geom: Vec<bool>,
     layout: SensorLayout,
     params: RobotParams,
     substeps: usize,
@@ -156,10 +160,12 @@ impl<'m> CoSim<'m> {
             .iter()
             .map(|&b| robot_body(b as usize))
             .collect();
+        let ground_geom = model.geom_bodyid().iter().map(|&b| b == 0).collect();
         Ok(CoSim {
             data: Data::new(model),
             ids,
             robot_geom,
+            ground_geom,
             layout,
             params,
             substeps,
@@ -353,12 +359,12 @@ impl<'m> CoSim<'m> {
     /// so they are read at the end of the tick (its last substep).
     fn truth_contacts(&self, truth: &mut GroundTruth) {
         let d = &self.data;
-        let floor = self.ids.floor.index();
         let mut fz = [0.0; 2];
         let mut moment = [0.0; 2];
         for c in d.contacts() {
-            let Some((other, _)) = c.involving(floor) else {
-                continue;
+            let other = match c.geom {
+                [g, o] | [o, g] if self.ground_geom[g] && !self.ground_geom[o] => o,
+                _ => continue,
             };
             let Some(s) = Side::BOTH
                 .into_iter()

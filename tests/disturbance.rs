@@ -256,3 +256,58 @@ fn a_dumbbell_resized_at_run_time_moves_as_one_compiled_at_that_size() {
     assert!(compiled == edited, "the resized dumbbell moves differently");
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn ground_truth_sees_the_feet_on_every_surface() {
+    // The trace's ground reaction and CoP come from MuJoCo's contacts of the feet with any
+    // ground geom: on the floor, on snow (the floor, softer) and on the stones alike, a
+    // loaded tick has its force and its CoP inside the foot, and over the run the ground
+    // carries the robot's weight on average (the trunk starts and ends at rest vertically).
+    let walk = Profile::from_csv(format!("{PROFILES}/walk-0.3.csv").as_ref()).unwrap();
+    let model = fipm::mujoco::Model::from_xml(common::model_path("biped.xml")).unwrap();
+    let robot = fipm::robot::RobotParams::from_model(&model).unwrap();
+    for kind in [ScenarioKind::Walk, ScenarioKind::Snow, ScenarioKind::Stones] {
+        let (s, dir) = run(
+            kind,
+            Mode::Fipm,
+            walk.clone(),
+            &["sim.duration=10".into()],
+            &format!("truth-{kind:?}"),
+        );
+        assert!(!s.fell, "{kind:?}: {:?}", s.fall_reason);
+        let col = |n: &str| floats(&dir, "trace.csv", n);
+        let (grf_l, grf_r, zmp) = (col("grf_l"), col("grf_r"), col("zmp"));
+        std::fs::remove_dir_all(dir).unwrap();
+        let n = zmp.len();
+        let unloaded = (0..n).filter(|&i| grf_l[i] + grf_r[i] < 1.0).count();
+        let no_cop = zmp.iter().filter(|z| !z.is_finite()).count();
+        // Both feet off the ground on a few ticks is real on stones (a foot landing on an
+        // edge bounces: 95 of 10 000 ticks); the ground truth that saw only the floor missed
+        // the feet on 7 353.
+        assert!(
+            unloaded * 50 < n && no_cop * 50 < n,
+            "{kind:?}: {unloaded} of {n} ticks with no ground force, {no_cop} with no CoP"
+        );
+        let weight = robot.mass * robot.g;
+        let mean = (0..n).map(|i| grf_l[i] + grf_r[i]).sum::<f64>() / n as f64;
+        assert!(
+            (mean / weight - 1.0).abs() < 0.05,
+            "{kind:?}: mean ground force {mean} N against the weight {weight} N"
+        );
+        // A foot rolled by theta onto its toe puts the toe's edge H sin(theta) ahead of its
+        // flat position: allow up to 0.05 rad of roll (3.5 mm).
+        let roll = robot.foot_height * 0.05f64.sin();
+        let outside = zmp
+            .iter()
+            .filter(|z| z.is_finite() && !(robot.heel - roll..=robot.toe + roll).contains(*z))
+            .count();
+        let worst = zmp
+            .iter()
+            .filter(|z| z.is_finite())
+            .fold(0.0f64, |a, z| a.max(z.abs()));
+        assert!(
+            outside == 0,
+            "{kind:?}: CoP outside the foot on {outside} ticks, worst {worst} m"
+        );
+    }
+}
