@@ -864,6 +864,10 @@ fn check(key: &str, value: f64, ok: bool, requirement: &str) -> Result<(), Confi
     }
 }
 
+/// The control tick, s: `controller::CONTROL_PERIOD` (a test keeps them equal; this module
+/// depends on nothing else in the crate).
+const CONTROL_TICK: f64 = 1e-3;
+
 fn positive(key: &str, v: f64) -> Result<(), ConfigError> {
     check(key, v, v > 0.0, "must be a finite number > 0")
 }
@@ -1018,9 +1022,15 @@ impl Config {
     pub fn validate(&self) -> Result<(), ConfigError> {
         let s = &self.sim;
         positive("sim.duration", s.duration)?;
-        within("sim.duration", s.duration, 0.0, 3600.0)?;
-        // The loop (`sim::CoSim::new`) also checks that it divides the control period.
-        within("sim.timestep", s.timestep, 1e-6, 1e-3)?;
+        within("sim.duration", s.duration, CONTROL_TICK, 3600.0)?;
+        within("sim.timestep", s.timestep, 1e-6, CONTROL_TICK)?;
+        let substeps = CONTROL_TICK / s.timestep;
+        check(
+            "sim.timestep",
+            s.timestep,
+            (substeps - substeps.round()).abs() < 1e-9,
+            "must divide the 1 ms control tick (e.g. 0.001, 0.0005, 0.00025)",
+        )?;
         within("sim.fall_height_ratio", s.fall_height_ratio, 0.1, 0.99)?;
         within("sim.fall_pitch", s.fall_pitch, 0.05, 1.57)?;
         let st = &self.stand;
@@ -1269,6 +1279,11 @@ fn typed(table: &toml::Table, origin: &str) -> Result<Config, ConfigError> {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn the_control_tick_is_the_controllers() {
+        assert_eq!(super::CONTROL_TICK, crate::controller::CONTROL_PERIOD);
+    }
+
     use super::*;
 
     fn sets(s: &[&str]) -> Vec<String> {

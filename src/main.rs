@@ -240,6 +240,10 @@ enum StudyCommand {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Err(e) = fipm::interrupt::install() {
+        eprintln!("fipm: error: {e:#}");
+        return ExitCode::FAILURE;
+    }
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     match dispatch(cli, &mut out).and_then(|()| Ok(out.flush()?)) {

@@ -68,6 +68,11 @@ impl Profile {
     /// Reads a CSV with header `t,v_d` (s, m/s).
     pub fn from_csv(path: &Path) -> Result<Self> {
         let ctx = || format!("velocity profile {}", path.display());
+        // A FIFO would block and a device (/dev/zero) never end: read regular files only.
+        let meta = std::fs::metadata(path).with_context(ctx)?;
+        if !meta.is_file() {
+            bail!("{}: not a regular file; give a CSV file of t,v_d", ctx());
+        }
         let mut rd = csv::Reader::from_path(path).with_context(ctx)?;
         let headers = rd.headers().with_context(ctx)?.clone();
         let col = |name: &str| {
@@ -94,10 +99,12 @@ impl Profile {
     /// v_d(t), m/s.
     pub fn at(&self, t: f64) -> f64 {
         let p = &self.points;
-        match p.iter().position(|&(pt, _)| pt > t) {
-            Some(0) => p[0].1,
-            None => p[p.len() - 1].1,
-            Some(i) => {
+        // The times strictly increase (checked in `new`): the first point after t by
+        // bisection, O(log n) a tick however long the profile.
+        match p.partition_point(|&(pt, _)| pt <= t) {
+            0 => p[0].1,
+            i if i == p.len() => p[p.len() - 1].1,
+            i => {
                 let ((t0, v0), (t1, v1)) = (p[i - 1], p[i]);
                 v0 + (v1 - v0) * (t - t0) / (t1 - t0)
             }

@@ -161,6 +161,7 @@ fn good_run_leaves_exactly_its_outputs_and_no_mujoco_log() {
     assert_eq!(
         files,
         vec![
+            ".fipm-lock",
             ".fipm-outputs",
             "config.toml",
             "qpos.csv",
@@ -438,6 +439,7 @@ fn a_reused_out_folder_keeps_no_file_of_the_earlier_run() {
     assert_eq!(
         names(&cwd.join("out")),
         vec![
+            ".fipm-lock",
             ".fipm-outputs",
             "config.toml",
             "notes.txt",
@@ -583,7 +585,7 @@ fn sweep_folders_have_no_equals_sign_and_a_key_without_effect_is_named() {
     assert_eq!(code, 0, "{err}");
     let runs: Vec<_> = names(&cwd.join("s"))
         .into_iter()
-        .filter(|n| n != "sweep.csv" && n != ".fipm-outputs")
+        .filter(|n| n != "sweep.csv" && !n.starts_with(".fipm-"))
         .collect();
     assert_eq!(
         runs,

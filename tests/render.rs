@@ -71,6 +71,7 @@ fn a_2_s_run_renders_to_a_2_s_video_frame_for_frame() {
     assert_eq!(
         names,
         vec![
+            ".fipm-lock",
             ".fipm-outputs",
             "still-000500.png",
             "still-001000.png",

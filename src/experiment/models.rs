@@ -49,3 +49,32 @@ pub fn resolve(given: Option<&Path>, file: &str) -> Result<PathBuf> {
         None => find(file),
     }
 }
+
+/// A content hash of the model file at `path` and of every file it includes, recursively
+/// (`<include file="..."/>`, relative to the including file): what a study's identity needs
+/// to tell an edited model from the one its records ran. FNV-1a, 16 hex digits.
+pub fn content_hash(path: &Path) -> Result<String> {
+    fn add(path: &Path, text: &mut Vec<u8>, depth: usize) -> Result<()> {
+        if depth > 16 {
+            bail!("{}: includes nest deeper than 16 files", path.display());
+        }
+        let bytes = std::fs::read(path)
+            .map_err(|e| anyhow::anyhow!("cannot read the model {}: {e}", path.display()))?;
+        text.extend_from_slice(path.file_name().unwrap_or_default().as_encoded_bytes());
+        text.extend_from_slice(&bytes);
+        let xml = String::from_utf8_lossy(&bytes);
+        let dir = path.parent().unwrap_or(Path::new("."));
+        for part in xml.split("<include").skip(1) {
+            let Some(rest) = part.split("file=\"").nth(1) else {
+                continue;
+            };
+            if let Some(name) = rest.split('"').next() {
+                add(&dir.join(name), text, depth + 1)?;
+            }
+        }
+        Ok(())
+    }
+    let mut text = Vec::new();
+    add(path, &mut text, 0)?;
+    Ok(format!("{:016x}", crate::study::spec::fnv1a(&text)))
+}

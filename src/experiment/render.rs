@@ -111,6 +111,9 @@ impl Replay {
     }
 }
 
+/// Longest run a video is made of, s: the frames are drawn one by one.
+const MAX_RENDER_SECONDS: f64 = 3600.0;
+
 fn read_qpos(path: &Path, model: &Model) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
     let mut r = csv::Reader::from_path(path)
         .with_context(|| format!("cannot read {}; re-run the scenario", path.display()))?;
@@ -133,7 +136,33 @@ fn read_qpos(path: &Path, model: &Model) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
             .map(|s| s.parse::<f64>())
             .collect::<Result<_, _>>()
             .with_context(|| format!("{}: row {} is not numbers", path.display(), i + 2))?;
-        t.push(row[0]);
+        // The frames follow these times: they must be finite, start at 0 and increase, or a
+        // corrupt file renders forever (t = 1e7) or into an empty video (inf, NaN, -5).
+        let now = row[0];
+        let ok = match t.last() {
+            None => now == 0.0,
+            Some(&prev) => now.is_finite() && now > prev,
+        };
+        if !ok {
+            bail!(
+                "{}: row {}: t = {now} s {}; re-run the scenario",
+                path.display(),
+                i + 2,
+                if t.is_empty() {
+                    "(the first row must be at t = 0)"
+                } else {
+                    "does not follow the previous time"
+                }
+            );
+        }
+        if now > MAX_RENDER_SECONDS {
+            bail!(
+                "{}: row {}: t = {now} s is beyond the {MAX_RENDER_SECONDS} s a video is made of; re-run the scenario",
+                path.display(),
+                i + 2
+            );
+        }
+        t.push(now);
         q.push(row[1..].to_vec());
     }
     if t.is_empty() {

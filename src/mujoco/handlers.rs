@@ -60,6 +60,30 @@ pub fn forget_partial(path: &std::path::Path) {
         .retain(|p| p != path);
 }
 
+/// Removes every file registered by [`register_partial`] and not yet forgotten; returns how
+/// many were there. Never blocks: the thread that holds the list may be the one stopped.
+pub fn remove_partials() -> usize {
+    match PARTIAL_FILES.try_lock() {
+        Ok(files) => {
+            for f in files.iter() {
+                let _ = std::fs::remove_file(f);
+            }
+            files.len()
+        }
+        Err(_) => 0,
+    }
+}
+
+/// Ends the process at once with `status`, running no atexit handlers and no C++ static
+/// destructors, after flushing nothing (stderr is unbuffered).
+pub fn exit_now(status: i32) -> ! {
+    // SAFETY: `_exit` takes no pointers and never returns. Unlike `exit`, it runs no atexit
+    // handlers and no C++ static destructors, so it cannot tear down MuJoCo's globals under
+    // another thread (a sweep worker) that is still inside MuJoCo; those threads simply stop
+    // with the process.
+    unsafe { _exit(status) }
+}
+
 fn message(msg: *const c_char) -> String {
     if msg.is_null() {
         return "(no message)".into();
@@ -91,16 +115,6 @@ extern "C" fn on_error(msg: *const c_char) {
     // MuJoCo requires this handler not to return, and unwinding into C is undefined, so the
     // only sound way out is to end the process, after removing half-written outputs.
     eprintln!("fipm: fatal MuJoCo error: {}", message(msg));
-    // try_lock: the thread that holds the lock may be the one stopped inside MuJoCo.
-    if let Ok(files) = PARTIAL_FILES.try_lock() {
-        for f in files.iter() {
-            let _ = std::fs::remove_file(f);
-        }
-    }
-    // SAFETY: `_exit` takes no pointers and never returns. Unlike `exit`, it runs no atexit
-    // handlers and no C++ static destructors, so it cannot tear down MuJoCo's globals under
-    // another thread (a sweep worker) that is still inside MuJoCo; those threads simply stop
-    // with the process. stderr is unbuffered, so the message above is already out, and the
-    // files we own were removed just before.
-    unsafe { _exit(FATAL_EXIT_CODE) }
+    remove_partials();
+    exit_now(FATAL_EXIT_CODE)
 }

@@ -17,6 +17,7 @@ use crate::controller::Mode;
 use crate::experiment::models;
 use crate::experiment::scenario::{self, ScenarioKind};
 use crate::mujoco::Model;
+use crate::profile::Profile;
 use crate::trace::write_json;
 
 use super::spec::fnv1a;
@@ -233,16 +234,51 @@ impl Executor {
         Ok(outcome)
     }
 
-    fn simulate(&self, key: &RunKey, id: &str) -> Result<Outcome> {
-        let kind = key.scenario;
-        let profile = kind.profile(key.profile.as_deref())?;
-        let mut sets: Vec<String> = kind
+    /// An executor that records nothing, for [`Executor::check`] before a study claims its
+    /// folder.
+    pub fn checker(model: Option<&Path>) -> Self {
+        Executor {
+            runs: PathBuf::new(),
+            traces: Traces::None,
+            dir: PathBuf::new(),
+            model: model.map(Path::to_path_buf),
+            cache_only: false,
+            progress: Progress::new(),
+            scenes: Mutex::new(HashMap::new()),
+        }
+    }
+
+    /// Checks that `key` can run: its profile and configuration load, and with `dry` its
+    /// scene compiles and one control tick of it runs, so every name it gives the model
+    /// (a pushed body, the trunk) exists. Writes nothing.
+    pub fn check(&self, key: &RunKey, dry: bool) -> Result<()> {
+        self.config(key)?;
+        if dry {
+            let mut tick = key.clone();
+            tick.sets.push(("sim.duration".into(), "0.001".into()));
+            if let Some(e) = self.simulate(&tick, "check")?.error {
+                bail!(e);
+            }
+        }
+        Ok(())
+    }
+
+    /// The profile and the configuration of a run.
+    fn config(&self, key: &RunKey) -> Result<(Profile, Config)> {
+        let profile = key.scenario.profile(key.profile.as_deref())?;
+        let mut sets: Vec<String> = key
+            .scenario
             .default_duration(&profile)
             .map(|d| format!("sim.duration={d}"))
             .into_iter()
             .collect();
         sets.extend(key.sets.iter().map(|(k, v)| format!("{k}={v}")));
-        let cfg = Config::load(None, &sets)?;
+        Ok((profile, Config::load(None, &sets)?))
+    }
+
+    fn simulate(&self, key: &RunKey, id: &str) -> Result<Outcome> {
+        let kind = key.scenario;
+        let (profile, cfg) = self.config(key)?;
         let path = models::resolve(self.model.as_deref(), kind.model_file())?;
         let mut model = self.scene(kind, &path, &cfg)?.duplicate();
         scenario::configure(kind, &mut model, &cfg)?;

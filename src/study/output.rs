@@ -25,6 +25,54 @@ struct SpecFile {
     digest: String,
     shard: Shard,
     study: Study,
+    inputs: Inputs,
+}
+
+/// What a study reads besides its file, by content: a resume with an edited model or
+/// profile is another study.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+struct Inputs {
+    /// The model files the runs load (`--model`, else biped.xml and dumbbell.xml), with
+    /// their includes: content hash.
+    models: String,
+    /// The study's profile file: content hash.
+    profile: Option<String>,
+}
+
+impl Inputs {
+    fn of(study: &Study, model: Option<&Path>) -> Result<Self> {
+        use crate::experiment::models;
+        let files = match model {
+            Some(m) => vec![m.to_path_buf()],
+            None => vec![
+                models::find(models::BIPED)?,
+                models::find(crate::experiment::scenario::ScenarioKind::Dumbbell.model_file())?,
+            ],
+        };
+        let hashes: Result<Vec<String>> = files.iter().map(|f| models::content_hash(f)).collect();
+        let profile = match &study.profile {
+            Some(p) => {
+                let bytes = std::fs::read(p)
+                    .with_context(|| format!("profile: cannot read {}", p.display()))?;
+                Some(format!("{:016x}", super::spec::fnv1a(&bytes)))
+            }
+            None => None,
+        };
+        Ok(Inputs {
+            models: hashes?.join("+"),
+            profile,
+        })
+    }
+
+    /// The study's digest with these inputs: equal for every shard of one study.
+    fn digest(&self, study: &Study) -> String {
+        let text = format!(
+            "{}{}",
+            study.digest(),
+            serde_json::to_string(self).expect("inputs serialize")
+        );
+        format!("{:016x}", super::spec::fnv1a(text.as_bytes()))
+    }
 }
 
 /// `study.json`.
@@ -76,18 +124,60 @@ pub fn run(
             "--shard applies to grid, random and search studies; an optimisation runs its generations in order"
         );
     }
+    let inputs = Inputs::of(study, model)?;
     let spec = SpecFile {
-        digest: study.digest(),
+        digest: inputs.digest(study),
         shard,
         study: study.clone(),
+        inputs,
     };
+    preflight(study, model)?;
+    // Held for the whole command: a second writer is refused, never mixed in.
+    let _lock = crate::trace::lock_dir(dir)?;
     claim(dir, &spec)?;
     let start = Instant::now();
     let traces = if traces { Traces::ById } else { Traces::None };
     let ex = Executor::new(dir, traces, model, false)?;
-    let done = assemble(study, dir, shard, &ex, start);
+    let done = assemble(study, &spec.digest, dir, shard, &ex, start);
     ex.finish();
     done
+}
+
+/// Checks, before the folder is claimed, that every run of the plan loads its configuration
+/// and that one tick runs of the first run of each mode and of each value of a text axis (a
+/// body name): a study that cannot run fails here and leaves nothing behind, instead of
+/// recording an error for every run.
+fn preflight(study: &Study, model: Option<&Path>) -> Result<()> {
+    let ex = Executor::checker(model);
+    let points = match study.method() {
+        Method::Optimize => study
+            .modes
+            .iter()
+            .map(|m| Point {
+                mode: m.clone(),
+                axes: Vec::new(),
+                sample: None,
+            })
+            .collect(),
+        _ => plan::points(study),
+    };
+    let mut tried = BTreeSet::new();
+    for p in &points {
+        let text: Vec<&(String, String)> = p
+            .axes
+            .iter()
+            .filter(|(_, v)| v.parse::<f64>().is_err())
+            .collect();
+        let dry = tried.insert((p.mode.clone(), format!("{text:?}")));
+        let key = p.key(study, &[]);
+        ex.check(&key, dry).with_context(|| {
+            format!(
+                "the study cannot run {} {} with {:?}; nothing was written",
+                key.scenario, key.mode, key.sets
+            )
+        })?;
+    }
+    Ok(())
 }
 
 /// Makes `dir` this study's: new, empty, or holding the same study and shard (a resume).
@@ -108,15 +198,19 @@ fn claim(dir: &Path, spec: &SpecFile) -> Result<()> {
                 return Ok(());
             }
             Err(_) => {
-                let any = std::fs::read_dir(dir)
+                // A study stopped before its spec was written leaves only unfinished files.
+                for e in std::fs::read_dir(dir)
                     .with_context(|| format!("cannot list {}", dir.display()))?
-                    .next();
-                if let Some(e) = any {
-                    bail!(
-                        "output folder {} holds files that are not a study's (e.g. {}); pick an empty or new --out folder",
-                        dir.display(),
-                        e?.file_name().to_string_lossy()
-                    );
+                {
+                    let name = e?.file_name().to_string_lossy().into_owned();
+                    if crate::trace::is_partial(&name) {
+                        let _ = std::fs::remove_file(dir.join(&name));
+                    } else if name != crate::trace::LOCK && name != crate::trace::MANIFEST {
+                        bail!(
+                            "output folder {} holds files that are not a study's (e.g. {name}); pick an empty or new --out folder",
+                            dir.display()
+                        );
+                    }
                 }
             }
         }
@@ -129,6 +223,7 @@ fn claim(dir: &Path, spec: &SpecFile) -> Result<()> {
 /// Runs whatever is missing (nothing, when merging) and writes results.csv and study.json.
 fn assemble(
     study: &Study,
+    digest: &str,
     dir: &Path,
     shard: Shard,
     ex: &Executor,
@@ -201,7 +296,7 @@ fn assemble(
     let wall = start.elapsed().as_secs_f64();
     let threads = rayon::current_num_threads();
     let report = StudyReport {
-        digest: study.digest(),
+        digest: digest.to_string(),
         study: study.clone(),
         shard,
         fipm_version: env!("CARGO_PKG_VERSION"),
@@ -385,6 +480,16 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Done> {
             .with_context(|| format!("{} is not a study folder (no {SPEC_FILE})", d.display()))?;
         let spec: SpecFile =
             serde_json::from_str(&text).with_context(|| format!("corrupt {}", path.display()))?;
+        // The digest is recomputed, not trusted: a spec edited after the run (a cut grid
+        // under the old digest) is not the study its records ran.
+        let recomputed = spec.inputs.digest(&spec.study);
+        if recomputed != spec.digest {
+            bail!(
+                "{} does not match its own digest {} (the study in it digests to {recomputed}): it was edited; rerun that shard",
+                path.display(),
+                spec.digest
+            );
+        }
         if !d.join("study.json").exists() {
             bail!(
                 "{} is unfinished (no study.json); resume it with fipm study run first",
@@ -430,6 +535,7 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Done> {
         digest: first.digest.clone(),
         shard: Shard::ALL,
         study: study.clone(),
+        inputs: first.inputs.clone(),
     };
     crate::trace::in_out_dir(out, || {
         claim(out, &spec)?;
@@ -448,6 +554,6 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Done> {
             }
         }
         let ex = Executor::new(out, Traces::None, None, true)?;
-        assemble(&study, out, Shard::ALL, &ex, Instant::now())
+        assemble(&study, &spec.digest, out, Shard::ALL, &ex, Instant::now())
     })
 }

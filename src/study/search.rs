@@ -58,6 +58,10 @@ fn cell(ex: &Executor, study: &Study, point: &Point) -> Result<Cell> {
     let (mut ok, mut bad) = (s.lo, s.hi);
     while bad - ok > s.tol {
         let mid = 0.5 * (ok + bad);
+        // Two adjacent doubles: no value lies between, whatever the tolerance asked.
+        if mid <= ok || mid >= bad {
+            break;
+        }
         if probe(mid)? {
             bad = mid;
         } else {

@@ -45,6 +45,19 @@ pub struct Study {
     pub optimize: Option<Optimize>,
 }
 
+/// Metrics only the disturbed scenarios (dumbbell, push, kick) produce.
+const DISTURBANCE_METRICS: [&str; 6] = [
+    "disturbance_time",
+    "disturbance_x",
+    "excursion",
+    "excursion_signed",
+    "back_within_5cm_after",
+    "final_offset",
+];
+
+/// Most `[random]` samples per mode: a plan of this size fits in memory many times over.
+pub const MAX_SAMPLES: u32 = 1_000_000;
+
 fn both_modes() -> Vec<String> {
     vec!["ipm".into(), "fipm".into()]
 }
@@ -145,8 +158,10 @@ impl Objective {
                     let s: ScenarioKind = s
                         .parse()
                         .map_err(|e: String| anyhow::anyhow!("optimize.objective {k:?}: {e}"))?;
-                    if !weight.is_finite() {
-                        bail!("optimize.objective {k:?} = {weight}: give a finite weight");
+                    if !(weight.is_finite() && weight > 0.0) {
+                        bail!(
+                            "optimize.objective {k:?} = {weight}: give a positive finite weight (the optimiser minimises the weighted sum, so a negative weight would maximise that error)"
+                        );
                     }
                     Ok((s, m.to_string(), weight))
                 })
@@ -273,7 +288,10 @@ impl Study {
         if self.modes.is_empty() {
             bail!("modes is empty: give [\"ipm\"], [\"fipm\"] or both");
         }
-        for m in &self.modes {
+        for (i, m) in self.modes.iter().enumerate() {
+            if self.modes[..i].contains(m) {
+                bail!("modes lists {m:?} twice: give each mode once");
+            }
             m.parse::<Mode>()
                 .map_err(|e| anyhow::anyhow!("modes: {e}"))?;
         }
@@ -320,6 +338,11 @@ impl Study {
             if values.is_empty() {
                 bail!("[grid] {k:?} has no values: give at least one");
             }
+            for (i, v) in values.iter().enumerate() {
+                if values[..i].contains(v) {
+                    bail!("[grid] {k:?} lists {v} twice: give each value once");
+                }
+            }
             for v in values {
                 loads(k, v.to_string(), format!("[grid] {k:?}"))?;
             }
@@ -327,6 +350,12 @@ impl Study {
         if let Some(r) = &self.random {
             if r.samples == 0 {
                 bail!("[random] samples = 0: give at least 1");
+            }
+            if r.samples > MAX_SAMPLES {
+                bail!(
+                    "[random] samples = {}: at most {MAX_SAMPLES} per mode (the plan is built in memory); split the study with other seeds",
+                    r.samples
+                );
             }
             if r.axes.is_empty() {
                 bail!("[random] has no axes: add KEY = {{ min = .., max = .. }}");
@@ -404,6 +433,16 @@ impl Study {
                     bail!(
                         "[optimize] objective metric {m:?} is not a metric; known: {}",
                         known.join(", ")
+                    );
+                }
+                // The recovery metrics exist only where something disturbs the robot.
+                let disturbed = matches!(
+                    s,
+                    ScenarioKind::Dumbbell | ScenarioKind::Push | ScenarioKind::Kick
+                );
+                if !disturbed && DISTURBANCE_METRICS.contains(&m.as_str()) {
+                    bail!(
+                        "[optimize] objective {s}.{m}: {s} has no disturbance, so it never produces {m}; use dumbbell, push or kick"
                     );
                 }
             }
