@@ -642,7 +642,7 @@ fn run_bench(
     if let Some(r) = results.first() {
         writeln!(
             out,
-            "({} physics steps per 1 ms tick, best of {} alternated rounds of {} s, trace written at 1 kHz; walking scenarios in FIPM mode)",
+            "({} physics steps per 1 ms tick, best of {} alternated rounds of {} s, each round a `fipm run` writing all its files; walking scenarios in FIPM mode)",
             r.substeps, r.rounds, r.round_seconds
         )?;
     }

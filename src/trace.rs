@@ -168,6 +168,85 @@ impl CsvFile {
     }
 }
 
+/// A CSV file of numeric rows written at the resolution each column carries, through one
+/// reused line buffer and one large buffered writer, atomically: the per-tick files' path
+/// (no serde pass, no allocation per row). The bytes are those [`CsvFile`] writes for the
+/// rounded values ([`crate::precision::write_fixed`]).
+pub struct RowFile {
+    guard: AtomicFile,
+    out: BufWriter<File>,
+    line: Vec<u8>,
+}
+
+/// The fields of one [`RowFile`] row, appended in column order.
+pub struct Fields<'a> {
+    line: &'a mut Vec<u8>,
+}
+
+impl Fields<'_> {
+    fn sep(&mut self) {
+        if !self.line.is_empty() {
+            self.line.push(b',');
+        }
+    }
+
+    /// A number rounded to `decimals` (at most 6).
+    pub fn num(&mut self, x: f64, decimals: u32) -> &mut Self {
+        self.sep();
+        crate::precision::write_fixed(self.line, x, decimals);
+        self
+    }
+
+    /// A word that needs no CSV quoting (letters, digits, `_`, `-`).
+    pub fn word(&mut self, w: &str) -> &mut Self {
+        debug_assert!(
+            w.bytes()
+                .all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-')
+        );
+        self.sep();
+        self.line.extend_from_slice(w.as_bytes());
+        self
+    }
+}
+
+impl RowFile {
+    /// Starts `dir/name` with its header row.
+    pub fn create(dir: &Path, name: &str, header: &[impl AsRef<str>]) -> Result<Self> {
+        let (guard, file) = AtomicFile::create(dir, name)?;
+        let mut f = RowFile {
+            guard,
+            out: BufWriter::with_capacity(1 << 20, file),
+            line: Vec::with_capacity(512),
+        };
+        f.row(|r| {
+            for h in header {
+                r.word(h.as_ref());
+            }
+        })?;
+        Ok(f)
+    }
+
+    /// Appends one row, its fields written by `fill`.
+    pub fn row(&mut self, fill: impl FnOnce(&mut Fields)) -> Result<()> {
+        self.line.clear();
+        fill(&mut Fields {
+            line: &mut self.line,
+        });
+        self.line.push(b'\n');
+        self.out
+            .write_all(&self.line)
+            .with_context(|| format!("cannot write {}", self.guard.path.display()))
+    }
+
+    /// Finishes the file.
+    pub fn commit(self) -> Result<PathBuf> {
+        let file = self.out.into_inner().map_err(|e| {
+            anyhow::anyhow!("cannot flush {}: {}", self.guard.path.display(), e.error())
+        })?;
+        self.guard.commit(file)
+    }
+}
+
 /// Creates the output folder if needed and checks it is writable now, before any simulation.
 pub fn prepare_out_dir(dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| {

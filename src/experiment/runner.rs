@@ -9,113 +9,64 @@ use serde::Serialize;
 use crate::config::Config;
 use crate::controller::{CONTROL_PERIOD, Controller, ControllerView, StepEvent, Support};
 use crate::mujoco::{Data, Model, ObjKind};
-use crate::precision::{decimals, round_to};
 use crate::robot::SensorSnapshot;
 use crate::sim::{CoSim, GroundTruth};
-use crate::trace::{CsvFile, write_json, write_text};
+use crate::trace::{CsvFile, Fields, RowFile, write_json, write_text};
 
 use super::disturbance::{Disturbance, DisturbanceReport};
 use super::scenario::ScenarioKind;
 
-/// One row of `trace.csv`: ground truth, then the controller's view (suffix `_est` or
-/// `_cmd`). Units SI (m, s, rad, N, N m); documented in README.md. Resolution: time 1 us,
-/// trunk COM x and z 10 um, the other positions (x_st, z_st, zmp, zmp_cmd, hip_x, hip_z)
-/// 0.1 mm, angles 1e-5 rad, velocities 0.1 mm/s, energy 1e-6 J/kg, torques 0.01 N m,
-/// forces 0.1 N: finer than the sensors' noise and than any figure shows.
-#[derive(Debug, Serialize)]
-pub struct TraceRow {
-    #[serde(serialize_with = "decimals::<6, _>")]
-    t: f64,
-    #[serde(serialize_with = "decimals::<5, _>")]
-    x: f64,
-    #[serde(serialize_with = "decimals::<5, _>")]
-    z: f64,
-    #[serde(serialize_with = "decimals::<5, _>")]
-    pitch: f64,
-    #[serde(serialize_with = "decimals::<4, _>")]
-    vx: f64,
-    #[serde(serialize_with = "decimals::<4, _>")]
-    vz: f64,
-    #[serde(serialize_with = "decimals::<4, _>")]
-    vx_des: f64,
-    #[serde(serialize_with = "decimals::<4, _>")]
-    x_st: f64,
-    #[serde(serialize_with = "decimals::<4, _>")]
-    z_st: f64,
-    #[serde(serialize_with = "decimals::<5, _>")]
-    pitch_est: f64,
-    #[serde(serialize_with = "decimals::<4, _>")]
-    vx_est: f64,
-    stance: &'static str,
-    #[serde(serialize_with = "decimals::<4, _>")]
-    zmp: f64,
-    #[serde(serialize_with = "decimals::<4, _>")]
-    zmp_cmd: f64,
-    #[serde(serialize_with = "decimals::<6, _>")]
-    energy: f64,
-    #[serde(serialize_with = "decimals::<2, _>")]
-    t_hip: f64,
-    #[serde(serialize_with = "decimals::<2, _>")]
-    t_ankle: f64,
-    #[serde(serialize_with = "decimals::<1, _>")]
-    grf_l: f64,
-    #[serde(serialize_with = "decimals::<1, _>")]
-    grf_r: f64,
-    #[serde(serialize_with = "decimals::<4, _>")]
-    hip_x: f64,
-    #[serde(serialize_with = "decimals::<4, _>")]
-    hip_z: f64,
-    #[serde(serialize_with = "decimals::<5, _>")]
-    q_hip_l: f64,
-    #[serde(serialize_with = "decimals::<5, _>")]
-    q_knee_l: f64,
-    #[serde(serialize_with = "decimals::<5, _>")]
-    q_ankle_l: f64,
-    #[serde(serialize_with = "decimals::<5, _>")]
-    q_hip_r: f64,
-    #[serde(serialize_with = "decimals::<5, _>")]
-    q_knee_r: f64,
-    #[serde(serialize_with = "decimals::<5, _>")]
-    q_ankle_r: f64,
-    fell: u8,
-}
+/// The columns of `trace.csv`: ground truth, then the controller's view (suffix `_est` or
+/// `_cmd`). Units SI (m, s, rad, N, N m); documented in README.md.
+pub const TRACE_COLUMNS: [&str; 28] = [
+    "t",
+    "x",
+    "z",
+    "pitch",
+    "vx",
+    "vz",
+    "vx_des",
+    "x_st",
+    "z_st",
+    "pitch_est",
+    "vx_est",
+    "stance",
+    "zmp",
+    "zmp_cmd",
+    "energy",
+    "t_hip",
+    "t_ankle",
+    "grf_l",
+    "grf_r",
+    "hip_x",
+    "hip_z",
+    "q_hip_l",
+    "q_knee_l",
+    "q_ankle_l",
+    "q_hip_r",
+    "q_knee_r",
+    "q_ankle_r",
+    "fell",
+];
 
-impl TraceRow {
-    /// Combines the truth, the controller's view of one tick and the measured stance CoP
-    /// ([`stance_cop`]).
-    pub fn new(g: &GroundTruth, v: &ControllerView, stance_cop: f64, fell: bool) -> Self {
-        let q = |k: usize| g.q[k];
-        TraceRow {
-            t: g.t,
-            x: g.x,
-            z: g.z,
-            pitch: g.pitch,
-            vx: g.vx,
-            vz: g.vz,
-            vx_des: v.vx_des,
-            x_st: v.x_st,
-            z_st: v.z_st,
-            pitch_est: v.pitch,
-            vx_est: v.vx,
-            stance: v.support.label(),
-            zmp: stance_cop,
-            zmp_cmd: v.zmp_cmd,
-            energy: v.energy,
-            t_hip: v.t_hip,
-            t_ankle: v.t_ankle,
-            grf_l: g.grf[0],
-            grf_r: g.grf[1],
-            hip_x: g.hip[0],
-            hip_z: g.hip[1],
-            q_hip_l: q(0),
-            q_knee_l: q(1),
-            q_ankle_l: q(2),
-            q_hip_r: q(3),
-            q_knee_r: q(4),
-            q_ankle_r: q(5),
-            fell: fell as u8,
-        }
+/// One row of `trace.csv` in [`TRACE_COLUMNS`] order, from the truth, the controller's view
+/// of one tick and the measured stance CoP ([`stance_cop`]). Resolution: time 1 us, trunk
+/// COM x and z 10 um, the other positions (x_st, z_st, zmp, zmp_cmd, hip_x, hip_z) 0.1 mm,
+/// angles 1e-5 rad, velocities 0.1 mm/s, energy 1e-6 J/kg, torques 0.01 N m, forces 0.1 N:
+/// finer than the sensors' noise and than any figure shows.
+pub fn trace_row(f: &mut Fields, g: &GroundTruth, v: &ControllerView, stance_cop: f64, fell: bool) {
+    f.num(g.t, 6).num(g.x, 5).num(g.z, 5).num(g.pitch, 5);
+    f.num(g.vx, 4).num(g.vz, 4).num(v.vx_des, 4);
+    f.num(v.x_st, 4).num(v.z_st, 4).num(v.pitch, 5).num(v.vx, 4);
+    f.word(v.support.label());
+    f.num(stance_cop, 4).num(v.zmp_cmd, 4).num(v.energy, 6);
+    f.num(v.t_hip, 2).num(v.t_ankle, 2);
+    f.num(g.grf[0], 1).num(g.grf[1], 1);
+    f.num(g.hip[0], 4).num(g.hip[1], 4);
+    for q in g.q {
+        f.num(q, 5);
     }
+    f.word(if fell { "1" } else { "0" });
 }
 
 /// The run's configuration as resolved, beside its outputs: `--config` loads it back to the
@@ -123,37 +74,36 @@ impl TraceRow {
 pub const CONFIG_FILE: &str = "config.toml";
 
 /// Decimals of `qpos.csv` (m and rad: 10 um, 1e-5 rad).
-const QPOS_DECIMALS: i32 = 5;
+const QPOS_DECIMALS: u32 = 5;
 
 /// `qpos.csv`: MuJoCo's generalised coordinates at the start of every tick, one column per
 /// coordinate named after its joint (`name_0`, `name_1`, ... for a joint with several), so
 /// that a replay sets `mjData.qpos` from it without re-simulating.
 struct QposFile {
-    file: CsvFile,
-    // Reused each tick: t, then qpos, rounded.
-    row: Vec<f64>,
+    file: RowFile,
 }
 
 impl QposFile {
     fn create(model: &Model, dir: &Path) -> Result<Self> {
         let mut header = vec!["t".to_string()];
         header.extend(qpos_columns(model));
-        let mut file = CsvFile::create(dir, QPOS_FILE)?;
-        file.record(&header)?;
         Ok(QposFile {
-            file,
-            row: Vec::with_capacity(header.len()),
+            file: RowFile::create(dir, QPOS_FILE, &header)?,
         })
     }
 
     fn row(&mut self, data: &Data) -> Result<()> {
-        self.row.clear();
-        self.row.push(round_to(data.time(), 6));
-        self.row
-            .extend(data.qpos().iter().map(|&q| round_to(q, QPOS_DECIMALS)));
-        self.file.row(&self.row)
+        self.file.row(|f| {
+            f.num(data.time(), 6);
+            for &q in data.qpos() {
+                f.num(q, QPOS_DECIMALS);
+            }
+        })
     }
 }
+
+/// The file name of the per-tick trace.
+pub const TRACE_FILE: &str = "trace.csv";
 
 /// The file name of the per-tick generalised coordinates.
 pub const QPOS_FILE: &str = "qpos.csv";
@@ -348,7 +298,7 @@ pub struct RunSpec {
 
 /// The per-tick files of a run folder.
 struct RunFiles {
-    trace: CsvFile,
+    trace: RowFile,
     qpos: QposFile,
     steps: Option<CsvFile>,
 }
@@ -378,7 +328,7 @@ pub fn run_loop<M: Metrics>(
     } = spec;
     let mut files = match out {
         Some(dir) => Some(RunFiles {
-            trace: CsvFile::create(dir, "trace.csv")?,
+            trace: RowFile::create(dir, TRACE_FILE, &TRACE_COLUMNS)?,
             qpos: QposFile::create(sim.data().model(), dir)?,
             steps: if steps {
                 Some(CsvFile::create(dir, "steps.csv")?)
@@ -416,7 +366,7 @@ pub fn run_loop<M: Metrics>(
         probe.observe(&tick);
         if let Some(f) = files.as_mut() {
             f.trace
-                .row(&TraceRow::new(&truth, &view, cop, reason.is_some()))?;
+                .row(|r| trace_row(r, &truth, &view, cop, reason.is_some()))?;
         }
         if let Some(ev) = controller.take_step() {
             metrics.step(&ev, &truth);

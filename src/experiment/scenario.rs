@@ -180,9 +180,20 @@ pub fn configure(kind: ScenarioKind, model: &mut Model, cfg: &Config) -> Result<
     }
 }
 
+/// Puts the robot in the pose a `kind` run starts from: standing at `stand.z0`, or at
+/// `walk.z0` and `walk.pitch_des` for the walking scenarios.
+pub fn place(kind: ScenarioKind, sim: &mut CoSim, cfg: &Config) -> Result<()> {
+    match kind {
+        ScenarioKind::Stand => sim.place_standing(0.0, cfg.stand.z0, 0.0, 0.0)?,
+        _ => sim.place_standing(0.0, cfg.walk.z0, cfg.walk.pitch_des, 0.0)?,
+    };
+    Ok(())
+}
+
 /// The simulation of `model` under the configured model error and sensor noise: the
-/// controller believes `model`, the physics runs `physics` when there is model error.
-fn cosim<'m>(model: &'m Model, physics: &'m Option<Model>, cfg: &Config) -> Result<CoSim<'m>> {
+/// controller believes `model`, the physics runs `physics` when there is model error
+/// (`physics` from [`perturb::physics_model`]).
+pub fn cosim<'m>(model: &'m Model, physics: &'m Option<Model>, cfg: &Config) -> Result<CoSim<'m>> {
     let believed = RobotParams::from_model(model)?;
     let mut sim = CoSim::believing(physics.as_ref().unwrap_or(model), believed)?;
     sim.set_noise(&cfg.noise);
@@ -201,12 +212,22 @@ pub fn run_stand_to(
     cfg: &Config,
     out: Option<&Path>,
 ) -> Result<Summary<StandMetrics>> {
+    run_stand_probed(model, cfg, out, &mut NoProbe)
+}
+
+/// [`run_stand_to`], with `probe` seeing every tick beside the metrics.
+pub fn run_stand_probed(
+    model: &Model,
+    cfg: &Config,
+    out: Option<&Path>,
+    probe: &mut dyn Observer,
+) -> Result<Summary<StandMetrics>> {
     if let Some(out) = out {
         prepare_out_dir(out)?;
     }
     let physics = perturb::physics_model(model, &cfg.model)?;
     let mut sim = cosim(model, &physics, cfg)?;
-    sim.place_standing(0.0, cfg.stand.z0, 0.0, 0.0)?;
+    place(ScenarioKind::Stand, &mut sim, cfg)?;
     let params = sim.params().clone();
     let z_target = params.com_height(cfg.stand.z0);
     let mut ctl = Stand::new(params, cfg.stand.clone())?;
@@ -219,7 +240,7 @@ pub fn run_stand_to(
     let actors = Actors {
         controller: &mut ctl,
         metrics: StandObserver::new(z_target),
-        probe: &mut NoProbe,
+        probe,
         disturbance: Box::new(Undisturbed),
     };
     run_loop(spec, &mut sim, actors, cfg, out)
@@ -254,7 +275,7 @@ pub fn run_walk_probed(
     }
     let physics = perturb::physics_model(model, &cfg.model)?;
     let mut sim = cosim(model, &physics, cfg)?;
-    sim.place_standing(0.0, cfg.walk.z0, cfg.walk.pitch_des, 0.0)?;
+    place(scenario, &mut sim, cfg)?;
     let params = sim.params().clone();
     let z_target = params.com_height(cfg.walk.z0);
     let foot = (params.heel, params.toe);
