@@ -63,10 +63,14 @@ def push_envelope(results, out_dir):
         data[direction] = rows(d)
     times = sorted({float(r["push.time"]) for r in data["forward"]})
     print("## Push-recovery envelope\n")
-    print("Largest 0.1 s trunk push survived, N (`studies/envelope-push-*.toml`, bisection to 10 N;")
-    print("`>1500` where the search's top did not topple it). Phase: fraction of the step cycle")
-    print("since the last touchdown of the unpushed gait (`results/step-*/steps.csv`).\n")
-    print("| push time (s) | " + " | ".join(f"{m.upper()} phase | {m.upper()} forward | {m.upper()} backward" for m in MODES) + " |")
+    print("Per cell (mode, push time, direction), for a 0.1 s trunk push while stepping in place")
+    print("(`studies/envelope-push-*.toml`): the **robust limit**, the largest force with no fall at")
+    print("or below it on a 10 N scan up from 0 N, and in brackets the **bisected limit** (bisection")
+    print("to 10 N from 0-1500 N), which assumes falls are monotone in the force; where the two")
+    print("differ the robot falls at some force below one it survives. `>1500`: the search's top")
+    print("did not topple it. Phase: fraction of the step cycle since the last touchdown of the")
+    print("unpushed gait (`results/step-*/steps.csv`), each mode at its own.\n")
+    print("| push time (s) | " + " | ".join(f"{m.upper()} phase | {m.upper()} forward, N | {m.upper()} backward, N" for m in MODES) + " |")
     print("|---|" + "---|---|---|" * len(MODES))
     grid = {}
     for t in times:
@@ -77,28 +81,39 @@ def push_envelope(results, out_dir):
             for direction in ("forward", "backward"):
                 r = next(r for r in data[direction] if r["mode"] == m and float(r["push.time"]) == t)
                 limit, bracket = num(r["limit"]), num(r["bracket"])
-                grid[(m, direction, t)] = limit
-                cells.append(">1500" if bracket is None else fmt(limit))
+                robust = num(r.get("robust_limit", ""))
+                grid[(m, direction, t)] = (robust, limit)
+                if bracket is None and robust == limit:
+                    cells.append(">1500")
+                else:
+                    cells.append(f"{fmt(robust)} ({'>1500' if bracket is None else fmt(limit)})")
         print(f"| {t:.2f} | " + " | ".join(cells) + " |")
     print()
     for m in MODES:
         for direction in ("forward", "backward"):
-            v = [grid[(m, direction, t)] or 0.0 for t in times]
-            print(f"- {m.upper()} {direction}: {min(v):.0f} to {max(v):.0f} N (mean {sum(v) / len(v):.0f} N)")
+            rob = [grid[(m, direction, t)][0] or 0.0 for t in times]
+            bis = [grid[(m, direction, t)][1] or 0.0 for t in times]
+            lower = sum(1 for a, b in zip(rob, bis) if a < b)
+            print(f"- {m.upper()} {direction}: robust {min(rob):.0f} to {max(rob):.0f} N (mean {sum(rob) / len(rob):.0f} N); bisected {min(bis):.0f} to {max(bis):.0f} N; robust below bisected in {lower} of {len(times)} cells")
     print()
-    labels = [f"{m.upper()} {direction}" for m in MODES for direction in ("forward", "backward")]
-    matrix = [[grid[(m, direction, t)] or 0.0 for t in times] for m in MODES for direction in ("forward", "backward")]
-    fig, ax = plt.subplots(figsize=(10, 3.6))
-    im = ax.imshow(matrix, aspect="auto", cmap="viridis", vmin=0)
-    for i, row in enumerate(matrix):
-        for j, v in enumerate(row):
-            ax.text(j, i, f"{v:.0f}", ha="center", va="center", fontsize=7, color="w" if v < 0.6 * max(map(max, matrix)) else "k")
-    tds = touchdowns(results, "fipm")
-    ax.set_xticks(range(len(times)), [f"{t:.2f}\n({phase(t, tds):.2f})" for t in times], fontsize=7)
-    ax.set_yticks(range(len(labels)), labels, fontsize=8)
-    ax.set_xlabel("push time, s (FIPM step phase)")
-    fig.colorbar(im, ax=ax, label="largest push survived (N, 0.1 s)")
-    ax.set_title("Figure 16: push-recovery envelope while stepping in place (fipm study, bisection to 10 N)", fontsize=10)
+    # Each mode against its own phase, in phase order: the robust limit as a line, the
+    # bisected one as open markers above it where a fall hides below it.
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8), sharey=True)
+    for ax, direction in zip(axes, ("forward", "backward")):
+        for m in MODES:
+            tds = touchdowns(results, m)
+            pts = sorted((phase(t, tds), *grid[(m, direction, t)]) for t in times)
+            ph = [p[0] for p in pts]
+            ax.plot(ph, [p[1] or 0.0 for p in pts], "o-", color=COLORS[m], label=f"{m.upper()} robust limit")
+            ax.plot(ph, [p[2] or 0.0 for p in pts], "^", mfc="none", color=COLORS[m], label=f"{m.upper()} bisected limit")
+            ax.vlines(ph, [p[1] or 0.0 for p in pts], [p[2] or 0.0 for p in pts], color=COLORS[m], linewidth=0.6, alpha=0.6)
+        ax.set_title(f"{direction} push", fontsize=9)
+        ax.set_xlabel("step phase at the push (own gait: 0 = touchdown)")
+        ax.set_xlim(0, 1)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("push survived (N, 0.1 s)")
+    axes[0].legend(fontsize=7)
+    fig.suptitle("Figure 16: push-recovery envelope while stepping in place (fipm study): robust limit (10 N scan) and bisected limit", fontsize=10)
     fig.tight_layout()
     save(fig, out_dir, "fig16_push_envelope")
 
@@ -110,35 +125,45 @@ def dumbbell_envelope(results, out_dir):
     rs = rows(d)
     angles = sorted({float(r["dumbbell.angle_deg"]) for r in rs})
     print("## Dumbbell envelope\n")
-    print("Heaviest dumbbell survived, kg, on the 0.85 m rope (`studies/envelope-dumbbell.toml`,")
-    print("bisection to 0.5 kg; `>50` where 50 kg did not topple it).\n")
+    print("Heaviest dumbbell survived, kg, on the 0.85 m rope (`studies/envelope-dumbbell.toml`):")
+    print("the robust limit (no fall at or below it on a 1 kg scan up from 0.5 kg) and in brackets")
+    print("the bisected limit (to 0.5 kg); `>50` where 50 kg did not topple it.\n")
     print("| pull-up angle (deg) | " + " | ".join(m.upper() for m in MODES) + " |")
     print("|---|" + "---|" * len(MODES))
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    table = {}
     for m in MODES:
         pts = []
         for a in angles:
             r = next(r for r in rs if r["mode"] == m and float(r["dumbbell.angle_deg"]) == a)
-            pts.append((a, num(r["limit"]) or 0.0, num(r["bracket"]) is None))
-        ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", color=COLORS[m], label=m.upper())
-        for a, v, capped in pts:
-            if capped:
-                ax.annotate("≥", (a, v), xytext=(3, 3), textcoords="offset points", fontsize=8, color=COLORS[m])
+            limit, bracket, robust = num(r["limit"]), num(r["bracket"]), num(r.get("robust_limit", ""))
+            pts.append((a, robust or 0.0, limit or 0.0))
+            table[(m, a)] = ">50" if bracket is None and robust == limit else f"{fmt(robust, 1)} ({'>50' if bracket is None else fmt(limit, 1)})"
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", color=COLORS[m], label=f"{m.upper()} robust limit")
+        ax.plot([p[0] for p in pts], [p[2] for p in pts], "^", mfc="none", color=COLORS[m], label=f"{m.upper()} bisected limit")
     for a in angles:
-        cells = []
-        for m in MODES:
-            r = next(r for r in rs if r["mode"] == m and float(r["dumbbell.angle_deg"]) == a)
-            cells.append(">50" if num(r["bracket"]) is None else fmt(num(r["limit"]), 1))
-        print(f"| {a:.0f} | " + " | ".join(cells) + " |")
+        print(f"| {a:.0f} | " + " | ".join(table[(m, a)] for m in MODES) + " |")
     print()
     ax.axhline(10, color="k", linestyle=":", linewidth=0.7, label="the paper's 10 kg")
     ax.set_xlabel("pull-up angle (deg)")
     ax.set_ylabel("heaviest dumbbell survived (kg)")
-    ax.set_title("Figure 17: dumbbell envelope (fipm study)", fontsize=10)
-    ax.legend(fontsize=8)
+    ax.set_title("Figure 17: dumbbell envelope (fipm study): robust and bisected limits", fontsize=10)
+    ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
     fig.tight_layout()
     save(fig, out_dir, "fig17_dumbbell_envelope")
+
+
+def mcnemar(b, c):
+    """Exact two-sided McNemar test: the binomial probability of a split at least as uneven
+    as b : c of the b + c discordant pairs, when either mode is as likely to be the one that
+    survives."""
+    n = b + c
+    if n == 0:
+        return 1.0
+    k = min(b, c)
+    tail = sum(math.comb(n, i) for i in range(k + 1)) / 2 ** n
+    return min(1.0, 2 * tail)
 
 
 def wilson(k, n, z=1.96):
@@ -191,6 +216,18 @@ def montecarlo(results, out_dir):
             ax.hist([float(r[key]) for r in ok if r[key]], bins=edges, alpha=0.6, color=COLORS[m], label=m.upper())
             ax.set_xlabel(label, fontsize=8)
     print()
+    # Paired: the same samples run in both modes.
+    survived = {}
+    for r in rs:
+        survived[(r["mode"], r["sample"])] = r["fell"] == "0" and not r["error"]
+    samples = sorted({s for (_, s) in survived})
+    both = sum(1 for s in samples if survived.get(("ipm", s)) and survived.get(("fipm", s)))
+    none = sum(1 for s in samples if not survived.get(("ipm", s)) and not survived.get(("fipm", s)))
+    only_fipm = sum(1 for s in samples if survived.get(("fipm", s)) and not survived.get(("ipm", s)))
+    only_ipm = sum(1 for s in samples if survived.get(("ipm", s)) and not survived.get(("fipm", s)))
+    print(f"Paired (the same {len(samples)} samples in both modes): both survive {both}, neither {none},")
+    print(f"only the FIPM {only_fipm}, only the IPM {only_ipm}; exact McNemar test on the {only_fipm + only_ipm}")
+    print(f"discordant pairs: p = {mcnemar(only_fipm, only_ipm):.2g} (two-sided).\n")
     # Which perturbation matters: the fall rate of each mode in the lower and upper half of
     # each sampled axis (samples are paired, so both modes see the same halves).
     axes_sampled = [k for k in d if k not in ("mode", "sample", "fell", "fall_time", "error", "noise.seed") and "." in k]

@@ -339,3 +339,67 @@ fn bad_studies_are_refused_before_any_run_and_leave_nothing() {
     assert!(!d.join("m").exists());
     std::fs::remove_dir_all(d).unwrap();
 }
+
+#[test]
+fn the_robust_limit_is_below_every_fall_the_bisection_stepped_over() {
+    // Falls are not monotone in the push: bisection finds one edge of a ragged boundary. The
+    // scan up from lo in 10 N steps finds the first fall, and plain runs confirm both ends:
+    // the robust limit survives, the first fall falls, and so does the bisected limit
+    // survive above it.
+    let d = scratch("robust");
+    let study = r#"
+scenario = "push"
+modes = ["fipm"]
+duration = 4
+[set]
+"push.time" = 2.0
+"walk.placement_kp" = 0.2
+[search]
+key = "push.force"
+lo = 500.0
+hi = 1000.0
+tol = 5.0
+scan = 10.0
+"#;
+    std::fs::write(d.join("s.toml"), study).unwrap();
+    ok(&["study", "run", "s.toml", "--out", "o"], &d);
+    let text = std::fs::read_to_string(d.join("o/results.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let row: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let get = |name: &str| -> f64 {
+        row[header.iter().position(|h| *h == name).unwrap()]
+            .parse()
+            .unwrap()
+    };
+    let (limit, robust, first) = (get("limit"), get("robust_limit"), get("first_fall"));
+    assert!(
+        robust < limit,
+        "robust {robust} N, bisected {limit} N: {text}"
+    );
+    assert_eq!(first, robust + 10.0);
+    let falls = |force: f64| {
+        let out = d.join(format!("r{force}"));
+        let (code, err) = fipm(
+            &[
+                "run",
+                "push",
+                "--duration",
+                "4",
+                "--set",
+                "push.time=2.0",
+                "--set",
+                "walk.placement_kp=0.2",
+                "--set",
+                &format!("push.force={force}"),
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            &d,
+        );
+        assert_eq!(code, 0, "{err}");
+        err.lines().last().unwrap().contains(" fell at ")
+    };
+    assert!(!falls(robust) && falls(first) && !falls(limit));
+    std::fs::remove_dir_all(d).unwrap();
+}

@@ -387,7 +387,18 @@ fn write_cells(dir: &Path, study: &Study, cells: &[search::Cell]) -> Result<usiz
     let mut csv = CsvFile::create(dir, "results.csv")?;
     let mut header = vec!["mode".to_string()];
     header.extend(axes.iter().cloned());
-    header.extend(["key", "sign", "limit", "bracket", "runs"].map(String::from));
+    header.extend(
+        [
+            "key",
+            "sign",
+            "limit",
+            "bracket",
+            "robust_limit",
+            "first_fall",
+            "runs",
+        ]
+        .map(String::from),
+    );
     csv.record(&header)?;
     for c in cells {
         let mut row = vec![c.point.mode.clone()];
@@ -396,6 +407,8 @@ fn write_cells(dir: &Path, study: &Study, cells: &[search::Cell]) -> Result<usiz
         row.push(format!("{}", s.sign));
         row.push(cell(c.limit));
         row.push(cell(c.bracket));
+        row.push(cell(c.robust));
+        row.push(cell(c.first_fall));
         row.push(c.runs.to_string());
         csv.record(&row)?;
     }

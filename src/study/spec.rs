@@ -114,6 +114,11 @@ pub struct Search {
     /// backward push) by its magnitude.
     #[serde(default = "plus_one")]
     pub sign: f64,
+    /// Step of the scan up from `lo` after the bisection: the robust limit is the largest
+    /// value with no fall at or below it on this grid (falls need not be monotone in the
+    /// key, so the bisected limit is one sample of a ragged edge). None: no scan.
+    #[serde(default)]
+    pub scan: Option<f64>,
 }
 
 fn plus_one() -> f64 {
@@ -388,6 +393,14 @@ impl Study {
                 bail!(
                     "[search] tol = {}: must be > 0 and below hi - lo = {}",
                     s.tol,
+                    s.hi - s.lo
+                );
+            }
+            if let Some(step) = s.scan
+                && !(step.is_finite() && step > 0.0 && step <= s.hi - s.lo)
+            {
+                bail!(
+                    "[search] scan = {step}: give a step > 0 and at most hi - lo = {}",
                     s.hi - s.lo
                 );
             }
