@@ -157,10 +157,11 @@ def figure7(results, out_dir, z0, folder, name, laws):
     fig.suptitle(
         f"Figure 7: IPM versus FIPM in the phase plane (reduced model on {laws}, fipm phase-plane). x_st, xdot_st: COM\n"
         "position and velocity relative to the stance ankle. A, F, O: the three pushes, each from the paper's state (dot: before,\n"
-        "triangle: after); squares: touchdowns, dotted: the jump to the new ankle; grey: orbits E = xdot^2/2 - g x^2/(2 z0) (eq. 28)",
+        "triangle: after); squares: touchdowns, dotted: the jump to the new ankle; grey: orbits about the stance ankle, E = xdot^2/2 - g x^2/(2 z0)\n"
+        "(eq. 28; phase.csv's `energy` is taken about the pivot, the ZMP, which is the ankle for the IPM and moves within the foot for the FIPM)",
         fontsize=9,
     )
-    fig.subplots_adjust(top=0.82)
+    fig.subplots_adjust(top=0.79)
     save(fig, out_dir, name)
 
 
@@ -264,7 +265,7 @@ def figure14(results, out_dir, mode, robot, preset="default"):
     ax[2].set_ylabel("(c) stance ZMP (mm)")
     if st:
         ax[3].plot(floats(st["t"]), [float(v) * 1000 for v in st["foot_error"]], "o", color="tab:blue", markersize=4,
-                   label="at touchdown: placed minus neutral point;\npositive: ahead of it (brakes)")
+                   label="at touchdown: placed minus neutral point;\npositive: ahead of it (brakes a forward motion,\nspeeds up a backward one)")
     ax[3].axhline(0, color="k", linewidth=0.5)
     ax[3].set_ylabel("(d) two-foot error (mm)")
     ax[3].set_xlabel("t (s)")
