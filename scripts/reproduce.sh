@@ -64,6 +64,10 @@ for mode in ipm fipm; do
   $fipm run dumbbell "${tuned[@]}" --out "results/tuned-dumbbell-$mode"
   $fipm run push "${tuned[@]}" --out "results/tuned-push-fwd-$mode" --duration 8
 done
+# The envelopes and the Monte Carlo again, each mode at its own tuned gains.
+for s in envelope-push-forward envelope-push-backward envelope-dumbbell montecarlo-walk; do
+  $fipm study run "studies/$s-tuned.toml" --out "results/studies/$s-tuned"
+done
 # Debian's python3 and python3-matplotlib (scripts/setup.sh), whatever python3 is on PATH.
 /usr/bin/python3 scripts/figures.py results figures
 /usr/bin/python3 scripts/studies.py results figures > results/studies.md

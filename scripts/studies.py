@@ -54,17 +54,18 @@ def fmt(v, digits=0):
     return "-" if v is None else f"{v:.{digits}f}"
 
 
-def push_envelope(results, out_dir):
+def push_envelope(results, out_dir, tuned=False):
+    suffix, gains = ("-tuned", "each mode at its own tuned gains") if tuned else ("", "the default gains")
     data = {}
     for direction in ("forward", "backward"):
-        d = study(results, f"envelope-push-{direction}")
+        d = study(results, f"envelope-push-{direction}{suffix}")
         if d is None:
             return
         data[direction] = rows(d)
     times = sorted({float(r["push.time"]) for r in data["forward"]})
-    print("## Push-recovery envelope\n")
+    print(f"## Push-recovery envelope, {gains}\n")
     print("Per cell (mode, push time, direction), for a 0.1 s trunk push while stepping in place")
-    print("(`studies/envelope-push-*.toml`): the **robust limit**, the largest force with no fall at")
+    print(f"(`studies/envelope-push-*{suffix}.toml`): the **robust limit**, the largest force with no fall at")
     print("or below it on a 10 N scan up from 0 N, and in brackets the **bisected limit** (bisection")
     print("to 10 N from 0-1500 N), which assumes falls are monotone in the force; where the two")
     print("differ the robot falls at some force below one it survives. `>1500`: the search's top")
@@ -113,19 +114,20 @@ def push_envelope(results, out_dir):
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("push survived (N, 0.1 s)")
     axes[0].legend(fontsize=7)
-    fig.suptitle("Figure 16: push-recovery envelope while stepping in place (fipm study): robust limit (10 N scan) and bisected limit", fontsize=10)
+    fig.suptitle(f"Figure 16: push-recovery envelope while stepping in place, {gains} (fipm study): robust limit (10 N scan) and bisected limit", fontsize=10)
     fig.tight_layout()
-    save(fig, out_dir, "fig16_push_envelope")
+    save(fig, out_dir, "fig16_push_envelope" + suffix.replace("-", "_"))
 
 
-def dumbbell_envelope(results, out_dir):
-    d = study(results, "envelope-dumbbell")
+def dumbbell_envelope(results, out_dir, tuned=False):
+    suffix, gains = ("-tuned", "each mode at its own tuned gains") if tuned else ("", "the default gains")
+    d = study(results, "envelope-dumbbell" + suffix)
     if d is None:
         return
     rs = rows(d)
     angles = sorted({float(r["dumbbell.angle_deg"]) for r in rs})
-    print("## Dumbbell envelope\n")
-    print("Heaviest dumbbell survived, kg, on the 0.85 m rope (`studies/envelope-dumbbell.toml`):")
+    print(f"## Dumbbell envelope, {gains}\n")
+    print(f"Heaviest dumbbell survived, kg, on the 0.85 m rope (`studies/envelope-dumbbell{suffix}.toml`):")
     print("the robust limit (no fall at or below it on a 1 kg scan up from 0.5 kg) and in brackets")
     print("the bisected limit (to 0.5 kg); `>50` where 50 kg did not topple it.\n")
     print("| pull-up angle (deg) | " + " | ".join(m.upper() for m in MODES) + " |")
@@ -147,11 +149,11 @@ def dumbbell_envelope(results, out_dir):
     ax.axhline(10, color="k", linestyle=":", linewidth=0.7, label="the paper's 10 kg")
     ax.set_xlabel("pull-up angle (deg)")
     ax.set_ylabel("heaviest dumbbell survived (kg)")
-    ax.set_title("Figure 17: dumbbell envelope (fipm study): robust and bisected limits", fontsize=10)
+    ax.set_title(f"Figure 17: dumbbell envelope, {gains} (fipm study)", fontsize=10)
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    save(fig, out_dir, "fig17_dumbbell_envelope")
+    save(fig, out_dir, "fig17_dumbbell_envelope" + suffix.replace("-", "_"))
 
 
 def mcnemar(b, c):
@@ -183,14 +185,15 @@ MC_METRICS = [
 ]
 
 
-def montecarlo(results, out_dir):
-    d = study(results, "montecarlo-walk")
+def montecarlo(results, out_dir, tuned=False):
+    suffix, gains = ("-tuned", "each mode at its own tuned gains") if tuned else ("", "the default gains")
+    d = study(results, "montecarlo-walk" + suffix)
     if d is None:
         return
     rs = rows(d)
-    print("## Monte Carlo robustness\n")
+    print(f"## Monte Carlo robustness, {gains}\n")
     print("The default walk under 200 seeded samples of model error and sensor noise, the same")
-    print("samples for both modes (`studies/montecarlo-walk.toml`). Success: no fall, no error;")
+    print(f"samples for both modes (`studies/montecarlo-walk{suffix}.toml`). Success: no fall, no error;")
     print("95 % interval by Wilson's score. Metrics: median and 90th percentile over the runs")
     print("that did not fall.\n")
     print("| mode | runs | success | 95 % interval | " + " | ".join(f"{label} median / p90" for _, label in MC_METRICS) + " |")
@@ -213,8 +216,11 @@ def montecarlo(results, out_dir):
             every = [float(r[key]) for r in rs if r[key] and r["fell"] == "0" and not r["error"]]
             lo_, hi_ = min(every), max(every)
             edges = [lo_ + (hi_ - lo_) * k / 30 for k in range(31)]
-            ax.hist([float(r[key]) for r in ok if r[key]], bins=edges, alpha=0.6, color=COLORS[m], label=m.upper())
+            # As shares of the mode's surviving runs: the modes survive in unequal numbers.
+            vals = [float(r[key]) for r in ok if r[key]]
+            ax.hist(vals, bins=edges, weights=[1 / len(vals)] * len(vals) if vals else None, alpha=0.6, color=COLORS[m], label=f"{m.upper()} ({len(vals)} survived)")
             ax.set_xlabel(label, fontsize=8)
+            ax.set_ylabel("share of the mode's surviving runs", fontsize=7)
     print()
     # Paired: the same samples run in both modes.
     survived = {}
@@ -247,9 +253,9 @@ def montecarlo(results, out_dir):
     axes[0].set_ylabel("success rate (%), 95 % interval")
     axes[0].set_ylim(0, 105)
     axes[1].legend(fontsize=8)
-    fig.suptitle("Figure 18: Monte Carlo robustness of the default walk, 200 samples of model error and sensor noise per mode (fipm study)", fontsize=10)
+    fig.suptitle(f"Figure 18: Monte Carlo robustness of the default walk, {gains}, 200 samples of model error and sensor noise per mode (fipm study)", fontsize=10)
     fig.tight_layout()
-    save(fig, out_dir, "fig18_montecarlo")
+    save(fig, out_dir, "fig18_montecarlo" + suffix.replace("-", "_"))
 
 
 TUNED_RUNS = ["walk", "step", "dumbbell", "push-fwd"]
@@ -292,9 +298,10 @@ def main():
     results, out_dir = sys.argv[1], sys.argv[2]
     os.makedirs(out_dir, exist_ok=True)
     tuned(results)
-    push_envelope(results, out_dir)
-    dumbbell_envelope(results, out_dir)
-    montecarlo(results, out_dir)
+    for at_tuned in (False, True):
+        push_envelope(results, out_dir, at_tuned)
+        dumbbell_envelope(results, out_dir, at_tuned)
+        montecarlo(results, out_dir, at_tuned)
 
 
 if __name__ == "__main__":

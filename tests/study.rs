@@ -403,3 +403,70 @@ scan = 10.0
     assert!(!falls(robust) && falls(first) && !falls(limit));
     std::fs::remove_dir_all(d).unwrap();
 }
+
+#[test]
+fn each_mode_runs_at_its_own_configuration_file() {
+    // `configs` applies a file per mode, as `--config` would: the study's row is the run
+    // `fipm run --config` makes, and an edited file is another study.
+    let d = scratch("configs");
+    std::fs::write(
+        d.join("slow.toml"),
+        "[walk]\nankle_dt = 0.3\nplacement_kp = 0.05\n",
+    )
+    .unwrap();
+    let study = r#"
+scenario = "step"
+modes = ["ipm", "fipm"]
+duration = 1.0
+configs = { fipm = "slow.toml" }
+"#;
+    std::fs::write(d.join("c.toml"), study).unwrap();
+    ok(&["study", "run", "c.toml", "--out", "o"], &d);
+    let text = std::fs::read_to_string(d.join("o/results.csv")).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let col = header
+        .iter()
+        .position(|h| *h == "velocity_error_rms")
+        .unwrap();
+    let row = |mode: &str| -> String {
+        text.lines()
+            .find(|l| l.starts_with(&format!("{mode},")))
+            .unwrap()
+            .split(',')
+            .nth(col)
+            .unwrap()
+            .to_string()
+    };
+    let summary = |extra: &[&str], out: &str| -> String {
+        let mut args = vec!["run", "step", "--duration", "1.0", "--out", out];
+        args.extend(extra);
+        ok(&args, &d);
+        let s = std::fs::read_to_string(d.join(out).join("summary.json")).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&s).unwrap();
+        format!("{}", v["metrics"]["velocity_error_rms"])
+    };
+    let tuned = summary(&["--mode", "fipm", "--config", "slow.toml"], "r1");
+    let plain = summary(&["--mode", "ipm"], "r2");
+    assert_eq!(
+        row("fipm").parse::<f64>().unwrap(),
+        tuned.parse::<f64>().unwrap()
+    );
+    assert_eq!(
+        row("ipm").parse::<f64>().unwrap(),
+        plain.parse::<f64>().unwrap()
+    );
+    assert_ne!(
+        row("fipm"),
+        summary(&["--mode", "fipm"], "r3"),
+        "the file made a difference"
+    );
+    std::fs::write(d.join("slow.toml"), "[walk]\nankle_dt = 0.25\n").unwrap();
+    let (code, err) = fipm(&["study", "run", "c.toml", "--out", "o"], &d);
+    assert_ne!(code, 0);
+    assert!(err.contains("holds another study"), "{err}");
+    std::fs::write(d.join("bad.toml"), study.replace("fipm = ", "walk = ")).unwrap();
+    let (code, err) = fipm(&["study", "run", "bad.toml", "--out", "b"], &d);
+    assert_ne!(code, 0);
+    assert!(err.contains("not in modes"), "{err}");
+    std::fs::remove_dir_all(d).unwrap();
+}

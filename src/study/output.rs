@@ -37,6 +37,9 @@ struct Inputs {
     models: String,
     /// The study's profile file: content hash.
     profile: Option<String>,
+    /// Each mode's configuration file (`configs`): content hash.
+    #[serde(default)]
+    configs: std::collections::BTreeMap<String, String>,
 }
 
 impl Inputs {
@@ -58,9 +61,16 @@ impl Inputs {
             }
             None => None,
         };
+        let mut configs = std::collections::BTreeMap::new();
+        for (mode, path) in &study.configs {
+            let bytes = std::fs::read(path)
+                .with_context(|| format!("configs.{mode}: cannot read {}", path.display()))?;
+            configs.insert(mode.clone(), format!("{:016x}", super::spec::fnv1a(&bytes)));
+        }
         Ok(Inputs {
             models: hashes?.join("+"),
             profile,
+            configs,
         })
     }
 
@@ -543,7 +553,8 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Done> {
             first.shard.count
         );
     }
-    let study = first.study.clone();
+    let mut study = first.study.clone();
+    study.read_configs()?;
     let spec = SpecFile {
         digest: first.digest.clone(),
         shard: Shard::ALL,

@@ -21,7 +21,8 @@ pub struct Point {
 impl Point {
     /// The run of this point, with `extra` sets after the axes (a search's probe value).
     pub fn key(&self, study: &Study, extra: &[(String, String)]) -> RunKey {
-        let mut sets = study.fixed_sets();
+        let mut sets = study.mode_sets(&self.mode).to_vec();
+        sets.extend(study.fixed_sets());
         sets.extend(self.axes.iter().cloned());
         sets.extend(extra.iter().cloned());
         RunKey {

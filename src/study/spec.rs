@@ -28,9 +28,17 @@ pub struct Study {
     /// Desired-velocity profile (CSV t,v_d), relative to the working folder.
     #[serde(default)]
     pub profile: Option<PathBuf>,
+    /// Per mode, a configuration file (as `--config`, relative to the working folder)
+    /// applied before `[set]`: each mode at its own gains, e.g.
+    /// `configs = { ipm = "studies/tuned-ipm.toml", fipm = "studies/tuned-fipm.toml" }`.
+    #[serde(default)]
+    pub configs: BTreeMap<String, PathBuf>,
     /// Fixed overrides, as `--set`.
     #[serde(default)]
     pub set: BTreeMap<String, toml::Value>,
+    /// The `configs` files as `--set` pairs per mode, read when the study is loaded.
+    #[serde(skip)]
+    mode_sets: BTreeMap<String, Vec<(String, String)>>,
     /// Every combination of these values.
     #[serde(default)]
     pub grid: BTreeMap<String, Vec<toml::Value>>,
@@ -236,14 +244,56 @@ impl Study {
             .map_err(|e| {
                 let key = e.path().to_string();
                 anyhow::anyhow!(
-                    "{}: {}{} (study keys: scenario, modes, duration, preset, profile, [set], [grid], [random], [search], [optimize]; see README.md, \"Studies\")",
+                    "{}: {}{} (study keys: scenario, modes, duration, preset, profile, configs, [set], [grid], [random], [search], [optimize]; see README.md, \"Studies\")",
                     path.display(),
                     if key == "." { String::new() } else { format!("{key}: ") },
                     e.inner().message()
                 )
             })?;
+        let mut study = study;
+        study
+            .read_configs()
+            .with_context(|| path.display().to_string())?;
         study.check().with_context(|| path.display().to_string())?;
         Ok(study)
+    }
+
+    /// Reads the `configs` files into `--set` pairs (after a study is deserialized from a
+    /// folder's spec, before its runs are named).
+    pub fn read_configs(&mut self) -> Result<()> {
+        self.mode_sets.clear();
+        for (mode, path) in &self.configs {
+            if !self.modes.contains(mode) {
+                bail!(
+                    "configs names {mode:?}, which is not in modes {:?}",
+                    self.modes
+                );
+            }
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("configs.{mode}: cannot read {}", path.display()))?;
+            let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+                anyhow::anyhow!("configs.{mode}: {}: {e}", path.display())
+            })?;
+            let mut sets = Vec::new();
+            for (section, v) in &table {
+                let toml::Value::Table(t) = v else {
+                    bail!(
+                        "configs.{mode}: {}: {section} is not a [section]",
+                        path.display()
+                    );
+                };
+                for (k, v) in t {
+                    sets.push((format!("{section}.{k}"), v.to_string()));
+                }
+            }
+            self.mode_sets.insert(mode.clone(), sets);
+        }
+        Ok(())
+    }
+
+    /// The `--set` pairs of `mode`'s configuration file (none without one).
+    pub fn mode_sets(&self, mode: &str) -> &[(String, String)] {
+        self.mode_sets.get(mode).map_or(&[], Vec::as_slice)
     }
 
     /// The scenario.
@@ -322,6 +372,9 @@ impl Study {
         if methods > 1 {
             bail!("use one of [random], [search] and [optimize] per study");
         }
+        if self.optimize.is_some() && !self.configs.is_empty() {
+            bail!("[optimize] tunes from the defaults: drop configs (or put the gains in [set])");
+        }
         if self.optimize.is_some() && !self.grid.is_empty() {
             bail!("[optimize] tunes its own keys: drop the [grid]");
         }
@@ -333,6 +386,15 @@ impl Study {
             .map(|(k, v)| format!("{k}={v}"))
             .collect();
         Config::load(None, &fixed).context("[set]")?;
+        for mode in &self.modes {
+            let mut with = self
+                .mode_sets(mode)
+                .iter()
+                .map(|(k, v)| format!("{k}={v}"))
+                .collect::<Vec<_>>();
+            with.extend(fixed.iter().cloned());
+            Config::load(None, &with).with_context(|| format!("configs.{mode}"))?;
+        }
         // `key = value` on top of the fixed sets must load; `what` names the study's table.
         let loads = |key: &str, value: String, what: String| -> Result<()> {
             let mut sets = fixed.clone();
