@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Prints a Markdown table comparing IPM and FIPM from the summaries of a results folder.
 
 usage: scripts/compare.py RESULTS_DIR

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Regenerates the figures from the CSV traces of a results folder, or plots one run.
 
 usage: scripts/figures.py RESULTS_DIR FIGURES_DIR

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Tables and figures of the shipped studies (studies/*.toml), from a results folder.
 
 usage: scripts/studies.py RESULTS_DIR FIGURES_DIR > RESULTS_DIR/studies.md

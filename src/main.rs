@@ -131,6 +131,10 @@ enum Command {
         /// Desired-velocity profile (CSV t,v_d); default: the scenario's.
         #[arg(long)]
         profile: Option<PathBuf>,
+        /// Simulated duration of every run, s (same as --set sim.duration=S; default: the
+        /// scenario's, as `fipm run`).
+        #[arg(long)]
+        duration: Option<f64>,
         /// Threads (default: all cores; results do not depend on it).
         #[arg(long)]
         threads: Option<usize>,
@@ -315,10 +319,12 @@ fn dispatch(cli: Cli, out: &mut dyn Write) -> Result<()> {
             values,
             modes,
             profile,
+            duration,
             threads,
             common,
         } => {
             let spec = SweepArgs {
+                duration,
                 scenario,
                 param: &param,
                 values: &values,
@@ -546,6 +552,8 @@ struct SweepArgs<'a> {
     values: &'a [String],
     modes: &'a [Mode],
     profile: Option<&'a Path>,
+    /// Simulated duration of every run, s.
+    duration: Option<f64>,
     threads: Option<usize>,
 }
 
@@ -558,7 +566,7 @@ fn run_sweep(a: &SweepArgs, dir: &Path, common: &Common, out: &mut dyn Write) ->
         kind: a.scenario,
         model: &path,
         config: common.config.as_deref(),
-        sets: &common.all_sets(),
+        sets: &[common.all_sets(), duration_set(a.duration)].concat(),
         key: a.param,
         values: a.values,
         modes: a.modes,

@@ -631,3 +631,33 @@ fn a_40_s_walk_writes_at_most_8_mb_of_trace_at_its_documented_resolution() {
     assert_eq!(t[4999], "4.999");
     std::fs::remove_dir_all(cwd).unwrap();
 }
+
+#[test]
+fn sweep_takes_a_duration_for_every_run() {
+    let cwd = scratch("sweep-duration");
+    let (code, err) = fipm(
+        &[
+            "sweep",
+            "step",
+            "--out",
+            "s",
+            "--param",
+            "walk.placement_kp",
+            "--values",
+            "0.1,0.2",
+            "--modes",
+            "fipm",
+            "--duration",
+            "0.5",
+        ],
+        &cwd,
+    );
+    assert_eq!(code, 0, "{err}");
+    for v in ["0.1", "0.2"] {
+        let s =
+            std::fs::read_to_string(cwd.join(format!("s/fipm-walk.placement_kp-{v}/summary.json")))
+                .unwrap();
+        assert!(s.contains("\"duration\": 0.5"), "{s}");
+    }
+    std::fs::remove_dir_all(cwd).unwrap();
+}
