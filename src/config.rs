@@ -1157,6 +1157,33 @@ fn parse_value(text: &str) -> Result<toml::Value, String> {
 
 /// Overlays `over` on `base`, refusing keys `base` does not have and type changes, so that
 /// the error names the full dotted key.
+/// The known name closest to `name` by edit distance, if it is within a third of its length
+/// (a typo, not another word).
+fn nearest<'a>(name: &str, known: &'a [String]) -> Option<&'a str> {
+    let distance = |a: &str, b: &str| {
+        let b: Vec<char> = b.chars().collect();
+        let mut row: Vec<usize> = (0..=b.len()).collect();
+        for (i, ca) in a.chars().enumerate() {
+            let mut prev = row[0];
+            row[0] = i + 1;
+            for j in 0..b.len() {
+                let cur = row[j + 1];
+                row[j + 1] = (prev + usize::from(ca != b[j]))
+                    .min(row[j] + 1)
+                    .min(cur + 1);
+                prev = cur;
+            }
+        }
+        row[b.len()]
+    };
+    known
+        .iter()
+        .map(|k| (distance(name, k), k))
+        .min()
+        .filter(|(d, _)| *d > 0 && *d <= name.len().max(3) / 3)
+        .map(|(_, k)| k.as_str())
+}
+
 fn merge(
     base: &mut toml::Table,
     over: toml::Table,
@@ -1171,9 +1198,22 @@ fn merge(
         };
         let known: Vec<String> = base.keys().cloned().collect();
         let Some(slot) = base.get_mut(&k) else {
+            let hint = nearest(&k, &known)
+                .map(|n| {
+                    let full = if prefix.is_empty() {
+                        n.to_string()
+                    } else {
+                        format!("{prefix}.{n}")
+                    };
+                    format!("did you mean `{full}`? ")
+                })
+                .unwrap_or_default();
             return Err(ConfigError::Parse {
                 origin: origin.into(),
-                message: format!("unknown key `{key}` (known here: {})", known.join(", ")),
+                message: format!(
+                    "unknown key `{key}` ({hint}known here: {})",
+                    known.join(", ")
+                ),
             });
         };
         match (slot, v) {
@@ -1279,6 +1319,17 @@ fn typed(table: &toml::Table, origin: &str) -> Result<Config, ConfigError> {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn an_unknown_key_names_the_nearest_known_one() {
+        let e = super::Config::load(None, &["walk.ankle_dtt=0.2".into()]).unwrap_err();
+        assert!(
+            e.to_string().contains("did you mean `walk.ankle_dt`?"),
+            "{e}"
+        );
+        let e = super::Config::load(None, &["walk.zzzzzzzz=1".into()]).unwrap_err();
+        assert!(!e.to_string().contains("did you mean"), "{e}");
+    }
+
     #[test]
     fn the_control_tick_is_the_controllers() {
         assert_eq!(super::CONTROL_TICK, crate::controller::CONTROL_PERIOD);
