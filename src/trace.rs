@@ -95,7 +95,7 @@ impl Drop for AtomicFile {
     }
 }
 
-fn round_json(v: &mut serde_json::Value) {
+pub(crate) fn round_json(v: &mut serde_json::Value) {
     match v {
         serde_json::Value::Number(n) if n.is_f64() => {
             let x = round_significant(n.as_f64().expect("f64"), JSON_DIGITS);

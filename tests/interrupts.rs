@@ -282,6 +282,39 @@ fn merge_recomputes_the_digest_of_each_shard() {
     assert_eq!(code, 0, "{err}");
     assert_eq!(std::fs::read(cwd.join("m/results.csv")).unwrap(), results);
     assert!(partials(&cwd.join("m")).is_empty());
+    // An edited outcome in a shard, and a record of another study copied into one, are
+    // refused by name.
+    let runs = cwd.join("s2/runs");
+    let record = std::fs::read_dir(&runs)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|x| x == "json"))
+        .unwrap();
+    let text = std::fs::read_to_string(&record).unwrap();
+    let edited = text.replacen("\"fell\": false", "\"fell\": true", 1);
+    assert_ne!(edited, text);
+    std::fs::write(&record, &edited).unwrap();
+    let (code, err) = fipm(&["study", "merge", "s1", "s2", "--out", "m3"], &cwd);
+    assert_ne!(code, 0, "merged an edited record");
+    assert!(err.contains("was edited"), "{err}");
+    std::fs::write(&record, &text).unwrap();
+    std::fs::write(
+        cwd.join("other.toml"),
+        GRID.replace("\"step\"", "\"stand\""),
+    )
+    .unwrap();
+    let (code, err) = fipm(&["study", "run", "other.toml", "--out", "other"], &cwd);
+    assert_eq!(code, 0, "{err}");
+    let foreign = std::fs::read_dir(cwd.join("other/runs"))
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap();
+    std::fs::copy(foreign.path(), runs.join(foreign.file_name())).unwrap();
+    let (code, err) = fipm(&["study", "merge", "s1", "s2", "--out", "m4"], &cwd);
+    assert_ne!(code, 0, "merged a foreign record");
+    assert!(err.contains("is not a run of this study"), "{err}");
+    std::fs::remove_file(runs.join(foreign.file_name())).unwrap();
     // Cut the grid of shard 1 under its old digest.
     let spec = cwd.join("s1/study-spec.json");
     let text = std::fs::read_to_string(&spec).unwrap();

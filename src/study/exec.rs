@@ -103,6 +103,56 @@ impl Outcome {
 struct Record {
     key: RunKey,
     outcome: Outcome,
+    /// [`checksum`] of the key and the outcome as written: an edited record is refused
+    /// (absent in records written before it existed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    check: Option<String>,
+}
+
+/// FNV-1a of the key and outcome at the resolution the record holds them.
+fn checksum(key: &RunKey, outcome: &Outcome) -> String {
+    let mut v = serde_json::to_value((key, outcome)).expect("a record serializes");
+    crate::trace::round_json(&mut v);
+    format!("{:016x}", fnv1a(v.to_string().as_bytes()))
+}
+
+/// Reads the record at `path`, refusing one whose checksum does not match (edited).
+fn read_record(path: &Path) -> Result<Option<Record>> {
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return Ok(None);
+    };
+    let rec: Record = serde_json::from_str(&text)
+        .with_context(|| format!("corrupt run record {}", path.display()))?;
+    if let Some(c) = &rec.check
+        && *c != checksum(&rec.key, &rec.outcome)
+    {
+        bail!(
+            "run record {} was edited (its checksum does not match its contents); remove it to run it again",
+            path.display()
+        );
+    }
+    Ok(Some(rec))
+}
+
+/// Checks that the record at `path` is intact and a run of `study` (its scenario, one of
+/// its modes, and its fixed settings first): what `merge` copies.
+pub fn check_record(path: &Path, study: &super::spec::Study) -> Result<()> {
+    let rec =
+        read_record(path)?.with_context(|| format!("cannot read run record {}", path.display()))?;
+    let k = &rec.key;
+    let mut prefix = study.mode_sets(&k.mode).to_vec();
+    prefix.extend(study.fixed_sets());
+    if k.scenario != study.kind() || !study.modes.contains(&k.mode) || !k.sets.starts_with(&prefix)
+    {
+        bail!(
+            "run record {} is not a run of this study ({} {} {:?}); remove it",
+            path.display(),
+            k.scenario,
+            k.mode,
+            k.sets
+        );
+    }
+    Ok(())
 }
 
 /// Where runs write their per-tick files.
@@ -185,11 +235,9 @@ impl Executor {
     /// A recorded run's outcome, if there is a record (an error if it is not this run's).
     fn recorded(&self, key: &RunKey, id: &str) -> Result<Option<Outcome>> {
         let path = self.runs.join(format!("{id}.json"));
-        let Ok(text) = std::fs::read_to_string(&path) else {
+        let Some(rec) = read_record(&path)? else {
             return Ok(None);
         };
-        let rec: Record = serde_json::from_str(&text)
-            .with_context(|| format!("corrupt run record {}", path.display()))?;
         if rec.key != *key {
             bail!(
                 "run record {} belongs to another run (digest collision); remove it",
@@ -226,6 +274,7 @@ impl Executor {
             &format!("{id}.json"),
             &Record {
                 key: key.clone(),
+                check: Some(checksum(key, &outcome)),
                 outcome: outcome.clone(),
             },
         )?;

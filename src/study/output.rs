@@ -571,7 +571,9 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Done> {
             {
                 let e = e?;
                 let name = e.file_name();
-                if name.to_string_lossy().ends_with(".json") {
+                let plain = !name.to_string_lossy().starts_with('.');
+                if plain && name.to_string_lossy().ends_with(".json") {
+                    super::exec::check_record(&e.path(), &study)?;
                     std::fs::copy(e.path(), runs.join(&name))
                         .with_context(|| format!("cannot copy {}", e.path().display()))?;
                 }
