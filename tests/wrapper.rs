@@ -34,9 +34,21 @@ fn missing_file_is_a_load_error() {
         .unwrap()
         .to_string();
     assert!(
-        e.contains("/nonexistent/biped.xml") && e.contains("no such file"),
+        e.contains("/nonexistent/biped.xml") && e.contains("No such file"),
         "{e}"
     );
+}
+
+#[test]
+fn a_symlink_loop_is_reported_as_one() {
+    let d = std::env::temp_dir().join(format!("fipm-loop-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    std::os::unix::fs::symlink(d.join("b.xml"), d.join("a.xml")).unwrap();
+    std::os::unix::fs::symlink(d.join("a.xml"), d.join("b.xml")).unwrap();
+    let e = Model::from_xml(d.join("a.xml")).err().unwrap().to_string();
+    assert!(e.contains("symbolic links"), "{e}");
+    std::fs::remove_dir_all(d).unwrap();
 }
 
 #[test]

@@ -239,10 +239,17 @@ impl Model {
             path: path.clone(),
             message,
         };
-        if !path.is_file() {
-            return Err(load_err(
-                "no such file (give --model PATH to an MJCF file)".into(),
-            ));
+        // The system's reason (no such file, a symlink loop, no permission), then the fix.
+        match std::fs::metadata(&path) {
+            Ok(m) if m.is_file() => {}
+            Ok(_) => {
+                return Err(load_err(
+                    "not a regular file (give --model PATH to an MJCF file)".into(),
+                ));
+            }
+            Err(e) => {
+                return Err(load_err(format!("{e} (give --model PATH to an MJCF file)")));
+            }
         }
         let c_path = path
             .to_str()
