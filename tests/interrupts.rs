@@ -2,30 +2,14 @@
 //! writers on one folder, a study's identity, and inputs that used to pass the up-front
 //! checks and fail (or hang) later. Each kill or race runs a bounded number of times.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
+mod common;
+use common::{fipm, scratch};
+
 const BIN: &str = env!("CARGO_BIN_EXE_fipm");
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("fipm-int-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn fipm(args: &[&str], cwd: &Path) -> (i32, String) {
-    let out = Command::new(BIN)
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 fn spawn(args: &[&str], cwd: &Path) -> Child {
     Command::new(BIN)

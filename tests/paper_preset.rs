@@ -45,14 +45,7 @@ fn the_papers_controller_meets_figure_12s_targets_on_the_fitted_robot() {
     // The paper's walk session (Figure 12), on which walk.height_wn was picked, and a
     // faster profile nothing was picked on (0.5 m/s reached at 0.25 m/s^2, then a stop):
     // height p99 within 5 mm, pitch within 0.1 rad, displacement within 0.1 m.
-    let fast = Profile::new(vec![
-        (0.0, 0.0),
-        (1.0, 0.0),
-        (3.0, 0.5),
-        (8.0, 0.5),
-        (10.0, 0.0),
-    ])
-    .unwrap();
+    let fast = common::fast_profile();
     for (name, profile, duration) in [
         ("session", ScenarioKind::Walk.profile(None).unwrap(), None),
         ("fast", fast, Some(14.0)),

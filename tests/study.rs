@@ -1,29 +1,13 @@
 //! `fipm study`: the same bytes whatever the threads and the shards, resumable, envelopes
 //! that bracket the fall, tuning that repeats itself, bad input refused before any run.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
+mod common;
+use common::{fipm, scratch};
+
 const BIN: &str = env!("CARGO_BIN_EXE_fipm");
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("fipm-study-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn fipm(args: &[&str], cwd: &Path) -> (i32, String) {
-    let out = Command::new(BIN)
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 fn ok(args: &[&str], cwd: &Path) -> String {
     let (code, err) = fipm(args, cwd);

@@ -85,14 +85,7 @@ fn default_session_meets_the_figure_12_targets() {
 #[test]
 fn another_profile_walks_fast_and_stops() {
     // Not the default: 0.5 m/s (the top of the range) reached at 0.25 m/s^2, then a stop.
-    let p = Profile::new(vec![
-        (0.0, 0.0),
-        (1.0, 0.0),
-        (3.0, 0.5),
-        (8.0, 0.5),
-        (10.0, 0.0),
-    ])
-    .unwrap();
+    let p = common::fast_profile();
     let (s, dir) = walk("fast", Mode::Fipm, p, 14.0);
     // The targets are 5 mm and 0.1 m on any profile; on the fitted robot this one measures
     // 5.4 mm and 0.098 m at our defaults (the paper preset: 3.8 mm, 0.093 m, tested in

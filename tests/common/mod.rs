@@ -52,3 +52,37 @@ pub fn floats(dir: &Path, file: &str, name: &str) -> Vec<f64> {
         .map(|r| r.unwrap()[idx].parse().unwrap())
         .collect()
 }
+
+/// A fresh scratch folder for a command-line test, named after the test process and `name`.
+pub fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("fipm-cmd-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Runs the fipm binary in `cwd`; returns its exit status and stderr.
+pub fn fipm(args: &[&str], cwd: &Path) -> (i32, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_fipm"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// A profile no gain was picked on: 0.5 m/s (the top of the range) reached at 0.25 m/s^2
+/// from 1 s, held to 8 s, then a stop at 10 s (run it 14 s).
+pub fn fast_profile() -> Profile {
+    Profile::new(vec![
+        (0.0, 0.0),
+        (1.0, 0.0),
+        (3.0, 0.5),
+        (8.0, 0.5),
+        (10.0, 0.0),
+    ])
+    .unwrap()
+}
