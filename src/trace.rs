@@ -116,16 +116,21 @@ pub fn write_json<T: serde::Serialize>(dir: &Path, name: &str, value: &T) -> Res
     round_json(&mut json);
     let (guard, file) = AtomicFile::create(dir, name)?;
     let mut out = BufWriter::new(file);
-    serde_json::to_writer_pretty(&mut out, &json)?;
-    out.write_all(b"\n")?;
-    let file = out.into_inner().map_err(|e| e.into_error())?;
+    let ctx = || format!("cannot write {}", dir.join(name).display());
+    serde_json::to_writer_pretty(&mut out, &json).with_context(ctx)?;
+    out.write_all(b"\n").with_context(ctx)?;
+    let file = out
+        .into_inner()
+        .map_err(|e| e.into_error())
+        .with_context(ctx)?;
     guard.commit(file)
 }
 
 /// Writes `text` to `dir/name`, atomically.
 pub fn write_text(dir: &Path, name: &str, text: &str) -> Result<PathBuf> {
     let (guard, mut file) = AtomicFile::create(dir, name)?;
-    file.write_all(text.as_bytes())?;
+    file.write_all(text.as_bytes())
+        .with_context(|| format!("cannot write {}", dir.join(name).display()))?;
     guard.commit(file)
 }
 
@@ -148,22 +153,25 @@ impl CsvFile {
 
     /// Appends one row.
     pub fn row<T: serde::Serialize>(&mut self, row: &T) -> Result<()> {
-        self.csv.serialize(row)?;
+        self.csv
+            .serialize(row)
+            .with_context(|| format!("cannot write {}", self.guard.path.display()))?;
         Ok(())
     }
 
     /// Appends one row of plain fields (a header, or values already formatted).
     pub fn record<I: AsRef<[u8]>>(&mut self, fields: impl IntoIterator<Item = I>) -> Result<()> {
-        self.csv.write_record(fields)?;
+        self.csv
+            .write_record(fields)
+            .with_context(|| format!("cannot write {}", self.guard.path.display()))?;
         Ok(())
     }
 
     /// Finishes the file.
     pub fn commit(self) -> Result<PathBuf> {
-        let file = self
-            .csv
-            .into_inner()
-            .map_err(|e| anyhow::anyhow!("cannot flush CSV: {}", e.error()))?;
+        let file = self.csv.into_inner().map_err(|e| {
+            anyhow::anyhow!("cannot write {}: {}", self.guard.path.display(), e.error())
+        })?;
         self.guard.commit(file)
     }
 }
