@@ -340,7 +340,7 @@ pub struct LegIds {
     pub calf: Id<kind::Body>,
     /// Foot body (its frame origin is the ankle).
     pub foot: Id<kind::Body>,
-    /// Foot geom (the one that touches the floor).
+    /// Foot geom (the one that touches the ground).
     pub foot_geom: Id<kind::Geom>,
     /// Heel and toe sites.
     pub heel: Id<kind::Site>,
@@ -359,8 +359,6 @@ pub struct RobotIds {
     pub trunk: Id<kind::Body>,
     /// Root slide x, slide z and pitch joints.
     pub root: [Id<kind::Joint>; 3],
-    /// Floor geom.
-    pub floor: Id<kind::Geom>,
     /// Left, right.
     pub legs: [LegIds; 2],
 }
@@ -384,7 +382,6 @@ impl RobotIds {
         Ok(RobotIds {
             trunk: m.id("body")?,
             root: [m.id("root_x")?, m.id("root_z")?, m.id("root_pitch")?],
-            floor: m.id("floor")?,
             legs: [leg(Side::L)?, leg(Side::R)?],
         })
     }

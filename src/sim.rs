@@ -44,7 +44,7 @@ pub struct GroundTruth {
     pub cop: [f64; 2],
     /// A geom other than a foot touches the ground (any geom of the world body: the floor,
     /// the stones).
-    pub body_on_floor: bool,
+    pub body_on_ground: bool,
     /// Joint torques the controller asked for this tick, [`jidx`] order, N m.
     pub torque_cmd: [f64; NJ],
     /// Joint torques the cylinders delivered at the tick's last substep (MuJoCo's
@@ -349,7 +349,7 @@ impl<'m> CoSim<'m> {
             ankle,
             grf: [0.0; 2],
             cop: [f64::NAN; 2],
-            body_on_floor: false,
+            body_on_ground: false,
             torque_cmd: [0.0; NJ],
             torque_out: [0.0; NJ],
         })
@@ -370,7 +370,7 @@ impl<'m> CoSim<'m> {
                 .into_iter()
                 .find(|s| self.ids.legs[s.index()].foot_geom.index() == other)
             else {
-                truth.body_on_floor |= self.robot_geom[other];
+                truth.body_on_ground |= self.robot_geom[other];
                 continue;
             };
             let z = d.contact_force(&c).z.abs();

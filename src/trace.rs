@@ -18,11 +18,11 @@ use crate::mujoco::handlers;
 use crate::precision::{JSON_DIGITS, round_significant};
 
 /// The last extension of a file being written.
-const PARTIAL_SUFFIX: &str = "partial";
+const PARTIAL_SUFFIX: &str = ".partial";
 
 /// Whether `name` is one of fipm's files being written ([`AtomicFile`]).
 pub fn is_partial(name: &str) -> bool {
-    name.starts_with('.') && name.ends_with(&format!(".{PARTIAL_SUFFIX}"))
+    name.starts_with('.') && name.ends_with(PARTIAL_SUFFIX)
 }
 
 /// A file being written in place of `path`; removed on drop unless committed.
@@ -40,7 +40,7 @@ impl AtomicFile {
         static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
         let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let partial = dir.join(format!(
-            ".{name}.{}-{n}.{PARTIAL_SUFFIX}",
+            ".{name}.{}-{n}{PARTIAL_SUFFIX}",
             std::process::id()
         ));
         let file = File::create(&partial).with_context(|| {
@@ -415,8 +415,8 @@ fn refuse_foreign(dir: &Path) -> Result<()> {
     Ok(())
 }
 
+/// Clears what an earlier command left in `dir`, which [`refuse_foreign`] accepted.
 fn clear_previous_outputs(dir: &Path) -> Result<()> {
-    refuse_foreign(dir)?;
     let manifest = dir.join(MANIFEST);
     let present = entries(dir)?;
     let Ok(listed) = std::fs::read_to_string(&manifest) else {

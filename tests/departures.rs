@@ -10,10 +10,6 @@ use fipm::experiment::scenario::ScenarioKind;
 use fipm::mujoco::{Model, kind};
 use fipm::profile::Profile;
 
-fn sets(s: &[&str]) -> Vec<String> {
-    s.iter().map(|s| s.to_string()).collect()
-}
-
 #[test]
 fn the_paper_preset_switches_every_departure_off_and_later_keys_still_win() {
     let ours = Config::default();
@@ -22,7 +18,7 @@ fn the_paper_preset_switches_every_departure_off_and_later_keys_still_win() {
         "{:?}",
         departures_on(&ours)
     );
-    let paper = Config::load(None, &sets(&["preset=paper"])).unwrap();
+    let paper = Config::load(None, &common::sets(&["preset=paper"])).unwrap();
     assert_eq!(paper.preset, Preset::Paper);
     assert!(
         departures_on(&paper).iter().all(|d| !d.1),
@@ -68,7 +64,7 @@ fn the_paper_preset_switches_every_departure_off_and_later_keys_still_win() {
     }
     // Each reading switched off alone, from the paper preset.
     for r in READINGS {
-        let mut s = sets(&["preset=paper"]);
+        let mut s = common::sets(&["preset=paper"]);
         s.extend(r.off.iter().map(|(k, v)| format!("{k}={v}")));
         let c = Config::load(None, &s).unwrap();
         let off: Vec<_> = readings_on(&c)
@@ -79,7 +75,7 @@ fn the_paper_preset_switches_every_departure_off_and_later_keys_still_win() {
         assert_eq!(off, vec![r.name]);
         assert!(departures_on(&c).iter().all(|d| !d.1), "{}", r.name);
     }
-    let e = Config::load(None, &sets(&["preset=papr"]))
+    let e = Config::load(None, &common::sets(&["preset=papr"]))
         .unwrap_err()
         .to_string();
     assert!(e.contains("unknown preset") && e.contains("paper"), "{e}");
@@ -90,8 +86,8 @@ fn the_trunk_com_pendulum_is_the_trunk_com_of_eq_31() {
     // Standing at z0 = 0.70 m the trunk COM is 0.70 m above the ankle; the whole robot's COM
     // is lower (the legs carry a quarter of the mass). The trace's z_st is the controller's.
     let z_st = |extra: &[&str]| {
-        let mut s = sets(&["sim.duration=0.01"]);
-        s.extend(sets(extra));
+        let mut s = common::sets(&["sim.duration=0.01"]);
+        s.extend(common::sets(extra));
         let (_, dir) = common::run(
             ScenarioKind::Step,
             Mode::Fipm,
@@ -119,8 +115,8 @@ fn phase_triggered_swing_is_not_the_clock() {
     // reaches the robot.)
     let run = |extra: &[&str]| {
         // Eq. 25's phases last longer than the clock's period near rest: 8 s for steps.
-        let mut s = sets(&["sim.duration=8"]);
-        s.extend(sets(extra));
+        let mut s = common::sets(&["sim.duration=8"]);
+        s.extend(common::sets(extra));
         let (summary, dir) = common::run(
             ScenarioKind::Step,
             Mode::Fipm,
@@ -145,7 +141,7 @@ fn phase_triggered_swing_is_not_the_clock() {
 #[test]
 fn a_limp_ankle_has_no_passive_damping_in_the_simulated_model() {
     let nominal = Model::from_xml(common::model_path("biped.xml")).unwrap();
-    let cfg = Config::load(None, &sets(&["model.ankle_passive_scale=0"])).unwrap();
+    let cfg = Config::load(None, &common::sets(&["model.ankle_passive_scale=0"])).unwrap();
     let m = perturb::physics_model(&nominal, &cfg.model)
         .unwrap()
         .unwrap();

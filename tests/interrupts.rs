@@ -160,6 +160,17 @@ fn a_second_writer_on_a_folder_is_refused_while_the_first_runs() {
     std::fs::remove_dir_all(cwd).unwrap();
 }
 
+/// Runs `study` in `cwd`: it must fail at once, naming `names_it`, without creating its folder.
+fn refused_up_front(cwd: &Path, study: &str, names_it: &str) {
+    std::fs::write(cwd.join("b.toml"), study).unwrap();
+    let start = Instant::now();
+    let (code, err) = fipm(&["study", "run", "b.toml", "--out", "o"], cwd);
+    assert_ne!(code, 0, "{study}");
+    assert!(err.contains(names_it), "{study}: {err}");
+    assert!(!cwd.join("o").exists(), "{study}: the folder was claimed");
+    assert!(start.elapsed() < Duration::from_secs(20), "{study}");
+}
+
 #[test]
 fn duplicate_axis_values_are_refused_up_front() {
     let cwd = scratch("dup");
@@ -170,11 +181,7 @@ fn duplicate_axis_values_are_refused_up_front() {
             "lists \"fipm\" twice",
         ),
     ] {
-        std::fs::write(cwd.join("d.toml"), study).unwrap();
-        let (code, err) = fipm(&["study", "run", "d.toml", "--out", "o"], &cwd);
-        assert_ne!(code, 0);
-        assert!(err.contains(names_it), "{err}");
-        assert!(!cwd.join("o").exists(), "nothing written");
+        refused_up_front(&cwd, &study, names_it);
     }
     std::fs::remove_dir_all(cwd).unwrap();
 }
@@ -361,13 +368,7 @@ fn a_study_that_cannot_run_is_refused_before_it_claims_its_folder() {
             "never produces excursion",
         ),
     ] {
-        std::fs::write(cwd.join("b.toml"), &study).unwrap();
-        let start = Instant::now();
-        let (code, err) = fipm(&["study", "run", "b.toml", "--out", "o"], &cwd);
-        assert_ne!(code, 0, "{study}");
-        assert!(err.contains(names_it), "{study}: {err}");
-        assert!(!cwd.join("o").exists(), "{study}: the folder was claimed");
-        assert!(start.elapsed() < Duration::from_secs(20), "{study}");
+        refused_up_front(&cwd, &study, names_it);
     }
     // A model whose trunk is renamed: refused up front, not one error record per run.
     let m = cwd.join("m");

@@ -11,10 +11,6 @@ use fipm::controller::Mode;
 use fipm::experiment::scenario::ScenarioKind;
 use fipm::profile::Profile;
 
-fn sets(s: &[&str]) -> Vec<String> {
-    s.iter().map(|s| s.to_string()).collect()
-}
-
 /// Share of the ticks 0.03-0.20 s into each support on which the swing foot carries more than
 /// 20 N by MuJoCo's contact forces (the trace's ground truth `grf_l`, `grf_r`).
 fn loaded_swing_share(dir: &Path) -> f64 {
@@ -50,7 +46,7 @@ fn the_papers_controller_meets_figure_12s_targets_on_the_fitted_robot() {
         ("session", ScenarioKind::Walk.profile(None).unwrap(), None),
         ("fast", fast, Some(14.0)),
     ] {
-        let mut s = sets(&["preset=paper"]);
+        let mut s = common::sets(&["preset=paper"]);
         s.extend(duration.map(|d| format!("sim.duration={d}")));
         let (summary, dir) = common::run(ScenarioKind::Walk, Mode::Fipm, profile, &s, name);
         std::fs::remove_dir_all(dir).unwrap();
@@ -64,7 +60,7 @@ fn the_papers_controller_meets_figure_12s_targets_on_the_fitted_robot() {
 
 #[test]
 fn the_papers_controller_walks_steps_and_takes_every_disturbance() {
-    let paper = sets(&["preset=paper"]);
+    let paper = common::sets(&["preset=paper"]);
     let runs = [
         (ScenarioKind::Walk, Mode::Fipm),
         (ScenarioKind::Step, Mode::Fipm),
@@ -104,8 +100,8 @@ fn the_lift_reading_lifts_the_swing_foot_off_the_ground() {
     // the first ticks): MuJoCo's contact forces show it loaded early in most supports. With
     // the lift at the start of each support, it is off the ground.
     let run = |extra: &[&str]| {
-        let mut s = sets(&["preset=paper", "sim.duration=6"]);
-        s.extend(sets(extra));
+        let mut s = common::sets(&["preset=paper", "sim.duration=6"]);
+        s.extend(common::sets(extra));
         let (summary, dir) = common::run(
             ScenarioKind::Step,
             Mode::Fipm,
@@ -140,8 +136,8 @@ fn the_papers_drift_is_the_bias_of_its_massless_leg_pendulum_point() {
     // joint angles through the model's mass layout, tick by tick.
     let model = fipm::mujoco::Model::from_xml(common::model_path("biped.xml")).unwrap();
     let robot = fipm::robot::RobotParams::from_model(&model).unwrap();
-    let cfg = fipm::config::Config::load(None, &sets(&["preset=paper"])).unwrap();
-    let s = sets(&["preset=paper", "sim.duration=8"]);
+    let cfg = fipm::config::Config::load(None, &common::sets(&["preset=paper"])).unwrap();
+    let s = common::sets(&["preset=paper", "sim.duration=8"]);
     let (summary, dir) = common::run(ScenarioKind::Step, Mode::Fipm, Profile::zero(), &s, "drift");
     let col = |n: &str| common::floats(&dir, "trace.csv", n);
     let (t, vx, pitch) = (col("t"), col("vx"), col("pitch"));

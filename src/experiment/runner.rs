@@ -227,8 +227,8 @@ pub fn fall_reason(g: &GroundTruth, z_nominal: f64, cfg: &Config) -> Option<Stri
             "pitch {:.3} rad beyond {:.3} rad",
             g.pitch, cfg.sim.fall_pitch
         ))
-    } else if g.body_on_floor {
-        Some("a part other than a foot touches the floor".into())
+    } else if g.body_on_ground {
+        Some("a part other than a foot touches the ground".into())
     } else {
         None
     }

@@ -86,3 +86,8 @@ pub fn fast_profile() -> Profile {
     ])
     .unwrap()
 }
+
+/// `KEY=VALUE` strings as `--set` takes them.
+pub fn sets(s: &[&str]) -> Vec<String> {
+    s.iter().map(|s| s.to_string()).collect()
+}
