@@ -54,6 +54,65 @@ def fmt(v, digits=0):
     return "-" if v is None else f"{v:.{digits}f}"
 
 
+def survival(results, name):
+    """Survival curves of a search study: {(mode, cell value): [(level, survived, samples, lo, hi)]}."""
+    path = os.path.join(results, "studies", name, "survival.csv")
+    if not os.path.exists(path):
+        return None
+    curves = {}
+    for r in rows(read_csv(path)):
+        cell_key = next(k for k in r if k not in ("mode", "value", "samples", "survived", "rate", "rate_lo", "rate_hi"))
+        curves.setdefault((r["mode"], float(r[cell_key])), []).append(
+            (float(r["value"]), int(r["survived"]), int(r["samples"]), float(r["rate_lo"]), float(r["rate_hi"]))
+        )
+    return curves
+
+
+def survival_text(results, name, unit, what):
+    """SURVIVAL_TEXT filled in from the study's own spec (DIR/study.json)."""
+    with open(os.path.join(results, "studies", name, "study.json")) as f:
+        sv = json.load(f)["study"]["search"]["survival"]
+    jitter = ", ".join(f"`{k}` up to {w * 1000:g} ms early or late (uniform)" if k.endswith("time") else f"`{k}` +-{w:g} (uniform)" for k, w in sv["jitter"].items())
+    return SURVIVAL_TEXT.format(step=f"every {sv['step']:g} {unit}", samples=sv["samples"], jitter=f"{what} {jitter}")
+
+
+def half(r, digits):
+    """The 50 % value and its interval as table text: `v [lo, hi]`."""
+    v, lo, hi = (num(r.get(k, "")) for k in ("survival_50", "survival_50_lo", "survival_50_hi"))
+    return "-" if v is None else f"{fmt(v, digits)} [{fmt(lo, digits)}, {fmt(hi, digits)}]"
+
+
+SURVIVAL_TEXT = (
+    "The **50 % value** comes from the survival curve: at each level ({step}), {samples} runs with the {jitter};\n"
+    "the same {samples} offsets at every level and in both modes; the levels run from two where every\n"
+    "run survives up to two where every run falls. The 50 % value is where the curve first drops to one\n"
+    "half (linear between levels); in brackets, the nearest levels either side whose survival rate is\n"
+    "above (below) one half at 95 % (Wilson's interval); `-` where the curve has no such level.\n"
+)
+
+
+def band(ax, xs, cells, curves, keys, color, label):
+    """Over the cells: the ragged band of the survival curve, from the lowest level where a
+    jittered run fell to the highest where one survived (below it all survived, above it all
+    fell), shaded; the 50 % value dashed."""
+    if not curves:
+        return
+    nan = float("nan")
+    lo, hi = [], []
+    for k in keys:
+        levels = curves.get(k, [])
+        falls = [v for v, ok, n, *_ in levels if ok < n]
+        lives = [v for v, ok, n, *_ in levels if ok > 0]
+        lo.append(min(falls) if falls else nan)
+        hi.append(max(lives) if lives else nan)
+    # One mode hatched, so that where the bands overlap both stay visible.
+    hatched = label == MODES[1].upper()
+    ax.fill_between(xs, lo, hi, facecolor=color if not hatched else "none", edgecolor=color, alpha=0.18 if not hatched else 0.45,
+                    hatch="///" if hatched else None, linewidth=0, label=f"{label}: some jittered runs fall, some survive")
+    v = [num(c.get("survival_50", "")) for c in cells]
+    ax.plot(xs, [x if x is not None else nan for x in v], "--", color=color, linewidth=1.2, label=f"{label} 50 % survival")
+
+
 def push_envelope(results, out_dir, tuned=False):
     suffix, gains = ("-tuned", "each mode at its own tuned gains") if tuned else ("", "the default gains")
     data = {}
@@ -62,6 +121,7 @@ def push_envelope(results, out_dir, tuned=False):
         if d is None:
             return
         data[direction] = rows(d)
+    curves = {d: survival(results, f"envelope-push-{d}{suffix}") for d in ("forward", "backward")}
     times = sorted({float(r["push.time"]) for r in data["forward"]})
     print(f"## Push-recovery envelope, {gains}\n")
     print("Per cell (mode, push time, direction), for a 0.1 s trunk push while stepping in place")
@@ -70,24 +130,33 @@ def push_envelope(results, out_dir, tuned=False):
     print("to 10 N from 0-1500 N), which assumes falls are monotone in the force; where the two")
     print("differ the robot falls at some force below one it survives. `>1500`: the search's top")
     print("did not topple it. Phase: fraction of the step cycle since the last touchdown of the")
-    print("unpushed gait (`results/step-*/steps.csv`), each mode at its own.\n")
-    print("| push time (s) | " + " | ".join(f"{m.upper()} phase | {m.upper()} forward, N | {m.upper()} backward, N" for m in MODES) + " |")
-    print("|---|" + "---|---|---|" * len(MODES))
+    print("unpushed gait (`results/step-*/steps.csv`), each mode at its own.")
+    if curves["forward"]:
+        print(survival_text(results, f"envelope-push-forward{suffix}", "N", "push time"))
+    else:
+        print()
+    cols = ["phase", "forward, N", "backward, N"] + (["forward 50 %, N", "backward 50 %, N"] if curves["forward"] else [])
+    print("| push time (s) | " + " | ".join(f"{m.upper()} {c}" for m in MODES for c in cols) + " |")
+    print("|---|" + "---|" * (len(cols) * len(MODES)))
     grid = {}
     for t in times:
-        cells = []
+        cells, halves = [], []
         for m in MODES:
             tds = touchdowns(results, m)
             cells.append(f"{phase(t, tds):.2f}")
+            halves = []
             for direction in ("forward", "backward"):
                 r = next(r for r in data[direction] if r["mode"] == m and float(r["push.time"]) == t)
                 limit, bracket = num(r["limit"]), num(r["bracket"])
                 robust = num(r.get("robust_limit", ""))
-                grid[(m, direction, t)] = (robust, limit)
+                grid[(m, direction, t)] = (robust, limit, r)
                 if bracket is None and robust == limit:
                     cells.append(">1500")
                 else:
                     cells.append(f"{fmt(robust)} ({'>1500' if bracket is None else fmt(limit)})")
+                halves.append(half(r, 0))
+            if curves["forward"]:
+                cells.extend(halves)
         print(f"| {t:.2f} | " + " | ".join(cells) + " |")
     print()
     for m in MODES:
@@ -95,26 +164,33 @@ def push_envelope(results, out_dir, tuned=False):
             rob = [grid[(m, direction, t)][0] or 0.0 for t in times]
             bis = [grid[(m, direction, t)][1] or 0.0 for t in times]
             lower = sum(1 for a, b in zip(rob, bis) if a < b)
-            print(f"- {m.upper()} {direction}: robust {min(rob):.0f} to {max(rob):.0f} N (mean {sum(rob) / len(rob):.0f} N); bisected {min(bis):.0f} to {max(bis):.0f} N; robust below bisected in {lower} of {len(times)} cells")
+            line = f"- {m.upper()} {direction}: robust {min(rob):.0f} to {max(rob):.0f} N (mean {sum(rob) / len(rob):.0f} N); bisected {min(bis):.0f} to {max(bis):.0f} N; robust below bisected in {lower} of {len(times)} cells"
+            hv = [num(grid[(m, direction, t)][2].get("survival_50", "")) for t in times]
+            hv = [x for x in hv if x is not None]
+            if hv:
+                line += f"; 50 % value {min(hv):.0f} to {max(hv):.0f} N (mean {sum(hv) / len(hv):.0f} N)"
+            print(line)
     print()
     # Each mode against its own phase, in phase order: the robust limit as a line, the
-    # bisected one as open markers above it where a fall hides below it.
-    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8), sharey=True)
+    # bisected one as open markers above it where a fall hides below it, the 50 % value of
+    # the survival curve dashed over its interval.
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.6), sharey=True)
     for ax, direction in zip(axes, ("forward", "backward")):
         for m in MODES:
             tds = touchdowns(results, m)
-            pts = sorted((phase(t, tds), *grid[(m, direction, t)]) for t in times)
+            pts = sorted((phase(t, tds), t) for t in times)
             ph = [p[0] for p in pts]
-            ax.plot(ph, [p[1] or 0.0 for p in pts], "o-", color=COLORS[m], label=f"{m.upper()} robust limit")
-            ax.plot(ph, [p[2] or 0.0 for p in pts], "^", mfc="none", color=COLORS[m], label=f"{m.upper()} bisected limit")
-            ax.vlines(ph, [p[1] or 0.0 for p in pts], [p[2] or 0.0 for p in pts], color=COLORS[m], linewidth=0.6, alpha=0.6)
-        ax.set_title(f"{direction} push", fontsize=9)
-        ax.set_xlabel("step phase at the push (own gait: 0 = touchdown)")
+            g = [grid[(m, direction, t)] for _, t in pts]
+            ax.plot(ph, [x[0] or 0.0 for x in g], "o-", color=COLORS[m], label=f"{m.upper()} robust limit")
+            ax.plot(ph, [x[1] or 0.0 for x in g], "^", mfc="none", color=COLORS[m], label=f"{m.upper()} bisected limit")
+            band(ax, ph, [x[2] for x in g], curves[direction], [(m, t) for _, t in pts], COLORS[m], m.upper())
+        ax.set_title(f"{direction} push", fontsize=10)
+        ax.set_xlabel("step phase at the push (each mode's own gait: 0 = touchdown)")
         ax.set_xlim(0, 1)
         ax.grid(alpha=0.3)
-    axes[0].set_ylabel("push survived (N, 0.1 s)")
-    axes[0].legend(fontsize=7)
-    fig.suptitle(f"Figure 16: push-recovery envelope while stepping in place, {gains} (fipm study): robust limit (10 N scan) and bisected limit", fontsize=10)
+    axes[0].set_ylabel("push force (N, for 0.1 s)")
+    axes[1].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    fig.suptitle(f"Figure 16: push-recovery envelope while stepping in place, {gains}", fontsize=11)
     fig.tight_layout()
     save(fig, out_dir, "fig16_push_envelope" + suffix.replace("-", "_"))
 
@@ -125,32 +201,40 @@ def dumbbell_envelope(results, out_dir, tuned=False):
     if d is None:
         return
     rs = rows(d)
+    curves = survival(results, "envelope-dumbbell" + suffix)
     angles = sorted({float(r["dumbbell.angle_deg"]) for r in rs})
     print(f"## Dumbbell envelope, {gains}\n")
     print(f"Heaviest dumbbell survived, kg, on the 0.85 m rope (`studies/envelope-dumbbell{suffix}.toml`):")
     print("the robust limit (no fall at or below it on a 1 kg scan up from 0.5 kg) and in brackets")
-    print("the bisected limit (to 0.5 kg); `>50` where 50 kg did not topple it.\n")
-    print("| pull-up angle (deg) | " + " | ".join(m.upper() for m in MODES) + " |")
-    print("|---|" + "---|" * len(MODES))
-    fig, ax = plt.subplots(figsize=(6.5, 4))
+    print("the bisected limit (to 0.5 kg); `>50` where 50 kg did not topple it.")
+    if curves:
+        print(survival_text(results, "envelope-dumbbell" + suffix, "kg", "release time"))
+    else:
+        print()
+    cols = ["limit, kg"] + (["50 %, kg"] if curves else [])
+    print("| pull-up angle (deg) | " + " | ".join(f"{m.upper()} {c}" for m in MODES for c in cols) + " |")
+    print("|---|" + "---|" * (len(cols) * len(MODES)))
+    fig, ax = plt.subplots(figsize=(7.5, 4.4))
     table = {}
     for m in MODES:
         pts = []
         for a in angles:
             r = next(r for r in rs if r["mode"] == m and float(r["dumbbell.angle_deg"]) == a)
             limit, bracket, robust = num(r["limit"]), num(r["bracket"]), num(r.get("robust_limit", ""))
-            pts.append((a, robust or 0.0, limit or 0.0))
-            table[(m, a)] = ">50" if bracket is None and robust == limit else f"{fmt(robust, 1)} ({'>50' if bracket is None else fmt(limit, 1)})"
+            pts.append((a, robust or 0.0, limit or 0.0, r))
+            text = ">50" if bracket is None and robust == limit else f"{fmt(robust, 1)} ({'>50' if bracket is None else fmt(limit, 1)})"
+            table[(m, a)] = [text] + ([half(r, 1)] if curves else [])
         ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", color=COLORS[m], label=f"{m.upper()} robust limit")
         ax.plot([p[0] for p in pts], [p[2] for p in pts], "^", mfc="none", color=COLORS[m], label=f"{m.upper()} bisected limit")
+        band(ax, [p[0] for p in pts], [p[3] for p in pts], curves, [(m, p[0]) for p in pts], COLORS[m], m.upper())
     for a in angles:
-        print(f"| {a:.0f} | " + " | ".join(table[(m, a)] for m in MODES) + " |")
+        print(f"| {a:.0f} | " + " | ".join(c for m in MODES for c in table[(m, a)]) + " |")
     print()
     ax.axhline(10, color="k", linestyle=":", linewidth=0.7, label="the paper's 10 kg")
     ax.set_xlabel("pull-up angle (deg)")
-    ax.set_ylabel("heaviest dumbbell survived (kg)")
-    ax.set_title(f"Figure 17: dumbbell envelope, {gains} (fipm study)", fontsize=10)
-    ax.legend(fontsize=7)
+    ax.set_ylabel("dumbbell mass (kg)")
+    ax.set_title(f"Figure 17: dumbbell envelope while stepping in place, {gains}", fontsize=10)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.grid(alpha=0.3)
     fig.tight_layout()
     save(fig, out_dir, "fig17_dumbbell_envelope" + suffix.replace("-", "_"))

@@ -961,6 +961,18 @@ impl Config {
         Ok(out)
     }
 
+    /// The value of the numeric key `section.field` (none if there is no such key, or it is
+    /// not a number).
+    pub fn number(&self, key: &str) -> Option<f64> {
+        let table = toml::Table::try_from(self).expect("a configuration serializes");
+        let (section, field) = key.split_once('.')?;
+        match table.get(section)?.get(field)? {
+            toml::Value::Float(x) => Some(*x),
+            toml::Value::Integer(i) => Some(*i as f64),
+            _ => None,
+        }
+    }
+
     /// Every key with its default and meaning, in file order.
     pub fn keys() -> Vec<KeyDoc> {
         let defaults = toml::Table::try_from(Config::default()).expect("defaults serialize");

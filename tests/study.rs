@@ -454,3 +454,132 @@ configs = { fipm = "slow.toml" }
     assert!(err.contains("not in modes"), "{err}");
     std::fs::remove_dir_all(d).unwrap();
 }
+
+#[test]
+fn survival_curves_span_the_edge_count_what_the_runs_did_and_repeat_whatever_the_threads() {
+    // Three runs a level, each with the push up to 5 ms early or late: the curve must start
+    // at two levels where all three survive and end at two where all three fall, its counts
+    // must be what the runs recorded (checked again by plain `fipm run`s of one level), and
+    // the jitter must reach the push time.
+    let d = scratch("survival");
+    let study = r#"
+scenario = "push"
+modes = ["fipm"]
+duration = 4
+[set]
+"push.time" = 2.0
+"walk.placement_kp" = 0.2
+[search]
+key = "push.force"
+lo = 300.0
+hi = 1500.0
+tol = 20.0
+scan = 20.0
+survival = { step = 100.0, samples = 3, seed = 5, jitter = { "push.time" = 0.005 } }
+"#;
+    std::fs::write(d.join("s.toml"), study).unwrap();
+    ok(
+        &["study", "run", "s.toml", "--out", "o1", "--threads", "1"],
+        &d,
+    );
+    ok(
+        &["study", "run", "s.toml", "--out", "o2", "--threads", "2"],
+        &d,
+    );
+    let curve = std::fs::read_to_string(d.join("o1/survival.csv")).unwrap();
+    for f in ["survival.csv", "results.csv"] {
+        assert_eq!(
+            std::fs::read(d.join("o1").join(f)).unwrap(),
+            std::fs::read(d.join("o2").join(f)).unwrap(),
+            "{f} differs between 1 and 2 threads"
+        );
+    }
+    let header: Vec<&str> = curve.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let levels: Vec<(f64, u32)> = curve
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            (
+                c[col("value")].parse().unwrap(),
+                c[col("survived")].parse().unwrap(),
+            )
+        })
+        .collect();
+    assert!(levels.len() >= 4, "{curve}");
+    let n = levels.len();
+    assert!(
+        levels[0].0 == 300.0 || levels[..2].iter().all(|l| l.1 == 3),
+        "the curve does not start where every run survives: {curve}"
+    );
+    assert!(
+        levels[n - 2..].iter().all(|l| l.1 == 0),
+        "the curve does not end where every run falls: {curve}"
+    );
+    for w in levels.windows(2) {
+        assert_eq!(
+            w[1].0 - w[0].0,
+            100.0,
+            "levels not on the 100 N grid: {curve}"
+        );
+    }
+    // The runs of one level, from their records: three distinct push times within 5 ms.
+    let level = levels
+        .iter()
+        .find(|l| l.1 > 0 && l.1 < 3)
+        .unwrap_or(&levels[0]);
+    let mut runs = Vec::new();
+    for e in std::fs::read_dir(d.join("o1/runs")).unwrap() {
+        let rec: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(e.unwrap().path()).unwrap()).unwrap();
+        let sets = rec["key"]["sets"].as_array().unwrap();
+        let get = |k: &str| -> Option<f64> {
+            sets.iter()
+                .rev()
+                .find(|p| p[0] == k)
+                .map(|p| p[1].as_str().unwrap().parse().unwrap())
+        };
+        let t = get("push.time").unwrap();
+        if get("push.force") == Some(level.0) && t != 2.0 {
+            runs.push((t, rec["outcome"]["fell"].as_bool().unwrap()));
+        }
+    }
+    runs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    assert_eq!(runs.len(), 3, "level {} N: {runs:?}", level.0);
+    assert!(runs.windows(2).all(|w| w[0].0 < w[1].0), "{runs:?}");
+    assert!(runs.iter().all(|r| (r.0 - 2.0).abs() <= 0.005), "{runs:?}");
+    assert_eq!(
+        runs.iter().filter(|r| !r.1).count() as u32,
+        level.1,
+        "{runs:?}"
+    );
+    for (i, (t, fell)) in runs.iter().enumerate() {
+        let out = d.join(format!("r{i}"));
+        let (code, err) = fipm(
+            &[
+                "run",
+                "push",
+                "--duration",
+                "4",
+                "--set",
+                &format!("push.time={t:?}"),
+                "--set",
+                "walk.placement_kp=0.2",
+                "--set",
+                &format!("push.force={:?}", level.0),
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            &d,
+        );
+        assert_eq!(code, 0, "{err}");
+        assert_eq!(
+            err.lines().last().unwrap().contains(" fell at "),
+            *fell,
+            "push at {t} s, {} N: {err}",
+            level.0
+        );
+    }
+    std::fs::remove_dir_all(d).unwrap();
+}

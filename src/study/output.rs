@@ -405,10 +405,14 @@ fn write_cells(dir: &Path, study: &Study, cells: &[search::Cell]) -> Result<usiz
             "bracket",
             "robust_limit",
             "first_fall",
-            "runs",
         ]
         .map(String::from),
     );
+    let curves = s.survival.is_some();
+    if curves {
+        header.extend(["survival_50", "survival_50_lo", "survival_50_hi"].map(String::from));
+    }
+    header.push("runs".into());
     csv.record(&header)?;
     for c in cells {
         let mut row = vec![c.point.mode.clone()];
@@ -419,11 +423,43 @@ fn write_cells(dir: &Path, study: &Study, cells: &[search::Cell]) -> Result<usiz
         row.push(cell(c.bracket));
         row.push(cell(c.robust));
         row.push(cell(c.first_fall));
+        if curves {
+            let half = search::half_value(&c.survival);
+            row.push(cell(half.map(|h| h.0)));
+            row.push(cell(half.and_then(|h| h.1)));
+            row.push(cell(half.and_then(|h| h.2)));
+        }
         row.push(c.runs.to_string());
         csv.record(&row)?;
     }
     csv.commit()?;
+    if curves {
+        write_survival(dir, &axes, cells)?;
+    }
     Ok(cells.len())
+}
+
+/// survival.csv: a row per cell and level of the survival curves.
+fn write_survival(dir: &Path, axes: &[String], cells: &[search::Cell]) -> Result<()> {
+    let mut csv = CsvFile::create(dir, "survival.csv")?;
+    let mut header = vec!["mode".to_string()];
+    header.extend(axes.iter().cloned());
+    header.extend(["value", "samples", "survived", "rate", "rate_lo", "rate_hi"].map(String::from));
+    csv.record(&header)?;
+    for c in cells {
+        for l in &c.survival {
+            let (lo, hi) = l.interval();
+            let mut row = vec![c.point.mode.clone()];
+            row.extend(c.point.axes.iter().map(|a| a.1.clone()));
+            row.push(cell(Some(l.value)));
+            row.push(l.samples.to_string());
+            row.push(l.survived.to_string());
+            row.extend([l.rate(), lo, hi].map(|x| cell(Some(x))));
+            csv.record(&row)?;
+        }
+    }
+    csv.commit()?;
+    Ok(())
 }
 
 fn write_candidates(dir: &Path, study: &Study, cands: &[optimize::Candidate]) -> Result<usize> {

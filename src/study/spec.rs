@@ -127,7 +127,31 @@ pub struct Search {
     /// key, so the bisected limit is one sample of a ragged edge). None: no scan.
     #[serde(default)]
     pub scan: Option<f64>,
+    /// The survival curve around the edge, under seeded jitter. None: no curve.
+    #[serde(default)]
+    pub survival: Option<Survival>,
 }
+
+/// `[search.survival]`: the fraction of `samples` jittered runs that survive at each level
+/// `lo + k step`, from two levels where every run survives below the robust limit up to two
+/// levels where every run falls, and the 50 % value with its interval.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Survival {
+    /// Spacing of the levels, in the searched key's unit.
+    pub step: f64,
+    /// Runs per level. Sample j has the same jitter at every level, in every cell and in
+    /// every mode, so the curves are paired.
+    pub samples: u32,
+    /// Seed of the jitter.
+    pub seed: u64,
+    /// Key -> half-width w: each run adds a uniform offset in [-w, w] to that key's value
+    /// (e.g. `"push.time" = 0.005`, the push up to 5 ms early or late).
+    pub jitter: BTreeMap<String, f64>,
+}
+
+/// Most `[search.survival]` samples a level.
+pub const MAX_SURVIVAL_SAMPLES: u32 = 1000;
 
 fn plus_one() -> f64 {
     1.0
@@ -465,6 +489,49 @@ impl Study {
                     "[search] scan = {step}: give a step > 0 and at most hi - lo = {}",
                     s.hi - s.lo
                 );
+            }
+            if let Some(sv) = &s.survival {
+                if !(sv.step.is_finite() && sv.step > 0.0 && sv.step <= s.hi - s.lo) {
+                    bail!(
+                        "[search.survival] step = {}: give a step > 0 and at most hi - lo = {}",
+                        sv.step,
+                        s.hi - s.lo
+                    );
+                }
+                if sv.samples == 0 || sv.samples > MAX_SURVIVAL_SAMPLES {
+                    bail!(
+                        "[search.survival] samples = {}: give 1 to {MAX_SURVIVAL_SAMPLES} runs a level",
+                        sv.samples
+                    );
+                }
+                if sv.jitter.is_empty() {
+                    bail!(
+                        "[search.survival] jitter is empty: give KEY = HALF_WIDTH, e.g. jitter = {{ \"push.time\" = 0.005 }}"
+                    );
+                }
+                for (k, &w) in &sv.jitter {
+                    if !(w.is_finite() && w > 0.0) {
+                        bail!("[search.survival] jitter {k:?} = {w}: give a half-width > 0");
+                    }
+                    if k == &s.key {
+                        bail!(
+                            "[search.survival] jitter {k:?} is the searched key: jitter another (a time, a seed)"
+                        );
+                    }
+                    let base = Config::load(None, &fixed)
+                        .context("[set]")?
+                        .number(k)
+                        .with_context(|| {
+                            format!("[search.survival] jitter {k:?}: not a numeric configuration key (`fipm config` lists them)")
+                        })?;
+                    for v in [base - w, base + w] {
+                        loads(
+                            k,
+                            format!("{v:?}"),
+                            format!("[search.survival] jitter {k:?}"),
+                        )?;
+                    }
+                }
             }
             if s.sign != 1.0 && s.sign != -1.0 {
                 bail!("[search] sign = {}: give 1 or -1", s.sign);
