@@ -55,43 +55,63 @@ def save(fig, out_dir, name):
     print(f"figures: {name}.svg/.png", file=sys.stderr)
 
 
-def iso_curves(ax, levels, z0, xlim, label=True, **style):
-    """Orbit-energy curves E = xdot^2/2 - g/(2 z0) x^2 (eq. 28)."""
+def iso_curves(ax, levels, z0, xlim, label=True, ylim=(-2.0, 2.0), **style):
+    """Orbit-energy curves E = xdot^2/2 - g/(2 z0) x^2 (eq. 28). E > 0 is drawn as xdot(x),
+    E < 0 as x(xdot), so that neither has a gap at its turning point."""
     n = 400
     w2 = G / z0
     for e in levels:
         for sign in (1, -1):
-            xs, vs = [], []
-            for i in range(n + 1):
-                x = xlim[0] + (xlim[1] - xlim[0]) * i / n
-                v2 = 2 * e + w2 * x * x
-                if v2 >= 0:
-                    xs.append(x)
-                    vs.append(sign * math.sqrt(v2))
-                elif xs:
-                    ax.plot(xs, vs, **style)
-                    xs, vs = [], []
-            if xs:
-                ax.plot(xs, vs, **style)
+            if e >= 0:
+                xs = [xlim[0] + (xlim[1] - xlim[0]) * i / n for i in range(n + 1)]
+                vs = [sign * math.sqrt(2 * e + w2 * x * x) for x in xs]
+            else:
+                vs = [ylim[0] + (ylim[1] - ylim[0]) * i / n for i in range(n + 1)]
+                xs = [sign * math.sqrt((v * v - 2 * e) / w2) for v in vs]
+            ax.plot(xs, vs, **style)
         if label and e != 0:
             # Where the orbit crosses an axis: xdot = sqrt(2E) at x = 0 for E > 0, x =
-            # sqrt(-2E z0 / g) at rest for E < 0.
-            at = (0.0, math.sqrt(2 * e)) if e > 0 else (math.sqrt(-2 * e / w2), 0.0)
-            ax.annotate(f"{e:g} J/kg", at, xytext=(3, 2), textcoords="offset points", fontsize=6.5, color="0.35")
+            # sqrt(-2E z0 / g) at rest for E < 0 (written upright beside it: those sit close).
+            if e > 0:
+                ax.annotate(f"E = {e:g} J/kg", (0.0, math.sqrt(2 * e)), xytext=(3, 2), textcoords="offset points", fontsize=7, color="0.3")
+            else:
+                ax.annotate(f"E = {e:g} J/kg", (math.sqrt(-2 * e / w2), 0.0), xytext=(-11, 4), textcoords="offset points", fontsize=7, color="0.3", rotation=90, va="bottom")
+
+
+def direction_arrows(ax, levels, z0, **style):
+    """Arrows along the orbits in the direction of motion: xdot' = x'' = (g / z0) x."""
+    w2 = G / z0
+    for e in levels:
+        for sx in (1, -1):
+            for sv in (1, -1):
+                if e > 0:
+                    x = 0.15 * sx
+                    v = sv * math.sqrt(2 * e + w2 * x * x)
+                elif e < 0:
+                    v = 1.0 * sv
+                    x = sx * math.sqrt((v * v - 2 * e) / w2)
+                else:
+                    x = 0.3 * sx
+                    v = sv * math.sqrt(w2) * abs(x)
+                dx, dv = v, w2 * x
+                norm = math.hypot(dx / 1.2, dv / 4.0)
+                ax.annotate("", (x + 0.02 * dx / norm, v + 0.067 * dv / norm), (x, v), arrowprops=dict(arrowstyle="->", **style))
 
 
 def figure6(out_dir, z0):
-    fig, ax = plt.subplots(figsize=(6, 5))
+    fig, ax = plt.subplots(figsize=(6.5, 5.2))
     iso_curves(ax, [0, 0.3, 0.6, 0.9, -0.3, -0.6, -0.9], z0, (-0.6, 0.6), color="0.3", linewidth=0.9)
+    direction_arrows(ax, [0.3, 0.0, -0.3], z0, color="0.15", linewidth=1.0)
     ax.axhline(0, color="k", linewidth=0.5)
     ax.axvline(0, color="k", linewidth=0.5)
-    for q, (x, y) in {"I": (0.35, 1.5), "II": (-0.45, 1.5), "III": (-0.45, -1.5), "IV": (0.35, -1.5)}.items():
+    for q, (x, y) in {"I": (0.45, 1.6), "II": (-0.5, 1.6), "III": (-0.5, -1.7), "IV": (0.45, -1.7)}.items():
         ax.text(x, y, q, fontsize=11)
     ax.set_xlim(-0.6, 0.6)
     ax.set_ylim(-2.0, 2.0)
-    ax.set_xlabel("x_st (m)")
+    ax.set_xlabel("x_st: COM relative to the stance ankle (m)")
     ax.set_ylabel("xdot_st (m/s)")
-    ax.set_title(f"Figure 6: passive linear inverted pendulum, z0 = {z0} m (eq. 28)")
+    ax.set_title(f"Figure 6: passive linear inverted pendulum, z0 = {z0} m (eq. 28);\norbital energy E = xdot^2/2 - g x^2/(2 z0), arrows: direction of motion", fontsize=9)
+    fig.tight_layout()
     save(fig, out_dir, "fig6_phase_plane")
 
 
@@ -121,6 +141,8 @@ def finish_phase_axes(ax, title):
 
 
 PUSH_COLORS = {"A": "tab:red", "F": "tab:green", "O": "tab:purple"}
+# Touchdowns drawn after each push in Figure 7.
+STEPS = 3
 
 
 def figure7(results, out_dir, z0, folder, name, laws):
@@ -142,6 +164,12 @@ def figure7(results, out_dir, z0, folder, name, laws):
             ev = [d["event"][i] for i in idx]
             if not idx:
                 continue
+            # The first STEPS touchdowns after the push: later steps pile up unreadably on the
+            # IPM's side (it keeps stepping), and the paper's figure shows the first ones.
+            tds_all = [k for k, e in enumerate(ev) if e == "TD"]
+            if len(tds_all) > STEPS:
+                cut = tds_all[STEPS]
+                x, v, ev = x[:cut], v[:cut], ev[:cut]
             plot_broken(ax, x[1:], v[1:], ev[1:], color, linewidth=1.0, jumps=True, label=f"after {push}")
             ax.plot([x[0], x[1]], [v[0], v[1]], color=color, linewidth=1.0)
             ax.plot(x[0], v[0], "ko", markersize=4)
@@ -155,13 +183,12 @@ def figure7(results, out_dir, z0, folder, name, laws):
         ax.legend(fontsize=7, loc="lower right")
     axes[0].set_ylabel("xdot_st: COM velocity (m/s)")
     fig.suptitle(
-        f"Figure 7: IPM versus FIPM in the phase plane (reduced model on {laws}, fipm phase-plane). x_st, xdot_st: COM\n"
-        "position and velocity relative to the stance ankle. A, F, O: the three pushes, each from the paper's state (dot: before,\n"
-        "triangle: after); squares: touchdowns, dotted: the jump to the new ankle; grey: orbits about the stance ankle, E = xdot^2/2 - g x^2/(2 z0)\n"
-        "(eq. 28; phase.csv's `energy` is taken about the pivot, the ZMP, which is the ankle for the IPM and moves within the foot for the FIPM)",
+        f"Figure 7: IPM versus FIPM in the phase plane, reduced model on {laws} (fipm phase-plane), the first {STEPS} steps after each push.\n"
+        "A, F, O: the pushes, each from the paper's state (dot: before, triangle: after); squares: touchdowns, dotted: the jump to the new ankle.\n"
+        "Grey: orbits of orbital energy E = xdot^2/2 - g x^2/(2 z0) about the stance ankle (eq. 28), the one definition drawn and labelled.",
         fontsize=9,
     )
-    fig.subplots_adjust(top=0.79)
+    fig.subplots_adjust(top=0.83)
     save(fig, out_dir, name)
 
 
@@ -196,89 +223,141 @@ def figure7_mujoco(results, out_dir, z0):
     save(fig, out_dir, "fig7_mujoco_vs_reduced")
 
 
-def figure12(results, out_dir, mode, preset="default"):
-    # The paper preset's runs are in results/paper-*, ours in results/*.
+MODE_COLORS = {"fipm": "tab:blue", "ipm": "tab:orange"}
+# Figure 12's height (mm) and pitch (rad) axes: this far either side of the target.
+HEIGHT_SPAN = 40
+PITCH_SPAN = 0.15
+
+
+def load_run(results, folder):
+    """A run folder's trace (columns) and summary, or None if it is missing."""
+    base = os.path.join(results, folder)
+    if not os.path.exists(os.path.join(base, "trace.csv")):
+        print(f"figures: {base} missing", file=sys.stderr)
+        return None
+    with open(os.path.join(base, "summary.json")) as f:
+        summary = json.load(f)
+    return read_csv(os.path.join(base, "trace.csv")), summary, base
+
+
+def run_label(summary, gains):
+    s = summary["mode"].upper() + (f", {gains}" if gains else "")
+    return s + (f" (fell at {summary['fall_time']:.2f} s)" if summary["fell"] else "")
+
+
+def mark_fall(ax, d, summary, ys, color):
+    """Where a run fell: an x at its last logged value, and a vertical line at the time (the
+    value may lie beyond a clipped axis): a fall is a result, drawn."""
+    if summary["fell"] and ys:
+        ax.plot(float(d["t"][-1]), ys[-1], "x", color=color, markersize=9, markeredgewidth=2, clip_on=True)
+        ax.axvline(float(summary["fall_time"]), color=color, linestyle="-.", linewidth=0.8)
+
+
+def figure12(results, out_dir, robot, preset="default"):
+    """Both modes on the same axes and time span; on our laws each at its default and at its
+    own tuned gains (studies/tuned-*.toml)."""
     prefix = "paper-" if preset == "paper" else ""
-    path = os.path.join(results, f"{prefix}walk-{mode}", "trace.csv")
-    if not os.path.exists(path):
-        print(f"figures: skip Figure 12 {mode} ({path} missing)")
+    runs = [(f"{prefix}walk-{m}", m, "default gains" if not prefix else "", "-") for m in ("fipm", "ipm")]
+    if not prefix:
+        runs += [(f"tuned-walk-{m}", m, "tuned gains", "--") for m in ("fipm", "ipm")]
+    loaded = [(load_run(results, f), m, g, ls) for f, m, g, ls in runs]
+    loaded = [(r, m, g, ls) for r, m, g, ls in loaded if r is not None]
+    if not loaded:
+        print(f"figures: skip Figure 12 ({preset})")
         return
-    d = read_csv(path)
-    t = floats(d["t"])
-    x = floats(d["x"])
-    vd = floats(d["vx_des"])
-    x_des = [x[0]]
+    fig, ax = plt.subplots(4, 1, figsize=(10.5, 9.5), sharex=True)
+    # The desired motion is the profile's, the same for every run: drawn once, from the
+    # longest run (a fallen run's trace stops at the fall).
+    ref = max(loaded, key=lambda r: len(r[0][0]["t"]))[0][0]
+    t = floats(ref["t"])
+    vd = floats(ref["vx_des"])
+    x_des = [float(ref["x"][0])]
     for i in range(1, len(t)):
         x_des.append(x_des[-1] + vd[i - 1] * (t[i] - t[i - 1]))
-    z = floats(d["z"])
-    z_target = z[0]
-    fig, ax = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
-    ax[0].plot(t, x_des, **DESIRED, label="desired (integral of v_d)")
-    ax[0].plot(t, x, **ACTUAL, label="actual")
+    z_target = float(ref["z"][0]) * 1000
+    ax[0].plot(t, x_des, color="k", linestyle=":", linewidth=1.2, label="desired (integral of v_d)")
+    ax[1].plot(t, vd, color="k", linestyle=":", linewidth=1.2, label="v_d")
+    ax[2].axhline(z_target, color="k", linestyle=":", linewidth=1.0, label=f"standing height ({z_target:.0f} mm)")
+    ax[3].axhline(0, color="k", linestyle=":", linewidth=1.0, label="target (0)")
+    for (d, summary, _), m, gains, ls in loaded:
+        tt = floats(d["t"])
+        style = dict(color=MODE_COLORS[m], linestyle=ls, linewidth=0.9, label=run_label(summary, gains))
+        for a, ys in ((ax[0], floats(d["x"])), (ax[1], floats(d["vx"])), (ax[2], [v * 1000 for v in floats(d["z"])]), (ax[3], floats(d["pitch"]))):
+            a.plot(tt, ys, **style)
+            mark_fall(a, d, summary, ys, MODE_COLORS[m])
     ax[0].set_ylabel("(a) distance (m)")
-    ax[1].plot(t, vd, **DESIRED, label="v_d")
-    ax[1].plot(t, floats(d["vx"]), **ACTUAL, label="actual")
     ax[1].set_ylabel("(b) velocity (m/s)")
-    ax[2].plot(t, [z_target * 1000] * len(t), **DESIRED, label="target")
-    ax[2].plot(t, [v * 1000 for v in z], **ACTUAL, label="actual")
-    ax[2].set_ylabel("(c) trunk COM height (mm)")
-    ax[3].plot(t, [0.0] * len(t), **DESIRED, label="target")
-    ax[3].plot(t, floats(d["pitch"]), **ACTUAL, label="actual")
-    ax[3].set_ylabel("(d) pitch (rad)")
+    # The paper's 700 mm is z0, the pendulum's height above the ankle; the trace's z is the
+    # trunk COM above the floor.
+    ax[2].set_ylabel(f"(c) trunk COM height above\nthe floor (mm, +-{HEIGHT_SPAN} shown)")
+    ax[2].text(0.01, 0.04, f"the paper's z0 = 700 mm is the COM above the ankle, which is H = {robot['foot_height'] * 1000:.0f} mm above the floor (fipm info)",
+               transform=ax[2].transAxes, fontsize=7, color="0.3")
+    ax[3].set_ylabel(f"(d) pitch (rad, +-{PITCH_SPAN} shown)")
     ax[3].set_xlabel("t (s)")
+    ax[0].set_xlim(t[0], t[-1])
+    # A fall drags height and pitch far off; the axes keep the walking runs' scale.
+    ax[2].set_ylim(z_target - HEIGHT_SPAN, z_target + HEIGHT_SPAN)
+    ax[3].set_ylim(-PITCH_SPAN, PITCH_SPAN)
     for a in ax:
-        a.legend(loc="upper right", fontsize=7)
+        a.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
         a.grid(alpha=0.3)
-    laws = "the paper's laws, --preset paper" if preset == "paper" else "our default laws"
-    fig.suptitle(f"Figure 12: velocity tracking, {mode.upper()}, {laws} (fipm run walk --mode {mode})")
+    laws = "the paper's laws (--preset paper)" if preset == "paper" else "our default laws, each mode at its default and its own tuned gains"
+    fig.suptitle(f"Figure 12: velocity tracking over the paper's session (fipm run walk), IPM and FIPM,\n{laws}; x and dash-dot line: a fall", fontsize=10)
     fig.tight_layout()
-    save(fig, out_dir, f"fig12_{prefix.replace('-', '_')}walk_{mode}")
+    save(fig, out_dir, f"fig12_{prefix.replace('-', '_')}walk")
 
 
-def figure14(results, out_dir, mode, robot, preset="default"):
+def figure14(results, out_dir, robot, preset="default"):
+    """Both modes on the same axes and limits."""
     prefix = "paper-" if preset == "paper" else ""
-    base = os.path.join(results, f"{prefix}dumbbell-{mode}")
-    if not os.path.exists(os.path.join(base, "trace.csv")):
-        print(f"figures: skip Figure 14 {mode} ({base} missing)")
+    loaded = [(load_run(results, f"{prefix}dumbbell-{m}"), m) for m in ("fipm", "ipm")]
+    loaded = [(r, m) for r, m in loaded if r is not None]
+    if not loaded:
+        print(f"figures: skip Figure 14 ({preset})")
         return
-    d = read_csv(os.path.join(base, "trace.csv"))
-    st = read_csv(os.path.join(base, "steps.csv"))
-    db = read_csv(os.path.join(base, "dumbbell.csv"))
-    t = floats(d["t"])
-    x0 = float(d["x"][0])
-    tdb = floats(db["t"])
-    fx = floats(db["fx_on_robot"])
-    impact = next((tt for tt, f in zip(tdb, fx) if abs(f) > 1.0), None)
     fig, ax = plt.subplots(4, 1, figsize=(10.5, 9), sharex=True)
-    ax[0].plot(t, [0.0] * len(t), **DESIRED, label="desired")
-    ax[0].plot(t, [float(v) - x0 for v in d["x"]], **ACTUAL, label="actual")
-    ax[0].set_ylabel("(a) distance (m)")
-    ax[1].plot(t, floats(d["vx_des"]), **DESIRED, label="v_d")
-    ax[1].plot(t, floats(d["vx"]), **ACTUAL, label="actual")
-    ax[1].set_ylabel("(b) velocity (m/s)")
-    zmp = [float(v) * 1000 for v in d["zmp"]]
-    ax[2].plot(t, zmp, color="tab:blue", linewidth=0.6, label="stance CoP (contact forces)")
-    ax[2].plot(t, [float(v) * 1000 for v in d["zmp_cmd"]], color="tab:green", linewidth=0.6, label="commanded (eq. 9)")
+    impact = None
+    for (d, summary, base), m in loaded:
+        c = MODE_COLORS[m]
+        t = floats(d["t"])
+        x0 = float(d["x"][0])
+        db = read_csv(os.path.join(base, "dumbbell.csv"))
+        hit = next((tt for tt, f in zip(floats(db["t"]), floats(db["fx_on_robot"])) if abs(f) > 1.0), None)
+        impact = hit if impact is None else impact
+        label = run_label(summary, "")
+        xs = [float(v) - x0 for v in d["x"]]
+        ax[0].plot(t, xs, color=c, linewidth=1.0, label=label)
+        mark_fall(ax[0], d, summary, xs, c)
+        ax[1].plot(t, floats(d["vx"]), color=c, linewidth=1.0, label=label)
+        # Dots, as in Figure 15: the CoP's one-tick jumps at load changes are not joined.
+        ax[2].plot(t, [float(v) * 1000 for v in d["zmp"]], ".", color=c, markersize=1.2, label=f"{m.upper()} stance CoP (contact forces)")
+        st = read_csv(os.path.join(base, "steps.csv"))
+        if st:
+            ax[3].plot(floats(st["t"]), [float(v) * 1000 for v in st["foot_error"]], "o" if m == "fipm" else "s", color=c, markersize=4,
+                       mfc=c if m == "fipm" else "none", label=f"{m.upper()} at each touchdown")
+    ax[0].axhline(0, color="k", linestyle=":", linewidth=1.0, label="desired (where it stood)")
+    ax[1].axhline(0, color="k", linestyle=":", linewidth=1.0, label="v_d = 0")
     heel, toe = robot["heel"] * 1000, robot["toe"] * 1000
     ax[2].axhline(heel, color="k", linewidth=0.6, linestyle=":", label=f"heel / toe ({heel:+.0f} / {toe:+.0f} mm)")
     ax[2].axhline(toe, color="k", linewidth=0.6, linestyle=":")
-    ax[2].set_ylabel("(c) stance ZMP (mm)")
-    if st:
-        ax[3].plot(floats(st["t"]), [float(v) * 1000 for v in st["foot_error"]], "o", color="tab:blue", markersize=4,
-                   label="at touchdown: placed minus neutral point;\npositive: ahead of it (brakes a forward motion,\nspeeds up a backward one)")
     ax[3].axhline(0, color="k", linewidth=0.5)
-    ax[3].set_ylabel("(d) two-foot error (mm)")
+    ax[0].set_ylabel("(a) distance from\nthe start (m)")
+    ax[1].set_ylabel("(b) velocity (m/s)")
+    ax[2].set_ylabel("(c) stance ZMP,\nfrom the ankle (mm)")
+    ax[3].set_ylabel("(d) two-foot error:\nplaced minus neutral (mm)")
     ax[3].set_xlabel("t (s)")
+    # The sign, for either direction of impact: positive is ahead of the neutral point.
+    ax[3].text(1.02, 0.02, "positive: the foot placed\nahead of the neutral point\n(brakes a forward motion,\nspeeds up a backward one)",
+               transform=ax[3].transAxes, fontsize=7, color="0.3", va="bottom")
     for a in ax:
         if impact is not None:
             a.axvline(impact, color="tab:red", linewidth=0.8, alpha=0.6)
-        # Legends beside the axes, never over the data.
-        a.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
+        a.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False, markerscale=3 if a is ax[2] else 1)
         a.grid(alpha=0.3)
-    laws = "the paper's laws, --preset paper" if preset == "paper" else "our default laws"
-    fig.suptitle(f"Figure 14: dumbbell impact while stepping in place, {mode.upper()}, {laws} (red line: impact)")
+    laws = "the paper's laws (--preset paper)" if preset == "paper" else "our default laws"
+    fig.suptitle(f"Figure 14: dumbbell impact while stepping in place (fipm run dumbbell), IPM and FIPM, {laws}; red line: impact", fontsize=10)
     fig.tight_layout()
-    save(fig, out_dir, f"fig14_{prefix.replace('-', '_')}dumbbell_{mode}")
+    save(fig, out_dir, f"fig14_{prefix.replace('-', '_')}dumbbell")
 
 
 def figure11(results, out_dir):
@@ -315,13 +394,19 @@ def figure13(results, out_dir):
     if not stills:
         print(f"figures: skip Figure 13 (no stills in {base}: fipm render ... --stills)")
         return
-    fig, axes = plt.subplots(1, len(stills), figsize=(2.0 * len(stills), 3.6))
+    first = mpimg.imread(os.path.join(base, stills[0]))
+    aspect = first.shape[1] / first.shape[0]
+    fig, axes = plt.subplots(1, len(stills), figsize=(3.0 * aspect * len(stills), 3.0 + 0.9))
     for ax, name in zip(axes, stills):
         ax.imshow(mpimg.imread(os.path.join(base, name)))
         ax.set_title(f"t = {int(name[6:12]) / 1000:.2f} s", fontsize=9)
         ax.axis("off")
-    fig.suptitle("Figure 13: time-lapse of the 2 s after the dumbbell's release (FIPM), rendered by MuJoCo from qpos.csv (fipm render --stills)", fontsize=10)
-    fig.subplots_adjust(left=0.01, right=0.99, bottom=0.01, top=0.86, wspace=0.03)
+    with open(os.path.join(results, "dumbbell-fipm", "config.toml")) as f:
+        catch = next((ln.split("=")[1].strip() for ln in f if ln.strip().startswith("catch_after")), "?")
+    fig.suptitle("Figure 13: the 2 s after the dumbbell's release, FIPM, rendered by MuJoCo from qpos.csv (fipm render --stills); stance leg orange, swing leg blue.\n"
+                 f"The dumbbell is back up in the last frames: the experimenter's catch ({catch} s after the first contact) returns it to its pulled-up pose in one tick.",
+                 fontsize=9)
+    fig.subplots_adjust(left=0.005, right=0.995, bottom=0.01, top=0.80, wspace=0.02)
     save(fig, out_dir, "fig13_dumbbell_timelapse")
 
 
@@ -359,7 +444,9 @@ def figure15(results, out_dir):
             label = mode.upper() + (f" (fell at {summary['fall_time']:.2f} s)" if summary["fell"] else "")
             ax[r][0].plot(t, [v - x[0] for v in x], **style, label=label)
             ax[r][1].plot(t, floats(d["vx"]), **style, label=label)
-            ax[r][2].plot(t, [float(v) * 1000 for v in d["zmp"]], **dict(style, linewidth=0.5), label=label)
+            # Dots, not a line: the CoP jumps to the toe or heel for a tick as a foot takes
+            # or sheds load, and lines joining those jumps hid the stance-phase values.
+            ax[r][2].plot(t, [float(v) * 1000 for v in d["zmp"]], ".", color=style["color"], markersize=1.0, label=label)
             if mode == "fipm":
                 ax[r][0].plot(t, [v - x[0] for v in desired_x(t, vd, x[0])], **DESIRED, label="desired")
                 ax[r][1].plot(t, vd, **DESIRED, label="v_d")
@@ -371,16 +458,16 @@ def figure15(results, out_dir):
                 if rec and rec.get("t") is not None:
                     for a in ax[r]:
                         a.axvline(rec["t"], color="tab:red", linewidth=0.8, alpha=0.6)
-        ax[r][0].set_ylabel(f"{title}\ndisplacement (m)", fontsize=8)
-        ax[r][1].set_ylabel("velocity (m/s)", fontsize=8)
-        ax[r][2].set_ylabel("stance ZMP (mm)", fontsize=8)
+        ax[r][0].set_ylabel(f"{title}\ndisplacement (m)", fontsize=9)
+        ax[r][1].set_ylabel("velocity (m/s)", fontsize=9)
+        ax[r][2].set_ylabel("stance ZMP (mm)", fontsize=9)
         for a in ax[r]:
             a.grid(alpha=0.3)
-            a.tick_params(labelsize=7)
-        ax[r][2].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
+            a.tick_params(labelsize=9)
+        ax[r][2].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False, markerscale=8)
     for a in ax[-1]:
         a.set_xlabel("t (s)")
-    fig.suptitle("Figure 15: other disturbances, FIPM (blue) and IPM (orange); red line: the push or kick; stance ZMP from the contact forces", fontsize=10)
+    fig.suptitle("Figure 15: other disturbances, FIPM (blue) and IPM (orange); red dashed: desired; red line: the push or kick; stance ZMP from the contact forces (dots)", fontsize=10)
     fig.tight_layout()
     save(fig, out_dir, "fig15_disturbances")
 
@@ -455,10 +542,9 @@ def main():
         figure7_mujoco(results, out_dir, z0)
     else:
         print(f"figures: skip Figures 6 and 7 ({phase_summary} missing)")
-    for mode in ("fipm", "ipm"):
-        for preset in ("paper", "default"):
-            figure12(results, out_dir, mode, preset)
-            figure14(results, out_dir, mode, info["robot"], preset)
+    for preset in ("paper", "default"):
+        figure12(results, out_dir, info["robot"], preset)
+        figure14(results, out_dir, info["robot"], preset)
     figure11(results, out_dir)
     figure13(results, out_dir)
     figure15(results, out_dir)

@@ -41,10 +41,12 @@ for mode in fipm ipm; do
   $fipm run step --mode "$mode" --preset paper --out "results/paper-step-$mode" --duration 20
   $fipm run dumbbell --mode "$mode" --preset paper --out "results/paper-dumbbell-$mode"
 done
-# Watching the robot: the dumbbell run as a video, and Figure 13's time-lapse frames (the
-# 2 s after the release at dumbbell.release_time = 1.5 s).
-$fipm render results/dumbbell-fipm --out results/dumbbell-fipm.mp4
-$fipm render results/dumbbell-fipm --out results/dumbbell-fipm-stills --stills 1.5:3.5:8 --width 320 --height 480
+# Watching the robot: the dumbbell run of each mode as a video, and Figure 13's time-lapse
+# frames (the 2 s after the release at dumbbell.release_time = 1.5 s).
+for mode in fipm ipm; do
+  $fipm render "results/dumbbell-$mode" --out "results/dumbbell-$mode.mp4"
+done
+$fipm render results/dumbbell-fipm --out results/dumbbell-fipm-stills --stills 1.5:3.5:8 --width 400 --height 480
 # What each departure from the paper buys (README, "Departures from the paper").
 $fipm ablation --out results/ablation
 cp results/ablation/ablation.md results/ablation.md

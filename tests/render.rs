@@ -80,6 +80,26 @@ fn a_2_s_run_renders_to_a_2_s_video_frame_for_frame() {
     );
     let png = std::fs::read(cwd.join("stills/still-001000.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
+    // The legs are drawn in the stance and swing colours (orange, blue; the model's own are
+    // grey): both hues cover a leg's worth of pixels in the decoded frame.
+    let raw = Command::new("ffmpeg")
+        .args(["-loglevel", "error", "-i"])
+        .arg(cwd.join("stills/still-001000.png"))
+        .args(["-f", "rawvideo", "-pix_fmt", "rgb24", "-"])
+        .output()
+        .unwrap();
+    assert!(raw.status.success());
+    let (mut orange, mut blue) = (0, 0);
+    for p in raw.stdout.chunks(3) {
+        let (r, g, b) = (p[0] as i32, p[1] as i32, p[2] as i32);
+        orange += (r > g + 30 && g > b + 30) as usize;
+        // Bluer and greener than the light-blue trunk (whose green is within 50 of its red).
+        blue += (b > r + 60 && g > r + 50) as usize;
+    }
+    assert!(
+        orange > 400 && blue > 400,
+        "orange {orange} px, blue {blue} px"
+    );
     assert!(!cwd.join("MUJOCO_LOG.TXT").exists());
     std::fs::remove_dir_all(cwd).unwrap();
 }

@@ -56,6 +56,11 @@ pub struct Replay {
     pub qpos: Vec<Vec<f64>>,
     /// The desired velocity at each sample (from `trace.csv`), m/s.
     pub vx_des: Vec<f64>,
+    /// The controller mode the run used (`summary.json`), upper case; empty for stand.
+    pub mode: String,
+    /// The stance leg at each sample (`trace.csv`'s `stance`: `L`, `R`, or another mark
+    /// when neither is).
+    pub stance: Vec<String>,
 }
 
 impl Replay {
@@ -88,6 +93,8 @@ impl Replay {
         let model = scenario::prepare_model(scenario, &path, &cfg)?;
         let (t, qpos) = read_qpos(&dir.join(QPOS_FILE), &model)?;
         let vx_des = read_column(&dir.join("trace.csv"), "vx_des")?;
+        let stance = read_text_column(&dir.join("trace.csv"), "stance")?;
+        let mode = summary["mode"].as_str().unwrap_or_default().to_uppercase();
         if vx_des.len() != t.len() {
             bail!(
                 "{}: trace.csv has {} rows but {QPOS_FILE} {}; the folder mixes two runs, re-run it",
@@ -102,6 +109,8 @@ impl Replay {
             t,
             qpos,
             vx_des,
+            mode,
+            stance,
         })
     }
 
@@ -171,6 +180,17 @@ fn read_qpos(path: &Path, model: &Model) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
     Ok((t, q))
 }
 
+fn read_text_column(path: &Path, name: &str) -> Result<Vec<String>> {
+    let mut r =
+        csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let col = r
+        .headers()?
+        .iter()
+        .position(|h| h == name)
+        .with_context(|| format!("{} has no column {name}", path.display()))?;
+    r.records().map(|rec| Ok(rec?[col].to_string())).collect()
+}
+
 fn read_column(path: &Path, name: &str) -> Result<Vec<f64>> {
     let mut r =
         csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
@@ -190,18 +210,35 @@ struct Camera<'r> {
     renderer: Renderer<'r>,
     data: Data<'r>,
     trunk: usize,
+    /// Per model geom: the leg it belongs to (`L`, `R`), from its body's name suffix.
+    leg: Vec<Option<&'static str>>,
     rgb: Vec<u8>,
 }
+
+/// The stance leg's colour (warm) and the swing leg's (cool), RGBA.
+const STANCE_RGBA: [f32; 4] = [0.95, 0.55, 0.15, 1.0];
+const SWING_RGBA: [f32; 4] = [0.35, 0.65, 1.0, 1.0];
 
 impl<'r> Camera<'r> {
     fn new(replay: &'r Replay, spec: &RenderSpec) -> Result<Self> {
         let renderer = Renderer::new(&replay.model, spec.width, spec.height)?;
         let trunk = replay.model.id::<crate::mujoco::kind::Body>("body")?;
+        let m = &replay.model;
+        let leg = (0..m.ngeom())
+            .map(|g| {
+                let body = m.geom_bodyid()[g] as usize;
+                let name = m.name_of(crate::mujoco::ObjKind::Body, body)?;
+                ["L", "R"]
+                    .into_iter()
+                    .find(|side| name.ends_with(&format!("_{side}")))
+            })
+            .collect();
         Ok(Camera {
             replay,
             renderer,
             data: Data::new(&replay.model),
             trunk: replay.model.index_of(trunk)?,
+            leg,
             rgb: Vec::new(),
         })
     }
@@ -220,12 +257,29 @@ impl<'r> Camera<'r> {
             azimuth: 90.0,
             elevation: -8.0,
         };
+        let stance = r.stance[i].as_str();
+        let mode = if r.mode.is_empty() {
+            String::new()
+        } else {
+            format!(", {}", r.mode)
+        };
         let text = format!(
-            "{} t = {:.2} s   v_d = {:+.2} m/s",
+            "{}{mode}\nt = {:.2} s  v_d = {:+.2} m/s\nstance leg orange, swing blue",
             r.scenario, r.t[i], r.vx_des[i]
         );
+        let leg = &self.leg;
+        let tint = |g: usize| {
+            leg[g].map(|side| {
+                // Neither foot the stance one (standing, double support): both carry.
+                if side == stance || !matches!(stance, "L" | "R") {
+                    STANCE_RGBA
+                } else {
+                    SWING_RGBA
+                }
+            })
+        };
         self.renderer
-            .frame(&mut self.data, &view, &text, &mut self.rgb);
+            .frame(&mut self.data, &view, &text, &tint, &mut self.rgb);
         &self.rgb
     }
 }

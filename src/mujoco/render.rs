@@ -294,7 +294,17 @@ impl<'m> Renderer<'m> {
     /// Renders `data`'s current state (positions as of its last `mj_forward`) seen from
     /// `view`, with `text` in the top-left corner, into `rgb` (rows bottom to top, as OpenGL
     /// reads them; 3 bytes per pixel).
-    pub fn frame(&mut self, data: &mut Data, view: &View, text: &str, rgb: &mut Vec<u8>) {
+    ///
+    /// `tint` recolours geoms: given a model geom id, the colour (RGBA, 0..1) to draw it in,
+    /// or none to keep the model's.
+    pub fn frame(
+        &mut self,
+        data: &mut Data,
+        view: &View,
+        text: &str,
+        tint: &dyn Fn(usize) -> Option<[f32; 4]>,
+        rgb: &mut Vec<u8>,
+    ) {
         let (w, h) = self.size();
         rgb.resize(w * h * 3, 0);
         self.camera.lookat = view.lookat;
@@ -305,7 +315,8 @@ impl<'m> Renderer<'m> {
         let text = CString::new(text.replace('\0', "")).expect("no NUL left");
         // SAFETY: model and data belong together (Data borrows its Model, checked equal
         // below); scene and context were made for this model on this thread's current GL
-        // context; `rgb` holds width x height x 3 bytes.
+        // context; `rgb` holds width x height x 3 bytes; after mjv_updateScene the scene's
+        // `geoms` points at `ngeom` initialised structs (at most `maxgeom`, its allocation).
         unsafe {
             assert!(
                 std::ptr::eq(data.model(), self.model),
@@ -320,6 +331,14 @@ impl<'m> Renderer<'m> {
                 MJ_CAT_ALL,
                 &mut *self.scene,
             );
+            let geoms = std::slice::from_raw_parts_mut(self.scene.geoms, self.scene.ngeom as usize);
+            for g in geoms {
+                if g.objtype == sys::mjtObj::GEOM as c_int
+                    && let Some(rgba) = tint(g.objid as usize)
+                {
+                    g.rgba = rgba;
+                }
+            }
             sys::mjr_render(self.viewport, &mut *self.scene, &*self.con);
             sys::mjr_overlay(
                 MJ_FONT_NORMAL,
