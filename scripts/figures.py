@@ -198,6 +198,8 @@ def figure7_mujoco(results, out_dir, z0):
         print(f"figures: skip Figure 7 MuJoCo overlay ({path} missing)")
         return
     d = read_csv(path)
+    with open(os.path.join(results, "phase-default", "mujoco-summary.json")) as f:
+        fell = {(c["push"], c["model"]): c["fell"] for c in json.load(f)}
     colors = PUSH_COLORS
     fig, axes = plt.subplots(1, 2, figsize=(12, 5), sharey=True)
     for ax, model, title in zip(axes, ["ipm", "fipm"], ["(c) IPM", "(d) FIPM"]):
@@ -208,18 +210,20 @@ def figure7_mujoco(results, out_dir, z0):
                 x = [float(d["x"][i]) for i in idx]
                 v = [float(d["xdot"][i]) for i in idx]
                 ev = [d["event"][i] for i in idx]
-                plot_broken(ax, x, v, ev, color, style=style, linewidth=0.9, label=f"{push} {source}")
+                falls = " (fell)" if source == "mujoco" and fell.get((push, model)) else ""
+                plot_broken(ax, x, v, ev, color, style=style, linewidth=0.9, label=f"{push} {source}{falls}")
                 if idx and source == "mujoco":
                     ax.plot(x[0], v[0], "o", color=color, markersize=4)
         finish_phase_axes(ax, title)
         ax.legend(fontsize=7, loc="lower right")
     axes[0].set_ylabel("xdot_st: COM velocity (m/s)")
     fig.suptitle(
-        "Figure 7 beyond the paper: the whole robot in MuJoCo (solid, the controller's view) pushed by A, F, O while\n"
-        "stepping in place, and the reduced model's prediction from the same state (dashed); dots: state after the push",
+        "Figure 7 beyond the paper: the whole robot in MuJoCo (solid, the controller's view) pushed by A, F, O while stepping in place,\n"
+        "both modes from the same state (the tick nearest rest over the support), and the reduced model's prediction from the state after\n"
+        "the push (dashed); dots: state after the push",
         fontsize=10,
     )
-    fig.subplots_adjust(top=0.84)
+    fig.subplots_adjust(top=0.82)
     save(fig, out_dir, "fig7_mujoco_vs_reduced")
 
 

@@ -508,9 +508,12 @@ fn phase_plane(dir: &Path, mujoco: bool, common: &Common, out: &mut dyn Write) -
         }
         writeln!(
             out,
-            "MuJoCo {} {:4}: E after {:.4}, excursion robot {:.3} m / reduced {:.3} m, steps {} / {}, fell {}",
+            "MuJoCo {} {:4}: pushed at {:.3} s from x {:+.4} m, xdot {:+.4} m/s; E after {:.4}, excursion robot {:.3} m / reduced {:.3} m, steps {} / {}, fell {}",
             c.push,
             c.model,
+            c.push_time,
+            c.before_push[0],
+            c.before_push[1],
             c.energy_after,
             c.excursion[0],
             c.excursion[1],

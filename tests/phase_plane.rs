@@ -214,7 +214,18 @@ fn the_whole_robot_under_the_figure_7_pushes() {
                 .unwrap()
         };
         let (ipm, fipm) = (get("ipm"), get("fipm"));
-        assert!(!ipm.fell && !fipm.fell, "{push}");
+        // Like for like: both pushed from (nearly) rest over the support, as the controller
+        // saw it. The IPM may fall after A (it does, 0.29 m/s from rest): a result; the FIPM
+        // must not.
+        for r in [ipm, fipm] {
+            let [x, v] = r.before_push;
+            assert!(
+                x.abs() < 0.005 && v.abs() < 0.01,
+                "{push} {}: {x} m, {v} m/s",
+                r.model
+            );
+        }
+        assert!(!fipm.fell, "{push}");
         // The foot is what the paper claims: the FIPM robot is carried less far.
         assert!(
             fipm.excursion[0] < ipm.excursion[0],

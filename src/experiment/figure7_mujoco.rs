@@ -1,6 +1,12 @@
 //! Beyond the paper: the phase portrait of the whole robot in MuJoCo under the pushes of
 //! Figure 7 (same velocity changes, while stepping in place), beside what the reduced model
 //! predicts from the same state, to show how well the reduced model stands for the robot.
+//!
+//! Both modes are pushed from the same state: each at the tick of its own stepping, within
+//! [`SEARCH`] after [`PUSH_TIME`], nearest to rest over the support ((x_st, xdot_st) = (0, 0),
+//! the paper's state for O), found by a run without the push (runs are deterministic, so the
+//! pushed run is the same up to then). The paper's state for A and F, moving at 0.2 m/s
+//! towards the support, is never reached while stepping in place, so all three start at rest.
 
 use std::path::Path;
 
@@ -21,8 +27,10 @@ use super::scenario::{self, ScenarioKind};
 
 /// How long a push lasts, s: short against the 0.4 s step, as the paper's instantaneous jumps.
 const PUSH_DURATION: f64 = 0.02;
-/// When the push comes, s: stepping in place has settled by then.
+/// The push comes after this, s: stepping in place has settled by then.
 const PUSH_TIME: f64 = 2.0;
+/// The window after `PUSH_TIME` searched for the common state, s: two steps of 0.4 s.
+const SEARCH: f64 = 0.8;
 /// How long after the push the two are compared, s.
 const HORIZON: f64 = 3.0;
 
@@ -58,6 +66,11 @@ pub struct Comparison {
     pub model: &'static str,
     /// Velocity change asked for, m/s.
     pub dv: f64,
+    /// When the push began, s (the tick nearest the common state).
+    pub push_time: f64,
+    /// State just before the push, as the controller saw it: x (m), xdot (m/s); both modes
+    /// are pushed from the tick nearest (0, 0).
+    pub before_push: [f64; 2],
     /// COM height above the ankle the reduced model used (the robot's mean), m.
     pub z0: f64,
     /// State right after the push, as the controller saw it: x (m), xdot (m/s).
@@ -93,16 +106,17 @@ pub fn run(
         ("O", cfg.phase.o_dv),
     ] {
         for mode in Mode::BOTH {
+            let (push_time, before_push) = common_state(model, cfg, robot, mode)?;
             let mut c = cfg.clone();
-            c.sim.duration = PUSH_TIME + PUSH_DURATION + HORIZON;
+            c.sim.duration = push_time + PUSH_DURATION + HORIZON;
             c.push = PulseConfig {
                 force: robot.mass * dv / PUSH_DURATION,
                 duration: PUSH_DURATION,
-                time: PUSH_TIME,
+                time: push_time,
                 body: "body".into(),
             };
             let dir = out.join(format!("mujoco-{push}-{}", mode.label()));
-            let start = PUSH_TIME + PUSH_DURATION;
+            let start = push_time + PUSH_DURATION;
             let mut collect = Collect {
                 from: start,
                 rows: Vec::new(),
@@ -124,6 +138,8 @@ pub fn run(
                     push,
                     model: mode.label(),
                     dv,
+                    push_time,
+                    before_push,
                     z0: f64::NAN,
                     after_push: [f64::NAN; 2],
                     energy_after: f64::NAN,
@@ -183,6 +199,8 @@ pub fn run(
                 push,
                 model: mode.label(),
                 dv,
+                push_time,
+                before_push,
                 z0,
                 after_push: [first.x_st, first.vx_est],
                 energy_after: orbit_energy(first.vx_est, first.x_st, robot.g, z0),
@@ -200,6 +218,43 @@ pub fn run(
     csv.commit()?;
     write_json(out, "mujoco-summary.json", &reports)?;
     Ok(reports)
+}
+
+/// The tick of `mode`'s unpushed stepping in place, within `SEARCH` after `PUSH_TIME`,
+/// whose state (as the controller sees it) is nearest rest over the support, by the
+/// pendulum's own scale (w x_st, xdot_st) with w = sqrt(g / z_st); and that state. A run
+/// that falls first keeps `PUSH_TIME` (nothing to push).
+fn common_state(
+    model: &Model,
+    cfg: &Config,
+    robot: &RobotParams,
+    mode: Mode,
+) -> Result<(f64, [f64; 2])> {
+    let mut c = cfg.clone();
+    c.sim.duration = PUSH_TIME + SEARCH;
+    c.push.force = 0.0;
+    let mut probe = Collect {
+        from: PUSH_TIME,
+        rows: Vec::new(),
+    };
+    scenario::run_walk_probed(
+        model,
+        &c,
+        ScenarioKind::Push,
+        mode,
+        Profile::zero(),
+        None,
+        &mut probe,
+    )?;
+    let distance = |r: &Sample| {
+        let w = (robot.g / r.z_st.max(1e-3)).sqrt();
+        (w * r.x_st).hypot(r.vx_est)
+    };
+    Ok(probe
+        .rows
+        .iter()
+        .min_by(|a, b| distance(a).total_cmp(&distance(b)))
+        .map_or((PUSH_TIME, [f64::NAN; 2]), |r| (r.t, [r.x_st, r.vx_est])))
 }
 
 /// The controller's view of the pendulum and the true trunk position, per tick after `from`.
