@@ -39,9 +39,38 @@ fn main() {
             lib.display()
         ));
     }
+    git_revision();
     // The binary must find the library at run time without LD_LIBRARY_PATH.
     let real = std::fs::canonicalize(&lib).expect("checked above");
     if let Some(dir) = real.parent() {
         println!("cargo:rustc-link-arg=-Wl,-rpath,{}", dir.display());
+    }
+}
+
+/// `FIPM_GIT_REVISION` for the summaries: the commit built, `-dirty` with uncommitted changes
+/// to tracked files; unset outside a git checkout (a crates.io build, a tarball).
+fn git_revision() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for f in [".git/HEAD", ".git/index"] {
+        if root.join(f).exists() {
+            println!("cargo:rerun-if-changed={}", root.join(f).display());
+        }
+    }
+    let git = |args: &[&str]| {
+        std::process::Command::new("git")
+            .args(args)
+            .current_dir(root)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+    };
+    if let Some(rev) = git(&["rev-parse", "--short=12", "HEAD"]) {
+        let dirty =
+            git(&["status", "--porcelain", "--untracked-files=no"]).is_some_and(|s| !s.is_empty());
+        println!(
+            "cargo:rustc-env=FIPM_GIT_REVISION={rev}{}",
+            if dirty { "-dirty" } else { "" }
+        );
     }
 }

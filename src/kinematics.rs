@@ -102,17 +102,6 @@ impl LegGeometry {
     pub fn flat_foot_ankle(pitch: f64, q: LegAngles) -> f64 {
         -(pitch + q.hip + q.knee)
     }
-
-    /// Jacobian of [`LegGeometry::forward`] with respect to (hip, knee) at fixed pitch:
-    /// `[[dx/dhip, dx/dknee], [dz/dhip, dz/dknee]]`, m/rad.
-    pub fn jacobian(&self, pitch: f64, q: LegAngles) -> [[f64; 2]; 2] {
-        let (s_t, c_t) = dir(pitch + q.hip);
-        let (s_c, c_c) = dir(pitch + q.hip + q.knee);
-        [
-            [self.l_t * c_t + self.l_c * c_c, self.l_c * c_c],
-            [-self.l_t * s_t - self.l_c * s_c, -self.l_c * s_c],
-        ]
-    }
 }
 
 /// Figure 11: the range of the swing foot placement x_sw (m, the ankle relative to the
@@ -217,38 +206,5 @@ mod tests {
         assert!(e.distance > e.max);
         assert!(LEG.inverse(0.0, 0.08, 0.0).is_err(), "hip on the ankle");
         assert!(LEG.inverse(f64::NAN, 0.7, 0.0).is_err());
-    }
-
-    #[test]
-    fn jacobian_matches_finite_differences() {
-        let q = LegAngles {
-            hip: -0.5,
-            knee: 1.0,
-        };
-        let j = LEG.jacobian(0.05, q);
-        let h = 1e-7;
-        let (x0, z0) = LEG.forward(0.05, q);
-        let (xh, zh) = LEG.forward(
-            0.05,
-            LegAngles {
-                hip: q.hip + h,
-                ..q
-            },
-        );
-        let (xk, zk) = LEG.forward(
-            0.05,
-            LegAngles {
-                knee: q.knee + h,
-                ..q
-            },
-        );
-        for (a, b) in [
-            (j[0][0], (xh - x0) / h),
-            (j[1][0], (zh - z0) / h),
-            (j[0][1], (xk - x0) / h),
-            (j[1][1], (zk - z0) / h),
-        ] {
-            assert!((a - b).abs() < 1e-6, "{a} vs {b}");
-        }
     }
 }

@@ -120,3 +120,67 @@ fn rendering_a_folder_that_is_not_a_run_says_so_and_writes_nothing() {
     assert!(!cwd.join("x.mp4").exists());
     std::fs::remove_dir_all(cwd).unwrap();
 }
+
+#[test]
+fn a_run_names_its_model_and_code_and_render_warns_of_another_model() {
+    // summary.json's provenance: the model file, its content hash as the library computes it
+    // from the file, the version and (in this checkout) the git revision.
+    let cwd = std::env::temp_dir().join(format!("fipm-render-model-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&cwd);
+    std::fs::create_dir_all(&cwd).unwrap();
+    let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
+    let biped = models.join("biped.xml");
+    let given = biped.to_str().unwrap();
+    fipm(
+        &[
+            "run",
+            "stand",
+            "--duration",
+            "0.2",
+            "--model",
+            given,
+            "--out",
+            "run",
+        ],
+        &cwd,
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(cwd.join("run/summary.json")).unwrap())
+            .unwrap();
+    let p = &summary["provenance"];
+    assert_eq!(p["model"], given);
+    assert_eq!(
+        p["model_hash"].as_str().unwrap(),
+        fipm::experiment::models::content_hash(&biped).unwrap()
+    );
+    assert_eq!(p["fipm_version"], env!("CARGO_PKG_VERSION"));
+    assert!(
+        p["git_revision"].as_str().is_some_and(|r| r.len() >= 12),
+        "{p}"
+    );
+    // The same model replays silently; an edited copy (its include edited) is named.
+    let err = fipm(&["render", "run", "--out", "a.mp4", "--fps", "5"], &cwd);
+    assert!(!err.contains("warning"), "{err}");
+    let copy = cwd.join("models");
+    std::fs::create_dir_all(&copy).unwrap();
+    for f in ["biped.xml", "robot.xml"] {
+        std::fs::copy(models.join(f), copy.join(f)).unwrap();
+    }
+    let robot = std::fs::read_to_string(copy.join("robot.xml")).unwrap();
+    std::fs::write(copy.join("robot.xml"), format!("<!-- edited -->\n{robot}")).unwrap();
+    let err = fipm(
+        &[
+            "render",
+            "run",
+            "--out",
+            "b.mp4",
+            "--fps",
+            "5",
+            "--model",
+            "models/biped.xml",
+        ],
+        &cwd,
+    );
+    assert!(err.contains("warning") && err.contains("differs"), "{err}");
+    std::fs::remove_dir_all(cwd).unwrap();
+}

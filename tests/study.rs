@@ -72,6 +72,17 @@ fn results_are_the_same_bytes_whatever_the_threads_and_the_shards() {
         ]
     );
     assert!(header.contains(&"excursion") && header.contains(&"velocity_error_rms"));
+    // Each row leads to its run's record, which ran that row's values.
+    let run = header.iter().position(|h| *h == "run").unwrap();
+    for line in text.lines().skip(1) {
+        let c: Vec<&str> = line.split(',').collect();
+        let rec = std::fs::read_to_string(d.join("one/runs").join(format!("{}.json", c[run])))
+            .unwrap_or_else(|e| panic!("row {line}: no record runs/{}.json: {e}", c[run]));
+        assert!(
+            rec.contains(&format!("\"{}\"", c[1])) && rec.contains(&format!("\"{}\"", c[2])),
+            "row {line}: record {rec}"
+        );
+    }
     // The IPM falls at 800 N (`fipm run push --mode ipm --set push.force=800`), the FIPM not.
     let fell: Vec<(&str, &str, &str)> = text
         .lines()

@@ -31,11 +31,6 @@ impl FilteredDerivative {
         self.rate
     }
 
-    /// Last filtered rate.
-    pub fn rate(&self) -> f64 {
-        self.rate
-    }
-
     /// Shifts the remembered sample by `offset` without disturbing the rate: used when the
     /// measured quantity is re-referenced (a new stance ankle) rather than moved.
     pub fn rebase(&mut self, offset: f64) {

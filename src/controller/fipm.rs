@@ -162,16 +162,6 @@ impl Fipm {
         (self.gains.heel, self.gains.toe)
     }
 
-    /// Where the controller believes the body is, m (dead-reckoned over the steps).
-    pub fn x_est(&self) -> f64 {
-        self.ankle_x + self.view.x_st
-    }
-
-    /// Where the body should be by the profile, m.
-    pub fn x_des(&self) -> f64 {
-        self.x_des
-    }
-
     fn angles(&self, side: Side) -> LegAngles {
         LegAngles {
             hip: self.joints.q[jidx(side, Joint::Hip)],

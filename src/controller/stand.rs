@@ -38,11 +38,6 @@ impl Stand {
             view: ControllerView::initial(Support::Double),
         })
     }
-
-    /// The joint angles held, rad.
-    pub fn target(&self) -> [f64; NJ] {
-        self.target
-    }
 }
 
 impl Controller for Stand {

@@ -90,6 +90,18 @@ impl Replay {
         }
         let cfg = Config::load(Some(&cfg_path), &[])?;
         let path = models::resolve(model, scenario.model_file())?;
+        // A folder made with another model replays wrongly, or not at all: say so.
+        if let Some(ran) = summary["provenance"]["model_hash"].as_str() {
+            let here = models::content_hash(&path)?;
+            if here != ran {
+                eprintln!(
+                    "fipm: warning: {} ran model {} (hash {ran}); replaying it with {} (hash {here}), which differs",
+                    dir.display(),
+                    summary["provenance"]["model"].as_str().unwrap_or("?"),
+                    path.display()
+                );
+            }
+        }
         let model = scenario::prepare_model(scenario, &path, &cfg)?;
         let (t, qpos) = read_qpos(&dir.join(QPOS_FILE), &model)?;
         let vx_des = read_column(&dir.join("trace.csv"), "vx_des")?;

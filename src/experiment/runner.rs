@@ -202,6 +202,35 @@ pub struct Summary<M> {
     pub metrics: M,
     /// What the disturbance did (dumbbell, pulse), or null.
     pub disturbance: DisturbanceReport,
+    /// Which code and which model made it.
+    pub provenance: Provenance,
+}
+
+/// Which code and which model made a run.
+#[derive(Debug, Clone, Serialize)]
+pub struct Provenance {
+    /// The model file, as found (for the stones, the robot file their scene was built from).
+    pub model: std::path::PathBuf,
+    /// Content hash of that file and of every file it includes
+    /// ([`super::models::content_hash`]); `fipm render` warns when the model it loads differs.
+    pub model_hash: String,
+    /// fipm's version.
+    pub fipm_version: &'static str,
+    /// The git revision fipm was built from, `-dirty` with uncommitted changes; null when it
+    /// was not built in a git checkout.
+    pub git_revision: Option<&'static str>,
+}
+
+impl Provenance {
+    /// Of a run of `model`.
+    pub fn of(model: &Model) -> Result<Self> {
+        Ok(Provenance {
+            model: model.path().to_path_buf(),
+            model_hash: super::models::content_hash(model.path())?,
+            fipm_version: env!("CARGO_PKG_VERSION"),
+            git_revision: option_env!("FIPM_GIT_REVISION"),
+        })
+    }
 }
 
 /// One departure from the paper ([`crate::config::DEPARTURES`]: on is our law, off the
@@ -409,6 +438,7 @@ pub fn run_loop<M: Metrics>(
         substeps: sim.substeps(),
         metrics: metrics.finish(),
         disturbance: disturbance.finish()?,
+        provenance: Provenance::of(sim.data().model())?,
     };
     if let (Some(f), Some(dir)) = (files, out) {
         f.trace.commit()?;

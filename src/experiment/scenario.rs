@@ -163,7 +163,10 @@ pub fn load_scene(kind: ScenarioKind, path: &Path, cfg: &Config) -> Result<Model
                 super::disturbance::stones_scene(path, (robot.heel, robot.toe), &cfg.stones, &dir)?;
             let model = load_model(&scene, cfg);
             let _ = std::fs::remove_file(&scene);
-            model
+            model.map(|mut m| {
+                m.set_path(path);
+                m
+            })
         }
         _ => load_model(path, cfg),
     }

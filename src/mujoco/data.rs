@@ -28,31 +28,41 @@ impl Drop for Data<'_> {
     }
 }
 
-/// Generates shared and mutable slice accessors over mjData arrays sized from the model.
+/// Generates shared slice accessors over mjData arrays sized from the model (`read`), and for
+/// the arrays a caller may write (`write`: the state and the inputs) mutable ones too: what
+/// MuJoCo computes from the state (positions, sensors, actuator forces) gets no writer.
 macro_rules! data_arrays {
-    ($($(#[$doc:meta])* $name:ident, $name_mut:ident : $ty:ty = $count:ident * $width:expr;)*) => {
-        $(
-            $(#[$doc])*
-            pub fn $name(&self) -> &[$ty] {
-                let len = self.model.$count() * $width;
-                if len == 0 {
-                    return &[];
-                }
-                // SAFETY: mj_makeData allocates this array with `count * width` elements for
-                // this model; the pointer stays valid for the data's lifetime and `&self`
-                // excludes writers.
-                unsafe { std::slice::from_raw_parts(self.raw().$name, len) }
+    (@read $(#[$doc:meta])* $name:ident : $ty:ty = $count:ident * $width:expr) => {
+        $(#[$doc])*
+        pub fn $name(&self) -> &[$ty] {
+            let len = self.model.$count() * $width;
+            if len == 0 {
+                return &[];
             }
-            $(#[$doc])*
-            pub fn $name_mut(&mut self) -> &mut [$ty] {
-                let len = self.model.$count() * $width;
+            // SAFETY: mj_makeData allocates this array with `count * width` elements for
+            // this model; the pointer stays valid for the data's lifetime and `&self`
+            // excludes writers.
+            unsafe { std::slice::from_raw_parts(self.raw().$name, len) }
+        }
+    };
+    (
+        write { $($(#[$wdoc:meta])* $w:ident, $w_mut:ident : $wty:ty = $wcount:ident * $wwidth:expr;)* }
+        read { $($(#[$rdoc:meta])* $r:ident : $rty:ty = $rcount:ident * $rwidth:expr;)* }
+    ) => {
+        $(
+            data_arrays!(@read $(#[$wdoc])* $w : $wty = $wcount * $wwidth);
+            $(#[$wdoc])*
+            pub fn $w_mut(&mut self) -> &mut [$wty] {
+                let len = self.model.$wcount() * $wwidth;
                 if len == 0 {
                     return &mut [];
                 }
-                // SAFETY: as above, and `&mut self` makes this the only live view.
-                unsafe { std::slice::from_raw_parts_mut(self.raw().$name, len) }
+                // SAFETY: as for the shared view, and `&mut self` makes this the only live
+                // view.
+                unsafe { std::slice::from_raw_parts_mut(self.raw().$w, len) }
             }
         )*
+        $(data_arrays!(@read $(#[$rdoc])* $r : $rty = $rcount * $rwidth);)*
     };
 }
 
@@ -114,30 +124,34 @@ impl<'m> Data<'m> {
     }
 
     data_arrays! {
-        /// Joint positions (nq).
-        qpos, qpos_mut: f64 = nq * 1;
-        /// Joint velocities (nv).
-        qvel, qvel_mut: f64 = nv * 1;
-        /// Actuator activations (na): the cylinders' pressure states, Pa.
-        act, act_mut: f64 = na * 1;
-        /// Controls (nu).
-        ctrl, ctrl_mut: f64 = nu * 1;
-        /// External Cartesian force and torque on each body (nbody x 6: force, then torque).
-        xfrc_applied, xfrc_applied_mut: f64 = nbody * 6;
-        /// Sensor outputs (nsensordata).
-        sensordata, sensordata_mut: f64 = nsensordata * 1;
-        /// Body frame positions, world, m (nbody x 3).
-        xpos, xpos_mut: f64 = nbody * 3;
-        /// Body COM positions, world, m (nbody x 3).
-        xipos, xipos_mut: f64 = nbody * 3;
-        /// Body frame orientations as row-major matrices (nbody x 9).
-        xmat, xmat_mut: f64 = nbody * 9;
-        /// Site positions, world, m (nsite x 3).
-        site_xpos, site_xpos_mut: f64 = nsite * 3;
-        /// Subtree centres of mass, world, m (nbody x 3).
-        subtree_com, subtree_com_mut: f64 = nbody * 3;
-        /// Actuator forces, N (nu).
-        actuator_force, actuator_force_mut: f64 = nu * 1;
+        write {
+            /// Joint positions (nq).
+            qpos, qpos_mut: f64 = nq * 1;
+            /// Joint velocities (nv).
+            qvel, qvel_mut: f64 = nv * 1;
+            /// Actuator activations (na): the cylinders' pressure states, Pa.
+            act, act_mut: f64 = na * 1;
+            /// Controls (nu).
+            ctrl, ctrl_mut: f64 = nu * 1;
+            /// External Cartesian force and torque on each body (nbody x 6: force, then torque).
+            xfrc_applied, xfrc_applied_mut: f64 = nbody * 6;
+        }
+        read {
+            /// Sensor outputs (nsensordata).
+            sensordata: f64 = nsensordata * 1;
+            /// Body frame positions, world, m (nbody x 3).
+            xpos: f64 = nbody * 3;
+            /// Body COM positions, world, m (nbody x 3).
+            xipos: f64 = nbody * 3;
+            /// Body frame orientations as row-major matrices (nbody x 9).
+            xmat: f64 = nbody * 9;
+            /// Site positions, world, m (nsite x 3).
+            site_xpos: f64 = nsite * 3;
+            /// Subtree centres of mass, world, m (nbody x 3).
+            subtree_com: f64 = nbody * 3;
+            /// Actuator forces, N (nu).
+            actuator_force: f64 = nu * 1;
+        }
     }
 
     /// Number of active contacts.

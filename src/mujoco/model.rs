@@ -300,9 +300,16 @@ impl Model {
         &self.warnings
     }
 
-    /// The file this model was loaded from.
+    /// The file this model was loaded from, or, for a scene generated from a model file (the
+    /// stones), that file ([`Model::set_path`]).
     pub fn path(&self) -> &Path {
         &self.path
+    }
+
+    /// Names the model file a generated scene was built from: the scene itself is a
+    /// temporary file, gone once compiled.
+    pub fn set_path(&mut self, path: &Path) {
+        self.path = path.to_path_buf();
     }
 
     pub(super) fn as_ptr(&self) -> *const sys::mjModel {

@@ -368,7 +368,8 @@ fn write_runs(
         header.push("sample".into());
     }
     header.extend(axes.iter().cloned());
-    header.extend(["fell", "fall_time", "error"].map(String::from));
+    // `run`: the record's name, runs/<run>.json (and traces/<run>/ with --traces).
+    header.extend(["fell", "fall_time", "error", "run"].map(String::from));
     header.extend(metrics.iter().cloned());
     csv.record(&header)?;
     let mut fell = 0;
@@ -383,6 +384,7 @@ fn write_runs(
         row.push((o.fell as u8).to_string());
         row.push(cell(o.fall_time));
         row.push(o.error.clone().unwrap_or_default());
+        row.push(p.key(study, &[]).id());
         row.extend(metrics.iter().map(|m| cell(o.metric(m))));
         csv.record(&row)?;
     }
