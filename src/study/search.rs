@@ -295,9 +295,11 @@ mod tests {
             "{lo}"
         );
         assert_eq!(hi, 1.0);
-        // Symmetric about one half at 4 of 8.
+        // Symmetric about one half at 4 of 8: 0.5 -+ z sqrt(1/32 + z^2/256) / (1 + z^2/8),
+        // 0.21522 and 0.78478 (worked by hand in the closed form).
         let (lo, hi) = wilson(4, 8);
-        assert!((lo + hi - 1.0).abs() < 1e-12 && lo < 0.2 && hi > 0.8);
+        assert!((lo + hi - 1.0).abs() < 1e-12, "{lo} {hi}");
+        assert!((lo - 0.215_216).abs() < 1e-5, "{lo}");
     }
 
     #[test]
