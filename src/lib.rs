@@ -15,6 +15,7 @@
 pub mod config;
 pub mod controller;
 pub mod experiment;
+pub mod hash;
 pub mod interrupt;
 pub mod kinematics;
 pub mod lipm;

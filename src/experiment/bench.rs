@@ -10,8 +10,8 @@ use crate::config::Config;
 use crate::controller::{CONTROL_PERIOD, Mode};
 use crate::mujoco::Model;
 
+use super::observe::{Observer, Tick};
 use super::perturb;
-use super::runner::{Observer, Tick};
 use super::scenario::{self, ScenarioKind};
 
 /// Benchmark result for one scenario, physics steps per second.

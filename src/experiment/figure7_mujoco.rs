@@ -22,7 +22,7 @@ use crate::reduced::{ReducedLaws, episode};
 use crate::robot::RobotParams;
 use crate::trace::{CsvFile, write_json};
 
-use super::runner::{Observer, Tick};
+use super::observe::{Observer, Tick};
 use super::scenario::{self, ScenarioKind};
 
 /// How long a push lasts, s: short against the 0.4 s step, as the paper's instantaneous jumps.

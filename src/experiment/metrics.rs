@@ -6,7 +6,7 @@ use crate::controller::{CONTROL_PERIOD, StepEvent};
 use crate::profile::Profile;
 use crate::sim::GroundTruth;
 
-use super::runner::{Metrics, Observer, Tick};
+use super::observe::{Metrics, Observer, Tick};
 
 /// Metrics of a `stand` run.
 #[derive(Debug, Serialize, Default)]
@@ -347,5 +347,35 @@ impl Metrics for WalkObserver {
         self.m.ankle_torque_error_rms = (self.ankle_err_sq / na).sqrt();
         self.m.ankle_torque_rms = (self.ankle_sq / na).sqrt();
         self.m
+    }
+}
+
+/// Metric names a study can report or optimise: the fields of the summaries' metrics (walking
+/// and stand) and of a disturbance's recovery, as [`Outcome`] names them.
+pub fn names() -> Vec<String> {
+    use super::disturbance::Recovery;
+    let mut names = Vec::new();
+    for v in [
+        serde_json::to_value(WalkMetrics::default()),
+        serde_json::to_value(StandMetrics::default()),
+        serde_json::to_value(Recovery::default()),
+    ] {
+        let v = v.expect("metrics serialize");
+        for (k, value) in v.as_object().expect("a struct") {
+            if (value.is_number() || value.is_null()) && !names.contains(&name(k).to_string()) {
+                names.push(name(k).to_string());
+            }
+        }
+    }
+    names
+}
+
+/// A summary field's name as a metric: the recovery's start is when and where the
+/// disturbance struck.
+pub fn name(k: &str) -> &str {
+    match k {
+        "t" => "disturbance_time",
+        "x_at" => "disturbance_x",
+        k => k,
     }
 }

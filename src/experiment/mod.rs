@@ -1,8 +1,10 @@
 //! Experiments on the co-simulation: the scenarios of `fipm run` and what each command
 //! builds on them.
 //!
+//! - [`kind`]: the scenarios by name;
 //! - [`scenario`]: which model, controller, disturbance and metrics a scenario runs;
 //! - [`runner`]: the run loop, fall detection, `trace.csv`, `steps.csv`, `summary.json`;
+//! - [`observe`]: what observers of a run see, and their interface;
 //! - [`metrics`]: observers that end in a summary's metrics;
 //! - [`disturbance`]: dumbbell, force pulses, snow, stones;
 //! - [`perturb`]: model error (the simulated robot against the believed one);
@@ -18,8 +20,10 @@ pub mod disturbance;
 pub mod figure7;
 pub mod figure7_mujoco;
 pub mod info;
+pub mod kind;
 pub mod metrics;
 pub mod models;
+pub mod observe;
 pub mod perturb;
 pub mod render;
 pub mod runner;

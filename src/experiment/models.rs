@@ -76,5 +76,5 @@ pub fn content_hash(path: &Path) -> Result<String> {
     }
     let mut text = Vec::new();
     add(path, &mut text, 0)?;
-    Ok(format!("{:016x}", crate::study::spec::fnv1a(&text)))
+    Ok(crate::hash::hex(&text))
 }

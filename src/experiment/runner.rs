@@ -7,14 +7,14 @@ use anyhow::{Context, Result};
 use serde::Serialize;
 
 use crate::config::Config;
-use crate::controller::{CONTROL_PERIOD, Controller, ControllerView, StepEvent, Support};
+use crate::controller::{CONTROL_PERIOD, Controller, ControllerView, Support};
 use crate::mujoco::{Data, Model, ObjKind};
-use crate::robot::SensorSnapshot;
 use crate::sim::{CoSim, GroundTruth};
 use crate::trace::{CsvFile, Fields, RowFile, write_json, write_text};
 
 use super::disturbance::{Disturbance, DisturbanceReport};
-use super::scenario::ScenarioKind;
+use super::kind::ScenarioKind;
+use super::observe::{Metrics, Observer, Tick};
 
 /// The columns of `trace.csv`: ground truth, then the controller's view (suffix `_est` or
 /// `_cmd`). Units SI (m, s, rad, N, N m); documented in README.md.
@@ -261,43 +261,6 @@ pub fn fall_reason(g: &GroundTruth, z_nominal: f64, cfg: &Config) -> Option<Stri
     } else {
         None
     }
-}
-
-/// Everything known about one control tick, for observers.
-#[derive(Debug, Clone, Copy)]
-pub struct Tick<'a> {
-    /// What the controller was shown.
-    pub sensors: &'a SensorSnapshot,
-    /// The simulator's state at the tick's start (contact forces from its last substep).
-    pub truth: &'a GroundTruth,
-    /// What the controller believed and commanded.
-    pub view: &'a ControllerView,
-    /// The commands sent to MuJoCo this tick (`ctrl`, one per actuator), Pa.
-    pub ctrl: &'a [f64],
-    /// Measured centre of pressure of the supporting foot, m ([`stance_cop`]).
-    pub stance_cop: f64,
-}
-
-/// Sees every tick of a run; never feeds the controller.
-pub trait Observer {
-    /// One tick.
-    fn observe(&mut self, tick: &Tick);
-    /// A support exchange (walking controllers only).
-    fn step(&mut self, _event: &StepEvent, _truth: &GroundTruth) {}
-}
-
-/// An observer that ends in the metrics of `summary.json`.
-pub trait Metrics: Observer {
-    /// What it reports.
-    type Output: Serialize;
-    /// Final metrics.
-    fn finish(self) -> Self::Output;
-}
-
-/// Observes nothing: for runs with only their metrics.
-pub struct NoProbe;
-impl Observer for NoProbe {
-    fn observe(&mut self, _tick: &Tick) {}
 }
 
 /// Who acts in a run besides the physics.

@@ -20,38 +20,6 @@ use crate::mujoco::Model;
 use crate::profile::Profile;
 use crate::trace::write_json;
 
-use super::spec::fnv1a;
-
-/// Metric names a study can report or optimise: the fields of the summaries' metrics (walking
-/// and stand) and of a disturbance's recovery, as [`Outcome`] names them.
-pub fn metric_names() -> Vec<String> {
-    use crate::experiment::{disturbance::Recovery, metrics};
-    let mut names = Vec::new();
-    for v in [
-        serde_json::to_value(metrics::WalkMetrics::default()),
-        serde_json::to_value(metrics::StandMetrics::default()),
-        serde_json::to_value(Recovery::default()),
-    ] {
-        let v = v.expect("metrics serialize");
-        for (k, value) in v.as_object().expect("a struct") {
-            if (value.is_number() || value.is_null()) && !names.contains(&rename(k).to_string()) {
-                names.push(rename(k).to_string());
-            }
-        }
-    }
-    names
-}
-
-/// A summary field's name as a metric: the recovery's start is when and where the
-/// disturbance struck.
-fn rename(k: &str) -> &str {
-    match k {
-        "t" => "disturbance_time",
-        "x_at" => "disturbance_x",
-        k => k,
-    }
-}
-
 /// What one run runs: its identity.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunKey {
@@ -69,7 +37,7 @@ impl RunKey {
     /// The record's file name: a digest of the key.
     pub fn id(&self) -> String {
         let text = serde_json::to_string(self).expect("key serializes");
-        format!("{:016x}", fnv1a(text.as_bytes()))
+        crate::hash::hex(text.as_bytes())
     }
 }
 
@@ -113,7 +81,7 @@ struct Record {
 fn checksum(key: &RunKey, outcome: &Outcome) -> String {
     let mut v = serde_json::to_value((key, outcome)).expect("a record serializes");
     crate::trace::round_json(&mut v);
-    format!("{:016x}", fnv1a(v.to_string().as_bytes()))
+    crate::hash::hex(v.to_string().as_bytes())
 }
 
 /// Reads the record at `path`, refusing one whose checksum does not match (edited).
@@ -348,7 +316,7 @@ impl Executor {
                 mode,
                 profile,
                 out.as_deref(),
-                &mut crate::experiment::runner::NoProbe,
+                &mut crate::experiment::observe::NoProbe,
             )
             .map(|s| to_value(&s)),
         };
@@ -405,7 +373,7 @@ fn flatten(summary: &serde_json::Value) -> Outcome {
     let mut take = |obj: &serde_json::Value| {
         if let Some(o) = obj.as_object() {
             for (k, v) in o {
-                let name = rename(k);
+                let name = crate::experiment::metrics::name(k);
                 if v.is_number() || v.is_null() {
                     metrics.push((name.to_string(), v.as_f64()));
                 }

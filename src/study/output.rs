@@ -57,7 +57,7 @@ impl Inputs {
             Some(p) => {
                 let bytes = std::fs::read(p)
                     .with_context(|| format!("profile: cannot read {}", p.display()))?;
-                Some(format!("{:016x}", super::spec::fnv1a(&bytes)))
+                Some(crate::hash::hex(&bytes))
             }
             None => None,
         };
@@ -65,7 +65,7 @@ impl Inputs {
         for (mode, path) in &study.configs {
             let bytes = std::fs::read(path)
                 .with_context(|| format!("configs.{mode}: cannot read {}", path.display()))?;
-            configs.insert(mode.clone(), format!("{:016x}", super::spec::fnv1a(&bytes)));
+            configs.insert(mode.clone(), crate::hash::hex(&bytes));
         }
         Ok(Inputs {
             models: hashes?.join("+"),
@@ -81,7 +81,7 @@ impl Inputs {
             study.digest(),
             serde_json::to_string(self).expect("inputs serialize")
         );
-        format!("{:016x}", super::spec::fnv1a(text.as_bytes()))
+        crate::hash::hex(text.as_bytes())
     }
 }
 

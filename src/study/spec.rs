@@ -570,7 +570,7 @@ impl Study {
                 if !s.walks() {
                     bail!("[optimize] objective {s}.{m}: tuning needs a walking scenario");
                 }
-                let known = crate::study::exec::metric_names();
+                let known = crate::experiment::metrics::names();
                 if !known.contains(m) {
                     bail!(
                         "[optimize] objective metric {m:?} is not a metric; known: {}",
@@ -598,13 +598,6 @@ impl Study {
     /// A digest of everything that decides the results (not of the file's layout).
     pub fn digest(&self) -> String {
         let text = serde_json::to_string(self).expect("study serializes");
-        format!("{:016x}", fnv1a(text.as_bytes()))
+        crate::hash::hex(text.as_bytes())
     }
-}
-
-/// FNV-1a, 64 bits: stable names for runs and studies across machines and versions.
-pub fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
-        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
-    })
 }

@@ -1,0 +1,46 @@
+//! What watches a run: the per-tick record observers see, the observer interface, and the
+//! observers that end in a summary's metrics. A leaf the runner, the metrics and the
+//! experiments depend on.
+
+use serde::Serialize;
+
+use crate::controller::{ControllerView, StepEvent};
+use crate::robot::SensorSnapshot;
+use crate::sim::GroundTruth;
+
+/// Everything known about one control tick, for observers.
+#[derive(Debug, Clone, Copy)]
+pub struct Tick<'a> {
+    /// What the controller was shown.
+    pub sensors: &'a SensorSnapshot,
+    /// The simulator's state at the tick's start (contact forces from its last substep).
+    pub truth: &'a GroundTruth,
+    /// What the controller believed and commanded.
+    pub view: &'a ControllerView,
+    /// The commands sent to MuJoCo this tick (`ctrl`, one per actuator), Pa.
+    pub ctrl: &'a [f64],
+    /// Measured centre of pressure of the supporting foot, m ([`super::runner::stance_cop`]).
+    pub stance_cop: f64,
+}
+
+/// Sees every tick of a run; never feeds the controller.
+pub trait Observer {
+    /// One tick.
+    fn observe(&mut self, tick: &Tick);
+    /// A support exchange (walking controllers only).
+    fn step(&mut self, _event: &StepEvent, _truth: &GroundTruth) {}
+}
+
+/// An observer that ends in the metrics of `summary.json`.
+pub trait Metrics: Observer {
+    /// What it reports.
+    type Output: Serialize;
+    /// Final metrics.
+    fn finish(self) -> Self::Output;
+}
+
+/// Observes nothing: for runs with only their metrics.
+pub struct NoProbe;
+impl Observer for NoProbe {
+    fn observe(&mut self, _tick: &Tick) {}
+}
