@@ -623,9 +623,9 @@ impl Default for PulseConfig {
 pub struct GroundConfig {
     /// Sliding friction of the ground.
     pub friction: f64,
-    /// Contact time constant (MuJoCo solref[0]), s: larger is softer.
+    /// Contact time constant (MuJoCo `solref[0]`), s: larger is softer.
     pub timeconst: f64,
-    /// Contact damping ratio (solref[1]).
+    /// Contact damping ratio (`solref[1]`).
     pub dampratio: f64,
 }
 

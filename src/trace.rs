@@ -269,7 +269,7 @@ pub fn prepare_out_dir(dir: &Path) -> Result<()> {
 
 /// The file that marks an output folder as fipm's and lists what the last command wrote
 /// there, one name per line. While a command runs it says so on its first line
-/// ([`IN_PROGRESS`]) and lists instead what was in the folder before the command.
+/// (`# in progress`) and lists instead what was in the folder before the command.
 pub const MANIFEST: &str = ".fipm-outputs";
 
 /// First line of a [`MANIFEST`] written before a command's outputs.

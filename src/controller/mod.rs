@@ -18,7 +18,7 @@ use crate::robot::{NJ, SensorSnapshot, Side};
 /// Control period, s (the paper's 1000 Hz).
 pub const CONTROL_PERIOD: f64 = 0.001;
 
-/// Joint torques a controller asks for, N m, in [`jidx`] order. Sign: torque on the distal
+/// Joint torques a controller asks for, N m, in [`crate::robot::jidx`] order. Sign: torque on the distal
 /// link about +y (the model's joint convention).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Command {

@@ -3,7 +3,7 @@
 //! predicts from the same state, to show how well the reduced model stands for the robot.
 //!
 //! Both modes are pushed from the same state: each at the tick of its own stepping, within
-//! [`SEARCH`] after [`PUSH_TIME`], nearest to rest over the support ((x_st, xdot_st) = (0, 0),
+//! 0.8 s after 2 s, nearest to rest over the support ((x_st, xdot_st) = (0, 0),
 //! the paper's state for O), found by a run without the push (runs are deterministic, so the
 //! pushed run is the same up to then). The paper's state for A and F, moving at 0.2 m/s
 //! towards the support, is never reached while stepping in place, so all three start at rest.

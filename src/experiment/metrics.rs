@@ -351,7 +351,7 @@ impl Metrics for WalkObserver {
 }
 
 /// Metric names a study can report or optimise: the fields of the summaries' metrics (walking
-/// and stand) and of a disturbance's recovery, as [`Outcome`] names them.
+/// and stand) and of a disturbance's recovery, as a study's [`crate::study::exec::Outcome`] names them.
 pub fn names() -> Vec<String> {
     use super::disturbance::Recovery;
     let mut names = Vec::new();

@@ -12,7 +12,7 @@
 //! - [`figure7`], [`figure7_mujoco`]: the phase-plane experiment on the reduced model and on
 //!   the whole robot;
 //! - [`render`]: replays a run folder through MuJoCo's renderer into a video or stills;
-//! - [`bench`], [`info`]: the benchmark and model-report commands;
+//! - [`bench`](mod@bench), [`info`]: the benchmark and model-report commands;
 //! - [`workspace`]: Figure 11, the swing foot's placement range from the joint limits.
 
 pub mod bench;

@@ -1,6 +1,6 @@
 //! Model error: the robot simulated differs from the robot the controller believes in.
 //!
-//! The scenario's model stays the controller's (its [`RobotParams`]); the physics runs on an
+//! The scenario's model stays the controller's (its [`crate::robot::RobotParams`]); the physics runs on an
 //! edited copy whose derived constants MuJoCo recomputes (`Model::edit` ends in
 //! `mj_setConst`). Sensor noise is the other half of a robustness study: see
 //! [`crate::sim::CoSim::set_noise`].
