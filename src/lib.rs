@@ -2,12 +2,39 @@
 //! algorithm for controlling biped dynamic walking with stopping ability based on the footed
 //! inverted pendulum model", in MuJoCo 2.2.2.
 //!
-//! Layout, bottom up: [`config`] (parameters), [`precision`] (output resolution) and [`rng`]
-//! (seeded numbers), leaves;
+//! # The loop
+//!
+//! The physics steps at `sim.timestep` (0.5 ms by default), the controller at 1 kHz
+//! ([`controller::CONTROL_PERIOD`]). Each tick [`sim::CoSim`] reads the model's sensors into a
+//! [`robot::SensorSnapshot`] and hands it to a [`controller::Controller`]; the controller
+//! returns a [`controller::Command`], joint torques; the cylinders turn them into pressure
+//! commands (feedforward `torque / (arm x area)` plus a PI loop on each rod force sensor,
+//! `[valve]`), and the physics runs the rest of the millisecond on them. Observers
+//! ([`experiment::observe::Observer`]) see each [`experiment::observe::Tick`]: the sensors, the
+//! simulator's ground truth and what the controller believed; they never feed the controller.
+//!
+//! # What a controller sees and returns (units)
+//!
+//! [`robot::SensorSnapshot`], what the real robot has and nothing else (no `qpos`, no
+//! `qvel`): time (s); the six cylinders' rod displacements (m) and forces (N), in
+//! [`robot::jidx`] order (left hip, knee, ankle, then right); the two feet's contact normal
+//! forces (N); the IMU's trunk quaternion (w, x, y, z), gyro (rad/s, IMU frame) and specific
+//! force (m/s^2, +g upward at rest). Joint angles come from the displacements through the
+//! cylinders' geometry ([`robot::RobotParams`], read from the model). A [`controller::Command`]
+//! is six joint torques, N m, on the distal link about +y. [`controller::Controller::view`]
+//! reports the controller's own estimates for the log ([`controller::ControllerView`]: the
+//! pendulum point relative to the stance ankle in m, pitch in rad, velocities in m/s, the
+//! support), and [`controller::Controller::take_step`] each support exchange.
+//!
+//! # Layout
+//!
+//! Bottom up: [`config`] (parameters), [`precision`] (output resolution), [`rng`] (seeded
+//! numbers) and [`hash`] (content hashes), leaves;
 //! [`mujoco`] the safe FFI layer;
 //! [`robot`] the biped read from its model; [`kinematics`] eq. 31-35; [`lipm`] the linear
 //! pendulum and [`reduced`] the phase-plane model built on it; [`profile`] desired
-//! velocities; [`controller`] the controllers and their interface; [`sim`] the 1 kHz loop;
+//! velocities; [`controller`] the controllers and their interface (the paper's laws by name in
+//! [`controller::laws`]); [`sim`] the 1 kHz loop;
 //! [`trace`] output files; [`experiment`] scenarios, runs, metrics and the commands' work;
 //! [`study`] many runs: grids, samples, envelopes, tuning, shards.
 #![warn(missing_docs)]
