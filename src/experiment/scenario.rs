@@ -3,12 +3,12 @@
 
 use std::path::Path;
 
-use anyhow::Result;
+use anyhow::{Result, bail};
 
 use crate::config::Config;
-use crate::controller::Mode;
 use crate::controller::fipm::Fipm;
 use crate::controller::stand::Stand;
+use crate::controller::{Controller, Mode};
 use crate::mujoco::Model;
 use crate::profile::Profile;
 use crate::robot::RobotParams;
@@ -166,6 +166,58 @@ pub fn run_walk_probed(
     out: Option<&Path>,
     probe: &mut dyn Observer,
 ) -> Result<Summary<WalkMetrics>> {
+    let mut build = |robot: &RobotParams, cfg: &Config, profile: &Profile| {
+        let ctl = Fipm::new(robot.clone(), cfg.walk.clone(), mode, profile.clone());
+        let limits = ctl.zmp_limits();
+        Ok(Built {
+            controller: Box::new(ctl) as Box<dyn Controller>,
+            zmp_limits: Some(limits),
+        })
+    };
+    run_with(
+        model,
+        cfg,
+        scenario,
+        mode.label(),
+        &mut build,
+        profile,
+        out,
+        probe,
+    )
+}
+
+/// A controller made for one run by [`run_with`]'s builder.
+pub struct Built {
+    /// The controller.
+    pub controller: Box<dyn Controller>,
+    /// The ZMP range it commands within, m from the ankle (heel, toe), against which the
+    /// metrics count the CoP on the foot's edges; none: the foot's own edges.
+    pub zmp_limits: Option<(f64, f64)>,
+}
+
+/// Makes the controller of a run from the robot as the controller may know it (read from
+/// the model, [`RobotParams`]), the configuration and the desired-velocity profile.
+pub type Builder<'a> = dyn FnMut(&RobotParams, &Config, &Profile) -> Result<Built> + 'a;
+
+/// Runs any controller in a walking scenario (`walk`, `step`, `dumbbell`, `push`, `kick`,
+/// `snow`, `stones`): the scenario's model edits, placement, disturbance and metrics, the
+/// controller `build` makes, `name` written as the summary's mode. With `out`, the run
+/// folder's files as `fipm run` writes them. This is how a controller of one's own is run
+/// (`examples/`); the built-in modes run through it too.
+#[allow(clippy::too_many_arguments)]
+pub fn run_with(
+    model: &Model,
+    cfg: &Config,
+    scenario: ScenarioKind,
+    name: &'static str,
+    build: &mut Builder,
+    profile: Profile,
+    out: Option<&Path>,
+    probe: &mut dyn Observer,
+) -> Result<Summary<WalkMetrics>> {
+    if !scenario.walks() {
+        bail!("run_with runs the walking scenarios; {scenario} has its own controller");
+    }
     if let Some(out) = out {
         prepare_out_dir(out)?;
     }
@@ -175,16 +227,18 @@ pub fn run_walk_probed(
     let params = sim.params().clone();
     let z_target = params.com_height(cfg.walk.z0);
     let foot = (params.heel, params.toe);
-    let ctl = Fipm::new(params, cfg.walk.clone(), mode, profile.clone());
+    let Built {
+        mut controller,
+        zmp_limits,
+    } = build(&params, cfg, &profile)?;
     let obs = WalkObserver::new(
         z_target,
         cfg.walk.pitch_des,
-        ctl.zmp_limits(),
+        zmp_limits.unwrap_or(foot),
         foot,
         &profile,
         cfg.sim.duration,
     );
-    let mut ctl = ctl;
     let disturbance: Box<dyn Disturbance> = match scenario {
         ScenarioKind::Dumbbell => Box::new(Dumbbell::new(&sim, &cfg.dumbbell, out)?),
         ScenarioKind::Push => Box::new(Pulse::new(&sim, &cfg.push)?),
@@ -193,12 +247,12 @@ pub fn run_walk_probed(
     };
     let spec = RunSpec {
         scenario,
-        mode: mode.label(),
+        mode: name,
         z_nominal: z_target,
         steps: true,
     };
     let actors = Actors {
-        controller: &mut ctl,
+        controller: controller.as_mut(),
         metrics: obs,
         probe,
         disturbance,

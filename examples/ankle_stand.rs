@@ -1,0 +1,168 @@
+//! A controller of one's own, written against fipm's public API only, run in a scenario and
+//! compared with the FIPM: `cargo run --release --example ankle_stand [-- OUT_DIR]`.
+//!
+//! The controller never steps. It holds the walking start posture on both feet with a PD
+//! servo per joint (on the angles the cylinder displacements give) and adds the ankle
+//! strategy: both ankles push the pendulum point back over the feet, tau = kx x_st + kv
+//! xdot_st (N m; x_st in m, xdot_st in m/s, from the left leg's kinematics). Against the
+//! FIPM, which also steps, in the `push` scenario (a 0.1 s push on the trunk while the FIPM
+//! steps in place) at three forces: the stander takes small pushes and falls to large ones.
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use fipm::config::Config;
+use fipm::controller::estimate::{FilteredDerivative, JointEstimator};
+use fipm::controller::{Command, Controller, ControllerView, Mode, Support};
+use fipm::experiment::observe::NoProbe;
+use fipm::experiment::scenario::{self, Built, ScenarioKind};
+use fipm::experiment::{models, runner::Summary};
+use fipm::kinematics::{LegAngles, LegGeometry};
+use fipm::profile::Profile;
+use fipm::robot::{Joint, NJ, RobotParams, SensorSnapshot, Side, jidx};
+
+/// Joint servo and ankle-strategy gains.
+struct Gains {
+    /// Joint stiffness, N m/rad.
+    kp: f64,
+    /// Joint damping, N m s/rad.
+    kd: f64,
+    /// Ankle torque per metre of pendulum offset, N m/m.
+    kx: f64,
+    /// Ankle torque per m/s of pendulum velocity, N m s/m.
+    kv: f64,
+}
+
+struct AnkleStand {
+    robot: RobotParams,
+    gains: Gains,
+    /// Joint angles held, rad, in `jidx` order.
+    target: [f64; NJ],
+    joints: JointEstimator,
+    x_rate: FilteredDerivative,
+    view: ControllerView,
+}
+
+impl AnkleStand {
+    fn new(robot: &RobotParams, z0: f64, pitch: f64, gains: Gains) -> Result<Self> {
+        let q = robot.leg.inverse(0.0, z0, pitch)?;
+        let mut target = [0.0; NJ];
+        for s in Side::BOTH {
+            target[jidx(s, Joint::Hip)] = q.hip;
+            target[jidx(s, Joint::Knee)] = q.knee;
+            target[jidx(s, Joint::Ankle)] = LegGeometry::flat_foot_ankle(pitch, q);
+        }
+        Ok(AnkleStand {
+            robot: robot.clone(),
+            gains,
+            target,
+            joints: JointEstimator::new(30.0),
+            x_rate: FilteredDerivative::new(15.0),
+            view: ControllerView::initial(Support::Double),
+        })
+    }
+}
+
+impl Controller for AnkleStand {
+    fn tick(&mut self, s: &SensorSnapshot) -> Command {
+        self.joints.update(&self.robot, s);
+        let g = &self.gains;
+        let pitch = s.pitch();
+        let l = |j| self.joints.q[jidx(Side::L, j)];
+        let (x_st, z_st) = self.robot.leg.forward(
+            pitch,
+            LegAngles {
+                hip: l(Joint::Hip),
+                knee: l(Joint::Knee),
+            },
+        );
+        let xdot = self.x_rate.update(x_st);
+        let mut torque = [0.0; NJ];
+        for (k, tau) in torque.iter_mut().enumerate() {
+            *tau = g.kp * (self.target[k] - self.joints.q[k]) - g.kd * self.joints.qd[k];
+        }
+        // Each ankle carries half; the sign: a body ahead of the ankle (x_st > 0) needs the
+        // foot to press its toe, torque on the foot about +y positive (the model's joint
+        // convention, distal link).
+        let ankle = 0.5 * (g.kx * x_st + g.kv * xdot);
+        for s in Side::BOTH {
+            torque[jidx(s, Joint::Ankle)] += ankle;
+        }
+        self.view.x_st = x_st;
+        self.view.z_st = z_st;
+        self.view.pitch = pitch;
+        self.view.vx = xdot;
+        self.view.t_ankle = -2.0 * ankle;
+        Command { torque }
+    }
+
+    fn view(&self) -> ControllerView {
+        self.view
+    }
+}
+
+fn main() -> Result<()> {
+    let out: PathBuf = std::env::args_os().nth(1).map_or_else(
+        || std::env::temp_dir().join("fipm-ankle-stand"),
+        PathBuf::from,
+    );
+    let model = fipm::mujoco::Model::from_xml(models::find(models::BIPED)?)?;
+    println!("| push (N) | controller | fell | excursion (m) |");
+    println!("|---|---|---|---|");
+    for force in [50.0, 150.0, 400.0] {
+        let cfg = Config::load(
+            None,
+            &[format!("push.force={force}"), "sim.duration=5".into()],
+        )?;
+        let run = |name: &'static str, dir: &str, mine: bool| -> Result<Summary<_>> {
+            let mut build = |robot: &RobotParams, cfg: &Config, profile: &Profile| {
+                let controller: Box<dyn Controller> = if mine {
+                    let gains = Gains {
+                        kp: 3000.0,
+                        kd: 60.0,
+                        kx: 1500.0,
+                        kv: 300.0,
+                    };
+                    Box::new(AnkleStand::new(
+                        robot,
+                        cfg.walk.z0,
+                        cfg.walk.pitch_des,
+                        gains,
+                    )?)
+                } else {
+                    Box::new(fipm::controller::fipm::Fipm::new(
+                        robot.clone(),
+                        cfg.walk.clone(),
+                        Mode::Fipm,
+                        profile.clone(),
+                    ))
+                };
+                Ok(Built {
+                    controller,
+                    zmp_limits: None,
+                })
+            };
+            let dir = out.join(format!("{dir}-{force}"));
+            scenario::run_with(
+                &model,
+                &cfg,
+                ScenarioKind::Push,
+                name,
+                &mut build,
+                Profile::zero(),
+                Some(&dir),
+                &mut NoProbe,
+            )
+        };
+        for (name, mine) in [("ankle-stand", true), ("fipm", false)] {
+            let s = run(name, name, mine)?;
+            let excursion = s.disturbance.recovery().map_or(f64::NAN, |r| r.excursion);
+            println!(
+                "| {force} | {name} | {} | {excursion:.3} |",
+                if s.fell { "yes" } else { "no" }
+            );
+        }
+    }
+    println!("run folders in {}", out.display());
+    Ok(())
+}

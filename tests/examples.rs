@@ -1,0 +1,52 @@
+//! Every example runs (`cargo test --all-targets` builds them beside the tests), and does
+//! what its documentation says.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+/// The built example `name`: target/<profile>/examples/, beside this test's deps/ folder.
+fn example(name: &str) -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    exe.parent()
+        .unwrap()
+        .parent()
+        .unwrap()
+        .join("examples")
+        .join(name)
+}
+
+#[test]
+fn ankle_stand_runs_a_controller_of_ones_own_beside_the_fipm() {
+    let out = std::env::temp_dir().join(format!("fipm-example-{}", std::process::id()));
+    let run = Command::new(example("ankle_stand"))
+        .arg(&out)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the example is built by cargo test --all-targets");
+    let text = String::from_utf8_lossy(&run.stdout);
+    assert!(
+        run.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let row = |force: &str, name: &str| -> Vec<String> {
+        text.lines()
+            .find(|l| l.starts_with(&format!("| {force} | {name} |")))
+            .unwrap_or_else(|| panic!("no row {force} {name}: {text}"))
+            .split('|')
+            .map(|c| c.trim().to_string())
+            .collect()
+    };
+    // Without a step, the ankles take a small push and not a large one.
+    assert_eq!(row("50", "ankle-stand")[3], "no", "{text}");
+    assert_eq!(row("400", "ankle-stand")[3], "yes", "{text}");
+    assert_eq!(row("150", "fipm")[3], "no", "{text}");
+    // Its run folder is a run folder like any other, its summary naming the controller.
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("ankle-stand-50/summary.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(summary["mode"], "ankle-stand");
+    assert!(out.join("ankle-stand-50/trace.csv").exists());
+    std::fs::remove_dir_all(out).unwrap();
+}
