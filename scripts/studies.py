@@ -185,7 +185,7 @@ def push_envelope(results, out_dir, tuned=False):
             ax.plot(ph, [x[1] or 0.0 for x in g], "^", mfc="none", color=COLORS[m], label=f"{m.upper()} bisected limit")
             band(ax, ph, [x[2] for x in g], curves[direction], [(m, t) for _, t in pts], COLORS[m], m.upper())
         ax.set_title(f"{direction} push", fontsize=10)
-        ax.set_xlabel("step phase at the push (each mode's own gait: 0 = touchdown)")
+        ax.set_xlabel("step phase at the push (each mode's own; 0 = touchdown)", fontsize=9)
         ax.set_xlim(0, 1)
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("push force (N, for 0.1 s)")
@@ -214,7 +214,7 @@ def dumbbell_envelope(results, out_dir, tuned=False):
     cols = ["limit, kg"] + (["50 %, kg"] if curves else [])
     print("| pull-up angle (deg) | " + " | ".join(f"{m.upper()} {c}" for m in MODES for c in cols) + " |")
     print("|---|" + "---|" * (len(cols) * len(MODES)))
-    fig, ax = plt.subplots(figsize=(7.5, 4.4))
+    fig, ax = plt.subplots(figsize=(8.5, 4.6))
     table = {}
     for m in MODES:
         pts = []
@@ -233,7 +233,7 @@ def dumbbell_envelope(results, out_dir, tuned=False):
     ax.axhline(10, color="k", linestyle=":", linewidth=0.7, label="the paper's 10 kg")
     ax.set_xlabel("pull-up angle (deg)")
     ax.set_ylabel("dumbbell mass (kg)")
-    ax.set_title(f"Figure 17: dumbbell envelope while stepping in place, {gains}", fontsize=10)
+    fig.suptitle(f"Figure 17: dumbbell envelope while stepping in place, {gains}", fontsize=10)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.grid(alpha=0.3)
     fig.tight_layout()
