@@ -4,4 +4,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh --test
+# The examples as binaries first: tests/examples.rs runs them.
+cargo build --release --examples
 cargo test --release --all-targets "$@"

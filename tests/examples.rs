@@ -1,18 +1,27 @@
-//! Every example runs (`cargo test --all-targets` builds them beside the tests), and does
-//! what its documentation says.
+//! Every example runs, and does what its documentation says (scripts/test.sh builds them
+//! before the tests).
 
 use std::path::PathBuf;
 use std::process::Command;
 
-/// The built example `name`: target/<profile>/examples/, beside this test's deps/ folder.
+/// The example `name` as `cargo build --release --examples` writes it (scripts/test.sh runs
+/// that first), in target/<profile>/examples/ beside this test's deps/ folder. (`cargo test
+/// --all-targets` builds examples only as empty test harnesses, `NAME-HASH`.)
 fn example(name: &str) -> PathBuf {
     let exe = std::env::current_exe().unwrap();
-    exe.parent()
+    let path = exe
+        .parent()
         .unwrap()
         .parent()
         .unwrap()
         .join("examples")
-        .join(name)
+        .join(name);
+    assert!(
+        path.exists(),
+        "{} is not built: run `cargo build --release --examples` (scripts/test.sh does)",
+        path.display()
+    );
+    path
 }
 
 #[test]
@@ -22,7 +31,7 @@ fn ankle_stand_runs_a_controller_of_ones_own_beside_the_fipm() {
         .arg(&out)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
-        .expect("the example is built by cargo test --all-targets");
+        .unwrap();
     let text = String::from_utf8_lossy(&run.stdout);
     assert!(
         run.status.success(),
