@@ -335,6 +335,31 @@ fn bad_studies_are_refused_before_any_run_and_leave_nothing() {
     std::fs::remove_dir_all(d).unwrap();
 }
 
+/// Whether a plain `fipm run push` of 4 s (placement_kp 0.2, the studies' setting) pushed
+/// at `time` s with `force` N falls: the check of a study's outcome outside the study.
+fn push_falls(d: &Path, out: &str, time: f64, force: f64) -> bool {
+    let out = d.join(out);
+    let (code, err) = fipm(
+        &[
+            "run",
+            "push",
+            "--duration",
+            "4",
+            "--set",
+            &format!("push.time={time:?}"),
+            "--set",
+            "walk.placement_kp=0.2",
+            "--set",
+            &format!("push.force={force:?}"),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        d,
+    );
+    assert_eq!(code, 0, "{err}");
+    err.lines().last().unwrap().contains(" fell at ")
+}
+
 #[test]
 fn the_robust_limit_is_below_every_fall_the_bisection_stepped_over() {
     // Falls are not monotone in the push: bisection finds one edge of a ragged boundary. The
@@ -373,28 +398,7 @@ scan = 10.0
         "robust {robust} N, bisected {limit} N: {text}"
     );
     assert_eq!(first, robust + 10.0);
-    let falls = |force: f64| {
-        let out = d.join(format!("r{force}"));
-        let (code, err) = fipm(
-            &[
-                "run",
-                "push",
-                "--duration",
-                "4",
-                "--set",
-                "push.time=2.0",
-                "--set",
-                "walk.placement_kp=0.2",
-                "--set",
-                &format!("push.force={force}"),
-                "--out",
-                out.to_str().unwrap(),
-            ],
-            &d,
-        );
-        assert_eq!(code, 0, "{err}");
-        err.lines().last().unwrap().contains(" fell at ")
-    };
+    let falls = |force: f64| push_falls(&d, &format!("r{force}"), 2.0, force);
     assert!(!falls(robust) && falls(first) && !falls(limit));
     std::fs::remove_dir_all(d).unwrap();
 }
@@ -566,29 +570,10 @@ survival = { step = 100.0, samples = 3, seed = 5, jitter = { "push.time" = 0.005
         "{runs:?}"
     );
     for (i, (t, fell)) in runs.iter().enumerate() {
-        let out = d.join(format!("r{i}"));
-        let (code, err) = fipm(
-            &[
-                "run",
-                "push",
-                "--duration",
-                "4",
-                "--set",
-                &format!("push.time={t:?}"),
-                "--set",
-                "walk.placement_kp=0.2",
-                "--set",
-                &format!("push.force={:?}", level.0),
-                "--out",
-                out.to_str().unwrap(),
-            ],
-            &d,
-        );
-        assert_eq!(code, 0, "{err}");
         assert_eq!(
-            err.lines().last().unwrap().contains(" fell at "),
+            push_falls(&d, &format!("r{i}"), *t, level.0),
             *fell,
-            "push at {t} s, {} N: {err}",
+            "push at {t} s, {} N",
             level.0
         );
     }

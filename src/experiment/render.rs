@@ -204,15 +204,12 @@ fn read_text_column(path: &Path, name: &str) -> Result<Vec<String>> {
 }
 
 fn read_column(path: &Path, name: &str) -> Result<Vec<f64>> {
-    let mut r =
-        csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let col = r
-        .headers()?
+    read_text_column(path, name)?
         .iter()
-        .position(|h| h == name)
-        .with_context(|| format!("{} has no column {name}", path.display()))?;
-    r.records()
-        .map(|rec| Ok(rec?[col].parse::<f64>()?))
+        .map(|v| {
+            v.parse::<f64>()
+                .with_context(|| format!("{}: {name} = {v:?} is not a number", path.display()))
+        })
         .collect()
 }
 
