@@ -335,6 +335,19 @@ fn bad_studies_are_refused_before_any_run_and_leave_nothing() {
     std::fs::remove_dir_all(d).unwrap();
 }
 
+/// The start of a FIPM push search as [`push_falls`] runs it by hand: the searched range
+/// follows.
+const FIPM_PUSH_SEARCH: &str = r#"
+scenario = "push"
+modes = ["fipm"]
+duration = 4
+[set]
+"push.time" = 2.0
+"walk.placement_kp" = 0.2
+[search]
+key = "push.force"
+"#;
+
 /// Whether a plain `fipm run push` of 4 s (placement_kp 0.2, the studies' setting) pushed
 /// at `time` s with `force` N falls: the check of a study's outcome outside the study.
 fn push_falls(d: &Path, out: &str, time: f64, force: f64) -> bool {
@@ -367,16 +380,8 @@ fn the_robust_limit_is_below_every_fall_the_bisection_stepped_over() {
     // the robust limit survives, the first fall falls, and so does the bisected limit
     // survive above it.
     let d = scratch("robust");
-    let study = r#"
-scenario = "push"
-modes = ["fipm"]
-duration = 4
-[set]
-"push.time" = 2.0
-"walk.placement_kp" = 0.2
-[search]
-key = "push.force"
-lo = 500.0
+    let study = FIPM_PUSH_SEARCH.to_string()
+        + r#"lo = 500.0
 hi = 1000.0
 tol = 5.0
 scan = 10.0
@@ -477,16 +482,8 @@ fn survival_curves_span_the_edge_count_what_the_runs_did_and_repeat_whatever_the
     // must be what the runs recorded (checked again by plain `fipm run`s of one level), and
     // the jitter must reach the push time.
     let d = scratch("survival");
-    let study = r#"
-scenario = "push"
-modes = ["fipm"]
-duration = 4
-[set]
-"push.time" = 2.0
-"walk.placement_kp" = 0.2
-[search]
-key = "push.force"
-lo = 300.0
+    let study = FIPM_PUSH_SEARCH.to_string()
+        + r#"lo = 300.0
 hi = 1500.0
 tol = 20.0
 scan = 20.0

@@ -104,8 +104,18 @@ impl Replay {
         }
         let model = scenario::prepare_model(scenario, &path, &cfg)?;
         let (t, qpos) = read_qpos(&dir.join(QPOS_FILE), &model)?;
-        let vx_des = read_column(&dir.join("trace.csv"), "vx_des")?;
-        let stance = read_text_column(&dir.join("trace.csv"), "stance")?;
+        let [vx_des, stance] = read_columns(&dir.join("trace.csv"), ["vx_des", "stance"])?;
+        let vx_des = vx_des
+            .iter()
+            .map(|v| {
+                v.parse::<f64>().with_context(|| {
+                    format!(
+                        "{}/trace.csv: vx_des = {v:?} is not a number",
+                        dir.display()
+                    )
+                })
+            })
+            .collect::<Result<Vec<f64>>>()?;
         let mode = summary["mode"].as_str().unwrap_or_default().to_uppercase();
         if vx_des.len() != t.len() {
             bail!(
@@ -192,25 +202,26 @@ fn read_qpos(path: &Path, model: &Model) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
     Ok((t, q))
 }
 
-fn read_text_column(path: &Path, name: &str) -> Result<Vec<String>> {
+/// The columns `names` of the CSV file at `path`, as text, in one pass.
+fn read_columns<const N: usize>(path: &Path, names: [&str; N]) -> Result<[Vec<String>; N]> {
     let mut r =
         csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let col = r
-        .headers()?
-        .iter()
-        .position(|h| h == name)
-        .with_context(|| format!("{} has no column {name}", path.display()))?;
-    r.records().map(|rec| Ok(rec?[col].to_string())).collect()
-}
-
-fn read_column(path: &Path, name: &str) -> Result<Vec<f64>> {
-    read_text_column(path, name)?
-        .iter()
-        .map(|v| {
-            v.parse::<f64>()
-                .with_context(|| format!("{}: {name} = {v:?} is not a number", path.display()))
-        })
-        .collect()
+    let header = r.headers()?.clone();
+    let mut cols = [0; N];
+    for (c, name) in cols.iter_mut().zip(names) {
+        *c = header
+            .iter()
+            .position(|h| h == name)
+            .with_context(|| format!("{} has no column {name}", path.display()))?;
+    }
+    let mut out: [Vec<String>; N] = std::array::from_fn(|_| Vec::new());
+    for rec in r.records() {
+        let rec = rec?;
+        for (o, &c) in out.iter_mut().zip(&cols) {
+            o.push(rec[c].to_string());
+        }
+    }
+    Ok(out)
 }
 
 /// Draws one frame of `replay` at simulated time `t`.

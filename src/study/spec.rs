@@ -409,7 +409,7 @@ impl Study {
             .iter()
             .map(|(k, v)| format!("{k}={v}"))
             .collect();
-        Config::load(None, &fixed).context("[set]")?;
+        let fixed_cfg = Config::load(None, &fixed).context("[set]")?;
         for mode in &self.modes {
             let mut with = self
                 .mode_sets(mode)
@@ -518,10 +518,7 @@ impl Study {
                             "[search.survival] jitter {k:?} is the searched key: jitter another (a time, a seed)"
                         );
                     }
-                    let base = Config::load(None, &fixed)
-                        .context("[set]")?
-                        .number(k)
-                        .with_context(|| {
+                    let base = fixed_cfg.number(k).with_context(|| {
                             format!("[search.survival] jitter {k:?}: not a numeric configuration key (`fipm config` lists them)")
                         })?;
                     for v in [base - w, base + w] {
