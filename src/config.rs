@@ -497,7 +497,7 @@ pub fn default_values(pairs: &[(&str, &str)]) -> Vec<(String, String)> {
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct BenchConfig {
-    /// Simulated seconds per timed round.
+    /// Simulated seconds per timed round, s (10: the default `fipm run step`'s).
     pub round_seconds: f64,
     /// Rounds of each kind (co-simulation and bare), alternated.
     pub rounds: u32,
@@ -506,7 +506,7 @@ pub struct BenchConfig {
 impl Default for BenchConfig {
     fn default() -> Self {
         BenchConfig {
-            round_seconds: 5.0,
+            round_seconds: 10.0,
             rounds: 5,
         }
     }
@@ -973,8 +973,14 @@ impl Config {
         }
     }
 
-    /// Every key with its default and meaning, in file order.
-    pub fn keys() -> Vec<KeyDoc> {
+    /// Every key with its default and meaning, in file order. Built once from the schema
+    /// (about a millisecond), since every run's `config.toml` lists them.
+    pub fn keys() -> &'static [KeyDoc] {
+        static KEYS: std::sync::OnceLock<Vec<KeyDoc>> = std::sync::OnceLock::new();
+        KEYS.get_or_init(Self::build_keys)
+    }
+
+    fn build_keys() -> Vec<KeyDoc> {
         let defaults = toml::Table::try_from(Config::default()).expect("defaults serialize");
         let schema = serde_json::to_value(schemars::schema_for!(Config)).expect("schema");
         let defs = &schema["$defs"];
