@@ -6,11 +6,20 @@
 //! ([`crate::interrupt`]), so a failed or stopped run never leaves a file that looks
 //! finished. After a SIGKILL the next command into the folder removes them.
 //!
+//! Files are not synced to disk before the rename (as git by default): the rename makes a
+//! file appear complete to every process, whatever stops the command, and a sync only adds
+//! survival of a kernel crash or power cut, at about 1 ms a file (8 ms of a 5 s run, 2 points
+//! of its speed, `fipm bench`). After such a crash a file may be empty or short: a run
+//! record then fails its checksum and a summary does not parse, each an error naming the
+//! file; runs are deterministic, so rerunning restores the same bytes.
+//!
 //! Numbers are written at the resolution they carry ([`crate::precision`]).
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+use std::thread::JoinHandle;
 
 use anyhow::{Context, Result};
 
@@ -72,12 +81,15 @@ impl AtomicFile {
         self.commit(file)
     }
 
-    /// Syncs `file` (the one [`AtomicFile::create`] returned, fully written) and renames it
+    /// Closes `file` (the one [`AtomicFile::create`] returned, fully written) and renames it
     /// into place.
-    pub fn commit(mut self, file: File) -> Result<PathBuf> {
-        file.sync_all()
-            .with_context(|| format!("cannot sync {}", self.partial.display()))?;
+    pub fn commit(self, file: File) -> Result<PathBuf> {
         drop(file);
+        self.rename_written()
+    }
+
+    /// Renames into place the partial file, written and closed.
+    fn rename_written(mut self) -> Result<PathBuf> {
         std::fs::rename(&self.partial, &self.path)
             .with_context(|| format!("cannot rename into {}", self.path.display()))?;
         handlers::forget_partial(&self.partial);
@@ -176,82 +188,195 @@ impl CsvFile {
     }
 }
 
-/// A CSV file of numeric rows written at the resolution each column carries, through one
-/// reused line buffer and one large buffered writer, atomically: the per-tick files' path
-/// (no serde pass, no allocation per row). The bytes are those [`CsvFile`] writes for the
-/// rounded values ([`crate::precision::write_fixed`]).
+/// A CSV file of numeric rows written at the resolution each column carries, atomically:
+/// the per-tick files' path. A row's fields are kept as values (no formatting, no
+/// allocation per row) in blocks that a writer thread of the file's own prints
+/// ([`crate::precision::write_fixed`]) and writes, so the simulation's thread spends a few
+/// nanoseconds a number on its files and the printing and the system calls run on another
+/// core. The bytes are those [`CsvFile`] writes for the rounded values.
 pub struct RowFile {
-    guard: AtomicFile,
-    out: BufWriter<File>,
-    line: Vec<u8>,
+    guard: Option<AtomicFile>,
+    block: Vec<Cell>,
+    to_writer: Option<SyncSender<Vec<Cell>>>,
+    recycled: Receiver<Vec<Cell>>,
+    writer: Option<JoinHandle<std::io::Result<()>>>,
 }
+
+/// One field of a [`RowFile`] row, or the row's end.
+enum Cell {
+    /// A number and the decimals it is written to.
+    Num(f64, u32),
+    /// A word written as it is.
+    Word(&'static str),
+    /// The end of a row.
+    End,
+}
+
+/// Fields a block holds (about 400 ticks of trace).
+const BLOCK_CELLS: usize = 16 * 1024;
+
+/// A block goes to the writer thread once this few fields are left in it, so that a row of
+/// up to this many fields never grows it (a growth copies the block).
+const ROW_ROOM: usize = 256;
+
+/// Blocks in flight to the writer thread, at most: the memory a file's rows can take while
+/// the writer lags behind (about 1.5 MB).
+const BLOCKS_IN_FLIGHT: usize = 4;
 
 /// The fields of one [`RowFile`] row, appended in column order.
 pub struct Fields<'a> {
-    line: &'a mut Vec<u8>,
+    cells: &'a mut Vec<Cell>,
 }
 
 impl Fields<'_> {
-    fn sep(&mut self) {
-        if !self.line.is_empty() {
-            self.line.push(b',');
-        }
-    }
-
     /// A number rounded to `decimals` (at most 6).
     pub fn num(&mut self, x: f64, decimals: u32) -> &mut Self {
-        self.sep();
-        crate::precision::write_fixed(self.line, x, decimals);
+        debug_assert!(decimals <= 6);
+        self.cells.push(Cell::Num(x, decimals));
         self
     }
 
     /// A word that needs no CSV quoting (letters, digits, `_`, `-`).
-    pub fn word(&mut self, w: &str) -> &mut Self {
-        debug_assert!(
-            w.bytes()
-                .all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-')
-        );
-        self.sep();
-        self.line.extend_from_slice(w.as_bytes());
+    pub fn word(&mut self, w: &'static str) -> &mut Self {
+        debug_assert!(is_plain(w));
+        self.cells.push(Cell::Word(w));
         self
     }
+}
+
+/// Whether `w` needs no CSV quoting.
+fn is_plain(w: &str) -> bool {
+    w.bytes()
+        .all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-')
+}
+
+/// The writer thread: prints each block's rows and writes them, returning the blocks for
+/// reuse, until the sending side closes; then flushes and closes the file.
+fn write_blocks(
+    file: File,
+    blocks: Receiver<Vec<Cell>>,
+    recycle: SyncSender<Vec<Cell>>,
+) -> std::io::Result<()> {
+    let mut out = BufWriter::with_capacity(1 << 16, file);
+    let mut text = Vec::with_capacity(1 << 16);
+    for mut block in blocks {
+        let mut first = true;
+        for cell in &block {
+            match *cell {
+                Cell::End => {
+                    text.push(b'\n');
+                    first = true;
+                    continue;
+                }
+                _ if !first => text.push(b','),
+                _ => {}
+            }
+            first = false;
+            match *cell {
+                Cell::Num(x, d) => crate::precision::write_fixed(&mut text, x, d),
+                Cell::Word(w) => text.extend_from_slice(w.as_bytes()),
+                Cell::End => {}
+            }
+        }
+        out.write_all(&text)?;
+        text.clear();
+        block.clear();
+        // The other side may have stopped taking blocks back; the block is then dropped.
+        let _ = recycle.try_send(block);
+    }
+    out.into_inner().map_err(|e| e.into_error())?;
+    Ok(())
 }
 
 impl RowFile {
     /// Starts `dir/name` with its header row.
     pub fn create(dir: &Path, name: &str, header: &[impl AsRef<str>]) -> Result<Self> {
-        let (guard, file) = AtomicFile::create(dir, name)?;
-        let mut f = RowFile {
-            guard,
-            out: BufWriter::with_capacity(1 << 20, file),
-            line: Vec::with_capacity(512),
-        };
-        f.row(|r| {
-            for h in header {
-                r.word(h.as_ref());
+        let (guard, mut file) = AtomicFile::create(dir, name)?;
+        let mut line = Vec::new();
+        for (i, h) in header.iter().enumerate() {
+            debug_assert!(is_plain(h.as_ref()));
+            if i > 0 {
+                line.push(b',');
             }
-        })?;
-        Ok(f)
+            line.extend_from_slice(h.as_ref().as_bytes());
+        }
+        line.push(b'\n');
+        file.write_all(&line)
+            .with_context(|| format!("cannot write {}", guard.path.display()))?;
+        let (to_writer, blocks) = sync_channel(BLOCKS_IN_FLIGHT);
+        let (recycle, recycled) = sync_channel(BLOCKS_IN_FLIGHT + 1);
+        let writer = std::thread::Builder::new()
+            .name(format!("write {name}"))
+            .spawn(move || write_blocks(file, blocks, recycle))
+            .context("cannot start a writer thread")?;
+        Ok(RowFile {
+            guard: Some(guard),
+            block: Vec::with_capacity(BLOCK_CELLS),
+            to_writer: Some(to_writer),
+            recycled,
+            writer: Some(writer),
+        })
     }
 
-    /// Appends one row, its fields written by `fill`.
+    /// Appends one row, its fields given by `fill`.
     pub fn row(&mut self, fill: impl FnOnce(&mut Fields)) -> Result<()> {
-        self.line.clear();
         fill(&mut Fields {
-            line: &mut self.line,
+            cells: &mut self.block,
         });
-        self.line.push(b'\n');
-        self.out
-            .write_all(&self.line)
-            .with_context(|| format!("cannot write {}", self.guard.path.display()))
+        self.block.push(Cell::End);
+        if self.block.len() + ROW_ROOM > BLOCK_CELLS {
+            self.send()?;
+        }
+        Ok(())
+    }
+
+    /// Hands the current block to the writer thread and starts another.
+    fn send(&mut self) -> Result<()> {
+        let next = self
+            .recycled
+            .try_recv()
+            .unwrap_or_else(|_| Vec::with_capacity(BLOCK_CELLS));
+        let block = std::mem::replace(&mut self.block, next);
+        let sent = self.to_writer.as_ref().expect("open").send(block);
+        if sent.is_err() {
+            // The writer stopped on an error: its result says which.
+            self.finish()?;
+            anyhow::bail!("cannot write {}", self.path().display());
+        }
+        Ok(())
+    }
+
+    fn path(&self) -> &Path {
+        &self.guard.as_ref().expect("open").path
+    }
+
+    /// Closes the writer's input and waits for it to have written every row.
+    fn finish(&mut self) -> Result<()> {
+        drop(self.to_writer.take());
+        let joined = self.writer.take().expect("one finish").join();
+        let path = self.path().display().to_string();
+        match joined {
+            Ok(written) => written.with_context(|| format!("cannot write {path}")),
+            Err(_) => anyhow::bail!("the writer of {path} panicked"),
+        }
     }
 
     /// Finishes the file.
-    pub fn commit(self) -> Result<PathBuf> {
-        let file = self.out.into_inner().map_err(|e| {
-            anyhow::anyhow!("cannot flush {}: {}", self.guard.path.display(), e.error())
-        })?;
-        self.guard.commit(file)
+    pub fn commit(mut self) -> Result<PathBuf> {
+        if !self.block.is_empty() {
+            self.send()?;
+        }
+        self.finish()?;
+        self.guard.take().expect("open").rename_written()
+    }
+}
+
+impl Drop for RowFile {
+    fn drop(&mut self) {
+        // Uncommitted: the writer is stopped before the guard removes its file.
+        if self.writer.is_some() {
+            let _ = self.finish();
+        }
     }
 }
 
