@@ -1,14 +1,22 @@
 //! `fipm bench`: co-simulation against bare `mj_step` on the same model, same process.
+//!
+//! The bare replay runs in lock step with the run, tick by tick: the run's observer hands
+//! each tick's commands to a second simulation of the same model, placed in the same state,
+//! which makes the same `mj_step` calls on them and so integrates the same trajectory. Its
+//! time is taken out of the run's. Timing the two in alternate rounds instead (a quarter of
+//! a second each) gave ratios from 0.74 to 1.20 on a shared host whose speed drifts over
+//! seconds; in lock step both see the same host within 50 us.
 
 use std::path::Path;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use anyhow::{Result, bail};
 use serde::Serialize;
 
 use crate::config::Config;
-use crate::controller::{CONTROL_PERIOD, Mode};
-use crate::mujoco::Model;
+use crate::controller::Mode;
+use crate::mujoco::{MjError, Model};
+use crate::sim::CoSim;
 
 use super::observe::{Observer, Tick};
 use super::perturb;
@@ -20,15 +28,25 @@ pub struct BenchResult {
     /// The scenario timed (`stand`, `step` or `walk`).
     pub scenario: ScenarioKind,
     /// The run as `fipm run` does it (controller, force loop, ground truth, metrics, every
-    /// per-tick file written), physics steps/s.
+    /// per-tick file written and synced), physics steps/s, in the fastest round.
     pub cosim_steps_per_s: f64,
-    /// Bare `mj_step`, steps/s.
+    /// Bare `mj_step`, steps/s, in the fastest round.
     pub bare_steps_per_s: f64,
-    /// cosim / bare.
+    /// Median over the rounds of cosim / bare steps per second within the round.
     pub ratio: f64,
+    /// The lowest and highest round's ratio.
+    pub ratio_range: [f64; 2],
+    /// Median over the rounds of the same ratio in the loop alone (from the first tick to the
+    /// last, without the set-up before and the files' completion after).
+    pub loop_ratio: f64,
+    /// The loop's time beyond bare `mj_step`, per control tick, µs (median round).
+    pub overhead_us_per_tick: f64,
+    /// The run's time outside its loop (set-up, and the files' completion: their last rows
+    /// written, synced to disk, renamed), ms (median round).
+    pub fixed_ms: f64,
     /// Physics steps per control tick.
     pub substeps: usize,
-    /// Rounds of each kind.
+    /// Rounds.
     pub rounds: u32,
     /// Simulated seconds per round.
     pub round_seconds: f64,
@@ -38,20 +56,49 @@ pub struct BenchResult {
 pub const SCENARIOS: [ScenarioKind; 3] =
     [ScenarioKind::Stand, ScenarioKind::Step, ScenarioKind::Walk];
 
-/// Records the commands of every tick, for the bare replay.
-struct Controls(Vec<f64>);
+/// Replays every tick's commands on a bare simulation, timing only its `mj_step` calls.
+struct BareReplay<'m> {
+    bare: CoSim<'m>,
+    /// Time in the bare `mj_step` calls.
+    spent: Duration,
+    /// When the first and the last tick's replay ended, and `spent` then: the loop's part
+    /// of the run, without the setting-up before it and the files' completion after it.
+    first: Option<(Instant, Duration)>,
+    last: Option<(Instant, Duration)>,
+    error: Option<MjError>,
+}
 
-impl Observer for Controls {
+impl Observer for BareReplay<'_> {
     fn observe(&mut self, tick: &Tick) {
-        self.0.extend_from_slice(tick.ctrl);
+        if self.error.is_some() {
+            return;
+        }
+        let t0 = Instant::now();
+        let r = self.bare.bare_tick(tick.ctrl);
+        let t1 = Instant::now();
+        self.spent += t1 - t0;
+        self.error = r.err();
+        self.last = Some((t1, self.spent));
+        self.first.get_or_insert((t1, self.spent));
     }
 }
 
-/// Alternates rounds of `scenario` run exactly as `fipm run` runs it (the same function:
+/// One round's times, s.
+struct Round {
+    /// The whole run (loop, set-up and the files' completion), without the replay.
+    cosim: f64,
+    /// The replay's `mj_step` calls.
+    bare: f64,
+    /// Per tick in the loop (between the first and the last tick): the run's and the
+    /// replay's.
+    loop_cosim: f64,
+    loop_bare: f64,
+}
+
+/// Runs `scenario` `cfg.bench.rounds` times exactly as `fipm run` runs it (the same function:
 /// force loop, metrics, disturbance, and every file written, into `scratch/<scenario>`; FIPM
-/// mode for the walking ones) and of bare `mj_step` replaying the controls that run sent,
-/// from the same initial state, so both integrate the same trajectory; reports the best
-/// round of each, the least disturbed by the rest of the machine.
+/// mode for the walking ones), with the bare replay in lock step; reports the median ratio
+/// and the fastest round of each.
 pub fn run(
     scenario: ScenarioKind,
     model: &Model,
@@ -64,20 +111,35 @@ pub fn run(
     let mut cfg = cfg.clone();
     cfg.sim.duration = cfg.bench.round_seconds;
     let out = scratch.join(scenario.to_string());
-    let nu = model.nu();
-    let mut best_co = f64::INFINITY;
-    let mut best_bare = f64::INFINITY;
-    let mut substeps = 1;
-    let mut ticks = 0;
+    let physics = perturb::physics_model(model, &cfg.model)?;
+    // Per round: (co-simulation, bare) seconds.
+    let mut rounds = Vec::new();
+    let (mut substeps, mut ticks) = (1, 0);
     for _ in 0..cfg.bench.rounds {
-        let mut controls = Controls(Vec::with_capacity(
-            (cfg.sim.duration / CONTROL_PERIOD).round() as usize * nu,
-        ));
+        let mut bare = scenario::cosim(model, &physics, &cfg)?;
+        scenario::place(scenario, &mut bare, &cfg)?;
+        let mut replay = BareReplay {
+            bare,
+            spent: Duration::ZERO,
+            first: None,
+            last: None,
+            error: None,
+        };
+        // As `fipm run` clears a folder's earlier outputs before it runs: a file renamed over
+        // an earlier one makes ext4 write it out at once (its `auto_da_alloc`).
+        if out.exists() {
+            std::fs::remove_dir_all(&out)?;
+        }
         let t0 = Instant::now();
-        let (steps, n) = match scenario {
+        (substeps, ticks) = match scenario {
             ScenarioKind::Stand => {
-                let s = scenario::run_stand_probed(model, &cfg, Some(&out), &mut controls)?;
-                (s.substeps, s.ticks)
+                let s = scenario::run_stand_probed(
+                    model,
+                    &cfg,
+                    (std::env::var_os("NOFILES").is_none()).then_some(out.as_path()),
+                    &mut replay,
+                )?;
+                (s.substeps, s.ticks as usize)
             }
             _ => {
                 let profile = scenario.profile(None)?;
@@ -87,34 +149,57 @@ pub fn run(
                     scenario,
                     Mode::Fipm,
                     profile,
-                    Some(&out),
-                    &mut controls,
+                    (std::env::var_os("NOFILES").is_none()).then_some(out.as_path()),
+                    &mut replay,
                 )?;
-                (s.substeps, s.ticks)
+                (s.substeps, s.ticks as usize)
             }
         };
-        best_co = best_co.min(t0.elapsed().as_secs_f64());
-        (substeps, ticks) = (steps, n as usize);
-
-        let physics = perturb::physics_model(model, &cfg.model)?;
-        let mut bare = scenario::cosim(model, &physics, &cfg)?;
-        scenario::place(scenario, &mut bare, &cfg)?;
-        let t0 = Instant::now();
-        for chunk in controls.0.chunks_exact(nu) {
-            bare.bare_tick(chunk)?;
+        let total = t0.elapsed();
+        if let Some(e) = replay.error {
+            bail!("the bare replay of {scenario} failed: {e}");
         }
-        best_bare = best_bare.min(t0.elapsed().as_secs_f64());
+        let (Some((t_first, s_first)), Some((t_last, s_last))) = (replay.first, replay.last) else {
+            bail!("{scenario}: the bench needs a round of at least two ticks");
+        };
+        let loop_ticks = (ticks - 1) as f64;
+        let loop_bare = (s_last - s_first).as_secs_f64();
+        rounds.push(Round {
+            cosim: (total - replay.spent).as_secs_f64(),
+            bare: replay.spent.as_secs_f64(),
+            loop_cosim: ((t_last - t_first).as_secs_f64() - loop_bare) / loop_ticks,
+            loop_bare: loop_bare / loop_ticks,
+        });
     }
     let steps = (ticks * substeps) as f64;
-    let cosim = steps / best_co;
-    let bare = steps / best_bare;
+    let best = |pick: fn(&Round) -> f64| rounds.iter().map(pick).fold(f64::INFINITY, f64::min);
+    let sorted = |f: &dyn Fn(&Round) -> f64| {
+        let mut v: Vec<f64> = rounds.iter().map(f).collect();
+        v.sort_by(f64::total_cmp);
+        v
+    };
+    let ratios = sorted(&|r| r.bare / r.cosim);
     Ok(BenchResult {
         scenario,
-        cosim_steps_per_s: cosim,
-        bare_steps_per_s: bare,
-        ratio: cosim / bare,
+        cosim_steps_per_s: steps / best(|r| r.cosim),
+        bare_steps_per_s: steps / best(|r| r.bare),
+        ratio: median(&ratios),
+        ratio_range: [ratios[0], ratios[ratios.len() - 1]],
+        loop_ratio: median(&sorted(&|r| r.loop_bare / r.loop_cosim)),
+        overhead_us_per_tick: median(&sorted(&|r| (r.loop_cosim - r.loop_bare) * 1e6)),
+        fixed_ms: median(&sorted(&|r| (r.cosim - r.loop_cosim * ticks as f64) * 1e3)),
         substeps,
         rounds: cfg.bench.rounds,
         round_seconds: cfg.bench.round_seconds,
     })
+}
+
+/// The median of sorted, non-empty `v`.
+fn median(v: &[f64]) -> f64 {
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    }
 }
