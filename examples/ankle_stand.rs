@@ -1,5 +1,7 @@
 //! A controller of one's own, written against fipm's public API only, run in a scenario and
-//! compared with the FIPM: `cargo run --release --example ankle_stand [-- OUT_DIR]`.
+//! in a study beside the FIPM: `cargo run --release --example ankle_stand [-- OUT_DIR]`.
+//! The controller is registered by name ([`Registry`]), so a study's `modes` name it as they
+//! name `fipm` and `ipm`.
 //!
 //! The controller never steps. It holds the walking start posture on both feet with a PD
 //! servo per joint (on the angles the cylinder displacements give) and adds the ankle
@@ -13,13 +15,16 @@ use std::path::PathBuf;
 use anyhow::Result;
 use fipm::config::Config;
 use fipm::controller::estimate::{FilteredDerivative, JointEstimator};
-use fipm::controller::{Command, Controller, ControllerView, Mode, Support};
+use fipm::controller::{Command, Controller, ControllerView, Support};
+use fipm::experiment::models;
 use fipm::experiment::observe::NoProbe;
+use fipm::experiment::registry::Registry;
 use fipm::experiment::scenario::{self, Built, ScenarioKind};
-use fipm::experiment::{models, runner::Summary};
 use fipm::kinematics::{LegAngles, LegGeometry};
 use fipm::profile::Profile;
 use fipm::robot::{Joint, NJ, RobotParams, SensorSnapshot, Side, jidx};
+use fipm::study::output;
+use fipm::study::spec::{Shard, Study};
 
 /// Joint servo and ankle-strategy gains.
 struct Gains {
@@ -101,12 +106,47 @@ impl Controller for AnkleStand {
     }
 }
 
+/// The controllers by name: the built-in ones and this one, as a study's `modes` name them.
+fn controllers() -> Result<Registry> {
+    Registry::builtin().with("ankle-stand", |robot, cfg, _profile| {
+        let gains = Gains {
+            kp: 3000.0,
+            kd: 60.0,
+            kx: 1500.0,
+            kv: 300.0,
+        };
+        Ok(Built {
+            controller: Box::new(AnkleStand::new(
+                robot,
+                cfg.walk.z0,
+                cfg.walk.pitch_des,
+                gains,
+            )?),
+            zmp_limits: None,
+        })
+    })
+}
+
+/// A study of both, as `fipm study run` would run it with this controller known.
+const STUDY: &str = r#"# The stander against the FIPM under three pushes (examples/ankle_stand.rs).
+scenario = "push"
+modes = ["ankle-stand", "fipm"]
+duration = 5
+
+[grid]
+"push.force" = [50, 150, 400]
+"#;
+
 fn main() -> Result<()> {
     let out: PathBuf = std::env::args_os().nth(1).map_or_else(
         || std::env::temp_dir().join("fipm-ankle-stand"),
         PathBuf::from,
     );
+    std::fs::create_dir_all(&out)?;
+    let controllers = controllers()?;
     let model = fipm::mujoco::Model::from_xml(models::find(models::BIPED)?)?;
+
+    // One run each, in the scenario, into a run folder as `fipm run` writes it.
     println!("| push (N) | controller | fell | excursion (m) |");
     println!("|---|---|---|---|");
     for force in [50.0, 150.0, 400.0] {
@@ -114,48 +154,18 @@ fn main() -> Result<()> {
             None,
             &[format!("push.force={force}"), "sim.duration=5".into()],
         )?;
-        let run = |name: &'static str, dir: &str, mine: bool| -> Result<Summary<_>> {
-            let mut build = |robot: &RobotParams, cfg: &Config, profile: &Profile| {
-                let controller: Box<dyn Controller> = if mine {
-                    let gains = Gains {
-                        kp: 3000.0,
-                        kd: 60.0,
-                        kx: 1500.0,
-                        kv: 300.0,
-                    };
-                    Box::new(AnkleStand::new(
-                        robot,
-                        cfg.walk.z0,
-                        cfg.walk.pitch_des,
-                        gains,
-                    )?)
-                } else {
-                    Box::new(fipm::controller::fipm::Fipm::new(
-                        robot.clone(),
-                        cfg.walk.clone(),
-                        Mode::Fipm,
-                        profile.clone(),
-                    ))
-                };
-                Ok(Built {
-                    controller,
-                    zmp_limits: None,
-                })
-            };
-            let dir = out.join(format!("{dir}-{force}"));
-            scenario::run_with(
+        for name in ["ankle-stand", "fipm"] {
+            let make = controllers.find(name)?;
+            let s = scenario::run_with(
                 &model,
                 &cfg,
                 ScenarioKind::Push,
                 name,
-                &mut build,
+                &mut |robot, cfg, profile| make(robot, cfg, profile),
                 Profile::zero(),
-                Some(&dir),
+                Some(&out.join(format!("{name}-{force}"))),
                 &mut NoProbe,
-            )
-        };
-        for (name, mine) in [("ankle-stand", true), ("fipm", false)] {
-            let s = run(name, name, mine)?;
+            )?;
             let excursion = s.disturbance.recovery().map_or(f64::NAN, |r| r.excursion);
             println!(
                 "| {force} | {name} | {} | {excursion:.3} |",
@@ -163,6 +173,20 @@ fn main() -> Result<()> {
             );
         }
     }
-    println!("run folders in {}", out.display());
+
+    // The same comparison as a study: results.csv, a record per run, resumable.
+    let file = out.join("study.toml");
+    std::fs::write(&file, STUDY)?;
+    let study = Study::load_with(&file, &controllers)?;
+    let done = output::run_with(
+        &study,
+        &out.join("study"),
+        Shard::ALL,
+        false,
+        None,
+        &controllers,
+    )?;
+    println!("study: {}", done.summary);
+    println!("run folders and the study in {}", out.display());
     Ok(())
 }

@@ -25,7 +25,7 @@ fn example(name: &str) -> PathBuf {
 }
 
 #[test]
-fn ankle_stand_runs_a_controller_of_ones_own_beside_the_fipm() {
+fn ankle_stand_runs_a_controller_of_ones_own_beside_the_fipm_in_a_scenario_and_a_study() {
     let out = std::env::temp_dir().join(format!("fipm-example-{}", std::process::id()));
     let run = Command::new(example("ankle_stand"))
         .arg(&out)
@@ -57,5 +57,37 @@ fn ankle_stand_runs_a_controller_of_ones_own_beside_the_fipm() {
     .unwrap();
     assert_eq!(summary["mode"], "ankle-stand");
     assert!(out.join("ankle-stand-50/trace.csv").exists());
+
+    // The study names it in `modes` as it names the FIPM: a row per (mode, force), each the
+    // same run as the one above (its excursion to the printed millimetre).
+    let mut csv = csv::Reader::from_path(out.join("study/results.csv")).unwrap();
+    let head = csv.headers().unwrap().clone();
+    let col = |name: &str| head.iter().position(|h| h == name).unwrap();
+    let rows: Vec<csv::StringRecord> = csv.records().map(Result::unwrap).collect();
+    assert_eq!(rows.len(), 6, "{rows:?}");
+    for r in &rows {
+        let (mode, force) = (&r[col("mode")], &r[col("push.force")]);
+        let printed = row(force, mode);
+        assert_eq!(&r[col("fell")], if printed[3] == "yes" { "1" } else { "0" });
+        let excursion: f64 = r[col("excursion")].parse().unwrap();
+        assert_eq!(format!("{excursion:.3}"), printed[4], "{mode} {force}");
+    }
+    assert!(rows.iter().any(|r| &r[col("mode")] == "ankle-stand"));
+
+    // The `fipm` command knows only its own controllers, and says which.
+    let refused = Command::new(env!("CARGO_BIN_EXE_fipm"))
+        .args(["study", "run"])
+        .arg(out.join("study.toml"))
+        .arg("--out")
+        .arg(out.join("refused"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(!refused.status.success());
+    assert!(
+        err.contains("unknown controller \"ankle-stand\"") && err.contains("fipm, ipm"),
+        "{err}"
+    );
+    assert!(!out.join("refused").exists());
     std::fs::remove_dir_all(out).unwrap();
 }

@@ -9,6 +9,7 @@
 //! - [`disturbance`]: dumbbell, force pulses, snow, stones;
 //! - [`perturb`]: model error (the simulated robot against the believed one);
 //! - [`models`]: where the model files are found at run time;
+//! - [`registry`]: controllers by name, for a study's modes;
 //! - [`figure7`], [`figure7_mujoco`]: the phase-plane experiment on the reduced model and on
 //!   the whole robot;
 //! - [`render`]: replays a run folder through MuJoCo's renderer into a video or stills;
@@ -25,6 +26,7 @@ pub mod metrics;
 pub mod models;
 pub mod observe;
 pub mod perturb;
+pub mod registry;
 pub mod render;
 pub mod runner;
 pub mod scenario;

@@ -177,7 +177,7 @@ pub struct Summary<M> {
     /// Scenario name.
     pub scenario: ScenarioKind,
     /// Controller mode.
-    pub mode: &'static str,
+    pub mode: String,
     /// The configuration's preset (`default` or `paper`).
     pub preset: crate::config::Preset,
     /// Each departure from the paper, and whether this run had it on.
@@ -276,12 +276,12 @@ pub struct Actors<'a, M> {
 }
 
 /// What is being run, for the summary and the fall test.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct RunSpec {
     /// Scenario.
     pub scenario: ScenarioKind,
     /// Controller mode, as written in the summary.
-    pub mode: &'static str,
+    pub mode: String,
     /// Nominal trunk COM height above the floor, m (falls are judged against it).
     pub z_nominal: f64,
     /// Write `steps.csv`, one row per touchdown.

@@ -6,7 +6,6 @@ use std::path::Path;
 use anyhow::{Result, bail};
 
 use crate::config::Config;
-use crate::controller::fipm::Fipm;
 use crate::controller::stand::Stand;
 use crate::controller::{Controller, Mode};
 use crate::mujoco::Model;
@@ -129,7 +128,7 @@ pub fn run_stand_probed(
     let mut ctl = Stand::new(params, cfg.stand.clone())?;
     let spec = RunSpec {
         scenario: ScenarioKind::Stand,
-        mode: "joint-servo",
+        mode: "joint-servo".into(),
         z_nominal: z_target,
         steps: false,
     };
@@ -167,12 +166,7 @@ pub fn run_walk_probed(
     probe: &mut dyn Observer,
 ) -> Result<Summary<WalkMetrics>> {
     let mut build = |robot: &RobotParams, cfg: &Config, profile: &Profile| {
-        let ctl = Fipm::new(robot.clone(), cfg.walk.clone(), mode, profile.clone());
-        let limits = ctl.zmp_limits();
-        Ok(Built {
-            controller: Box::new(ctl) as Box<dyn Controller>,
-            zmp_limits: Some(limits),
-        })
+        Ok(super::registry::built_in(mode, robot, cfg, profile))
     };
     run_with(
         model,
@@ -209,7 +203,7 @@ pub fn run_with(
     model: &Model,
     cfg: &Config,
     scenario: ScenarioKind,
-    name: &'static str,
+    name: &str,
     build: &mut Builder,
     profile: Profile,
     out: Option<&Path>,
@@ -247,7 +241,7 @@ pub fn run_with(
     };
     let spec = RunSpec {
         scenario,
-        mode: name,
+        mode: name.into(),
         z_nominal: z_target,
         steps: true,
     };

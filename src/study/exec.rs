@@ -13,8 +13,8 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::config::Config;
-use crate::controller::Mode;
 use crate::experiment::models;
+use crate::experiment::registry::Registry;
 use crate::experiment::scenario::{self, ScenarioKind};
 use crate::mujoco::Model;
 use crate::profile::Profile;
@@ -145,6 +145,8 @@ pub struct Executor {
     progress: Progress,
     /// Compiled scenes, by (scenario, model file, stones): loaded once, duplicated per run.
     scenes: Mutex<HashMap<(ScenarioKind, PathBuf, String), Arc<Model>>>,
+    /// The controllers a run's mode names.
+    controllers: Registry,
 }
 
 /// How the executor went.
@@ -174,7 +176,14 @@ impl Executor {
             cache_only,
             progress: Progress::new(),
             scenes: Mutex::new(HashMap::new()),
+            controllers: Registry::builtin(),
         })
+    }
+
+    /// Runs the modes as `controllers` names them (the built-in ones only, unless told).
+    pub fn with_controllers(mut self, controllers: Registry) -> Self {
+        self.controllers = controllers;
+        self
     }
 
     /// The counts so far.
@@ -262,6 +271,7 @@ impl Executor {
             cache_only: false,
             progress: Progress::new(),
             scenes: Mutex::new(HashMap::new()),
+            controllers: Registry::builtin(),
         }
     }
 
@@ -304,16 +314,17 @@ impl Executor {
             Traces::ById => Some(self.dir.join("traces").join(id)),
             Traces::Named(names) => names.get(id).map(|n| self.dir.join(n)),
         };
-        let mode: Mode = key.mode.parse().map_err(|e: String| anyhow::anyhow!(e))?;
+        let make = self.controllers.find(&key.mode)?;
         let summary = match kind {
             ScenarioKind::Stand => {
                 scenario::run_stand_to(&model, &cfg, out.as_deref()).map(|s| to_value(&s))
             }
-            _ => scenario::run_walk_probed(
+            _ => scenario::run_with(
                 &model,
                 &cfg,
                 kind,
-                mode,
+                &key.mode,
+                &mut |robot, cfg, profile| make(robot, cfg, profile),
                 profile,
                 out.as_deref(),
                 &mut crate::experiment::observe::NoProbe,

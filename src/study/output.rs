@@ -8,6 +8,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
 
+use crate::experiment::registry::Registry;
 use crate::precision::round_significant;
 use crate::trace::{CsvFile, write_json, write_text};
 
@@ -121,13 +122,27 @@ pub struct Done {
     pub summary: String,
 }
 
-/// Runs (or resumes) `study` into `dir`.
+/// Runs (or resumes) `study` into `dir`, its modes the built-in controllers.
 pub fn run(
     study: &Study,
     dir: &Path,
     shard: Shard,
     traces: bool,
     model: Option<&Path>,
+) -> Result<Done> {
+    run_with(study, dir, shard, traces, model, &Registry::builtin())
+}
+
+/// [`run`], its modes named in `controllers`: how a program of one's own runs a study of
+/// its controller beside the built-in ones (`examples/ankle_stand.rs`). `study` must have
+/// been loaded with the same names ([`Study::load_with`]).
+pub fn run_with(
+    study: &Study,
+    dir: &Path,
+    shard: Shard,
+    traces: bool,
+    model: Option<&Path>,
+    controllers: &Registry,
 ) -> Result<Done> {
     if study.method() == Method::Optimize && shard != Shard::ALL {
         bail!(
@@ -141,13 +156,13 @@ pub fn run(
         study: study.clone(),
         inputs,
     };
-    preflight(study, model)?;
+    preflight(study, model, controllers)?;
     // Held for the whole command: a second writer is refused, never mixed in.
     let _lock = crate::trace::lock_dir(dir)?;
     claim(dir, &spec)?;
     let start = Instant::now();
     let traces = if traces { Traces::ById } else { Traces::None };
-    let ex = Executor::new(dir, traces, model, false)?;
+    let ex = Executor::new(dir, traces, model, false)?.with_controllers(controllers.clone());
     let done = assemble(study, &spec.digest, dir, shard, &ex, start);
     ex.finish();
     done
@@ -157,8 +172,8 @@ pub fn run(
 /// and that one tick runs of the first run of each mode and of each value of a text axis (a
 /// body name): a study that cannot run fails here and leaves nothing behind, instead of
 /// recording an error for every run.
-fn preflight(study: &Study, model: Option<&Path>) -> Result<()> {
-    let ex = Executor::checker(model);
+fn preflight(study: &Study, model: Option<&Path>, controllers: &Registry) -> Result<()> {
+    let ex = Executor::checker(model).with_controllers(controllers.clone());
     let points = match study.method() {
         Method::Optimize => study
             .modes

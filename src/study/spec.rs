@@ -7,7 +7,7 @@ use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
 
 use crate::config::Config;
-use crate::controller::Mode;
+use crate::experiment::registry::Registry;
 use crate::experiment::scenario::ScenarioKind;
 
 /// A study file.
@@ -257,8 +257,14 @@ pub enum Method {
 
 impl Study {
     /// Reads and checks `path`: every key by name, every axis on a known configuration key,
-    /// every value loadable, before anything runs.
+    /// every value loadable, every mode a built-in controller, before anything runs.
     pub fn load(path: &Path) -> Result<Self> {
+        Self::load_with(path, &Registry::builtin())
+    }
+
+    /// [`Study::load`], with the modes named in `controllers` (the built-in ones and a
+    /// program's own).
+    pub fn load_with(path: &Path, controllers: &Registry) -> Result<Self> {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read study file {}", path.display()))?;
         let value: toml::Table = text
@@ -278,7 +284,9 @@ impl Study {
         study
             .read_configs()
             .with_context(|| path.display().to_string())?;
-        study.check().with_context(|| path.display().to_string())?;
+        study
+            .check(controllers)
+            .with_context(|| path.display().to_string())?;
         Ok(study)
     }
 
@@ -325,14 +333,6 @@ impl Study {
         self.scenario.parse().expect("checked")
     }
 
-    /// The modes.
-    pub fn modes(&self) -> Vec<Mode> {
-        self.modes
-            .iter()
-            .map(|m| m.parse().expect("checked"))
-            .collect()
-    }
-
     /// Which method.
     pub fn method(&self) -> Method {
         if self.optimize.is_some() {
@@ -359,7 +359,7 @@ impl Study {
         v
     }
 
-    fn check(&self) -> Result<()> {
+    fn check(&self, controllers: &Registry) -> Result<()> {
         let kind: ScenarioKind = self
             .scenario
             .parse()
@@ -371,8 +371,7 @@ impl Study {
             if self.modes[..i].contains(m) {
                 bail!("modes lists {m:?} twice: give each mode once");
             }
-            m.parse::<Mode>()
-                .map_err(|e| anyhow::anyhow!("modes: {e}"))?;
+            controllers.find(m).context("modes")?;
         }
         if kind == ScenarioKind::Stand && self.modes != ["fipm"] && self.modes != both_modes() {
             bail!("scenario stand has no controller modes");

@@ -1,0 +1,94 @@
+//! Controllers by name: what a study's `modes` name. The built-in `fipm` and `ipm`, and any
+//! that a program of one's own adds before it runs a study (`examples/ankle_stand.rs`).
+
+use std::sync::Arc;
+
+use anyhow::{Result, bail};
+
+use crate::config::Config;
+use crate::controller::{Controller, Mode, fipm::Fipm};
+use crate::profile::Profile;
+use crate::robot::RobotParams;
+
+use super::scenario::Built;
+
+/// Makes one run's controller from the robot as read from the model, the run's
+/// configuration and its desired-velocity profile. Shared by the threads of a study.
+pub type MakeController = dyn Fn(&RobotParams, &Config, &Profile) -> Result<Built> + Send + Sync;
+
+/// Controllers by name, in the order they were added.
+#[derive(Clone)]
+pub struct Registry {
+    entries: Vec<(String, Arc<MakeController>)>,
+}
+
+impl Registry {
+    /// The paper's two modes, `fipm` and `ipm` ([`Mode`]).
+    pub fn builtin() -> Self {
+        let mut r = Registry {
+            entries: Vec::new(),
+        };
+        for mode in [Mode::Fipm, Mode::Ipm] {
+            r.entries.push((
+                mode.label().to_string(),
+                Arc::new(move |robot, cfg, profile| Ok(built_in(mode, robot, cfg, profile))),
+            ));
+        }
+        r
+    }
+
+    /// Adds the controller `make` builds, as `name` (letters, digits, `_` and `-`, as a
+    /// study's `modes` and `configs.NAME` write it); a name already taken is an error.
+    pub fn with(
+        mut self,
+        name: &str,
+        make: impl Fn(&RobotParams, &Config, &Profile) -> Result<Built> + Send + Sync + 'static,
+    ) -> Result<Self> {
+        let plain = !name.is_empty()
+            && name
+                .bytes()
+                .all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-');
+        if !plain {
+            bail!("controller name {name:?}: use letters, digits, '_' and '-' only");
+        }
+        if self.get(name).is_some() {
+            bail!("controller name {name:?} is taken; pick another");
+        }
+        self.entries.push((name.to_string(), Arc::new(make)));
+        Ok(self)
+    }
+
+    /// The controller called `name`.
+    pub fn get(&self, name: &str) -> Option<&MakeController> {
+        self.entries
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, m)| m.as_ref())
+    }
+
+    /// The names, in order.
+    pub fn names(&self) -> Vec<&str> {
+        self.entries.iter().map(|(n, _)| n.as_str()).collect()
+    }
+
+    /// `name`'s controller, or an error listing the names there are.
+    pub fn find(&self, name: &str) -> Result<&MakeController> {
+        match self.get(name) {
+            Some(m) => Ok(m),
+            None => bail!(
+                "unknown controller {name:?}: the controllers are {} (a program of one's own adds more, examples/ankle_stand.rs)",
+                self.names().join(", ")
+            ),
+        }
+    }
+}
+
+/// The FIPM controller in `mode`, with the ZMP range its laws command within.
+pub fn built_in(mode: Mode, robot: &RobotParams, cfg: &Config, profile: &Profile) -> Built {
+    let ctl = Fipm::new(robot.clone(), cfg.walk.clone(), mode, profile.clone());
+    let limits = ctl.zmp_limits();
+    Built {
+        controller: Box::new(ctl) as Box<dyn Controller>,
+        zmp_limits: Some(limits),
+    }
+}
