@@ -10,7 +10,7 @@ use clap::{Parser, Subcommand};
 use fipm::config::Config;
 use fipm::controller::Mode;
 use fipm::experiment::scenario::{self, ScenarioKind};
-use fipm::experiment::{bench, figure7, figure7_mujoco, info, models, render, workspace};
+use fipm::experiment::{bench, compare, figure7, figure7_mujoco, info, models, render, workspace};
 use fipm::robot::RobotParams;
 use fipm::study::sweep;
 use fipm::trace;
@@ -170,6 +170,17 @@ enum Command {
         /// Override one parameter (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
+    },
+    /// Run folders side by side: DIR/metrics.md and metrics.csv (a column per run), runs.csv,
+    /// and overlay.csv, which scripts/plot_compare.py DIR draws; each run labelled by its mode
+    /// and the configuration keys that differ between the runs.
+    Compare {
+        /// Folders `fipm run --out` wrote (two or more).
+        #[arg(required = true, num_args = 2..)]
+        runs: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
     },
     /// Replay a run folder through MuJoCo's renderer (offscreen, headless EGL) into an MP4
     /// video, or into PNG stills with --stills.
@@ -353,6 +364,17 @@ fn dispatch(cli: Cli, out: &mut dyn Write) -> Result<()> {
         Command::Config { toml, config, sets } => {
             let cfg = Config::load(config.as_deref(), &sets)?;
             print_config(&cfg, toml, out)
+        }
+        Command::Compare { runs, out: dir } => {
+            let read = compare::read(&runs)?;
+            trace::in_out_dir(&dir, || compare::write(&read, &dir))?;
+            write!(out, "{}", std::fs::read_to_string(dir.join("metrics.md"))?)?;
+            eprintln!(
+                "fipm: wrote {}; draw the overlay with scripts/plot_compare.py {}",
+                dir.display(),
+                dir.display()
+            );
+            Ok(())
         }
         Command::Render {
             run,

@@ -370,6 +370,22 @@ pub fn names() -> Vec<String> {
     names
 }
 
+/// A `summary.json`'s metrics, flat, in its order: the walking or standing metrics, then a
+/// disturbance's recovery ([`names`]); null where one does not apply.
+pub fn flat(summary: &serde_json::Value) -> Vec<(String, Option<f64>)> {
+    let mut metrics = Vec::new();
+    for obj in [&summary["metrics"], &summary["disturbance"]["recovery"]] {
+        if let Some(o) = obj.as_object() {
+            for (k, v) in o {
+                if v.is_number() || v.is_null() {
+                    metrics.push((name(k).to_string(), v.as_f64()));
+                }
+            }
+        }
+    }
+    metrics
+}
+
 /// A summary field's name as a metric: the recovery's start is when and where the
 /// disturbance struck.
 pub fn name(k: &str) -> &str {

@@ -12,11 +12,13 @@
 //! - [`registry`]: controllers by name, for a study's modes;
 //! - [`figure7`], [`figure7_mujoco`]: the phase-plane experiment on the reduced model and on
 //!   the whole robot;
+//! - [`compare`]: run folders side by side, labelled by what differs;
 //! - [`render`]: replays a run folder through MuJoCo's renderer into a video or stills;
 //! - [`bench`](mod@bench), [`info`]: the benchmark and model-report commands;
 //! - [`workspace`]: Figure 11, the swing foot's placement range from the joint limits.
 
 pub mod bench;
+pub mod compare;
 pub mod disturbance;
 pub mod figure7;
 pub mod figure7_mujoco;

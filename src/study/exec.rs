@@ -380,19 +380,7 @@ fn to_value<T: Serialize>(s: &T) -> serde_json::Value {
 
 /// The summary's numbers: metrics, then the disturbance's recovery.
 fn flatten(summary: &serde_json::Value) -> Outcome {
-    let mut metrics = Vec::new();
-    let mut take = |obj: &serde_json::Value| {
-        if let Some(o) = obj.as_object() {
-            for (k, v) in o {
-                let name = crate::experiment::metrics::name(k);
-                if v.is_number() || v.is_null() {
-                    metrics.push((name.to_string(), v.as_f64()));
-                }
-            }
-        }
-    };
-    take(&summary["metrics"]);
-    take(&summary["disturbance"]["recovery"]);
+    let metrics = crate::experiment::metrics::flat(summary);
     let ticks = summary["ticks"].as_u64().unwrap_or(0);
     let substeps = summary["substeps"].as_u64().unwrap_or(0);
     Outcome {

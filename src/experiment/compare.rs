@@ -1,0 +1,294 @@
+//! `fipm compare`: run folders side by side. Each run is labelled by its mode and by the
+//! configuration keys whose values differ between the runs (read from each folder's
+//! `config.toml`); their metrics go in one table (a column per run) and their traces in one
+//! file for `scripts/plot_compare.py` to overlay on shared axes.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+
+use crate::config::Config;
+use crate::precision::round_significant;
+use crate::trace::{CsvFile, write_text};
+
+use super::kind::ScenarioKind;
+use super::metrics;
+use super::models;
+use super::runner::{CONFIG_FILE, TRACE_FILE};
+
+/// The trace columns overlaid: time (s), displacement (m), velocity (m/s), trunk COM height
+/// (m), pitch (rad), stance CoP from the ankle (m).
+pub const OVERLAY_COLUMNS: [&str; 6] = ["t", "x", "vx", "z", "pitch", "zmp"];
+
+/// Differing keys listed in a label, at most; beyond, the label counts them and
+/// `runs.csv` lists them.
+const KEYS_IN_LABEL: usize = 3;
+
+/// One run folder, read.
+#[derive(Debug)]
+pub struct Run {
+    /// The folder.
+    pub dir: PathBuf,
+    /// Its label in the tables and the figure.
+    pub label: String,
+    /// The controller mode its summary names.
+    pub mode: String,
+    /// Its scenario.
+    pub scenario: String,
+    /// Whether it fell.
+    pub fell: bool,
+    /// When it fell, s.
+    pub fall_time: Option<f64>,
+    /// Its metrics, in its summary's order.
+    pub metrics: Vec<(String, Option<f64>)>,
+    /// The configuration keys whose values differ from another run's, with this run's.
+    pub differing: Vec<(String, String)>,
+    /// The model file it ran.
+    pub model: String,
+    /// That file's content hash when it ran ([`models::content_hash`]).
+    pub model_hash: String,
+}
+
+/// Reads `dirs` (folders `fipm run --out` wrote) and labels them.
+pub fn read(dirs: &[PathBuf]) -> Result<Vec<Run>> {
+    if dirs.len() < 2 {
+        bail!(
+            "fipm compare needs two run folders or more; got {}",
+            dirs.len()
+        );
+    }
+    let mut runs = Vec::new();
+    let mut configs = Vec::new();
+    for dir in dirs {
+        let path = dir.join("summary.json");
+        let text = std::fs::read_to_string(&path).with_context(|| {
+            format!(
+                "{} is not a finished run folder (no summary.json); give folders `fipm run --out` wrote",
+                dir.display()
+            )
+        })?;
+        let s: serde_json::Value =
+            serde_json::from_str(&text).with_context(|| format!("corrupt {}", path.display()))?;
+        if !dir.join(TRACE_FILE).exists() {
+            bail!(
+                "{} has no {TRACE_FILE}; re-run it with --out",
+                dir.display()
+            );
+        }
+        let cfg = Config::load(Some(&dir.join(CONFIG_FILE)), &[])
+            .with_context(|| format!("{}: its {CONFIG_FILE}", dir.display()))?;
+        configs.push(settings(&cfg)?);
+        let text = |v: &serde_json::Value| v.as_str().unwrap_or("?").to_string();
+        runs.push(Run {
+            dir: dir.clone(),
+            label: String::new(),
+            mode: text(&s["mode"]),
+            scenario: text(&s["scenario"]),
+            fell: s["fell"].as_bool().unwrap_or(false),
+            fall_time: s["fall_time"].as_f64(),
+            metrics: metrics::flat(&s),
+            differing: Vec::new(),
+            model: text(&s["provenance"]["model"]),
+            model_hash: text(&s["provenance"]["model_hash"]),
+        });
+    }
+    for (key, _) in &configs[0] {
+        let values: Vec<&String> = configs
+            .iter()
+            .map(|c| &c.iter().find(|(k, _)| k == key).expect("every key").1)
+            .collect();
+        if values.iter().any(|v| *v != values[0]) {
+            for (run, v) in runs.iter_mut().zip(values) {
+                run.differing.push((key.clone(), v.clone()));
+            }
+        }
+    }
+    let scenarios_differ = runs.iter().any(|r| r.scenario != runs[0].scenario);
+    for run in &mut runs {
+        let mut parts = vec![run.mode.clone()];
+        if scenarios_differ {
+            parts.push(run.scenario.clone());
+        }
+        if run.differing.len() <= KEYS_IN_LABEL {
+            parts.extend(run.differing.iter().map(|(k, v)| format!("{k}={v}")));
+        } else {
+            parts.push(format!("{} keys differ", run.differing.len()));
+        }
+        run.label = parts.join(", ");
+    }
+    // Labels that say the same (the same settings, or too many keys to list) get their
+    // folder's name.
+    let labels: Vec<String> = runs.iter().map(|r| r.label.clone()).collect();
+    for run in &mut runs {
+        if labels.iter().filter(|l| **l == run.label).count() > 1 {
+            let name = run.dir.file_name().map_or_else(
+                || run.dir.display().to_string(),
+                |n| n.to_string_lossy().into_owned(),
+            );
+            run.label = format!("{} ({name})", run.label);
+        }
+    }
+    warn_models(&runs);
+    Ok(runs)
+}
+
+/// Every key of `cfg` and its value as the configuration file writes it, in file order.
+fn settings(cfg: &Config) -> Result<Vec<(String, String)>> {
+    let table = toml::Table::try_from(cfg)?;
+    Ok(Config::keys()
+        .iter()
+        .map(|k| {
+            let v = match k.key.split_once('.') {
+                Some((s, f)) => &table[s][f],
+                None => &table[&k.key],
+            };
+            (k.key.clone(), v.to_string())
+        })
+        .collect())
+}
+
+/// Warns when the runs ran different models, or a model other than the one found now.
+fn warn_models(runs: &[Run]) {
+    for r in runs {
+        if r.model_hash != runs[0].model_hash {
+            eprintln!(
+                "fipm: warning: {} ran model {} (hash {}), {} ran {} (hash {}): the runs differ in their robot too",
+                runs[0].dir.display(),
+                runs[0].model,
+                runs[0].model_hash,
+                r.dir.display(),
+                r.model,
+                r.model_hash
+            );
+        }
+        let file = r
+            .scenario
+            .parse::<ScenarioKind>()
+            .map(|k| k.model_file())
+            .unwrap_or(models::BIPED);
+        if let Ok(here) = models::find(file).and_then(|p| Ok((models::content_hash(&p)?, p)))
+            && here.0 != r.model_hash
+        {
+            eprintln!(
+                "fipm: warning: {} ran model {} (hash {}); the model found now, {}, differs (hash {})",
+                r.dir.display(),
+                r.model,
+                r.model_hash,
+                here.1.display(),
+                here.0
+            );
+        }
+    }
+}
+
+/// Writes `out/metrics.csv` and `metrics.md` (a row per metric, a column per run),
+/// `runs.csv` (each run's label, folder, mode, scenario, model and differing keys) and
+/// `overlay.csv` (every run's [`OVERLAY_COLUMNS`], labelled).
+pub fn write(runs: &[Run], out: &Path) -> Result<()> {
+    let mut names: Vec<String> = Vec::new();
+    for r in runs {
+        for (m, _) in &r.metrics {
+            if !names.contains(m) {
+                names.push(m.clone());
+            }
+        }
+    }
+    let cell = |v: Option<f64>| v.map_or(String::new(), |x| format!("{}", round_significant(x, 6)));
+    let mut rows: Vec<(String, Vec<String>)> = vec![
+        (
+            "fell".into(),
+            runs.iter()
+                .map(|r| if r.fell { "1" } else { "0" }.to_string())
+                .collect(),
+        ),
+        (
+            "fall_time".into(),
+            runs.iter().map(|r| cell(r.fall_time)).collect(),
+        ),
+    ];
+    for n in &names {
+        rows.push((
+            n.clone(),
+            runs.iter()
+                .map(|r| cell(r.metrics.iter().find(|(m, _)| m == n).and_then(|(_, v)| *v)))
+                .collect(),
+        ));
+    }
+    let mut csv = CsvFile::create(out, "metrics.csv")?;
+    csv.record(std::iter::once("metric").chain(runs.iter().map(|r| r.label.as_str())))?;
+    for (n, cells) in &rows {
+        csv.record(std::iter::once(n.as_str()).chain(cells.iter().map(String::as_str)))?;
+    }
+    csv.commit()?;
+    let mut md = format!(
+        "| metric | {} |\n|---|{}\n",
+        runs.iter()
+            .map(|r| r.label.replace('|', "/"))
+            .collect::<Vec<_>>()
+            .join(" | "),
+        "---|".repeat(runs.len())
+    );
+    for (n, cells) in &rows {
+        let cells: Vec<&str> = cells
+            .iter()
+            .map(|c| if c.is_empty() { "-" } else { c.as_str() })
+            .collect();
+        md.push_str(&format!("| {n} | {} |\n", cells.join(" | ")));
+    }
+    write_text(out, "metrics.md", &md)?;
+
+    let mut csv = CsvFile::create(out, "runs.csv")?;
+    csv.record([
+        "label",
+        "folder",
+        "mode",
+        "scenario",
+        "fell",
+        "fall_time",
+        "model",
+        "model_hash",
+        "differing",
+    ])?;
+    for r in runs {
+        let differing: Vec<String> = r
+            .differing
+            .iter()
+            .map(|(k, v)| format!("{k}={v}"))
+            .collect();
+        csv.record([
+            r.label.as_str(),
+            &r.dir.display().to_string(),
+            &r.mode,
+            &r.scenario,
+            if r.fell { "1" } else { "0" },
+            &cell(r.fall_time),
+            &r.model,
+            &r.model_hash,
+            &differing.join("; "),
+        ])?;
+    }
+    csv.commit()?;
+
+    let mut csv = CsvFile::create(out, "overlay.csv")?;
+    csv.record(std::iter::once("label").chain(OVERLAY_COLUMNS))?;
+    for r in runs {
+        let path = r.dir.join(TRACE_FILE);
+        let mut trace = csv::Reader::from_path(&path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        let head = trace.headers()?.clone();
+        let cols: Vec<usize> = OVERLAY_COLUMNS
+            .iter()
+            .map(|c| {
+                head.iter()
+                    .position(|h| h == *c)
+                    .with_context(|| format!("{} has no column {c}", path.display()))
+            })
+            .collect::<Result<_>>()?;
+        for row in trace.records() {
+            let row = row.with_context(|| format!("corrupt {}", path.display()))?;
+            csv.record(std::iter::once(r.label.as_str()).chain(cols.iter().map(|&i| &row[i])))?;
+        }
+    }
+    csv.commit()?;
+    Ok(())
+}
