@@ -112,64 +112,12 @@ pub fn run(
     cfg.sim.duration = cfg.bench.round_seconds;
     let out = scratch.join(scenario.to_string());
     let physics = perturb::physics_model(model, &cfg.model)?;
-    // Per round: (co-simulation, bare) seconds.
     let mut rounds = Vec::new();
     let (mut substeps, mut ticks) = (1, 0);
     for _ in 0..cfg.bench.rounds {
-        let mut bare = scenario::cosim(model, &physics, &cfg)?;
-        scenario::place(scenario, &mut bare, &cfg)?;
-        let mut replay = BareReplay {
-            bare,
-            spent: Duration::ZERO,
-            first: None,
-            last: None,
-            error: None,
-        };
-        // As `fipm run` clears a folder's earlier outputs before it runs: a file renamed over
-        // an earlier one makes ext4 write it out at once (its `auto_da_alloc`).
-        if out.exists() {
-            std::fs::remove_dir_all(&out)?;
-        }
-        let t0 = Instant::now();
-        (substeps, ticks) = match scenario {
-            ScenarioKind::Stand => {
-                let s = scenario::run_stand_probed(
-                    model,
-                    &cfg,
-                    (std::env::var_os("NOFILES").is_none()).then_some(out.as_path()),
-                    &mut replay,
-                )?;
-                (s.substeps, s.ticks as usize)
-            }
-            _ => {
-                let profile = scenario.profile(None)?;
-                let s = scenario::run_walk_probed(
-                    model,
-                    &cfg,
-                    scenario,
-                    Mode::Fipm,
-                    profile,
-                    (std::env::var_os("NOFILES").is_none()).then_some(out.as_path()),
-                    &mut replay,
-                )?;
-                (s.substeps, s.ticks as usize)
-            }
-        };
-        let total = t0.elapsed();
-        if let Some(e) = replay.error {
-            bail!("the bare replay of {scenario} failed: {e}");
-        }
-        let (Some((t_first, s_first)), Some((t_last, s_last))) = (replay.first, replay.last) else {
-            bail!("{scenario}: the bench needs a round of at least two ticks");
-        };
-        let loop_ticks = (ticks - 1) as f64;
-        let loop_bare = (s_last - s_first).as_secs_f64();
-        rounds.push(Round {
-            cosim: (total - replay.spent).as_secs_f64(),
-            bare: replay.spent.as_secs_f64(),
-            loop_cosim: ((t_last - t_first).as_secs_f64() - loop_bare) / loop_ticks,
-            loop_bare: loop_bare / loop_ticks,
-        });
+        let r;
+        (r, substeps, ticks) = round(scenario, model, &physics, &cfg, &out)?;
+        rounds.push(r);
     }
     let steps = (ticks * substeps) as f64;
     let best = |pick: fn(&Round) -> f64| rounds.iter().map(pick).fold(f64::INFINITY, f64::min);
@@ -192,6 +140,67 @@ pub fn run(
         rounds: cfg.bench.rounds,
         round_seconds: cfg.bench.round_seconds,
     })
+}
+
+/// One round: the run into `out` with the bare replay in lock step; its times, the physics
+/// steps per tick and the ticks.
+fn round(
+    scenario: ScenarioKind,
+    model: &Model,
+    physics: &Option<Model>,
+    cfg: &Config,
+    out: &Path,
+) -> Result<(Round, usize, usize)> {
+    let mut bare = scenario::cosim(model, physics, cfg)?;
+    scenario::place(scenario, &mut bare, cfg)?;
+    let mut replay = BareReplay {
+        bare,
+        spent: Duration::ZERO,
+        first: None,
+        last: None,
+        error: None,
+    };
+    // As `fipm run` clears a folder's earlier outputs before it runs: a file renamed over an
+    // earlier one makes ext4 write it out at once (its `auto_da_alloc`).
+    if out.exists() {
+        std::fs::remove_dir_all(out)?;
+    }
+    let t0 = Instant::now();
+    let (substeps, ticks) = match scenario {
+        ScenarioKind::Stand => {
+            let s = scenario::run_stand_probed(model, cfg, Some(out), &mut replay)?;
+            (s.substeps, s.ticks as usize)
+        }
+        _ => {
+            let profile = scenario.profile(None)?;
+            let s = scenario::run_walk_probed(
+                model,
+                cfg,
+                scenario,
+                Mode::Fipm,
+                profile,
+                Some(out),
+                &mut replay,
+            )?;
+            (s.substeps, s.ticks as usize)
+        }
+    };
+    let total = t0.elapsed();
+    if let Some(e) = replay.error {
+        bail!("the bare replay of {scenario} failed: {e}");
+    }
+    let (Some((t_first, s_first)), Some((t_last, s_last))) = (replay.first, replay.last) else {
+        bail!("{scenario}: the bench needs a round of at least two ticks");
+    };
+    let loop_ticks = (ticks - 1) as f64;
+    let loop_bare = (s_last - s_first).as_secs_f64();
+    let round = Round {
+        cosim: (total - replay.spent).as_secs_f64(),
+        bare: replay.spent.as_secs_f64(),
+        loop_cosim: ((t_last - t_first).as_secs_f64() - loop_bare) / loop_ticks,
+        loop_bare: loop_bare / loop_ticks,
+    };
+    Ok((round, substeps, ticks))
 }
 
 /// The median of sorted, non-empty `v`.

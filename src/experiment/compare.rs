@@ -103,8 +103,16 @@ pub fn read(dirs: &[PathBuf]) -> Result<Vec<Run>> {
             }
         }
     }
+    label(&mut runs);
+    warn_models(&runs);
+    Ok(runs)
+}
+
+/// Each run's label: its mode, its scenario where they differ, and its differing keys (or
+/// their count, beyond [`KEYS_IN_LABEL`]); labels left equal get the folder's name.
+fn label(runs: &mut [Run]) {
     let scenarios_differ = runs.iter().any(|r| r.scenario != runs[0].scenario);
-    for run in &mut runs {
+    for run in runs.iter_mut() {
         let mut parts = vec![run.mode.clone()];
         if scenarios_differ {
             parts.push(run.scenario.clone());
@@ -116,10 +124,8 @@ pub fn read(dirs: &[PathBuf]) -> Result<Vec<Run>> {
         }
         run.label = parts.join(", ");
     }
-    // Labels that say the same (the same settings, or too many keys to list) get their
-    // folder's name.
     let labels: Vec<String> = runs.iter().map(|r| r.label.clone()).collect();
-    for run in &mut runs {
+    for run in runs.iter_mut() {
         if labels.iter().filter(|l| **l == run.label).count() > 1 {
             let name = run.dir.file_name().map_or_else(
                 || run.dir.display().to_string(),
@@ -128,8 +134,6 @@ pub fn read(dirs: &[PathBuf]) -> Result<Vec<Run>> {
             run.label = format!("{} ({name})", run.label);
         }
     }
-    warn_models(&runs);
-    Ok(runs)
 }
 
 /// Every key of `cfg` and its value as the configuration file writes it, in file order.
@@ -185,6 +189,17 @@ fn warn_models(runs: &[Run]) {
 /// `runs.csv` (each run's label, folder, mode, scenario, model and differing keys) and
 /// `overlay.csv` (every run's [`OVERLAY_COLUMNS`], labelled).
 pub fn write(runs: &[Run], out: &Path) -> Result<()> {
+    write_metrics(runs, out)?;
+    write_runs(runs, out)?;
+    write_overlay(runs, out)
+}
+
+/// A metric's cell: 6 significant digits, empty where it does not apply.
+fn cell(v: Option<f64>) -> String {
+    v.map_or(String::new(), |x| format!("{}", round_significant(x, 6)))
+}
+
+fn write_metrics(runs: &[Run], out: &Path) -> Result<()> {
     let mut names: Vec<String> = Vec::new();
     for r in runs {
         for (m, _) in &r.metrics {
@@ -193,7 +208,6 @@ pub fn write(runs: &[Run], out: &Path) -> Result<()> {
             }
         }
     }
-    let cell = |v: Option<f64>| v.map_or(String::new(), |x| format!("{}", round_significant(x, 6)));
     let mut rows: Vec<(String, Vec<String>)> = vec![
         (
             "fell".into(),
@@ -236,7 +250,10 @@ pub fn write(runs: &[Run], out: &Path) -> Result<()> {
         md.push_str(&format!("| {n} | {} |\n", cells.join(" | ")));
     }
     write_text(out, "metrics.md", &md)?;
+    Ok(())
+}
 
+fn write_runs(runs: &[Run], out: &Path) -> Result<()> {
     let mut csv = CsvFile::create(out, "runs.csv")?;
     csv.record([
         "label",
@@ -268,7 +285,10 @@ pub fn write(runs: &[Run], out: &Path) -> Result<()> {
         ])?;
     }
     csv.commit()?;
+    Ok(())
+}
 
+fn write_overlay(runs: &[Run], out: &Path) -> Result<()> {
     let mut csv = CsvFile::create(out, "overlay.csv")?;
     csv.record(std::iter::once("label").chain(OVERLAY_COLUMNS))?;
     for r in runs {
