@@ -475,6 +475,38 @@ fn phase_plane(dir: &Path, mujoco: bool, common: &Common, out: &mut dyn Write) -
         };
         Ok((s, c))
     })?;
+    print_reduced(&s, out)?;
+    print_mujoco(&comparisons, out)?;
+    let settled = |reports: &[figure7::DisturbanceReport]| {
+        let names: Vec<_> = reports
+            .iter()
+            .filter(|r| r.settled)
+            .map(|r| r.name)
+            .collect();
+        if names.is_empty() {
+            "none".to_string()
+        } else {
+            names.join(", ")
+        }
+    };
+    eprintln!(
+        "fipm: wrote {}: reduced model settled after FIPM {} / IPM {}{}",
+        dir.display(),
+        settled(&s.fipm),
+        settled(&s.ipm),
+        if mujoco {
+            let falls = comparisons.iter().filter(|c| c.fell).count();
+            format!("; MuJoCo: {} pushes, {falls} falls", comparisons.len())
+        } else {
+            String::new()
+        }
+    );
+    Ok(())
+}
+
+/// `fipm phase-plane`'s report on the reduced model: the inputs the setup fixes, then each
+/// push's results.
+fn print_reduced(s: &figure7::PhaseSummary, out: &mut dyn Write) -> Result<()> {
     let i = &s.inputs;
     writeln!(
         out,
@@ -517,7 +549,12 @@ fn phase_plane(dir: &Path, mujoco: bool, common: &Common, out: &mut dyn Write) -
             }
         }
     }
-    for c in &comparisons {
+    Ok(())
+}
+
+/// `fipm phase-plane --mujoco`'s report on the whole robot.
+fn print_mujoco(comparisons: &[figure7_mujoco::Comparison], out: &mut dyn Write) -> Result<()> {
+    for c in comparisons {
         if c.fell_before_push {
             writeln!(
                 out,
@@ -544,30 +581,6 @@ fn phase_plane(dir: &Path, mujoco: bool, common: &Common, out: &mut dyn Write) -
             c.fell
         )?;
     }
-    let settled = |reports: &[figure7::DisturbanceReport]| {
-        let names: Vec<_> = reports
-            .iter()
-            .filter(|r| r.settled)
-            .map(|r| r.name)
-            .collect();
-        if names.is_empty() {
-            "none".to_string()
-        } else {
-            names.join(", ")
-        }
-    };
-    eprintln!(
-        "fipm: wrote {}: reduced model settled after FIPM {} / IPM {}{}",
-        dir.display(),
-        settled(&s.fipm),
-        settled(&s.ipm),
-        if mujoco {
-            let falls = comparisons.iter().filter(|c| c.fell).count();
-            format!("; MuJoCo: {} pushes, {falls} falls", comparisons.len())
-        } else {
-            String::new()
-        }
-    );
     Ok(())
 }
 

@@ -360,6 +360,27 @@ impl Study {
     }
 
     fn check(&self, controllers: &Registry) -> Result<()> {
+        let kind = self.check_header(controllers)?;
+        let fixed = self.check_configs()?;
+        self.check_grid(&fixed)?;
+        if let Some(r) = &self.random {
+            check_random(r, &fixed)?;
+        }
+        if let Some(s) = &self.search {
+            self.check_search(s, &fixed)?;
+        }
+        if let Some(o) = &self.optimize {
+            check_optimize(o, kind, &fixed)?;
+        }
+        if let Some(p) = &self.profile {
+            crate::profile::Profile::from_csv(p).context("profile")?;
+        }
+        Ok(())
+    }
+
+    /// The scenario, the modes (each a controller `controllers` names), the preset, the
+    /// duration, and one method at most; the scenario.
+    fn check_header(&self, controllers: &Registry) -> Result<ScenarioKind> {
         let kind: ScenarioKind = self
             .scenario
             .parse()
@@ -401,6 +422,11 @@ impl Study {
         if self.optimize.is_some() && !self.grid.is_empty() {
             bail!("[optimize] tunes its own keys: drop the [grid]");
         }
+        Ok(kind)
+    }
+
+    /// Every fixed key and every mode's configuration file loads; the fixed settings.
+    fn check_configs(&self) -> Result<Fixed> {
         // Every key must be a configuration key with a loadable value; the config's own
         // checks name the key.
         let fixed: Vec<String> = self
@@ -408,7 +434,7 @@ impl Study {
             .iter()
             .map(|(k, v)| format!("{k}={v}"))
             .collect();
-        let fixed_cfg = Config::load(None, &fixed).context("[set]")?;
+        let cfg = Config::load(None, &fixed).context("[set]")?;
         for mode in &self.modes {
             let mut with = self
                 .mode_sets(mode)
@@ -418,12 +444,10 @@ impl Study {
             with.extend(fixed.iter().cloned());
             Config::load(None, &with).with_context(|| format!("configs.{mode}"))?;
         }
-        // `key = value` on top of the fixed sets must load; `what` names the study's table.
-        let loads = |key: &str, value: String, what: String| -> Result<()> {
-            let mut sets = fixed.clone();
-            sets.push(format!("{key}={value}"));
-            Config::load(None, &sets).map(drop).context(what)
-        };
+        Ok(Fixed { sets: fixed, cfg })
+    }
+
+    fn check_grid(&self, fixed: &Fixed) -> Result<()> {
         for (k, values) in &self.grid {
             if values.is_empty() {
                 bail!("[grid] {k:?} has no values: give at least one");
@@ -434,159 +458,46 @@ impl Study {
                 }
             }
             for v in values {
-                loads(k, v.to_string(), format!("[grid] {k:?}"))?;
+                fixed.loads(k, v.to_string(), format!("[grid] {k:?}"))?;
             }
         }
-        if let Some(r) = &self.random {
-            if r.samples == 0 {
-                bail!("[random] samples = 0: give at least 1");
-            }
-            if r.samples > MAX_SAMPLES {
-                bail!(
-                    "[random] samples = {}: at most {MAX_SAMPLES} per mode (the plan is built in memory); split the study with other seeds",
-                    r.samples
-                );
-            }
-            if r.axes.is_empty() {
-                bail!("[random] has no axes: add KEY = {{ min = .., max = .. }}");
-            }
-            for (k, d) in &r.axes {
-                let (a, b) = match *d {
-                    Distribution::Uniform { min, max } => {
-                        if !(min.is_finite() && max.is_finite() && min <= max) {
-                            bail!("[random] {k:?}: min {min} must not exceed max {max}");
-                        }
-                        (min, max)
-                    }
-                    Distribution::Normal { mean, sd } => {
-                        if !(mean.is_finite() && sd.is_finite() && sd >= 0.0) {
-                            bail!("[random] {k:?}: sd {sd} must be >= 0");
-                        }
-                        (mean, mean)
-                    }
-                };
-                for v in [a, b] {
-                    loads(k, format!("{v:?}"), format!("[random] {k:?}"))?;
-                }
-            }
+        Ok(())
+    }
+
+    fn check_search(&self, s: &Search, fixed: &Fixed) -> Result<()> {
+        if !(s.lo.is_finite() && s.hi.is_finite() && s.lo < s.hi) {
+            bail!("[search] lo = {} must be below hi = {}", s.lo, s.hi);
         }
-        if let Some(s) = &self.search {
-            if !(s.lo.is_finite() && s.hi.is_finite() && s.lo < s.hi) {
-                bail!("[search] lo = {} must be below hi = {}", s.lo, s.hi);
-            }
-            if !(s.tol > 0.0 && s.tol < s.hi - s.lo) {
-                bail!(
-                    "[search] tol = {}: must be > 0 and below hi - lo = {}",
-                    s.tol,
-                    s.hi - s.lo
-                );
-            }
-            if let Some(step) = s.scan
-                && !(step.is_finite() && step > 0.0 && step <= s.hi - s.lo)
-            {
-                bail!(
-                    "[search] scan = {step}: give a step > 0 and at most hi - lo = {}",
-                    s.hi - s.lo
-                );
-            }
-            if let Some(sv) = &s.survival {
-                if !(sv.step.is_finite() && sv.step > 0.0 && sv.step <= s.hi - s.lo) {
-                    bail!(
-                        "[search.survival] step = {}: give a step > 0 and at most hi - lo = {}",
-                        sv.step,
-                        s.hi - s.lo
-                    );
-                }
-                if sv.samples == 0 || sv.samples > MAX_SURVIVAL_SAMPLES {
-                    bail!(
-                        "[search.survival] samples = {}: give 1 to {MAX_SURVIVAL_SAMPLES} runs a level",
-                        sv.samples
-                    );
-                }
-                if sv.jitter.is_empty() {
-                    bail!(
-                        "[search.survival] jitter is empty: give KEY = HALF_WIDTH, e.g. jitter = {{ \"push.time\" = 0.005 }}"
-                    );
-                }
-                for (k, &w) in &sv.jitter {
-                    if !(w.is_finite() && w > 0.0) {
-                        bail!("[search.survival] jitter {k:?} = {w}: give a half-width > 0");
-                    }
-                    if k == &s.key {
-                        bail!(
-                            "[search.survival] jitter {k:?} is the searched key: jitter another (a time, a seed)"
-                        );
-                    }
-                    let base = fixed_cfg.number(k).with_context(|| {
-                            format!("[search.survival] jitter {k:?}: not a numeric configuration key (`fipm config` lists them)")
-                        })?;
-                    for v in [base - w, base + w] {
-                        loads(
-                            k,
-                            format!("{v:?}"),
-                            format!("[search.survival] jitter {k:?}"),
-                        )?;
-                    }
-                }
-            }
-            if s.sign != 1.0 && s.sign != -1.0 {
-                bail!("[search] sign = {}: give 1 or -1", s.sign);
-            }
-            if self.grid.contains_key(&s.key) || self.set.contains_key(&s.key) {
-                bail!("[search] key {:?} is also fixed by [set] or [grid]", s.key);
-            }
-            for v in [s.lo * s.sign, s.hi * s.sign] {
-                loads(
-                    &s.key,
-                    format!("{v:?}"),
-                    format!("[search] key {:?}", s.key),
-                )?;
-            }
+        if !(s.tol > 0.0 && s.tol < s.hi - s.lo) {
+            bail!(
+                "[search] tol = {}: must be > 0 and below hi - lo = {}",
+                s.tol,
+                s.hi - s.lo
+            );
         }
-        if let Some(o) = &self.optimize {
-            if o.budget == 0 {
-                bail!("[optimize] budget = 0: give the number of candidates per mode");
-            }
-            if o.keys.is_empty() {
-                bail!("[optimize] keys is empty");
-            }
-            for (k, [lo, hi]) in &o.keys {
-                if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                    bail!("[optimize] keys {k:?}: [{lo}, {hi}] must have lo < hi");
-                }
-                for v in [lo, hi] {
-                    loads(k, format!("{v:?}"), format!("[optimize] keys {k:?}"))?;
-                }
-            }
-            let terms = o.objective.terms(kind)?;
-            if terms.is_empty() {
-                bail!("[optimize] objective has no terms");
-            }
-            for (s, m, _) in &terms {
-                if !s.walks() {
-                    bail!("[optimize] objective {s}.{m}: tuning needs a walking scenario");
-                }
-                let known = crate::experiment::metrics::names();
-                if !known.contains(m) {
-                    bail!(
-                        "[optimize] objective metric {m:?} is not a metric; known: {}",
-                        known.join(", ")
-                    );
-                }
-                // The recovery metrics exist only where something disturbs the robot.
-                let disturbed = matches!(
-                    s,
-                    ScenarioKind::Dumbbell | ScenarioKind::Push | ScenarioKind::Kick
-                );
-                if !disturbed && DISTURBANCE_METRICS.contains(&m.as_str()) {
-                    bail!(
-                        "[optimize] objective {s}.{m}: {s} has no disturbance, so it never produces {m}; use dumbbell, push or kick"
-                    );
-                }
-            }
+        if let Some(step) = s.scan
+            && !(step.is_finite() && step > 0.0 && step <= s.hi - s.lo)
+        {
+            bail!(
+                "[search] scan = {step}: give a step > 0 and at most hi - lo = {}",
+                s.hi - s.lo
+            );
         }
-        if let Some(p) = &self.profile {
-            crate::profile::Profile::from_csv(p).context("profile")?;
+        if let Some(sv) = &s.survival {
+            check_survival(sv, s, fixed)?;
+        }
+        if s.sign != 1.0 && s.sign != -1.0 {
+            bail!("[search] sign = {}: give 1 or -1", s.sign);
+        }
+        if self.grid.contains_key(&s.key) || self.set.contains_key(&s.key) {
+            bail!("[search] key {:?} is also fixed by [set] or [grid]", s.key);
+        }
+        for v in [s.lo * s.sign, s.hi * s.sign] {
+            fixed.loads(
+                &s.key,
+                format!("{v:?}"),
+                format!("[search] key {:?}", s.key),
+            )?;
         }
         Ok(())
     }
@@ -596,4 +507,143 @@ impl Study {
         let text = serde_json::to_string(self).expect("study serializes");
         crate::hash::hex(text.as_bytes())
     }
+}
+
+/// A study's fixed settings (`[set]`, the duration), against which each table's values must
+/// load.
+struct Fixed {
+    sets: Vec<String>,
+    cfg: Config,
+}
+
+impl Fixed {
+    /// `key = value` on top of the fixed settings loads; `what` names the study's table.
+    fn loads(&self, key: &str, value: String, what: String) -> Result<()> {
+        let mut sets = self.sets.clone();
+        sets.push(format!("{key}={value}"));
+        Config::load(None, &sets).map(drop).context(what)
+    }
+}
+
+/// `[search.survival]`: its step within the search's range, its samples, and each jittered
+/// key numeric, not the searched one, and loadable at its base plus and minus the half-width.
+fn check_survival(sv: &Survival, s: &Search, fixed: &Fixed) -> Result<()> {
+    if !(sv.step.is_finite() && sv.step > 0.0 && sv.step <= s.hi - s.lo) {
+        bail!(
+            "[search.survival] step = {}: give a step > 0 and at most hi - lo = {}",
+            sv.step,
+            s.hi - s.lo
+        );
+    }
+    if sv.samples == 0 || sv.samples > MAX_SURVIVAL_SAMPLES {
+        bail!(
+            "[search.survival] samples = {}: give 1 to {MAX_SURVIVAL_SAMPLES} runs a level",
+            sv.samples
+        );
+    }
+    if sv.jitter.is_empty() {
+        bail!(
+            "[search.survival] jitter is empty: give KEY = HALF_WIDTH, e.g. jitter = {{ \"push.time\" = 0.005 }}"
+        );
+    }
+    for (k, &w) in &sv.jitter {
+        if !(w.is_finite() && w > 0.0) {
+            bail!("[search.survival] jitter {k:?} = {w}: give a half-width > 0");
+        }
+        if k == &s.key {
+            bail!(
+                "[search.survival] jitter {k:?} is the searched key: jitter another (a time, a seed)"
+            );
+        }
+        let base = fixed.cfg.number(k).with_context(|| {
+                    format!("[search.survival] jitter {k:?}: not a numeric configuration key (`fipm config` lists them)")
+                })?;
+        for v in [base - w, base + w] {
+            fixed.loads(
+                k,
+                format!("{v:?}"),
+                format!("[search.survival] jitter {k:?}"),
+            )?;
+        }
+    }
+    Ok(())
+}
+
+fn check_random(r: &Random, fixed: &Fixed) -> Result<()> {
+    if r.samples == 0 {
+        bail!("[random] samples = 0: give at least 1");
+    }
+    if r.samples > MAX_SAMPLES {
+        bail!(
+            "[random] samples = {}: at most {MAX_SAMPLES} per mode (the plan is built in memory); split the study with other seeds",
+            r.samples
+        );
+    }
+    if r.axes.is_empty() {
+        bail!("[random] has no axes: add KEY = {{ min = .., max = .. }}");
+    }
+    for (k, d) in &r.axes {
+        let (a, b) = match *d {
+            Distribution::Uniform { min, max } => {
+                if !(min.is_finite() && max.is_finite() && min <= max) {
+                    bail!("[random] {k:?}: min {min} must not exceed max {max}");
+                }
+                (min, max)
+            }
+            Distribution::Normal { mean, sd } => {
+                if !(mean.is_finite() && sd.is_finite() && sd >= 0.0) {
+                    bail!("[random] {k:?}: sd {sd} must be >= 0");
+                }
+                (mean, mean)
+            }
+        };
+        for v in [a, b] {
+            fixed.loads(k, format!("{v:?}"), format!("[random] {k:?}"))?;
+        }
+    }
+    Ok(())
+}
+
+fn check_optimize(o: &Optimize, kind: ScenarioKind, fixed: &Fixed) -> Result<()> {
+    if o.budget == 0 {
+        bail!("[optimize] budget = 0: give the number of candidates per mode");
+    }
+    if o.keys.is_empty() {
+        bail!("[optimize] keys is empty");
+    }
+    for (k, [lo, hi]) in &o.keys {
+        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            bail!("[optimize] keys {k:?}: [{lo}, {hi}] must have lo < hi");
+        }
+        for v in [lo, hi] {
+            fixed.loads(k, format!("{v:?}"), format!("[optimize] keys {k:?}"))?;
+        }
+    }
+    let terms = o.objective.terms(kind)?;
+    if terms.is_empty() {
+        bail!("[optimize] objective has no terms");
+    }
+    for (s, m, _) in &terms {
+        if !s.walks() {
+            bail!("[optimize] objective {s}.{m}: tuning needs a walking scenario");
+        }
+        let known = crate::experiment::metrics::names();
+        if !known.contains(m) {
+            bail!(
+                "[optimize] objective metric {m:?} is not a metric; known: {}",
+                known.join(", ")
+            );
+        }
+        // The recovery metrics exist only where something disturbs the robot.
+        let disturbed = matches!(
+            s,
+            ScenarioKind::Dumbbell | ScenarioKind::Push | ScenarioKind::Kick
+        );
+        if !disturbed && DISTURBANCE_METRICS.contains(&m.as_str()) {
+            bail!(
+                "[optimize] objective {s}.{m}: {s} has no disturbance, so it never produces {m}; use dumbbell, push or kick"
+            );
+        }
+    }
+    Ok(())
 }
