@@ -295,6 +295,49 @@ struct RunFiles {
     steps: Option<CsvFile>,
 }
 
+/// The summary of a run that ended after `done` ticks in state `g` (`fell`: when and why).
+#[allow(clippy::too_many_arguments)]
+fn summarize<M>(
+    spec: &RunSpec,
+    cfg: &Config,
+    fell: Option<(f64, String)>,
+    g: GroundTruth,
+    done: u64,
+    sim: &CoSim,
+    metrics: M,
+    disturbance: Box<dyn Disturbance>,
+) -> Result<Summary<M>> {
+    Ok(Summary {
+        scenario: spec.scenario,
+        mode: spec.mode.clone(),
+        preset: cfg.preset,
+        departures: crate::config::departures_on(cfg)
+            .into_iter()
+            .map(|(name, on)| Switch { name, on })
+            .collect(),
+        readings: crate::config::readings_on(cfg)
+            .into_iter()
+            .map(|(name, on)| Switch { name, on })
+            .collect(),
+        duration: cfg.sim.duration,
+        fell: fell.is_some(),
+        fall_time: fell.as_ref().map(|f| f.0),
+        fall_reason: fell.map(|f| f.1),
+        final_state: FinalState {
+            t: g.t,
+            x: g.x,
+            z: g.z,
+            pitch: g.pitch,
+            vx: g.vx,
+        },
+        ticks: done,
+        substeps: sim.substeps(),
+        metrics,
+        disturbance: disturbance.finish()?,
+        provenance: Provenance::of(sim.data().model())?,
+    })
+}
+
 /// Runs the controller for the configured duration, writing `trace.csv`, `qpos.csv`,
 /// `steps.csv`, `config.toml` and `summary.json` into `out` (nothing when `out` is `None`: a
 /// study keeps only the summary). Stops early at a fall (a result, not an error). Divergence
@@ -314,7 +357,7 @@ pub fn run_loop<M: Metrics>(
     } = actors;
     let RunSpec {
         scenario,
-        mode,
+        ref mode,
         z_nominal,
         steps,
     } = spec;
@@ -374,35 +417,16 @@ pub fn run_loop<M: Metrics>(
         }
     }
     let g = last.context("duration shorter than one control tick")?;
-    let summary = Summary {
-        scenario,
-        mode,
-        preset: cfg.preset,
-        departures: crate::config::departures_on(cfg)
-            .into_iter()
-            .map(|(name, on)| Switch { name, on })
-            .collect(),
-        readings: crate::config::readings_on(cfg)
-            .into_iter()
-            .map(|(name, on)| Switch { name, on })
-            .collect(),
-        duration: cfg.sim.duration,
-        fell: fell.is_some(),
-        fall_time: fell.as_ref().map(|f| f.0),
-        fall_reason: fell.map(|f| f.1),
-        final_state: FinalState {
-            t: g.t,
-            x: g.x,
-            z: g.z,
-            pitch: g.pitch,
-            vx: g.vx,
-        },
-        ticks: done,
-        substeps: sim.substeps(),
-        metrics: metrics.finish(),
-        disturbance: disturbance.finish()?,
-        provenance: Provenance::of(sim.data().model())?,
-    };
+    let summary = summarize(
+        &spec,
+        cfg,
+        fell,
+        g,
+        done,
+        sim,
+        metrics.finish(),
+        disturbance,
+    )?;
     if let (Some(f), Some(dir)) = (files, out) {
         f.trace.commit()?;
         f.qpos.file.commit()?;
