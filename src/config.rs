@@ -1037,6 +1037,8 @@ impl Config {
     }
 
     /// Range checks, by key.
+    // Long because there are 84 keys, a line or two each in the structs' order; it shrinks
+    // when each key's range stands beside its field.
     pub fn validate(&self) -> Result<(), ConfigError> {
         let s = &self.sim;
         positive("sim.duration", s.duration)?;

@@ -287,6 +287,8 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
     })
 }
 
+// Long by design: one short arm per command, each handing its arguments to the function or
+// module that does the work.
 fn dispatch(cli: Cli, out: &mut dyn Write) -> Result<()> {
     match cli.command {
         Command::Workspace { out: dir, common } => {

@@ -137,6 +137,8 @@ pub struct RobotParams {
 
 impl RobotParams {
     /// Reads the parameters from a model laid out as `models/biped.xml`.
+    // Long because it reads every part of the robot (links, masses, foot, cylinders,
+    // sensors), each a few lines against the model's arrays.
     pub fn from_model(m: &Model) -> Result<Self, MjError> {
         let ids = RobotIds::resolve(m)?;
         let bpos = m.body_pos();

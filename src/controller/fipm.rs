@@ -466,6 +466,8 @@ impl Fipm {
 }
 
 impl Controller for Fipm {
+    // One tick of the paper's control in the order it runs (sensors, phase, stance laws,
+    // placement, swing, torques): kept in one piece so it reads as the paper's sequence.
     fn tick(&mut self, s: &SensorSnapshot) -> Command {
         let t = s.t;
         self.joints.update(&self.params, s);
