@@ -11,10 +11,10 @@ use crate::config::Config;
 use crate::precision::round_significant;
 use crate::trace::{CsvFile, write_text};
 
+use super::folder::RunFolder;
 use super::kind::ScenarioKind;
 use super::metrics;
 use super::models;
-use super::runner::{CONFIG_FILE, TRACE_FILE};
 
 /// The trace columns overlaid: time (s), displacement (m), velocity (m/s), trunk COM height
 /// (m), pitch (rad), stance CoP from the ankle (m).
@@ -60,23 +60,17 @@ pub fn read(dirs: &[PathBuf]) -> Result<Vec<Run>> {
     let mut runs = Vec::new();
     let mut configs = Vec::new();
     for dir in dirs {
-        let path = dir.join("summary.json");
-        let text = std::fs::read_to_string(&path).with_context(|| {
-            format!(
-                "{} is not a finished run folder (no summary.json); give folders `fipm run --out` wrote",
-                dir.display()
-            )
-        })?;
-        let s: serde_json::Value =
-            serde_json::from_str(&text).with_context(|| format!("corrupt {}", path.display()))?;
-        if !dir.join(TRACE_FILE).exists() {
+        let folder = RunFolder::new(dir);
+        let s = folder.summary()?;
+        if !folder.file(RunFolder::TRACE).exists() {
             bail!(
-                "{} has no {TRACE_FILE}; re-run it with --out",
-                dir.display()
+                "{} has no {}; re-run it with --out",
+                dir.display(),
+                RunFolder::TRACE
             );
         }
-        let cfg = Config::load(Some(&dir.join(CONFIG_FILE)), &[])
-            .with_context(|| format!("{}: its {CONFIG_FILE}", dir.display()))?;
+        let cfg = Config::load(Some(&folder.file(RunFolder::CONFIG)), &[])
+            .with_context(|| format!("{}: its {}", dir.display(), RunFolder::CONFIG))?;
         configs.push(settings(&cfg)?);
         let text = |v: &serde_json::Value| v.as_str().unwrap_or("?").to_string();
         runs.push(Run {
@@ -292,7 +286,7 @@ fn write_overlay(runs: &[Run], out: &Path) -> Result<()> {
     let mut csv = CsvFile::create(out, "overlay.csv")?;
     csv.record(std::iter::once("label").chain(OVERLAY_COLUMNS))?;
     for r in runs {
-        let path = r.dir.join(TRACE_FILE);
+        let path = RunFolder::new(&r.dir).file(RunFolder::TRACE);
         let mut trace = csv::Reader::from_path(&path)
             .with_context(|| format!("cannot read {}", path.display()))?;
         let head = trace.headers()?.clone();

@@ -227,7 +227,7 @@ impl Dumbbell {
             ],
             held: [cfg.rope * a.sin(), cfg.rope * (1.0 - a.cos())],
             csv: out
-                .map(|o| CsvFile::create(o, "dumbbell.csv"))
+                .map(|o| CsvFile::create(o, super::folder::RunFolder::DUMBBELL))
                 .transpose()?,
             impulse: 0.0,
             peak_force: 0.0,

@@ -3,6 +3,7 @@
 //!
 //! - [`kind`]: the scenarios by name;
 //! - [`scenario`]: which model, controller, disturbance and metrics a scenario runs;
+//! - [`folder`]: a run folder's files by name;
 //! - [`runner`]: the run loop, fall detection, `trace.csv`, `steps.csv`, `summary.json`;
 //! - [`observe`]: what observers of a run see, and their interface;
 //! - [`metrics`]: observers that end in a summary's metrics;
@@ -22,6 +23,7 @@ pub mod compare;
 pub mod disturbance;
 pub mod figure7;
 pub mod figure7_mujoco;
+pub mod folder;
 pub mod info;
 pub mod kind;
 pub mod metrics;

@@ -18,8 +18,9 @@ use crate::mujoco::{Data, Model};
 
 use crate::trace::AtomicFile;
 
+use super::folder::RunFolder;
 use super::models;
-use super::runner::{CONFIG_FILE, QPOS_FILE, qpos_columns};
+use super::runner::qpos_columns;
 use super::scenario::{self, ScenarioKind};
 
 /// How to film a run.
@@ -66,26 +67,20 @@ pub struct Replay {
 impl Replay {
     /// Reads `dir` (a folder `fipm run` wrote); `model` overrides the scenario's model file.
     pub fn load(dir: &Path, model: Option<&Path>) -> Result<Self> {
-        let summary_path = dir.join("summary.json");
-        let summary: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(&summary_path).with_context(|| {
-                format!(
-                    "{} is not a finished run folder (no summary.json); give a folder `fipm run --out` wrote",
-                    dir.display()
-                )
-            })?,
-        )
-        .with_context(|| format!("cannot parse {}", summary_path.display()))?;
+        let folder = RunFolder::new(dir);
+        let summary = folder.summary()?;
+        let summary_path = folder.file(RunFolder::SUMMARY);
         let scenario: ScenarioKind = summary["scenario"]
             .as_str()
             .unwrap_or("")
             .parse()
             .map_err(|e: String| anyhow::anyhow!("{}: {e}", summary_path.display()))?;
-        let cfg_path = dir.join(CONFIG_FILE);
+        let cfg_path = folder.file(RunFolder::CONFIG);
         if !cfg_path.exists() {
             bail!(
-                "{} has no {CONFIG_FILE} (written by fipm since qpos.csv was added); re-run the scenario",
-                dir.display()
+                "{} has no {} (written by fipm since qpos.csv was added); re-run the scenario",
+                dir.display(),
+                RunFolder::CONFIG
             );
         }
         let cfg = Config::load(Some(&cfg_path), &[])?;
@@ -103,8 +98,8 @@ impl Replay {
             }
         }
         let model = scenario::prepare_model(scenario, &path, &cfg)?;
-        let (t, qpos) = read_qpos(&dir.join(QPOS_FILE), &model)?;
-        let [vx_des, stance] = read_columns(&dir.join("trace.csv"), ["vx_des", "stance"])?;
+        let (t, qpos) = read_qpos(&folder.file(RunFolder::QPOS), &model)?;
+        let [vx_des, stance] = read_columns(&folder.file(RunFolder::TRACE), ["vx_des", "stance"])?;
         let vx_des = vx_des
             .iter()
             .map(|v| {
@@ -119,9 +114,11 @@ impl Replay {
         let mode = summary["mode"].as_str().unwrap_or_default().to_uppercase();
         if vx_des.len() != t.len() {
             bail!(
-                "{}: trace.csv has {} rows but {QPOS_FILE} {}; the folder mixes two runs, re-run it",
+                "{}: {} has {} rows but {} {}; the folder mixes two runs, re-run it",
                 dir.display(),
+                RunFolder::TRACE,
                 vx_des.len(),
+                RunFolder::QPOS,
                 t.len()
             );
         }

@@ -13,6 +13,7 @@ use crate::sim::{CoSim, GroundTruth};
 use crate::trace::{CsvFile, Fields, RowFile, write_json, write_text};
 
 use super::disturbance::{Disturbance, DisturbanceReport};
+use super::folder::RunFolder;
 use super::kind::ScenarioKind;
 use super::observe::{Metrics, Observer, Tick};
 
@@ -69,10 +70,6 @@ pub fn trace_row(f: &mut Fields, g: &GroundTruth, v: &ControllerView, stance_cop
     f.word(if fell { "1" } else { "0" });
 }
 
-/// The run's configuration as resolved, beside its outputs: `--config` loads it back to the
-/// same run, and `fipm render` rebuilds the run's scene from it.
-pub const CONFIG_FILE: &str = "config.toml";
-
 /// Decimals of `qpos.csv` (m and rad: 10 um, 1e-5 rad).
 const QPOS_DECIMALS: u32 = 5;
 
@@ -88,7 +85,7 @@ impl QposFile {
         let mut header = vec!["t".to_string()];
         header.extend(qpos_columns(model));
         Ok(QposFile {
-            file: RowFile::create(dir, QPOS_FILE, &header)?,
+            file: RowFile::create(dir, RunFolder::QPOS, &header)?,
         })
     }
 
@@ -101,12 +98,6 @@ impl QposFile {
         })
     }
 }
-
-/// The file name of the per-tick trace.
-pub const TRACE_FILE: &str = "trace.csv";
-
-/// The file name of the per-tick generalised coordinates.
-pub const QPOS_FILE: &str = "qpos.csv";
 
 /// Column names of `qpos.csv` after `t`, in qpos order.
 pub fn qpos_columns(model: &Model) -> Vec<String> {
@@ -363,10 +354,10 @@ pub fn run_loop<M: Metrics>(
     } = spec;
     let mut files = match out {
         Some(dir) => Some(RunFiles {
-            trace: RowFile::create(dir, TRACE_FILE, &TRACE_COLUMNS)?,
+            trace: RowFile::create(dir, RunFolder::TRACE, &TRACE_COLUMNS)?,
             qpos: QposFile::create(sim.data().model(), dir)?,
             steps: if steps {
-                Some(CsvFile::create(dir, "steps.csv")?)
+                Some(CsvFile::create(dir, RunFolder::STEPS)?)
             } else {
                 None
             },
@@ -433,9 +424,9 @@ pub fn run_loop<M: Metrics>(
         if let Some(s) = f.steps {
             s.commit()?;
         }
-        write_text(dir, CONFIG_FILE, &cfg.to_toml())?;
+        write_text(dir, RunFolder::CONFIG, &cfg.to_toml())?;
         // Summary last: its presence means the files beside it are complete.
-        write_json(dir, "summary.json", &summary)?;
+        write_json(dir, RunFolder::SUMMARY, &summary)?;
     }
     Ok(summary)
 }

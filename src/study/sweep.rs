@@ -13,6 +13,7 @@ use serde::Serialize;
 
 use crate::config::Config;
 use crate::controller::Mode;
+use crate::experiment::folder::RunFolder;
 use crate::experiment::scenario::ScenarioKind;
 use crate::trace::CsvFile;
 
@@ -190,7 +191,7 @@ pub fn run(spec: &SweepSpec, out: &Path) -> Result<SweepResult> {
             let traces = rows
                 .iter()
                 .filter(|r| r.mode == mode.label())
-                .map(|r| std::fs::read(out.join(&r.run).join("trace.csv")))
+                .map(|r| std::fs::read(RunFolder::new(&out.join(&r.run)).file(RunFolder::TRACE)))
                 .collect::<std::io::Result<Vec<_>>>()
                 .context("cannot read back a sweep trace")?;
             if traces.windows(2).all(|w| w[0] == w[1]) {
