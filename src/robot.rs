@@ -141,10 +141,7 @@ impl RobotParams {
     // sensors), each a few lines against the model's arrays.
     pub fn from_model(m: &Model) -> Result<Self, MjError> {
         let ids = RobotIds::resolve(m)?;
-        let bpos = m.body_pos();
-        let ipos = m.body_ipos();
-        let spos = m.site_pos();
-        let z_of = |b: Id<kind::Body>| bpos[3 * b.index() + 2];
+        let z_of = |b: Id<kind::Body>| m.body_pos_of(b.index())[2];
         let leg_of = |s: Side| {
             let l = &ids.legs[s.index()];
             (-z_of(l.calf), -z_of(l.foot))
@@ -170,11 +167,11 @@ impl RobotParams {
                 ),
             ));
         }
-        let l_h = ipos[3 * ids.trunk.index() + 2];
+        let l_h = m.body_ipos_of(ids.trunk.index())[2];
         let left = &ids.legs[0];
-        let heel = spos[3 * left.heel.index()];
-        let toe = spos[3 * left.toe.index()];
-        let foot_height = -spos[3 * left.heel.index() + 2];
+        let heel = m.site_pos_of(left.heel.index())[0];
+        let toe = m.site_pos_of(left.toe.index())[0];
+        let foot_height = -m.site_pos_of(left.heel.index())[2];
         if !(heel < 0.0 && toe > 0.0 && foot_height > 0.0) {
             return Err(MjError::WrongObject {
                 kind: "site",
@@ -184,12 +181,6 @@ impl RobotParams {
                 ),
             });
         }
-        let gear = m.actuator_gear();
-        let gain = m.actuator_gainprm();
-        let dynp = m.actuator_dynprm();
-        let fr = m.actuator_forcerange();
-        let cr = m.actuator_ctrlrange();
-        let jr = m.jnt_range();
         let mut cylinders = [Cylinder {
             arm: 0.0,
             area: 0.0,
@@ -204,11 +195,11 @@ impl RobotParams {
                 let a = ids.legs[s.index()].actuators[j as usize].index();
                 let jt = ids.legs[s.index()].joints[j as usize].index();
                 let c = Cylinder {
-                    arm: gear[6 * a],
-                    area: gain[a * mujoco_rs_sys::mjNGAIN as usize],
-                    timeconst: dynp[a * mujoco_rs_sys::mjNDYN as usize],
-                    max_force: fr[2 * a + 1].min(-fr[2 * a]),
-                    max_pressure: cr[2 * a + 1].min(-cr[2 * a]),
+                    arm: m.actuator_gear_of(a)[0],
+                    area: m.actuator_gainprm_of(a)[0],
+                    timeconst: m.actuator_dynprm_of(a)[0],
+                    max_force: m.actuator_forcerange_of(a)[1].min(-m.actuator_forcerange_of(a)[0]),
+                    max_pressure: m.actuator_ctrlrange_of(a)[1].min(-m.actuator_ctrlrange_of(a)[0]),
                 };
                 if !(c.arm > 0.0 && c.area > 0.0 && c.max_force > 0.0 && c.max_pressure > 0.0) {
                     return Err(MjError::WrongObject {
@@ -220,7 +211,8 @@ impl RobotParams {
                     });
                 }
                 cylinders[k] = c;
-                joint_range[k] = [jr[2 * jt], jr[2 * jt + 1]];
+                let r = m.jnt_range_of(jt);
+                joint_range[k] = [r[0], r[1]];
             }
         }
         Ok(RobotParams {
@@ -278,15 +270,21 @@ pub type JointAngles = [f64; NJ];
 impl MassModel {
     /// Reads the mass distribution of a model laid out as `models/biped.xml`.
     pub fn from_model(m: &Model, ids: &RobotIds) -> Self {
-        let bpos = m.body_pos();
-        let ipos = m.body_ipos();
         let mass = m.body_mass();
-        let xz = |a: &[f64], b: Id<kind::Body>| (a[3 * b.index()], a[3 * b.index() + 2]);
+        // A body's frame (`pos`) and COM (`ipos`) in its parent's and its own frame, (x, z).
+        let pos = |b: Id<kind::Body>| {
+            let p = m.body_pos_of(b.index());
+            (p[0], p[2])
+        };
+        let ipos = |b: Id<kind::Body>| {
+            let p = m.body_ipos_of(b.index());
+            (p[0], p[2])
+        };
         let leg = |l: &LegIds| LegMass {
-            hip: xz(bpos, l.thigh),
-            knee: xz(bpos, l.calf),
-            ankle: xz(bpos, l.foot),
-            com: [xz(ipos, l.thigh), xz(ipos, l.calf), xz(ipos, l.foot)],
+            hip: pos(l.thigh),
+            knee: pos(l.calf),
+            ankle: pos(l.foot),
+            com: [ipos(l.thigh), ipos(l.calf), ipos(l.foot)],
             mass: [
                 mass[l.thigh.index()],
                 mass[l.calf.index()],
@@ -294,7 +292,7 @@ impl MassModel {
             ],
         };
         MassModel {
-            trunk: (mass[ids.trunk.index()], xz(ipos, ids.trunk)),
+            trunk: (mass[ids.trunk.index()], ipos(ids.trunk)),
             legs: [leg(&ids.legs[0]), leg(&ids.legs[1])],
             total: m.total_mass(),
         }

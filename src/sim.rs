@@ -238,7 +238,7 @@ impl<'m> CoSim<'m> {
         let q = geo.inverse(x_st, z0, pitch)?;
         let ankle = crate::kinematics::LegGeometry::flat_foot_ankle(pitch, q);
         let m = self.data.model();
-        let trunk_z0 = m.body_pos()[3 * self.ids.trunk.index() + 2];
+        let trunk_z0 = m.body_pos_of(self.ids.trunk.index())[2];
         let qadr = m.jnt_qposadr();
         let adr = |j: crate::mujoco::Id<crate::mujoco::kind::Joint>| qadr[j.index()] as usize;
         let hip_x = x_world - geo.l_h * pitch.sin();
@@ -322,8 +322,6 @@ impl<'m> CoSim<'m> {
         let d = &self.data;
         let m = d.model();
         let b = self.ids.trunk.index();
-        let xi = d.xipos();
-        let xp = d.xpos();
         let vel = d.body_com_velocity(self.ids.trunk)?;
         let qadr = m.jnt_qposadr();
         let qpos = d.qpos();
@@ -335,16 +333,17 @@ impl<'m> CoSim<'m> {
                 q[jidx(s, j)] = qpos[qadr[leg.joints[j as usize].index()] as usize];
             }
             let f = leg.foot.index();
-            ankle[s.index()] = [xp[3 * f], xp[3 * f + 2]];
+            let xp = d.xpos_of(f);
+            ankle[s.index()] = [xp[0], xp[2]];
         }
         Ok(GroundTruth {
             t: d.time(),
-            x: xi[3 * b],
-            z: xi[3 * b + 2],
+            x: d.xipos_of(b)[0],
+            z: d.xipos_of(b)[2],
             pitch: qpos[qadr[self.ids.root[2].index()] as usize],
             vx: vel[3],
             vz: vel[5],
-            hip: [xp[3 * b], xp[3 * b + 2]],
+            hip: [d.xpos_of(b)[0], d.xpos_of(b)[2]],
             q,
             ankle,
             grf: [0.0; 2],

@@ -196,11 +196,11 @@ impl Dumbbell {
             let scale = cfg.mass / m.body_mass()[b];
             m.body_mass_mut()[b] = cfg.mass;
             for i in 0..3 {
-                m.body_inertia_mut()[3 * b + i] *= scale;
+                m.body_inertia_of_mut(b)[i] *= scale;
             }
-            let rest_z = m.body_pos()[3 * b + 2];
-            m.site_pos_mut()[3 * hook + 2] = rest_z + cfg.rope;
-            m.tendon_range_mut()[2 * tendon + 1] = cfg.rope;
+            let rest_z = m.body_pos_of(b)[2];
+            m.site_pos_of_mut(hook)[2] = rest_z + cfg.rope;
+            m.tendon_range_of_mut(tendon)[1] = cfg.rope;
         });
         Ok(())
     }
@@ -274,7 +274,7 @@ impl Disturbance for Dumbbell {
         }
         let (fx, fz) = (force.x, force.z);
         let b = self.body.index();
-        let pos = &d.xipos()[3 * b..3 * b + 3];
+        let pos = d.xipos_of(b);
         let vel = d.body_com_velocity(self.body)?;
         if fx.abs() > 1.0 && self.first_contact.is_none() {
             self.first_contact = Some(truth.t);
@@ -344,7 +344,7 @@ impl Pulse {
 impl Disturbance for Pulse {
     fn before_tick(&mut self, t: f64, sim: &mut CoSim) -> Result<()> {
         let on = t >= self.cfg.time && t < self.cfg.time + self.cfg.duration;
-        sim.data_mut().xfrc_applied_mut()[6 * self.body] = if on { self.cfg.force } else { 0.0 };
+        sim.data_mut().xfrc_applied_of_mut(self.body)[0] = if on { self.cfg.force } else { 0.0 };
         Ok(())
     }
     fn after_tick(&mut self, _sim: &CoSim, truth: &GroundTruth) -> Result<()> {
@@ -370,9 +370,8 @@ pub fn set_ground(model: &mut Model, g: &GroundConfig) -> Result<()> {
         let bodies = m.geom_bodyid().to_vec();
         for (geom, &b) in bodies.iter().enumerate() {
             if b == 0 || geom == floor {
-                m.geom_friction_mut()[3 * geom] = g.friction;
-                m.geom_solref_mut()[2 * geom] = g.timeconst;
-                m.geom_solref_mut()[2 * geom + 1] = g.dampratio;
+                m.geom_friction_of_mut(geom)[0] = g.friction;
+                m.geom_solref_of_mut(geom)[..2].copy_from_slice(&[g.timeconst, g.dampratio]);
             }
         }
     });

@@ -57,7 +57,7 @@ pub fn gather(path: &Path) -> Result<Info> {
     let z0 = crate::config::StandConfig::default().z0;
     sim.place_standing(0.0, z0, 0.0, 0.0)?;
     let b = sim.ids().trunk.index();
-    let standing = sim.data().xipos()[3 * b + 2];
+    let standing = sim.data().xipos_of(b)[2];
     Ok(Info {
         mujoco_version: version(),
         model: path.display().to_string(),
@@ -72,12 +72,12 @@ pub fn gather(path: &Path) -> Result<Info> {
         total_mass: model.total_mass(),
         standing_z0: z0,
         standing_com_height: standing,
-        trunk_top: model.site_pos()[3 * model.index_of(model.id::<kind::Site>("top")?)? + 2],
+        trunk_top: model.site_pos_of(model.index_of(model.id::<kind::Site>("top")?)?)[2],
         ankle_passive_damping: {
             let leg = &sim.ids().legs[0];
             let a = leg.actuators[2].index();
-            let arm = model.actuator_gear()[6 * a];
-            let leakage = -model.actuator_biasprm()[mujoco_rs_sys::mjNBIAS as usize * a + 2];
+            let arm = model.actuator_gear_of(a)[0];
+            let leakage = -model.actuator_biasprm_of(a)[2];
             let dof = model.jnt_dofadr()[leg.joints[2].index()] as usize;
             leakage * arm * arm + model.dof_damping()[dof]
         },

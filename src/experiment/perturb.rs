@@ -58,13 +58,11 @@ pub fn physics_model(believed: &Model, error: &ModelErrorConfig) -> Result<Optio
             (l.actuators[2].index(), dof)
         })
         .collect();
-    let ndyn = mujoco_rs_sys::mjNDYN as usize;
-    let nbias = mujoco_rs_sys::mjNBIAS as usize;
     m.edit(|e| {
         let scale_body = |e: &mut crate::mujoco::ModelEdit, b: usize, k: f64| {
             e.body_mass_mut()[b] *= k;
-            for i in 0..3 {
-                e.body_inertia_mut()[3 * b + i] *= k;
+            for x in e.body_inertia_of_mut(b) {
+                *x *= k;
             }
         };
         scale_body(e, trunk, error.trunk_mass_scale);
@@ -72,29 +70,29 @@ pub fn physics_model(believed: &Model, error: &ModelErrorConfig) -> Result<Optio
             scale_body(e, b, error.leg_mass_scale);
         }
         for &a in &cylinders {
-            e.actuator_dynprm_mut()[ndyn * a] *= error.valve_timeconst_scale;
+            e.actuator_dynprm_of_mut(a)[0] *= error.valve_timeconst_scale;
             // bias = b0 + b1 length + b2 velocity: b2 is the leakage.
-            e.actuator_biasprm_mut()[nbias * a + 2] *= error.leakage_scale;
+            e.actuator_biasprm_of_mut(a)[2] *= error.leakage_scale;
         }
         for &g in &world_geoms {
-            e.geom_friction_mut()[3 * g] *= error.friction_scale;
+            e.geom_friction_of_mut(g)[0] *= error.friction_scale;
         }
         for &(a, dof) in &ankles {
-            e.actuator_biasprm_mut()[nbias * a + 2] *= error.ankle_passive_scale;
+            e.actuator_biasprm_of_mut(a)[2] *= error.ankle_passive_scale;
             e.dof_damping_mut()[dof] *= error.ankle_passive_scale;
         }
         let k = error.foot_length_scale;
         for &(g, ends, sole) in &feet {
-            e.geom_size_mut()[3 * g] *= k;
-            e.geom_pos_mut()[3 * g] *= k;
-            let size = &e.geom_size()[3 * g..3 * g + 3];
+            e.geom_size_of_mut(g)[0] *= k;
+            e.geom_pos_of_mut(g)[0] *= k;
+            let size = e.geom_size_of_mut(g);
             let r = size.iter().map(|x| x * x).sum::<f64>().sqrt();
             // The broad phase culls by this radius, which mj_setConst does not recompute.
             e.geom_rbound_mut()[g] = r;
             for s in ends {
-                e.site_pos_mut()[3 * s] *= k;
+                e.site_pos_of_mut(s)[0] *= k;
             }
-            e.site_size_mut()[3 * sole] *= k;
+            e.site_size_of_mut(sole)[0] *= k;
         }
     });
     Ok(Some(m))

@@ -267,7 +267,7 @@ impl<'r> Camera<'r> {
         self.data.qpos_mut().copy_from_slice(&r.qpos[i]);
         self.data.forward();
         // Follow the trunk along the walk; height and angle stay put so the floor stays still.
-        let x = self.data.xpos()[3 * self.trunk];
+        let x = self.data.xpos_of(self.trunk)[0];
         let view = View {
             lookat: [x, 0.0, 0.55],
             distance: 2.6,

@@ -32,7 +32,7 @@ impl Drop for Data<'_> {
 /// the arrays a caller may write (`write`: the state and the inputs) mutable ones too: what
 /// MuJoCo computes from the state (positions, sensors, actuator forces) gets no writer.
 macro_rules! data_arrays {
-    (@read $(#[$doc:meta])* $name:ident : $ty:ty = $count:ident * $width:expr) => {
+    (@read $(#[$doc:meta])* $name:ident $(, $of:ident)? : $ty:ty = $count:ident * $width:expr) => {
         $(#[$doc])*
         pub fn $name(&self) -> &[$ty] {
             let len = self.model.$count() * $width;
@@ -44,10 +44,16 @@ macro_rules! data_arrays {
             // excludes writers.
             unsafe { std::slice::from_raw_parts(self.raw().$name, len) }
         }
+        $(
+            #[doc = concat!("Object `i`'s values of [`Self::", stringify!($name), "`].")]
+            pub fn $of(&self, i: usize) -> &[$ty] {
+                &self.$name()[i * $width..(i + 1) * $width]
+            }
+        )?
     };
     (
-        write { $($(#[$wdoc:meta])* $w:ident, $w_mut:ident : $wty:ty = $wcount:ident * $wwidth:expr;)* }
-        read { $($(#[$rdoc:meta])* $r:ident : $rty:ty = $rcount:ident * $rwidth:expr;)* }
+        write { $($(#[$wdoc:meta])* $w:ident, $w_mut:ident $(, $w_of_mut:ident)? : $wty:ty = $wcount:ident * $wwidth:expr;)* }
+        read { $($(#[$rdoc:meta])* $r:ident $(, $r_of:ident)? : $rty:ty = $rcount:ident * $rwidth:expr;)* }
     ) => {
         $(
             data_arrays!(@read $(#[$wdoc])* $w : $wty = $wcount * $wwidth);
@@ -61,8 +67,14 @@ macro_rules! data_arrays {
                 // view.
                 unsafe { std::slice::from_raw_parts_mut(self.raw().$w, len) }
             }
+            $(
+                #[doc = concat!("Object `i`'s values of [`Self::", stringify!($w_mut), "`].")]
+                pub fn $w_of_mut(&mut self, i: usize) -> &mut [$wty] {
+                    &mut self.$w_mut()[i * $wwidth..(i + 1) * $wwidth]
+                }
+            )?
         )*
-        $(data_arrays!(@read $(#[$rdoc])* $r : $rty = $rcount * $rwidth);)*
+        $(data_arrays!(@read $(#[$rdoc])* $r $(, $r_of)? : $rty = $rcount * $rwidth);)*
     };
 }
 
@@ -134,21 +146,21 @@ impl<'m> Data<'m> {
             /// Controls (nu).
             ctrl, ctrl_mut: f64 = nu * 1;
             /// External Cartesian force and torque on each body (nbody x 6: force, then torque).
-            xfrc_applied, xfrc_applied_mut: f64 = nbody * 6;
+            xfrc_applied, xfrc_applied_mut, xfrc_applied_of_mut: f64 = nbody * 6;
         }
         read {
             /// Sensor outputs (nsensordata).
             sensordata: f64 = nsensordata * 1;
             /// Body frame positions, world, m (nbody x 3).
-            xpos: f64 = nbody * 3;
+            xpos, xpos_of: f64 = nbody * 3;
             /// Body COM positions, world, m (nbody x 3).
-            xipos: f64 = nbody * 3;
+            xipos, xipos_of: f64 = nbody * 3;
             /// Body frame orientations as row-major matrices (nbody x 9).
-            xmat: f64 = nbody * 9;
+            xmat, xmat_of: f64 = nbody * 9;
             /// Site positions, world, m (nsite x 3).
-            site_xpos: f64 = nsite * 3;
+            site_xpos, site_xpos_of: f64 = nsite * 3;
             /// Subtree centres of mass, world, m (nbody x 3).
-            subtree_com: f64 = nbody * 3;
+            subtree_com, subtree_com_of: f64 = nbody * 3;
             /// Actuator forces, N (nu).
             actuator_force: f64 = nu * 1;
         }

@@ -174,9 +174,11 @@ impl Kind for kind::Tendon {
     const KIND: ObjKind = ObjKind::Tendon;
 }
 
-/// Generates `&[T]` accessors over model arrays, sized `count * width`.
+/// Generates `&[T]` accessors over model arrays, sized `count * width`, and with a second
+/// name the per-object view (object `i`'s `width` values), so that no caller computes a
+/// stride.
 macro_rules! model_arrays {
-    ($($(#[$doc:meta])* $name:ident : $ty:ty = $count:ident * $width:expr;)*) => {
+    ($($(#[$doc:meta])* $name:ident $(, $of:ident)? : $ty:ty = $count:ident * $width:expr;)*) => {
         $(
             $(#[$doc])*
             pub fn $name(&self) -> &[$ty] {
@@ -190,13 +192,21 @@ macro_rules! model_arrays {
                 // written after load, so a shared slice of it is valid for `&self`.
                 unsafe { std::slice::from_raw_parts(m.$name, len) }
             }
+            $(
+                #[doc = concat!("Object `i`'s values of [`Self::", stringify!($name), "`].")]
+                pub fn $of(&self, i: usize) -> &[$ty] {
+                    let w = $width as usize;
+                    &self.$name()[i * w..(i + 1) * w]
+                }
+            )?
         )*
     };
 }
 
-/// Generates `&mut [T]` accessors over model arrays for [`ModelEdit`].
+/// Generates `&mut [T]` accessors over model arrays for [`ModelEdit`], and with a second
+/// name the per-object view.
 macro_rules! model_arrays_mut {
-    ($($(#[$doc:meta])* $name:ident => $field:ident : $ty:ty = $count:ident * $width:expr;)*) => {
+    ($($(#[$doc:meta])* $name:ident $(, $of:ident)? => $field:ident : $ty:ty = $count:ident * $width:expr;)*) => {
         $(
             $(#[$doc])*
             pub fn $name(&mut self) -> &mut [$ty] {
@@ -210,6 +220,13 @@ macro_rules! model_arrays_mut {
                 // and no other view of the model exists and this is the only live reference.
                 unsafe { std::slice::from_raw_parts_mut(ptr, len) }
             }
+            $(
+                #[doc = concat!("Object `i`'s values of [`Self::", stringify!($name), "`].")]
+                pub fn $of(&mut self, i: usize) -> &mut [$ty] {
+                    let w = $width as usize;
+                    &mut self.$name()[i * w..(i + 1) * w]
+                }
+            )?
         )*
     };
 }
@@ -462,11 +479,11 @@ impl Model {
         /// Body masses, kg.
         body_mass: f64 = nbody * 1;
         /// Body positions in the parent frame, m.
-        body_pos: f64 = nbody * 3;
+        body_pos, body_pos_of: f64 = nbody * 3;
         /// Body COM positions in the body frame, m.
-        body_ipos: f64 = nbody * 3;
+        body_ipos, body_ipos_of: f64 = nbody * 3;
         /// Principal inertias, kg m^2.
-        body_inertia: f64 = nbody * 3;
+        body_inertia, body_inertia_of: f64 = nbody * 3;
         /// Parent body ids.
         body_parentid: c_int = nbody * 1;
         /// Joint types (mjtJoint).
@@ -478,7 +495,7 @@ impl Model {
         /// Body each joint belongs to.
         jnt_bodyid: c_int = njnt * 1;
         /// Joint limits, rad or m (meaningful when limited).
-        jnt_range: f64 = njnt * 2;
+        jnt_range, jnt_range_of: f64 = njnt * 2;
         /// Joint each DOF belongs to.
         dof_jntid: c_int = nv * 1;
         /// Passive damping of each DOF, N m s/rad or N s/m.
@@ -488,25 +505,25 @@ impl Model {
         /// Body each site belongs to.
         site_bodyid: c_int = nsite * 1;
         /// Site positions in their body's frame, m.
-        site_pos: f64 = nsite * 3;
+        site_pos, site_pos_of: f64 = nsite * 3;
         /// Geom friction (sliding, torsional, rolling).
-        geom_friction: f64 = ngeom * 3;
+        geom_friction, geom_friction_of: f64 = ngeom * 3;
         /// Geom sizes (box: half-lengths), m.
-        geom_size: f64 = ngeom * 3;
+        geom_size, geom_size_of: f64 = ngeom * 3;
         /// Geom bounding-sphere radii, m.
         geom_rbound: f64 = ngeom * 1;
         /// Actuator transmission gear (moment arm for a joint transmission, m).
-        actuator_gear: f64 = nu * 6;
+        actuator_gear, actuator_gear_of: f64 = nu * 6;
         /// Actuator gain parameters (cylinder: area, m^2, first).
-        actuator_gainprm: f64 = nu * sys::mjNGAIN;
+        actuator_gainprm, actuator_gainprm_of: f64 = nu * sys::mjNGAIN;
         /// Actuator bias parameters (cylinder: bias0, bias1, bias2).
-        actuator_biasprm: f64 = nu * sys::mjNBIAS;
+        actuator_biasprm, actuator_biasprm_of: f64 = nu * sys::mjNBIAS;
         /// Actuator dynamics parameters (cylinder: time constant, s, first).
-        actuator_dynprm: f64 = nu * sys::mjNDYN;
+        actuator_dynprm, actuator_dynprm_of: f64 = nu * sys::mjNDYN;
         /// Control limits.
-        actuator_ctrlrange: f64 = nu * 2;
+        actuator_ctrlrange, actuator_ctrlrange_of: f64 = nu * 2;
         /// Force limits, N.
-        actuator_forcerange: f64 = nu * 2;
+        actuator_forcerange, actuator_forcerange_of: f64 = nu * 2;
         /// Transmission target ids (joint id for a joint transmission).
         actuator_trnid: c_int = nu * 2;
         /// Sensor types (mjtSensor).
@@ -541,29 +558,29 @@ impl ModelEdit<'_> {
         /// Body masses, kg (mutable).
         body_mass_mut => body_mass: f64 = nbody * 1;
         /// Principal inertias, kg m^2 (mutable).
-        body_inertia_mut => body_inertia: f64 = nbody * 3;
+        body_inertia_mut, body_inertia_of_mut => body_inertia: f64 = nbody * 3;
         /// Site positions in their body's frame, m (mutable).
-        site_pos_mut => site_pos: f64 = nsite * 3;
+        site_pos_mut, site_pos_of_mut => site_pos: f64 = nsite * 3;
         /// Tendon length limits, m (mutable).
-        tendon_range_mut => tendon_range: f64 = ntendon * 2;
+        tendon_range_mut, tendon_range_of_mut => tendon_range: f64 = ntendon * 2;
         /// Geom friction (sliding, torsional, rolling) (mutable).
-        geom_friction_mut => geom_friction: f64 = ngeom * 3;
+        geom_friction_mut, geom_friction_of_mut => geom_friction: f64 = ngeom * 3;
         /// Geom contact solver reference (timeconst, dampratio) (mutable).
-        geom_solref_mut => geom_solref: f64 = ngeom * sys::mjNREF;
+        geom_solref_mut, geom_solref_of_mut => geom_solref: f64 = ngeom * sys::mjNREF;
         /// Geom sizes (box: half-lengths), m (mutable).
-        geom_size_mut => geom_size: f64 = ngeom * 3;
+        geom_size_mut, geom_size_of_mut => geom_size: f64 = ngeom * 3;
         /// Geom bounding-sphere radii, m (mutable: MuJoCo derives them at compile time only).
         geom_rbound_mut => geom_rbound: f64 = ngeom * 1;
         /// Geom positions in their body's frame, m (mutable).
-        geom_pos_mut => geom_pos: f64 = ngeom * 3;
+        geom_pos_mut, geom_pos_of_mut => geom_pos: f64 = ngeom * 3;
         /// Site sizes, m (mutable).
-        site_size_mut => site_size: f64 = nsite * 3;
+        site_size_mut, site_size_of_mut => site_size: f64 = nsite * 3;
         /// Passive damping of each DOF (mutable).
         dof_damping_mut => dof_damping: f64 = nv * 1;
         /// Actuator dynamics parameters (cylinder: time constant, s, first) (mutable).
-        actuator_dynprm_mut => actuator_dynprm: f64 = nu * sys::mjNDYN;
+        actuator_dynprm_mut, actuator_dynprm_of_mut => actuator_dynprm: f64 = nu * sys::mjNDYN;
         /// Actuator bias parameters (cylinder: bias0, bias1, bias2) (mutable).
-        actuator_biasprm_mut => actuator_biasprm: f64 = nu * sys::mjNBIAS;
+        actuator_biasprm_mut, actuator_biasprm_of_mut => actuator_biasprm: f64 = nu * sys::mjNBIAS;
     }
 }
 
