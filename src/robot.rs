@@ -222,7 +222,7 @@ impl RobotParams {
             toe,
             mass: m.total_mass(),
             trunk_mass: m.body_mass()[ids.trunk.index()],
-            trunk_inertia: m.body_inertia()[3 * ids.trunk.index() + 1],
+            trunk_inertia: m.body_inertia_of(ids.trunk.index())[1],
             g: -m.gravity()[2],
             cylinders,
             joint_range,
