@@ -6,11 +6,11 @@ use std::sync::Arc;
 use anyhow::{Result, bail};
 
 use crate::config::Config;
-use crate::controller::{Controller, Mode, fipm::Fipm};
+use crate::controller::Mode;
 use crate::profile::Profile;
 use crate::robot::RobotParams;
 
-use super::scenario::Built;
+use super::scenario::{Built, built_in};
 
 /// Makes one run's controller from the robot as read from the model, the run's
 /// configuration and its desired-velocity profile. Shared by the threads of a study.
@@ -80,15 +80,5 @@ impl Registry {
                 self.names().join(", ")
             ),
         }
-    }
-}
-
-/// The FIPM controller in `mode`, with the ZMP range its laws command within.
-pub fn built_in(mode: Mode, robot: &RobotParams, cfg: &Config, profile: &Profile) -> Built {
-    let ctl = Fipm::new(robot.clone(), cfg.walk.clone(), mode, profile.clone());
-    let limits = ctl.zmp_limits();
-    Built {
-        controller: Box::new(ctl) as Box<dyn Controller>,
-        zmp_limits: Some(limits),
     }
 }

@@ -6,6 +6,7 @@ use std::path::Path;
 use anyhow::{Result, bail};
 
 use crate::config::Config;
+use crate::controller::fipm::Fipm;
 use crate::controller::stand::Stand;
 use crate::controller::{Controller, Mode};
 use crate::mujoco::Model;
@@ -166,7 +167,7 @@ pub fn run_walk_probed(
     probe: &mut dyn Observer,
 ) -> Result<Summary<WalkMetrics>> {
     let mut build = |robot: &RobotParams, cfg: &Config, profile: &Profile| {
-        Ok(super::registry::built_in(mode, robot, cfg, profile))
+        Ok(built_in(mode, robot, cfg, profile))
     };
     run_with(
         model,
@@ -178,6 +179,16 @@ pub fn run_walk_probed(
         out,
         probe,
     )
+}
+
+/// The FIPM controller in `mode`, with the ZMP range its laws command within.
+pub fn built_in(mode: Mode, robot: &RobotParams, cfg: &Config, profile: &Profile) -> Built {
+    let ctl = Fipm::new(robot.clone(), cfg.walk.clone(), mode, profile.clone());
+    let limits = ctl.zmp_limits();
+    Built {
+        controller: Box::new(ctl) as Box<dyn Controller>,
+        zmp_limits: Some(limits),
+    }
 }
 
 /// A controller made for one run by [`run_with`]'s builder.
