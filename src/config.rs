@@ -44,12 +44,16 @@ pub enum ConfigError {
 #[serde(deny_unknown_fields, default)]
 pub struct SimConfig {
     /// Simulated duration, s.
+    #[schemars(extend("exclusiveMinimum" = 0.0), range(min = CONTROL_TICK, max = 3600.0))]
     pub duration: f64,
     /// Physics timestep, s; must divide the 1 ms control period.
+    #[schemars(range(min = 1e-6, max = CONTROL_TICK))]
     pub timestep: f64,
     /// Fall when the trunk COM drops below this fraction of its nominal height.
+    #[schemars(range(min = 0.1, max = 0.99))]
     pub fall_height_ratio: f64,
     /// Fall when |pitch| exceeds this, rad.
+    #[schemars(range(min = 0.05, max = 1.57))]
     pub fall_pitch: f64,
 }
 
@@ -69,14 +73,19 @@ impl Default for SimConfig {
 #[serde(deny_unknown_fields, default)]
 pub struct StandConfig {
     /// Trunk COM height above the ankles to hold, m (the paper's z0).
+    #[schemars(range(min = 0.3, max = 1.0))]
     pub z0: f64,
     /// Joint stiffness, N m/rad.
+    #[schemars(extend("exclusiveMinimum" = 0.0))]
     pub kp: f64,
     /// Joint damping, N m s/rad.
+    #[schemars(range(min = 0.0))]
     pub kd: f64,
     /// Joint integral gain, N m/(rad s).
+    #[schemars(range(min = 0.0))]
     pub ki: f64,
     /// Cut-off of the filter on differentiated joint angles, Hz.
+    #[schemars(range(min = 1.0, max = 500.0))]
     pub velocity_cutoff: f64,
 }
 
@@ -98,25 +107,35 @@ impl Default for StandConfig {
 #[serde(deny_unknown_fields, default)]
 pub struct WalkConfig {
     /// COM height above the stance ankle to hold (eq. 14), m.
+    #[schemars(range(min = 0.3, max = 1.0))]
     pub z0: f64,
     /// Desired pitch, rad.
+    #[schemars(range(min = -0.5, max = 0.5))]
     pub pitch_des: f64,
     /// Pitch servo natural frequency (eq. 20), rad/s.
+    #[schemars(extend("exclusiveMinimum" = 0.0))]
     pub pitch_wn: f64,
     /// Pitch servo damping ratio (eq. 20).
+    #[schemars(extend("exclusiveMinimum" = 0.0))]
     pub pitch_xi: f64,
     /// Response time dT of the ankle velocity law (eq. 21-22), s.
+    #[schemars(extend("exclusiveMinimum" = 0.0))]
     pub ankle_dt: f64,
     /// Margin kept between the commanded ZMP and the heel or toe, m.
+    #[schemars(range(min = 0.0, max = 0.05))]
     pub zmp_margin: f64,
     /// Foot placement gain on the velocity error (eq. 24), s.
+    #[schemars(range(min = 0.0))]
     pub placement_kp: f64,
     /// Foot placement gain on the displacement error (eq. 24's integral term), 1.
+    #[schemars(range(min = 0.0))]
     pub placement_ki: f64,
     /// Gain from the displacement error to the ankle law's velocity target, 1/s (0: eq. 22 as
     /// written, which lets a FIPM body rest wherever it was pushed).
+    #[schemars(range(min = 0.0, max = 10.0))]
     pub position_gain: f64,
     /// Largest |x_sw| (the paper's swing range), m.
+    #[schemars(range(min = 0.01, max = 0.4))]
     pub placement_limit: f64,
     /// Feed the profile's acceleration forward in the ankle law (eq. 21 exact; false: the
     /// paper's eq. 22, which lags every ramp).
@@ -134,35 +153,49 @@ pub struct WalkConfig {
     /// sensor: the load the foot really carries) or "model" (the paper's m (g + z'')).
     pub zmp_load: ZmpLoad,
     /// Step frequency (eq. 25), Hz.
+    #[schemars(range(min = 0.5, max = 5.0))]
     pub step_frequency: f64,
     /// Swing foot lift height z_sw0 (eq. 25), m.
+    #[schemars(range(min = 0.005, max = 0.15))]
     pub lift_height: f64,
     /// Fraction of the step period over which the swing foot travels to its placement.
+    #[schemars(range(min = 0.2, max = 1.0))]
     pub swing_fraction: f64,
     /// Touch force that counts as touchdown, N.
+    #[schemars(extend("exclusiveMinimum" = 0.0))]
     pub touchdown_force: f64,
     /// Natural frequency of the height servo (body mass on the stance knee), rad/s.
+    #[schemars(range(min = 1.0, max = 200.0))]
     pub height_wn: f64,
     /// Damping ratio of the height servo.
+    #[schemars(extend("exclusiveMinimum" = 0.0))]
     pub height_xi: f64,
     /// Swing hip and knee servo stiffness, N m/rad.
+    #[schemars(extend("exclusiveMinimum" = 0.0))]
     pub swing_kp: f64,
     /// Swing hip and knee servo damping, N m s/rad.
+    #[schemars(range(min = 0.0))]
     pub swing_kd: f64,
     /// Foot levelling stiffness on the foot's world angle, N m/rad (0: the paper's eq. 36, no
     /// swing ankle torque). It is zero for a foot flat on the ground, so in stance it only
     /// acts when the foot rolls onto its heel or toe.
+    #[schemars(range(min = 0.0))]
     pub foot_level_kp: f64,
     /// Foot levelling damping on the foot's world angular rate, N m s/rad.
+    #[schemars(range(min = 0.0))]
     pub foot_level_kd: f64,
     /// Cut-off of the filtered derivative of the kinematic COM position, Hz.
+    #[schemars(range(min = 0.5, max = 200.0))]
     pub velocity_cutoff: f64,
     /// Below this the velocity estimate follows the kinematics, above it the
     /// integrated accelerometer, Hz.
+    #[schemars(range(min = 0.1, max = 100.0))]
     pub velocity_crossover: f64,
     /// Cut-off of the joint-rate filters, Hz.
+    #[schemars(range(min = 1.0, max = 500.0))]
     pub joint_velocity_cutoff: f64,
     /// Cut-off of the accelerometer filter used by eq. 16, Hz.
+    #[schemars(range(min = 0.5, max = 200.0))]
     pub accel_cutoff: f64,
     /// Under eq. 25's phase timing, the swing foot first rises to z_sw0 at the start of each
     /// support, then follows eq. 25 (held at z_sw0 while the body approaches the support,
@@ -498,8 +531,10 @@ pub fn default_values(pairs: &[(&str, &str)]) -> Vec<(String, String)> {
 #[serde(deny_unknown_fields, default)]
 pub struct BenchConfig {
     /// Simulated seconds per timed round, s (10: the default `fipm run step`'s).
+    #[schemars(extend("exclusiveMinimum" = 0.0))]
     pub round_seconds: f64,
-    /// Rounds of each kind (co-simulation and bare), alternated.
+    /// Rounds, each a run with bare `mj_step` replaying it in lock step.
+    #[schemars(range(min = 1, max = 1000))]
     pub rounds: u32,
 }
 
@@ -518,18 +553,24 @@ impl Default for BenchConfig {
 #[serde(deny_unknown_fields, default)]
 pub struct PhaseConfig {
     /// Integration step, s.
+    #[schemars(range(min = 1e-5, max = 0.01))]
     pub dt: f64,
     /// Simulated time after each push, s.
+    #[schemars(range(min = 0.01, max = 600.0))]
     pub duration: f64,
     /// A and F push a body moving at this speed towards its support on the E = 0 orbit, m/s
     /// (0.2 m/s makes the paper's energies: E = v dv + dv^2 / 2); O pushes a body at rest over
     /// its support (the paper's critical point).
+    #[schemars(range(min = 0.0, max = 1.0))]
     pub trigger_speed: f64,
     /// Velocity change of disturbance A, m/s.
+    #[schemars(range(min = -1.0, max = 1.0))]
     pub a_dv: f64,
     /// Velocity change of disturbance F, m/s.
+    #[schemars(range(min = -1.0, max = 1.0))]
     pub f_dv: f64,
     /// Velocity change of disturbance O, m/s.
+    #[schemars(range(min = -1.0, max = 1.0))]
     pub o_dv: f64,
 }
 
@@ -551,16 +592,21 @@ impl Default for PhaseConfig {
 #[serde(deny_unknown_fields, default)]
 pub struct DumbbellConfig {
     /// Dumbbell mass, kg.
+    #[schemars(range(min = 0.1, max = 50.0))]
     pub mass: f64,
     /// Rope length, m.
+    #[schemars(range(min = 0.2, max = 1.5))]
     pub rope: f64,
     /// Pull-up angle from the vertical, away from the robot, deg.
+    #[schemars(range(min = 0.0, max = 80.0))]
     pub angle_deg: f64,
     /// Release time, s.
+    #[schemars(range(min = 0.0, max = 3600.0))]
     pub release_time: f64,
     /// The experimenter catches the dumbbell this long after its first contact and pulls it
     /// back up out of the robot's way, so that one impact is measured rather than a series of
     /// ever weaker ones as the robot walks back into the hanging mass, s (0: never).
+    #[schemars(range(min = 0.0, max = 3600.0))]
     pub catch_after: f64,
 }
 
@@ -581,10 +627,13 @@ impl Default for DumbbellConfig {
 #[serde(deny_unknown_fields, default)]
 pub struct PulseConfig {
     /// Force along x, N (negative: backward).
+    #[schemars(range(min = -2000.0, max = 2000.0))]
     pub force: f64,
     /// Duration, s.
+    #[schemars(range(min = 0.001, max = 10.0))]
     pub duration: f64,
     /// Start, s.
+    #[schemars(range(min = 0.0, max = 3600.0))]
     pub time: f64,
     /// Body it acts on (its COM): `body`, `calf_L`, ...
     pub body: String,
@@ -622,10 +671,13 @@ impl Default for PulseConfig {
 #[serde(deny_unknown_fields, default)]
 pub struct GroundConfig {
     /// Sliding friction of the ground.
+    #[schemars(range(min = 0.01, max = 3.0))]
     pub friction: f64,
     /// Contact time constant (MuJoCo `solref[0]`), s: larger is softer.
+    #[schemars(range(min = 0.002, max = 0.5))]
     pub timeconst: f64,
     /// Contact damping ratio (`solref[1]`).
+    #[schemars(range(min = 0.1, max = 10.0))]
     pub dampratio: f64,
 }
 
@@ -658,12 +710,16 @@ pub struct StonesConfig {
     /// Seed of the stone layout.
     pub seed: u64,
     /// Highest stone, m.
+    #[schemars(range(min = 0.0, max = 0.05))]
     pub max_height: f64,
     /// Stones per metre of floor.
+    #[schemars(range(min = 0.0, max = 50.0))]
     pub density: f64,
     /// Stretch of floor covered, from x = -from to x = to, m.
+    #[schemars(range(min = 0.0, max = 50.0))]
     pub from: f64,
     /// See `from`.
+    #[schemars(range(min = 0.0, max = 50.0))]
     pub to: f64,
 }
 
@@ -686,19 +742,26 @@ impl Default for StonesConfig {
 #[serde(deny_unknown_fields, default)]
 pub struct ModelErrorConfig {
     /// Trunk mass and inertia, times the nominal, 1.
+    #[schemars(range(min = 0.1, max = 10.0))]
     pub trunk_mass_scale: f64,
     /// Thigh, calf and foot masses and inertias, times the nominal, 1.
+    #[schemars(range(min = 0.1, max = 10.0))]
     pub leg_mass_scale: f64,
     /// Servo-valve time constant of every cylinder, times the nominal, 1.
+    #[schemars(range(min = 0.1, max = 10.0))]
     pub valve_timeconst_scale: f64,
     /// Cylinder leakage (the velocity term of the cylinder's bias force), times the nominal, 1.
+    #[schemars(range(min = 0.1, max = 10.0))]
     pub leakage_scale: f64,
     /// Sliding friction of the floor (and stones), times the scenario's, 1.
+    #[schemars(range(min = 0.1, max = 10.0))]
     pub friction_scale: f64,
     /// Length of each foot's sole (heel and toe about the ankle), times the nominal, 1.
+    #[schemars(range(min = 0.5, max = 2.0))]
     pub foot_length_scale: f64,
     /// The ankles' passive damping (their cylinders' leakage and the joints' damping), times
     /// the nominal, 1 (0: a truly limp point-foot ankle for a fair IPM).
+    #[schemars(range(min = 0.0, max = 10.0))]
     pub ankle_passive_scale: f64,
 }
 
@@ -729,8 +792,10 @@ impl ModelErrorConfig {
 #[serde(deny_unknown_fields, default)]
 pub struct ValveConfig {
     /// Proportional gain on the force error (wanted minus measured, as a joint torque), 1.
+    #[schemars(range(min = 0.0, max = 20.0))]
     pub force_kp: f64,
     /// Integral gain on the force error, 1/s.
+    #[schemars(range(min = 0.0, max = 2000.0))]
     pub force_ki: f64,
 }
 
@@ -751,16 +816,22 @@ pub struct NoiseConfig {
     /// Seed of this run's noise.
     pub seed: u64,
     /// IMU attitude (a rotation about the pitch axis), standard deviation, rad.
+    #[schemars(range(min = 0.0, max = 0.2))]
     pub imu_angle: f64,
     /// Gyro, standard deviation per axis, rad/s.
+    #[schemars(range(min = 0.0, max = 5.0))]
     pub gyro: f64,
     /// Accelerometer, standard deviation per axis, m/s^2.
+    #[schemars(range(min = 0.0, max = 20.0))]
     pub accel: f64,
     /// Cylinder displacement sensors, standard deviation, m.
+    #[schemars(range(min = 0.0, max = 0.01))]
     pub displacement: f64,
     /// Cylinder force sensors, standard deviation, N.
+    #[schemars(range(min = 0.0, max = 2000.0))]
     pub force: f64,
     /// Foot touch sensors, standard deviation, N.
+    #[schemars(range(min = 0.0, max = 500.0))]
     pub touch: f64,
 }
 
@@ -998,6 +1069,9 @@ impl Config {
                     section_doc: String::new(),
                     default: defaults[section].clone(),
                     doc: doc_line(&sub["description"]),
+                    minimum: None,
+                    maximum: None,
+                    exclusive_minimum: None,
                 });
                 continue;
             };
@@ -1007,6 +1081,9 @@ impl Config {
                     section_doc: doc_line(&sub["description"]),
                     default: values[key].clone(),
                     doc: doc_line(&field["description"]),
+                    minimum: field["minimum"].as_f64(),
+                    maximum: field["maximum"].as_f64(),
+                    exclusive_minimum: field["exclusiveMinimum"].as_f64(),
                 });
             }
         }
@@ -1036,125 +1113,39 @@ impl Config {
         text
     }
 
-    /// Range checks, by key.
-    // Long because there are 84 keys, a line or two each in the structs' order; it shrinks
-    // when each key's range stands beside its field.
+    /// Range checks, by key: each numeric key against the range its field declares
+    /// (`#[schemars(range(..))]`, and `extend("exclusiveMinimum" = 0.0)` for a key that must be
+    /// positive), in file order; then the one check across keys.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let s = &self.sim;
-        positive("sim.duration", s.duration)?;
-        within("sim.duration", s.duration, CONTROL_TICK, 3600.0)?;
-        within("sim.timestep", s.timestep, 1e-6, CONTROL_TICK)?;
-        let substeps = CONTROL_TICK / s.timestep;
+        let table = toml::Table::try_from(self).expect("a configuration serializes");
+        for k in Config::keys() {
+            let value = match k.key.split_once('.') {
+                Some((s, f)) => table.get(s).and_then(|t| t.get(f)),
+                None => table.get(&k.key),
+            };
+            let v = match value {
+                Some(toml::Value::Float(x)) => *x,
+                Some(toml::Value::Integer(i)) => *i as f64,
+                _ => continue,
+            };
+            if k.exclusive_minimum == Some(0.0) {
+                positive(&k.key, v)?;
+            }
+            match (k.minimum, k.maximum) {
+                (Some(lo), Some(hi)) => within(&k.key, v, lo, hi)?,
+                (Some(0.0), None) => non_negative(&k.key, v)?,
+                (Some(lo), None) => check(&k.key, v, v >= lo, &format!("must be >= {lo}"))?,
+                (None, Some(hi)) => check(&k.key, v, v <= hi, &format!("must be <= {hi}"))?,
+                (None, None) => {}
+            }
+        }
+        let substeps = CONTROL_TICK / self.sim.timestep;
         check(
             "sim.timestep",
-            s.timestep,
+            self.sim.timestep,
             (substeps - substeps.round()).abs() < 1e-9,
             "must divide the 1 ms control tick (e.g. 0.001, 0.0005, 0.00025)",
-        )?;
-        within("sim.fall_height_ratio", s.fall_height_ratio, 0.1, 0.99)?;
-        within("sim.fall_pitch", s.fall_pitch, 0.05, 1.57)?;
-        let st = &self.stand;
-        within("stand.z0", st.z0, 0.3, 1.0)?;
-        positive("stand.kp", st.kp)?;
-        non_negative("stand.kd", st.kd)?;
-        non_negative("stand.ki", st.ki)?;
-        within("stand.velocity_cutoff", st.velocity_cutoff, 1.0, 500.0)?;
-        let w = &self.walk;
-        within("walk.z0", w.z0, 0.3, 1.0)?;
-        within("walk.pitch_des", w.pitch_des, -0.5, 0.5)?;
-        positive("walk.pitch_wn", w.pitch_wn)?;
-        positive("walk.pitch_xi", w.pitch_xi)?;
-        positive("walk.ankle_dt", w.ankle_dt)?;
-        within("walk.zmp_margin", w.zmp_margin, 0.0, 0.05)?;
-        non_negative("walk.placement_kp", w.placement_kp)?;
-        non_negative("walk.placement_ki", w.placement_ki)?;
-        within("walk.position_gain", w.position_gain, 0.0, 10.0)?;
-        within("walk.placement_limit", w.placement_limit, 0.01, 0.4)?;
-        within("walk.step_frequency", w.step_frequency, 0.5, 5.0)?;
-        within("walk.lift_height", w.lift_height, 0.005, 0.15)?;
-        within("walk.swing_fraction", w.swing_fraction, 0.2, 1.0)?;
-        positive("walk.touchdown_force", w.touchdown_force)?;
-        within("walk.height_wn", w.height_wn, 1.0, 200.0)?;
-        positive("walk.height_xi", w.height_xi)?;
-        positive("walk.swing_kp", w.swing_kp)?;
-        non_negative("walk.swing_kd", w.swing_kd)?;
-        non_negative("walk.foot_level_kp", w.foot_level_kp)?;
-        non_negative("walk.foot_level_kd", w.foot_level_kd)?;
-        within("walk.velocity_cutoff", w.velocity_cutoff, 0.5, 200.0)?;
-        within("walk.velocity_crossover", w.velocity_crossover, 0.1, 100.0)?;
-        within(
-            "walk.joint_velocity_cutoff",
-            w.joint_velocity_cutoff,
-            1.0,
-            500.0,
-        )?;
-        within("walk.accel_cutoff", w.accel_cutoff, 0.5, 200.0)?;
-        let ph = &self.phase;
-        within("phase.dt", ph.dt, 1e-5, 0.01)?;
-        within("phase.duration", ph.duration, 0.01, 600.0)?;
-        within("phase.trigger_speed", ph.trigger_speed, 0.0, 1.0)?;
-        within("phase.a_dv", ph.a_dv, -1.0, 1.0)?;
-        within("phase.f_dv", ph.f_dv, -1.0, 1.0)?;
-        within("phase.o_dv", ph.o_dv, -1.0, 1.0)?;
-        let d = &self.dumbbell;
-        within("dumbbell.mass", d.mass, 0.1, 50.0)?;
-        within("dumbbell.rope", d.rope, 0.2, 1.5)?;
-        within("dumbbell.angle_deg", d.angle_deg, 0.0, 80.0)?;
-        within("dumbbell.release_time", d.release_time, 0.0, 3600.0)?;
-        within("dumbbell.catch_after", d.catch_after, 0.0, 3600.0)?;
-        for (name, p) in [("push", &self.push), ("kick", &self.kick)] {
-            within(&format!("{name}.force"), p.force, -2000.0, 2000.0)?;
-            within(&format!("{name}.duration"), p.duration, 0.001, 10.0)?;
-            within(&format!("{name}.time"), p.time, 0.0, 3600.0)?;
-        }
-        let g = &self.snow;
-        within("snow.friction", g.friction, 0.01, 3.0)?;
-        within("snow.timeconst", g.timeconst, 0.002, 0.5)?;
-        within("snow.dampratio", g.dampratio, 0.1, 10.0)?;
-        let st = &self.stones;
-        within("stones.max_height", st.max_height, 0.0, 0.05)?;
-        within("stones.density", st.density, 0.0, 50.0)?;
-        within("stones.from", st.from, 0.0, 50.0)?;
-        within("stones.to", st.to, 0.0, 50.0)?;
-        within("valve.force_kp", self.valve.force_kp, 0.0, 20.0)?;
-        within("valve.force_ki", self.valve.force_ki, 0.0, 2000.0)?;
-        let me = &self.model;
-        for (k, v) in [
-            ("model.trunk_mass_scale", me.trunk_mass_scale),
-            ("model.leg_mass_scale", me.leg_mass_scale),
-            ("model.valve_timeconst_scale", me.valve_timeconst_scale),
-            ("model.leakage_scale", me.leakage_scale),
-            ("model.friction_scale", me.friction_scale),
-        ] {
-            within(k, v, 0.1, 10.0)?;
-        }
-        within("model.foot_length_scale", me.foot_length_scale, 0.5, 2.0)?;
-        within(
-            "model.ankle_passive_scale",
-            me.ankle_passive_scale,
-            0.0,
-            10.0,
-        )?;
-        let n = &self.noise;
-        for (k, v, hi) in [
-            ("noise.imu_angle", n.imu_angle, 0.2),
-            ("noise.gyro", n.gyro, 5.0),
-            ("noise.accel", n.accel, 20.0),
-            ("noise.displacement", n.displacement, 0.01),
-            ("noise.force", n.force, 2000.0),
-            ("noise.touch", n.touch, 500.0),
-        ] {
-            within(k, v, 0.0, hi)?;
-        }
-        positive("bench.round_seconds", self.bench.round_seconds)?;
-        if !(1..=1000).contains(&self.bench.rounds) {
-            return Err(ConfigError::Range {
-                key: "bench.rounds".into(),
-                value: self.bench.rounds.into(),
-                requirement: "must be within [1, 1000]".into(),
-            });
-        }
-        Ok(())
+        )
     }
 }
 
@@ -1317,6 +1308,26 @@ pub struct KeyDoc {
     pub default: toml::Value,
     /// Meaning and unit.
     pub doc: String,
+    /// The value's range, from the `#[schemars(...)]` beside its field: inclusive bounds,
+    /// and an exclusive lower one (0 for a key that must be positive).
+    pub minimum: Option<f64>,
+    /// Inclusive upper bound.
+    pub maximum: Option<f64>,
+    /// Exclusive lower bound.
+    pub exclusive_minimum: Option<f64>,
+}
+
+impl KeyDoc {
+    /// The range as `fipm config` prints it (`[0.3, 1]`, `> 0`, `>= 0`), if it has one.
+    pub fn range(&self) -> Option<String> {
+        match (self.minimum, self.maximum, self.exclusive_minimum) {
+            (Some(lo), Some(hi), _) => Some(format!("[{lo}, {hi}]")),
+            (_, _, Some(lo)) => Some(format!("> {lo}")),
+            (Some(lo), None, None) => Some(format!(">= {lo}")),
+            (None, Some(hi), None) => Some(format!("<= {hi}")),
+            (None, None, None) => None,
+        }
+    }
 }
 
 fn doc_line(v: &serde_json::Value) -> String {

@@ -713,7 +713,14 @@ fn print_config(cfg: &Config, toml: bool, out: &mut dyn Write) -> Result<()> {
             Some((s, key)) => &values[s][key],
             None => &values[&k.key],
         };
-        writeln!(out, "{:32} {:>12}  {}", k.key, value.to_string(), k.doc)?;
+        let range = k.range().map_or(String::new(), |r| format!(" Range {r}."));
+        writeln!(
+            out,
+            "{:32} {:>12}  {}{range}",
+            k.key,
+            value.to_string(),
+            k.doc
+        )?;
     }
     Ok(())
 }
