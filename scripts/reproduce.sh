@@ -66,6 +66,15 @@ for mode in ipm fipm; do
   $fipm run dumbbell "${tuned[@]}" --out "results/tuned-dumbbell-$mode"
   $fipm run push "${tuned[@]}" --out "results/tuned-push-fwd-$mode" --duration 8
 done
+# Figures 12 and 14's runs side by side (fipm compare: metrics.md, and the overlay drawn by
+# scripts/plot_compare.py as results/compare-*/compare.png).
+$fipm compare results/walk-fipm results/walk-ipm results/tuned-walk-fipm results/tuned-walk-ipm --out results/compare-walk > /dev/null
+$fipm compare results/paper-walk-fipm results/paper-walk-ipm --out results/compare-paper-walk > /dev/null
+$fipm compare results/dumbbell-fipm results/dumbbell-ipm results/tuned-dumbbell-fipm results/tuned-dumbbell-ipm --out results/compare-dumbbell > /dev/null
+$fipm compare results/paper-dumbbell-fipm results/paper-dumbbell-ipm --out results/compare-paper-dumbbell > /dev/null
+for c in walk paper-walk dumbbell paper-dumbbell; do
+  /usr/bin/python3 scripts/plot_compare.py "results/compare-$c"
+done
 # The envelopes and the Monte Carlo again, each mode at its own tuned gains.
 for s in envelope-push-forward envelope-push-backward envelope-dumbbell montecarlo-walk; do
   $fipm study run "studies/$s-tuned.toml" --out "results/studies/$s-tuned"
