@@ -369,7 +369,11 @@ fn dispatch(cli: Cli, out: &mut dyn Write) -> Result<()> {
         }
         Command::Compare { runs, out: dir } => {
             let read = compare::read(&runs)?;
-            trace::in_out_dir(&dir, || compare::write(&read, &dir))?;
+            trace::in_out_dir(&dir, || {
+                // Drawn from the previous overlay.csv by scripts/plot_compare.py: stale now.
+                let _ = std::fs::remove_file(dir.join(compare::PLOT_FILE));
+                compare::write(&read, &dir)
+            })?;
             write!(out, "{}", std::fs::read_to_string(dir.join("metrics.md"))?)?;
             eprintln!(
                 "fipm: wrote {}; draw the overlay with scripts/plot_compare.py {}",

@@ -20,6 +20,10 @@ use super::models;
 /// (m), pitch (rad), stance CoP from the ankle (m).
 pub const OVERLAY_COLUMNS: [&str; 6] = ["t", "x", "vx", "z", "pitch", "zmp"];
 
+/// The figure `scripts/plot_compare.py` draws into a compare folder from its overlay.csv
+/// (removed when the folder is written again).
+pub const PLOT_FILE: &str = "compare.png";
+
 /// Differing keys listed in a label, at most; beyond, the label counts them and
 /// `runs.csv` lists them.
 const KEYS_IN_LABEL: usize = 3;
