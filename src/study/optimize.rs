@@ -18,7 +18,7 @@ use crate::precision::round_significant;
 use crate::rng::{SplitMix, derive};
 
 use super::exec::{Executor, Outcome, RunKey};
-use super::spec::Study;
+use super::spec::{Optimize, Study};
 
 /// Candidates per generation.
 pub const POPULATION: usize = 8;
@@ -49,8 +49,7 @@ pub struct Candidate {
 }
 
 /// Tunes every mode of `study`; candidates in evaluation order, modes in the study's order.
-pub fn run(ex: &Executor, study: &Study) -> Result<Vec<Candidate>> {
-    let o = study.optimize.as_ref().expect("an optimize study");
+pub fn run(ex: &Executor, study: &Study, o: &Optimize) -> Result<Vec<Candidate>> {
     let terms = o.objective.terms(study.kind())?;
     ex.expect(o.budget as usize * terms.len() * study.modes.len());
     let defaults = toml::Table::try_from(Config::load(

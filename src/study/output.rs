@@ -16,7 +16,7 @@ use super::exec::{Counts, Executor, Outcome, Traces};
 use super::optimize;
 use super::plan::{self, Point};
 use super::search;
-use super::spec::{Method, Shard, Study};
+use super::spec::{Method, Optimize, Search, Shard, Study};
 
 const SPEC_FILE: &str = "study-spec.json";
 
@@ -144,7 +144,7 @@ pub fn run_with(
     model: Option<&Path>,
     controllers: &Registry,
 ) -> Result<Done> {
-    if study.method() == Method::Optimize && shard != Shard::ALL {
+    if matches!(study.method(), Method::Optimize(_)) && shard != Shard::ALL {
         bail!(
             "--shard applies to grid, random and search studies; an optimisation runs its generations in order"
         );
@@ -175,7 +175,7 @@ pub fn run_with(
 fn preflight(study: &Study, model: Option<&Path>, controllers: &Registry) -> Result<()> {
     let ex = Executor::checker(model).with_controllers(controllers.clone());
     let points = match study.method() {
-        Method::Optimize => study
+        Method::Optimize(_) => study
             .modes
             .iter()
             .map(|m| Point {
@@ -256,7 +256,7 @@ fn assemble(
 ) -> Result<Done> {
     let mut extra = Vec::new();
     let (rows, summary) = match study.method() {
-        Method::Grid | Method::Random => {
+        Method::Grid | Method::Random(_) => {
             let points: Vec<Point> = plan::points(study)
                 .into_iter()
                 .enumerate()
@@ -268,16 +268,15 @@ fn assemble(
             let (n, fell) = write_runs(dir, study, &points, ex)?;
             (n, format!("{n} runs, {fell} fell"))
         }
-        Method::Search => {
+        Method::Search(s) => {
             let cells: Vec<Point> = plan::points(study)
                 .into_iter()
                 .enumerate()
                 .filter(|(i, _)| shard.owns(*i))
                 .map(|(_, p)| p)
                 .collect();
-            let found = search::run(ex, study, &cells)?;
-            let n = write_cells(dir, study, &found)?;
-            let s = study.search.as_ref().expect("search");
+            let found = search::run(ex, study, s, &cells)?;
+            let n = write_cells(dir, s, &found)?;
             let limits: Vec<String> = study
                 .modes
                 .iter()
@@ -299,14 +298,14 @@ fn assemble(
                 .collect();
             (n, format!("{n} cells; limits {}", limits.join(", ")))
         }
-        Method::Optimize => {
-            let cands = optimize::run(ex, study)?;
-            let n = write_candidates(dir, study, &cands)?;
+        Method::Optimize(o) => {
+            let cands = optimize::run(ex, study, o)?;
+            let n = write_candidates(dir, study, o, &cands)?;
             let mut lines = Vec::new();
             for mode in &study.modes {
                 if let Some(b) = optimize::best(&cands, mode) {
                     let first = cands.iter().find(|c| &c.mode == mode).expect("one");
-                    extra.push(write_tuned(dir, study, b, first.cost)?);
+                    extra.push(write_tuned(dir, study, o, b, first.cost)?);
                     lines.push(format!(
                         "{mode} cost {} (defaults {})",
                         round_significant(b.cost, 4),
@@ -407,10 +406,9 @@ fn write_runs(
     Ok((points.len(), fell))
 }
 
-fn write_cells(dir: &Path, study: &Study, cells: &[search::Cell]) -> Result<usize> {
+fn write_cells(dir: &Path, s: &Search, cells: &[search::Cell]) -> Result<usize> {
     let points: Vec<Point> = cells.iter().map(|c| c.point.clone()).collect();
     let axes = axis_names(&points);
-    let s = study.search.as_ref().expect("search");
     let mut csv = CsvFile::create(dir, "results.csv")?;
     let mut header = vec!["mode".to_string()];
     header.extend(axes.iter().cloned());
@@ -479,8 +477,12 @@ fn write_survival(dir: &Path, axes: &[String], cells: &[search::Cell]) -> Result
     Ok(())
 }
 
-fn write_candidates(dir: &Path, study: &Study, cands: &[optimize::Candidate]) -> Result<usize> {
-    let o = study.optimize.as_ref().expect("optimize");
+fn write_candidates(
+    dir: &Path,
+    study: &Study,
+    o: &Optimize,
+    cands: &[optimize::Candidate],
+) -> Result<usize> {
     let terms = o.objective.terms(study.kind())?;
     let mut csv = CsvFile::create(dir, "results.csv")?;
     let mut header = vec!["mode".to_string(), "generation".into(), "candidate".into()];
@@ -509,6 +511,7 @@ fn write_candidates(dir: &Path, study: &Study, cands: &[optimize::Candidate]) ->
 fn write_tuned(
     dir: &Path,
     study: &Study,
+    o: &Optimize,
     best: &optimize::Candidate,
     defaults_cost: f64,
 ) -> Result<PathBuf> {
@@ -522,7 +525,6 @@ fn write_tuned(
             .expect("section")
             .insert(f.to_string(), toml::Value::Float(*v));
     }
-    let o = study.optimize.as_ref().expect("optimize");
     let terms = o.objective.terms(study.kind())?;
     let objective: Vec<String> = terms
         .iter()

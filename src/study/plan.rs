@@ -5,7 +5,7 @@ use crate::precision::round_significant;
 use crate::rng::{SplitMix, derive};
 
 use super::exec::RunKey;
-use super::spec::{Distribution, Study};
+use super::spec::{Distribution, Random, Study};
 
 /// One point of the plan: a mode and the varied keys' values.
 #[derive(Debug, Clone, PartialEq)]
@@ -66,7 +66,7 @@ pub fn points(study: &Study) -> Vec<Point> {
                 Some(r) => {
                     for k in 0..r.samples {
                         let mut axes = combo.clone();
-                        axes.extend(sample(study, k));
+                        axes.extend(sample(study, r, k));
                         out.push(Point {
                             mode: mode.clone(),
                             axes,
@@ -83,8 +83,7 @@ pub fn points(study: &Study) -> Vec<Point> {
 /// Sample `k`'s values: the same in every mode and grid combination, so that modes are
 /// compared on the same perturbations. Values to 6 significant digits. When a noise axis is
 /// sampled and no noise seed is fixed, each sample gets its own.
-pub fn sample(study: &Study, k: u32) -> Vec<(String, String)> {
-    let r = study.random.as_ref().expect("a random study");
+pub fn sample(study: &Study, r: &Random, k: u32) -> Vec<(String, String)> {
     let mut rng = SplitMix::new(derive(r.seed, k as u64));
     let mut v: Vec<(String, String)> = r
         .axes

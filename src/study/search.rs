@@ -103,8 +103,7 @@ fn falls(o: &Outcome) -> bool {
 }
 
 /// Bisects every cell, cells in parallel.
-pub fn run(ex: &Executor, study: &Study, cells: &[Point]) -> Result<Vec<Cell>> {
-    let s = study.search.as_ref().expect("a search study");
+pub fn run(ex: &Executor, study: &Study, s: &Search, cells: &[Point]) -> Result<Vec<Cell>> {
     // Two ends and log2((hi - lo) / tol) halvings per cell.
     let per_cell = 2
         + ((s.hi - s.lo) / s.tol).log2().ceil() as usize
@@ -113,11 +112,10 @@ pub fn run(ex: &Executor, study: &Study, cells: &[Point]) -> Result<Vec<Cell>> {
         // About eight levels a curve.
         + s.survival.as_ref().map_or(0, |sv| 8 * sv.samples as usize);
     ex.expect(per_cell * cells.len());
-    cells.par_iter().map(|p| cell(ex, study, p)).collect()
+    cells.par_iter().map(|p| cell(ex, study, s, p)).collect()
 }
 
-fn cell(ex: &Executor, study: &Study, point: &Point) -> Result<Cell> {
-    let s = study.search.as_ref().expect("a search study");
+fn cell(ex: &Executor, study: &Study, s: &Search, point: &Point) -> Result<Cell> {
     let mut runs = 0;
     let mut probe = |v: f64| -> Result<bool> {
         runs += 1;

@@ -242,17 +242,17 @@ impl std::str::FromStr for Shard {
     }
 }
 
-/// What the study does with its runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Method {
+/// What the study does with its runs, and its table.
+#[derive(Debug, Clone, Copy)]
+pub enum Method<'a> {
     /// Every grid combination (one run if there is no grid).
     Grid,
-    /// Seeded samples (per grid combination).
-    Random,
-    /// Bisection per grid combination.
-    Search,
-    /// Tuning per mode.
-    Optimize,
+    /// Seeded samples (per grid combination), `[random]`.
+    Random(&'a Random),
+    /// Bisection per grid combination, `[search]`.
+    Search(&'a Search),
+    /// Tuning per mode, `[optimize]`.
+    Optimize(&'a Optimize),
 }
 
 impl Study {
@@ -333,14 +333,14 @@ impl Study {
         self.scenario.parse().expect("checked")
     }
 
-    /// Which method.
-    pub fn method(&self) -> Method {
-        if self.optimize.is_some() {
-            Method::Optimize
-        } else if self.search.is_some() {
-            Method::Search
-        } else if self.random.is_some() {
-            Method::Random
+    /// Which method, with its table (the checks allow one at most).
+    pub fn method(&self) -> Method<'_> {
+        if let Some(o) = &self.optimize {
+            Method::Optimize(o)
+        } else if let Some(s) = &self.search {
+            Method::Search(s)
+        } else if let Some(r) = &self.random {
+            Method::Random(r)
         } else {
             Method::Grid
         }
