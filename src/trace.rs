@@ -6,7 +6,7 @@
 //! ([`crate::interrupt`]), so a failed or stopped run never leaves a file that looks
 //! finished. After a SIGKILL the next command into the folder removes them.
 //!
-//! Files are not synced to disk before the rename (as git by default): the rename makes a
+//! Files are not synced to disk before the rename: the rename makes a
 //! file appear complete to every process, whatever stops the command, and a sync only adds
 //! survival of a kernel crash or power cut, at about 1 ms a file (8 ms of a 5 s run, 2 points
 //! of its speed, `fipm bench`). After such a crash a file may be empty or short: a run

@@ -28,7 +28,7 @@ pub struct BenchResult {
     /// The scenario timed (`stand`, `step` or `walk`).
     pub scenario: ScenarioKind,
     /// The run as `fipm run` does it (controller, force loop, ground truth, metrics, every
-    /// per-tick file written and synced), physics steps/s, in the fastest round.
+    /// per-tick file written and renamed into place), physics steps/s, in the fastest round.
     pub cosim_steps_per_s: f64,
     /// Bare `mj_step`, steps/s, in the fastest round.
     pub bare_steps_per_s: f64,
@@ -42,7 +42,7 @@ pub struct BenchResult {
     /// The loop's time beyond bare `mj_step`, per control tick, µs (median round).
     pub overhead_us_per_tick: f64,
     /// The run's time outside its loop (set-up, and the files' completion: their last rows
-    /// written, synced to disk, renamed), ms (median round).
+    /// written and renamed into place), ms (median round).
     pub fixed_ms: f64,
     /// Physics steps per control tick.
     pub substeps: usize,
