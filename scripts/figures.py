@@ -233,15 +233,29 @@ HEIGHT_SPAN = 40
 PITCH_SPAN = 0.15
 
 
-def load_run(results, folder):
-    """A run folder's trace (columns) and summary, or None if it is missing."""
-    base = os.path.join(results, folder)
-    if not os.path.exists(os.path.join(base, "trace.csv")):
-        print(f"figures: {base} missing", file=sys.stderr)
+def load_compare(results, name):
+    """The runs of a `fipm compare` folder (results/NAME, which scripts/reproduce.sh writes):
+    per run, its overlay columns (t, x, vx, z, pitch, zmp: every tick, as its trace has them),
+    its summary, its folder and its mode, in the order compared; None if the folder is missing."""
+    folder = os.path.join(results, name)
+    if not os.path.exists(os.path.join(folder, "runs.csv")):
+        print(f"figures: {folder} missing (fipm compare ... --out {folder})", file=sys.stderr)
         return None
-    with open(os.path.join(base, "summary.json")) as f:
-        summary = json.load(f)
-    return read_csv(os.path.join(base, "trace.csv")), summary, base
+    with open(os.path.join(folder, "runs.csv"), newline="") as f:
+        runs = list(csv.DictReader(f))
+    series = {r["label"]: {} for r in runs}
+    with open(os.path.join(folder, "overlay.csv"), newline="") as f:
+        for row in csv.DictReader(f):
+            d = series[row["label"]]
+            for k, v in row.items():
+                if k != "label":
+                    d.setdefault(k, []).append(v)
+    out = []
+    for r in runs:
+        with open(os.path.join(r["folder"], "summary.json")) as f:
+            summary = json.load(f)
+        out.append((series[r["label"]], summary, r["folder"], r["mode"]))
+    return out
 
 
 def run_label(summary, gains):
@@ -261,20 +275,23 @@ def figure12(results, out_dir, robot, preset="default"):
     """Both modes on the same axes and time span; on our laws each at its default and at its
     own tuned gains (studies/tuned-*.toml)."""
     prefix = "paper-" if preset == "paper" else ""
-    runs = [(f"{prefix}walk-{m}", m, "default gains" if not prefix else "", "-") for m in ("fipm", "ipm")]
-    if not prefix:
-        runs += [(f"tuned-walk-{m}", m, "tuned gains", "--") for m in ("fipm", "ipm")]
-    loaded = [(load_run(results, f), m, g, ls) for f, m, g, ls in runs]
-    loaded = [(r, m, g, ls) for r, m, g, ls in loaded if r is not None]
-    if not loaded:
+    compared = load_compare(results, f"compare-{prefix}walk")
+    if not compared:
         print(f"figures: skip Figure 12 ({preset})")
         return
+    # The runs fipm compare read, in its order; a folder named tuned-* ran its mode's tuned gains.
+    loaded = []
+    for d, summary, base, m in compared:
+        tuned = os.path.basename(os.path.normpath(base)).startswith("tuned-")
+        gains = "tuned gains" if tuned else ("default gains" if not prefix else "")
+        loaded.append(((d, summary, base), m, gains, "--" if tuned else "-"))
     fig, ax = plt.subplots(4, 1, figsize=(10.5, 9.5), sharex=True)
     # The desired motion is the profile's, the same for every run: drawn once, from the
     # longest run (a fallen run's trace stops at the fall).
-    ref = max(loaded, key=lambda r: len(r[0][0]["t"]))[0][0]
+    longest = max(loaded, key=lambda r: len(r[0][0]["t"]))[0]
+    ref = longest[0]
     t = floats(ref["t"])
-    vd = floats(ref["vx_des"])
+    vd = floats(read_csv(os.path.join(longest[2], "trace.csv"))["vx_des"])
     x_des = [float(ref["x"][0])]
     for i in range(1, len(t)):
         x_des.append(x_des[-1] + vd[i - 1] * (t[i] - t[i - 1]))
@@ -314,11 +331,11 @@ def figure12(results, out_dir, robot, preset="default"):
 def figure14(results, out_dir, robot, preset="default"):
     """Both modes on the same axes and limits."""
     prefix = "paper-" if preset == "paper" else ""
-    loaded = [(load_run(results, f"{prefix}dumbbell-{m}"), m) for m in ("fipm", "ipm")]
-    loaded = [(r, m) for r, m in loaded if r is not None]
-    if not loaded:
+    compared = load_compare(results, f"compare-{prefix}dumbbell")
+    if not compared:
         print(f"figures: skip Figure 14 ({preset})")
         return
+    loaded = [((d, summary, base), m) for d, summary, base, m in compared]
     fig, ax = plt.subplots(4, 1, figsize=(10.5, 9), sharex=True)
     impact = None
     for (d, summary, base), m in loaded:

@@ -67,10 +67,11 @@ for mode in ipm fipm; do
   $fipm run push "${tuned[@]}" --out "results/tuned-push-fwd-$mode" --duration 8
 done
 # Figures 12 and 14's runs side by side (fipm compare: metrics.md, and the overlay drawn by
-# scripts/plot_compare.py as results/compare-*/compare.png).
+# scripts/plot_compare.py as results/compare-*/compare.png); scripts/figures.py draws
+# Figures 12 and 14 from these folders.
 $fipm compare results/walk-fipm results/walk-ipm results/tuned-walk-fipm results/tuned-walk-ipm --out results/compare-walk > /dev/null
 $fipm compare results/paper-walk-fipm results/paper-walk-ipm --out results/compare-paper-walk > /dev/null
-$fipm compare results/dumbbell-fipm results/dumbbell-ipm results/tuned-dumbbell-fipm results/tuned-dumbbell-ipm --out results/compare-dumbbell > /dev/null
+$fipm compare results/dumbbell-fipm results/dumbbell-ipm --out results/compare-dumbbell > /dev/null
 $fipm compare results/paper-dumbbell-fipm results/paper-dumbbell-ipm --out results/compare-paper-dumbbell > /dev/null
 for c in walk paper-walk dumbbell paper-dumbbell; do
   /usr/bin/python3 scripts/plot_compare.py "results/compare-$c"
