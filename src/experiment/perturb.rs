@@ -11,6 +11,75 @@ use crate::config::ModelErrorConfig;
 use crate::mujoco::{Model, ObjKind};
 use crate::robot::{RobotIds, Side};
 
+/// What a model error edits, as indices into the model's arrays.
+struct Targets {
+    /// The trunk body.
+    trunk: usize,
+    /// The legs' bodies (thigh, calf, foot of each).
+    legs: Vec<usize>,
+    /// The ground's geoms (the world body's).
+    world_geoms: Vec<usize>,
+    /// The six cylinders.
+    cylinders: Vec<usize>,
+    /// Each foot: its box, its heel and toe sites, its sole (touch) site.
+    feet: Vec<(usize, [usize; 2], usize)>,
+    /// Each ankle: its cylinder and its DOF.
+    ankles: Vec<(usize, usize)>,
+}
+
+impl Targets {
+    fn of(m: &Model) -> Result<Self> {
+        let ids = RobotIds::resolve(m)?;
+        let legs = Side::BOTH
+            .iter()
+            .flat_map(|s| {
+                let l = &ids.legs[s.index()];
+                [l.thigh.index(), l.calf.index(), l.foot.index()]
+            })
+            .collect();
+        let world_geoms = (0..m.ngeom())
+            .filter(|&g| m.geom_bodyid()[g] == 0)
+            .collect();
+        let cylinders: Vec<usize> = Side::BOTH
+            .iter()
+            .flat_map(|s| ids.legs[s.index()].actuators.map(|a| a.index()))
+            .collect();
+        debug_assert!(
+            cylinders
+                .iter()
+                .all(|&a| m.name_of(ObjKind::Actuator, a).is_some())
+        );
+        // Each foot: its box (half-length and centre along x), the touch sensor's zone, and
+        // the heel and toe sites, all scaled about the ankle.
+        let feet = Side::BOTH
+            .iter()
+            .map(|s| {
+                let l = &ids.legs[s.index()];
+                let sole = m.index_of(
+                    m.id::<crate::mujoco::kind::Site>(&format!("sole_{}", s.suffix()))?,
+                )?;
+                Ok((l.foot_geom.index(), [l.heel.index(), l.toe.index()], sole))
+            })
+            .collect::<Result<_>>()?;
+        let ankles = Side::BOTH
+            .iter()
+            .map(|s| {
+                let l = &ids.legs[s.index()];
+                let dof = m.jnt_dofadr()[l.joints[2].index()] as usize;
+                (l.actuators[2].index(), dof)
+            })
+            .collect();
+        Ok(Targets {
+            trunk: ids.trunk.index(),
+            legs,
+            world_geoms,
+            cylinders,
+            feet,
+            ankles,
+        })
+    }
+}
+
 /// The model to simulate under `error`: `None` when there is none (simulate `believed`
 /// itself), else an edited copy.
 pub fn physics_model(believed: &Model, error: &ModelErrorConfig) -> Result<Option<Model>> {
@@ -18,46 +87,14 @@ pub fn physics_model(believed: &Model, error: &ModelErrorConfig) -> Result<Optio
         return Ok(None);
     }
     let mut m = believed.duplicate();
-    let ids = RobotIds::resolve(&m)?;
-    let trunk = ids.trunk.index();
-    let legs: Vec<usize> = Side::BOTH
-        .iter()
-        .flat_map(|s| {
-            let l = &ids.legs[s.index()];
-            [l.thigh.index(), l.calf.index(), l.foot.index()]
-        })
-        .collect();
-    let world_geoms: Vec<usize> = (0..m.ngeom())
-        .filter(|&g| m.geom_bodyid()[g] == 0)
-        .collect();
-    let cylinders: Vec<usize> = Side::BOTH
-        .iter()
-        .flat_map(|s| ids.legs[s.index()].actuators.map(|a| a.index()))
-        .collect();
-    debug_assert!(
-        cylinders
-            .iter()
-            .all(|&a| m.name_of(ObjKind::Actuator, a).is_some())
-    );
-    // Each foot: its box (half-length and centre along x), the touch sensor's zone, and the
-    // heel and toe sites, all scaled about the ankle.
-    let feet: Vec<(usize, [usize; 2], usize)> = Side::BOTH
-        .iter()
-        .map(|s| {
-            let l = &ids.legs[s.index()];
-            let sole =
-                m.index_of(m.id::<crate::mujoco::kind::Site>(&format!("sole_{}", s.suffix()))?)?;
-            Ok((l.foot_geom.index(), [l.heel.index(), l.toe.index()], sole))
-        })
-        .collect::<Result<_>>()?;
-    let ankles: Vec<(usize, usize)> = Side::BOTH
-        .iter()
-        .map(|s| {
-            let l = &ids.legs[s.index()];
-            let dof = m.jnt_dofadr()[l.joints[2].index()] as usize;
-            (l.actuators[2].index(), dof)
-        })
-        .collect();
+    let Targets {
+        trunk,
+        legs,
+        world_geoms,
+        cylinders,
+        feet,
+        ankles,
+    } = Targets::of(&m)?;
     m.edit(|e| {
         let scale_body = |e: &mut crate::mujoco::ModelEdit, b: usize, k: f64| {
             e.body_mass_mut()[b] *= k;
