@@ -16,12 +16,12 @@ pub fn install() -> Result<()> {
         .name("fipm-signals".into())
         .spawn(move || {
             if let Some(signal) = signals.forever().next() {
-                let removed = handlers::remove_partials();
                 let name = if signal == SIGINT { "SIGINT" } else { "SIGTERM" };
-                eprintln!(
-                    "fipm: stopped by {name}; removed {removed} unfinished file(s); run the same command again to finish"
-                );
-                handlers::exit_now(128 + signal);
+                handlers::remove_partials_and_exit(128 + signal, |removed| {
+                    eprintln!(
+                        "fipm: stopped by {name}; removed {removed} unfinished file(s); run the same command again to finish"
+                    )
+                });
             }
         })
         .context("cannot start the signal thread")?;

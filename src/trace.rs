@@ -52,13 +52,12 @@ impl AtomicFile {
             ".{name}.{}-{n}{PARTIAL_SUFFIX}",
             std::process::id()
         ));
-        let file = File::create(&partial).with_context(|| {
+        let file = handlers::create_partial(partial.clone()).with_context(|| {
             format!(
                 "cannot write in output folder {} (check it exists and is writable, or pick another --out)",
                 dir.display()
             )
         })?;
-        handlers::register_partial(partial.clone());
         Ok((
             AtomicFile {
                 partial,

@@ -44,15 +44,18 @@ pub fn take_warnings() -> Vec<String> {
     WARNINGS.with(|w| std::mem::take(&mut *w.borrow_mut()))
 }
 
-/// Registers a file being written, to be deleted if MuJoCo aborts the process.
-pub fn register_partial(path: PathBuf) {
-    PARTIAL_FILES
-        .lock()
-        .unwrap_or_else(|e| e.into_inner())
-        .push(path);
+/// Creates the file `path` and registers it as being written, to be deleted if MuJoCo
+/// aborts the process or a signal stops it. Both under the list's lock, so that a signal
+/// ([`remove_partials_and_exit`]) sees either no file or a registered one, never a file it
+/// does not know.
+pub fn create_partial(path: PathBuf) -> std::io::Result<std::fs::File> {
+    let mut files = PARTIAL_FILES.lock().unwrap_or_else(|e| e.into_inner());
+    let file = std::fs::File::create(&path)?;
+    files.push(path);
+    Ok(file)
 }
 
-/// Forgets a file registered by [`register_partial`] (it was renamed or removed).
+/// Forgets a file registered by [`create_partial`] (it was renamed or removed).
 pub fn forget_partial(path: &std::path::Path) {
     PARTIAL_FILES
         .lock()
@@ -60,7 +63,7 @@ pub fn forget_partial(path: &std::path::Path) {
         .retain(|p| p != path);
 }
 
-/// Removes every file registered by [`register_partial`] and not yet forgotten; returns how
+/// Removes every file registered by [`create_partial`] and not yet forgotten; returns how
 /// many were there. Never blocks: the thread that holds the list may be the one stopped.
 pub fn remove_partials() -> usize {
     match PARTIAL_FILES.try_lock() {
@@ -72,6 +75,19 @@ pub fn remove_partials() -> usize {
         }
         Err(_) => 0,
     }
+}
+
+/// Removes every registered file and ends the process with `status`, holding the list's lock
+/// to the end, so that no file is created after the removal (a thread creating one waits on
+/// the lock until the process is gone). For the signal thread, which may
+/// wait: the threads holding the lock only create, register or forget a file.
+pub fn remove_partials_and_exit(status: i32, say: impl FnOnce(usize)) -> ! {
+    let files = PARTIAL_FILES.lock().unwrap_or_else(|e| e.into_inner());
+    for f in files.iter() {
+        let _ = std::fs::remove_file(f);
+    }
+    say(files.len());
+    exit_now(status)
 }
 
 /// Ends the process at once with `status`, running no atexit handlers and no C++ static
