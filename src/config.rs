@@ -1036,12 +1036,9 @@ impl Config {
     /// not a number).
     pub fn number(&self, key: &str) -> Option<f64> {
         let table = toml::Table::try_from(self).expect("a configuration serializes");
-        let (section, field) = key.split_once('.')?;
-        match table.get(section)?.get(field)? {
-            toml::Value::Float(x) => Some(*x),
-            toml::Value::Integer(i) => Some(*i as f64),
-            _ => None,
-        }
+        key.contains('.')
+            .then(|| value_in(&table, key).and_then(as_number))
+            .flatten()
     }
 
     /// Every key with its default and meaning, in file order. Built once from the schema
@@ -1119,14 +1116,8 @@ impl Config {
     pub fn validate(&self) -> Result<(), ConfigError> {
         let table = toml::Table::try_from(self).expect("a configuration serializes");
         for k in Config::keys() {
-            let value = match k.key.split_once('.') {
-                Some((s, f)) => table.get(s).and_then(|t| t.get(f)),
-                None => table.get(&k.key),
-            };
-            let v = match value {
-                Some(toml::Value::Float(x)) => *x,
-                Some(toml::Value::Integer(i)) => *i as f64,
-                _ => continue,
+            let Some(v) = value_in(&table, &k.key).and_then(as_number) else {
+                continue;
             };
             if k.exclusive_minimum == Some(0.0) {
                 positive(&k.key, v)?;
@@ -1146,6 +1137,24 @@ impl Config {
             (substeps - substeps.round()).abs() < 1e-9,
             "must divide the 1 ms control tick (e.g. 0.001, 0.0005, 0.00025)",
         )
+    }
+}
+
+/// The value of `key` (`section.field`, or a top-level key such as `preset`) in a
+/// configuration's table.
+pub fn value_in<'a>(table: &'a toml::Table, key: &str) -> Option<&'a toml::Value> {
+    match key.split_once('.') {
+        Some((s, f)) => table.get(s)?.get(f),
+        None => table.get(key),
+    }
+}
+
+/// A table value as a number (none for a string, a boolean, ...).
+fn as_number(v: &toml::Value) -> Option<f64> {
+    match v {
+        toml::Value::Float(x) => Some(*x),
+        toml::Value::Integer(i) => Some(*i as f64),
+        _ => None,
     }
 }
 

@@ -713,10 +713,7 @@ fn print_config(cfg: &Config, toml: bool, out: &mut dyn Write) -> Result<()> {
     }
     let values = ::toml::Table::try_from(cfg)?;
     for k in Config::keys() {
-        let value = match k.key.split_once('.') {
-            Some((s, key)) => &values[s][key],
-            None => &values[&k.key],
-        };
+        let value = fipm::config::value_in(&values, &k.key).expect("every key has a value");
         let range = k.range().map_or(String::new(), |r| format!(" Range {r}."));
         writeln!(
             out,

@@ -21,6 +21,14 @@ pub fn decimals<const D: i32, S: serde::Serializer>(x: &f64, s: S) -> Result<S::
 /// Significant digits of the numbers in JSON summaries.
 pub const JSON_DIGITS: usize = 6;
 
+/// A table cell of `v` at [`JSON_DIGITS`] significant digits, empty where there is none (the
+/// study's `results.csv`, compare's tables).
+pub fn cell(v: Option<f64>) -> String {
+    v.map_or(String::new(), |x| {
+        format!("{}", round_significant(x, JSON_DIGITS))
+    })
+}
+
 /// `x` to `digits` significant digits.
 pub fn round_significant(x: f64, digits: usize) -> f64 {
     if !x.is_finite() || x == 0.0 {

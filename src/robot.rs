@@ -194,12 +194,13 @@ impl RobotParams {
                 let k = jidx(s, j);
                 let a = ids.legs[s.index()].actuators[j as usize].index();
                 let jt = ids.legs[s.index()].joints[j as usize].index();
+                let (fr, cr) = (m.actuator_forcerange_of(a), m.actuator_ctrlrange_of(a));
                 let c = Cylinder {
                     arm: m.actuator_gear_of(a)[0],
                     area: m.actuator_gainprm_of(a)[0],
                     timeconst: m.actuator_dynprm_of(a)[0],
-                    max_force: m.actuator_forcerange_of(a)[1].min(-m.actuator_forcerange_of(a)[0]),
-                    max_pressure: m.actuator_ctrlrange_of(a)[1].min(-m.actuator_ctrlrange_of(a)[0]),
+                    max_force: fr[1].min(-fr[0]),
+                    max_pressure: cr[1].min(-cr[0]),
                 };
                 if !(c.arm > 0.0 && c.area > 0.0 && c.max_force > 0.0 && c.max_pressure > 0.0) {
                     return Err(MjError::WrongObject {

@@ -322,6 +322,7 @@ impl<'m> CoSim<'m> {
         let d = &self.data;
         let m = d.model();
         let b = self.ids.trunk.index();
+        let (com, hip) = (d.xipos_of(b), d.xpos_of(b));
         let vel = d.body_com_velocity(self.ids.trunk)?;
         let qadr = m.jnt_qposadr();
         let qpos = d.qpos();
@@ -338,12 +339,12 @@ impl<'m> CoSim<'m> {
         }
         Ok(GroundTruth {
             t: d.time(),
-            x: d.xipos_of(b)[0],
-            z: d.xipos_of(b)[2],
+            x: com[0],
+            z: com[2],
             pitch: qpos[qadr[self.ids.root[2].index()] as usize],
             vx: vel[3],
             vz: vel[5],
-            hip: [d.xpos_of(b)[0], d.xpos_of(b)[2]],
+            hip: [hip[0], hip[2]],
             q,
             ankle,
             grf: [0.0; 2],

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 
 use crate::config::Config;
-use crate::precision::round_significant;
+use crate::precision::cell;
 use crate::trace::{CsvFile, write_text};
 
 use super::folder::RunFolder;
@@ -140,10 +140,7 @@ fn settings(cfg: &Config) -> Result<Vec<(String, String)>> {
     Ok(Config::keys()
         .iter()
         .map(|k| {
-            let v = match k.key.split_once('.') {
-                Some((s, f)) => &table[s][f],
-                None => &table[&k.key],
-            };
+            let v = crate::config::value_in(&table, &k.key).expect("every key has a value");
             (k.key.clone(), v.to_string())
         })
         .collect())
@@ -190,11 +187,6 @@ pub fn write(runs: &[Run], out: &Path) -> Result<()> {
     write_metrics(runs, out)?;
     write_runs(runs, out)?;
     write_overlay(runs, out)
-}
-
-/// A metric's cell: 6 significant digits, empty where it does not apply.
-fn cell(v: Option<f64>) -> String {
-    v.map_or(String::new(), |x| format!("{}", round_significant(x, 6)))
 }
 
 fn write_metrics(runs: &[Run], out: &Path) -> Result<()> {

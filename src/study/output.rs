@@ -9,7 +9,7 @@ use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
 
 use crate::experiment::registry::Registry;
-use crate::precision::round_significant;
+use crate::precision::{cell, round_significant};
 use crate::trace::{CsvFile, write_json, write_text};
 
 use super::exec::{Counts, Executor, Outcome, Traces};
@@ -337,10 +337,6 @@ fn assemble(
         extra,
         summary,
     })
-}
-
-fn cell(v: Option<f64>) -> String {
-    v.map_or(String::new(), |x| format!("{}", round_significant(x, 6)))
 }
 
 /// Metric columns: every metric any outcome has, in order of first appearance.
