@@ -207,11 +207,20 @@ enum Command {
         model: Option<PathBuf>,
     },
     /// Co-simulation against bare mj_step on the same model: steps/s and their ratio, for
-    /// stand, step and walk (FIPM), or the one --scenario names.
+    /// stand, step and walk (FIPM), or the one --scenario names; or, with --study, a study's
+    /// steps/s on one thread against bare mj_step and its speed-up on two.
     Bench {
         /// Time only this scenario: stand, step or walk.
-        #[arg(long)]
+        #[arg(long, conflicts_with = "study")]
         scenario: Option<ScenarioKind>,
+        /// Time this study file instead (three passes: one thread beside bare replays, one
+        /// thread, two threads; the same results.csv from each).
+        #[arg(long)]
+        study: Option<PathBuf>,
+        /// With --study: keep the two-thread pass's folder here (new or empty), its
+        /// study.json with the throughput.
+        #[arg(long, requires = "study")]
+        out: Option<PathBuf>,
         #[command(flatten)]
         common: Common,
         /// Print JSON instead of text.
@@ -348,9 +357,17 @@ fn dispatch(cli: Cli, out: &mut dyn Write) -> Result<()> {
             run_sweep(&spec, &dir, &common, out)
         }
         Command::Bench {
+            study: Some(file),
+            out: dir,
+            common,
+            json,
+            ..
+        } => run_study_bench(&file, dir.as_deref(), &common, json, out),
+        Command::Bench {
             scenario,
             common,
             json,
+            ..
         } => run_bench(scenario, &common, json, out),
         Command::Study { command } => run_study(command),
         Command::Ablation { out: dir, threads } => {
@@ -703,6 +720,60 @@ fn run_bench(
             r.substeps, r.rounds, r.round_seconds
         )?;
     }
+    Ok(())
+}
+
+fn run_study_bench(
+    file: &Path,
+    keep: Option<&Path>,
+    common: &Common,
+    json: bool,
+    out: &mut dyn Write,
+) -> Result<()> {
+    if common.config.is_some() || !common.sets.is_empty() || common.preset.is_some() {
+        anyhow::bail!(
+            "fipm bench --study: a study's settings are in its file; --config, --set and --preset apply to the scenario bench"
+        );
+    }
+    let study = fipm::study::Study::load(file)?;
+    let scratch = std::env::temp_dir().join(format!("fipm-bench-{}", std::process::id()));
+    let two = keep.map_or(scratch.join("two"), Path::to_path_buf);
+    let r = fipm::study::bench::run(&study, common.model.as_deref(), &scratch, &two);
+    let _ = std::fs::remove_dir_all(&scratch);
+    let (_, t) = r?;
+    if json {
+        writeln!(out, "{}", serde_json::to_string_pretty(&t)?)?;
+        return Ok(());
+    }
+    writeln!(
+        out,
+        "{}: {} runs, {} physics steps; one thread {:.0} steps/s against bare mj_step {:.0} steps/s, ratio {:.3}; alone {:.0} steps/s on one thread, {:.0} on two, speed-up {:.2}x{}",
+        file.display(),
+        t.runs,
+        t.physics_steps,
+        t.one_thread_steps_per_s,
+        t.bare_steps_per_s,
+        t.one_thread_ratio,
+        t.one_thread_plain_steps_per_s,
+        t.two_threads_steps_per_s,
+        t.two_thread_speedup,
+        if t.replay_diverged > 0 {
+            format!(
+                " ({} runs' replays left their trajectory: the ratio is approximate)",
+                t.replay_diverged
+            )
+        } else {
+            String::new()
+        }
+    )?;
+    writeln!(
+        out,
+        "(one thread: the study's wall time less the replays' in lock step beside it; the three passes wrote the same results.csv{})",
+        keep.map_or(String::new(), |d| format!(
+            "; {} holds the two-thread pass",
+            d.display()
+        ))
+    )?;
     Ok(())
 }
 

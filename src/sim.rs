@@ -307,11 +307,15 @@ impl<'m> CoSim<'m> {
         Ok((sensors, truth))
     }
 
-    /// Physics only: sets `ctrl` and makes `substeps` bare `mj_step` calls. Replaying the
-    /// controls of a co-simulated run reproduces its trajectory, so the benchmark compares the
-    /// same physics with and without our loop around it.
-    pub fn bare_tick(&mut self, ctrl: &[f64]) -> Result<(), MjError> {
-        self.data.ctrl_mut().copy_from_slice(ctrl);
+    /// Physics only: takes a run's inputs of its last tick from `run` (its `ctrl`, and the
+    /// disturbance's `xfrc_applied`) and makes `substeps` bare `mj_step` calls on them.
+    /// Replaying a co-simulated run's inputs reproduces its trajectory, so the benchmark
+    /// compares the same physics with and without our loop around it.
+    pub fn bare_tick(&mut self, run: &Data) -> Result<(), MjError> {
+        self.data.ctrl_mut().copy_from_slice(run.ctrl());
+        self.data
+            .xfrc_applied_mut()
+            .copy_from_slice(run.xfrc_applied());
         for _ in 0..self.substeps {
             self.data.step()?;
         }

@@ -41,3 +41,74 @@ fn the_bench_runs_the_scenario_as_fipm_run_does() {
         std::fs::remove_dir_all(dir).unwrap();
     }
 }
+
+/// `fipm bench --study`: the three passes run the whole study (every run replayed, on the
+/// same trajectory), the kept folder is the study's as `fipm study run` writes it, and its
+/// `study.json` says the throughput.
+#[test]
+fn the_study_bench_replays_every_run_and_keeps_the_study_as_run() {
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/example.toml");
+    let study = fipm::study::Study::load(&file).unwrap();
+    let scratch = common::out("study-bench-scratch");
+    let kept = common::out("study-bench");
+    let (report, t) = fipm::study::bench::run(&study, None, &scratch, &kept).unwrap();
+    assert_eq!(
+        (t.runs, t.replay_diverged, report.threads),
+        (6, 0, 2),
+        "{t:?}"
+    );
+    let mut steps = 0;
+    for e in std::fs::read_dir(kept.join("runs")).unwrap() {
+        let rec: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(e.unwrap().path()).unwrap()).unwrap();
+        steps += rec["outcome"]["physics_steps"].as_u64().unwrap();
+    }
+    assert_eq!(t.physics_steps, steps);
+    let written: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(kept.join("study.json")).unwrap()).unwrap();
+    assert_eq!(written["throughput"]["physics_steps"].as_u64(), Some(steps));
+    assert!(
+        t.one_thread_ratio.is_finite() && t.one_thread_ratio > 0.0,
+        "{t:?}"
+    );
+    assert!(
+        t.two_thread_speedup.is_finite() && t.two_thread_speedup > 0.0,
+        "{t:?}"
+    );
+    // The same study by `fipm study run` on one thread: the same results.
+    let plain = common::out("study-bench-plain");
+    let (code, err) = common::fipm(
+        &[
+            "study",
+            "run",
+            file.to_str().unwrap(),
+            "--out",
+            plain.to_str().unwrap(),
+            "--threads",
+            "1",
+        ],
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")),
+    );
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(
+        std::fs::read(plain.join("results.csv")).unwrap(),
+        std::fs::read(kept.join("results.csv")).unwrap()
+    );
+    // A folder that holds anything is refused, and left as it was.
+    let before = std::fs::read(kept.join("study.json")).unwrap();
+    let (code, err) = common::fipm(
+        &[
+            "bench",
+            "--study",
+            file.to_str().unwrap(),
+            "--out",
+            kept.to_str().unwrap(),
+        ],
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")),
+    );
+    assert!(code != 0 && err.contains("new or empty"), "{code} {err}");
+    assert_eq!(std::fs::read(kept.join("study.json")).unwrap(), before);
+    for d in [scratch, kept, plain] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}

@@ -1,25 +1,19 @@
-//! `fipm bench`: co-simulation against bare `mj_step` on the same model, same process.
-//!
-//! The bare replay runs in lock step with the run, tick by tick: the run's observer hands
-//! each tick's commands to a second simulation of the same model, placed in the same state,
-//! which makes the same `mj_step` calls on them and so integrates the same trajectory. Its
-//! time is taken out of the run's. Timing the two in alternate rounds instead (a quarter of
-//! a second each) gave ratios from 0.74 to 1.20 on a shared host whose speed drifts over
-//! seconds; in lock step both see the same host within 50 us.
+//! `fipm bench`: co-simulation against bare `mj_step` on the same model, same process, the
+//! bare replay ([`super::replay`]) in lock step with the run; its time is taken out of the
+//! run's.
 
 use std::path::Path;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use serde::Serialize;
 
 use crate::config::Config;
 use crate::controller::Mode;
-use crate::mujoco::{MjError, Model};
-use crate::sim::CoSim;
+use crate::mujoco::Model;
 
-use super::observe::{Observer, Tick};
 use super::perturb;
+use super::replay::BareReplay;
 use super::scenario::{self, ScenarioKind};
 
 /// Benchmark result for one scenario, physics steps per second.
@@ -55,33 +49,6 @@ pub struct BenchResult {
 /// The scenarios `fipm bench` can time.
 pub const SCENARIOS: [ScenarioKind; 3] =
     [ScenarioKind::Stand, ScenarioKind::Step, ScenarioKind::Walk];
-
-/// Replays every tick's commands on a bare simulation, timing only its `mj_step` calls.
-struct BareReplay<'m> {
-    bare: CoSim<'m>,
-    /// Time in the bare `mj_step` calls.
-    spent: Duration,
-    /// When the first and the last tick's replay ended, and `spent` then: the loop's part
-    /// of the run, without the setting-up before it and the files' completion after it.
-    first: Option<(Instant, Duration)>,
-    last: Option<(Instant, Duration)>,
-    error: Option<MjError>,
-}
-
-impl Observer for BareReplay<'_> {
-    fn observe(&mut self, tick: &Tick) {
-        if self.error.is_some() {
-            return;
-        }
-        let t0 = Instant::now();
-        let r = self.bare.bare_tick(tick.ctrl);
-        let t1 = Instant::now();
-        self.spent += t1 - t0;
-        self.error = r.err();
-        self.last = Some((t1, self.spent));
-        self.first.get_or_insert((t1, self.spent));
-    }
-}
 
 /// One round's times, s.
 struct Round {
@@ -153,13 +120,7 @@ fn round(
 ) -> Result<(Round, usize, usize)> {
     let mut bare = scenario::cosim(model, physics, cfg)?;
     scenario::place(scenario, &mut bare, cfg)?;
-    let mut replay = BareReplay {
-        bare,
-        spent: Duration::ZERO,
-        first: None,
-        last: None,
-        error: None,
-    };
+    let mut replay = BareReplay::new(bare);
     // As `fipm run` clears a folder's earlier outputs before it runs: a file renamed over an
     // earlier one makes ext4 write it out at once (its `auto_da_alloc`).
     if out.exists() {
@@ -186,18 +147,21 @@ fn round(
         }
     };
     let total = t0.elapsed();
-    if let Some(e) = replay.error {
-        bail!("the bare replay of {scenario} failed: {e}");
-    }
-    let (Some((t_first, s_first)), Some((t_last, s_last))) = (replay.first, replay.last) else {
+    let r = replay
+        .finish()
+        .with_context(|| format!("the bare replay of {scenario} failed"))?;
+    if r.loop_ticks == 0 {
         bail!("{scenario}: the bench needs a round of at least two ticks");
-    };
-    let loop_ticks = (ticks - 1) as f64;
-    let loop_bare = (s_last - s_first).as_secs_f64();
+    }
+    if let Some(t) = r.left_at {
+        bail!("{scenario}: the bare replay left the run's trajectory at t = {t} s");
+    }
+    let loop_ticks = r.loop_ticks as f64;
+    let loop_bare = r.loop_spent.as_secs_f64();
     let round = Round {
-        cosim: (total - replay.spent).as_secs_f64(),
-        bare: replay.spent.as_secs_f64(),
-        loop_cosim: ((t_last - t_first).as_secs_f64() - loop_bare) / loop_ticks,
+        cosim: (total - r.spent).as_secs_f64(),
+        bare: r.spent.as_secs_f64(),
+        loop_cosim: (r.loop_wall.as_secs_f64() - loop_bare) / loop_ticks,
         loop_bare: loop_bare / loop_ticks,
     };
     Ok((round, substeps, ticks))

@@ -16,6 +16,7 @@
 //! - [`compare`]: run folders side by side, labelled by what differs;
 //! - [`render`]: replays a run folder through MuJoCo's renderer into a video or stills;
 //! - [`bench`](mod@bench), [`info`]: the benchmark and model-report commands;
+//! - [`replay`]: bare `mj_step` in lock step beside a run, the benchmark's reference;
 //! - [`workspace`]: Figure 11, the swing foot's placement range from the joint limits.
 
 pub mod bench;
@@ -32,6 +33,7 @@ pub mod observe;
 pub mod perturb;
 pub mod registry;
 pub mod render;
+pub mod replay;
 pub mod runner;
 pub mod scenario;
 pub mod workspace;

@@ -5,6 +5,7 @@
 use serde::Serialize;
 
 use crate::controller::{ControllerView, StepEvent};
+use crate::mujoco::Data;
 use crate::robot::SensorSnapshot;
 use crate::sim::GroundTruth;
 
@@ -17,8 +18,9 @@ pub struct Tick<'a> {
     pub truth: &'a GroundTruth,
     /// What the controller believed and commanded.
     pub view: &'a ControllerView,
-    /// The commands sent to MuJoCo this tick (`ctrl`, one per actuator), Pa.
-    pub ctrl: &'a [f64],
+    /// MuJoCo's state after the tick, read-only: its `ctrl` holds the commands sent this
+    /// tick (one per actuator, Pa), its `xfrc_applied` the disturbance's forces.
+    pub data: &'a Data<'a>,
     /// Measured centre of pressure of the supporting foot, m ([`super::runner::stance_cop`]).
     pub stance_cop: f64,
 }

@@ -385,7 +385,7 @@ pub fn run_loop<M: Metrics>(
             sensors: &sensors,
             truth: &truth,
             view: &view,
-            ctrl: sim.data().ctrl(),
+            data: sim.data(),
             stance_cop: cop,
         };
         metrics.observe(&tick);

@@ -21,6 +21,14 @@ pub struct Data<'m> {
 // (the model it reads is `Sync`). It is not `Sync`: stepping needs exclusive access.
 unsafe impl Send for Data<'_> {}
 
+impl std::fmt::Debug for Data<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Data")
+            .field("time", &self.time())
+            .finish_non_exhaustive()
+    }
+}
+
 impl Drop for Data<'_> {
     fn drop(&mut self) {
         // SAFETY: `ptr` came from `mj_makeData`, is owned by us alone and is freed once here.

@@ -14,7 +14,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::Config;
 use crate::experiment::models;
+use crate::experiment::observe::{NoProbe, Observer};
+use crate::experiment::perturb;
 use crate::experiment::registry::Registry;
+use crate::experiment::replay::BareReplay;
 use crate::experiment::scenario::{self, ScenarioKind};
 use crate::mujoco::Model;
 use crate::profile::Profile;
@@ -147,6 +150,23 @@ pub struct Executor {
     scenes: Mutex<HashMap<(ScenarioKind, PathBuf, String), Arc<Model>>>,
     /// The controllers a run's mode names.
     controllers: Registry,
+    /// With [`Executor::with_replay`]: what the bare replays beside the runs measured.
+    replay: Option<Mutex<ReplayTotals>>,
+}
+
+/// What bare `mj_step` replays in lock step beside a study's runs measured
+/// ([`crate::experiment::replay`]; `fipm bench --study`).
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct ReplayTotals {
+    /// Time in bare `mj_step` over every run, s.
+    pub bare_seconds: f64,
+    /// Time making and placing the replays' simulations, s: the bench's cost, not the study's.
+    pub setup_seconds: f64,
+    /// Physics steps replayed.
+    pub physics_steps: u64,
+    /// Runs whose replay left the run's trajectory (a scenario that moves the state itself,
+    /// as the dumbbell's hold does) or failed: their bare time is of other physics.
+    pub diverged: usize,
 }
 
 /// How the executor went.
@@ -177,7 +197,21 @@ impl Executor {
             progress: Progress::new(),
             scenes: Mutex::new(HashMap::new()),
             controllers: Registry::builtin(),
+            replay: None,
         })
+    }
+
+    /// Replays every run on bare `mj_step` in lock step, for [`Executor::replayed`].
+    pub fn with_replay(mut self) -> Self {
+        self.replay = Some(Mutex::new(ReplayTotals::default()));
+        self
+    }
+
+    /// What the replays measured, if [`Executor::with_replay`].
+    pub fn replayed(&self) -> Option<ReplayTotals> {
+        self.replay
+            .as_ref()
+            .map(|r| *r.lock().expect("replay lock"))
     }
 
     /// Runs the modes as `controllers` names them (the built-in ones only, unless told).
@@ -272,6 +306,7 @@ impl Executor {
             progress: Progress::new(),
             scenes: Mutex::new(HashMap::new()),
             controllers: Registry::builtin(),
+            replay: None,
         }
     }
 
@@ -315,10 +350,24 @@ impl Executor {
             Traces::Named(names) => names.get(id).map(|n| self.dir.join(n)),
         };
         let make = self.controllers.find(&key.mode)?;
-        let summary = match kind {
-            ScenarioKind::Stand => {
-                scenario::run_stand_to(&model, &cfg, out.as_deref()).map(|s| to_value(&s))
+        let physics;
+        let mut replay = match &self.replay {
+            Some(_) => {
+                let t0 = Instant::now();
+                physics = perturb::physics_model(&model, &cfg.model)?;
+                let mut bare = scenario::cosim(&model, &physics, &cfg)?;
+                scenario::place(kind, &mut bare, &cfg)?;
+                Some((BareReplay::new(bare), t0.elapsed()))
             }
+            None => None,
+        };
+        let probe: &mut dyn Observer = match replay.as_mut() {
+            Some((r, _)) => r,
+            None => &mut NoProbe,
+        };
+        let summary = match kind {
+            ScenarioKind::Stand => scenario::run_stand_probed(&model, &cfg, out.as_deref(), probe)
+                .map(|s| to_value(&s)),
             _ => scenario::run_with(
                 &model,
                 &cfg,
@@ -327,10 +376,22 @@ impl Executor {
                 &mut |robot, cfg, profile| make(robot, cfg, profile),
                 profile,
                 out.as_deref(),
-                &mut crate::experiment::observe::NoProbe,
+                probe,
             )
             .map(|s| to_value(&s)),
         };
+        if let (Some((r, setup)), Some(totals)) = (replay, &self.replay) {
+            let mut t = totals.lock().expect("replay lock");
+            t.setup_seconds += setup.as_secs_f64();
+            match r.finish() {
+                Ok(r) => {
+                    t.bare_seconds += r.spent.as_secs_f64();
+                    t.physics_steps += r.steps;
+                    t.diverged += r.left_at.is_some() as usize;
+                }
+                Err(_) => t.diverged += 1,
+            }
+        }
         match summary {
             Ok(v) => Ok(flatten(&v)),
             // Divergence and MuJoCo warnings are outcomes of the physics, recorded as such;

@@ -7,7 +7,8 @@
 //! - [`search`], [`optimize`]: the envelope by bisection, gains tuned per mode;
 //! - [`output`]: `results.csv` and `study.json` from the records; `fipm study merge`;
 //! - [`sweep`]: `fipm sweep`, a one-key study with per-run folders;
-//! - [`ablation`]: `fipm ablation`, what each departure from the paper buys.
+//! - [`ablation`]: `fipm ablation`, what each departure from the paper buys;
+//! - [`bench`](mod@bench): `fipm bench --study`, a study's speed against bare `mj_step`.
 //!
 //! Every run is identified by what it runs ([`exec::RunKey`]: scenario, mode, profile and
 //! the `--set` list), and its summary is recorded in `DIR/runs/<hash>.json` as soon as it
@@ -16,6 +17,7 @@
 //! very bytes of the unsharded run.
 
 pub mod ablation;
+pub mod bench;
 pub mod exec;
 pub mod optimize;
 pub mod output;

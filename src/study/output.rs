@@ -12,7 +12,7 @@ use crate::experiment::registry::Registry;
 use crate::precision::{cell, round_significant};
 use crate::trace::{CsvFile, write_json, write_text};
 
-use super::exec::{Counts, Executor, Outcome, Traces};
+use super::exec::{Counts, Executor, Outcome, ReplayTotals, Traces};
 use super::optimize;
 use super::plan::{self, Point};
 use super::search;
@@ -109,6 +109,10 @@ pub struct StudyReport {
     pub wall_time: f64,
     /// Physics steps simulated per second of wall time, per thread.
     pub physics_steps_per_second_per_thread: f64,
+    /// `fipm bench --study` only: this study's speed against bare `mj_step`, on one thread
+    /// and on two.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub throughput: Option<super::bench::Throughput>,
 }
 
 /// What `fipm study run` did, for its last line.
@@ -144,6 +148,37 @@ pub fn run_with(
     model: Option<&Path>,
     controllers: &Registry,
 ) -> Result<Done> {
+    run_in(study, dir, shard, traces, model, controllers, false).map(|(done, _)| done)
+}
+
+/// [`run`], every run beside a bare `mj_step` replay in lock step (`fipm bench --study`):
+/// the study's results, and what the replays measured.
+pub fn run_replayed(
+    study: &Study,
+    dir: &Path,
+    model: Option<&Path>,
+) -> Result<(Done, ReplayTotals)> {
+    let (done, replayed) = run_in(
+        study,
+        dir,
+        Shard::ALL,
+        false,
+        model,
+        &Registry::builtin(),
+        true,
+    )?;
+    Ok((done, replayed.expect("replayed")))
+}
+
+fn run_in(
+    study: &Study,
+    dir: &Path,
+    shard: Shard,
+    traces: bool,
+    model: Option<&Path>,
+    controllers: &Registry,
+    replay: bool,
+) -> Result<(Done, Option<ReplayTotals>)> {
     if matches!(study.method(), Method::Optimize(_)) && shard != Shard::ALL {
         bail!(
             "--shard applies to grid, random and search studies; an optimisation runs its generations in order"
@@ -162,10 +197,13 @@ pub fn run_with(
     claim(dir, &spec)?;
     let start = Instant::now();
     let traces = if traces { Traces::ById } else { Traces::None };
-    let ex = Executor::new(dir, traces, model, false)?.with_controllers(controllers.clone());
+    let mut ex = Executor::new(dir, traces, model, false)?.with_controllers(controllers.clone());
+    if replay {
+        ex = ex.with_replay();
+    }
     let done = assemble(study, &spec.digest, dir, shard, &ex, start);
     ex.finish();
-    done
+    Ok((done?, ex.replayed()))
 }
 
 /// Checks, before the folder is claimed, that every run of the plan loads its configuration
@@ -330,6 +368,7 @@ fn assemble(
         threads,
         wall_time: wall,
         physics_steps_per_second_per_thread: counts.physics_steps as f64 / wall / threads as f64,
+        throughput: None,
     };
     write_json(dir, "study.json", &report)?;
     Ok(Done {
