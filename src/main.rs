@@ -583,7 +583,7 @@ fn print_mujoco(comparisons: &[figure7_mujoco::Comparison], out: &mut dyn Write)
                 out,
                 "MuJoCo {} {:4}: fell at t = {:.3} s, before the push",
                 c.push,
-                c.model,
+                c.mode,
                 c.fall_time.unwrap_or(f64::NAN)
             )?;
             continue;
@@ -592,7 +592,7 @@ fn print_mujoco(comparisons: &[figure7_mujoco::Comparison], out: &mut dyn Write)
             out,
             "MuJoCo {} {:4}: pushed at {:.3} s from x {:+.4} m, xdot {:+.4} m/s; E after {:.4}, excursion robot {:.3} m / reduced {:.3} m, steps {} / {}, fell {}",
             c.push,
-            c.model,
+            c.mode,
             c.push_time,
             c.before_push[0],
             c.before_push[1],
@@ -634,18 +634,19 @@ fn run_sweep(a: &SweepArgs, dir: &Path, common: &Common, out: &mut dyn Write) ->
         profile: a.profile,
     };
     let result = trace::in_out_dir(dir, || pool.install(|| sweep::run(&spec, dir)))?;
+    let show = |v: Option<f64>, d: usize| v.map_or("-".to_string(), |v| format!("{v:.d$}"));
     for r in &result.rows {
         writeln!(
             out,
-            "{:4} {} {}: fell {}, height p99 {:.4} m, velocity rms {:.3} m/s, displacement {:.3} m, excursion {:.3} m",
+            "{:4} {} {}: fell {}, height p99 {} m, velocity rms {} m/s, displacement {} m, excursion {} m",
             r.mode,
             r.key,
             r.value,
             r.fell,
-            r.height_error_p99,
-            r.velocity_error_rms,
-            r.displacement_error_max,
-            r.excursion
+            show(r.height_error_p99, 4),
+            show(r.velocity_error_rms, 3),
+            show(r.displacement_error_max, 3),
+            show(r.excursion, 3)
         )?;
     }
     for mode in &result.no_effect {

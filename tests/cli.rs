@@ -659,5 +659,26 @@ fn sweep_takes_a_duration_for_every_run() {
                 .unwrap();
         assert!(s.contains("\"duration\": 0.5"), "{s}");
     }
+    // A metric that does not apply (no disturbance: no excursion; no fall: no fall time) is
+    // an empty field, as in every other CSV.
+    let mut rd = csv::Reader::from_path(cwd.join("s/sweep.csv")).unwrap();
+    let head = rd.headers().unwrap().clone();
+    let col = |name: &str| head.iter().position(|h| h == name).unwrap();
+    for r in rd.records() {
+        let r = r.unwrap();
+        assert_eq!(
+            (&r[col("fall_time")], &r[col("excursion")]),
+            ("", ""),
+            "{r:?}"
+        );
+        assert!(
+            r[col("displacement_error_max")]
+                .parse::<f64>()
+                .unwrap()
+                .is_finite(),
+            "{r:?}"
+        );
+        assert!(!r.iter().any(|f| f.eq_ignore_ascii_case("nan")), "{r:?}");
+    }
     std::fs::remove_dir_all(cwd).unwrap();
 }

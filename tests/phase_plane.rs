@@ -210,7 +210,7 @@ fn the_whole_robot_under_the_figure_7_pushes() {
         let get = |m: &str| {
             reports
                 .iter()
-                .find(|r| r.push == push && r.model == m)
+                .find(|r| r.push == push && r.mode == m)
                 .unwrap()
         };
         let (ipm, fipm) = (get("ipm"), get("fipm"));
@@ -222,7 +222,7 @@ fn the_whole_robot_under_the_figure_7_pushes() {
             assert!(
                 x.abs() < 0.005 && v.abs() < 0.01,
                 "{push} {}: {x} m, {v} m/s",
-                r.model
+                r.mode
             );
         }
         assert!(!fipm.fell, "{push}");

@@ -18,7 +18,7 @@ use crate::controller::{Mode, Support};
 use crate::lipm::orbit_energy;
 use crate::mujoco::Model;
 use crate::profile::Profile;
-use crate::reduced::{ReducedLaws, episode};
+use crate::reduced::{PhaseRow, ReducedLaws, episode};
 use crate::robot::RobotParams;
 use crate::trace::{CsvFile, write_json};
 
@@ -39,7 +39,9 @@ const HORIZON: f64 = 3.0;
 struct Row {
     /// mujoco or reduced.
     source: &'static str,
-    model: &'static str,
+    /// ipm or fipm (the paper calls them models, hence the column's name).
+    #[serde(rename = "model")]
+    mode: &'static str,
     push: &'static str,
     /// Time since the end of the push, s.
     #[serde(serialize_with = "crate::precision::decimals::<6, _>")]
@@ -62,8 +64,9 @@ struct Row {
 pub struct Comparison {
     /// A, F or O.
     pub push: &'static str,
-    /// ipm or fipm.
-    pub model: &'static str,
+    /// ipm or fipm (`model` in the file: the paper calls them models).
+    #[serde(rename = "model")]
+    pub mode: &'static str,
     /// Velocity change asked for, m/s.
     pub dv: f64,
     /// When the push began, s (the tick nearest the common state).
@@ -106,118 +109,150 @@ pub fn run(
         ("O", cfg.phase.o_dv),
     ] {
         for mode in Mode::BOTH {
-            let (push_time, before_push) = common_state(model, cfg, robot, mode)?;
-            let mut c = cfg.clone();
-            c.sim.duration = push_time + PUSH_DURATION + HORIZON;
-            c.push = PulseConfig {
-                force: robot.mass * dv / PUSH_DURATION,
-                duration: PUSH_DURATION,
-                time: push_time,
-                body: "body".into(),
-            };
-            let dir = out.join(format!("mujoco-{push}-{}", mode.label()));
-            let start = push_time + PUSH_DURATION;
-            let mut collect = Collect {
-                from: start,
-                rows: Vec::new(),
-            };
-            let o = scenario::run_walk_probed(
-                model,
-                &c,
-                ScenarioKind::Push,
-                mode,
-                Profile::zero(),
-                Some(&dir),
-                &mut collect,
-            )?;
-            let after = collect.rows;
-            let Some(first) = after.first() else {
-                // It fell before the push (the paper preset's IPM does): a result, reported
-                // with nothing to compare.
-                reports.push(Comparison {
-                    push,
-                    model: mode.label(),
-                    dv,
-                    push_time,
-                    before_push,
-                    z0: f64::NAN,
-                    after_push: [f64::NAN; 2],
-                    energy_after: f64::NAN,
-                    excursion: [f64::NAN; 2],
-                    steps: [0, 0],
-                    fell: o.fell,
-                    fall_time: o.fall_time,
-                    fell_before_push: true,
-                });
-                continue;
-            };
-            let z0 = after.iter().map(|r| r.z_st).sum::<f64>() / after.len() as f64;
-            let laws_ = ReducedLaws {
-                z0,
-                ..ReducedLaws::new(&cfg.walk, robot)
-            };
-            let reduced = episode(
-                mode,
-                (first.x_st, first.vx_est),
-                &laws_,
-                cfg.phase.dt,
-                HORIZON,
-            );
-            let mut robot_steps = 0;
-            let mut robot_excursion: f64 = 0.0;
-            for (k, r) in after.iter().enumerate() {
-                let td = k > 0 && r.support != after[k - 1].support;
-                robot_steps += td as u32;
-                robot_excursion = robot_excursion.max((r.x_world - first.x_world).abs());
-                csv.row(&Row {
-                    source: "mujoco",
-                    model: mode.label(),
-                    push,
-                    t: r.t - start,
-                    x: r.x_st,
-                    xdot: r.vx_est,
-                    x_world: r.x_world - first.x_world,
-                    event: if td { "TD" } else { "" },
-                })?;
-            }
-            let mut reduced_excursion: f64 = 0.0;
-            let x0 = reduced.first().map_or(0.0, |r| r.x_world);
-            for r in &reduced {
-                reduced_excursion = reduced_excursion.max((r.x_world - x0).abs());
-                csv.row(&Row {
-                    source: "reduced",
-                    model: mode.label(),
-                    push,
-                    t: r.t,
-                    x: r.x,
-                    xdot: r.xdot,
-                    x_world: r.x_world - x0,
-                    event: r.event,
-                })?;
-            }
-            reports.push(Comparison {
-                push,
-                model: mode.label(),
+            let p = Push {
+                name: push,
                 dv,
-                push_time,
-                before_push,
-                z0,
-                after_push: [first.x_st, first.vx_est],
-                energy_after: orbit_energy(first.vx_est, first.x_st, robot.g, z0),
-                excursion: [robot_excursion, reduced_excursion],
-                steps: [
-                    robot_steps,
-                    reduced.iter().filter(|r| r.event == "TD").count() as u32,
-                ],
-                fell: o.fell,
-                fall_time: o.fall_time,
-                fell_before_push: false,
-            });
+                mode,
+            };
+            reports.push(push_once(model, cfg, robot, out, &p, &mut csv)?);
         }
     }
     csv.commit()?;
     write_json(out, "mujoco-summary.json", &reports)?;
     Ok(reports)
+}
+
+/// One push of Figure 7 on one mode.
+struct Push {
+    /// A, F or O.
+    name: &'static str,
+    /// The velocity change, m/s.
+    dv: f64,
+    mode: Mode,
+}
+
+/// The whole robot pushed by `p` at its common state, then the reduced model from the state
+/// the push left; both trajectories into `csv`.
+fn push_once(
+    model: &Model,
+    cfg: &Config,
+    robot: &RobotParams,
+    out: &Path,
+    p: &Push,
+    csv: &mut CsvFile,
+) -> Result<Comparison> {
+    let (push_time, before_push) = common_state(model, cfg, robot, p.mode)?;
+    let mut c = cfg.clone();
+    c.sim.duration = push_time + PUSH_DURATION + HORIZON;
+    c.push = PulseConfig {
+        force: robot.mass * p.dv / PUSH_DURATION,
+        duration: PUSH_DURATION,
+        time: push_time,
+        body: "body".into(),
+    };
+    let dir = out.join(format!("mujoco-{}-{}", p.name, p.mode.label()));
+    let start = push_time + PUSH_DURATION;
+    let mut collect = Collect {
+        from: start,
+        rows: Vec::new(),
+    };
+    let o = scenario::run_walk_probed(
+        model,
+        &c,
+        ScenarioKind::Push,
+        p.mode,
+        Profile::zero(),
+        Some(&dir),
+        &mut collect,
+    )?;
+    let after = collect.rows;
+    let mut report = Comparison {
+        push: p.name,
+        mode: p.mode.label(),
+        dv: p.dv,
+        push_time,
+        before_push,
+        z0: f64::NAN,
+        after_push: [f64::NAN; 2],
+        energy_after: f64::NAN,
+        excursion: [f64::NAN; 2],
+        steps: [0, 0],
+        fell: o.fell,
+        fall_time: o.fall_time,
+        fell_before_push: true,
+    };
+    let Some(first) = after.first() else {
+        // It fell before the push (the paper preset's IPM does): a result, reported with
+        // nothing to compare.
+        return Ok(report);
+    };
+    let z0 = after.iter().map(|r| r.z_st).sum::<f64>() / after.len() as f64;
+    let laws = ReducedLaws {
+        z0,
+        ..ReducedLaws::new(&cfg.walk, robot)
+    };
+    let reduced = episode(
+        p.mode,
+        (first.x_st, first.vx_est),
+        &laws,
+        cfg.phase.dt,
+        HORIZON,
+    );
+    let (robot_excursion, robot_steps) = write_robot(csv, p, start, &after)?;
+    let reduced_excursion = write_reduced(csv, p, &reduced)?;
+    report.z0 = z0;
+    report.after_push = [first.x_st, first.vx_est];
+    report.energy_after = orbit_energy(first.vx_est, first.x_st, robot.g, z0);
+    report.excursion = [robot_excursion, reduced_excursion];
+    report.steps = [
+        robot_steps,
+        reduced.iter().filter(|r| r.event == "TD").count() as u32,
+    ];
+    report.fell_before_push = false;
+    Ok(report)
+}
+
+/// The robot's rows after the push; its largest world excursion, m, and its touchdowns.
+fn write_robot(csv: &mut CsvFile, p: &Push, start: f64, after: &[Sample]) -> Result<(f64, u32)> {
+    let first = &after[0];
+    let mut steps = 0;
+    let mut excursion: f64 = 0.0;
+    for (k, r) in after.iter().enumerate() {
+        let td = k > 0 && r.support != after[k - 1].support;
+        steps += td as u32;
+        excursion = excursion.max((r.x_world - first.x_world).abs());
+        csv.row(&Row {
+            source: "mujoco",
+            mode: p.mode.label(),
+            push: p.name,
+            t: r.t - start,
+            x: r.x_st,
+            xdot: r.vx_est,
+            x_world: r.x_world - first.x_world,
+            event: if td { "TD" } else { "" },
+        })?;
+    }
+    Ok((excursion, steps))
+}
+
+/// The reduced model's rows; its largest world excursion, m.
+fn write_reduced(csv: &mut CsvFile, p: &Push, reduced: &[PhaseRow]) -> Result<f64> {
+    let mut excursion: f64 = 0.0;
+    let x0 = reduced.first().map_or(0.0, |r| r.x_world);
+    for r in reduced {
+        excursion = excursion.max((r.x_world - x0).abs());
+        csv.row(&Row {
+            source: "reduced",
+            mode: p.mode.label(),
+            push: p.name,
+            t: r.t,
+            x: r.x,
+            xdot: r.xdot,
+            x_world: r.x_world - x0,
+            event: r.event,
+        })?;
+    }
+    Ok(excursion)
 }
 
 /// The tick of `mode`'s unpushed stepping in place, within `SEARCH` after `PUSH_TIME`,

@@ -333,6 +333,9 @@ fn summarize<M>(
 /// `steps.csv`, `config.toml` and `summary.json` into `out` (nothing when `out` is `None`: a
 /// study keeps only the summary). Stops early at a fall (a result, not an error). Divergence
 /// is an error and leaves no output.
+// One piece (about 100 lines): the order of a tick's parts (disturbance, qpos row, tick,
+// fall check, observers, rows) is the loop's contract with every observer, best read in one
+// place.
 pub fn run_loop<M: Metrics>(
     spec: RunSpec,
     sim: &mut CoSim,

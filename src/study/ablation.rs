@@ -162,40 +162,84 @@ const METRICS: &[(&str, &str)] = &[
     ("back_within_5cm_after", "back within 5 cm (s)"),
 ];
 
-/// Runs the table into `dir`.
-pub fn run(dir: &Path) -> Result<usize> {
-    crate::trace::prepare_out_dir(dir)?;
-    let ex = Executor::new(dir, Traces::None, None, false)?;
+/// One run of the table: which variant, scenario and mode.
+struct Planned {
+    base: Base,
+    variant: String,
+    label: &'static str,
+    mode: Mode,
+    key: RunKey,
+}
+
+/// Every variant on every scenario, in each of its modes.
+fn plan() -> Vec<Planned> {
     let mut rows = Vec::new();
     for v in variants() {
         for (label, kind, extra) in scenarios() {
             for &mode in &v.modes {
                 let mut sets = extra.clone();
                 sets.extend(v.sets.iter().cloned());
-                rows.push((
-                    v.base,
-                    v.name.clone(),
+                rows.push(Planned {
+                    base: v.base,
+                    variant: v.name.clone(),
                     label,
                     mode,
-                    RunKey {
+                    key: RunKey {
                         scenario: kind,
                         mode: mode.label().to_string(),
                         profile: None,
                         sets,
                     },
-                ));
+                });
             }
         }
     }
+    rows
+}
+
+/// Runs the table into `dir`.
+pub fn run(dir: &Path) -> Result<usize> {
+    crate::trace::prepare_out_dir(dir)?;
+    let ex = Executor::new(dir, Traces::None, None, false)?;
+    let rows = plan();
     ex.expect(rows.len());
-    let keys: Vec<RunKey> = rows.iter().map(|r| r.4.clone()).collect();
+    let keys: Vec<RunKey> = rows.iter().map(|r| r.key.clone()).collect();
     let outcomes = ex.run_all(&keys);
     ex.finish();
     let outcomes = outcomes?;
+    write_csv(dir, &rows, &outcomes)?;
+    write_text(dir, "ablation.md", &markdown(&rows, &outcomes)?)?;
+    // Records are the executor's bookkeeping; the table is the output.
+    let _ = std::fs::remove_dir_all(dir.join("runs"));
+    Ok(rows.len())
+}
+
+/// `ablation.csv`: a row per run, the metrics at 6 significant digits.
+fn write_csv(dir: &Path, rows: &[Planned], outcomes: &[Outcome]) -> Result<()> {
     let mut csv = CsvFile::create(dir, "ablation.csv")?;
     let mut header = vec!["base", "variant", "scenario", "mode", "fell", "fall_time"];
     header.extend(METRICS.iter().map(|m| m.0));
     csv.record(&header)?;
+    for (r, o) in rows.iter().zip(outcomes) {
+        let mut rec = vec![
+            r.base.name().to_string(),
+            r.variant.clone(),
+            r.label.to_string(),
+            r.mode.label().to_string(),
+            (o.fell as u8).to_string(),
+            o.fall_time.map_or(String::new(), |t| format!("{t}")),
+        ];
+        rec.extend(METRICS.iter().map(|m| {
+            o.metric(m.0)
+                .map_or(String::new(), |v| format!("{}", round_significant(v, 6)))
+        }));
+        csv.record(&rec)?;
+    }
+    csv.commit().map(drop)
+}
+
+/// `ablation.md`: a table per base, the metrics at 3 significant digits, then the variants.
+fn markdown(rows: &[Planned], outcomes: &[Outcome]) -> Result<String> {
     let mut md = String::new();
     let table_head = format!(
         "| variant | scenario | mode | fell (t) | {} |\n|---|---|---|---|{}\n",
@@ -207,10 +251,10 @@ pub fn run(dir: &Path) -> Result<usize> {
         o.metric(k)
             .map_or("-".to_string(), |v| format!("{}", round_significant(v, 3)))
     };
-    for ((base, variant, label, mode, _), o) in rows.iter().zip(&outcomes) {
-        if table != Some(*base) {
-            table = Some(*base);
-            let title = match base {
+    for (r, o) in rows.iter().zip(outcomes) {
+        if table != Some(r.base) {
+            table = Some(r.base);
+            let title = match r.base {
                 Base::Ours => "From our defaults: each departure switched back to the paper alone",
                 Base::Paper => {
                     "From the paper preset: each departure switched on alone, each reading off alone"
@@ -218,19 +262,6 @@ pub fn run(dir: &Path) -> Result<usize> {
             };
             write!(md, "\n## {title}\n\n{table_head}")?;
         }
-        let mut rec = vec![
-            base.name().to_string(),
-            variant.clone(),
-            label.to_string(),
-            mode.label().to_string(),
-            (o.fell as u8).to_string(),
-            o.fall_time.map_or(String::new(), |t| format!("{t}")),
-        ];
-        rec.extend(METRICS.iter().map(|m| {
-            o.metric(m.0)
-                .map_or(String::new(), |v| format!("{}", round_significant(v, 6)))
-        }));
-        csv.record(&rec)?;
         let fell = match (o.fell, o.fall_time, &o.error) {
             (_, _, Some(_)) => "error".to_string(),
             (true, Some(t), _) => format!("**yes ({t:.2} s)**"),
@@ -238,7 +269,10 @@ pub fn run(dir: &Path) -> Result<usize> {
         };
         writeln!(
             md,
-            "| {variant} | {label} | {mode} | {fell} | {} |",
+            "| {} | {} | {} | {fell} | {} |",
+            r.variant,
+            r.label,
+            r.mode,
             METRICS
                 .iter()
                 .map(|m| cell(o, m.0))
@@ -246,7 +280,6 @@ pub fn run(dir: &Path) -> Result<usize> {
                 .join(" | ")
         )?;
     }
-    csv.commit()?;
     writeln!(md)?;
     writeln!(md, "Variants:")?;
     writeln!(md)?;
@@ -268,8 +301,5 @@ pub fn run(dir: &Path) -> Result<usize> {
             }
         )?;
     }
-    write_text(dir, "ablation.md", &md)?;
-    // Records are the executor's bookkeeping; the table is the output.
-    let _ = std::fs::remove_dir_all(dir.join("runs"));
-    Ok(rows.len())
+    Ok(md)
 }

@@ -49,6 +49,8 @@ pub struct Candidate {
 }
 
 /// Tunes every mode of `study`; candidates in evaluation order, modes in the study's order.
+// One piece (about 90 lines): the cross-entropy loop reads top to bottom as the method is
+// stated (sample, evaluate, keep the elite, refit), and its state is local to it.
 pub fn run(ex: &Executor, study: &Study, o: &Optimize) -> Result<Vec<Candidate>> {
     let terms = o.objective.terms(study.kind())?;
     ex.expect(o.budget as usize * terms.len() * study.modes.len());

@@ -283,6 +283,40 @@ fn claim(dir: &Path, spec: &SpecFile) -> Result<()> {
     Ok(())
 }
 
+/// The plan's points (runs, or a search's cells) that `shard` owns, in the plan's order.
+fn owned_points(study: &Study, shard: Shard) -> Vec<Point> {
+    plan::points(study)
+        .into_iter()
+        .enumerate()
+        .filter(|(i, _)| shard.owns(*i))
+        .map(|(_, p)| p)
+        .collect()
+}
+
+/// Each mode's lowest and highest limit over the cells, for the command's last line.
+fn limits(study: &Study, s: &super::spec::Search, found: &[search::Cell]) -> String {
+    let per_mode: Vec<String> = study
+        .modes
+        .iter()
+        .map(|m| {
+            let l: Vec<f64> = found
+                .iter()
+                .filter(|c| &c.point.mode == m)
+                .map(|c| c.limit.unwrap_or(0.0))
+                .collect();
+            let min = l.iter().copied().fold(f64::INFINITY, f64::min);
+            let max = l.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            format!(
+                "{m} {} {}..{}",
+                s.key,
+                round_significant(min, 4),
+                round_significant(max, 4)
+            )
+        })
+        .collect();
+    per_mode.join(", ")
+}
+
 /// Runs whatever is missing (nothing, when merging) and writes results.csv and study.json.
 fn assemble(
     study: &Study,
@@ -295,46 +329,16 @@ fn assemble(
     let mut extra = Vec::new();
     let (rows, summary) = match study.method() {
         Method::Grid | Method::Random(_) => {
-            let points: Vec<Point> = plan::points(study)
-                .into_iter()
-                .enumerate()
-                .filter(|(i, _)| shard.owns(*i))
-                .map(|(_, p)| p)
-                .collect();
+            let points = owned_points(study, shard);
             ex.expect(points.len());
             ex.record_all(points.len(), |i| points[i].key(study, &[]))?;
             let (n, fell) = write_runs(dir, study, &points, ex)?;
             (n, format!("{n} runs, {fell} fell"))
         }
         Method::Search(s) => {
-            let cells: Vec<Point> = plan::points(study)
-                .into_iter()
-                .enumerate()
-                .filter(|(i, _)| shard.owns(*i))
-                .map(|(_, p)| p)
-                .collect();
-            let found = search::run(ex, study, s, &cells)?;
+            let found = search::run(ex, study, s, &owned_points(study, shard))?;
             let n = write_cells(dir, s, &found)?;
-            let limits: Vec<String> = study
-                .modes
-                .iter()
-                .map(|m| {
-                    let l: Vec<f64> = found
-                        .iter()
-                        .filter(|c| &c.point.mode == m)
-                        .map(|c| c.limit.unwrap_or(0.0))
-                        .collect();
-                    let min = l.iter().copied().fold(f64::INFINITY, f64::min);
-                    let max = l.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                    format!(
-                        "{m} {} {}..{}",
-                        s.key,
-                        round_significant(min, 4),
-                        round_significant(max, 4)
-                    )
-                })
-                .collect();
-            (n, format!("{n} cells; limits {}", limits.join(", ")))
+            (n, format!("{n} cells; limits {}", limits(study, s, &found)))
         }
         Method::Optimize(o) => {
             let cands = optimize::run(ex, study, o)?;
@@ -583,6 +587,30 @@ fn write_tuned(
 /// Merges finished shard folders of one study into `out`: their run records, then the
 /// results assembled exactly as an unsharded run would.
 pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Done> {
+    let first = shard_spec(shards)?;
+    let mut study = first.study.clone();
+    study.read_configs()?;
+    let spec = SpecFile {
+        digest: first.digest.clone(),
+        shard: Shard::ALL,
+        study: study.clone(),
+        inputs: first.inputs.clone(),
+    };
+    crate::trace::in_out_dir(out, || {
+        claim(out, &spec)?;
+        let runs = out.join("runs");
+        std::fs::create_dir_all(&runs)?;
+        for d in shards {
+            copy_records(d, &runs, &study)?;
+        }
+        let ex = Executor::new(out, Traces::None, None, true)?;
+        assemble(&study, &spec.digest, out, Shard::ALL, &ex, Instant::now())
+    })
+}
+
+/// The spec the shard folders share, once each is checked: its own digest recomputed (not
+/// trusted), finished, of one study, and together shards 1..N each once.
+fn shard_spec(shards: &[PathBuf]) -> Result<SpecFile> {
     if shards.is_empty() {
         bail!("give the shard folders to merge");
     }
@@ -643,33 +671,23 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Done> {
             first.shard.count
         );
     }
-    let mut study = first.study.clone();
-    study.read_configs()?;
-    let spec = SpecFile {
-        digest: first.digest.clone(),
-        shard: Shard::ALL,
-        study: study.clone(),
-        inputs: first.inputs.clone(),
-    };
-    crate::trace::in_out_dir(out, || {
-        claim(out, &spec)?;
-        let runs = out.join("runs");
-        std::fs::create_dir_all(&runs)?;
-        for d in shards {
-            for e in std::fs::read_dir(d.join("runs"))
-                .with_context(|| format!("cannot list {}/runs", d.display()))?
-            {
-                let e = e?;
-                let name = e.file_name();
-                let plain = !name.to_string_lossy().starts_with('.');
-                if plain && name.to_string_lossy().ends_with(".json") {
-                    super::exec::check_record(&e.path(), &study)?;
-                    std::fs::copy(e.path(), runs.join(&name))
-                        .with_context(|| format!("cannot copy {}", e.path().display()))?;
-                }
-            }
+    Ok(specs.swap_remove(0))
+}
+
+/// Copies the run records of shard folder `d` into `runs`, each checked to be intact and a
+/// run of `study`.
+fn copy_records(d: &Path, runs: &Path, study: &Study) -> Result<()> {
+    for e in std::fs::read_dir(d.join("runs"))
+        .with_context(|| format!("cannot list {}/runs", d.display()))?
+    {
+        let e = e?;
+        let name = e.file_name();
+        let plain = !name.to_string_lossy().starts_with('.');
+        if plain && name.to_string_lossy().ends_with(".json") {
+            super::exec::check_record(&e.path(), study)?;
+            std::fs::copy(e.path(), runs.join(&name))
+                .with_context(|| format!("cannot copy {}", e.path().display()))?;
         }
-        let ex = Executor::new(out, Traces::None, None, true)?;
-        assemble(&study, &spec.digest, out, Shard::ALL, &ex, Instant::now())
-    })
+    }
+    Ok(())
 }

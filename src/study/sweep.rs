@@ -5,7 +5,6 @@
 //! The runs go through the study executor, in parallel, and the table is assembled in the
 //! order of the inputs, so the outputs are the same bytes whatever the number of threads.
 
-use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
@@ -32,20 +31,20 @@ pub struct SweepRow {
     pub run: String,
     /// Fell, 0/1.
     pub fell: u8,
-    /// When, s (NaN if not).
-    pub fall_time: f64,
+    /// When, s (empty if it did not).
+    pub fall_time: Option<f64>,
     /// Height error p99, m.
-    pub height_error_p99: f64,
+    pub height_error_p99: Option<f64>,
     /// Pitch error max, rad.
-    pub pitch_error_max_abs: f64,
+    pub pitch_error_max_abs: Option<f64>,
     /// Velocity error rms over steps, m/s.
-    pub velocity_error_rms: f64,
+    pub velocity_error_rms: Option<f64>,
     /// Displacement error max, m.
-    pub displacement_error_max: f64,
-    /// Excursion after a disturbance, m (NaN without one).
-    pub excursion: f64,
-    /// Time back within 5 cm after a disturbance, s (NaN if never or without one).
-    pub back_within_5cm_after: f64,
+    pub displacement_error_max: Option<f64>,
+    /// Excursion after a disturbance, m (empty without one).
+    pub excursion: Option<f64>,
+    /// Time back within 5 cm after a disturbance, s (empty if never or without one).
+    pub back_within_5cm_after: Option<f64>,
     /// Touchdowns.
     pub steps: u64,
 }
@@ -96,108 +95,123 @@ pub struct SweepResult {
     pub no_effect: Vec<Mode>,
 }
 
+/// One run of the sweep: its mode, the value, its folder's name, its key.
+struct Job {
+    mode: Mode,
+    value: String,
+    folder: String,
+    key: RunKey,
+}
+
 /// Runs the sweep; writes `out/sweep.csv` and one folder per run.
 pub fn run(spec: &SweepSpec, out: &Path) -> Result<SweepResult> {
-    let SweepSpec {
-        kind,
-        model: model_path,
-        config: file,
-        sets,
-        key,
-        values,
-        modes,
-        profile,
-    } = spec.clone();
-    if !kind.walks() {
+    if !spec.kind.walks() {
         bail!("fipm sweep runs the walking scenarios, not `stand`");
     }
-    if values.is_empty() {
+    if spec.values.is_empty() {
         bail!("--values is empty: give a comma-separated list, e.g. --values 0.1,0.2");
     }
-    // The configuration file's keys become part of each run's name, then the --set list,
-    // then the swept value; every configuration is checked before any run.
-    let mut fixed: Vec<(String, String)> = match file {
-        Some(f) => Config::file_sets(f)?,
-        None => Vec::new(),
-    };
-    for s in sets {
-        let (k, v) = s
-            .split_once('=')
-            .with_context(|| format!("--set {s}: expected KEY=VALUE"))?;
-        fixed.push((k.trim().to_string(), v.trim().to_string()));
-    }
-    let mut jobs = Vec::new();
-    let mut names = HashMap::new();
-    for &mode in modes {
-        for value in values {
-            let mut s = fixed.clone();
-            s.push((key.to_string(), value.clone()));
-            let list: Vec<String> = s.iter().map(|(k, v)| format!("{k}={v}")).collect();
-            Config::load(None, &list)?;
-            let run = RunKey {
-                scenario: kind,
-                mode: mode.label().to_string(),
-                profile: profile.map(Path::to_path_buf),
-                sets: s,
-            };
-            let folder = run_folder(mode.label(), key, value);
-            names.insert(run.id(), PathBuf::from(&folder));
-            jobs.push((mode, value.clone(), folder, run));
-        }
-    }
+    let jobs = plan(spec)?;
     crate::trace::prepare_out_dir(out)?;
-    let ex = Executor::new(out, Traces::Named(names), Some(model_path), false)?;
+    let names = jobs
+        .iter()
+        .map(|j| (j.key.id(), PathBuf::from(&j.folder)))
+        .collect();
+    let ex = Executor::new(out, Traces::Named(names), Some(spec.model), false)?;
     ex.expect(jobs.len());
-    let keys: Vec<RunKey> = jobs.iter().map(|j| j.3.clone()).collect();
+    let keys: Vec<RunKey> = jobs.iter().map(|j| j.key.clone()).collect();
     let outcomes = ex.run_all(&keys);
     ex.finish();
     // The records were the executor's bookkeeping; a sweep's outputs are its folders.
     let _ = std::fs::remove_dir_all(out.join("runs"));
     let outcomes = outcomes?;
-    let nan = |v: Option<f64>| v.unwrap_or(f64::NAN);
-    let rows: Vec<SweepRow> = jobs
-        .into_iter()
-        .zip(&outcomes)
-        .map(|((mode, value, run, _), o)| SweepRow {
-            mode: mode.label(),
-            key: key.to_string(),
-            value,
-            run,
-            fell: o.fell as u8,
-            fall_time: nan(o.fall_time),
-            height_error_p99: nan(o.metric("height_error_p99")),
-            pitch_error_max_abs: nan(o.metric("pitch_error_max_abs")),
-            velocity_error_rms: nan(o.metric("velocity_error_rms")),
-            displacement_error_max: nan(o.metric("displacement_error_max")),
-            excursion: nan(o.metric("excursion")),
-            back_within_5cm_after: nan(o.metric("back_within_5cm_after")),
-            steps: o.metric("steps").unwrap_or(0.0) as u64,
-        })
-        .collect();
     if let Some(o) = outcomes.iter().find(|o| o.error.is_some()) {
         bail!(
             "a sweep run failed: {}",
             o.error.as_deref().unwrap_or_default()
         );
     }
+    let rows: Vec<SweepRow> = jobs
+        .into_iter()
+        .zip(&outcomes)
+        .map(|(j, o)| SweepRow {
+            mode: j.mode.label(),
+            key: spec.key.to_string(),
+            value: j.value,
+            run: j.folder,
+            fell: o.fell as u8,
+            fall_time: o.fall_time,
+            height_error_p99: o.metric("height_error_p99"),
+            pitch_error_max_abs: o.metric("pitch_error_max_abs"),
+            velocity_error_rms: o.metric("velocity_error_rms"),
+            displacement_error_max: o.metric("displacement_error_max"),
+            excursion: o.metric("excursion"),
+            back_within_5cm_after: o.metric("back_within_5cm_after"),
+            steps: o.metric("steps").unwrap_or(0.0) as u64,
+        })
+        .collect();
     let mut csv = CsvFile::create(out, "sweep.csv")?;
     for r in &rows {
         csv.row(r)?;
     }
     csv.commit()?;
-    let mut no_effect = Vec::new();
-    if values.len() > 1 {
-        for &mode in modes {
-            let traces = rows
-                .iter()
-                .filter(|r| r.mode == mode.label())
-                .map(|r| std::fs::read(RunFolder::new(&out.join(&r.run)).file(RunFolder::TRACE)))
-                .collect::<std::io::Result<Vec<_>>>()
-                .context("cannot read back a sweep trace")?;
-            if traces.windows(2).all(|w| w[0] == w[1]) {
-                no_effect.push(mode);
-            }
+    let no_effect = no_effect(spec, out, &rows)?;
+    Ok(SweepResult { rows, no_effect })
+}
+
+/// The runs, modes then values; every configuration loaded (checked) before any runs. The
+/// configuration file's keys become part of each run's name, then the --set list, then the
+/// swept value.
+fn plan(spec: &SweepSpec) -> Result<Vec<Job>> {
+    let mut fixed: Vec<(String, String)> = match spec.config {
+        Some(f) => Config::file_sets(f)?,
+        None => Vec::new(),
+    };
+    for s in spec.sets {
+        let (k, v) = s
+            .split_once('=')
+            .with_context(|| format!("--set {s}: expected KEY=VALUE"))?;
+        fixed.push((k.trim().to_string(), v.trim().to_string()));
+    }
+    let mut jobs = Vec::new();
+    for &mode in spec.modes {
+        for value in spec.values {
+            let mut s = fixed.clone();
+            s.push((spec.key.to_string(), value.clone()));
+            let list: Vec<String> = s.iter().map(|(k, v)| format!("{k}={v}")).collect();
+            Config::load(None, &list)?;
+            jobs.push(Job {
+                mode,
+                value: value.clone(),
+                folder: run_folder(mode.label(), spec.key, value),
+                key: RunKey {
+                    scenario: spec.kind,
+                    mode: mode.label().to_string(),
+                    profile: spec.profile.map(Path::to_path_buf),
+                    sets: s,
+                },
+            });
         }
     }
-    Ok(SweepResult { rows, no_effect })
+    Ok(jobs)
+}
+
+/// The modes in which every value wrote the same `trace.csv` bytes (none with one value).
+fn no_effect(spec: &SweepSpec, out: &Path, rows: &[SweepRow]) -> Result<Vec<Mode>> {
+    let mut none = Vec::new();
+    if spec.values.len() < 2 {
+        return Ok(none);
+    }
+    for &mode in spec.modes {
+        let traces = rows
+            .iter()
+            .filter(|r| r.mode == mode.label())
+            .map(|r| std::fs::read(RunFolder::new(&out.join(&r.run)).file(RunFolder::TRACE)))
+            .collect::<std::io::Result<Vec<_>>>()
+            .context("cannot read back a sweep trace")?;
+        if traces.windows(2).all(|w| w[0] == w[1]) {
+            none.push(mode);
+        }
+    }
+    Ok(none)
 }
