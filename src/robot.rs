@@ -239,9 +239,9 @@ impl RobotParams {
     }
 }
 
-/// Rotates a planar vector (x, z) by `a` about +y.
-fn rot(a: f64, (x, z): (f64, f64)) -> (f64, f64) {
-    let (s, c) = a.sin_cos();
+/// Rotates a planar vector (x, z) about +y by the angle whose (sine, cosine) is given: each
+/// angle's pair is computed once and shared by the vectors it turns.
+fn rot((s, c): (f64, f64), (x, z): (f64, f64)) -> (f64, f64) {
     (x * c + z * s, -x * s + z * c)
 }
 
@@ -307,21 +307,23 @@ impl MassModel {
         let mut ankles = [(0.0, 0.0); 2];
         // Positions relative to the trunk frame origin first.
         let (mt, ct) = self.trunk;
-        let c = rot(pitch, ct);
+        let trunk = pitch.sin_cos();
+        let c = rot(trunk, ct);
         moment = add(moment, (mt * c.0, mt * c.1));
         for s in Side::BOTH {
             let l = &self.legs[s.index()];
             let a_t = pitch + q[jidx(s, Joint::Hip)];
             let a_c = a_t + q[jidx(s, Joint::Knee)];
             let a_f = a_c + q[jidx(s, Joint::Ankle)];
-            let hip = rot(pitch, l.hip);
-            let knee = add(hip, rot(a_t, l.knee));
-            let ankle = add(knee, rot(a_c, l.ankle));
+            let (thigh, calf, foot) = (a_t.sin_cos(), a_c.sin_cos(), a_f.sin_cos());
+            let hip = rot(trunk, l.hip);
+            let knee = add(hip, rot(thigh, l.knee));
+            let ankle = add(knee, rot(calf, l.ankle));
             ankles[s.index()] = ankle;
             for (base, a, com, m) in [
-                (hip, a_t, l.com[0], l.mass[0]),
-                (knee, a_c, l.com[1], l.mass[1]),
-                (ankle, a_f, l.com[2], l.mass[2]),
+                (hip, thigh, l.com[0], l.mass[0]),
+                (knee, calf, l.com[1], l.mass[1]),
+                (ankle, foot, l.com[2], l.mass[2]),
             ] {
                 let p = add(base, rot(a, com));
                 moment = add(moment, (m * p.0, m * p.1));

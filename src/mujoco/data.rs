@@ -283,6 +283,19 @@ impl<'m> Data<'m> {
     /// Every MuJoCo warning ends the step with an error: the BADQ* ones mean MuJoCo reset
     /// the state, the others that it dropped contacts or constraints or ignored a control.
     fn check(&self, t0: f64) -> Result<(), MjError> {
+        // The common case in a few instructions and one cache line of code: a tick calls
+        // this three times between the physics' own code, and the reports below, inlined,
+        // cost 20 instruction-cache misses a call (callgrind --cache-sim).
+        if self.raw().warning.iter().all(|w| w.number == 0) && self.time() >= t0 {
+            return Ok(());
+        }
+        self.warned(t0)
+    }
+
+    /// [`Data::check`]'s report, once something is wrong.
+    #[cold]
+    #[inline(never)]
+    fn warned(&self, t0: f64) -> Result<(), MjError> {
         use sys::mjtWarning as W;
         let w = &self.raw().warning;
         for (warn, what) in [
