@@ -702,13 +702,13 @@ fn run_bench(
     for r in &results {
         writeln!(
             out,
-            "{:5}: co-simulation {:.0} steps/s, bare mj_step {:.0} steps/s, ratio {:.3} (rounds {:.3}-{:.3}); in the loop {:.3}, {:.2} us a tick beyond the physics; {:.1} ms outside the loop",
+            "{:5}: co-simulation {:.0} steps/s, bare mj_step {:.0} steps/s, ratio {:.3} in the best round, {:.3} in the median, {:.3} in the worst; in the loop {:.3}, {:.2} us a tick beyond the physics; {:.1} ms outside the loop",
             r.scenario.name(),
             r.cosim_steps_per_s,
             r.bare_steps_per_s,
+            r.ratio_range[1],
             r.ratio,
             r.ratio_range[0],
-            r.ratio_range[1],
             r.loop_ratio,
             r.overhead_us_per_tick,
             r.fixed_ms
@@ -717,7 +717,7 @@ fn run_bench(
     if let Some(r) = results.first() {
         writeln!(
             out,
-            "({} physics steps per 1 ms tick; {} rounds of {} s, each a `fipm run` writing all its files with bare mj_step replaying its commands in lock step; ratio: the median round's; steps/s: the fastest round's; walking scenarios in FIPM mode)",
+            "({} physics steps per 1 ms tick; {} rounds of {} s, each a `fipm run` writing all its files with bare mj_step replaying its commands in lock step; ratio: the run's steps/s over the replay's within a round; steps/s: the fastest round's; walking scenarios in FIPM mode)",
             r.substeps, r.rounds, r.round_seconds
         )?;
     }

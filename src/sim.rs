@@ -307,15 +307,19 @@ impl<'m> CoSim<'m> {
         Ok((sensors, truth))
     }
 
-    /// Physics only: takes a run's inputs of its last tick from `run` (its `ctrl`, and the
-    /// disturbance's `xfrc_applied`) and makes `substeps` bare `mj_step` calls on them.
-    /// Replaying a co-simulated run's inputs reproduces its trajectory, so the benchmark
-    /// compares the same physics with and without our loop around it.
-    pub fn bare_tick(&mut self, run: &Data) -> Result<(), MjError> {
+    /// For a replay: takes a run's inputs of its last tick from `run` (its `ctrl`, and the
+    /// disturbance's `xfrc_applied`), for [`CoSim::bare_tick`].
+    pub fn copy_inputs(&mut self, run: &Data) {
         self.data.ctrl_mut().copy_from_slice(run.ctrl());
         self.data
             .xfrc_applied_mut()
             .copy_from_slice(run.xfrc_applied());
+    }
+
+    /// Physics only: `substeps` bare `mj_step` calls. Replaying a co-simulated run's inputs
+    /// ([`CoSim::copy_inputs`]) reproduces its trajectory, so the benchmark compares the
+    /// same physics with and without our loop around it.
+    pub fn bare_tick(&mut self) -> Result<(), MjError> {
         for _ in 0..self.substeps {
             self.data.step()?;
         }

@@ -112,3 +112,23 @@ fn the_study_bench_replays_every_run_and_keeps_the_study_as_run() {
         let _ = std::fs::remove_dir_all(d);
     }
 }
+
+/// The replay checks that it follows the run: the dumbbell's hold sets the dumbbell's state
+/// itself before each tick, which replaying the inputs cannot copy, so its replays are
+/// reported as having left their runs' trajectories.
+#[test]
+fn a_replay_that_leaves_the_run_is_reported() {
+    let dir = common::out("study-bench-dumbbell");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("dumbbell.toml");
+    std::fs::write(
+        &file,
+        "scenario = \"dumbbell\"\nmodes = [\"fipm\"]\nduration = 2\n[grid]\n\"dumbbell.mass\" = [5]\n",
+    )
+    .unwrap();
+    let study = fipm::study::Study::load(&file).unwrap();
+    let (_, t) =
+        fipm::study::bench::run(&study, None, &dir.join("scratch"), &dir.join("kept")).unwrap();
+    assert_eq!((t.runs, t.replay_diverged), (1, 1), "{t:?}");
+    std::fs::remove_dir_all(dir).unwrap();
+}

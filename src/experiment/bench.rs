@@ -28,7 +28,8 @@ pub struct BenchResult {
     pub bare_steps_per_s: f64,
     /// Median over the rounds of cosim / bare steps per second within the round.
     pub ratio: f64,
-    /// The lowest and highest round's ratio.
+
+    /// The worst and the best round's ratio.
     pub ratio_range: [f64; 2],
     /// Median over the rounds of the same ratio in the loop alone (from the first tick to the
     /// last, without the set-up before and the files' completion after).

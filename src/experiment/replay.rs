@@ -4,8 +4,9 @@
 //! The replay is a second simulation of the same model, placed in the same state, that
 //! makes the run's `mj_step` calls on the run's inputs (its `ctrl` and the disturbance's
 //! `xfrc_applied`) tick by tick. MuJoCo is deterministic, so it integrates the same
-//! trajectory, and the physics it times is the run's physics; it checks that after every
-//! tick. Timing the two in alternate rounds instead (a quarter of a second each) gave
+//! trajectory, and the physics it times is the run's physics; it checks that every 64
+//! ticks. Only the `mj_step` calls are timed: copying the inputs and the check count against
+//! the run. Timing the two in alternate rounds instead (a quarter of a second each) gave
 //! ratios from 0.74 to 1.20 on a shared host whose speed drifts over seconds; in lock step
 //! both see the same host within 50 us.
 
@@ -15,6 +16,9 @@ use crate::mujoco::MjError;
 use crate::sim::CoSim;
 
 use super::observe::{Observer, Tick};
+
+/// Ticks between two checks that the replay is on the run's trajectory.
+const CHECK_EVERY: usize = 64;
 
 /// Replays every tick's inputs on a bare simulation, timing only its `mj_step` calls.
 pub struct BareReplay<'m> {
@@ -27,7 +31,7 @@ pub struct BareReplay<'m> {
     last: Option<(Instant, Duration)>,
     /// Ticks replayed.
     ticks: usize,
-    /// The first tick after which the replay's `qpos` was not the run's, bit for bit.
+    /// The first checked tick after which the replay's `qpos` was not the run's, bit for bit.
     left_at: Option<f64>,
     error: Option<MjError>,
 }
@@ -45,8 +49,8 @@ pub struct Replayed {
     pub loop_wall: Duration,
     /// The replay's time between them.
     pub loop_spent: Duration,
-    /// Simulated time, s, of the first tick after which the replay's state was not the
-    /// run's (a scenario that moves the state itself, as the dumbbell's hold does); `None`:
+    /// Simulated time, s, by which the replay's state was not the run's (checked every 64
+    /// ticks; a scenario that moves the state itself, as the dumbbell's hold does); `None`:
     /// the same trajectory throughout.
     pub left_at: Option<f64>,
 }
@@ -92,15 +96,19 @@ impl Observer for BareReplay<'_> {
         if self.error.is_some() {
             return;
         }
+        self.bare.copy_inputs(tick.data);
         let t0 = Instant::now();
-        let r = self.bare.bare_tick(tick.data);
+        let r = self.bare.bare_tick();
         let t1 = Instant::now();
         self.spent += t1 - t0;
         self.ticks += 1;
         self.error = r.err();
         self.last = Some((t1, self.spent));
         self.first.get_or_insert((t1, self.spent));
+        // Every CHECK_EVERY ticks, as the comparison counts against the run's time: a
+        // trajectory once left stays left.
         if self.left_at.is_none()
+            && self.ticks % CHECK_EVERY == 1
             && self
                 .bare
                 .data()
