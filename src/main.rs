@@ -213,8 +213,8 @@ enum Command {
         /// Time only this scenario: stand, step or walk.
         #[arg(long, conflicts_with = "study")]
         scenario: Option<ScenarioKind>,
-        /// Time this study file instead (three passes: one thread beside bare replays, one
-        /// thread, two threads; the same results.csv from each).
+        /// Time this study file instead (one thread beside bare replays, then one thread and
+        /// two alternating, 3 rounds; the same results.csv from each).
         #[arg(long)]
         study: Option<PathBuf>,
         /// With --study: keep the two-thread pass's folder here (new or empty), its
@@ -769,7 +769,7 @@ fn run_study_bench(
     )?;
     writeln!(
         out,
-        "(one thread: the study's wall time less the replays' in lock step beside it; the three passes wrote the same results.csv{})",
+        "(one thread: the study's wall time less the replays' in lock step beside it; alone: the fastest of 3 alternating rounds; every pass wrote the same results.csv{})",
         keep.map_or(String::new(), |d| format!(
             "; {} holds the two-thread pass",
             d.display()

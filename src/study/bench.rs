@@ -1,11 +1,11 @@
 //! `fipm bench --study FILE`: a study's speed against bare `mj_step`, on one thread and on
 //! two.
 //!
-//! Three passes of the same study, each into a folder of its own: on one thread with every
-//! run beside a bare replay in lock step ([`crate::experiment::replay`]), which gives the
-//! ratio to bare `mj_step` measured on the same host at the same moments; then plainly on
-//! one thread and on two, which gives the speed-up. The three must write the same
-//! `results.csv`, byte for byte.
+//! Passes of the same study, each into a folder of its own: on one thread with every run
+//! beside a bare replay in lock step ([`crate::experiment::replay`]), which gives the ratio
+//! to bare `mj_step` measured on the same host at the same moments; then plainly on one
+//! thread and on two, alternating, 3 rounds, which gives the speed-up. Every pass must write
+//! the same `results.csv`, byte for byte.
 
 use std::path::Path;
 
@@ -15,6 +15,9 @@ use serde::Serialize;
 use super::exec::ReplayTotals;
 use super::output::{self, Done, StudyReport};
 use super::{Shard, Study};
+
+/// Rounds of the one- and two-thread passes.
+const ROUNDS: usize = 3;
 
 /// A study's speed, physics steps per second of wall time.
 #[derive(Debug, Clone, Copy, Serialize)]
@@ -30,9 +33,10 @@ pub struct Throughput {
     pub one_thread_steps_per_s: f64,
     /// `one_thread_steps_per_s / bare_steps_per_s`.
     pub one_thread_ratio: f64,
-    /// The study alone on one thread, steps/s.
+    /// The study alone on one thread, steps/s, in the fastest of 3 rounds.
     pub one_thread_plain_steps_per_s: f64,
-    /// The study alone on two threads, steps/s.
+    /// The study alone on two threads, steps/s, in the fastest of 3 rounds (alternating
+    /// with the one-thread ones).
     pub two_threads_steps_per_s: f64,
     /// `two_threads_steps_per_s / one_thread_plain_steps_per_s`.
     pub two_thread_speedup: f64,
@@ -41,8 +45,8 @@ pub struct Throughput {
     pub replay_diverged: usize,
 }
 
-/// Runs the three passes of `study`, the first two in `scratch`, the two-thread one into
-/// `out` (new or empty); writes `out/study.json` with the throughput and returns it.
+/// Runs the passes of `study` in `scratch`, the last two-thread one into `out` (new or
+/// empty); writes `out/study.json` with the throughput and returns it.
 pub fn run(
     study: &Study,
     model: Option<&Path>,
@@ -63,24 +67,38 @@ pub fn run(
     };
     let (replayed, totals) =
         pool(1)?.install(|| output::run_replayed(study, &scratch.join("replayed"), model))?;
-    let one = pool(1)?.install(|| plain(study, &scratch.join("one"), model))?;
-    let two = pool(2)?.install(|| plain(study, out, model))?;
-    for (dir, name) in [
-        (scratch.join("replayed"), "beside the replays"),
-        (scratch.join("one"), "on one thread"),
-    ] {
-        let a = std::fs::read(dir.join("results.csv"))?;
-        let b = std::fs::read(out.join("results.csv"))?;
-        if a != b {
-            bail!(
-                "the study wrote other results {name} than on two threads ({} against {}): runs must not depend on the threads; please report it",
-                dir.display(),
-                out.display()
+    // One thread and two in alternate rounds, the fastest of each: the host's speed drifts
+    // over seconds, and a pass takes a few. The last two-thread pass is the one kept.
+    let mut fastest = [f64::INFINITY; 2];
+    let mut kept = None;
+    for round in 0..ROUNDS {
+        for (i, threads) in [1, 2].into_iter().enumerate() {
+            let last = round + 1 == ROUNDS && threads == 2;
+            let dir = if last {
+                out.to_path_buf()
+            } else {
+                scratch.join(format!("{threads}-{round}"))
+            };
+            let d = pool(threads)?.install(|| plain(study, &dir, model))?;
+            let (a, b) = (
+                std::fs::read(dir.join("results.csv"))?,
+                std::fs::read(scratch.join("replayed").join("results.csv"))?,
             );
+            if a != b {
+                bail!(
+                    "the study wrote other results on {threads} threads ({}) than beside the replays on one ({}): runs must not depend on the threads; please report it",
+                    dir.display(),
+                    scratch.join("replayed").display()
+                );
+            }
+            fastest[i] = fastest[i].min(d.report.wall_time);
+            if last {
+                kept = Some(d);
+            }
         }
     }
-    let t = throughput(&replayed, &totals, &one, &two)?;
-    let mut report = two.report;
+    let t = throughput(&replayed, &totals, fastest)?;
+    let mut report = kept.expect("a last round").report;
     report.throughput = Some(t);
     crate::trace::write_json(out, "study.json", &report)?;
     Ok((report, t))
@@ -90,12 +108,8 @@ fn plain(study: &Study, dir: &Path, model: Option<&Path>) -> Result<Done> {
     output::run(study, dir, Shard::ALL, false, model)
 }
 
-fn throughput(
-    replayed: &Done,
-    totals: &ReplayTotals,
-    one: &Done,
-    two: &Done,
-) -> Result<Throughput> {
+/// The throughput from the replayed pass and the fastest one- and two-thread wall times, s.
+fn throughput(replayed: &Done, totals: &ReplayTotals, fastest: [f64; 2]) -> Result<Throughput> {
     let r = &replayed.report;
     let steps = r.counts.physics_steps;
     if steps == 0 || totals.physics_steps != steps {
@@ -107,8 +121,8 @@ fn throughput(
     let steps_f = steps as f64;
     let bare = steps_f / totals.bare_seconds;
     let own = steps_f / (r.wall_time - totals.bare_seconds - totals.setup_seconds);
-    let one_plain = steps_f / one.report.wall_time;
-    let two_plain = steps_f / two.report.wall_time;
+    let one_plain = steps_f / fastest[0];
+    let two_plain = steps_f / fastest[1];
     Ok(Throughput {
         runs: r.counts.simulated,
         physics_steps: steps,
