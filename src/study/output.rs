@@ -112,7 +112,34 @@ pub struct StudyReport {
     /// `fipm bench --study` only: this study's speed against bare `mj_step`, on one thread
     /// and on two.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub throughput: Option<super::bench::Throughput>,
+    pub throughput: Option<Throughput>,
+}
+
+/// A study's speed, physics steps per second of wall time (`fipm bench --study`,
+/// [`super::bench`]).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Throughput {
+    /// Runs in the study.
+    pub runs: usize,
+    /// Physics steps the study simulates.
+    pub physics_steps: u64,
+    /// Bare `mj_step` replaying every run, steps/s.
+    pub bare_steps_per_s: f64,
+    /// The study on one thread beside the replays, steps/s: its wall time less the replays'
+    /// (their `mj_step` calls and their set-up).
+    pub one_thread_steps_per_s: f64,
+    /// `one_thread_steps_per_s / bare_steps_per_s`.
+    pub one_thread_ratio: f64,
+    /// The study alone on one thread, steps/s, in the fastest of 3 rounds.
+    pub one_thread_plain_steps_per_s: f64,
+    /// The study alone on two threads, steps/s, in the fastest of 3 rounds (alternating
+    /// with the one-thread ones).
+    pub two_threads_steps_per_s: f64,
+    /// `two_threads_steps_per_s / one_thread_plain_steps_per_s`.
+    pub two_thread_speedup: f64,
+    /// Runs whose replay left the run's trajectory (the dumbbell's hold moves the state
+    /// itself): their bare time is of other physics, so the ratio is approximate if not 0.
+    pub replay_diverged: usize,
 }
 
 /// What `fipm study run` did, for its last line.
