@@ -47,7 +47,8 @@ fn the_bench_runs_the_scenario_as_fipm_run_does() {
 /// `study.json` says the throughput.
 #[test]
 fn the_study_bench_replays_every_run_and_keeps_the_study_as_run() {
-    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/example.toml");
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let file = root.join("studies/example.toml");
     let study = fipm::study::Study::load(&file).unwrap();
     let scratch = common::out("study-bench-scratch");
     let kept = common::out("study-bench");
@@ -87,7 +88,7 @@ fn the_study_bench_replays_every_run_and_keeps_the_study_as_run() {
             "--threads",
             "1",
         ],
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")),
+        root,
     );
     assert_eq!(code, 0, "{err}");
     assert_eq!(
@@ -104,7 +105,7 @@ fn the_study_bench_replays_every_run_and_keeps_the_study_as_run() {
             "--out",
             kept.to_str().unwrap(),
         ],
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")),
+        root,
     );
     assert!(code != 0 && err.contains("new or empty"), "{code} {err}");
     assert_eq!(std::fs::read(kept.join("study.json")).unwrap(), before);

@@ -28,7 +28,6 @@ pub struct BenchResult {
     pub bare_steps_per_s: f64,
     /// Median over the rounds of cosim / bare steps per second within the round.
     pub ratio: f64,
-
     /// The worst and the best round's ratio.
     pub ratio_range: [f64; 2],
     /// Median over the rounds of the same ratio in the loop alone (from the first tick to the
@@ -119,9 +118,7 @@ fn round(
     cfg: &Config,
     out: &Path,
 ) -> Result<(Round, usize, usize)> {
-    let mut bare = scenario::cosim(model, physics, cfg)?;
-    scenario::place(scenario, &mut bare, cfg)?;
-    let mut replay = BareReplay::new(bare);
+    let mut replay = BareReplay::placed(scenario, model, physics, cfg)?;
     // As `fipm run` clears a folder's earlier outputs before it runs: a file renamed over an
     // earlier one makes ext4 write it out at once (its `auto_da_alloc`).
     if out.exists() {

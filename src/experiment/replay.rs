@@ -12,10 +12,12 @@
 
 use std::time::{Duration, Instant};
 
-use crate::mujoco::MjError;
+use crate::config::Config;
+use crate::mujoco::{MjError, Model};
 use crate::sim::CoSim;
 
 use super::observe::{Observer, Tick};
+use super::scenario::{self, ScenarioKind};
 
 /// Ticks between two checks that the replay is on the run's trajectory.
 const CHECK_EVERY: usize = 64;
@@ -56,9 +58,17 @@ pub struct Replayed {
 }
 
 impl<'m> BareReplay<'m> {
-    /// A replay stepping `bare`, which must be in the state the run starts from.
-    pub fn new(bare: CoSim<'m>) -> Self {
-        BareReplay {
+    /// A replay of a `kind` run on `model` (simulating `physics` where a model error is
+    /// configured), placed where the run starts, as the run places itself.
+    pub fn placed(
+        kind: ScenarioKind,
+        model: &'m Model,
+        physics: &'m Option<Model>,
+        cfg: &Config,
+    ) -> anyhow::Result<Self> {
+        let mut bare = scenario::cosim(model, physics, cfg)?;
+        scenario::place(kind, &mut bare, cfg)?;
+        Ok(BareReplay {
             bare,
             spent: Duration::ZERO,
             first: None,
@@ -66,7 +76,7 @@ impl<'m> BareReplay<'m> {
             ticks: 0,
             left_at: None,
             error: None,
-        }
+        })
     }
 
     /// What it measured, or the bare simulation's error if it failed.

@@ -42,6 +42,7 @@ pub fn run(
         pool(1)?.install(|| output::run_replayed(study, &scratch.join("replayed"), model))?;
     // One thread and two in alternate rounds, the fastest of each: the host's speed drifts
     // over seconds, and a pass takes a few. The last two-thread pass is the one kept.
+    let reference = std::fs::read(scratch.join("replayed").join("results.csv"))?;
     let mut fastest = [f64::INFINITY; 2];
     let mut kept = None;
     for round in 0..ROUNDS {
@@ -53,11 +54,7 @@ pub fn run(
                 scratch.join(format!("{threads}-{round}"))
             };
             let d = pool(threads)?.install(|| plain(study, &dir, model))?;
-            let (a, b) = (
-                std::fs::read(dir.join("results.csv"))?,
-                std::fs::read(scratch.join("replayed").join("results.csv"))?,
-            );
-            if a != b {
+            if std::fs::read(dir.join("results.csv"))? != reference {
                 bail!(
                     "the study wrote other results on {threads} threads ({}) than beside the replays on one ({}): runs must not depend on the threads; please report it",
                     dir.display(),

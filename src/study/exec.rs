@@ -355,9 +355,8 @@ impl Executor {
             Some(_) => {
                 let t0 = Instant::now();
                 physics = perturb::physics_model(&model, &cfg.model)?;
-                let mut bare = scenario::cosim(&model, &physics, &cfg)?;
-                scenario::place(kind, &mut bare, &cfg)?;
-                Some((BareReplay::new(bare), t0.elapsed()))
+                let bare = BareReplay::placed(kind, &model, &physics, &cfg)?;
+                Some((bare, t0.elapsed()))
             }
             None => None,
         };
