@@ -52,17 +52,21 @@ impl fmt::Display for Unreachable {
     }
 }
 
-/// (sin a, cos a): the direction at angle `a` from vertical, forward positive.
-fn dir(a: f64) -> (f64, f64) {
+/// (sin a, cos a): the direction at angle `a` (rad) from vertical, forward positive.
+pub fn dir(a: f64) -> (f64, f64) {
     (a.sin(), a.cos())
 }
 
 impl LegGeometry {
     /// Eq. 31: COM position relative to the ankle from pitch, hip and knee angles, m.
     pub fn forward(&self, pitch: f64, q: LegAngles) -> (f64, f64) {
-        let (s_b, c_b) = dir(pitch);
-        let (s_t, c_t) = dir(pitch + q.hip);
-        let (s_c, c_c) = dir(pitch + q.hip + q.knee);
+        self.forward_along([dir(pitch), dir(pitch + q.hip), dir(pitch + q.hip + q.knee)])
+    }
+
+    /// [`LegGeometry::forward`] from the directions ([`dir`]) of the trunk, thigh and calf,
+    /// for a caller that already has them ([`crate::robot::LinkDirections`]).
+    pub fn forward_along(&self, [trunk, thigh, calf]: [(f64, f64); 3]) -> (f64, f64) {
+        let ((s_b, c_b), (s_t, c_t), (s_c, c_c)) = (trunk, thigh, calf);
         (
             self.l_h * s_b + self.l_t * s_t + self.l_c * s_c,
             self.l_h * c_b + self.l_t * c_t + self.l_c * c_c,

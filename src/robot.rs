@@ -3,7 +3,7 @@
 
 use serde::Serialize;
 
-use crate::kinematics::LegGeometry;
+use crate::kinematics::{LegGeometry, dir};
 use crate::mujoco::{Data, Id, MjError, Model, kind};
 
 /// A leg.
@@ -302,20 +302,22 @@ impl MassModel {
     /// Whole-robot COM relative to the ankle of `side`, m, in world axes, from the trunk
     /// pitch and the joint angles.
     pub fn com_from_ankle(&self, side: Side, pitch: f64, q: &JointAngles) -> (f64, f64) {
+        self.com_along(side, &LinkDirections::new(pitch, q))
+    }
+
+    /// [`MassModel::com_from_ankle`] from the links' directions.
+    pub fn com_along(&self, side: Side, dirs: &LinkDirections) -> (f64, f64) {
         let add = |a: (f64, f64), b: (f64, f64)| (a.0 + b.0, a.1 + b.1);
         let mut moment = (0.0, 0.0);
         let mut ankles = [(0.0, 0.0); 2];
         // Positions relative to the trunk frame origin first.
         let (mt, ct) = self.trunk;
-        let trunk = pitch.sin_cos();
+        let trunk = dirs.trunk;
         let c = rot(trunk, ct);
         moment = add(moment, (mt * c.0, mt * c.1));
         for s in Side::BOTH {
             let l = &self.legs[s.index()];
-            let a_t = pitch + q[jidx(s, Joint::Hip)];
-            let a_c = a_t + q[jidx(s, Joint::Knee)];
-            let a_f = a_c + q[jidx(s, Joint::Ankle)];
-            let (thigh, calf, foot) = (a_t.sin_cos(), a_c.sin_cos(), a_f.sin_cos());
+            let [thigh, calf, foot] = dirs.legs[s.index()];
             let hip = rot(trunk, l.hip);
             let knee = add(hip, rot(thigh, l.knee));
             let ankle = add(knee, rot(calf, l.ankle));
@@ -331,6 +333,41 @@ impl MassModel {
         }
         let a = ankles[side.index()];
         (moment.0 / self.total - a.0, moment.1 / self.total - a.1)
+    }
+}
+
+/// The direction ([`dir`], (sin, cos)) of every link's world angle at one instant: the
+/// trunk's pitch, and each leg's thigh, calf and foot. The controller's kinematics of a tick
+/// (COM, trunk point, knee load, IMU axes) all turn by these angles: computed once, they
+/// cost seven `sincos` calls a tick instead of thirteen.
+#[derive(Debug, Clone, Copy)]
+pub struct LinkDirections {
+    /// The trunk's.
+    pub trunk: (f64, f64),
+    /// Per leg ([`Side::index`]): the thigh's, the calf's and the foot's.
+    pub legs: [[(f64, f64); 3]; 2],
+}
+
+impl LinkDirections {
+    /// At trunk pitch `pitch` and joint angles `q`, rad.
+    pub fn new(pitch: f64, q: &JointAngles) -> Self {
+        let leg = |s: Side| {
+            let a_t = pitch + q[jidx(s, Joint::Hip)];
+            let a_c = a_t + q[jidx(s, Joint::Knee)];
+            let a_f = a_c + q[jidx(s, Joint::Ankle)];
+            [dir(a_t), dir(a_c), dir(a_f)]
+        };
+        LinkDirections {
+            trunk: dir(pitch),
+            legs: [leg(Side::L), leg(Side::R)],
+        }
+    }
+
+    /// The trunk's, thigh's and calf's directions of leg `side`, for
+    /// [`LegGeometry::forward_along`].
+    pub fn chain(&self, side: Side) -> [(f64, f64); 3] {
+        let [thigh, calf, _] = self.legs[side.index()];
+        [self.trunk, thigh, calf]
     }
 }
 

@@ -14,7 +14,7 @@ use crate::config::{PendulumPoint, SwingPath, SwingTiming, WalkConfig, ZmpLoad};
 use crate::kinematics::LegAngles;
 use crate::lipm::orbit_energy;
 use crate::profile::Profile;
-use crate::robot::{Joint, NJ, RobotParams, SensorSnapshot, Side, jidx};
+use crate::robot::{Joint, LinkDirections, NJ, RobotParams, SensorSnapshot, Side, jidx};
 
 use super::estimate::{JointEstimator, LowPass, VelocityEstimator};
 use super::gait::{Phase, PhaseSwing, SwingStage};
@@ -243,23 +243,18 @@ impl Fipm {
     /// COM. The paper's eq. 31 takes the trunk COM, treating the legs as massless, but ours
     /// carry a quarter of the mass and ignoring them biases every velocity law
     /// (`walk.pendulum_point = "trunk_com"` restores it).
-    fn com(&self, side: Side, pitch: f64) -> (f64, f64) {
+    fn com(&self, side: Side, dirs: &LinkDirections) -> (f64, f64) {
         match self.cfg.pendulum_point {
-            PendulumPoint::RobotCom => {
-                self.params
-                    .mass_model
-                    .com_from_ankle(side, pitch, &self.joints.q)
-            }
-            PendulumPoint::TrunkCom => self.params.leg.forward(pitch, self.angles(side)),
+            PendulumPoint::RobotCom => self.params.mass_model.com_along(side, dirs),
+            PendulumPoint::TrunkCom => self.params.leg.forward_along(dirs.chain(side)),
         }
     }
 
-    /// Pitch and COM acceleration from the IMU.
-    fn read_imu(&mut self, s: &SensorSnapshot) -> Imu {
+    /// Pitch and COM acceleration from the IMU; `trunk`: the direction of its `pitch`.
+    fn read_imu(&mut self, s: &SensorSnapshot, pitch: f64, trunk: (f64, f64)) -> Imu {
         let g = self.params.g;
-        let pitch = s.pitch();
         // World-frame COM acceleration from the IMU (specific force rotated by the pitch).
-        let (sp, cp) = pitch.sin_cos();
+        let (sp, cp) = trunk;
         let ax_raw = cp * s.accel[0] + sp * s.accel[2];
         let xdd = self.accel_x.update(ax_raw);
         // Impacts spike the accelerometer; beyond these bounds the reading says nothing the
@@ -281,11 +276,11 @@ impl Fipm {
 
     /// The phase transitions: the first support at the first tick, a support exchange when
     /// the swing foot touches down (with its [`StepEvent`]).
-    fn advance_phase(&mut self, s: &SensorSnapshot, pitch: f64) {
+    fn advance_phase(&mut self, s: &SensorSnapshot, dirs: &LinkDirections) {
         let t = s.t;
         if self.phase == Phase::Start {
-            let (x_st, _) = self.com(Side::L, pitch);
-            let (x_sw, _) = self.com(Side::R, pitch);
+            let (x_st, _) = self.com(Side::L, dirs);
+            let (x_sw, _) = self.com(Side::R, dirs);
             self.ankle_x = -x_st;
             self.phase = Phase::begin(Side::L, x_st - x_sw, t);
         }
@@ -293,8 +288,8 @@ impl Fipm {
         let swing = stance.other();
         let swing_touch = s.touch[swing.index()];
         if self.touches_down(t, swing_touch) {
-            let (x_old, _) = self.com(stance, pitch);
-            let (x_new, _) = self.com(swing, pitch);
+            let (x_old, _) = self.com(stance, dirs);
+            let (x_new, _) = self.com(swing, dirs);
             self.velocity.rebase(x_new - x_old);
             let step_length = x_old - x_new;
             self.ankle_x += step_length;
@@ -397,8 +392,9 @@ impl Fipm {
         }
     }
 
-    /// The stance knee holds the height (eq. 33), with the static load as feedforward, N m.
-    fn knee_torque(&self, imu: &Imu, stance: Side, x_tr: f64, t_a: f64) -> f64 {
+    /// The stance knee holds the height (eq. 33), with the static load as feedforward, N m;
+    /// `calf`: the stance calf's direction.
+    fn knee_torque(&self, imu: &Imu, stance: Side, x_tr: f64, t_a: f64, calf: (f64, f64)) -> f64 {
         let p = &self.params;
         let q_st = self.angles(stance);
         let knee_target = p
@@ -407,8 +403,8 @@ impl Fipm {
             .map(|q| q.knee)
             .unwrap_or(q_st.knee);
         let (fx, fz) = (p.mass * imu.xdd, p.mass * (p.g + imu.zdd));
-        let phi_c = imu.pitch + q_st.hip + q_st.knee;
-        let knee_ff = -t_a + p.leg.l_c * (phi_c.cos() * fx - phi_c.sin() * fz);
+        let (s_c, c_c) = calf;
+        let knee_ff = -t_a + p.leg.l_c * (c_c * fx - s_c * fz);
         let k = jidx(stance, Joint::Knee);
         self.gains.knee_kp * (knee_target - self.joints.q[k])
             - self.gains.knee_kd * self.joints.qd[k]
@@ -471,7 +467,9 @@ impl Controller for Fipm {
     fn tick(&mut self, s: &SensorSnapshot) -> Command {
         let t = s.t;
         self.joints.update(&self.params, s);
-        let imu = self.read_imu(s);
+        let pitch = s.pitch();
+        let dirs = LinkDirections::new(pitch, &self.joints.q);
+        let imu = self.read_imu(s, pitch, dirs.trunk);
         let v_des = self.profile.at(t);
         // The profile's own acceleration, fed forward (eq. 21 before the paper approximates
         // x'' by the velocity error).
@@ -480,14 +478,14 @@ impl Controller for Fipm {
         } else {
             0.0
         };
-        self.advance_phase(s, imu.pitch);
+        self.advance_phase(s, &dirs);
         self.x_des += v_des * CONTROL_PERIOD;
         let (stance, since, lift_x) = self.support();
         let swing = stance.other();
         let tau = t - since;
-        let (x_st, z_st) = self.com(stance, imu.pitch);
+        let (x_st, z_st) = self.com(stance, &dirs);
         // The trunk point of eq. 31, which the height servo and the leg kinematics use.
-        let (x_tr, z_tr) = self.params.leg.forward(imu.pitch, self.angles(stance));
+        let (x_tr, z_tr) = self.params.leg.forward_along(dirs.chain(stance));
         let v = self.velocity.update(x_st, imu.ax_raw);
         let pend = Pendulum {
             x: x_st,
@@ -512,7 +510,8 @@ impl Controller for Fipm {
             self.swing_torques(&imu, swing, tau, (lift_x, x_td + x_sw_cmd), (x_tr, z_tr));
 
         let mut torque = [0.0; NJ];
-        torque[jidx(stance, Joint::Knee)] = self.knee_torque(&imu, stance, x_tr, st.t_a);
+        let calf = dirs.legs[stance.index()][1];
+        torque[jidx(stance, Joint::Knee)] = self.knee_torque(&imu, stance, x_tr, st.t_a, calf);
         torque[jidx(stance, Joint::Ankle)] = -st.t_a;
         torque[jidx(swing, Joint::Hip)] = swing_hip;
         torque[jidx(swing, Joint::Knee)] = swing_knee;
