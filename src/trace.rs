@@ -187,61 +187,37 @@ impl CsvFile {
     }
 }
 
-/// A CSV file of numeric rows written at the resolution each column carries, atomically:
-/// the per-tick files' path. A row's fields are kept as values (no formatting, no
-/// allocation per row) in blocks that a writer thread of the file's own prints
-/// ([`crate::precision::write_fixed`]) and writes, so the simulation's thread spends a few
-/// nanoseconds a number on its files and the printing and the system calls run on another
-/// core. The bytes are those [`CsvFile`] writes for the rounded values.
+/// A CSV file of numeric rows, each column printed as its [`Format`] says, written
+/// atomically: the per-tick files' path. A row is its values, copied as they are into a
+/// block (no formatting, no allocation, no per-field code on the simulation's thread) that
+/// a writer thread of the file's own prints ([`crate::precision::write_fixed`]) and writes:
+/// the printing and the system calls run on another core. The bytes are those [`CsvFile`]
+/// writes for the rounded values.
 pub struct RowFile {
     guard: Option<AtomicFile>,
-    block: Vec<Cell>,
-    to_writer: Option<SyncSender<Vec<Cell>>>,
-    recycled: Receiver<Vec<Cell>>,
+    /// Values a row has (the columns').
+    columns: usize,
+    block: Vec<f64>,
+    to_writer: Option<SyncSender<Vec<f64>>>,
+    recycled: Receiver<Vec<f64>>,
     writer: Option<JoinHandle<std::io::Result<()>>>,
 }
 
-/// One field of a [`RowFile`] row, or the row's end.
-enum Cell {
-    /// A number and the decimals it is written to.
-    Num(f64, u32),
-    /// A word written as it is.
-    Word(&'static str),
-    /// The end of a row.
-    End,
+/// How a [`RowFile`] column prints its values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Format {
+    /// Rounded to this many decimals (at most 6).
+    Fixed(u32),
+    /// One of these words (letters, digits, `_`, `-`); the value is the word's index.
+    Word(&'static [&'static str]),
 }
 
-/// Fields a block holds (about 400 ticks of trace).
-const BLOCK_CELLS: usize = 16 * 1024;
-
-/// A block goes to the writer thread once this few fields are left in it, so that a row of
-/// up to this many fields never grows it (a growth copies the block).
-const ROW_ROOM: usize = 256;
+/// Values a block holds (about 580 ticks of trace, 128 kB).
+const BLOCK_VALUES: usize = 16 * 1024;
 
 /// Blocks in flight to the writer thread, at most: the memory a file's rows can take while
-/// the writer lags behind (about 1.5 MB).
+/// the writer lags behind (about 0.5 MB).
 const BLOCKS_IN_FLIGHT: usize = 4;
-
-/// The fields of one [`RowFile`] row, appended in column order.
-pub struct Fields<'a> {
-    cells: &'a mut Vec<Cell>,
-}
-
-impl Fields<'_> {
-    /// A number rounded to `decimals` (at most 6).
-    pub fn num(&mut self, x: f64, decimals: u32) -> &mut Self {
-        debug_assert!(decimals <= 6);
-        self.cells.push(Cell::Num(x, decimals));
-        self
-    }
-
-    /// A word that needs no CSV quoting (letters, digits, `_`, `-`).
-    pub fn word(&mut self, w: &'static str) -> &mut Self {
-        debug_assert!(is_plain(w));
-        self.cells.push(Cell::Word(w));
-        self
-    }
-}
 
 /// Whether `w` needs no CSV quoting.
 fn is_plain(w: &str) -> bool {
@@ -253,29 +229,34 @@ fn is_plain(w: &str) -> bool {
 /// reuse, until the sending side closes; then flushes and closes the file.
 fn write_blocks(
     file: File,
-    blocks: Receiver<Vec<Cell>>,
-    recycle: SyncSender<Vec<Cell>>,
+    formats: Vec<Format>,
+    blocks: Receiver<Vec<f64>>,
+    recycle: SyncSender<Vec<f64>>,
 ) -> std::io::Result<()> {
     let mut out = BufWriter::with_capacity(1 << 16, file);
     let mut text = Vec::with_capacity(1 << 16);
     for mut block in blocks {
-        let mut first = true;
-        for cell in &block {
-            match *cell {
-                Cell::End => {
-                    text.push(b'\n');
-                    first = true;
-                    continue;
+        // Blocks hold whole rows.
+        for row in block.chunks_exact(formats.len()) {
+            for (i, (&x, format)) in row.iter().zip(&formats).enumerate() {
+                if i > 0 {
+                    text.push(b',');
                 }
-                _ if !first => text.push(b','),
-                _ => {}
+                match *format {
+                    Format::Fixed(d) => crate::precision::write_fixed(&mut text, x, d),
+                    Format::Word(words) => {
+                        let word = words.get(x as usize).filter(|_| x == (x as usize) as f64);
+                        let Some(word) = word else {
+                            return Err(std::io::Error::other(format!(
+                                "{x} in column {} is not the index of one of its words {words:?}",
+                                i + 1
+                            )));
+                        };
+                        text.extend_from_slice(word.as_bytes());
+                    }
+                }
             }
-            first = false;
-            match *cell {
-                Cell::Num(x, d) => crate::precision::write_fixed(&mut text, x, d),
-                Cell::Word(w) => text.extend_from_slice(w.as_bytes()),
-                Cell::End => {}
-            }
+            text.push(b'\n');
         }
         out.write_all(&text)?;
         text.clear();
@@ -288,12 +269,30 @@ fn write_blocks(
 }
 
 impl RowFile {
-    /// Starts `dir/name` with its header row.
-    pub fn create(dir: &Path, name: &str, header: &[impl AsRef<str>]) -> Result<Self> {
+    /// Starts `dir/name` with its header row: the columns' names, each printed as its
+    /// format says.
+    pub fn create(dir: &Path, name: &str, columns: &[(impl AsRef<str>, Format)]) -> Result<Self> {
+        for (column, format) in columns {
+            let words = match format {
+                Format::Fixed(d) => {
+                    anyhow::ensure!(
+                        *d <= 6,
+                        "{name}: column {} has {d} decimals, at most 6",
+                        column.as_ref()
+                    );
+                    &[][..]
+                }
+                Format::Word(words) => words,
+            };
+            debug_assert!(is_plain(column.as_ref()) && words.iter().all(|w| is_plain(w)));
+        }
+        anyhow::ensure!(
+            !columns.is_empty(),
+            "{name}: a row file has at least one column"
+        );
         let (guard, mut file) = AtomicFile::create(dir, name)?;
         let mut line = Vec::new();
-        for (i, h) in header.iter().enumerate() {
-            debug_assert!(is_plain(h.as_ref()));
+        for (i, (h, _)) in columns.iter().enumerate() {
             if i > 0 {
                 line.push(b',');
             }
@@ -306,24 +305,34 @@ impl RowFile {
         let (recycle, recycled) = sync_channel(BLOCKS_IN_FLIGHT + 1);
         let writer = std::thread::Builder::new()
             .name(format!("write {name}"))
-            .spawn(move || write_blocks(file, blocks, recycle))
+            .spawn({
+                let formats = columns.iter().map(|(_, f)| *f).collect();
+                move || write_blocks(file, formats, blocks, recycle)
+            })
             .context("cannot start a writer thread")?;
         Ok(RowFile {
             guard: Some(guard),
-            block: Vec::with_capacity(BLOCK_CELLS),
+            columns: columns.len(),
+            block: Vec::with_capacity(BLOCK_VALUES),
             to_writer: Some(to_writer),
             recycled,
             writer: Some(writer),
         })
     }
 
-    /// Appends one row, its fields given by `fill`.
-    pub fn row(&mut self, fill: impl FnOnce(&mut Fields)) -> Result<()> {
-        fill(&mut Fields {
-            cells: &mut self.block,
-        });
-        self.block.push(Cell::End);
-        if self.block.len() + ROW_ROOM > BLOCK_CELLS {
+    /// Appends one row: a value for each column, in their order (a row of another length
+    /// panics: it would shift every column after it).
+    pub fn row(&mut self, values: &[f64]) -> Result<()> {
+        assert_eq!(
+            values.len(),
+            self.columns,
+            "a row of {} values in a file of {} columns",
+            values.len(),
+            self.columns
+        );
+        // Never grows the block (which would copy it): it leaves before a row would not fit.
+        self.block.extend_from_slice(values);
+        if self.block.len() + self.columns > BLOCK_VALUES {
             self.send()?;
         }
         Ok(())
@@ -334,7 +343,7 @@ impl RowFile {
         let next = self
             .recycled
             .try_recv()
-            .unwrap_or_else(|_| Vec::with_capacity(BLOCK_CELLS));
+            .unwrap_or_else(|_| Vec::with_capacity(BLOCK_VALUES));
         let block = std::mem::replace(&mut self.block, next);
         let sent = self.to_writer.as_ref().expect("open").send(block);
         if sent.is_err() {
@@ -569,4 +578,82 @@ fn clear_previous_outputs(dir: &Path) -> Result<()> {
         }
     }
     std::fs::remove_file(&manifest).with_context(|| format!("cannot remove {}", manifest.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::precision::round_to;
+
+    fn scratch(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("fipm-rowfile-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    const WORDS: [&str; 3] = ["D", "L", "R"];
+
+    #[test]
+    fn rows_print_as_the_csv_writer_prints_the_rounded_values_across_blocks() {
+        let dir = scratch("bytes");
+        let columns = [
+            ("a", Format::Fixed(3)),
+            ("w", Format::Word(&WORDS)),
+            ("b", Format::Fixed(6)),
+        ];
+        let mut rows = RowFile::create(&dir, "rows.csv", &columns).unwrap();
+        let mut csv = CsvFile::create(&dir, "csv.csv").unwrap();
+        csv.record(["a", "w", "b"]).unwrap();
+        // Enough rows for several blocks, values of every sign and size the files hold.
+        let n = 3 * BLOCK_VALUES / columns.len() + 7;
+        for i in 0..n {
+            let x = (i as f64 * 0.618_034).sin() * 10f64.powi(i as i32 % 9 - 4);
+            let y = -x / 7.0;
+            let w = i % 3;
+            rows.row(&[x, w as f64, y]).unwrap();
+            let (x, y) = (round_to(x, 3), round_to(y, 6));
+            csv.record([ryu_text(x), WORDS[w].to_string(), ryu_text(y)])
+                .unwrap();
+        }
+        let (a, b) = (rows.commit().unwrap(), csv.commit().unwrap());
+        let (a, b) = (std::fs::read(a).unwrap(), std::fs::read(b).unwrap());
+        assert_eq!(a.iter().filter(|&&c| c == b'\n').count(), n + 1);
+        assert!(a == b, "RowFile and CsvFile bytes differ");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// As the CSV writer serializes a double (ryu, NaN and inf spelled its way).
+    fn ryu_text(x: f64) -> String {
+        let mut w = csv::WriterBuilder::new()
+            .has_headers(false)
+            .from_writer(vec![]);
+        w.serialize(x).unwrap();
+        let s = String::from_utf8(w.into_inner().unwrap()).unwrap();
+        s.trim_end().to_string()
+    }
+
+    #[test]
+    fn a_value_that_is_no_word_is_an_error_and_leaves_no_file() {
+        let dir = scratch("word");
+        let mut rows = RowFile::create(&dir, "rows.csv", &[("w", Format::Word(&WORDS))]).unwrap();
+        rows.row(&[1.0]).unwrap();
+        rows.row(&[1.5]).unwrap();
+        let e = format!("{:#}", rows.commit().unwrap_err());
+        assert!(
+            e.contains("rows.csv") && e.contains("1.5 in column 1"),
+            "{e}"
+        );
+        let left: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
+        assert!(left.is_empty(), "{left:?}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    #[should_panic(expected = "a row of 2 values in a file of 1 columns")]
+    fn a_row_of_another_length_panics() {
+        let dir = scratch("length");
+        let mut rows = RowFile::create(&dir, "rows.csv", &[("a", Format::Fixed(1))]).unwrap();
+        let _ = rows.row(&[1.0, 2.0]);
+    }
 }

@@ -36,12 +36,15 @@ pub enum Support {
 }
 
 impl Support {
-    /// `D`, `L` or `R`, for the trace.
-    pub fn label(self) -> &'static str {
+    /// The trace's words for the supports (`stance`), in [`Support::label_index`] order.
+    pub const LABELS: [&'static str; 3] = ["D", "L", "R"];
+
+    /// Where this support's word is in [`Support::LABELS`].
+    pub fn label_index(self) -> usize {
         match self {
-            Support::Double => "D",
-            Support::Single(Side::L) => "L",
-            Support::Single(Side::R) => "R",
+            Support::Double => 0,
+            Support::Single(Side::L) => 1,
+            Support::Single(Side::R) => 2,
         }
     }
 }

@@ -10,64 +10,84 @@ use crate::config::Config;
 use crate::controller::{CONTROL_PERIOD, Controller, ControllerView, Support};
 use crate::mujoco::{Data, Model, ObjKind};
 use crate::sim::{CoSim, GroundTruth};
-use crate::trace::{CsvFile, Fields, RowFile, write_json, write_text};
+use crate::trace::Format::{Fixed, Word};
+use crate::trace::{CsvFile, Format, RowFile, write_json, write_text};
 
 use super::disturbance::{Disturbance, DisturbanceReport};
 use super::folder::RunFolder;
 use super::kind::ScenarioKind;
 use super::observe::{Metrics, Observer, Tick};
 
-/// The columns of `trace.csv`: ground truth, then the controller's view (suffix `_est` or
-/// `_cmd`). Units SI (m, s, rad, N, N m); documented in README.md.
-pub const TRACE_COLUMNS: [&str; 28] = [
-    "t",
-    "x",
-    "z",
-    "pitch",
-    "vx",
-    "vz",
-    "vx_des",
-    "x_st",
-    "z_st",
-    "pitch_est",
-    "vx_est",
-    "stance",
-    "zmp",
-    "zmp_cmd",
-    "energy",
-    "t_hip",
-    "t_ankle",
-    "grf_l",
-    "grf_r",
-    "hip_x",
-    "hip_z",
-    "q_hip_l",
-    "q_knee_l",
-    "q_ankle_l",
-    "q_hip_r",
-    "q_knee_r",
-    "q_ankle_r",
-    "fell",
+/// The columns of `trace.csv` and their resolution: ground truth, then the controller's
+/// view (suffix `_est` or `_cmd`). Units SI (m, s, rad, N, N m); documented in README.md.
+/// Time 1 us, trunk COM x and z 10 um, the other positions (x_st, z_st, zmp, zmp_cmd, hip_x,
+/// hip_z) 0.1 mm, angles 1e-5 rad, velocities 0.1 mm/s, energy 1e-6 J/kg, torques 0.01 N m,
+/// forces 0.1 N: finer than the sensors' noise and than any figure shows.
+pub const TRACE_COLUMNS: [(&str, Format); 28] = [
+    ("t", Fixed(6)),
+    ("x", Fixed(5)),
+    ("z", Fixed(5)),
+    ("pitch", Fixed(5)),
+    ("vx", Fixed(4)),
+    ("vz", Fixed(4)),
+    ("vx_des", Fixed(4)),
+    ("x_st", Fixed(4)),
+    ("z_st", Fixed(4)),
+    ("pitch_est", Fixed(5)),
+    ("vx_est", Fixed(4)),
+    ("stance", Word(&Support::LABELS)),
+    ("zmp", Fixed(4)),
+    ("zmp_cmd", Fixed(4)),
+    ("energy", Fixed(6)),
+    ("t_hip", Fixed(2)),
+    ("t_ankle", Fixed(2)),
+    ("grf_l", Fixed(1)),
+    ("grf_r", Fixed(1)),
+    ("hip_x", Fixed(4)),
+    ("hip_z", Fixed(4)),
+    ("q_hip_l", Fixed(5)),
+    ("q_knee_l", Fixed(5)),
+    ("q_ankle_l", Fixed(5)),
+    ("q_hip_r", Fixed(5)),
+    ("q_knee_r", Fixed(5)),
+    ("q_ankle_r", Fixed(5)),
+    ("fell", Word(&["0", "1"])),
 ];
 
 /// One row of `trace.csv` in [`TRACE_COLUMNS`] order, from the truth, the controller's view
-/// of one tick and the measured stance CoP ([`stance_cop`]). Resolution: time 1 us, trunk
-/// COM x and z 10 um, the other positions (x_st, z_st, zmp, zmp_cmd, hip_x, hip_z) 0.1 mm,
-/// angles 1e-5 rad, velocities 0.1 mm/s, energy 1e-6 J/kg, torques 0.01 N m, forces 0.1 N:
-/// finer than the sensors' noise and than any figure shows.
-pub fn trace_row(f: &mut Fields, g: &GroundTruth, v: &ControllerView, stance_cop: f64, fell: bool) {
-    f.num(g.t, 6).num(g.x, 5).num(g.z, 5).num(g.pitch, 5);
-    f.num(g.vx, 4).num(g.vz, 4).num(v.vx_des, 4);
-    f.num(v.x_st, 4).num(v.z_st, 4).num(v.pitch, 5).num(v.vx, 4);
-    f.word(v.support.label());
-    f.num(stance_cop, 4).num(v.zmp_cmd, 4).num(v.energy, 6);
-    f.num(v.t_hip, 2).num(v.t_ankle, 2);
-    f.num(g.grf[0], 1).num(g.grf[1], 1);
-    f.num(g.hip[0], 4).num(g.hip[1], 4);
-    for q in g.q {
-        f.num(q, 5);
-    }
-    f.word(if fell { "1" } else { "0" });
+/// of one tick and the measured stance CoP ([`stance_cop`]).
+pub fn trace_row(g: &GroundTruth, v: &ControllerView, stance_cop: f64, fell: bool) -> [f64; 28] {
+    let q = g.q;
+    [
+        g.t,
+        g.x,
+        g.z,
+        g.pitch,
+        g.vx,
+        g.vz,
+        v.vx_des,
+        v.x_st,
+        v.z_st,
+        v.pitch,
+        v.vx,
+        v.support.label_index() as f64,
+        stance_cop,
+        v.zmp_cmd,
+        v.energy,
+        v.t_hip,
+        v.t_ankle,
+        g.grf[0],
+        g.grf[1],
+        g.hip[0],
+        g.hip[1],
+        q[0],
+        q[1],
+        q[2],
+        q[3],
+        q[4],
+        q[5],
+        f64::from(u8::from(fell)),
+    ]
 }
 
 /// Decimals of `qpos.csv` (m and rad: 10 um, 1e-5 rad).
@@ -78,24 +98,29 @@ const QPOS_DECIMALS: u32 = 5;
 /// that a replay sets `mjData.qpos` from it without re-simulating.
 struct QposFile {
     file: RowFile,
+    /// The row being written, reused.
+    row: Vec<f64>,
 }
 
 impl QposFile {
     fn create(model: &Model, dir: &Path) -> Result<Self> {
-        let mut header = vec!["t".to_string()];
-        header.extend(qpos_columns(model));
+        let mut columns = vec![("t".to_string(), Fixed(6))];
+        columns.extend(
+            qpos_columns(model)
+                .into_iter()
+                .map(|c| (c, Fixed(QPOS_DECIMALS))),
+        );
         Ok(QposFile {
-            file: RowFile::create(dir, RunFolder::QPOS, &header)?,
+            file: RowFile::create(dir, RunFolder::QPOS, &columns)?,
+            row: Vec::with_capacity(columns.len()),
         })
     }
 
     fn row(&mut self, data: &Data) -> Result<()> {
-        self.file.row(|f| {
-            f.num(data.time(), 6);
-            for &q in data.qpos() {
-                f.num(q, QPOS_DECIMALS);
-            }
-        })
+        self.row.clear();
+        self.row.push(data.time());
+        self.row.extend_from_slice(data.qpos());
+        self.file.row(&self.row)
     }
 }
 
@@ -395,7 +420,7 @@ pub fn run_loop<M: Metrics>(
         probe.observe(&tick);
         if let Some(f) = files.as_mut() {
             f.trace
-                .row(|r| trace_row(r, &truth, &view, cop, reason.is_some()))?;
+                .row(&trace_row(&truth, &view, cop, reason.is_some()))?;
         }
         if let Some(ev) = controller.take_step() {
             metrics.step(&ev, &truth);
