@@ -923,14 +923,22 @@ impl Default for Config {
     }
 }
 
-fn check(key: &str, value: f64, ok: bool, requirement: &str) -> Result<(), ConfigError> {
+/// `requirement` is printed only for the error: every run's configuration passes through
+/// here once a key, and formatting the bounds of each key that holds cost more than the
+/// rest of the validation.
+fn check(
+    key: &str,
+    value: f64,
+    ok: bool,
+    requirement: impl std::fmt::Display,
+) -> Result<(), ConfigError> {
     if value.is_finite() && ok {
         Ok(())
     } else {
         Err(ConfigError::Range {
             key: key.into(),
             value,
-            requirement: requirement.into(),
+            requirement: requirement.to_string(),
         })
     }
 }
@@ -952,7 +960,7 @@ fn within(key: &str, v: f64, lo: f64, hi: f64) -> Result<(), ConfigError> {
         key,
         v,
         (lo..=hi).contains(&v),
-        &format!("must be within [{lo}, {hi}]"),
+        format_args!("must be within [{lo}, {hi}]"),
     )
 }
 
@@ -990,12 +998,12 @@ impl Config {
         }
         if let Some((overlay, origin)) = overlay {
             merge(&mut table, overlay, "", &origin)?;
-            typed(&table, &origin)?;
+            typed(table.clone(), &origin)?;
         }
         for set in sets {
             apply_set(&mut table, set, &format!("--set {set}"))?;
         }
-        let cfg = typed(&table, "configuration")?;
+        let cfg = typed(table, "configuration")?;
         cfg.validate()?;
         Ok(cfg)
     }
@@ -1125,8 +1133,8 @@ impl Config {
             match (k.minimum, k.maximum) {
                 (Some(lo), Some(hi)) => within(&k.key, v, lo, hi)?,
                 (Some(0.0), None) => non_negative(&k.key, v)?,
-                (Some(lo), None) => check(&k.key, v, v >= lo, &format!("must be >= {lo}"))?,
-                (None, Some(hi)) => check(&k.key, v, v <= hi, &format!("must be <= {hi}"))?,
+                (Some(lo), None) => check(&k.key, v, v >= lo, format_args!("must be >= {lo}"))?,
+                (None, Some(hi)) => check(&k.key, v, v <= hi, format_args!("must be <= {hi}"))?,
                 (None, None) => {}
             }
         }
@@ -1301,7 +1309,16 @@ fn apply_set(table: &mut toml::Table, set: &str, origin: &str) -> Result<(), Con
     }
     cur.insert(parts[parts.len() - 1].to_string(), value);
     merge(table, overlay, "", origin)?;
-    typed(table, origin)?;
+    // Each step is typed so that an error names the step that made it. The table typed
+    // before this one and only the set's section changed, so that section alone gives the
+    // same error (sections are independent and default when absent) at a tenth of the
+    // whole table's cost: a study loads two configurations a run.
+    let section = parts[0];
+    let mut changed = toml::Table::new();
+    if let Some(v) = table.get(section) {
+        changed.insert(section.to_string(), v.clone());
+    }
+    typed(changed, origin)?;
     Ok(())
 }
 
@@ -1348,12 +1365,10 @@ fn doc_line(v: &serde_json::Value) -> String {
 }
 
 /// The table as a [`Config`], or the first key whose value has the wrong type or variant.
-fn typed(table: &toml::Table, origin: &str) -> Result<Config, ConfigError> {
-    serde_path_to_error::deserialize(toml::Value::Table(table.clone())).map_err(|e| {
-        ConfigError::Parse {
-            origin: origin.into(),
-            message: format!("{}: {}", e.path(), e.inner().message()),
-        }
+fn typed(table: toml::Table, origin: &str) -> Result<Config, ConfigError> {
+    serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| ConfigError::Parse {
+        origin: origin.into(),
+        message: format!("{}: {}", e.path(), e.inner().message()),
     })
 }
 
