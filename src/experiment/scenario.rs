@@ -76,6 +76,21 @@ pub fn configure(kind: ScenarioKind, model: &mut Model, cfg: &Config) -> Result<
     }
 }
 
+/// The `scene` a `kind` run under `cfg` simulates: `None` when [`configure`] would change
+/// nothing in it (its timestep already the configured one, no ground or dumbbell to set),
+/// so the run can simulate the shared scene itself (a simulation only reads its model);
+/// else a configured copy. Copying the model was a third of a short run's set-up.
+pub fn configured(kind: ScenarioKind, scene: &Model, cfg: &Config) -> Result<Option<Model>> {
+    let as_compiled = scene.timestep().to_bits() == cfg.sim.timestep.to_bits()
+        && !matches!(kind, ScenarioKind::Snow | ScenarioKind::Dumbbell);
+    if as_compiled {
+        return Ok(None);
+    }
+    let mut model = scene.duplicate();
+    configure(kind, &mut model, cfg)?;
+    Ok(Some(model))
+}
+
 /// Puts the robot in the pose a `kind` run starts from: standing at `stand.z0`, or at
 /// `walk.z0` and `walk.pitch_des` for the walking scenarios.
 pub fn place(kind: ScenarioKind, sim: &mut CoSim, cfg: &Config) -> Result<()> {

@@ -342,8 +342,9 @@ impl Executor {
         let kind = key.scenario;
         let (profile, cfg) = self.config(key)?;
         let path = models::resolve(self.model.as_deref(), kind.model_file())?;
-        let mut model = self.scene(kind, &path, &cfg)?.duplicate();
-        scenario::configure(kind, &mut model, &cfg)?;
+        let scene = self.scene(kind, &path, &cfg)?;
+        let configured = scenario::configured(kind, &scene, &cfg)?;
+        let model = configured.as_ref().unwrap_or(&scene);
         let out = match &self.traces {
             Traces::None => None,
             Traces::ById => Some(self.dir.join("traces").join(id)),
@@ -354,8 +355,8 @@ impl Executor {
         let mut replay = match &self.replay {
             Some(_) => {
                 let t0 = Instant::now();
-                physics = perturb::physics_model(&model, &cfg.model)?;
-                let bare = BareReplay::placed(kind, &model, &physics, &cfg)?;
+                physics = perturb::physics_model(model, &cfg.model)?;
+                let bare = BareReplay::placed(kind, model, &physics, &cfg)?;
                 Some((bare, t0.elapsed()))
             }
             None => None,
@@ -365,10 +366,11 @@ impl Executor {
             None => &mut NoProbe,
         };
         let summary = match kind {
-            ScenarioKind::Stand => scenario::run_stand_probed(&model, &cfg, out.as_deref(), probe)
-                .map(|s| to_value(&s)),
+            ScenarioKind::Stand => {
+                scenario::run_stand_probed(model, &cfg, out.as_deref(), probe).map(|s| to_value(&s))
+            }
             _ => scenario::run_with(
-                &model,
+                model,
                 &cfg,
                 kind,
                 &key.mode,
