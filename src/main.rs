@@ -717,7 +717,7 @@ fn run_bench(
     if let Some(r) = results.first() {
         writeln!(
             out,
-            "({} physics steps per 1 ms tick; {} rounds of {} s, each a `fipm run` writing all its files with bare mj_step replaying its commands in lock step; ratio: the run's steps/s over the replay's within a round; steps/s: the fastest round's; walking scenarios in FIPM mode)",
+            "({} physics steps per 1 ms tick; {} rounds of {} s, each a `fipm run` writing all its files with bare mj_step replaying its commands in lock step; ratio: the run's steps/s (its wall time less the replay's, mj_step and its copying and checks) over the replay's mj_step within a round; steps/s: the fastest round's; walking scenarios in FIPM mode)",
             r.substeps, r.rounds, r.round_seconds
         )?;
     }
@@ -769,7 +769,7 @@ fn run_study_bench(
     )?;
     writeln!(
         out,
-        "(one thread: the study's wall time less the replays' in lock step beside it; alone: the fastest of 3 alternating rounds; every pass wrote the same results.csv{})",
+        "(one thread: the study's wall time less the replays' in lock step beside it, their mj_step, set-up, copying and checks; alone: the fastest of 3 alternating rounds; every pass wrote the same results.csv{})",
         keep.map_or(String::new(), |d| format!(
             "; {} holds the two-thread pass",
             d.display()

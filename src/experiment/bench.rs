@@ -157,9 +157,9 @@ fn round(
     let loop_ticks = r.loop_ticks as f64;
     let loop_bare = r.loop_spent.as_secs_f64();
     let round = Round {
-        cosim: (total - r.spent).as_secs_f64(),
+        cosim: (total - r.spent - r.aside).as_secs_f64(),
         bare: r.spent.as_secs_f64(),
-        loop_cosim: (r.loop_wall.as_secs_f64() - loop_bare) / loop_ticks,
+        loop_cosim: (r.loop_wall - r.loop_spent - r.loop_aside).as_secs_f64() / loop_ticks,
         loop_bare: loop_bare / loop_ticks,
     };
     Ok((round, substeps, ticks))

@@ -90,7 +90,8 @@ fn throughput(replayed: &Done, totals: &ReplayTotals, fastest: [f64; 2]) -> Resu
     }
     let steps_f = steps as f64;
     let bare = steps_f / totals.bare_seconds;
-    let own = steps_f / (r.wall_time - totals.bare_seconds - totals.setup_seconds);
+    let own =
+        steps_f / (r.wall_time - totals.bare_seconds - totals.setup_seconds - totals.aside_seconds);
     let one_plain = steps_f / fastest[0];
     let two_plain = steps_f / fastest[1];
     Ok(Throughput {

@@ -162,6 +162,9 @@ pub struct ReplayTotals {
     pub bare_seconds: f64,
     /// Time making and placing the replays' simulations, s: the bench's cost, not the study's.
     pub setup_seconds: f64,
+    /// Time in the replays' own work beside their `mj_step` calls (copying the runs' inputs,
+    /// checking the trajectories), s: the bench's cost too.
+    pub aside_seconds: f64,
     /// Physics steps replayed.
     pub physics_steps: u64,
     /// Runs whose replay left the run's trajectory (a scenario that moves the state itself,
@@ -387,6 +390,7 @@ impl Executor {
             match r.finish() {
                 Ok(r) => {
                     t.bare_seconds += r.spent.as_secs_f64();
+                    t.aside_seconds += r.aside.as_secs_f64();
                     t.physics_steps += r.steps;
                     t.diverged += r.left_at.is_some() as usize;
                 }

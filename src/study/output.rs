@@ -126,7 +126,7 @@ pub struct Throughput {
     /// Bare `mj_step` replaying every run, steps/s.
     pub bare_steps_per_s: f64,
     /// The study on one thread beside the replays, steps/s: its wall time less the replays'
-    /// (their `mj_step` calls and their set-up).
+    /// (their `mj_step` calls, their set-up, and their copying of the inputs and checks).
     pub one_thread_steps_per_s: f64,
     /// `one_thread_steps_per_s / bare_steps_per_s`.
     pub one_thread_ratio: f64,
