@@ -339,7 +339,7 @@ impl MassModel {
 /// The direction ([`dir`], (sin, cos)) of every link's world angle at one instant: the
 /// trunk's pitch, and each leg's thigh, calf and foot. The controller's kinematics of a tick
 /// (COM, trunk point, knee load, IMU axes) all turn by these angles: computed once, they
-/// cost seven `sincos` calls a tick instead of thirteen.
+/// take seven `sincos` calls a tick where they took eleven.
 #[derive(Debug, Clone, Copy)]
 pub struct LinkDirections {
     /// The trunk's.
