@@ -56,7 +56,12 @@ pub const TRACE_COLUMNS: [(&str, Format); 28] = [
 
 /// One row of `trace.csv` in [`TRACE_COLUMNS`] order, from the truth, the controller's view
 /// of one tick and the measured stance CoP ([`stance_cop`]).
-pub fn trace_row(g: &GroundTruth, v: &ControllerView, stance_cop: f64, fell: bool) -> [f64; 28] {
+pub fn trace_row(
+    g: &GroundTruth,
+    v: &ControllerView,
+    stance_cop: f64,
+    fell: bool,
+) -> [f64; TRACE_COLUMNS.len()] {
     let q = g.q;
     [
         g.t,

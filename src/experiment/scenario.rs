@@ -66,7 +66,7 @@ pub fn load_scene(kind: ScenarioKind, path: &Path, cfg: &Config) -> Result<Model
 }
 
 /// Sets what the configuration says on a compiled scene: timestep, the snow's ground, the
-/// dumbbell's size.
+/// dumbbell's size. What it sets, [`configured`] must know it leaves alone.
 pub fn configure(kind: ScenarioKind, model: &mut Model, cfg: &Config) -> Result<()> {
     model.set_timestep(cfg.sim.timestep);
     match kind {
