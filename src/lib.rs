@@ -47,6 +47,7 @@ pub mod interrupt;
 pub mod kinematics;
 pub mod lipm;
 pub mod mujoco;
+pub mod outdir;
 pub mod precision;
 pub mod profile;
 pub mod reduced;

@@ -385,6 +385,8 @@ fn dispatch(cli: Cli, out: &mut dyn Write) -> Result<()> {
             print_config(&cfg, toml, out)
         }
         Command::Compare { runs, out: dir } => {
+            let inputs: Vec<&Path> = runs.iter().map(PathBuf::as_path).collect();
+            fipm::outdir::refuse_out_over_inputs(&dir, &inputs)?;
             let read = compare::read(&runs)?;
             trace::in_out_dir(&dir, || {
                 // Drawn from the previous overlay.csv by scripts/plot_compare.py: stale now.
@@ -837,6 +839,7 @@ fn run_render(
     if spec.fps == 0 || spec.fps > 240 {
         anyhow::bail!("--fps {}: must be within 1 to 240", spec.fps);
     }
+    fipm::outdir::refuse_out_over_inputs(out, &[run])?;
     let times = stills.map(parse_stills).transpose()?;
     let replay = render::Replay::load(run, model)?;
     match times {
@@ -885,7 +888,11 @@ fn run_study(command: StudyCommand) -> Result<()> {
                 pool.install(|| output::run(&study, &out, shard, traces, model.as_deref()))?;
             (done, out)
         }
-        StudyCommand::Merge { shards, out } => (output::merge(&shards, &out)?, out),
+        StudyCommand::Merge { shards, out } => {
+            let inputs: Vec<&Path> = shards.iter().map(PathBuf::as_path).collect();
+            fipm::outdir::refuse_out_over_inputs(&out, &inputs)?;
+            (output::merge(&shards, &out)?, out)
+        }
     };
     let (done, out) = done;
     let c = done.report.counts;

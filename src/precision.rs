@@ -29,6 +29,14 @@ pub fn cell(v: Option<f64>) -> String {
     })
 }
 
+/// A table cell of an input value `v` (a level a study ran, a bracket, a limit): the
+/// shortest text that parses back to the same double, so that `--set KEY=TEXT` reruns the
+/// very run the row reports (a study's outcome need not be monotone in the value, so its
+/// last digits matter). Empty where there is none.
+pub fn exact(v: Option<f64>) -> String {
+    v.map_or(String::new(), |x| format!("{:?}", x + 0.0))
+}
+
 /// `x` to `digits` significant digits.
 pub fn round_significant(x: f64, digits: usize) -> f64 {
     if !x.is_finite() || x == 0.0 {

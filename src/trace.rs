@@ -45,6 +45,13 @@ impl AtomicFile {
     /// Starts writing `dir/name`; returns the guard and the open partial file.
     pub fn create(dir: &Path, name: &str) -> Result<(Self, File)> {
         let path = dir.join(name);
+        // Listed in its folder's manifest before it exists: the next command may remove it.
+        crate::outdir::register(&path)?;
+        Self::create_unlisted(dir, name, path)
+    }
+
+    /// As [`AtomicFile::create`], not listed in any manifest (a file never committed).
+    fn create_unlisted(dir: &Path, name: &str, path: PathBuf) -> Result<(Self, File)> {
         // Unique per writer: two threads (or processes) writing one name never share a file.
         static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
         let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
@@ -396,189 +403,15 @@ pub fn prepare_out_dir(dir: &Path) -> Result<()> {
             dir.display()
         )
     })?;
-    drop(AtomicFile::create(dir, "write-check")?);
+    drop(AtomicFile::create_unlisted(
+        dir,
+        "write-check",
+        dir.join("write-check"),
+    )?);
     Ok(())
 }
 
-/// The file that marks an output folder as fipm's and lists what the last command wrote
-/// there, one name per line. While a command runs it says so on its first line
-/// (`# in progress`) and lists instead what was in the folder before the command.
-pub const MANIFEST: &str = ".fipm-outputs";
-
-/// First line of a [`MANIFEST`] written before a command's outputs.
-const IN_PROGRESS: &str = "# in progress; kept from before:";
-
-/// The file a command that writes a folder holds locked for its life ([`lock_dir`]).
-pub const LOCK: &str = ".fipm-lock";
-
-/// An exclusive lock on an output folder, held until dropped.
-#[derive(Debug)]
-pub struct DirLock {
-    _file: File,
-}
-
-/// Creates `dir` if needed and locks it for this process, or fails at once, naming the
-/// folder, if another fipm command holds it.
-pub fn lock_dir(dir: &Path) -> Result<DirLock> {
-    std::fs::create_dir_all(dir).with_context(|| {
-        format!(
-            "cannot create output folder {} (check the parent exists and is writable, or pick another --out)",
-            dir.display()
-        )
-    })?;
-    let path = dir.join(LOCK);
-    let file = std::fs::OpenOptions::new()
-        .create(true)
-        .truncate(false)
-        .write(true)
-        .open(&path)
-        .with_context(|| format!("cannot open the lock file {}", path.display()))?;
-    match file.try_lock() {
-        Ok(()) => Ok(DirLock { _file: file }),
-        Err(std::fs::TryLockError::WouldBlock) => anyhow::bail!(
-            "output folder {} is in use by another fipm command (it holds {LOCK}); wait for it to finish, or pick another --out",
-            dir.display()
-        ),
-        Err(std::fs::TryLockError::Error(e)) => {
-            Err(e).with_context(|| format!("cannot lock {}", path.display()))
-        }
-    }
-}
-
-/// Runs `f`, which writes into `dir`, so that `dir` holds exactly this command's outputs:
-/// - a missing or empty `dir` is used as it is;
-/// - a `dir` fipm wrote before (it has a [`MANIFEST`]) first loses what the manifest lists
-///   (or, if that command was stopped, everything it added), so no file of an earlier run
-///   stays beside the new ones; anything else in it is kept;
-/// - a `dir` that holds only fipm's unfinished files (a command killed before its manifest)
-///   loses them;
-/// - any other non-empty `dir` is refused, before anything runs, naming one of its files.
-///
-/// The folder is locked ([`lock_dir`]) while `f` runs. Before `f` runs the manifest marks the
-/// folder as fipm's, so a command stopped half-way leaves a folder the next one accepts.
-/// Afterwards the manifest lists what `f` added. If `f` fails and `dir` did not exist
-/// before, `dir` is removed again, so that a failed command leaves nothing behind.
-pub fn in_out_dir<T>(dir: &Path, f: impl FnOnce() -> Result<T>) -> Result<T> {
-    let existed = dir.exists();
-    if existed && !dir.is_dir() {
-        anyhow::bail!(
-            "--out {} is a file, not a folder; pick a folder",
-            dir.display()
-        );
-    }
-    if existed {
-        // Before the lock file: a folder that is not fipm's is left exactly as it was.
-        refuse_foreign(dir)?;
-    }
-    let _lock = lock_dir(dir)?;
-    if existed {
-        clear_previous_outputs(dir)?;
-    }
-    let before = entries(dir)?;
-    let mut marker = format!("{IN_PROGRESS}\n");
-    for e in &before {
-        marker.push_str(e);
-        marker.push('\n');
-    }
-    write_text(dir, MANIFEST, &marker)?;
-    let result = f();
-    match &result {
-        Err(_) if !existed => {
-            let _ = std::fs::remove_dir_all(dir);
-        }
-        Err(_) => {}
-        Ok(_) => {
-            let mut added: Vec<String> = entries(dir)?
-                .into_iter()
-                .filter(|e| !before.contains(e))
-                .collect();
-            added.sort();
-            let mut text = added.join("\n");
-            text.push('\n');
-            write_text(dir, MANIFEST, &text)?;
-        }
-    }
-    result
-}
-
-/// Names in `dir` (none if it does not exist).
-fn entries(dir: &Path) -> Result<Vec<String>> {
-    if !dir.exists() {
-        return Ok(Vec::new());
-    }
-    let mut names = Vec::new();
-    for e in std::fs::read_dir(dir)
-        .with_context(|| format!("cannot list output folder {}", dir.display()))?
-    {
-        let name = e?.file_name().to_string_lossy().into_owned();
-        if name != MANIFEST && name != LOCK {
-            names.push(name);
-        }
-    }
-    Ok(names)
-}
-
-/// Removes `dir/name`, a file or a folder; a missing one is no error.
-fn remove_entry(dir: &Path, name: &str) -> Result<()> {
-    let path = dir.join(name);
-    let gone = if path.is_dir() {
-        std::fs::remove_dir_all(&path)
-    } else {
-        std::fs::remove_file(&path)
-    };
-    match gone {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-            Err(e).with_context(|| format!("cannot remove the previous output {}", path.display()))
-        }
-        _ => Ok(()),
-    }
-}
-
-/// Refuses a folder without a [`MANIFEST`] that holds anything but fipm's unfinished files.
-fn refuse_foreign(dir: &Path) -> Result<()> {
-    if dir.join(MANIFEST).exists() {
-        return Ok(());
-    }
-    if let Some(other) = entries(dir)?.iter().find(|e| !is_partial(e)) {
-        anyhow::bail!(
-            "output folder {} holds files fipm did not write (e.g. {other}); pick an empty or new --out folder",
-            dir.display()
-        );
-    }
-    Ok(())
-}
-
-/// Clears what an earlier command left in `dir`, which [`refuse_foreign`] accepted.
-fn clear_previous_outputs(dir: &Path) -> Result<()> {
-    let manifest = dir.join(MANIFEST);
-    let present = entries(dir)?;
-    let Ok(listed) = std::fs::read_to_string(&manifest) else {
-        // Only fipm's unfinished files (a command killed before its manifest).
-        for e in &present {
-            remove_entry(dir, e)?;
-        }
-        return Ok(());
-    };
-    // Only plain names: a manifest edited to point outside the folder is ignored.
-    let plain =
-        |name: &&str| !(name.is_empty() || name.contains('/') || *name == ".." || *name == ".");
-    let mut lines = listed.lines();
-    if lines.next() == Some(IN_PROGRESS) {
-        // A command stopped half-way: everything but what it found there is its output.
-        let kept: Vec<&str> = lines.filter(plain).collect();
-        for e in present.iter().filter(|e| !kept.contains(&e.as_str())) {
-            remove_entry(dir, e)?;
-        }
-    } else {
-        for name in listed.lines().filter(plain) {
-            remove_entry(dir, name)?;
-        }
-        for e in present.iter().filter(|e| is_partial(e)) {
-            remove_entry(dir, e)?;
-        }
-    }
-    std::fs::remove_file(&manifest).with_context(|| format!("cannot remove {}", manifest.display()))
-}
+pub use crate::outdir::{DirLock, LOCK, MANIFEST, in_out_dir, lock_dir};
 
 #[cfg(test)]
 mod tests {

@@ -464,3 +464,116 @@ fn render_refuses_times_it_cannot_film() {
     }
     std::fs::remove_dir_all(cwd).unwrap();
 }
+
+#[test]
+fn a_file_a_user_adds_after_a_stopped_command_survives_the_next_one() {
+    let cwd = scratch("user-file");
+    for sig in ["KILL", "INT", "TERM"] {
+        let child = spawn(&["run", "walk", "--out", "r", "--duration", "40"], &cwd);
+        wait_for_partial(&cwd.join("r"));
+        signal(&child, sig);
+        child.wait_with_output().unwrap();
+        std::fs::write(cwd.join("r/notes.txt"), sig).unwrap();
+        std::fs::create_dir_all(cwd.join("r/mine")).unwrap();
+        let (code, err) = fipm(&["run", "step", "--out", "r", "--duration", "0.5"], &cwd);
+        assert_eq!(code, 0, "{err}");
+        assert_eq!(
+            std::fs::read_to_string(cwd.join("r/notes.txt")).unwrap(),
+            sig,
+            "after SIG{sig}: {:?}",
+            names(&cwd.join("r"))
+        );
+        assert!(cwd.join("r/mine").is_dir(), "after SIG{sig}");
+        assert!(partials(&cwd.join("r")).is_empty());
+        // And the finished command's list names only what it wrote.
+        let listed = std::fs::read_to_string(cwd.join("r/.fipm-outputs")).unwrap();
+        assert!(
+            !listed.contains("notes.txt") && listed.contains("trace.csv"),
+            "{listed}"
+        );
+    }
+    std::fs::remove_dir_all(cwd).unwrap();
+}
+
+#[test]
+fn an_input_folder_is_never_an_output() {
+    let cwd = scratch("input-out");
+    for r in ["a", "b"] {
+        let (code, err) = fipm(&["run", "step", "--out", r, "--duration", "0.3"], &cwd);
+        assert_eq!(code, 0, "{err}");
+    }
+    let before = |r: &str| -> Vec<(String, Vec<u8>)> {
+        names(&cwd.join(r))
+            .into_iter()
+            .filter(|n| !n.starts_with(".fipm-lock"))
+            .map(|n| {
+                let bytes = std::fs::read(cwd.join(r).join(&n)).unwrap_or_default();
+                (n, bytes)
+            })
+            .collect()
+    };
+    let (a, b) = (before("a"), before("b"));
+    let tries: [&[&str]; 6] = [
+        &["compare", "a", "b", "--out", "a"],
+        &["compare", "a", "b", "--out", "b/sub"],
+        &["compare", "a", "b", "--out", "."],
+        &["render", "a", "--stills", "0:0.2:2", "--out", "a"],
+        &["render", "a", "--out", "a/video.mp4"],
+        &["study", "merge", "a", "b", "--out", "./b"],
+    ];
+    for args in tries {
+        let (code, err) = fipm(args, &cwd);
+        assert_eq!(code, 1, "{args:?} ran: {err}");
+        assert!(err.contains("the input"), "{args:?}: {err}");
+        assert_eq!(before("a"), a, "{args:?} touched a");
+        assert_eq!(before("b"), b, "{args:?} touched b");
+        assert!(!cwd.join("b/sub").exists());
+    }
+    std::fs::remove_dir_all(cwd).unwrap();
+}
+
+const PUSH_SEARCH: &str = r#"
+scenario = "push"
+modes = ["fipm"]
+duration = 4.0
+[set]
+"push.time" = 2.0
+[search]
+key = "push.force"
+lo = 100.0
+hi = 2000.0
+tol = 10.0
+"#;
+
+#[test]
+fn steps_that_cannot_end_and_jitter_out_of_a_cells_range_are_refused_up_front() {
+    let cwd = scratch("steps");
+    let survival = |step: &str, jitter: &str| {
+        format!(
+            "[search.survival]\nstep = {step}\nsamples = 3\nseed = 1\njitter = {{ {jitter} }}\n"
+        )
+    };
+    for (study, names_it) in [
+        (format!("{PUSH_SEARCH}scan = 1e-300\n"), "scan = 1e-300"),
+        (format!("{PUSH_SEARCH}scan = 1e-9\n"), "levels a cell"),
+        (
+            format!("{PUSH_SEARCH}{}", survival("1e-300", "\"push.time\" = 0.005")),
+            "step = 1e-300",
+        ),
+        // The study-wide push.time (2.0) is in range; a grid cell's (0.001) is not.
+        (
+            PUSH_SEARCH.replace("[search]", "[grid]\n\"push.time\" = [2.0, 0.001]\n[search]")
+                .replace("[set]\n\"push.time\" = 2.0\n", "")
+                + &survival("50.0", "\"push.time\" = 0.005"),
+            "push.time = 0.001",
+        ),
+        (
+            "scenario = \"dumbbell\"\nmodes = [\"fipm\"]\nduration = 4.0\n[grid]\n\"dumbbell.angle_deg\" = [30.0, 80.0]\n[search]\nkey = \"dumbbell.mass\"\nlo = 1.0\nhi = 30.0\ntol = 1.0\n".to_string()
+                + &survival("5.0", "\"dumbbell.angle_deg\" = 1.0"),
+            "dumbbell.angle_deg = 80",
+        ),
+    ] {
+        refused_up_front(&cwd, &study, names_it);
+    }
+    std::fs::remove_dir_all(cwd).unwrap();
+}

@@ -576,3 +576,104 @@ survival = { step = 100.0, samples = 3, seed = 5, jitter = { "push.time" = 0.005
     }
     std::fs::remove_dir_all(d).unwrap();
 }
+
+#[test]
+fn every_value_a_search_prints_is_a_value_it_ran_and_reruns_to_its_outcome() {
+    // Bisecting 0..1500 N to 25 N visits 1500 k / 64 N: values of up to 7 significant
+    // digits (726.5625), which a 6-digit cell printed as another push (726.562).
+    let d = scratch("roundtrip");
+    std::fs::write(
+        d.join("s.toml"),
+        r#"
+scenario = "push"
+modes = ["ipm"]
+duration = 4
+[set]
+"push.time" = 2.0
+[search]
+key = "push.force"
+lo = 0
+hi = 1500
+tol = 25
+scan = 100
+[search.survival]
+step = 50
+samples = 3
+seed = 1
+jitter = { "push.time" = 0.003 }
+"#,
+    )
+    .unwrap();
+    ok(&["study", "run", "s.toml", "--out", "s"], &d);
+    // The forces the study ran, as its records hold them.
+    let mut ran = std::collections::BTreeSet::new();
+    for e in std::fs::read_dir(d.join("s/runs")).unwrap() {
+        let text = std::fs::read_to_string(e.unwrap().path()).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        for kv in v["key"]["sets"].as_array().unwrap() {
+            if kv[0] == "push.force" {
+                let x: f64 = kv[1].as_str().unwrap().parse().unwrap();
+                ran.insert(x.to_bits());
+            }
+        }
+    }
+    let column = |file: &str, name: &str| -> Vec<String> {
+        let mut rd = csv::Reader::from_path(d.join("s").join(file)).unwrap();
+        let i = rd
+            .headers()
+            .unwrap()
+            .iter()
+            .position(|h| h == name)
+            .unwrap();
+        rd.records().map(|r| r.unwrap()[i].to_string()).collect()
+    };
+    let mut printed = Vec::new();
+    for name in [
+        "limit",
+        "bracket",
+        "robust_limit",
+        "first_fall",
+        "survival_50_lo",
+        "survival_50_hi",
+    ] {
+        printed.extend(column("results.csv", name));
+    }
+    printed.extend(column("survival.csv", "value"));
+    let printed: Vec<String> = printed.into_iter().filter(|t| !t.is_empty()).collect();
+    assert!(printed.len() > 6, "{printed:?}");
+    for text in &printed {
+        let x: f64 = text.parse().unwrap();
+        assert!(
+            ran.contains(&x.to_bits()),
+            "{text} N is printed but was never run"
+        );
+    }
+    // The printed text itself, rerun by a user: the limit survives, the bracket falls.
+    let rerun = |text: &str| {
+        ok(
+            &[
+                "run",
+                "push",
+                "--mode",
+                "ipm",
+                "--out",
+                &format!("r{text}"),
+                "--duration",
+                "4",
+                "--set",
+                "push.time=2.0",
+                "--set",
+                &format!("push.force={text}"),
+            ],
+            &d,
+        )
+        .contains(" fell at ")
+    };
+    let (limit, bracket) = (
+        column("results.csv", "limit"),
+        column("results.csv", "bracket"),
+    );
+    assert!(!rerun(&limit[0]), "the limit {} N fell", limit[0]);
+    assert!(rerun(&bracket[0]), "the bracket {} N survived", bracket[0]);
+    std::fs::remove_dir_all(d).unwrap();
+}

@@ -189,6 +189,7 @@ impl Executor {
     /// Records under `dir/runs`; per-tick files as `traces` says.
     pub fn new(dir: &Path, traces: Traces, model: Option<&Path>, cache_only: bool) -> Result<Self> {
         let runs = dir.join("runs");
+        crate::outdir::register(&runs)?;
         std::fs::create_dir_all(&runs)
             .with_context(|| format!("cannot create {}", runs.display()))?;
         Ok(Executor {

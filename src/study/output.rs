@@ -9,7 +9,7 @@ use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
 
 use crate::experiment::registry::Registry;
-use crate::precision::{cell, round_significant};
+use crate::precision::{cell, exact, round_significant};
 use crate::trace::{CsvFile, write_json, write_text};
 
 use super::exec::{Counts, Executor, Outcome, ReplayTotals, Traces};
@@ -333,12 +333,7 @@ fn limits(study: &Study, s: &super::spec::Search, found: &[search::Cell]) -> Str
                 .collect();
             let min = l.iter().copied().fold(f64::INFINITY, f64::min);
             let max = l.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            format!(
-                "{m} {} {}..{}",
-                s.key,
-                round_significant(min, 4),
-                round_significant(max, 4)
-            )
+            format!("{m} {} {}..{}", s.key, exact(Some(min)), exact(Some(max)))
         })
         .collect();
     per_mode.join(", ")
@@ -500,15 +495,15 @@ fn write_cells(dir: &Path, s: &Search, cells: &[search::Cell]) -> Result<usize> 
         row.extend(c.point.axes.iter().map(|a| a.1.clone()));
         row.push(s.key.clone());
         row.push(format!("{}", s.sign));
-        row.push(cell(c.limit));
-        row.push(cell(c.bracket));
-        row.push(cell(c.robust));
-        row.push(cell(c.first_fall));
+        row.push(exact(c.limit));
+        row.push(exact(c.bracket));
+        row.push(exact(c.robust));
+        row.push(exact(c.first_fall));
         if curves {
             let half = search::half_value(&c.survival);
             row.push(cell(half.map(|h| h.0)));
-            row.push(cell(half.and_then(|h| h.1)));
-            row.push(cell(half.and_then(|h| h.2)));
+            row.push(exact(half.and_then(|h| h.1)));
+            row.push(exact(half.and_then(|h| h.2)));
         }
         row.push(c.runs.to_string());
         csv.record(&row)?;
@@ -532,7 +527,7 @@ fn write_survival(dir: &Path, axes: &[String], cells: &[search::Cell]) -> Result
             let (lo, hi) = l.interval();
             let mut row = vec![c.point.mode.clone()];
             row.extend(c.point.axes.iter().map(|a| a.1.clone()));
-            row.push(cell(Some(l.value)));
+            row.push(exact(Some(l.value)));
             row.push(l.samples.to_string());
             row.push(l.survived.to_string());
             row.extend([l.rate(), lo, hi].map(|x| cell(Some(x))));
@@ -626,6 +621,7 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Done> {
     crate::trace::in_out_dir(out, || {
         claim(out, &spec)?;
         let runs = out.join("runs");
+        crate::outdir::register(&runs)?;
         std::fs::create_dir_all(&runs)?;
         for d in shards {
             copy_records(d, &runs, &study)?;

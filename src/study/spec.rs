@@ -153,6 +153,12 @@ pub struct Survival {
 /// Most `[search.survival]` samples a level.
 pub const MAX_SURVIVAL_SAMPLES: u32 = 1000;
 
+/// The most levels a `[search] scan` may plan in one cell: (hi - lo) / scan.
+pub const MAX_SCAN_LEVELS: f64 = 10_000.0;
+
+/// The most runs a survival curve may plan in one cell: (hi - lo) / step x samples.
+pub const MAX_SURVIVAL_RUNS: f64 = 100_000.0;
+
 fn plus_one() -> f64 {
     1.0
 }
@@ -368,6 +374,9 @@ impl Study {
         }
         if let Some(s) = &self.search {
             self.check_search(s, &fixed)?;
+            if let Some(sv) = &s.survival {
+                self.check_jitter_per_cell(sv)?;
+            }
         }
         if let Some(o) = &self.optimize {
             check_optimize(o, kind, &fixed)?;
@@ -479,8 +488,17 @@ impl Study {
             && !(step.is_finite() && step > 0.0 && step <= s.hi - s.lo)
         {
             bail!(
-                "[search] scan = {step}: give a step > 0 and at most hi - lo = {}",
+                "[search] scan = {step:?}: give a step > 0 and at most hi - lo = {}",
                 s.hi - s.lo
+            );
+        }
+        if let Some(step) = s.scan
+            && (s.hi - s.lo) / step > MAX_SCAN_LEVELS
+        {
+            bail!(
+                "[search] scan = {step:?}: plans {:.3e} levels a cell, more than {MAX_SCAN_LEVELS}; give a step of at least {:?}",
+                (s.hi - s.lo) / step,
+                (s.hi - s.lo) / MAX_SCAN_LEVELS
             );
         }
         if let Some(sv) = &s.survival {
@@ -498,6 +516,62 @@ impl Study {
                 format!("{v:?}"),
                 format!("[search] key {:?}", s.key),
             )?;
+        }
+        Ok(())
+    }
+
+    /// Every cell's jittered keys load at the cell's own value plus and minus the
+    /// half-width: a grid value or a mode's file may move a key's base from the study-wide
+    /// one that [`check_survival`] checked.
+    fn check_jitter_per_cell(&self, sv: &Survival) -> Result<()> {
+        let mut combos: Vec<Vec<(String, String)>> = vec![Vec::new()];
+        for (k, values) in &self.grid {
+            combos = combos
+                .into_iter()
+                .flat_map(|c| {
+                    values.iter().map(move |v| {
+                        let mut c = c.clone();
+                        c.push((k.clone(), v.to_string()));
+                        c
+                    })
+                })
+                .collect();
+        }
+        for mode in &self.modes {
+            for combo in &combos {
+                let mut sets: Vec<String> = self
+                    .mode_sets(mode)
+                    .iter()
+                    .chain(&self.fixed_sets())
+                    .chain(combo)
+                    .map(|(k, v)| format!("{k}={v}"))
+                    .collect();
+                let cfg = Config::load(None, &sets)?;
+                let cell = || {
+                    let axes: Vec<String> =
+                        combo.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+                    format!(
+                        "mode {mode}{}{}",
+                        if axes.is_empty() { "" } else { ", " },
+                        axes.join(", ")
+                    )
+                };
+                for (k, &w) in &sv.jitter {
+                    let base = cfg
+                        .number(k)
+                        .with_context(|| format!("[search.survival] jitter {k:?}"))?;
+                    for v in [base - w, base + w] {
+                        sets.push(format!("{k}={v:?}"));
+                        Config::load(None, &sets).with_context(|| {
+                            format!(
+                                "[search.survival] jitter {k:?} = {w} moves the cell {} (base {base:?}) out of range; give a smaller half-width",
+                                cell()
+                            )
+                        })?;
+                        sets.pop();
+                    }
+                }
+            }
         }
         Ok(())
     }
@@ -530,7 +604,7 @@ impl Fixed {
 fn check_survival(sv: &Survival, s: &Search, fixed: &Fixed) -> Result<()> {
     if !(sv.step.is_finite() && sv.step > 0.0 && sv.step <= s.hi - s.lo) {
         bail!(
-            "[search.survival] step = {}: give a step > 0 and at most hi - lo = {}",
+            "[search.survival] step = {:?}: give a step > 0 and at most hi - lo = {}",
             sv.step,
             s.hi - s.lo
         );
@@ -539,6 +613,18 @@ fn check_survival(sv: &Survival, s: &Search, fixed: &Fixed) -> Result<()> {
         bail!(
             "[search.survival] samples = {}: give 1 to {MAX_SURVIVAL_SAMPLES} runs a level",
             sv.samples
+        );
+    }
+    // Levels lo + k step, each `samples` runs: a step too fine for its range would plan
+    // runs without end (or levels that round to one value and never move on).
+    let runs = (s.hi - s.lo) / sv.step * sv.samples as f64;
+    if runs > MAX_SURVIVAL_RUNS {
+        bail!(
+            "[search.survival] step = {:?} with {} samples: up to {:.3e} runs a cell, more than {MAX_SURVIVAL_RUNS}; give a step of at least {:?} or fewer samples",
+            sv.step,
+            sv.samples,
+            runs,
+            (s.hi - s.lo) * sv.samples as f64 / MAX_SURVIVAL_RUNS
         );
     }
     if sv.jitter.is_empty() {
