@@ -3,6 +3,7 @@
 //! Every key has a default here and is checked by name: an unknown key, a value of the wrong
 //! type, NaN, infinite or out of range is an error naming the key and the accepted range.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
 use schemars::JsonSchema;
@@ -900,6 +901,57 @@ pub struct Config {
     pub model: ModelErrorConfig,
     /// Sensor noise.
     pub noise: NoiseConfig,
+    /// Each walking mode's own `[walk]` values, over the shared ones: `[walk.ipm]` and
+    /// `[walk.fipm]` in a file, `--set walk.ipm.KEY=VALUE` on the command line. A run uses
+    /// [`Config::for_mode`], which folds its mode's table into `walk`; its `config.toml`
+    /// records the values it used. Empty in a configuration made for one mode.
+    #[serde(skip)]
+    #[schemars(skip)]
+    pub walk_modes: BTreeMap<String, toml::Table>,
+}
+
+/// The modes that may have their own `[walk.MODE]` table: the two modes of the walking
+/// controller.
+pub const WALK_MODES: [&str; 2] = ["fipm", "ipm"];
+
+/// The shipped values each mode walks best with where they differ from `[walk]`'s (which
+/// are the FIPM's). The IPM: its placement gains tuned by `studies/tune-ipm.toml` (cost
+/// 0.4521 against 1000 at the FIPM's, which fall in the walk at 13.36 s), recorded in
+/// `models/README.md`.
+fn default_walk_modes() -> BTreeMap<String, toml::Table> {
+    let mut ipm = toml::Table::new();
+    ipm.insert("placement_kp".into(), toml::Value::Float(0.08147));
+    ipm.insert("placement_ki".into(), toml::Value::Float(0.1668));
+    BTreeMap::from([("ipm".to_string(), ipm)])
+}
+
+/// A later layer's shared `[walk]` value of `field` is every mode's: it replaces what an
+/// earlier layer (the defaults, the preset) gave a mode of its own.
+fn forget_in_modes(modes: &mut BTreeMap<String, toml::Table>, key: &str) {
+    if let Some(field) = key.trim().strip_prefix("walk.") {
+        for t in modes.values_mut() {
+            t.remove(field);
+        }
+    }
+}
+
+/// Checks `over` (one mode's table, from `origin`) against the `[walk]` section of `table`
+/// (unknown keys, types) and adds it to `modes[mode]`, later keys winning.
+fn add_mode_table(
+    table: &toml::Table,
+    modes: &mut BTreeMap<String, toml::Table>,
+    mode: &str,
+    over: toml::Table,
+    origin: &str,
+) -> Result<(), ConfigError> {
+    let mut walk = table["walk"].as_table().expect("a walk section").clone();
+    merge(&mut walk, over.clone(), &format!("walk.{mode}"), origin)?;
+    let entry = modes.entry(mode.to_string()).or_default();
+    for k in over.keys() {
+        // As merge typed it (an integer where a float is meant).
+        entry.insert(k.clone(), walk[k.as_str()].clone());
+    }
+    Ok(())
 }
 
 impl Default for Config {
@@ -919,6 +971,7 @@ impl Default for Config {
             valve: ValveConfig::default(),
             model: ModelErrorConfig::default(),
             noise: NoiseConfig::default(),
+            walk_modes: default_walk_modes(),
         }
     }
 }
@@ -967,8 +1020,24 @@ fn within(key: &str, v: f64, lo: f64, hi: f64) -> Result<(), ConfigError> {
 impl Config {
     /// Defaults, then `file`, then each `KEY=VALUE` in order; then validation.
     pub fn load(file: Option<&Path>, sets: &[String]) -> Result<Self, ConfigError> {
+        Self::load_over(&[], file, sets)
+    }
+
+    /// As [`Config::load`], with `defaults` (`KEY=VALUE`, a scenario's own defaults such as
+    /// its duration) applied over the built-in defaults, before the preset, the file and the
+    /// sets: a file's `[sim] duration` wins over a scenario's default as `--set` does.
+    pub fn load_over(
+        defaults: &[String],
+        file: Option<&Path>,
+        sets: &[String],
+    ) -> Result<Self, ConfigError> {
         let mut table = toml::Table::try_from(Config::default()).expect("defaults serialize");
-        let overlay = match file {
+        let mut modes = default_walk_modes();
+        for set in defaults {
+            apply_set(&mut table, set, &format!("the scenario's default {set}"))?;
+            forget_in_modes(&mut modes, set.split_once('=').map_or("", |kv| kv.0));
+        }
+        let mut overlay = match file {
             Some(path) => Some((read_table(path)?, path.display().to_string())),
             None => None,
         };
@@ -993,18 +1062,86 @@ impl Config {
             })?;
             for set in preset.sets() {
                 apply_set(&mut table, &set, &format!("preset {name}"))?;
+                forget_in_modes(&mut modes, set.split_once('=').map_or("", |kv| kv.0));
             }
             table.insert("preset".into(), toml::Value::String(name));
         }
-        if let Some((overlay, origin)) = overlay {
+        if let Some((overlay, origin)) = overlay.take() {
+            let (overlay, own) = split_mode_tables(overlay, &origin)?;
+            if let Some(toml::Value::Table(w)) = overlay.get("walk") {
+                for k in w.keys() {
+                    forget_in_modes(&mut modes, &format!("walk.{k}"));
+                }
+            }
             merge(&mut table, overlay, "", &origin)?;
             typed(table.clone(), &origin)?;
+            for (mode, t) in own {
+                add_mode_table(&table, &mut modes, &mode, t, &origin)?;
+            }
         }
         for set in sets {
-            apply_set(&mut table, set, &format!("--set {set}"))?;
+            let origin = format!("--set {set}");
+            if let Some((mode, field, value)) = mode_set(set, &origin)? {
+                let mut t = toml::Table::new();
+                t.insert(field, value);
+                add_mode_table(&table, &mut modes, &mode, t, &origin)?;
+                continue;
+            }
+            apply_set(&mut table, set, &origin)?;
+            forget_in_modes(&mut modes, set.split_once('=').map_or("", |kv| kv.0));
         }
-        let cfg = typed(table, "configuration")?;
+        modes.retain(|_, t| !t.is_empty());
+        let mut cfg = typed(table, "configuration")?;
         cfg.validate()?;
+        cfg.walk_modes = modes;
+        for mode in cfg.walk_modes.keys() {
+            cfg.for_mode(mode)?;
+        }
+        Ok(cfg)
+    }
+
+    /// This configuration as `mode` runs it: `[walk]` with the mode's own values
+    /// ([`Config::walk_modes`]) folded in, and no per-mode tables left. A mode without a
+    /// table of its own (a controller of one's own) runs the shared `[walk]`.
+    pub fn for_mode(&self, mode: &str) -> Result<Config, ConfigError> {
+        let Some(own) = self.walk_modes.get(mode) else {
+            return Ok(Config {
+                walk_modes: BTreeMap::new(),
+                ..self.clone()
+            });
+        };
+        let mut table = toml::Table::try_from(self).expect("a configuration serializes");
+        let walk = table
+            .get_mut("walk")
+            .and_then(toml::Value::as_table_mut)
+            .expect("a walk section");
+        for (k, v) in own {
+            walk.insert(k.clone(), v.clone());
+        }
+        let origin = format!("[walk.{mode}]");
+        let mut cfg = typed(table, &origin)?;
+        // Typing fills the skipped field from the defaults.
+        cfg.walk_modes = BTreeMap::new();
+        cfg.validate().map_err(|e| match e {
+            ConfigError::Range {
+                key,
+                value,
+                requirement,
+            } => {
+                let field = key.strip_prefix("walk.").unwrap_or(&key);
+                let key = if own.contains_key(field) {
+                    format!("walk.{mode}.{field}")
+                } else {
+                    key
+                };
+                ConfigError::Range {
+                    key,
+                    value,
+                    requirement,
+                }
+            }
+            e => e,
+        })?;
         Ok(cfg)
     }
 
@@ -1012,16 +1149,7 @@ impl Config {
     /// checked: a study names its runs by these, whatever file they came from.
     pub fn file_sets(path: &Path) -> Result<Vec<(String, String)>, ConfigError> {
         Config::load(Some(path), &[])?;
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
-            path: path.display().to_string(),
-            source,
-        })?;
-        let table: toml::Table = text
-            .parse()
-            .map_err(|e: toml::de::Error| ConfigError::Parse {
-                origin: path.display().to_string(),
-                message: e.message().to_string(),
-            })?;
+        let table = read_table(path)?;
         fn walk(t: &toml::Table, prefix: &str, out: &mut Vec<(String, String)>) {
             for (k, v) in t {
                 let key = if prefix.is_empty() {
@@ -1114,6 +1242,12 @@ impl Config {
                 section = s.to_string();
             }
             text.push_str(&format!("# {}\n{key} = {}\n", k.doc, values[s][key]));
+        }
+        for (mode, own) in &self.walk_modes {
+            text.push_str(&format!(
+                "\n# The {mode} mode's own values, over [walk]'s\n[walk.{mode}]\n{}",
+                toml::to_string(own).expect("a table serializes")
+            ));
         }
         text
     }
@@ -1265,9 +1399,80 @@ fn merge(
     Ok(())
 }
 
+/// Takes the per-mode tables (`[walk.ipm]`, `[walk.fipm]`) out of a file's table.
+fn split_mode_tables(
+    mut overlay: toml::Table,
+    origin: &str,
+) -> Result<(toml::Table, Vec<(String, toml::Table)>), ConfigError> {
+    let mut own = Vec::new();
+    if let Some(toml::Value::Table(walk)) = overlay.get_mut("walk") {
+        for mode in WALK_MODES {
+            match walk.remove(mode) {
+                None => {}
+                Some(toml::Value::Table(t)) => own.push((mode.to_string(), t)),
+                Some(v) => {
+                    return Err(ConfigError::Parse {
+                        origin: origin.into(),
+                        message: format!(
+                            "`walk.{mode}` must be a table of the {mode} mode's own [walk] values, got {} `{v}`",
+                            v.type_str()
+                        ),
+                    });
+                }
+            }
+        }
+    }
+    Ok((overlay, own))
+}
+
+/// A `--set walk.MODE.KEY=VALUE`: the mode, the key and the value; none for another set.
+fn mode_set(set: &str, origin: &str) -> Result<Option<(String, String, toml::Value)>, ConfigError> {
+    let Some((key, value)) = set.split_once('=') else {
+        return Ok(None);
+    };
+    let parts: Vec<&str> = key.trim().split('.').collect();
+    match parts[..] {
+        ["walk", mode, field] if WALK_MODES.contains(&mode) => {
+            let value = parse_value(value.trim()).map_err(|message| ConfigError::Parse {
+                origin: origin.into(),
+                message,
+            })?;
+            Ok(Some((mode.to_string(), field.to_string(), value)))
+        }
+        _ => Ok(None),
+    }
+}
+
+/// The most a configuration or study file may hold: far above any real one, far below what
+/// a wrong path (a log, a device) could make the process read.
+pub const MAX_TEXT_FILE_BYTES: u64 = 16 << 20;
+
+/// The text of `path`, which must be a regular file of at most [`MAX_TEXT_FILE_BYTES`]: a
+/// FIFO would block, a device such as /dev/zero never end.
+pub fn read_text_file(path: &Path) -> std::io::Result<String> {
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        return Err(std::io::Error::other(
+            "not a regular file (a FIFO, a device or a folder); give a TOML file",
+        ));
+    }
+    if meta.len() > MAX_TEXT_FILE_BYTES {
+        return Err(std::io::Error::other(format!(
+            "{} bytes, more than the {MAX_TEXT_FILE_BYTES} a TOML file of fipm's may hold",
+            meta.len()
+        )));
+    }
+    use std::io::Read;
+    let mut text = String::new();
+    std::fs::File::open(path)?
+        .take(MAX_TEXT_FILE_BYTES + 1)
+        .read_to_string(&mut text)?;
+    Ok(text)
+}
+
 /// A TOML file as a table, a syntax error with its line and column.
 fn read_table(path: &Path) -> Result<toml::Table, ConfigError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+    let text = read_text_file(path).map_err(|source| ConfigError::Read {
         path: path.display().to_string(),
         source,
     })?;

@@ -416,11 +416,14 @@ fn dispatch(cli: Cli, out: &mut dyn Write) -> Result<()> {
     }
 }
 
-/// Defaults, `--config`, then `defaults` (the scenario's own, e.g. its duration), then the
-/// `--set` list: an explicit `--set` always wins.
+/// Defaults, then `defaults` (the scenario's own, e.g. its duration), then `--config`, then
+/// the `--set` list: what a user writes, in a file or on the command line, always wins.
 fn load_config(common: &Common, defaults: &[String]) -> Result<Config> {
-    let sets: Vec<String> = defaults.iter().cloned().chain(common.all_sets()).collect();
-    Ok(Config::load(common.config.as_deref(), &sets)?)
+    Ok(Config::load_over(
+        defaults,
+        common.config.as_deref(),
+        &common.all_sets(),
+    )?)
 }
 
 fn duration_set(d: Option<f64>) -> Vec<String> {
@@ -436,9 +439,11 @@ fn run(
     common: &Common,
 ) -> Result<()> {
     let profile = kind.profile(profile)?;
-    let cfg = load_config(
-        common,
-        &duration_set(duration.or(kind.default_duration(&profile))),
+    // The scenario's default duration under the file; --duration, the user's, over it.
+    let cfg = Config::load_over(
+        &duration_set(kind.default_duration(&profile)),
+        common.config.as_deref(),
+        &[duration_set(duration), common.all_sets()].concat(),
     )?;
     let path = models::resolve(common.model.as_deref(), kind.model_file())?;
     let model = scenario::prepare_model(kind, &path, &cfg)?;
@@ -678,6 +683,43 @@ fn run_sweep(a: &SweepArgs, dir: &Path, common: &Common, out: &mut dyn Write) ->
     Ok(())
 }
 
+/// The bench's scratch folder, `fipm-bench-PID` in the temp folder: removed when dropped,
+/// and by the signal and fatal-error paths (registered). Made after removing the ones whose
+/// process is gone (a bench killed by SIGKILL).
+struct BenchScratch(PathBuf);
+
+impl BenchScratch {
+    fn new() -> Result<Self> {
+        let tmp = std::env::temp_dir();
+        if let Ok(entries) = std::fs::read_dir(&tmp) {
+            for e in entries.flatten() {
+                let name = e.file_name().to_string_lossy().into_owned();
+                let stale = name
+                    .strip_prefix("fipm-bench-")
+                    .and_then(|pid| pid.parse::<u32>().ok())
+                    .is_some_and(|pid| {
+                        pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists()
+                    });
+                if stale {
+                    let _ = std::fs::remove_dir_all(e.path());
+                }
+            }
+        }
+        let dir = tmp.join(format!("fipm-bench-{}", std::process::id()));
+        fipm::mujoco::handlers::register_scratch(dir.clone());
+        std::fs::create_dir_all(&dir)
+            .with_context(|| format!("cannot create {}", dir.display()))?;
+        Ok(BenchScratch(dir))
+    }
+}
+
+impl Drop for BenchScratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+        fipm::mujoco::handlers::forget_scratch(&self.0);
+    }
+}
+
 fn run_bench(
     only: Option<ScenarioKind>,
     common: &Common,
@@ -687,15 +729,13 @@ fn run_bench(
     let cfg = load_config(common, &[])?;
     let path = models::resolve(common.model.as_deref(), models::BIPED)?;
     let model = scenario::load_model(&path, &cfg)?;
-    let scratch = std::env::temp_dir().join(format!("fipm-bench-{}", std::process::id()));
-    std::fs::create_dir_all(&scratch)
-        .with_context(|| format!("cannot create {}", scratch.display()))?;
+    let scratch = BenchScratch::new()?;
     let kinds = only.map_or(bench::SCENARIOS.to_vec(), |k| vec![k]);
     let results: Result<Vec<_>> = kinds
         .into_iter()
-        .map(|k| bench::run(k, &model, &cfg, &scratch))
+        .map(|k| bench::run(k, &model, &cfg, &scratch.0))
         .collect();
-    let _ = std::fs::remove_dir_all(&scratch);
+    drop(scratch);
     let results = results?;
     if json {
         writeln!(out, "{}", serde_json::to_string_pretty(&results)?)?;
@@ -739,10 +779,10 @@ fn run_study_bench(
         );
     }
     let study = fipm::study::Study::load(file)?;
-    let scratch = std::env::temp_dir().join(format!("fipm-bench-{}", std::process::id()));
-    let two = keep.map_or(scratch.join("two"), Path::to_path_buf);
-    let r = fipm::study::bench::run(&study, common.model.as_deref(), &scratch, &two);
-    let _ = std::fs::remove_dir_all(&scratch);
+    let scratch = BenchScratch::new()?;
+    let two = keep.map_or(scratch.0.join("two"), Path::to_path_buf);
+    let r = fipm::study::bench::run(&study, common.model.as_deref(), &scratch.0, &two);
+    drop(scratch);
     let (_, t) = r?;
     if json {
         writeln!(out, "{}", serde_json::to_string_pretty(&t)?)?;

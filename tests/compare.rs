@@ -38,8 +38,18 @@ fn compare_labels_runs_by_their_mode_and_the_keys_that_differ_and_tables_their_o
 
     let (_, runs) = read(&dir.join("c/runs.csv"));
     let labels: Vec<&str> = runs.iter().map(|r| &r[0]).collect();
-    assert_eq!(labels, ["fipm, walk.z0=0.7", "ipm, walk.z0=0.69"]);
-    assert_eq!(&runs[1][8], "walk.z0=0.69");
+    // The modes differ by the z0 set here and by the IPM's own placement gains ([walk.ipm]).
+    assert_eq!(
+        labels,
+        [
+            "fipm, walk.z0=0.7, walk.placement_kp=0.1, walk.placement_ki=0.15",
+            "ipm, walk.z0=0.69, walk.placement_kp=0.08147, walk.placement_ki=0.1668"
+        ]
+    );
+    assert_eq!(
+        &runs[1][8],
+        "walk.z0=0.69; walk.placement_kp=0.08147; walk.placement_ki=0.1668"
+    );
 
     // Each column of metrics.csv is its run's summary, at six significant digits.
     let (head, rows) = read(&dir.join("c/metrics.csv"));
@@ -67,7 +77,7 @@ fn compare_labels_runs_by_their_mode_and_the_keys_that_differ_and_tables_their_o
     }
     let md = std::fs::read_to_string(dir.join("c/metrics.md")).unwrap();
     assert!(
-        md.starts_with("| metric | fipm, walk.z0=0.7 | ipm, walk.z0=0.69 |"),
+        md.starts_with(&format!("| metric | {} | {} |", labels[0], labels[1])),
         "{md}"
     );
 

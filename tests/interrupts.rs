@@ -577,3 +577,33 @@ fn steps_that_cannot_end_and_jitter_out_of_a_cells_range_are_refused_up_front() 
     }
     std::fs::remove_dir_all(cwd).unwrap();
 }
+
+#[test]
+fn a_stopped_bench_leaves_no_scratch_folder_and_clears_stale_ones() {
+    let cwd = scratch("bench-scratch");
+    let tmp = std::env::temp_dir();
+    // A folder of a bench killed long ago: its process is gone (pids stay below 2^22).
+    let stale = tmp.join("fipm-bench-4194999");
+    std::fs::create_dir_all(stale.join("two")).unwrap();
+    std::fs::write(
+        cwd.join("b.toml"),
+        "scenario = \"walk\"\nmodes = [\"fipm\"]\nduration = 30.0\n[grid]\n\"walk.placement_kp\" = [0.1, 0.2]\n",
+    )
+    .unwrap();
+    for sig in ["INT", "TERM"] {
+        let child = spawn(&["bench", "--study", "b.toml"], &cwd);
+        let mine = tmp.join(format!("fipm-bench-{}", child.id()));
+        let start = Instant::now();
+        while !mine.exists() {
+            assert!(start.elapsed() < Duration::from_secs(30), "no {mine:?}");
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        std::thread::sleep(Duration::from_millis(300));
+        signal(&child, sig);
+        let out = child.wait_with_output().unwrap();
+        assert_ne!(out.status.code(), Some(0));
+        assert!(!mine.exists(), "SIG{sig} left {mine:?}");
+        assert!(!stale.exists(), "the stale {stale:?} stayed");
+    }
+    std::fs::remove_dir_all(cwd).unwrap();
+}

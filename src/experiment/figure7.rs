@@ -232,11 +232,15 @@ pub struct PhaseSummary {
 /// Runs both models and writes `phase.csv` and `summary.json` into `out`.
 pub fn run(cfg: &Config, robot: &RobotParams, out: &Path) -> Result<PhaseSummary> {
     prepare_out_dir(out)?;
-    let laws_ = ReducedLaws::new(&cfg.walk, robot);
+    // Each mode at its own values ([walk.MODE]); the ZMP limits reported are the FIPM's (the
+    // IPM's foot is a point).
+    let fipm_cfg = cfg.for_mode(Mode::Fipm.label())?;
+    let laws_ = ReducedLaws::new(&fipm_cfg.walk, robot);
     let mut csv = CsvFile::create(out, "phase.csv")?;
     let mut by_mode = Vec::new();
     for mode in Mode::BOTH {
-        let (rows, reports) = simulate(mode, &cfg.phase, &laws_);
+        let mode_laws = ReducedLaws::new(&cfg.for_mode(mode.label())?.walk, robot);
+        let (rows, reports) = simulate(mode, &cfg.phase, &mode_laws);
         for r in &rows {
             csv.row(r)?;
         }
@@ -248,7 +252,7 @@ pub fn run(cfg: &Config, robot: &RobotParams, out: &Path) -> Result<PhaseSummary
         zmp_limits: [laws_.heel, laws_.toe],
         zmp_limits_source: format!(
             "model foot heel {:+.3} m / toe {:+.3} m less walk.zmp_margin {:.3} m",
-            robot.heel, robot.toe, cfg.walk.zmp_margin
+            robot.heel, robot.toe, fipm_cfg.walk.zmp_margin
         ),
         z0: laws_.z0,
         preset: cfg.preset.name().to_string(),

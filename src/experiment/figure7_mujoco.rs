@@ -114,7 +114,9 @@ pub fn run(
                 dv,
                 mode,
             };
-            reports.push(push_once(model, cfg, robot, out, &p, &mut csv)?);
+            // Each mode at its own values ([walk.MODE]).
+            let cfg = cfg.for_mode(mode.label())?;
+            reports.push(push_once(model, &cfg, robot, out, &p, &mut csv)?);
         }
     }
     csv.commit()?;

@@ -238,6 +238,9 @@ pub fn run_with(
     if !scenario.walks() {
         bail!("run_with runs the walking scenarios; {scenario} has its own controller");
     }
+    // The mode's own [walk.MODE] values folded in: what the run uses, and what its
+    // config.toml records.
+    let cfg = &cfg.for_mode(name)?;
     if let Some(out) = out {
         prepare_out_dir(out)?;
     }

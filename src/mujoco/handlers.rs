@@ -14,6 +14,8 @@ use mujoco_rs_sys as sys;
 
 static INSTALL: Once = Once::new();
 static PARTIAL_FILES: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+/// Scratch folders of this process (`fipm bench --study`'s), removed whole like the files.
+static SCRATCH_DIRS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
 thread_local! {
     // MuJoCo calls the warning handler on the thread that raised the warning, so a load on
@@ -55,6 +57,32 @@ pub fn create_partial(path: PathBuf) -> std::io::Result<std::fs::File> {
     Ok(file)
 }
 
+/// Registers a scratch folder of this process, to be removed with everything in it if MuJoCo
+/// aborts the process or a signal stops it.
+pub fn register_scratch(dir: PathBuf) {
+    SCRATCH_DIRS
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .push(dir);
+}
+
+/// Forgets a folder registered by [`register_scratch`] (its owner removed it).
+pub fn forget_scratch(dir: &std::path::Path) {
+    SCRATCH_DIRS
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .retain(|p| p != dir);
+}
+
+/// Removes the registered scratch folders. Never blocks.
+fn remove_scratch() {
+    if let Ok(dirs) = SCRATCH_DIRS.try_lock() {
+        for d in dirs.iter() {
+            let _ = std::fs::remove_dir_all(d);
+        }
+    }
+}
+
 /// Forgets a file registered by [`create_partial`] (it was renamed or removed).
 pub fn forget_partial(path: &std::path::Path) {
     PARTIAL_FILES
@@ -66,6 +94,7 @@ pub fn forget_partial(path: &std::path::Path) {
 /// Removes every file registered by [`create_partial`] and not yet forgotten; returns how
 /// many were there. Never blocks: the thread that holds the list may be the one stopped.
 pub fn remove_partials() -> usize {
+    remove_scratch();
     match PARTIAL_FILES.try_lock() {
         Ok(files) => {
             for f in files.iter() {
@@ -86,6 +115,7 @@ pub fn remove_partials_and_exit(status: i32, say: impl FnOnce(usize)) -> ! {
     for f in files.iter() {
         let _ = std::fs::remove_file(f);
     }
+    remove_scratch();
     say(files.len());
     exit_now(status)
 }

@@ -271,7 +271,7 @@ impl Study {
     /// [`Study::load`], with the modes named in `controllers` (the built-in ones and a
     /// program's own).
     pub fn load_with(path: &Path, controllers: &Registry) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
+        let text = crate::config::read_text_file(path)
             .with_context(|| format!("cannot read study file {}", path.display()))?;
         let value: toml::Table = text
             .parse()
@@ -307,23 +307,9 @@ impl Study {
                     self.modes
                 );
             }
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("configs.{mode}: cannot read {}", path.display()))?;
-            let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
-                anyhow::anyhow!("configs.{mode}: {}: {e}", path.display())
-            })?;
-            let mut sets = Vec::new();
-            for (section, v) in &table {
-                let toml::Value::Table(t) = v else {
-                    bail!(
-                        "configs.{mode}: {}: {section} is not a [section]",
-                        path.display()
-                    );
-                };
-                for (k, v) in t {
-                    sets.push((format!("{section}.{k}"), v.to_string()));
-                }
-            }
+            // The loader `--config` uses: a run's own config.toml, `fipm config --toml`'s
+            // output and [walk.MODE] tables load here as they load there.
+            let sets = Config::file_sets(path).with_context(|| format!("configs.{mode}"))?;
             self.mode_sets.insert(mode.clone(), sets);
         }
         Ok(())

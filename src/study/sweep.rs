@@ -111,6 +111,17 @@ pub fn run(spec: &SweepSpec, out: &Path) -> Result<SweepResult> {
     if spec.values.is_empty() {
         bail!("--values is empty: give a comma-separated list, e.g. --values 0.1,0.2");
     }
+    // One run a value: a value twice would be two runs into one folder (whose rows then
+    // depend on which thread finished last).
+    let same = |a: &str, b: &str| match (a.trim().parse::<f64>(), b.trim().parse::<f64>()) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => a.trim() == b.trim(),
+    };
+    for (i, v) in spec.values.iter().enumerate() {
+        if let Some(w) = spec.values[..i].iter().find(|w| same(w, v)) {
+            bail!("--values lists {v} twice (as {w} and {v}): give each value once");
+        }
+    }
     let jobs = plan(spec)?;
     crate::trace::prepare_out_dir(out)?;
     let names = jobs
