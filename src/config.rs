@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
     /// The TOML file could not be read.
-    #[error("cannot read config file {path}: {source}")]
+    #[error("cannot read config file {path}")]
     Read {
         /// The file.
         path: String,
@@ -996,6 +996,10 @@ fn check(
     }
 }
 
+/// The most steps an episode of `fipm phase-plane` may take (phase.duration / phase.dt): six
+/// episodes of rows in phase.csv, about 60 MB at this bound.
+pub const MAX_PHASE_STEPS: f64 = 200_000.0;
+
 /// The control tick, s: `controller::CONTROL_PERIOD` (a test keeps them equal; this module
 /// depends on nothing else in the crate).
 const CONTROL_TICK: f64 = 1e-3;
@@ -1278,6 +1282,18 @@ impl Config {
             self.sim.timestep,
             (substeps - substeps.round()).abs() < 1e-9,
             "must divide the 1 ms control tick (e.g. 0.001, 0.0005, 0.00025)",
+        )?;
+        // Each of the reduced model's six episodes is a row a step in phase.csv: bounded, so
+        // that the ranges' corners cannot ask for gigabytes.
+        let phase_steps = self.phase.duration / self.phase.dt;
+        check(
+            "phase.duration",
+            self.phase.duration,
+            phase_steps <= MAX_PHASE_STEPS,
+            format_args!(
+                "with phase.dt = {} makes {phase_steps:.0} steps an episode, more than {MAX_PHASE_STEPS}; shorten it or raise phase.dt",
+                self.phase.dt
+            ),
         )
     }
 }
@@ -1346,6 +1362,16 @@ fn nearest<'a>(name: &str, known: &'a [String]) -> Option<&'a str> {
         .map(|(_, k)| k.as_str())
 }
 
+/// `text` as an error shows it: at most 100 characters, the rest counted, so that a runaway
+/// input (a 100 kB key) gives a readable error, not a copy of itself.
+fn clipped(text: &str) -> String {
+    const MAX: usize = 100;
+    match text.char_indices().nth(MAX) {
+        None => text.to_string(),
+        Some((i, _)) => format!("{}... ({} bytes in all)", &text[..i], text.len()),
+    }
+}
+
 fn merge(
     base: &mut toml::Table,
     over: toml::Table,
@@ -1371,9 +1397,10 @@ fn merge(
                 })
                 .unwrap_or_default();
             return Err(ConfigError::Parse {
-                origin: origin.into(),
+                origin: clipped(origin),
                 message: format!(
-                    "unknown key `{key}` ({hint}known here: {})",
+                    "unknown key `{}` ({hint}known here: {})",
+                    clipped(&key),
                     known.join(", ")
                 ),
             });

@@ -19,7 +19,7 @@ pub fn install() -> Result<()> {
                 let name = if signal == SIGINT { "SIGINT" } else { "SIGTERM" };
                 handlers::remove_partials_and_exit(128 + signal, |removed| {
                     eprintln!(
-                        "fipm: stopped by {name}; removed {removed} unfinished file(s); run the same command again to finish"
+                        "fipm: stopped by {name}; removed {removed} unfinished file(s); run the same command again: a study resumes where it stopped, any other command starts over"
                     )
                 });
             }

@@ -87,7 +87,7 @@ enum Command {
         out: PathBuf,
         /// Simulated duration, s (same as --set sim.duration=S; default: the profile's length
         /// plus 4 s for walk, 20 s on snow and stones, 10 s otherwise).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
         /// Controller mode for walking scenarios: fipm or ipm.
         #[arg(long, default_value_t = Mode::Fipm)]
@@ -133,7 +133,7 @@ enum Command {
         profile: Option<PathBuf>,
         /// Simulated duration of every run, s (same as --set sim.duration=S; default: the
         /// scenario's, as `fipm run`).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
         /// Threads (default: all cores; results do not depend on it).
         #[arg(long)]
@@ -281,10 +281,24 @@ fn main() -> ExitCode {
     }
 }
 
-/// The worker threads of a batch: `threads`, or one per core.
+/// The worker threads of a batch: `threads`, or one per core. More threads than cores run
+/// no faster (every run is bound by its core) and only cost memory and start-up, so a larger
+/// `--threads` is capped at the cores, with a note; the outputs do not depend on it.
 fn workers(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = match threads {
+        Some(0) => anyhow::bail!("--threads 0: give at least 1 (or leave it out: one per core)"),
+        Some(n) if n > cores => {
+            eprintln!(
+                "fipm: --threads {n} capped at the {cores} cores (more threads than cores run no faster)"
+            );
+            cores
+        }
+        Some(n) => n,
+        None => cores,
+    };
     rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or(0))
+        .num_threads(threads)
         .build()
         .context("cannot start the worker threads")
 }
@@ -837,6 +851,16 @@ fn print_config(cfg: &Config, toml: bool, out: &mut dyn Write) -> Result<()> {
             k.doc
         )?;
     }
+    for (mode, own) in &cfg.walk_modes {
+        for (key, value) in own {
+            writeln!(
+                out,
+                "{:32} {:>12}  The {mode} mode's own walk.{key}, over [walk]'s ([walk.{mode}] in a file).",
+                format!("walk.{mode}.{key}"),
+                value.to_string(),
+            )?;
+        }
+    }
     Ok(())
 }
 
@@ -878,6 +902,11 @@ fn run_render(
 ) -> Result<()> {
     if spec.fps == 0 || spec.fps > 240 {
         anyhow::bail!("--fps {}: must be within 1 to 240", spec.fps);
+    }
+    for (name, v) in [("--width", spec.width), ("--height", spec.height)] {
+        if v < 16 {
+            anyhow::bail!("{name} {v}: give at least 16 pixels");
+        }
     }
     fipm::outdir::refuse_out_over_inputs(out, &[run])?;
     let times = stills.map(parse_stills).transpose()?;

@@ -218,7 +218,13 @@ pub fn in_out_dir<T>(dir: &Path, f: impl FnOnce() -> Result<T>) -> Result<T> {
     }
     let _lock = lock_dir(dir)?;
     if existed {
-        clear_previous_outputs(dir)?;
+        let replaced = clear_previous_outputs(dir)?;
+        if replaced > 0 {
+            eprintln!(
+                "fipm: replacing the {replaced} output(s) an earlier fipm command wrote in {}",
+                dir.display()
+            );
+        }
     }
     let pushed = Pushed::push(dir)?;
     let result = f();
@@ -287,6 +293,13 @@ fn refuse_foreign(dir: &Path) -> Result<()> {
     if dir.join(MANIFEST).exists() {
         return Ok(());
     }
+    // A study's folder has no manifest (a study resumes in it): say what it is.
+    if dir.join("study-spec.json").exists() {
+        anyhow::bail!(
+            "output folder {} is a study's folder (it holds study-spec.json); pick another --out",
+            dir.display()
+        );
+    }
     if let Some(other) = entries(dir)?.iter().find(|e| !is_partial(e)) {
         anyhow::bail!(
             "output folder {} holds files fipm did not write (e.g. {other}); pick an empty or new --out folder",
@@ -297,8 +310,9 @@ fn refuse_foreign(dir: &Path) -> Result<()> {
 }
 
 /// Clears what an earlier command wrote in `dir`, which [`refuse_foreign`] accepted: the
-/// names its manifest lists, and fipm's unfinished files. Nothing unlisted goes.
-fn clear_previous_outputs(dir: &Path) -> Result<()> {
+/// names its manifest lists, and fipm's unfinished files. Nothing unlisted goes. Returns how
+/// many listed outputs were there.
+fn clear_previous_outputs(dir: &Path) -> Result<usize> {
     let manifest = dir.join(MANIFEST);
     let listed = std::fs::read_to_string(&manifest).unwrap_or_default();
     // Only plain names: a manifest edited to point outside the folder is ignored.
@@ -309,10 +323,12 @@ fn clear_previous_outputs(dir: &Path) -> Result<()> {
     if lines.peek() == Some(&IN_PROGRESS) || old_format {
         lines.next();
     }
+    let mut replaced = 0;
     if !old_format {
         for name in lines.filter(plain).filter(|n| !n.starts_with('#')) {
-            if name != MANIFEST && name != LOCK {
+            if name != MANIFEST && name != LOCK && dir.join(name).exists() {
                 remove_entry(dir, name)?;
+                replaced += 1;
             }
         }
     }
@@ -323,7 +339,7 @@ fn clear_previous_outputs(dir: &Path) -> Result<()> {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
             Err(e).with_context(|| format!("cannot remove {}", manifest.display()))
         }
-        _ => Ok(()),
+        _ => Ok(replaced),
     }
 }
 

@@ -682,3 +682,160 @@ fn sweep_takes_a_duration_for_every_run() {
     }
     std::fs::remove_dir_all(cwd).unwrap();
 }
+
+/// Runs `args` in a fresh folder: must fail with one error line that names `names_it`,
+/// leave nothing behind, and stay short.
+fn refused_in(name: &str, args: &[&str], names_it: &str, setup: impl Fn(&Path)) {
+    let cwd = scratch(name);
+    setup(&cwd);
+    let before: Vec<_> = std::fs::read_dir(&cwd)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    let (code, err) = fipm(args, &cwd);
+    assert_eq!(code, 1, "{args:?} accepted: {err}");
+    assert!(err.contains(names_it), "{args:?}: {err}");
+    assert!(err.len() < 2000, "{args:?}: a {} byte error", err.len());
+    assert_eq!(
+        err.matches("os error").count().min(1),
+        err.matches("os error").count(),
+        "{err}"
+    );
+    let after: Vec<_> = std::fs::read_dir(&cwd)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(before, after, "{args:?} left files");
+    std::fs::remove_dir_all(cwd).unwrap();
+}
+
+#[test]
+fn odd_command_lines_get_the_error_that_names_them() {
+    let long_key = format!("walk.{}=1", "a".repeat(100_000));
+    refused_in(
+        "neg",
+        &["run", "step", "--duration", "-1", "--out", "o"],
+        "sim.duration = -1",
+        |_| {},
+    );
+    refused_in(
+        "key",
+        &["run", "step", "--set", &long_key, "--out", "o"],
+        "bytes in all",
+        |_| {},
+    );
+    refused_in(
+        "missing",
+        &["run", "step", "--config", "nope.toml", "--out", "o"],
+        "nope.toml",
+        |_| {},
+    );
+    refused_in(
+        "phase",
+        &[
+            "phase-plane",
+            "--set",
+            "phase.dt=1e-5",
+            "--set",
+            "phase.duration=600",
+            "--out",
+            "o",
+        ],
+        "steps an episode",
+        |_| {},
+    );
+    refused_in(
+        "threads",
+        &[
+            "sweep",
+            "step",
+            "--param",
+            "walk.ankle_dt",
+            "--values",
+            "0.2",
+            "--threads",
+            "0",
+            "--out",
+            "o",
+        ],
+        "--threads 0",
+        |_| {},
+    );
+    refused_in(
+        "study-folder",
+        &["run", "step", "--out", "s"],
+        "is a study's folder",
+        |d| {
+            std::fs::create_dir_all(d.join("s")).unwrap();
+            std::fs::write(d.join("s/study-spec.json"), "{}").unwrap();
+        },
+    );
+    refused_in(
+        "not-summary",
+        &["compare", "a", "b", "--out", "c"],
+        "not a run's summary",
+        |d| {
+            for r in ["a", "b"] {
+                std::fs::create_dir_all(d.join(r)).unwrap();
+                std::fs::write(d.join(r).join("summary.json"), "[1, 2]").unwrap();
+                std::fs::write(d.join(r).join("trace.csv"), "t\n").unwrap();
+            }
+        },
+    );
+}
+
+#[test]
+fn more_threads_than_cores_are_capped_with_a_note_and_the_same_bytes() {
+    let cwd = scratch("threads-cap");
+    let sweep = |threads: &str, out: &str| {
+        let (code, err) = fipm(
+            &[
+                "sweep",
+                "step",
+                "--param",
+                "walk.ankle_dt",
+                "--values",
+                "0.2,0.3",
+                "--duration",
+                "0.2",
+                "--threads",
+                threads,
+                "--out",
+                out,
+            ],
+            &cwd,
+        );
+        assert_eq!(code, 0, "{err}");
+        err
+    };
+    let err = sweep("5000", "a");
+    assert!(err.contains("capped at the"), "{err}");
+    sweep("1", "b");
+    assert_eq!(
+        std::fs::read(cwd.join("a/sweep.csv")).unwrap(),
+        std::fs::read(cwd.join("b/sweep.csv")).unwrap()
+    );
+    std::fs::remove_dir_all(cwd).unwrap();
+}
+
+#[test]
+fn a_run_whose_profile_never_moves_has_no_rest_after_stop() {
+    let cwd = scratch("rest");
+    for scenario in ["push", "step"] {
+        let (code, err) = fipm(
+            &["run", scenario, "--duration", "1.5", "--out", scenario],
+            &cwd,
+        );
+        assert_eq!(code, 0, "{err}");
+        let s: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(cwd.join(scenario).join("summary.json")).unwrap(),
+        )
+        .unwrap();
+        assert!(
+            s["metrics"]["rest_after_stop"].is_null(),
+            "{scenario}: {}",
+            s["metrics"]
+        );
+    }
+    std::fs::remove_dir_all(cwd).unwrap();
+}

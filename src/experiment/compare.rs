@@ -66,6 +66,15 @@ pub fn read(dirs: &[PathBuf]) -> Result<Vec<Run>> {
     for dir in dirs {
         let folder = RunFolder::new(dir);
         let s = folder.summary()?;
+        // A run's summary names its mode and scenario and says whether it fell; any other
+        // JSON is not one.
+        if !(s["mode"].is_string() && s["scenario"].is_string() && s["fell"].is_boolean()) {
+            bail!(
+                "{}: its {} is not a run's summary (no mode, scenario and fell); give a folder `fipm run --out` wrote",
+                dir.display(),
+                RunFolder::SUMMARY
+            );
+        }
         if !folder.file(RunFolder::TRACE).exists() {
             bail!(
                 "{} has no {}; re-run it with --out",

@@ -152,7 +152,8 @@ pub struct WalkMetrics {
     /// Touchdowns.
     pub steps: u64,
     /// Time after the profile's last change at which the step-averaged |vx| first fell
-    /// below 0.02 m/s (null if never, or if the profile does not end at rest), s.
+    /// below 0.02 m/s (null if never, if the profile does not end at rest, or if it never
+    /// moves: nothing to stop from), s.
     pub rest_after_stop: Option<f64>,
     /// Largest step-averaged |vx| over the last 2 s, m/s.
     pub final_speed: f64,
@@ -238,7 +239,10 @@ impl WalkObserver {
             ankle_n: 0,
             ankle_err_sq: 0.0,
             ankle_sq: 0.0,
-            stop_time: ends_at_rest.then(|| profile.last_change()),
+            // A profile that never moves has no stop to come to rest after (stepping in
+            // place, a push, a dumbbell): the metric would read the first touchdown.
+            stop_time: (ends_at_rest && profile.points().iter().any(|p| p.1 != 0.0))
+                .then(|| profile.last_change()),
             duration,
             m: WalkMetrics {
                 z_target,

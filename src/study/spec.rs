@@ -624,7 +624,7 @@ fn check_survival(sv: &Survival, s: &Search, fixed: &Fixed) -> Result<()> {
         }
         if k == &s.key {
             bail!(
-                "[search.survival] jitter {k:?} is the searched key: jitter another (a time, a seed)"
+                "[search.survival] jitter {k:?} is the searched key: jitter another key (a time, say)"
             );
         }
         let base = fixed.cfg.number(k).with_context(|| {
