@@ -16,12 +16,9 @@ use anyhow::Result;
 use fipm::config::Config;
 use fipm::controller::estimate::{FilteredDerivative, JointEstimator};
 use fipm::controller::{Command, Controller, ControllerView, Support};
-use fipm::experiment::models;
-use fipm::experiment::observe::NoProbe;
 use fipm::experiment::registry::Registry;
-use fipm::experiment::scenario::{self, Built, ScenarioKind};
+use fipm::experiment::scenario::{self, Built, RunOptions, ScenarioKind};
 use fipm::kinematics::{LegAngles, LegGeometry};
-use fipm::profile::Profile;
 use fipm::robot::{Joint, NJ, RobotParams, SensorSnapshot, Side, jidx};
 use fipm::study::output;
 use fipm::study::spec::{Shard, Study};
@@ -87,8 +84,8 @@ impl Controller for AnkleStand {
             *tau = g.kp * (self.target[k] - self.joints.q[k]) - g.kd * self.joints.qd[k];
         }
         // Each ankle carries half; the sign: a body ahead of the ankle (x_st > 0) needs the
-        // foot to press its toe, torque on the foot about +y positive (the model's joint
-        // convention, distal link).
+        // foot to press its toe, torque on the foot about +y positive ([`Command`]'s
+        // convention: on the distal link).
         let ankle = 0.5 * (g.kx * x_st + g.kv * xdot);
         for s in Side::BOTH {
             torque[jidx(s, Joint::Ankle)] += ankle;
@@ -97,6 +94,7 @@ impl Controller for AnkleStand {
         self.view.z_st = z_st;
         self.view.pitch = pitch;
         self.view.vx = xdot;
+        // The view's t_ankle is the paper's t_a, the torque on the leg: minus the foot's.
         self.view.t_ankle = -2.0 * ankle;
         Command { torque }
     }
@@ -144,27 +142,27 @@ fn main() -> Result<()> {
     );
     std::fs::create_dir_all(&out)?;
     let controllers = controllers()?;
-    let model = fipm::mujoco::Model::from_xml(models::find(models::BIPED)?)?;
 
     // One run each, in the scenario, into a run folder as `fipm run` writes it.
     println!("| push (N) | controller | fell | excursion (m) |");
     println!("|---|---|---|---|");
     for force in [50.0, 150.0, 400.0] {
-        let cfg = Config::load(
-            None,
-            &[format!("push.force={force}"), "sim.duration=5".into()],
-        )?;
+        // Settings as typed values: the defaults, then the fields this run changes.
+        let mut cfg = Config::default();
+        cfg.push.force = force;
+        cfg.sim.duration = 5.0;
         for name in ["ankle-stand", "fipm"] {
-            let make = controllers.find(name)?;
-            let s = scenario::run_with(
-                &model,
-                &cfg,
+            let folder = out.join(format!("{name}-{force}"));
+            let options = RunOptions {
+                out: Some(&folder),
+                ..RunOptions::default()
+            };
+            let s = scenario::run(
                 ScenarioKind::Push,
                 name,
-                &mut |robot, cfg, profile| make(robot, cfg, profile),
-                Profile::zero(),
-                Some(&out.join(format!("{name}-{force}"))),
-                &mut NoProbe,
+                controllers.find(name)?,
+                &cfg,
+                options,
             )?;
             let excursion = s.disturbance.recovery().map_or(f64::NAN, |r| r.excursion);
             println!(

@@ -103,7 +103,7 @@ impl Default for StandConfig {
 }
 
 /// The walking controller (`walk`, `step`). Units in each field; values and reasons in
-/// README.md, "Controller parameters".
+/// docs/configuration.md.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct WalkConfig {
@@ -915,9 +915,9 @@ pub struct Config {
 pub const WALK_MODES: [&str; 2] = ["fipm", "ipm"];
 
 /// The shipped values each mode walks best with where they differ from `[walk]`'s (which
-/// are the FIPM's). The IPM: its placement gains tuned by `studies/tune-ipm.toml` (cost
-/// 0.4521 against 1000 at the FIPM's, which fall in the walk at 13.36 s), recorded in
-/// `models/README.md`.
+/// are the FIPM's). The IPM: the placement gains `studies/tune-ipm.toml` tuned for it
+/// (`studies/tuned-ipm.toml`, whose header gives the cost at these and at the FIPM's); at
+/// the FIPM's gains it falls in the paper's walk. tests/config_files.rs keeps the two equal.
 fn default_walk_modes() -> BTreeMap<String, toml::Table> {
     let mut ipm = toml::Table::new();
     ipm.insert("placement_kp".into(), toml::Value::Float(0.08147));

@@ -41,7 +41,7 @@ struct Common {
     #[arg(long = "set", value_name = "KEY=VALUE")]
     sets: Vec<String>,
     /// Start from a preset: default, or paper (every departure from the paper off, every
-    /// reading of it on; README, "Readings and departures"), before --config and --set.
+    /// reading of it on; docs/paper.md), before --config and --set.
     #[arg(long)]
     preset: Option<fipm::config::Preset>,
 }
@@ -142,7 +142,7 @@ enum Command {
         common: Common,
     },
     /// Studies: grids, seeded samples, push-recovery envelopes and gain tuning, resumable and
-    /// shardable (README.md, "Studies").
+    /// shardable (docs/studies.md).
     Study {
         #[command(subcommand)]
         command: StudyCommand,

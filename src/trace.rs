@@ -169,6 +169,19 @@ impl CsvFile {
         Ok(CsvFile { guard, csv })
     }
 
+    /// Starts `dir/name` with its header row written now, so that a file no row reaches
+    /// still says what its columns are; rows then carry no header of their own.
+    pub fn create_with_header(dir: &Path, name: &str, header: &[&str]) -> Result<Self> {
+        let (guard, file) = AtomicFile::create(dir, name)?;
+        let mut csv = csv::WriterBuilder::new()
+            .buffer_capacity(1 << 16)
+            .has_headers(false)
+            .from_writer(file);
+        csv.write_record(header)
+            .with_context(|| format!("cannot write {}", guard.path.display()))?;
+        Ok(CsvFile { guard, csv })
+    }
+
     /// Appends one row.
     pub fn row<T: serde::Serialize>(&mut self, row: &T) -> Result<()> {
         self.csv

@@ -281,3 +281,23 @@ fn a_sweep_refuses_a_value_given_twice() {
     }
     std::fs::remove_dir_all(d).unwrap();
 }
+
+#[test]
+fn the_ipms_shipped_values_are_its_tuning_studys_winner() {
+    // studies/tuned-ipm.toml is rewritten by `scripts/reproduce.sh --studies`; the defaults
+    // must follow it, or say why not.
+    let tuned: toml::Table = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/tuned-ipm.toml"
+    ))
+    .unwrap()
+    .parse()
+    .unwrap();
+    let defaults = fipm::config::Config::default();
+    let own = &defaults.walk_modes["ipm"];
+    let tuned = tuned["walk"].as_table().unwrap();
+    assert_eq!(own.len(), tuned.len(), "{own:?} against {tuned:?}");
+    for (k, v) in tuned {
+        assert_eq!(own[k].as_float(), v.as_float(), "walk.ipm.{k}");
+    }
+}

@@ -57,6 +57,11 @@ fn ankle_stand_runs_a_controller_of_ones_own_beside_the_fipm_in_a_scenario_and_a
     .unwrap();
     assert_eq!(summary["mode"], "ankle-stand");
     assert!(out.join("ankle-stand-50/trace.csv").exists());
+    // It never steps: its steps.csv still says what its columns are.
+    assert_eq!(
+        std::fs::read_to_string(out.join("ankle-stand-50/steps.csv")).unwrap(),
+        "t,foot,x_sw_cmd,foot_error,step_length,vx_est\n"
+    );
 
     // The study names it in `modes` as it names the FIPM: a row per (mode, force), each the
     // same run as the one above (its excursion to the printed millimetre).

@@ -18,8 +18,11 @@ use crate::robot::{NJ, SensorSnapshot, Side};
 /// Control period, s (the paper's 1000 Hz).
 pub const CONTROL_PERIOD: f64 = 0.001;
 
-/// Joint torques a controller asks for, N m, in [`crate::robot::jidx`] order. Sign: torque on the distal
-/// link about +y (the model's joint convention).
+/// Joint torques a controller asks for, N m, in [`crate::robot::jidx`] order. Sign: the
+/// torque on the joint's distal link (the thigh at the hip, the shank at the knee, the foot
+/// at the ankle) about the model's +y axis (models/README.md): x forward, z up, so a positive
+/// torque turns the distal link's lower end backward and its top forward (a positive pitch
+/// leans the trunk forward). The cylinders deliver it through their force loop.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Command {
     /// Desired joint torques, N m.
@@ -52,7 +55,7 @@ impl Support {
 /// The controller's own view of the robot at a tick, logged beside the ground truth.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ControllerView {
-    /// Estimated COM x relative to the stance ankle, m.
+    /// Estimated COM x relative to the stance ankle, m (positive: the COM ahead of it).
     pub x_st: f64,
     /// Estimated COM height above the stance ankle, m.
     pub z_st: f64,
@@ -71,9 +74,12 @@ pub struct ControllerView {
     pub zmp_demand: f64,
     /// Orbit energy about the stance ankle (eq. 28), J/kg.
     pub energy: f64,
-    /// Commanded stance hip torque on the trunk (paper's t_h), N m.
+    /// Commanded stance hip torque on the trunk (paper's t_h, eq. 15 and 17: J th_b'' = t_h),
+    /// N m; positive pitches the trunk forward.
     pub t_hip: f64,
-    /// Commanded stance ankle torque on the leg (paper's t_a), N m.
+    /// Commanded stance ankle torque on the leg (paper's t_a, eq. 5: m x'' = m g x / z0 +
+    /// (t_a - t_h) / z0), N m: positive accelerates the pendulum forward. It is minus the
+    /// stance ankle's entry of [`Command::torque`], which acts on the foot.
     pub t_ankle: f64,
 }
 
@@ -98,6 +104,19 @@ pub struct StepEvent {
     /// Controller's velocity estimate at touchdown, m/s.
     #[serde(serialize_with = "crate::precision::decimals::<4, _>")]
     pub vx_est: f64,
+}
+
+impl StepEvent {
+    /// The columns of `steps.csv`, the fields' names in order (a test keeps them equal), so
+    /// that a run with no touchdown writes the header too.
+    pub const COLUMNS: [&'static str; 6] = [
+        "t",
+        "foot",
+        "x_sw_cmd",
+        "foot_error",
+        "step_length",
+        "vx_est",
+    ];
 }
 
 impl ControllerView {
@@ -167,5 +186,26 @@ impl std::str::FromStr for Mode {
             .into_iter()
             .find(|m| m.label() == s)
             .ok_or_else(|| format!("unknown mode {s:?}, expected fipm or ipm"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn steps_csv_columns_are_the_step_events_fields() {
+        let ev = StepEvent {
+            t: 1.0,
+            foot: Side::L,
+            x_sw_cmd: 0.1,
+            foot_error: 0.0,
+            step_length: 0.2,
+            vx_est: 0.3,
+        };
+        let mut w = csv::Writer::from_writer(vec![]);
+        w.serialize(ev).unwrap();
+        let text = String::from_utf8(w.into_inner().unwrap()).unwrap();
+        assert_eq!(text.lines().next().unwrap(), StepEvent::COLUMNS.join(","));
     }
 }

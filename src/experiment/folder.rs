@@ -13,7 +13,7 @@ pub struct RunFolder<'a> {
 
 impl<'a> RunFolder<'a> {
     /// One row a control tick: ground truth and the controller's view ("trace.csv" in the
-    /// README).
+    /// docs/outputs.md).
     pub const TRACE: &'static str = "trace.csv";
     /// MuJoCo's generalised coordinates at the start of every tick, for replays.
     pub const QPOS: &'static str = "qpos.csv";

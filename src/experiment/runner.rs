@@ -19,7 +19,7 @@ use super::kind::ScenarioKind;
 use super::observe::{Metrics, Observer, Tick};
 
 /// The columns of `trace.csv` and their resolution: ground truth, then the controller's
-/// view (suffix `_est` or `_cmd`). Units SI (m, s, rad, N, N m); documented in README.md.
+/// view (suffix `_est` or `_cmd`). Units SI (m, s, rad, N, N m); documented in docs/outputs.md.
 /// Time 1 us, trunk COM x and z 10 um, the other positions (x_st, z_st, zmp, zmp_cmd, hip_x,
 /// hip_z) 0.1 mm, angles 1e-5 rad, velocities 0.1 mm/s, energy 1e-6 J/kg, torques 0.01 N m,
 /// forces 0.1 N: finer than the sensors' noise and than any figure shows.
@@ -390,7 +390,11 @@ pub fn run_loop<M: Metrics>(
             trace: RowFile::create(dir, RunFolder::TRACE, &TRACE_COLUMNS)?,
             qpos: QposFile::create(sim.data().model(), dir)?,
             steps: if steps {
-                Some(CsvFile::create(dir, RunFolder::STEPS)?)
+                Some(CsvFile::create_with_header(
+                    dir,
+                    RunFolder::STEPS,
+                    &crate::controller::StepEvent::COLUMNS,
+                )?)
             } else {
                 None
             },

@@ -206,6 +206,62 @@ pub fn built_in(mode: Mode, robot: &RobotParams, cfg: &Config, profile: &Profile
     }
 }
 
+/// What a run needs besides its scenario, controller and configuration. Every field has a
+/// default (`RunOptions::default()`): no files, no probe, the scenario's own profile and
+/// model.
+#[derive(Default)]
+pub struct RunOptions<'a> {
+    /// Write the run folder here, as `fipm run --out` does (trace.csv, steps.csv,
+    /// summary.json, ...); none: only the returned summary.
+    pub out: Option<&'a Path>,
+    /// The desired-velocity profile v_d(t); none: the scenario's own (the paper's session
+    /// for `walk`, standing still otherwise).
+    pub profile: Option<Profile>,
+    /// Sees every tick and every touchdown ([`Observer`]); none: nothing does.
+    pub probe: Option<&'a mut dyn Observer>,
+    /// The model file; none: the scenario's own, found as `fipm run` finds it (`--model`,
+    /// `$FIPM_MODELS`, `./models`, beside the executable).
+    pub model: Option<&'a Path>,
+}
+
+/// Runs one controller in one walking scenario, in one call: the scenario's model (found, and
+/// edited as the scenario says: the dumbbell, the snow, the stones), its placement,
+/// disturbance and metrics, and the controller `make` builds from the robot as read from the
+/// model, the configuration and the profile. `name` is the summary's mode (and the
+/// `[walk.NAME]` table it runs with, for `fipm` and `ipm`). `cfg` is checked first
+/// ([`Config::validate`]): build it as `Config::default()` and set its typed fields, or load
+/// a file. The same path `fipm run` and the studies take.
+pub fn run(
+    scenario: ScenarioKind,
+    name: &str,
+    mut make: impl FnMut(&RobotParams, &Config, &Profile) -> Result<Built>,
+    cfg: &Config,
+    opts: RunOptions,
+) -> Result<Summary<WalkMetrics>> {
+    cfg.validate()?;
+    let path = super::models::resolve(opts.model, scenario.model_file())?;
+    let model = prepare_model(scenario, &path, cfg)?;
+    let profile = match opts.profile {
+        Some(p) => p,
+        None => scenario.profile(None)?,
+    };
+    let mut no_probe = NoProbe;
+    let probe: &mut dyn Observer = match opts.probe {
+        Some(p) => p,
+        None => &mut no_probe,
+    };
+    run_with(
+        &model,
+        cfg,
+        scenario,
+        name,
+        &mut |robot, cfg, profile| make(robot, cfg, profile),
+        profile,
+        opts.out,
+        probe,
+    )
+}
+
 /// A controller made for one run by [`run_with`]'s builder.
 pub struct Built {
     /// The controller.

@@ -1,4 +1,4 @@
-//! The study file, as documented in README.md ("Studies"), and its checks.
+//! The study file, as documented in docs/studies.md, and its checks.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -280,7 +280,7 @@ impl Study {
             .map_err(|e| {
                 let key = e.path().to_string();
                 anyhow::anyhow!(
-                    "{}: {}{} (study keys: scenario, modes, duration, preset, profile, configs, [set], [grid], [random], [search], [optimize]; see README.md, \"Studies\")",
+                    "{}: {}{} (study keys: scenario, modes, duration, preset, profile, configs, [set], [grid], [random], [search], [optimize]; see docs/studies.md)",
                     path.display(),
                     if key == "." { String::new() } else { format!("{key}: ") },
                     e.inner().message()
