@@ -53,6 +53,7 @@ pub mod profile;
 pub mod reduced;
 pub mod rng;
 pub mod robot;
+pub mod robot_reader;
 pub mod sim;
 pub mod study;
 pub mod trace;

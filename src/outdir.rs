@@ -16,7 +16,22 @@ use std::sync::Mutex;
 
 use anyhow::{Context, Result};
 
-use crate::trace::{is_partial, write_text};
+/// The last extension of a file being written ([`crate::trace::AtomicFile`]).
+pub const PARTIAL_SUFFIX: &str = ".partial";
+
+/// Whether `name` is one of fipm's files being written ([`crate::trace::AtomicFile`]).
+pub fn is_partial(name: &str) -> bool {
+    name.starts_with('.') && name.ends_with(PARTIAL_SUFFIX)
+}
+
+/// Writes `text` to `dir/name` whole: beside it first, then renamed into place.
+fn write_text(dir: &Path, name: &str, text: &str) -> Result<()> {
+    let path = dir.join(name);
+    let partial = dir.join(format!(".{name}.{}{PARTIAL_SUFFIX}", std::process::id()));
+    std::fs::write(&partial, text)
+        .and_then(|()| std::fs::rename(&partial, &path))
+        .with_context(|| format!("cannot write {}", path.display()))
+}
 
 /// The file that marks an output folder as fipm's and lists what the last command wrote
 /// there, one name per line.
@@ -371,6 +386,8 @@ pub fn refuse_out_over_inputs(out: &Path, inputs: &[&Path]) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    // Through the files' own writer, which lists each name as a command writes it.
+    use crate::trace::write_text;
 
     fn scratch(name: &str) -> PathBuf {
         let d = std::env::temp_dir().join(format!("fipm-outdir-{}-{name}", std::process::id()));

@@ -15,7 +15,8 @@ use crate::controller::{CONTROL_PERIOD, Controller};
 use crate::kinematics::LegAngles;
 use crate::mujoco::{Data, MjError, Model};
 use crate::rng::SplitMix;
-use crate::robot::{Joint, NJ, RobotIds, RobotParams, SensorLayout, SensorSnapshot, Side, jidx};
+use crate::robot::{Joint, NJ, RobotParams, SensorSnapshot, Side, jidx};
+use crate::robot_reader::{RobotIds, SensorLayout};
 
 /// Simulator state at a tick, for the log and the metrics only.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -26,13 +26,8 @@ use anyhow::{Context, Result};
 use crate::mujoco::handlers;
 use crate::precision::{JSON_DIGITS, round_significant};
 
-/// The last extension of a file being written.
-const PARTIAL_SUFFIX: &str = ".partial";
-
-/// Whether `name` is one of fipm's files being written ([`AtomicFile`]).
-pub fn is_partial(name: &str) -> bool {
-    name.starts_with('.') && name.ends_with(PARTIAL_SUFFIX)
-}
+use crate::outdir::PARTIAL_SUFFIX;
+pub use crate::outdir::is_partial;
 
 /// A file being written in place of `path`; removed on drop unless committed.
 pub struct AtomicFile {

@@ -1,7 +1,8 @@
 //! The biped model: mass, counts, sensors, geometry as the controller reads it.
 
 use fipm::mujoco::{Model, kind};
-use fipm::robot::{RobotParams, SensorLayout};
+use fipm::robot::RobotParams;
+use fipm::robot_reader::SensorLayout;
 use fipm::sim::CoSim;
 
 const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/biped.xml");

@@ -9,7 +9,8 @@ use anyhow::Result;
 
 use crate::config::ModelErrorConfig;
 use crate::mujoco::{Model, ObjKind};
-use crate::robot::{RobotIds, Side};
+use crate::robot::Side;
+use crate::robot_reader::RobotIds;
 
 /// What a model error edits, as indices into the model's arrays.
 struct Targets {
