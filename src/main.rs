@@ -9,6 +9,8 @@ use clap::{Parser, Subcommand};
 
 use fipm::config::Config;
 use fipm::controller::Mode;
+use fipm::experiment::observe::NoProbe;
+use fipm::experiment::registry::Registry;
 use fipm::experiment::scenario::{self, ScenarioKind};
 use fipm::experiment::{bench, compare, figure7, figure7_mujoco, info, models, render, workspace};
 use fipm::robot::RobotParams;
@@ -89,9 +91,10 @@ enum Command {
         /// plus 4 s for walk, 20 s on snow and stones, 10 s otherwise).
         #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
-        /// Controller mode for walking scenarios: fipm or ipm.
-        #[arg(long, default_value_t = Mode::Fipm)]
-        mode: Mode,
+        /// The controller of the walking scenarios, by its name in the registry of
+        /// controllers (the one studies name theirs by): fipm or ipm.
+        #[arg(long, default_value = "fipm")]
+        mode: String,
         /// Desired-velocity profile for the walking scenarios: CSV with columns t,v_d (s, m/s).
         #[arg(long)]
         profile: Option<PathBuf>,
@@ -342,7 +345,7 @@ fn dispatch(cli: Cli, out: &mut dyn Write) -> Result<()> {
             mode,
             profile,
             common,
-        } => run(scenario, &dir, duration, mode, profile.as_deref(), &common),
+        } => run(scenario, &dir, duration, &mode, profile.as_deref(), &common),
         Command::PhasePlane {
             out: dir,
             mujoco,
@@ -448,10 +451,13 @@ fn run(
     kind: ScenarioKind,
     dir: &Path,
     duration: Option<f64>,
-    mode: Mode,
+    mode: &str,
     profile: Option<&Path>,
     common: &Common,
 ) -> Result<()> {
+    // Named as studies name theirs: one registry of controllers.
+    let controllers = Registry::builtin();
+    let make = controllers.find(mode)?;
     let profile = kind.profile(profile)?;
     // The scenario's default duration under the file; --duration, the user's, over it.
     let cfg = Config::load_over(
@@ -469,7 +475,17 @@ fn run(
             );
             (s.fell, s.fall_time, s.fall_reason, line)
         }),
-        _ => scenario::run_walk(&model, &cfg, kind, mode, profile, dir).map(|s| {
+        _ => scenario::run_with(
+            &model,
+            &cfg,
+            kind,
+            mode,
+            &mut |robot, cfg, profile| make(robot, cfg, profile),
+            profile,
+            Some(dir),
+            &mut NoProbe,
+        )
+        .map(|s| {
             let m = &s.metrics;
             let line = match s.disturbance.recovery() {
                 Some(r) => format!(
