@@ -199,7 +199,10 @@ def figure7_mujoco(results, out_dir, z0):
         return
     d = read_csv(path)
     with open(os.path.join(results, "phase-default", "mujoco-summary.json")) as f:
-        fell = {(c["push"], c["model"]): c["fell"] for c in json.load(f)}
+        summary = json.load(f)
+    fell = {(c["push"], c["model"]): c["fell"] for c in summary}
+    before = {(c["push"], c["model"]): c["before_push"] for c in summary}
+    paper = {c["push"]: c["paper_state"] for c in summary}
     colors = PUSH_COLORS
     fig, axes = plt.subplots(1, 2, figsize=(12, 5), sharey=True)
     for ax, model, title in zip(axes, ["ipm", "fipm"], ["(c) IPM", "(d) FIPM"]):
@@ -214,13 +217,19 @@ def figure7_mujoco(results, out_dir, z0):
                 plot_broken(ax, x, v, ev, color, style=style, linewidth=0.9, label=f"{push} {source}{falls}")
                 if idx and source == "mujoco":
                     ax.plot(x[0], v[0], "o", color=color, markersize=4)
+            # Where the push started: the state found (triangle) and the paper's (cross).
+            b = before.get((push, model))
+            if b and b[0] is not None:
+                ax.plot(b[0], b[1], "^", color=color, markersize=6)
+            if push in paper:
+                ax.plot(paper[push][0], paper[push][1], "x", color=color, markersize=8, mew=1.5)
         finish_phase_axes(ax, title)
         ax.legend(fontsize=7, loc="lower right")
     axes[0].set_ylabel("xdot_st: COM velocity (m/s)")
     fig.suptitle(
-        "Figure 7 beyond the paper: the whole robot in MuJoCo (solid, the controller's view) pushed by A, F, O while stepping in place,\n"
-        "both modes from the same state (the tick nearest rest over the support), and the reduced model's prediction from the state after\n"
-        "the push (dashed); dots: state after the push",
+        "Figure 7 beyond the paper: the whole robot in MuJoCo (solid, the controller's view) pushed by A, F, O from the paper's states\n"
+        "(x: the paper's; triangle: the tick nearest it, A and F while a walk at 0.2 m/s stops, O stepping in place at rest), and the\n"
+        "reduced model's prediction from the state after the push (dashed); dots: state after the push",
         fontsize=10,
     )
     fig.subplots_adjust(top=0.82)

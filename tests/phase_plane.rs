@@ -199,7 +199,7 @@ fn the_capture_point_neutral_lets_the_reduced_ipm_stop() {
 
 #[test]
 fn the_whole_robot_under_the_figure_7_pushes() {
-    // The same velocity changes applied to the robot in MuJoCo while it steps in place.
+    // The same velocity changes applied to the robot in MuJoCo, each from the paper's state.
     let cfg = Config::default();
     let model = Model::from_xml(MODEL).unwrap();
     let robot = RobotParams::from_model(&model).unwrap();
@@ -214,16 +214,31 @@ fn the_whole_robot_under_the_figure_7_pushes() {
                 .unwrap()
         };
         let (ipm, fipm) = (get("ipm"), get("fipm"));
-        // Like for like: both pushed from (nearly) rest over the support, as the controller
-        // saw it. The IPM may fall after A (it does, 0.29 m/s from rest): a result; the FIPM
-        // must not.
         for r in [ipm, fipm] {
             let [x, v] = r.before_push;
-            assert!(
-                x.abs() < 0.005 && v.abs() < 0.01,
-                "{push} {}: {x} m, {v} m/s",
-                r.mode
-            );
+            if push == "O" {
+                // The paper's O: at rest over the support, as the controller saw it.
+                assert_eq!(r.paper_state, [0.0, 0.0]);
+                assert!(
+                    x.abs() < 0.005 && v.abs() < 0.01,
+                    "{push} {}: {x} m, {v} m/s",
+                    r.mode
+                );
+            } else {
+                // The paper's A and F: moving at trigger_speed towards the support on E = 0,
+                // reached (as near as the robot comes) during a walk told to stop: pushed
+                // while behind its support and moving towards it.
+                let speed = cfg.phase.trigger_speed;
+                let w = (robot.g / cfg.walk.z0).sqrt();
+                assert!((r.paper_state[0] + speed / w).abs() < 1e-6 && r.paper_state[1] == speed);
+                assert!(x < 0.0 && v > 0.0, "{push} {}: {x} m, {v} m/s", r.mode);
+                assert!(
+                    r.push_time > 4.0,
+                    "{push} {}: pushed at {} s, before the stop",
+                    r.mode,
+                    r.push_time
+                );
+            }
         }
         assert!(!fipm.fell, "{push}");
         // The foot is what the paper claims: the FIPM robot is carried less far.
@@ -233,6 +248,17 @@ fn the_whole_robot_under_the_figure_7_pushes() {
             fipm.excursion[0],
             ipm.excursion[0]
         );
+    }
+    // A's larger velocity change leaves more energy than F's, from the same state.
+    for m in ["ipm", "fipm"] {
+        let e = |p: &str| {
+            reports
+                .iter()
+                .find(|r| r.push == p && r.mode == m)
+                .unwrap()
+                .energy_after
+        };
+        assert!(e("A") > e("F"), "{m}: A {} F {}", e("A"), e("F"));
     }
     std::fs::remove_dir_all(dir).unwrap();
 }

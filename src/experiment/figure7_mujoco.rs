@@ -2,11 +2,14 @@
 //! Figure 7 (same velocity changes, while stepping in place), beside what the reduced model
 //! predicts from the same state, to show how well the reduced model stands for the robot.
 //!
-//! Both modes are pushed from the same state: each at the tick of its own stepping, within
-//! 0.8 s after 2 s, nearest to rest over the support ((x_st, xdot_st) = (0, 0),
-//! the paper's state for O), found by a run without the push (runs are deterministic, so the
-//! pushed run is the same up to then). The paper's state for A and F, moving at 0.2 m/s
-//! towards the support, is never reached while stepping in place, so all three start at rest.
+//! Each push starts from the paper's state for it, as near as the robot comes to it: for O,
+//! rest over the support ((x_st, xdot_st) = (0, 0)), the tick of stepping in place within
+//! 0.8 s after 2 s nearest to it; for A and F, a body moving at `phase.trigger_speed` towards
+//! its support on the E = 0 line (x_st = -v / w), the tick nearest to it once the robot,
+//! walking at that speed, has been told to stop (v_d down to 0 over 0.25 s after 4 s) and
+//! comes to rest over its support, as the paper's body does. The tick is found by a run without the
+//! push (runs are deterministic, so the pushed run is the same up to then); the state found
+//! is reported beside the one asked for.
 
 use std::path::Path;
 
@@ -33,6 +36,13 @@ const PUSH_TIME: f64 = 2.0;
 const SEARCH: f64 = 0.8;
 /// How long after the push the two are compared, s.
 const HORIZON: f64 = 3.0;
+/// A and F: the walk at `phase.trigger_speed` is told to stop from this time, s.
+const STOP_FROM: f64 = 4.0;
+/// ... over this long, s; the tick nearest the paper's state is searched from then on, so
+/// that v_d is 0 at every push and what follows it is the push's alone.
+const STOP_OVER: f64 = 0.25;
+/// ... and the tick nearest the paper's state is searched until this long after `STOP_FROM`, s.
+const STOP_SEARCH: f64 = 2.5;
 
 /// One row of `mujoco.csv`.
 #[derive(Debug, Serialize)]
@@ -71,8 +81,10 @@ pub struct Comparison {
     pub dv: f64,
     /// When the push began, s (the tick nearest the common state).
     pub push_time: f64,
-    /// State just before the push, as the controller saw it: x (m), xdot (m/s); both modes
-    /// are pushed from the tick nearest (0, 0).
+    /// The paper's state before this push: x (m), xdot (m/s) relative to the support.
+    pub paper_state: [f64; 2],
+    /// State just before the push, as the controller saw it: x (m), xdot (m/s), the tick
+    /// nearest `paper_state`.
     pub before_push: [f64; 2],
     /// COM height above the ankle the reduced model used (the robot's mean), m.
     pub z0: f64,
@@ -143,7 +155,8 @@ fn push_once(
     p: &Push,
     csv: &mut CsvFile,
 ) -> Result<Comparison> {
-    let (push_time, before_push) = common_state(model, cfg, robot, p.mode)?;
+    let start_state = Start::of(p.name, cfg, robot);
+    let (push_time, before_push) = common_state(model, cfg, robot, p.mode, &start_state)?;
     let mut c = cfg.clone();
     c.sim.duration = push_time + PUSH_DURATION + HORIZON;
     c.push = PulseConfig {
@@ -163,7 +176,7 @@ fn push_once(
         &c,
         ScenarioKind::Push,
         p.mode,
-        Profile::zero(),
+        start_state.profile.clone(),
         Some(&dir),
         &mut collect,
     )?;
@@ -173,6 +186,7 @@ fn push_once(
         mode: p.mode.label(),
         dv: p.dv,
         push_time,
+        paper_state: start_state.target,
         before_push,
         z0: f64::NAN,
         after_push: [f64::NAN; 2],
@@ -257,21 +271,59 @@ fn write_reduced(csv: &mut CsvFile, p: &Push, reduced: &[PhaseRow]) -> Result<f6
     Ok(excursion)
 }
 
-/// The tick of `mode`'s unpushed stepping in place, within `SEARCH` after `PUSH_TIME`,
-/// whose state (as the controller sees it) is nearest rest over the support, by the
-/// pendulum's own scale (w x_st, xdot_st) with w = sqrt(g / z_st); and that state. A run
-/// that falls first keeps `PUSH_TIME` (nothing to push).
+/// Where a push of Figure 7 starts: the paper's state, the desired velocity that brings the
+/// robot there, and the window searched for the tick nearest to it.
+struct Start {
+    /// (x_st, xdot_st), m and m/s.
+    target: [f64; 2],
+    profile: Profile,
+    /// From, to, s.
+    window: (f64, f64),
+}
+
+impl Start {
+    fn of(push: &str, cfg: &Config, robot: &RobotParams) -> Self {
+        if push == "O" {
+            return Start {
+                target: [0.0, 0.0],
+                profile: Profile::zero(),
+                window: (PUSH_TIME, PUSH_TIME + SEARCH),
+            };
+        }
+        let v = cfg.phase.trigger_speed;
+        let w = (robot.g / cfg.walk.z0).sqrt();
+        Start {
+            // On the E = 0 line towards the support: x = -v / w.
+            target: [-v / w, v],
+            profile: Profile::new(vec![
+                (0.0, 0.0),
+                (1.0, 0.0),
+                (2.0, v),
+                (STOP_FROM, v),
+                (STOP_FROM + STOP_OVER, 0.0),
+            ])
+            .expect("a valid profile: trigger_speed is within the profile's range"),
+            window: (STOP_FROM + STOP_OVER, STOP_FROM + STOP_SEARCH),
+        }
+    }
+}
+
+/// The tick of `mode`'s unpushed run within `start`'s window whose state (as the
+/// controller sees it) is nearest `start.target`, by the pendulum's own scale
+/// (w x_st, xdot_st) with w = sqrt(g / z_st); and that state. A run that falls first keeps
+/// the window's start (nothing to push).
 fn common_state(
     model: &Model,
     cfg: &Config,
     robot: &RobotParams,
     mode: Mode,
+    start: &Start,
 ) -> Result<(f64, [f64; 2])> {
     let mut c = cfg.clone();
-    c.sim.duration = PUSH_TIME + SEARCH;
+    c.sim.duration = start.window.1;
     c.push.force = 0.0;
     let mut probe = Collect {
-        from: PUSH_TIME,
+        from: start.window.0,
         rows: Vec::new(),
     };
     scenario::run_walk_probed(
@@ -279,19 +331,22 @@ fn common_state(
         &c,
         ScenarioKind::Push,
         mode,
-        Profile::zero(),
+        start.profile.clone(),
         None,
         &mut probe,
     )?;
+    let [tx, tv] = start.target;
     let distance = |r: &Sample| {
         let w = (robot.g / r.z_st.max(1e-3)).sqrt();
-        (w * r.x_st).hypot(r.vx_est)
+        (w * (r.x_st - tx)).hypot(r.vx_est - tv)
     };
     Ok(probe
         .rows
         .iter()
         .min_by(|a, b| distance(a).total_cmp(&distance(b)))
-        .map_or((PUSH_TIME, [f64::NAN; 2]), |r| (r.t, [r.x_st, r.vx_est])))
+        .map_or((start.window.0, [f64::NAN; 2]), |r| {
+            (r.t, [r.x_st, r.vx_est])
+        }))
 }
 
 /// The controller's view of the pendulum and the true trunk position, per tick after `from`.
