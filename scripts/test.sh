@@ -4,6 +4,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh --test
+# The documents: every generated block equals the file it is generated from, every cited
+# file exists (scripts/docs.py).
+/usr/bin/python3 scripts/docs.py --check
 # The examples as binaries first: tests/examples.rs runs them.
 cargo build --release --examples
 cargo test --release --all-targets "$@"

@@ -271,7 +271,8 @@ pub struct SensorSnapshot {
     pub touch: [f64; 2],
     /// Trunk orientation quaternion (w, x, y, z).
     pub quat: [f64; 4],
-    /// Trunk angular velocity in the IMU frame, rad/s.
+    /// Trunk angular velocity in the IMU frame, rad/s: `gyro[1]` is the pitch rate, about
+    /// +y, of the sign of [`SensorSnapshot::pitch`] (positive: tipping forward).
     pub gyro: [f64; 3],
     /// Specific force in the IMU frame, m/s^2 (reads +g upward at rest).
     pub accel: [f64; 3],

@@ -77,7 +77,16 @@ fn compare_labels_runs_by_their_mode_and_the_keys_that_differ_and_tables_their_o
     }
     let md = std::fs::read_to_string(dir.join("c/metrics.md")).unwrap();
     assert!(
-        md.starts_with(&format!("| metric | {} | {} |", labels[0], labels[1])),
+        md.starts_with(&format!(
+            "| metric | unit | {} | {} |",
+            labels[0], labels[1]
+        )),
+        "{md}"
+    );
+
+    // Every row says its unit.
+    assert!(
+        md.contains("| height_error_p99 | m |") && md.contains("| pitch_error_max_abs | rad |"),
         "{md}"
     );
 

@@ -96,3 +96,34 @@ fn ankle_stand_runs_a_controller_of_ones_own_beside_the_fipm_in_a_scenario_and_a
     assert!(!out.join("refused").exists());
     std::fs::remove_dir_all(out).unwrap();
 }
+
+#[test]
+fn hip_hold_written_from_the_docs_alone_runs_and_writes_a_run_folder() {
+    // examples/hip_hold.rs was written from docs/controller.md and the API docs only, as a
+    // check that they suffice: it must run, and its folder is a run folder like any other.
+    let out = std::env::temp_dir().join(format!("fipm-hip-hold-{}", std::process::id()));
+    let run = Command::new(example("hip_hold"))
+        .arg(&out)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&run.stdout);
+    assert!(
+        run.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert!(text.contains("hip-hold push 100 N: fell false"), "{text}");
+    let folder = out.join("hip-hold-push");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(folder.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["mode"], "hip-hold");
+    // Written under fipm's folder rules: its manifest lists what it wrote.
+    let listed = std::fs::read_to_string(folder.join(".fipm-outputs")).unwrap();
+    assert!(
+        listed.contains("trace.csv") && listed.contains("summary.json"),
+        "{listed}"
+    );
+    std::fs::remove_dir_all(out).unwrap();
+}

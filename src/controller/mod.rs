@@ -55,7 +55,10 @@ impl Support {
 /// The controller's own view of the robot at a tick, logged beside the ground truth.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ControllerView {
-    /// Estimated COM x relative to the stance ankle, m (positive: the COM ahead of it).
+    /// Estimated pendulum point x relative to the stance ankle, m (positive: ahead of it).
+    /// The FIPM's pendulum point is `walk.pendulum_point`: the whole-robot COM by default,
+    /// the trunk COM of eq. 31 under `--preset paper`; a controller of one's own says what
+    /// it logs here.
     pub x_st: f64,
     /// Estimated COM height above the stance ankle, m.
     pub z_st: f64,

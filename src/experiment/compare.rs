@@ -234,7 +234,7 @@ fn write_metrics(runs: &[Run], out: &Path) -> Result<()> {
     }
     csv.commit()?;
     let mut md = format!(
-        "| metric | {} |\n|---|{}\n",
+        "| metric | unit | {} |\n|---|---|{}\n",
         runs.iter()
             .map(|r| r.label.replace('|', "/"))
             .collect::<Vec<_>>()
@@ -246,7 +246,8 @@ fn write_metrics(runs: &[Run], out: &Path) -> Result<()> {
             .iter()
             .map(|c| if c.is_empty() { "-" } else { c.as_str() })
             .collect();
-        md.push_str(&format!("| {n} | {} |\n", cells.join(" | ")));
+        let unit = metrics::unit(n).unwrap_or("");
+        md.push_str(&format!("| {n} | {unit} | {} |\n", cells.join(" | ")));
     }
     write_text(out, "metrics.md", &md)?;
     Ok(())

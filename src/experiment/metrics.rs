@@ -390,6 +390,38 @@ pub fn flat(summary: &serde_json::Value) -> Vec<(String, Option<f64>)> {
     metrics
 }
 
+/// The unit of the metric `name` ([`names`]), as its field's documentation gives it; "1"
+/// for a count or a fraction. A test keeps every metric covered.
+pub fn unit(name: &str) -> Option<&'static str> {
+    Some(match name {
+        "z_target"
+        | "height_error_rms"
+        | "height_error_p99"
+        | "displacement_error_max"
+        | "zmp_min"
+        | "zmp_max"
+        | "zmp_cmd_min"
+        | "zmp_cmd_max"
+        | "x_sw_min"
+        | "x_sw_max"
+        | "foot_error_max_abs"
+        | "com_height_drift"
+        | "com_height_offset"
+        | "x_excursion"
+        | "zmp_max_abs"
+        | "disturbance_x"
+        | "excursion"
+        | "excursion_signed"
+        | "final_offset" => "m",
+        "pitch_error_rms" | "pitch_error_max_abs" | "pitch_max_abs" => "rad",
+        "velocity_error_rms" | "final_speed" => "m/s",
+        "rest_after_stop" | "disturbance_time" | "back_within_5cm_after" | "fall_time" => "s",
+        "ankle_torque_error_rms" | "ankle_torque_rms" => "N m",
+        "steps" | "cop_on_edge" | "fell" => "1",
+        _ => return None,
+    })
+}
+
 /// A summary field's name as a metric: the recovery's start is when and where the
 /// disturbance struck.
 pub fn name(k: &str) -> &str {
@@ -397,5 +429,18 @@ pub fn name(k: &str) -> &str {
         "t" => "disturbance_time",
         "x_at" => "disturbance_x",
         k => k,
+    }
+}
+
+#[cfg(test)]
+mod unit_tests {
+    #[test]
+    fn every_metric_has_its_unit() {
+        for n in super::names() {
+            assert!(
+                super::unit(&n).is_some(),
+                "metric {n} has no unit in metrics::unit"
+            );
+        }
     }
 }

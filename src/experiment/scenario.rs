@@ -250,16 +250,23 @@ pub fn run(
         Some(p) => p,
         None => &mut no_probe,
     };
-    run_with(
-        &model,
-        cfg,
-        scenario,
-        name,
-        &mut |robot, cfg, profile| make(robot, cfg, profile),
-        profile,
-        opts.out,
-        probe,
-    )
+    let mut go = || {
+        run_with(
+            &model,
+            cfg,
+            scenario,
+            name,
+            &mut |robot, cfg, profile| make(robot, cfg, profile),
+            profile.clone(),
+            opts.out,
+            probe,
+        )
+    };
+    match opts.out {
+        // The folder rules of `fipm run`: its manifest, a foreign folder refused.
+        Some(out) => crate::outdir::in_out_dir(out, go),
+        None => go(),
+    }
 }
 
 /// A controller made for one run by [`run_with`]'s builder.

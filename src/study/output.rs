@@ -233,6 +233,9 @@ fn run_in(
     Ok((done?, ex.replayed()))
 }
 
+/// Seconds between two lines of the check's progress.
+const PROGRESS_EVERY: f64 = 2.0;
+
 /// Checks, before the folder is claimed, that every run of the plan loads its configuration
 /// and that one tick runs of the first run of each mode and of each value of a text axis (a
 /// body name): a study that cannot run fails here and leaves nothing behind, instead of
@@ -252,7 +255,19 @@ fn preflight(study: &Study, model: Option<&Path>, controllers: &Registry) -> Res
         _ => plan::points(study),
     };
     let mut tried = BTreeSet::new();
-    for p in &points {
+    // A large plan takes a while to check (a configuration load a run): say so, and how far.
+    let start = Instant::now();
+    let mut said = start;
+    for (k, p) in points.iter().enumerate() {
+        if said.elapsed().as_secs_f64() >= PROGRESS_EVERY {
+            said = Instant::now();
+            let rate = k as f64 / start.elapsed().as_secs_f64();
+            eprintln!(
+                "study: checked {k}/{} runs before writing anything, about {:.0} s left",
+                points.len(),
+                (points.len() - k) as f64 / rate
+            );
+        }
         let text: Vec<&(String, String)> = p
             .axes
             .iter()
