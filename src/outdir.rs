@@ -241,7 +241,19 @@ pub fn in_out_dir<T>(dir: &Path, f: impl FnOnce() -> Result<T>) -> Result<T> {
             );
         }
     }
-    let pushed = Pushed::push(dir)?;
+    let pushed = match Pushed::push(dir) {
+        Ok(p) => p,
+        Err(e) => {
+            // Not even the manifest could be written (a full disk): a folder fipm created
+            // for this command goes again, so nothing is left but what was there.
+            if !existed {
+                let _ = std::fs::remove_file(dir.join(MANIFEST));
+                let _ = std::fs::remove_file(dir.join(LOCK));
+                let _ = std::fs::remove_dir(dir);
+            }
+            return Err(e);
+        }
+    };
     let result = f();
     let names = pushed.pop();
     match &result {

@@ -839,3 +839,23 @@ fn a_run_whose_profile_never_moves_has_no_rest_after_stop() {
     }
     std::fs::remove_dir_all(cwd).unwrap();
 }
+
+#[test]
+fn a_truncated_qpos_file_is_named_in_its_error() {
+    let cwd = scratch("qpos-cut");
+    let (code, err) = fipm(&["run", "stand", "--out", "r", "--duration", "0.2"], &cwd);
+    assert_eq!(code, 0, "{err}");
+    let path = cwd.join("r/qpos.csv");
+    let text = std::fs::read_to_string(&path).unwrap();
+    // Cut in the middle of its last row.
+    let cut = &text[..text.len() - 15];
+    std::fs::write(&path, cut).unwrap();
+    let (code, err) = fipm(&["render", "r", "--stills", "0:0.1:2", "--out", "s"], &cwd);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("qpos.csv") && err.contains("cut short"),
+        "{err}"
+    );
+    assert!(!cwd.join("s").exists());
+    std::fs::remove_dir_all(cwd).unwrap();
+}

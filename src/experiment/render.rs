@@ -145,7 +145,12 @@ const MAX_RENDER_SECONDS: f64 = 3600.0;
 fn read_qpos(path: &Path, model: &Model) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
     let mut r = csv::Reader::from_path(path)
         .with_context(|| format!("cannot read {}; re-run the scenario", path.display()))?;
-    let header: Vec<String> = r.headers()?.iter().map(str::to_string).collect();
+    let header: Vec<String> = r
+        .headers()
+        .with_context(|| format!("{}: no header row; re-run the scenario", path.display()))?
+        .iter()
+        .map(str::to_string)
+        .collect();
     let mut want = vec!["t".to_string()];
     want.extend(qpos_columns(model));
     if header != want {
@@ -158,7 +163,14 @@ fn read_qpos(path: &Path, model: &Model) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
     }
     let (mut t, mut q) = (Vec::new(), Vec::new());
     for (i, rec) in r.records().enumerate() {
-        let rec = rec?;
+        // A truncated file (a run cut short by a full disk, a copy stopped half-way).
+        let rec = rec.with_context(|| {
+            format!(
+                "{}: row {} is cut short or malformed; re-run the scenario",
+                path.display(),
+                i + 2
+            )
+        })?;
         let row: Vec<f64> = rec
             .iter()
             .map(|s| s.parse::<f64>())

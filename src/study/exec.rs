@@ -516,7 +516,10 @@ impl Progress {
         }
         s.counts.failed += failed as usize;
         let done = s.counts.reused + s.counts.simulated;
-        let total = self.total.load(Ordering::Relaxed).max(done);
+        let planned = self.total.load(Ordering::Relaxed);
+        // Past the planned count (a search that needs more runs than estimated) the total
+        // grows with the runs: a line every 10 s then, not one a run.
+        let total = planned.max(done);
         match &self.bar {
             Some(b) => {
                 b.set_position(done as u64);
@@ -526,7 +529,7 @@ impl Progress {
                 let due = s
                     .last_line
                     .is_none_or(|t| now.duration_since(t) >= Duration::from_secs(10));
-                if due || done == total {
+                if due || done == planned {
                     let elapsed = now.duration_since(s.started.expect("set")).as_secs_f64();
                     let fresh = s.counts.simulated.max(1) as f64;
                     let left = elapsed / fresh * (total - done) as f64;
