@@ -1,28 +1,134 @@
 #!/usr/bin/env bash
-# The main job: set-up, build, run every scenario in both modes into results/, film the
-# dumbbell run, run the shipped studies, regenerate figures/ (Figures 6, 7, 12-18), the
-# IPM/FIPM table and the studies' tables (results/comparison.md, results/studies.md).
+# The main job, and the statistical studies.
+#
+#   scripts/reproduce.sh            every paper figure (6, 7, 11-15), the ablation, the sweeps
+#                                   and the IPM/FIPM tables: runs into results/, redraws
+#                                   figures/, rewrites tables/ and the generated blocks of the
+#                                   documents (scripts/docs.py)
+#   scripts/reproduce.sh --studies  the statistical studies (studies/*.toml): each mode tuned
+#                                   on its own (rewrites studies/tuned-*.toml), push and dumbbell
+#                                   envelopes, Monte Carlo, at the default and the tuned gains;
+#                                   Figures 16-18 and tables/studies.md. Resumes where it stopped.
+#
+# Both leave the working tree as they found it when nothing changed (same inputs, same
+# bytes). results/ is fipm's scratch (ignored by git): each fipm command replaces only its
+# own outputs there, so files you add to results/ stay. A line per step says which step,
+# how far, and an estimate of the time left.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+
+what=main
+case "${1:-}" in
+  "") ;;
+  --studies) what=studies ;;
+  *)
+    echo "usage: $0 [--studies]" >&2
+    exit 2
+    ;;
+esac
+
 scripts/setup.sh
 if [ ! -x target/release/fipm ]; then
   echo "reproduce: building fipm (the first build takes about 2 minutes on 2 cores)" >&2
 fi
 cargo build --release
 fipm=target/release/fipm
-rm -rf results
-mkdir -p results
-$fipm info > results/info.txt
-$fipm info --json > results/info.json
-$fipm bench > results/bench.txt
-$fipm run stand --out results/stand --duration 10
-# Figure 11 from the model's joint limits.
-$fipm workspace --out results/workspace > results/workspace.txt
-# Figure 7 on the paper's laws (the reduced model runs the walking controller's [walk] keys),
-# and on our defaults with the whole robot in MuJoCo beside it.
-$fipm phase-plane --preset paper --out results/phase > results/phase-report.txt
-$fipm phase-plane --out results/phase-default --mujoco > results/phase-default-report.txt
-for mode in fipm ipm; do
+py=/usr/bin/python3 # Debian's python3 and python3-matplotlib (scripts/setup.sh)
+mkdir -p results tables
+
+# Progress: each step's weight is its time in seconds on a 2-core machine; the estimate of
+# the time left scales the remaining weights by how fast the done ones went here.
+start=$(date +%s)
+done_weight=0
+total_weight=0
+steps=()
+weights=()
+plan() { weights+=("$1"); steps+=("$2"); total_weight=$((total_weight + $1)); }
+k=0
+step() {
+  local weight=$1 label=$2
+  shift 2
+  k=$((k + 1))
+  local now elapsed left
+  now=$(date +%s)
+  elapsed=$((now - start))
+  if [ "$done_weight" -gt 0 ]; then
+    left=$(((total_weight - done_weight) * elapsed / done_weight))
+    left="about $((left / 60)) min $((left % 60)) s left"
+  else
+    left="about $((total_weight / 60)) min left on a 2-core machine"
+  fi
+  printf 'reproduce: [%d/%d] %s (%d min %02d s in; %s)\n' "$k" "${#steps[@]}" "$label" \
+    $((elapsed / 60)) $((elapsed % 60)) "$left" >&2
+  "$@"
+  done_weight=$((done_weight + weight))
+}
+
+# `fipm` with its stdout into FILE (written whole, only when the command succeeds).
+to() {
+  local file=$1
+  shift
+  "$@" > "$file.partial"
+  mv "$file.partial" "$file"
+}
+
+main_job() {
+  plan 2 "model info and Figure 11's workspace"
+  plan 3 "Figure 7 on the reduced model and on the whole robot"
+  for mode in fipm ipm; do
+    plan 40 "the scenarios, $mode, default laws"
+    plan 25 "Figures 12 and 14 on the paper's controller, $mode"
+    plan 15 "each mode at its own tuned gains, $mode"
+  done
+  plan 15 "Figure 13's frames"
+  plan 160 "the ablation"
+  plan 60 "the gain sweeps"
+  plan 10 "comparisons, figures and tables"
+
+  step 2 "${steps[0]}" info_and_workspace
+  step 3 "${steps[1]}" figure7
+  local i=2
+  for mode in fipm ipm; do
+    step 40 "${steps[$i]}" scenarios "$mode"
+    step 25 "${steps[$((i + 1))]}" paper_scenarios "$mode"
+    step 15 "${steps[$((i + 2))]}" tuned_scenarios "$mode"
+    i=$((i + 3))
+  done
+  step 15 "${steps[$i]}" "$fipm" render results/dumbbell-fipm --out results/dumbbell-fipm-stills \
+    --stills 1.5:3.5:8 --width 400 --height 480
+  step 160 "${steps[$((i + 1))]}" ablation
+  step 60 "${steps[$((i + 2))]}" sweeps
+  step 10 "${steps[$((i + 3))]}" main_tables
+}
+
+info_and_workspace() {
+  to results/info.txt $fipm info
+  to results/info.json $fipm info --json
+  to results/workspace.txt $fipm workspace --out results/workspace
+}
+
+# Figure 7 on the paper's laws (the reduced model, each mode at its own [walk] values), and
+# on our defaults with the whole robot in MuJoCo beside it.
+figure7() {
+  to results/phase-report.txt $fipm phase-plane --preset paper --out results/phase
+  to results/phase-default-report.txt $fipm phase-plane --out results/phase-default --mujoco
+}
+
+# What each departure from the paper buys, and each reading.
+ablation() {
+  to results/ablation.txt $fipm ablation --out results/ablation
+}
+
+# Gain comparison between IPM and FIPM (parallel; same bytes whatever the thread count).
+sweeps() {
+  to results/sweep-placement-kp.txt $fipm sweep dumbbell --out results/sweep-placement-kp \
+    --param walk.placement_kp --values 0.05,0.1,0.2,0.3
+  to results/sweep-ankle-dt.txt $fipm sweep walk --out results/sweep-ankle-dt \
+    --param walk.ankle_dt --values 0.15,0.2,0.3,0.4 --modes fipm
+}
+
+scenarios() {
+  local mode=$1
   $fipm run walk --mode "$mode" --out "results/walk-$mode"
   $fipm run step --mode "$mode" --out "results/step-$mode" --duration 20
   $fipm run dumbbell --mode "$mode" --out "results/dumbbell-$mode"
@@ -30,58 +136,97 @@ for mode in fipm ipm; do
   $fipm run push --mode "$mode" --out "results/push-back-$mode" --duration 8 --set push.force=-150
   $fipm run kick --mode "$mode" --out "results/kick-$mode" --duration 8
   for ground in snow stones; do
-    $fipm run "$ground" --mode "$mode" --out "results/$ground-step-$mode" --duration 25 --profile profiles/onto-stones-then-step.csv
-    $fipm run "$ground" --mode "$mode" --out "results/$ground-walk-$mode" --duration 22 --profile profiles/walk-0.3.csv
+    $fipm run "$ground" --mode "$mode" --out "results/$ground-step-$mode" --duration 25 \
+      --profile profiles/onto-stones-then-step.csv
+    $fipm run "$ground" --mode "$mode" --out "results/$ground-walk-$mode" --duration 22 \
+      --profile profiles/walk-0.3.csv
   done
-done
+}
+
 # Figures 12 and 14 on the paper's controller (--preset paper: every departure off, every
-# reading on), beside ours above.
-for mode in fipm ipm; do
+# reading on), beside ours.
+paper_scenarios() {
+  local mode=$1
   $fipm run walk --mode "$mode" --preset paper --out "results/paper-walk-$mode"
   $fipm run step --mode "$mode" --preset paper --out "results/paper-step-$mode" --duration 20
   $fipm run dumbbell --mode "$mode" --preset paper --out "results/paper-dumbbell-$mode"
-done
-# Watching the robot: the dumbbell run of each mode as a video, and Figure 13's time-lapse
-# frames (the 2 s after the release at dumbbell.release_time = 1.5 s).
-for mode in fipm ipm; do
-  $fipm render "results/dumbbell-$mode" --out "results/dumbbell-$mode.mp4"
-done
-$fipm render results/dumbbell-fipm --out results/dumbbell-fipm-stills --stills 1.5:3.5:8 --width 400 --height 480
-# What each departure from the paper buys (README, "Departures from the paper").
-$fipm ablation --out results/ablation
-cp results/ablation/ablation.md results/ablation.md
-# Gain comparison between IPM and FIPM (parallel; same bytes whatever the thread count).
-$fipm sweep dumbbell --out results/sweep-placement-kp --param walk.placement_kp --values 0.05,0.1,0.2,0.3 > results/sweep-placement-kp.txt
-$fipm sweep walk --out results/sweep-ankle-dt --param walk.ankle_dt --values 0.15,0.2,0.3,0.4 --modes fipm > results/sweep-ankle-dt.txt
-# Studies (studies/*.toml, README "Studies"): each mode tuned on its own, the push and
-# dumbbell envelopes, Monte Carlo robustness. The tuned gains are shipped as config files.
-for s in tune-ipm tune-fipm envelope-push-forward envelope-push-backward envelope-dumbbell montecarlo-walk; do
-  $fipm study run "studies/$s.toml" --out "results/studies/$s"
-done
-for mode in ipm fipm; do
-  cp "results/studies/tune-$mode/tuned-$mode.toml" "studies/tuned-$mode.toml"
-  tuned=(--mode "$mode" --config "studies/tuned-$mode.toml")
+}
+
+# Each mode at the gains its tuning study shipped (studies/tuned-MODE.toml, rewritten by
+# --studies).
+tuned_scenarios() {
+  local mode=$1
+  local tuned=(--mode "$mode" --config "studies/tuned-$mode.toml")
   $fipm run walk "${tuned[@]}" --out "results/tuned-walk-$mode"
   $fipm run step "${tuned[@]}" --out "results/tuned-step-$mode" --duration 20
   $fipm run dumbbell "${tuned[@]}" --out "results/tuned-dumbbell-$mode"
   $fipm run push "${tuned[@]}" --out "results/tuned-push-fwd-$mode" --duration 8
-done
-# Figures 12 and 14's runs side by side (fipm compare: metrics.md, and the overlay drawn by
-# scripts/plot_compare.py as results/compare-*/compare.png); scripts/figures.py draws
-# Figures 12 and 14 from these folders.
-$fipm compare results/walk-fipm results/walk-ipm results/tuned-walk-fipm results/tuned-walk-ipm --out results/compare-walk > /dev/null
-$fipm compare results/paper-walk-fipm results/paper-walk-ipm --out results/compare-paper-walk > /dev/null
-$fipm compare results/dumbbell-fipm results/dumbbell-ipm --out results/compare-dumbbell > /dev/null
-$fipm compare results/paper-dumbbell-fipm results/paper-dumbbell-ipm --out results/compare-paper-dumbbell > /dev/null
-for c in walk paper-walk dumbbell paper-dumbbell; do
-  /usr/bin/python3 scripts/plot_compare.py "results/compare-$c"
-done
-# The envelopes and the Monte Carlo again, each mode at its own tuned gains.
-for s in envelope-push-forward envelope-push-backward envelope-dumbbell montecarlo-walk; do
-  $fipm study run "studies/$s-tuned.toml" --out "results/studies/$s-tuned"
-done
-# Debian's python3 and python3-matplotlib (scripts/setup.sh), whatever python3 is on PATH.
-/usr/bin/python3 scripts/figures.py results figures
-/usr/bin/python3 scripts/studies.py results figures > results/studies.md
-/usr/bin/python3 scripts/compare.py results > results/comparison.md
-cat results/comparison.md results/studies.md
+}
+
+# The runs side by side (fipm compare: metrics.md, and the overlay drawn by
+# scripts/plot_compare.py); Figures 6, 7, 11-15 by scripts/figures.py; the tables the
+# documents show, in tables/.
+main_tables() {
+  $fipm compare results/walk-fipm results/walk-ipm results/tuned-walk-fipm results/tuned-walk-ipm \
+    --out results/compare-walk > /dev/null
+  $fipm compare results/paper-walk-fipm results/paper-walk-ipm --out results/compare-paper-walk > /dev/null
+  $fipm compare results/dumbbell-fipm results/dumbbell-ipm --out results/compare-dumbbell > /dev/null
+  $fipm compare results/paper-dumbbell-fipm results/paper-dumbbell-ipm \
+    --out results/compare-paper-dumbbell > /dev/null
+  for c in walk paper-walk dumbbell paper-dumbbell; do
+    $py scripts/plot_compare.py "results/compare-$c"
+  done
+  $py scripts/figures.py results figures
+  to tables/comparison.md $py scripts/compare.py results
+  to tables/config.txt $fipm config
+  cp results/ablation/ablation.md tables/ablation.md
+  for f in phase-report phase-default-report workspace sweep-placement-kp sweep-ankle-dt; do
+    cp "results/$f.txt" "tables/$f.txt"
+  done
+  for c in walk paper-walk dumbbell paper-dumbbell; do
+    cp "results/compare-$c/metrics.md" "tables/compare-$c.md"
+  done
+  $py scripts/docs.py
+}
+
+studies_job() {
+  local tuning=(tune-ipm tune-fipm)
+  local envelopes=(envelope-push-forward envelope-push-backward envelope-dumbbell montecarlo-walk)
+  for s in "${tuning[@]}"; do plan 300 "study $s"; done
+  for s in "${envelopes[@]}"; do plan 500 "study $s"; done
+  for s in "${envelopes[@]}"; do plan 500 "study $s-tuned"; done
+  plan 400 "the Figure 7 (b) / Figure 12 trade-off (scripts/fit_front.sh)"
+  plan 10 "Figures 16-18 and tables/studies.md"
+  local i=0
+  for s in "${tuning[@]}"; do
+    step 300 "${steps[$i]}" "$fipm" study run "studies/$s.toml" --out "results/studies/$s"
+    i=$((i + 1))
+  done
+  for mode in ipm fipm; do
+    cp "results/studies/tune-$mode/tuned-$mode.toml" "studies/tuned-$mode.toml"
+  done
+  for s in "${envelopes[@]}"; do
+    step 500 "${steps[$i]}" "$fipm" study run "studies/$s.toml" --out "results/studies/$s"
+    i=$((i + 1))
+  done
+  for s in "${envelopes[@]}"; do
+    step 500 "${steps[$i]}" "$fipm" study run "studies/$s-tuned.toml" --out "results/studies/$s-tuned"
+    i=$((i + 1))
+  done
+  step 400 "${steps[$i]}" scripts/fit_front.sh "$fipm"
+  i=$((i + 1))
+  step 10 "${steps[$i]}" studies_tables
+}
+
+studies_tables() {
+  $py scripts/studies.py results figures > tables/studies.md.partial
+  mv tables/studies.md.partial tables/studies.md
+  $py scripts/docs.py
+}
+
+case $what in
+  main) main_job ;;
+  studies) studies_job ;;
+esac
+elapsed=$(($(date +%s) - start))
+echo "reproduce: done in $((elapsed / 60)) min $((elapsed % 60)) s" >&2
