@@ -33,12 +33,15 @@
               ctrllimited="true" ctrlrange="-21e6 21e6" forcelimited="true" forcerange="-10500 10500"/>
   </default>
 
+  <!-- Rendering only (fipm render): a lit scene on a light sky. -->
   <visual>
     <global offwidth="1280" offheight="720"/>
+    <headlight ambient="0.35 0.35 0.35" diffuse="0.55 0.55 0.55" specular="0.1 0.1 0.1"/>
   </visual>
 
   <asset>
     <texture name="grid" type="2d" builtin="checker" width="512" height="512" rgb1="0.85 0.85 0.85" rgb2="0.7 0.7 0.7"/>
+    <texture name="sky" type="skybox" builtin="gradient" width="256" height="256" rgb1="0.95 0.97 1" rgb2="0.7 0.78 0.88"/>
     <material name="grid" texture="grid" texrepeat="8 8"/>
   </asset>
 
@@ -56,6 +59,10 @@
       <inertial pos="0 0 0.08" mass="49" diaginertia="1.1 1.27 0.9"/>
       <geom name="body_block" type="box" pos="0 0 0.08" size="0.14 0.12 0.10" rgba="0.3 0.4 0.6 1"/>
       <geom name="body_frame" type="box" pos="0 0 0.45" size="0.08 0.10 0.128" rgba="0.4 0.5 0.7 1"/>
+      <!-- The frame's spine between the block and the upper frame, drawn only: no contact
+           (contype 0), no mass (the body's <inertial> above gives it all). -->
+      <geom name="body_spine" type="capsule" pos="0 0 0.251" size="0.035 0.071"
+            contype="0" conaffinity="0" rgba="0.4 0.5 0.7 1"/>
       <site name="com" pos="0 0 0.08" size="0.02"/>
       <site name="imu" pos="0 0 0.08" size="0.015" rgba="0.2 1 0.2 1"/>
       <site name="top" pos="0 0 0.578" size="0.01"/>

@@ -517,7 +517,15 @@ fn config_lists_every_key_and_its_toml_loads_back_to_the_same_run() {
         .values()
         .map(|s| s.as_table().map_or(1, |t| t.len()))
         .sum();
-    assert_eq!(list.lines().count(), n_keys, "{list}");
+    // Then each mode's own [walk] values, a line each.
+    let per_mode: usize = fipm::config::Config::default()
+        .walk_modes
+        .values()
+        .map(|t| t.len())
+        .sum();
+    assert!(per_mode > 0);
+    assert_eq!(list.lines().count(), n_keys + per_mode, "{list}");
+    assert!(list.contains("walk.ipm.placement_kp"), "{list}");
     for line in list.lines() {
         // key, default, then a meaning of at least a few words.
         let words: Vec<_> = line.split_whitespace().collect();

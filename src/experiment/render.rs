@@ -347,7 +347,20 @@ fn feed(
 ) -> Result<()> {
     let mut stdin = child.stdin.take().expect("piped");
     let mut fed = Ok(());
-    for t in frames {
+    let frames: Vec<f64> = frames.into_iter().collect();
+    // A long run films for a while: a line every few seconds says how far, and how long.
+    let start = std::time::Instant::now();
+    let mut said = start;
+    for (k, &t) in frames.iter().enumerate() {
+        if said.elapsed().as_secs_f64() >= 3.0 {
+            said = std::time::Instant::now();
+            let left = start.elapsed().as_secs_f64() / k as f64 * (frames.len() - k) as f64;
+            eprintln!(
+                "render: frame {k}/{} of {}, about {left:.0} s left",
+                frames.len(),
+                out.display()
+            );
+        }
         if let Err(e) = stdin.write_all(camera.shoot(t)) {
             fed = Err(e);
             break;
