@@ -561,8 +561,9 @@ pub struct PhaseConfig {
     pub duration: f64,
     /// A and F push a body moving at this speed towards its support on the E = 0 orbit, m/s
     /// (0.2 m/s makes the paper's energies: E = v dv + dv^2 / 2); O pushes a body at rest over
-    /// its support (the paper's critical point).
-    #[schemars(range(min = 0.0, max = 1.0))]
+    /// its support (the paper's critical point). At most a profile's 0.6 m/s: `--mujoco`
+    /// walks the whole robot at it.
+    #[schemars(range(min = 0.0, max = 0.6))]
     pub trigger_speed: f64,
     /// Velocity change of disturbance A, m/s.
     #[schemars(range(min = -1.0, max = 1.0))]
@@ -1169,6 +1170,13 @@ impl Config {
         }
         let mut out = Vec::new();
         walk(&table, "", &mut out);
+        // The per-mode tables last: as sets, a shared walk key after them would replace them
+        // (a later layer's shared value is every mode's), where in the file they win.
+        let own = |k: &str| {
+            let p: Vec<&str> = k.split('.').collect();
+            p.len() == 3 && p[0] == "walk" && WALK_MODES.contains(&p[1])
+        };
+        out.sort_by_key(|(k, _)| own(k));
         Ok(out)
     }
 

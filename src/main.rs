@@ -405,11 +405,15 @@ fn dispatch(cli: Cli, out: &mut dyn Write) -> Result<()> {
             let inputs: Vec<&Path> = runs.iter().map(PathBuf::as_path).collect();
             fipm::outdir::refuse_out_over_inputs(&dir, &inputs)?;
             let read = compare::read(&runs)?;
-            trace::in_out_dir(&dir, || {
-                // Drawn from the previous overlay.csv by scripts/plot_compare.py: stale now.
-                let _ = std::fs::remove_file(dir.join(compare::PLOT_FILE));
-                compare::write(&read, &dir)
-            })?;
+            trace::in_out_dir(&dir, || compare::write(&read, &dir))?;
+            // Drawn by scripts/plot_compare.py, not by fipm: left alone, but said to be stale.
+            if dir.join(compare::PLOT_FILE).exists() {
+                eprintln!(
+                    "fipm: {} is from the earlier overlay; redraw it with scripts/plot_compare.py {}",
+                    dir.join(compare::PLOT_FILE).display(),
+                    dir.display()
+                );
+            }
             write!(out, "{}", std::fs::read_to_string(dir.join("metrics.md"))?)?;
             eprintln!(
                 "fipm: wrote {}; draw the overlay with scripts/plot_compare.py {}",
@@ -731,7 +735,12 @@ impl BenchScratch {
                     .and_then(|pid| pid.parse::<u32>().ok())
                     .is_some_and(|pid| {
                         pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists()
-                    });
+                    })
+                    // A process of another PID namespace sharing the temp folder may still
+                    // use it: only folders untouched for a day are another's leftovers.
+                    && e.metadata()
+                        .and_then(|m| m.modified())
+                        .is_ok_and(|t| t.elapsed().is_ok_and(|d| d.as_secs() > 86_400));
                 if stale {
                     let _ = std::fs::remove_dir_all(e.path());
                 }

@@ -19,9 +19,41 @@ use anyhow::{Context, Result};
 /// The last extension of a file being written ([`crate::trace::AtomicFile`]).
 pub const PARTIAL_SUFFIX: &str = ".partial";
 
-/// Whether `name` is one of fipm's files being written ([`crate::trace::AtomicFile`]).
+/// Whether `name` is one of fipm's files being written ([`crate::trace::AtomicFile`]):
+/// `.NAME.PID-N.partial` exactly (a user's `.notes.partial` is not).
 pub fn is_partial(name: &str) -> bool {
-    name.starts_with('.') && name.ends_with(PARTIAL_SUFFIX)
+    let Some(stem) = name
+        .strip_prefix('.')
+        .and_then(|n| n.strip_suffix(PARTIAL_SUFFIX))
+    else {
+        return false;
+    };
+    let Some((rest, tag)) = stem.rsplit_once('.') else {
+        return false;
+    };
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    !rest.is_empty()
+        && tag
+            .split_once('-')
+            .is_some_and(|(pid, n)| digits(pid) && digits(n))
+}
+
+/// Refuses a path with a `..` that steps out of a folder that does not exist: fipm would
+/// create that folder only to leave it, and the folder the path names would escape the
+/// checks made on what was there before.
+pub fn refuse_dangling_parent(path: &Path) -> Result<()> {
+    let mut so_far = PathBuf::new();
+    for c in path.components() {
+        if c == Component::ParentDir && !so_far.as_os_str().is_empty() && !so_far.exists() {
+            anyhow::bail!(
+                "--out {}: `..` after {}, which does not exist; give the folder's own path",
+                path.display(),
+                so_far.display()
+            );
+        }
+        so_far.push(c);
+    }
+    Ok(())
 }
 
 /// Writes `text` to `dir/name` whole: beside it first, then renamed into place.
@@ -116,7 +148,9 @@ fn resolved(path: &Path) -> PathBuf {
                 tail.push(name.to_os_string());
                 base = parent.to_path_buf();
             }
-            _ => return absolute,
+            // A `..` or `.` whose folder does not exist: refused by refuse_dangling_parent
+            // before any use that matters; fold it as written.
+            _ => return absolute.components().collect(),
         }
     }
 }
@@ -141,6 +175,14 @@ pub fn register(path: &Path) -> Result<()> {
         let name = first.to_string_lossy().into_owned();
         if name == MANIFEST || name == LOCK || is_partial(&name) {
             continue;
+        }
+        if !root.names.contains(&name) && root.dir.join(&name).exists() {
+            // Earlier outputs were cleared before the command began: what is there now is a
+            // user's (or another program's), and fipm neither overwrites nor lists it.
+            anyhow::bail!(
+                "{} exists and fipm did not write it; move it away or pick another --out",
+                root.dir.join(&name).display()
+            );
         }
         if root.names.insert(name.clone()) {
             root.manifest
@@ -220,6 +262,7 @@ impl Drop for Pushed {
 /// `f` wrote. If `f` fails, what it wrote is removed; so is `dir` if fipm created it and it
 /// is empty then.
 pub fn in_out_dir<T>(dir: &Path, f: impl FnOnce() -> Result<T>) -> Result<T> {
+    refuse_dangling_parent(dir)?;
     let existed = dir.exists();
     if existed && !dir.is_dir() {
         anyhow::bail!(
@@ -360,7 +403,9 @@ fn clear_previous_outputs(dir: &Path) -> Result<usize> {
         }
     }
     for e in entries(dir)?.iter().filter(|e| is_partial(e)) {
-        remove_entry(dir, e)?;
+        if dir.join(e).is_file() {
+            remove_entry(dir, e)?;
+        }
     }
     match std::fs::remove_file(&manifest) {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
@@ -374,6 +419,7 @@ fn clear_previous_outputs(dir: &Path) -> Result<usize> {
 /// lies inside one: writing it would first clear files the command is about to read, or put
 /// its outputs among a run's own. Checked before anything is touched.
 pub fn refuse_out_over_inputs(out: &Path, inputs: &[&Path]) -> Result<()> {
+    refuse_dangling_parent(out)?;
     let o = resolved(out);
     for input in inputs {
         let i = resolved(input);

@@ -405,6 +405,9 @@ impl Drop for RowFile {
 
 /// Creates the output folder if needed and checks it is writable now, before any simulation.
 pub fn prepare_out_dir(dir: &Path) -> Result<()> {
+    // A run folder inside a folder being written (a sweep's, Figure 7's) is listed before
+    // it exists, as its files are.
+    crate::outdir::register(dir)?;
     std::fs::create_dir_all(dir).with_context(|| {
         format!(
             "cannot create output folder {} (check the parent exists and is writable, or pick another --out)",

@@ -301,3 +301,31 @@ fn the_ipms_shipped_values_are_its_tuning_studys_winner() {
         assert_eq!(own[k].as_float(), v.as_float(), "walk.ipm.{k}");
     }
 }
+
+#[test]
+fn a_files_sets_keep_its_per_mode_values_over_its_shared_ones() {
+    // As sets (a study's `configs`), the file must give what --config gives.
+    let d = scratch("file-sets");
+    let path = d.join("c.toml");
+    std::fs::write(
+        &path,
+        "[walk]\nplacement_kp = 0.2\nz0 = 0.69\n[walk.ipm]\nplacement_kp = 0.05\n",
+    )
+    .unwrap();
+    let sets: Vec<String> = fipm::config::Config::file_sets(&path)
+        .unwrap()
+        .into_iter()
+        .map(|(k, v)| format!("{k}={v}"))
+        .collect();
+    let by_sets = fipm::config::Config::load(None, &sets).unwrap();
+    let by_file = fipm::config::Config::load(Some(&path), &[]).unwrap();
+    for mode in ["ipm", "fipm"] {
+        assert_eq!(
+            by_sets.for_mode(mode).unwrap().walk,
+            by_file.for_mode(mode).unwrap().walk,
+            "{mode}"
+        );
+    }
+    assert_eq!(by_sets.for_mode("ipm").unwrap().walk.placement_kp, 0.05);
+    std::fs::remove_dir_all(d).unwrap();
+}

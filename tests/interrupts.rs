@@ -261,9 +261,10 @@ fn merge_recomputes_the_digest_of_each_shard() {
     let (code, err) = fipm(&["study", "merge", "s1", "s2", "--out", "m"], &cwd);
     assert_eq!(code, 0, "{err}");
     let results = std::fs::read(cwd.join("m/results.csv")).unwrap();
+    // As a SIGKILL leaves it: in progress, listing each name the merge had created.
     std::fs::write(
         cwd.join("m/.fipm-outputs"),
-        "# in progress; kept from before:\n",
+        "# in progress; wrote:\nstudy-spec.json\nruns\nresults.csv\nstudy.json\n",
     )
     .unwrap();
     std::fs::remove_file(cwd.join("m/study.json")).unwrap();
@@ -585,6 +586,18 @@ fn a_stopped_bench_leaves_no_scratch_folder_and_clears_stale_ones() {
     // A folder of a bench killed long ago: its process is gone (pids stay below 2^22).
     let stale = tmp.join("fipm-bench-4194999");
     std::fs::create_dir_all(stale.join("two")).unwrap();
+    // Untouched for two days (a live bench of another PID namespace touches its own).
+    assert!(
+        Command::new("touch")
+            .args(["-d", "2 days ago"])
+            .arg(&stale)
+            .status()
+            .unwrap()
+            .success()
+    );
+    // A recent one of a pid that is gone is left alone: it may be another namespace's.
+    let recent = tmp.join("fipm-bench-4194998");
+    std::fs::create_dir_all(&recent).unwrap();
     std::fs::write(
         cwd.join("b.toml"),
         "scenario = \"walk\"\nmodes = [\"fipm\"]\nduration = 30.0\n[grid]\n\"walk.placement_kp\" = [0.1, 0.2]\n",
@@ -604,6 +617,53 @@ fn a_stopped_bench_leaves_no_scratch_folder_and_clears_stale_ones() {
         assert_ne!(out.status.code(), Some(0));
         assert!(!mine.exists(), "SIG{sig} left {mine:?}");
         assert!(!stale.exists(), "the stale {stale:?} stayed");
+        assert!(recent.exists(), "a recent {recent:?} went");
     }
+    std::fs::remove_dir_all(recent).unwrap();
+    std::fs::remove_dir_all(cwd).unwrap();
+}
+
+#[test]
+fn a_users_files_survive_dotted_paths_partial_like_names_and_name_clashes() {
+    let cwd = scratch("review");
+    std::fs::create_dir_all(cwd.join("d")).unwrap();
+    std::fs::write(cwd.join("d/config.toml"), "mine").unwrap();
+    // `..` out of a folder that does not exist: refused, nothing created or touched.
+    for args in [
+        &["run", "step", "--out", "new/../d", "--duration", "0.2"][..],
+        &["compare", "d", "d", "--out", "x/../d"],
+    ] {
+        let (code, err) = fipm(args, &cwd);
+        assert_eq!(code, 1, "{args:?}: {err}");
+        assert!(err.contains("does not exist"), "{args:?}: {err}");
+        assert!(!cwd.join("new").exists() && !cwd.join("x").exists());
+        assert_eq!(
+            std::fs::read_to_string(cwd.join("d/config.toml")).unwrap(),
+            "mine"
+        );
+    }
+    // A fipm folder: a user's `.notes.partial` (not fipm's `.NAME.PID-N.partial`) stays, and
+    // a user's file under a name the next command would write is refused, not overwritten.
+    let (code, err) = fipm(&["run", "step", "--out", "r", "--duration", "0.2"], &cwd);
+    assert_eq!(code, 0, "{err}");
+    std::fs::write(cwd.join("r/.notes.partial"), "mine").unwrap();
+    std::fs::write(cwd.join("r/dumbbell.csv"), "mine").unwrap();
+    let (code, err) = fipm(
+        &["run", "dumbbell", "--out", "r", "--duration", "0.2"],
+        &cwd,
+    );
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("dumbbell.csv exists and fipm did not write it"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(cwd.join("r/dumbbell.csv")).unwrap(),
+        "mine"
+    );
+    assert_eq!(
+        std::fs::read_to_string(cwd.join("r/.notes.partial")).unwrap(),
+        "mine"
+    );
     std::fs::remove_dir_all(cwd).unwrap();
 }

@@ -227,10 +227,12 @@ pub struct RunOptions<'a> {
 /// Runs one controller in one walking scenario, in one call: the scenario's model (found, and
 /// edited as the scenario says: the dumbbell, the snow, the stones), its placement,
 /// disturbance and metrics, and the controller `make` builds from the robot as read from the
-/// model, the configuration and the profile. `name` is the summary's mode (and the
-/// `[walk.NAME]` table it runs with, for `fipm` and `ipm`). `cfg` is checked first
-/// ([`Config::validate`]): build it as `Config::default()` and set its typed fields, or load
-/// a file. The same path `fipm run` and the studies take.
+/// model, the configuration and the profile. `name` is the summary's mode. `cfg` is checked
+/// first ([`Config::validate`]): build it as `Config::default()` and set its typed fields,
+/// or load a file. For the built-in `fipm` and `ipm`, the mode's own values
+/// (`cfg.walk_modes[name]`, which `Config::default()` fills for the IPM) are folded in over
+/// `cfg.walk`: to change one of those keys for that mode, change it in its table (or clear
+/// the table). The same path `fipm run` and the studies take.
 pub fn run(
     scenario: ScenarioKind,
     name: &str,

@@ -54,6 +54,10 @@ pub struct Candidate {
 pub fn run(ex: &Executor, study: &Study, o: &Optimize) -> Result<Vec<Candidate>> {
     let terms = o.objective.terms(study.kind())?;
     ex.expect(o.budget as usize * terms.len() * study.modes.len());
+    // The search starts from the shared [walk] values (the FIPM's), not a mode's own
+    // [walk.MODE] ones: the IPM's shipped values are this tuning's result, and starting from
+    // them would make the tuning its own input. "At the defaults" in the tuned file's header
+    // means these.
     let defaults = toml::Table::try_from(Config::load(
         None,
         &study

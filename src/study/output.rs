@@ -41,6 +41,11 @@ struct Inputs {
     /// Each mode's configuration file (`configs`): content hash.
     #[serde(default)]
     configs: std::collections::BTreeMap<String, String>,
+    /// fipm's built-in configuration (every default, each mode's own `[walk.MODE]` values
+    /// among them): content hash. A run's key names only what the study sets, so a changed
+    /// default is another study, never a reuse of records made under the old one.
+    #[serde(default)]
+    defaults: String,
 }
 
 impl Inputs {
@@ -72,6 +77,7 @@ impl Inputs {
             models: hashes?.join("+"),
             profile,
             configs,
+            defaults: crate::hash::hex(crate::config::Config::default().to_toml().as_bytes()),
         })
     }
 
@@ -295,7 +301,7 @@ fn claim(dir: &Path, spec: &SpecFile) -> Result<()> {
                     .with_context(|| format!("corrupt {}", path.display()))?;
                 if old.digest != spec.digest || old.shard != spec.shard {
                     bail!(
-                        "{} holds another study (or shard); pick another --out, or remove it to start over",
+                        "{} holds another study or shard (its file, inputs, model or fipm's defaults differ); pick another --out, or remove it to start over",
                         dir.display()
                     );
                 }

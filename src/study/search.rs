@@ -212,7 +212,9 @@ fn curve(
         .iter()
         .map(|(k, v)| format!("{k}={v}"))
         .collect();
-    let cfg = Config::load(None, &sets)?;
+    // The values the cell's mode runs with ([walk.MODE] folded in): a jittered walk key
+    // moves about the mode's own value.
+    let cfg = Config::load(None, &sets)?.for_mode(&point.mode)?;
     let jittered: Vec<Vec<(String, String)>> = (0..sv.samples)
         .map(|j| {
             offsets(sv, j)

@@ -532,7 +532,7 @@ impl Study {
                     .chain(combo)
                     .map(|(k, v)| format!("{k}={v}"))
                     .collect();
-                let cfg = Config::load(None, &sets)?;
+                let cfg = Config::load(None, &sets)?.for_mode(mode)?;
                 let cell = || {
                     let axes: Vec<String> =
                         combo.iter().map(|(k, v)| format!("{k} = {v}")).collect();
