@@ -667,3 +667,27 @@ fn a_users_files_survive_dotted_paths_partial_like_names_and_name_clashes() {
     );
     std::fs::remove_dir_all(cwd).unwrap();
 }
+
+#[test]
+fn a_stopped_render_leaves_no_partial_behind_its_ffmpeg() {
+    let cwd = scratch("render-term");
+    let (code, err) = fipm(&["run", "step", "--out", "r", "--duration", "6"], &cwd);
+    assert_eq!(code, 0, "{err}");
+    std::fs::create_dir_all(cwd.join("v")).unwrap();
+    for _ in 0..3 {
+        let child = spawn(&["render", "r", "--out", "v/r.mp4"], &cwd);
+        wait_for_partial(&cwd.join("v"));
+        std::thread::sleep(Duration::from_millis(200));
+        signal(&child, "TERM");
+        let out = child.wait_with_output().unwrap();
+        assert_eq!(out.status.code(), Some(143));
+        // ffmpeg is stopped before the partial goes: it cannot write it again afterwards.
+        std::thread::sleep(Duration::from_millis(500));
+        assert!(
+            partials(&cwd.join("v")).is_empty(),
+            "{:?}",
+            names(&cwd.join("v"))
+        );
+    }
+    std::fs::remove_dir_all(cwd).unwrap();
+}

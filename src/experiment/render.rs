@@ -334,8 +334,10 @@ fn ffmpeg(spec: &RenderSpec, fps: u32, args: &[&str], out: &Path) -> Result<std:
         .arg(out)
         .stdin(Stdio::piped())
         .stdout(Stdio::null())
+        .stderr(Stdio::piped())
         .spawn()
         .context("cannot start ffmpeg; install Debian's ffmpeg (scripts/setup.sh does)")
+        .inspect(|c| crate::mujoco::handlers::register_child(c.id()))
 }
 
 /// Feeds `frames` to a started ffmpeg and waits for it.
@@ -346,14 +348,21 @@ fn feed(
     out: &Path,
 ) -> Result<()> {
     let mut stdin = child.stdin.take().expect("piped");
+    // ffmpeg's own words (a full disk, say), read beside the frames so it never blocks.
+    let mut err = child.stderr.take().expect("piped");
+    let said = std::thread::spawn(move || {
+        let mut text = String::new();
+        let _ = std::io::Read::read_to_string(&mut err, &mut text);
+        text
+    });
     let mut fed = Ok(());
     let frames: Vec<f64> = frames.into_iter().collect();
     // A long run films for a while: a line every few seconds says how far, and how long.
     let start = std::time::Instant::now();
-    let mut said = start;
+    let mut told = start;
     for (k, &t) in frames.iter().enumerate() {
-        if said.elapsed().as_secs_f64() >= 3.0 {
-            said = std::time::Instant::now();
+        if told.elapsed().as_secs_f64() >= 3.0 {
+            told = std::time::Instant::now();
             let left = start.elapsed().as_secs_f64() / k as f64 * (frames.len() - k) as f64;
             eprintln!(
                 "render: frame {k}/{} of {}, about {left:.0} s left",
@@ -367,9 +376,13 @@ fn feed(
         }
     }
     drop(stdin);
-    let status = child.wait().context("ffmpeg did not finish")?;
+    let status = child.wait().context("ffmpeg did not finish");
+    crate::mujoco::handlers::forget_child(child.id());
+    let status = status?;
+    let said = said.join().unwrap_or_default();
     if !status.success() {
-        bail!("ffmpeg failed ({status}) writing {}", out.display());
+        let last = said.lines().last().unwrap_or("no message").trim();
+        bail!("ffmpeg failed ({status}) writing {}: {last}", out.display());
     }
     fed.context("cannot feed frames to ffmpeg")
 }
@@ -386,6 +399,30 @@ fn split_out(file: &Path) -> Result<(&Path, &str)> {
     Ok((dir, name))
 }
 
+/// Checks the finished video holds its `frames`: ffmpeg's MP4 muxer can exit 0 on a full
+/// disk and leave a file without its index (seen on a full 8 kB tmpfs), so its exit status
+/// alone is not trusted. `ffprobe` comes with Debian's ffmpeg.
+fn check_video(path: &Path, frames: usize, file: &Path) -> Result<()> {
+    let out = Command::new("ffprobe")
+        .args(["-v", "error", "-select_streams", "v:0", "-count_packets"])
+        .args(["-show_entries", "stream=nb_read_packets", "-of", "csv=p=0"])
+        .arg(path)
+        .output()
+        .context("cannot start ffprobe; install Debian's ffmpeg (scripts/setup.sh does)")?;
+    let text = String::from_utf8_lossy(&out.stdout);
+    let found: Option<usize> = text.trim().parse().ok();
+    if found != Some(frames) {
+        let why = String::from_utf8_lossy(&out.stderr);
+        bail!(
+            "ffmpeg wrote {} with {} of its {frames} frames ({}); is the disk full? Nothing was kept",
+            file.display(),
+            found.map_or("none".into(), |n| n.to_string()),
+            why.lines().last().unwrap_or("no message").trim()
+        );
+    }
+    Ok(())
+}
+
 /// Films the whole of `replay` into `file` (MP4, H.264), in real time at `spec.fps`.
 pub fn video(replay: &Replay, file: &Path, spec: &RenderSpec) -> Result<RenderReport> {
     let (dir, name) = split_out(file)?;
@@ -397,6 +434,7 @@ pub fn video(replay: &Replay, file: &Path, spec: &RenderSpec) -> Result<RenderRe
     let child = ffmpeg(spec, spec.fps, &args, guard.partial_path())?;
     let times = (0..frames).map(|f| f as f64 / spec.fps as f64);
     feed(child, times, &mut camera, file)?;
+    check_video(guard.partial_path(), frames, file)?;
     Ok(RenderReport {
         file: guard.commit_written()?,
         frames,

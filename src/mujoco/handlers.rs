@@ -14,6 +14,9 @@ use mujoco_rs_sys as sys;
 
 static INSTALL: Once = Once::new();
 static PARTIAL_FILES: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+/// Child processes writing this process's partial files (ffmpeg): stopped before the files
+/// are removed, so that none creates its file again after the removal.
+static CHILDREN: Mutex<Vec<u32>> = Mutex::new(Vec::new());
 /// Scratch folders of this process (`fipm bench --study`'s), removed whole like the files.
 static SCRATCH_DIRS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
@@ -66,6 +69,31 @@ pub fn register_scratch(dir: PathBuf) {
         .push(dir);
 }
 
+/// Registers a child process (by pid) to be stopped if a signal stops this one.
+pub fn register_child(pid: u32) {
+    CHILDREN.lock().unwrap_or_else(|e| e.into_inner()).push(pid);
+}
+
+/// Forgets a child registered by [`register_child`] (it was waited for).
+pub fn forget_child(pid: u32) {
+    CHILDREN
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .retain(|&p| p != pid);
+}
+
+/// Kills the registered children and waits for `kill` to have sent it (the signal thread's
+/// path, where starting a process is allowed).
+fn kill_children() {
+    if let Ok(children) = CHILDREN.try_lock() {
+        for pid in children.iter() {
+            let _ = std::process::Command::new("kill")
+                .args(["-KILL", &pid.to_string()])
+                .status();
+        }
+    }
+}
+
 /// Forgets a folder registered by [`register_scratch`] (its owner removed it).
 pub fn forget_scratch(dir: &std::path::Path) {
     SCRATCH_DIRS
@@ -111,6 +139,9 @@ pub fn remove_partials() -> usize {
 /// the lock until the process is gone). For the signal thread, which may
 /// wait: the threads holding the lock only create, register or forget a file.
 pub fn remove_partials_and_exit(status: i32, say: impl FnOnce(usize)) -> ! {
+    // First the children that write partial files (ffmpeg): a child still running could
+    // create its file again after it was removed.
+    kill_children();
     let files = PARTIAL_FILES.lock().unwrap_or_else(|e| e.into_inner());
     for f in files.iter() {
         let _ = std::fs::remove_file(f);
