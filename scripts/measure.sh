@@ -15,6 +15,7 @@ if [ "${1:-}" != "--bench-only" ]; then
   clone=$(mktemp -d "${TMPDIR:-/tmp}/fipm-measure.XXXXXX")
   trap 'rm -rf "$clone"' EXIT
   git clone -q "$here" "$clone/fipm"
+  measured=$(cd "$clone/fipm" && git rev-parse --short HEAD)
   seconds() {
     local t0 t1
     t0=$(date +%s)
@@ -34,7 +35,7 @@ if [ "${1:-}" != "--bench-only" ]; then
   dirty=$(cd "$clone/fipm" && git status --porcelain --untracked-files=no | wc -l)
   cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
   {
-    echo "| command (fresh clone of $(git rev-parse --short HEAD)) | wall time |"
+    echo "| command (fresh clone of $measured) | wall time |"
     echo "|---|---|"
     echo "| \`scripts/test.sh\` (set-up, build, every test) | $(fmt "$test_s") |"
     echo "| \`scripts/reproduce.sh\` (the main job, once built) | $(fmt "$main_s") |"
