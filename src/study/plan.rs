@@ -36,20 +36,7 @@ impl Point {
 
 /// Every combination of the grid (one empty combination without a grid).
 pub fn grid(study: &Study) -> Vec<Vec<(String, String)>> {
-    let mut combos = vec![Vec::new()];
-    for (k, values) in &study.grid {
-        combos = combos
-            .into_iter()
-            .flat_map(|c| {
-                values.iter().map(move |v| {
-                    let mut c = c.clone();
-                    c.push((k.clone(), v.to_string()));
-                    c
-                })
-            })
-            .collect();
-    }
-    combos
+    study.grid_combos()
 }
 
 /// The points of a grid or random study; for a search, its cells.

@@ -506,11 +506,10 @@ impl Study {
         Ok(())
     }
 
-    /// Every cell's jittered keys load at the cell's own value plus and minus the
-    /// half-width: a grid value or a mode's file may move a key's base from the study-wide
-    /// one that [`check_survival`] checked.
-    fn check_jitter_per_cell(&self, sv: &Survival) -> Result<()> {
-        let mut combos: Vec<Vec<(String, String)>> = vec![Vec::new()];
+    /// Every combination of the grid's values, keys in the grid's order (one empty
+    /// combination without a grid): the axes of the plan's points ([`super::plan::grid`]).
+    pub fn grid_combos(&self) -> Vec<Vec<(String, String)>> {
+        let mut combos = vec![Vec::new()];
         for (k, values) in &self.grid {
             combos = combos
                 .into_iter()
@@ -523,8 +522,15 @@ impl Study {
                 })
                 .collect();
         }
+        combos
+    }
+
+    /// Every cell's jittered keys load at the cell's own value plus and minus the
+    /// half-width: a grid value or a mode's file may move a key's base from the study-wide
+    /// one that [`check_survival`] checked.
+    fn check_jitter_per_cell(&self, sv: &Survival) -> Result<()> {
         for mode in &self.modes {
-            for combo in &combos {
+            for combo in &self.grid_combos() {
                 let mut sets: Vec<String> = self
                     .mode_sets(mode)
                     .iter()
