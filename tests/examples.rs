@@ -24,20 +24,27 @@ fn example(name: &str) -> PathBuf {
     path
 }
 
-#[test]
-fn ankle_stand_runs_a_controller_of_ones_own_beside_the_fipm_in_a_scenario_and_a_study() {
-    let out = std::env::temp_dir().join(format!("fipm-example-{}", std::process::id()));
-    let run = Command::new(example("ankle_stand"))
+/// Runs the example `name` with a fresh output folder as its argument, from the checkout;
+/// it must succeed. The folder and what it printed.
+fn run_example(name: &str) -> (PathBuf, String) {
+    let out = std::env::temp_dir().join(format!("fipm-example-{name}-{}", std::process::id()));
+    let run = Command::new(example(name))
         .arg(&out)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .unwrap();
-    let text = String::from_utf8_lossy(&run.stdout);
+    let text = String::from_utf8_lossy(&run.stdout).into_owned();
     assert!(
         run.status.success(),
-        "{text}{}",
+        "{name}: {text}{}",
         String::from_utf8_lossy(&run.stderr)
     );
+    (out, text)
+}
+
+#[test]
+fn ankle_stand_runs_a_controller_of_ones_own_beside_the_fipm_in_a_scenario_and_a_study() {
+    let (out, text) = run_example("ankle_stand");
     let row = |force: &str, name: &str| -> Vec<String> {
         text.lines()
             .find(|l| l.starts_with(&format!("| {force} | {name} |")))
@@ -101,18 +108,7 @@ fn ankle_stand_runs_a_controller_of_ones_own_beside_the_fipm_in_a_scenario_and_a
 fn hip_hold_written_from_the_docs_alone_runs_and_writes_a_run_folder() {
     // examples/hip_hold.rs was written from docs/controller.md and the API docs only, as a
     // check that they suffice: it must run, and its folder is a run folder like any other.
-    let out = std::env::temp_dir().join(format!("fipm-hip-hold-{}", std::process::id()));
-    let run = Command::new(example("hip_hold"))
-        .arg(&out)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&run.stdout);
-    assert!(
-        run.status.success(),
-        "{text}{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    let (out, text) = run_example("hip_hold");
     assert!(text.contains("hip-hold push 100 N: fell false"), "{text}");
     let folder = out.join("hip-hold-push");
     let summary: serde_json::Value =

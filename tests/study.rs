@@ -163,6 +163,29 @@ fn a_killed_study_resumes_without_redoing_or_losing_a_finished_run() {
     std::fs::remove_dir_all(d).unwrap();
 }
 
+/// Whether a plain `fipm run push` of the IPM (4 s, pushed at 2.0 s) with `push.force` given
+/// as `force`, the text as a user types it, falls: a study's outcome observed outside it.
+fn ipm_push_falls(d: &Path, force: &str) -> bool {
+    ok(
+        &[
+            "run",
+            "push",
+            "--mode",
+            "ipm",
+            "--out",
+            &format!("ipm-push-{force}"),
+            "--duration",
+            "4",
+            "--set",
+            "push.time=2.0",
+            "--set",
+            &format!("push.force={force}"),
+        ],
+        d,
+    )
+    .contains(" fell at ")
+}
+
 #[test]
 fn a_search_brackets_the_fall_within_its_tolerance() {
     let d = scratch("search");
@@ -188,26 +211,7 @@ tol = 25
     let (limit, bracket): (f64, f64) = (row[3].parse().unwrap(), row[4].parse().unwrap());
     assert!(bracket > limit && bracket - limit <= 25.0, "{text}");
     // Observed with plain runs, not read back from the study's records.
-    let fell = |force: f64| {
-        ok(
-            &[
-                "run",
-                "push",
-                "--mode",
-                "ipm",
-                "--out",
-                &format!("f{force}"),
-                "--duration",
-                "4",
-                "--set",
-                "push.time=2.0",
-                "--set",
-                &format!("push.force={force}"),
-            ],
-            &d,
-        )
-        .contains(" fell at ")
-    };
+    let fell = |force: f64| ipm_push_falls(&d, &format!("{force}"));
     assert!(!fell(limit), "the IPM fell at its limit {limit} N");
     assert!(fell(bracket), "the IPM survived its bracket {bracket} N");
     std::fs::remove_dir_all(d).unwrap();
@@ -649,26 +653,7 @@ jitter = { "push.time" = 0.003 }
         );
     }
     // The printed text itself, rerun by a user: the limit survives, the bracket falls.
-    let rerun = |text: &str| {
-        ok(
-            &[
-                "run",
-                "push",
-                "--mode",
-                "ipm",
-                "--out",
-                &format!("r{text}"),
-                "--duration",
-                "4",
-                "--set",
-                "push.time=2.0",
-                "--set",
-                &format!("push.force={text}"),
-            ],
-            &d,
-        )
-        .contains(" fell at ")
-    };
+    let rerun = |text: &str| ipm_push_falls(&d, text);
     let (limit, bracket) = (
         column("results.csv", "limit"),
         column("results.csv", "bracket"),
