@@ -17,7 +17,7 @@ use fipm::config::Config;
 use fipm::controller::estimate::{FilteredDerivative, JointEstimator};
 use fipm::controller::{Command, Controller, ControllerView, Support};
 use fipm::experiment::registry::Registry;
-use fipm::experiment::scenario::{self, Built, RunOptions, ScenarioKind};
+use fipm::experiment::scenario::{self, Built, RunOptions, Scenario};
 use fipm::kinematics::{LegAngles, LegGeometry};
 use fipm::robot::{Joint, NJ, RobotParams, SensorSnapshot, Side, jidx};
 use fipm::study::output;
@@ -157,13 +157,7 @@ fn main() -> Result<()> {
                 out: Some(&folder),
                 ..RunOptions::default()
             };
-            let s = scenario::run(
-                ScenarioKind::Push,
-                name,
-                controllers.find(name)?,
-                &cfg,
-                options,
-            )?;
+            let s = scenario::run(Scenario::PUSH, name, controllers.find(name)?, &cfg, options)?;
             let excursion = s.disturbance.recovery().map_or(f64::NAN, |r| r.excursion);
             println!(
                 "| {force} | {name} | {} | {excursion:.3} |",

@@ -11,7 +11,7 @@ use fipm::config::Config;
 use fipm::controller::estimate::JointEstimator;
 use fipm::controller::{Command, Controller, ControllerView, Support};
 use fipm::experiment::registry::Registry;
-use fipm::experiment::scenario::{self, Built, RunOptions, ScenarioKind};
+use fipm::experiment::scenario::{self, Built, RunOptions, Scenario};
 use fipm::kinematics::{LegAngles, LegGeometry};
 use fipm::robot::{Joint, NJ, RobotParams, SensorSnapshot, Side, jidx};
 
@@ -118,7 +118,7 @@ fn main() -> Result<()> {
         ..RunOptions::default()
     };
     let make = controllers.find(NAME)?;
-    let s = scenario::run(ScenarioKind::Push, NAME, make, &cfg, opts)?;
+    let s = scenario::run(Scenario::PUSH, NAME, make, &cfg, opts)?;
     let excursion = s.disturbance.recovery().map_or(f64::NAN, |r| r.excursion);
     let fell = s.fell;
     println!("{NAME} push 100 N: fell {fell}, excursion {excursion:.4} m");

@@ -5,13 +5,12 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 use fipm::config::Config;
 use fipm::controller::Mode;
-use fipm::experiment::observe::NoProbe;
 use fipm::experiment::registry::Registry;
-use fipm::experiment::scenario::{self, ScenarioKind};
+use fipm::experiment::scenario::{self, RunMetrics, Scenario};
 use fipm::experiment::{bench, compare, figure7, figure7_mujoco, info, models, render, workspace};
 use fipm::robot::RobotParams;
 use fipm::study::sweep;
@@ -79,11 +78,12 @@ enum Command {
         #[command(flatten)]
         common: Common,
     },
-    /// Run a scenario (stand, walk, step, dumbbell, push, kick, snow, stones); writes
-    /// DIR/trace.csv and DIR/summary.json.
+    /// Run a scenario (the list below) with a controller; writes DIR/trace.csv and
+    /// DIR/summary.json.
     Run {
         /// Scenario: stand, walk, step, dumbbell, push, kick, snow or stones.
-        scenario: ScenarioKind,
+        #[arg(value_parser = parse_scenario)]
+        scenario: &'static Scenario,
         /// Output folder (created if missing).
         #[arg(long)]
         out: PathBuf,
@@ -91,10 +91,11 @@ enum Command {
         /// plus 4 s for walk, 20 s on snow and stones, 10 s otherwise).
         #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
-        /// The controller of the walking scenarios, by its name in the registry of
-        /// controllers (the one studies name theirs by): fipm or ipm.
-        #[arg(long, default_value = "fipm")]
-        mode: String,
+        /// The controller, by its name in the registry of controllers (the one studies name
+        /// theirs by): fipm, ipm or joint-servo (default: joint-servo for stand, fipm for the
+        /// others).
+        #[arg(long)]
+        mode: Option<String>,
         /// Desired-velocity profile for the walking scenarios: CSV with columns t,v_d (s, m/s).
         #[arg(long)]
         profile: Option<PathBuf>,
@@ -118,7 +119,8 @@ enum Command {
     /// DIR/sweep.csv and a folder per run.
     Sweep {
         /// Scenario (a walking one).
-        scenario: ScenarioKind,
+        #[arg(value_parser = parse_scenario)]
+        scenario: &'static Scenario,
         /// Output folder (created if missing).
         #[arg(long)]
         out: PathBuf,
@@ -214,8 +216,8 @@ enum Command {
     /// steps/s on one thread against bare mj_step and its speed-up on two.
     Bench {
         /// Time only this scenario: stand, step or walk.
-        #[arg(long, conflicts_with = "study")]
-        scenario: Option<ScenarioKind>,
+        #[arg(long, conflicts_with = "study", value_parser = parse_scenario)]
+        scenario: Option<&'static Scenario>,
         /// Time this study file instead (one thread beside bare replays, then one thread and
         /// two alternating, 3 rounds; the same results.csv from each).
         #[arg(long)]
@@ -266,7 +268,12 @@ enum StudyCommand {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    // The scenarios' list in `fipm run --help` comes from their descriptors.
+    let command = Cli::command().mut_subcommand("run", |c| c.after_help(Scenario::help()));
+    let cli = match Cli::from_arg_matches(&command.get_matches()) {
+        Ok(cli) => cli,
+        Err(e) => e.exit(),
+    };
     if let Err(e) = fipm::interrupt::install() {
         eprintln!("fipm: error: {e:#}");
         return ExitCode::FAILURE;
@@ -345,7 +352,14 @@ fn dispatch(cli: Cli, out: &mut dyn Write) -> Result<()> {
             mode,
             profile,
             common,
-        } => run(scenario, &dir, duration, &mode, profile.as_deref(), &common),
+        } => run(
+            scenario,
+            &dir,
+            duration,
+            mode.as_deref(),
+            profile.as_deref(),
+            &common,
+        ),
         Command::PhasePlane {
             out: dir,
             mujoco,
@@ -452,77 +466,67 @@ fn duration_set(d: Option<f64>) -> Vec<String> {
 }
 
 fn run(
-    kind: ScenarioKind,
+    kind: &'static Scenario,
     dir: &Path,
     duration: Option<f64>,
-    mode: &str,
+    mode: Option<&str>,
     profile: Option<&Path>,
     common: &Common,
 ) -> Result<()> {
     // Named as studies name theirs: one registry of controllers.
     let controllers = Registry::builtin();
+    let mode = mode.unwrap_or(kind.task.default_controller());
     let make = controllers.find(mode)?;
-    let profile = kind.profile(profile)?;
+    let profile = kind.profile_from(profile)?;
     // The scenario's default duration under the file; --duration, the user's, over it.
     let cfg = Config::load_over(
         &duration_set(kind.default_duration(&profile)),
         common.config.as_deref(),
         &[duration_set(duration), common.all_sets()].concat(),
     )?;
-    let path = models::resolve(common.model.as_deref(), kind.model_file())?;
-    let model = scenario::prepare_model(kind, &path, &cfg)?;
-    let result = trace::in_out_dir(dir, || match kind {
-        ScenarioKind::Stand => scenario::run_stand(&model, &cfg, dir).map(|s| {
-            let line = format!(
-                "COM height drift {:.4} m, pitch max {:.4} rad",
-                s.metrics.com_height_drift, s.metrics.pitch_max_abs
-            );
-            (s.fell, s.fall_time, s.fall_reason, line)
-        }),
-        _ => scenario::run_with(
-            &model,
-            &cfg,
-            kind,
-            mode,
-            &mut |robot, cfg, profile| make(robot, cfg, profile),
-            profile,
-            Some(dir),
-            &mut NoProbe,
-        )
-        .map(|s| {
-            let m = &s.metrics;
-            let line = match s.disturbance.recovery() {
-                Some(r) => format!(
-                    "excursion {:.3} m, back within 5 cm after {}",
-                    r.excursion,
-                    r.back_within_5cm_after
-                        .map_or("never".into(), |t| format!("{t:.2} s"))
-                ),
-                None => format!(
-                    "velocity error rms {:.3} m/s, displacement error max {:.3} m",
-                    m.velocity_error_rms, m.displacement_error_max
-                ),
-            };
-            (s.fell, s.fall_time, s.fall_reason, line)
-        }),
-    })?;
-    let who = if kind.walks() {
-        format!("{kind} ({mode})")
-    } else {
-        kind.to_string()
+    let model = match common.model.as_deref() {
+        Some(p) => scenario::ModelSource::File(p),
+        None => scenario::ModelSource::Own,
     };
-    match result {
-        (true, t, reason, _) => eprintln!(
+    let opts = scenario::RunOptions {
+        out: Some(dir),
+        profile: Some(profile),
+        model,
+        ..Default::default()
+    };
+    let s = scenario::run(kind, mode, |r, c, p| make(r, c, p), &cfg, opts)?;
+    let line = match (&s.metrics, s.disturbance.recovery()) {
+        (RunMetrics::Stand(m), _) => format!(
+            "COM height drift {:.4} m, pitch max {:.4} rad",
+            m.com_height_drift, m.pitch_max_abs
+        ),
+        (RunMetrics::Walk(_), Some(r)) => format!(
+            "excursion {:.3} m, back within 5 cm after {}",
+            r.excursion,
+            r.back_within_5cm_after
+                .map_or("never".into(), |t| format!("{t:.2} s"))
+        ),
+        (RunMetrics::Walk(m), None) => format!(
+            "velocity error rms {:.3} m/s, displacement error max {:.3} m",
+            m.velocity_error_rms, m.displacement_error_max
+        ),
+    };
+    let who = format!("{kind} ({mode})");
+    match s.fell {
+        true => eprintln!(
             "fipm: wrote {}: {who} fell at t = {:.3} s ({})",
             dir.display(),
-            t.unwrap_or(f64::NAN),
-            reason.unwrap_or_default()
+            s.fall_time.unwrap_or(f64::NAN),
+            s.fall_reason.unwrap_or_default()
         ),
-        (false, _, _, line) => {
-            eprintln!("fipm: wrote {}: {who} did not fall; {line}", dir.display())
-        }
+        false => eprintln!("fipm: wrote {}: {who} did not fall; {line}", dir.display()),
     }
     Ok(())
+}
+
+/// A scenario of `fipm run` by name.
+fn parse_scenario(s: &str) -> Result<&'static Scenario, String> {
+    Scenario::named(s).map_err(|e| e.to_string())
 }
 
 fn phase_plane(dir: &Path, mujoco: bool, common: &Common, out: &mut dyn Write) -> Result<()> {
@@ -651,7 +655,7 @@ fn print_mujoco(comparisons: &[figure7_mujoco::Comparison], out: &mut dyn Write)
 }
 
 struct SweepArgs<'a> {
-    scenario: ScenarioKind,
+    scenario: &'static Scenario,
     param: &'a str,
     values: &'a [String],
     modes: &'a [Mode],
@@ -663,8 +667,8 @@ struct SweepArgs<'a> {
 
 fn run_sweep(a: &SweepArgs, dir: &Path, common: &Common, out: &mut dyn Write) -> Result<()> {
     // Checked now, before any folder is made.
-    a.scenario.profile(a.profile)?;
-    let path = models::resolve(common.model.as_deref(), a.scenario.model_file())?;
+    a.scenario.profile_from(a.profile)?;
+    let path = models::resolve(common.model.as_deref(), a.scenario.model_file)?;
     let pool = workers(a.threads)?;
     let spec = sweep::SweepSpec {
         kind: a.scenario,
@@ -762,7 +766,7 @@ impl Drop for BenchScratch {
 }
 
 fn run_bench(
-    only: Option<ScenarioKind>,
+    only: Option<&'static Scenario>,
     common: &Common,
     json: bool,
     out: &mut dyn Write,
@@ -786,7 +790,7 @@ fn run_bench(
         writeln!(
             out,
             "{:5}: co-simulation {:.0} steps/s, bare mj_step {:.0} steps/s, ratio {:.3} in the best round, {:.3} in the median, {:.3} in the worst; in the loop {:.3}, {:.2} us a tick beyond the physics; {:.1} ms outside the loop",
-            r.scenario.name(),
+            r.scenario.name,
             r.cosim_steps_per_s,
             r.bare_steps_per_s,
             r.ratio_range[1],

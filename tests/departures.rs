@@ -6,7 +6,7 @@ mod common;
 use fipm::config::{Config, DEPARTURES, Preset, READINGS, departures_on, readings_on};
 use fipm::controller::Mode;
 use fipm::experiment::perturb;
-use fipm::experiment::scenario::ScenarioKind;
+use fipm::experiment::scenario::Scenario;
 use fipm::mujoco::{Model, kind};
 use fipm::profile::Profile;
 
@@ -89,7 +89,7 @@ fn the_trunk_com_pendulum_is_the_trunk_com_of_eq_31() {
         let mut s = common::sets(&["sim.duration=0.01"]);
         s.extend(common::sets(extra));
         let (_, dir) = common::run(
-            ScenarioKind::Step,
+            Scenario::STEP,
             Mode::Fipm,
             Profile::zero(),
             &s,
@@ -118,7 +118,7 @@ fn phase_triggered_swing_is_not_the_clock() {
         let mut s = common::sets(&["sim.duration=8"]);
         s.extend(common::sets(extra));
         let (summary, dir) = common::run(
-            ScenarioKind::Step,
+            Scenario::STEP,
             Mode::Fipm,
             Profile::zero(),
             &s,

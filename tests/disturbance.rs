@@ -6,7 +6,7 @@ use fipm::controller::Mode;
 use fipm::experiment::disturbance::{DisturbanceReport, DumbbellSummary, Recovery};
 use fipm::experiment::metrics::WalkMetrics;
 use fipm::experiment::runner::Summary;
-use fipm::experiment::scenario::{self, ScenarioKind};
+use fipm::experiment::scenario::Scenario;
 use fipm::profile::Profile;
 
 const PROFILES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/profiles");
@@ -28,7 +28,7 @@ fn dumbbell_report(s: &Summary<WalkMetrics>) -> &DumbbellSummary {
 fn dumbbell(mode: Mode, extra: &[&str], name: &str) -> (Summary<WalkMetrics>, PathBuf) {
     let mut sets = vec!["sim.duration=7.5".to_string()];
     sets.extend(extra.iter().map(|s| s.to_string()));
-    run(ScenarioKind::Dumbbell, mode, Profile::zero(), &sets, name)
+    run(Scenario::DUMBBELL, mode, Profile::zero(), &sets, name)
 }
 
 #[test]
@@ -168,7 +168,7 @@ fn pushes_of_150_n_forward_and_backward_at_three_phases() {
                 format!("push.time={time}"),
             ];
             let (s, dir) = run(
-                ScenarioKind::Push,
+                Scenario::PUSH,
                 Mode::Fipm,
                 Profile::zero(),
                 &sets,
@@ -188,7 +188,7 @@ fn pushes_of_150_n_forward_and_backward_at_three_phases() {
 #[test]
 fn a_kick_on_the_calf_is_no_fall() {
     let (s, dir) = run(
-        ScenarioKind::Kick,
+        Scenario::KICK,
         Mode::Fipm,
         Profile::zero(),
         &["sim.duration=5".into()],
@@ -202,7 +202,7 @@ fn a_kick_on_the_calf_is_no_fall() {
 fn snow_and_stones_twenty_seconds_stepping_and_walking() {
     let onto = Profile::from_csv(format!("{PROFILES}/onto-stones-then-step.csv").as_ref()).unwrap();
     let walk = Profile::from_csv(format!("{PROFILES}/walk-0.3.csv").as_ref()).unwrap();
-    for kind in [ScenarioKind::Snow, ScenarioKind::Stones] {
+    for kind in [Scenario::SNOW, Scenario::STONES] {
         for (name, p, dur) in [("step", onto.clone(), 25.0), ("walk", walk.clone(), 22.0)] {
             let (s, dir) = run(
                 kind,
@@ -236,17 +236,17 @@ fn a_dumbbell_resized_at_run_time_moves_as_one_compiled_at_that_size() {
     let sets = ["sim.duration=4".to_string(), "dumbbell.mass=5".to_string()];
     let cfg = fipm::config::Config::load(None, &sets).unwrap();
     let trace = |path: &std::path::Path, name: &str| {
-        let model = scenario::prepare_model(ScenarioKind::Dumbbell, path, &cfg).unwrap();
+        let model = Scenario::DUMBBELL.prepare_model(path, &cfg).unwrap();
         let out = common::out(name);
-        scenario::run_walk(
+        common::run_on(
+            Scenario::DUMBBELL,
+            "fipm",
             &model,
             &cfg,
-            ScenarioKind::Dumbbell,
-            Mode::Fipm,
-            Profile::zero(),
-            &out,
-        )
-        .unwrap();
+            Some(Profile::zero()),
+            Some(&out),
+            None,
+        );
         let bytes = std::fs::read(out.join("trace.csv")).unwrap();
         std::fs::remove_dir_all(out).unwrap();
         bytes
@@ -266,7 +266,7 @@ fn ground_truth_sees_the_feet_on_every_surface() {
     let walk = Profile::from_csv(format!("{PROFILES}/walk-0.3.csv").as_ref()).unwrap();
     let model = fipm::mujoco::Model::from_xml(common::model_path("biped.xml")).unwrap();
     let robot = fipm::robot::RobotParams::from_model(&model).unwrap();
-    for kind in [ScenarioKind::Walk, ScenarioKind::Snow, ScenarioKind::Stones] {
+    for kind in [Scenario::WALK, Scenario::SNOW, Scenario::STONES] {
         let (s, dir) = run(
             kind,
             Mode::Fipm,

@@ -8,7 +8,7 @@ mod common;
 use std::path::Path;
 
 use fipm::controller::Mode;
-use fipm::experiment::scenario::ScenarioKind;
+use fipm::experiment::scenario::Scenario;
 use fipm::profile::Profile;
 
 /// Share of the ticks 0.03-0.20 s into each support on which the swing foot carries more than
@@ -43,12 +43,12 @@ fn the_papers_controller_meets_figure_12s_targets_on_the_fitted_robot() {
     // height p99 within 5 mm, pitch within 0.1 rad, displacement within 0.1 m.
     let fast = common::fast_profile();
     for (name, profile, duration) in [
-        ("session", ScenarioKind::Walk.profile(None).unwrap(), None),
+        ("session", Scenario::WALK.profile_from(None).unwrap(), None),
         ("fast", fast, Some(14.0)),
     ] {
         let mut s = common::sets(&["preset=paper"]);
         s.extend(duration.map(|d| format!("sim.duration={d}")));
-        let (summary, dir) = common::run(ScenarioKind::Walk, Mode::Fipm, profile, &s, name);
+        let (summary, dir) = common::run(Scenario::WALK, Mode::Fipm, profile, &s, name);
         std::fs::remove_dir_all(dir).unwrap();
         let m = &summary.metrics;
         assert!(!summary.fell, "{name}: fell at {:?}", summary.fall_time);
@@ -62,18 +62,18 @@ fn the_papers_controller_meets_figure_12s_targets_on_the_fitted_robot() {
 fn the_papers_controller_walks_steps_and_takes_every_disturbance() {
     let paper = common::sets(&["preset=paper"]);
     let runs = [
-        (ScenarioKind::Walk, Mode::Fipm),
-        (ScenarioKind::Step, Mode::Fipm),
-        (ScenarioKind::Dumbbell, Mode::Fipm),
-        (ScenarioKind::Push, Mode::Fipm),
-        (ScenarioKind::Kick, Mode::Fipm),
-        (ScenarioKind::Snow, Mode::Fipm),
-        (ScenarioKind::Stones, Mode::Fipm),
-        (ScenarioKind::Walk, Mode::Ipm),
-        (ScenarioKind::Step, Mode::Ipm),
+        (Scenario::WALK, Mode::Fipm),
+        (Scenario::STEP, Mode::Fipm),
+        (Scenario::DUMBBELL, Mode::Fipm),
+        (Scenario::PUSH, Mode::Fipm),
+        (Scenario::KICK, Mode::Fipm),
+        (Scenario::SNOW, Mode::Fipm),
+        (Scenario::STONES, Mode::Fipm),
+        (Scenario::WALK, Mode::Ipm),
+        (Scenario::STEP, Mode::Ipm),
     ];
     for (kind, mode) in runs {
-        let profile = kind.profile(None).unwrap();
+        let profile = kind.profile_from(None).unwrap();
         let name = format!("paper-{kind}-{}", mode.label());
         let (s, dir) = common::run(kind, mode, profile, &paper, &name);
         assert!(
@@ -88,7 +88,7 @@ fn the_papers_controller_walks_steps_and_takes_every_disturbance() {
     let p = Profile::from_csv(&Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/walk-0.3.csv"))
         .unwrap();
     for mode in Mode::BOTH {
-        let (s, dir) = common::run(ScenarioKind::Walk, mode, p.clone(), &paper, "paper-0.3");
+        let (s, dir) = common::run(Scenario::WALK, mode, p.clone(), &paper, "paper-0.3");
         assert!(!s.fell, "{mode:?} at 0.3 m/s fell at {:?}", s.fall_time);
         std::fs::remove_dir_all(dir).unwrap();
     }
@@ -103,7 +103,7 @@ fn the_lift_reading_lifts_the_swing_foot_off_the_ground() {
         let mut s = common::sets(&["preset=paper", "sim.duration=6"]);
         s.extend(common::sets(extra));
         let (summary, dir) = common::run(
-            ScenarioKind::Step,
+            Scenario::STEP,
             Mode::Fipm,
             Profile::zero(),
             &s,
@@ -138,7 +138,7 @@ fn the_papers_drift_is_the_bias_of_its_massless_leg_pendulum_point() {
     let robot = fipm::robot::RobotParams::from_model(&model).unwrap();
     let cfg = fipm::config::Config::load(None, &common::sets(&["preset=paper"])).unwrap();
     let s = common::sets(&["preset=paper", "sim.duration=8"]);
-    let (summary, dir) = common::run(ScenarioKind::Step, Mode::Fipm, Profile::zero(), &s, "drift");
+    let (summary, dir) = common::run(Scenario::STEP, Mode::Fipm, Profile::zero(), &s, "drift");
     let col = |n: &str| common::floats(&dir, "trace.csv", n);
     let (t, vx, pitch) = (col("t"), col("vx"), col("pitch"));
     let q: Vec<Vec<f64>> = ["hip_l", "knee_l", "ankle_l", "hip_r", "knee_r", "ankle_r"]

@@ -1,7 +1,9 @@
 //! `stand`: 10 s on both feet, and determinism.
 
+mod common;
+
 use fipm::config::Config;
-use fipm::experiment::scenario;
+use fipm::experiment::scenario::{self, Scenario};
 
 const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/biped.xml");
 
@@ -16,7 +18,7 @@ fn stands_ten_seconds_without_drift() {
     let cfg = Config::load(None, &["sim.duration=10".into()]).unwrap();
     let model = scenario::load_model(MODEL.as_ref(), &cfg).unwrap();
     let dir = out("stand");
-    let o = scenario::run_stand(&model, &cfg, &dir).unwrap();
+    let o = stand(&model, &cfg, &dir);
     let s = &o;
     assert!(!s.fell, "fell: {:?}", s.fall_reason);
     assert!(
@@ -44,8 +46,8 @@ fn two_runs_give_identical_bytes() {
     let cfg = Config::load(None, &["sim.duration=2".into()]).unwrap();
     let model = scenario::load_model(MODEL.as_ref(), &cfg).unwrap();
     let (a, b) = (out("det-a"), out("det-b"));
-    scenario::run_stand(&model, &cfg, &a).unwrap();
-    scenario::run_stand(&model, &cfg, &b).unwrap();
+    stand(&model, &cfg, &a);
+    stand(&model, &cfg, &b);
     for f in ["trace.csv", "summary.json"] {
         assert_eq!(
             std::fs::read(a.join(f)).unwrap(),
@@ -55,4 +57,22 @@ fn two_runs_give_identical_bytes() {
     }
     std::fs::remove_dir_all(a).unwrap();
     std::fs::remove_dir_all(b).unwrap();
+}
+
+/// `stand` with its own joint servos into `dir`.
+fn stand(
+    model: &fipm::mujoco::Model,
+    cfg: &Config,
+    dir: &std::path::Path,
+) -> fipm::experiment::runner::Summary<fipm::experiment::metrics::StandMetrics> {
+    let s = common::run_on(
+        Scenario::STAND,
+        "joint-servo",
+        model,
+        cfg,
+        None,
+        Some(dir),
+        None,
+    );
+    s.into_stand().unwrap()
 }

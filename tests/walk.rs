@@ -9,7 +9,7 @@ use fipm::controller::Support;
 use fipm::experiment::metrics::WalkMetrics;
 use fipm::experiment::observe::{Observer, Tick};
 use fipm::experiment::runner::Summary;
-use fipm::experiment::scenario::{self, ScenarioKind};
+use fipm::experiment::scenario::Scenario;
 use fipm::profile::Profile;
 use fipm::robot::{Joint, jidx};
 
@@ -23,7 +23,7 @@ fn walk(
     duration: f64,
 ) -> (Summary<WalkMetrics>, PathBuf) {
     common::run(
-        ScenarioKind::Walk,
+        Scenario::WALK,
         mode,
         profile,
         &[format!("sim.duration={duration}")],
@@ -102,7 +102,7 @@ fn a_body_too_fast_gets_its_foot_placed_further_ahead() {
         let sets = ["sim.duration=3".to_string(), format!("push.force={force}")];
         let cfg = Config::load(None, &sets).unwrap();
         let (_, dir) = common::run(
-            ScenarioKind::Push,
+            Scenario::PUSH,
             Mode::Fipm,
             Profile::zero(),
             &sets,
@@ -175,7 +175,7 @@ impl Observer for Probe {
 
 /// Runs `kind` for `duration` s with a [`Probe`]; returns it and the summary.
 fn probed(
-    kind: ScenarioKind,
+    kind: &'static Scenario,
     mode: Mode,
     (duration, extra): (f64, &[&str]),
     name: &str,
@@ -183,19 +183,21 @@ fn probed(
     let mut sets = vec![format!("sim.duration={duration}")];
     sets.extend(extra.iter().map(|s| s.to_string()));
     let cfg = Config::load(None, &sets).unwrap();
-    let model =
-        scenario::prepare_model(kind, &common::model_path(kind.model_file()), &cfg).unwrap();
+    let model = kind
+        .prepare_model(&common::model_path(kind.model_file), &cfg)
+        .unwrap();
     let mut probe = Probe::default();
     let dir = common::out(name);
-    let s = scenario::run_walk_probed(
+    let s = common::run_on(
+        kind,
+        mode.label(),
         &model,
         &cfg,
-        kind,
-        mode,
-        Profile::zero(),
+        Some(Profile::zero()),
         Some(&dir),
-        &mut probe,
+        Some(&mut probe),
     )
+    .into_walk()
     .unwrap();
     std::fs::remove_dir_all(dir).unwrap();
     (probe, s)
@@ -218,7 +220,7 @@ fn ipm_mode_asks_no_stance_ankle_torque_and_the_force_loop_delivers_none() {
     // cylinder's force loop cancels its leakage and the joint's damping, so the ankle MuJoCo
     // simulates is (nearly) limp; on pressure feedforward alone those leave it a passive
     // damper of 10.5 N m s/rad.
-    let (ipm, s) = probed(ScenarioKind::Step, Mode::Ipm, (3.0, &[]), "ipm-ctrl");
+    let (ipm, s) = probed(Scenario::STEP, Mode::Ipm, (3.0, &[]), "ipm-ctrl");
     assert_eq!(s.mode, "ipm");
     assert!(s.metrics.steps >= 5, "it steps");
     for (k, t) in ipm.ticks.iter().enumerate() {
@@ -229,14 +231,14 @@ fn ipm_mode_asks_no_stance_ankle_torque_and_the_force_loop_delivers_none() {
         );
     }
     let open_loop = ["valve.force_kp=0", "valve.force_ki=0"];
-    let (passive, _) = probed(ScenarioKind::Step, Mode::Ipm, (3.0, &open_loop), "ipm-open");
+    let (passive, _) = probed(Scenario::STEP, Mode::Ipm, (3.0, &open_loop), "ipm-open");
     let (closed, open) = (delivered_rms(&ipm), delivered_rms(&passive));
     assert!(
         closed < 0.3 * open,
         "delivered {closed} N m rms, {open} without the loop"
     );
     // The same probe sees the FIPM's ankle at work (stepping in place, pushed at 2 s).
-    let (fipm, _) = probed(ScenarioKind::Push, Mode::Fipm, (3.0, &[]), "fipm-ctrl");
+    let (fipm, _) = probed(Scenario::PUSH, Mode::Fipm, (3.0, &[]), "fipm-ctrl");
     let fipm_rms = delivered_rms(&fipm);
     assert!(
         fipm_rms > 3.0 * closed,
@@ -267,7 +269,7 @@ fn cop_outside(ticks: &[Sample], inner: (f64, f64)) -> f64 {
 fn stepping_in_place_the_stance_foot_does_not_roll_onto_its_edge() {
     // The measured centre of pressure (contact forces), which nothing in the controller
     // clamps, stays off the last 5 mm of the heel and the toe outside touchdowns.
-    let (p, s) = probed(ScenarioKind::Step, Mode::Fipm, (6.0, &[]), "cop-step");
+    let (p, s) = probed(Scenario::STEP, Mode::Fipm, (6.0, &[]), "cop-step");
     assert!(!s.fell);
     let model = fipm::mujoco::Model::from_xml(common::model_path("biped.xml")).unwrap();
     let robot = fipm::robot::RobotParams::from_model(&model).unwrap();
@@ -284,7 +286,7 @@ fn stepping_in_place_the_stance_foot_does_not_roll_onto_its_edge() {
 fn the_ankle_clamp_acts_on_a_real_demand_and_only_clips_it() {
     // The dumbbell's impact asks the ankle for more than the foot can hold (eq. 22's demand
     // leaves eq. 16's range); the command is that demand clipped to the range, no more.
-    let (p, s) = probed(ScenarioKind::Dumbbell, Mode::Fipm, (4.0, &[]), "clamp");
+    let (p, s) = probed(Scenario::DUMBBELL, Mode::Fipm, (4.0, &[]), "clamp");
     let [lo, hi] = s.metrics.zmp_limits;
     let outside = p
         .ticks
@@ -310,7 +312,7 @@ fn stepping_in_place_touches_down_once_per_period_plus_a_fixed_landing_lag() {
     // issue 8: the 2.5 Hz setting steps at about 2.1 Hz).
     let lag = |f: f64| {
         let (s, dir) = common::run(
-            ScenarioKind::Step,
+            Scenario::STEP,
             Mode::Fipm,
             Profile::zero(),
             &["sim.duration=5".into(), format!("walk.step_frequency={f}")],
@@ -343,7 +345,7 @@ fn the_force_loop_delivers_the_commanded_ankle_torque_and_keeps_the_foot_off_its
     let run = |extra: &[&str]| {
         let sets: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
         let (s, dir) = common::run(
-            ScenarioKind::Dumbbell,
+            Scenario::DUMBBELL,
             Mode::Fipm,
             Profile::zero(),
             &sets,

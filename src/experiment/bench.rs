@@ -9,18 +9,17 @@ use anyhow::{Context, Result, bail};
 use serde::Serialize;
 
 use crate::config::Config;
-use crate::controller::Mode;
 use crate::mujoco::Model;
 
 use super::perturb;
 use super::replay::BareReplay;
-use super::scenario::{self, ScenarioKind};
+use super::scenario::{self, ModelSource, RunOptions, Scenario};
 
 /// Benchmark result for one scenario, physics steps per second.
 #[derive(Debug, Serialize)]
 pub struct BenchResult {
     /// The scenario timed (`stand`, `step` or `walk`).
-    pub scenario: ScenarioKind,
+    pub scenario: &'static Scenario,
     /// The run as `fipm run` does it (controller, force loop, ground truth, metrics, every
     /// per-tick file written and renamed into place), physics steps/s, in the fastest round.
     pub cosim_steps_per_s: f64,
@@ -47,8 +46,7 @@ pub struct BenchResult {
 }
 
 /// The scenarios `fipm bench` can time.
-pub const SCENARIOS: [ScenarioKind; 3] =
-    [ScenarioKind::Stand, ScenarioKind::Step, ScenarioKind::Walk];
+pub const SCENARIOS: [&Scenario; 3] = [Scenario::STAND, Scenario::STEP, Scenario::WALK];
 
 /// One round's times, s.
 struct Round {
@@ -67,7 +65,7 @@ struct Round {
 /// mode for the walking ones), with the bare replay in lock step; reports the median ratio
 /// and the fastest round of each.
 pub fn run(
-    scenario: ScenarioKind,
+    scenario: &'static Scenario,
     model: &Model,
     cfg: &Config,
     scratch: &Path,
@@ -112,7 +110,7 @@ pub fn run(
 /// One round: the run into `out` with the bare replay in lock step; its times, the physics
 /// steps per tick and the ticks.
 fn round(
-    scenario: ScenarioKind,
+    scenario: &'static Scenario,
     model: &Model,
     physics: &Option<Model>,
     cfg: &Config,
@@ -125,25 +123,16 @@ fn round(
         std::fs::remove_dir_all(out)?;
     }
     let t0 = Instant::now();
-    let (substeps, ticks) = match scenario {
-        ScenarioKind::Stand => {
-            let s = scenario::run_stand_probed(model, cfg, Some(out), &mut replay)?;
-            (s.substeps, s.ticks as usize)
-        }
-        _ => {
-            let profile = scenario.profile(None)?;
-            let s = scenario::run_walk_probed(
-                model,
-                cfg,
-                scenario,
-                Mode::Fipm,
-                profile,
-                Some(out),
-                &mut replay,
-            )?;
-            (s.substeps, s.ticks as usize)
-        }
+    let opts = RunOptions {
+        out: Some(out),
+        out_held: true,
+        probe: Some(&mut replay),
+        model: ModelSource::Loaded(model),
+        ..Default::default()
     };
+    // The scenario's own controller (FIPM for the walking ones), as `fipm run` picks it.
+    let s = scenario::run_named(scenario, None, cfg, opts)?;
+    let (substeps, ticks) = (s.substeps, s.ticks as usize);
     let total = t0.elapsed();
     let r = replay
         .finish()

@@ -12,9 +12,9 @@ use crate::precision::cell;
 use crate::trace::{CsvFile, write_text};
 
 use super::folder::RunFolder;
-use super::kind::ScenarioKind;
 use super::metrics;
 use super::models;
+use super::scenario::Scenario;
 
 /// The trace columns overlaid: time (s), displacement (m), velocity (m/s), trunk COM height
 /// (m), pitch (rad), stance CoP from the ankle (m).
@@ -171,8 +171,8 @@ fn warn_models(runs: &[Run]) {
         }
         let file = r
             .scenario
-            .parse::<ScenarioKind>()
-            .map(|k| k.model_file())
+            .parse::<&'static Scenario>()
+            .map(|k| k.model_file)
             .unwrap_or(models::BIPED);
         if let Ok(here) = models::find(file).and_then(|p| Ok((models::content_hash(&p)?, p)))
             && here.0 != r.model_hash

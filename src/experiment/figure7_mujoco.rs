@@ -26,7 +26,9 @@ use crate::robot::RobotParams;
 use crate::trace::{CsvFile, write_json};
 
 use super::observe::{Observer, Tick};
-use super::scenario::{self, ScenarioKind};
+use super::registry::built_in;
+use super::runner::Summary;
+use super::scenario::{self, ModelSource, RunMetrics, RunOptions, Scenario};
 
 /// How long a push lasts, s: short against the 0.4 s step, as the paper's instantaneous jumps.
 const PUSH_DURATION: f64 = 0.02;
@@ -171,10 +173,9 @@ fn push_once(
         from: start,
         rows: Vec::new(),
     };
-    let o = scenario::run_walk_probed(
+    let o = push_run(
         model,
         &c,
-        ScenarioKind::Push,
         p.mode,
         start_state.profile.clone(),
         Some(&dir),
@@ -326,15 +327,7 @@ fn common_state(
         from: start.window.0,
         rows: Vec::new(),
     };
-    scenario::run_walk_probed(
-        model,
-        &c,
-        ScenarioKind::Push,
-        mode,
-        start.profile.clone(),
-        None,
-        &mut probe,
-    )?;
+    push_run(model, &c, mode, start.profile.clone(), None, &mut probe)?;
     let [tx, tv] = start.target;
     let distance = |r: &Sample| {
         let w = (robot.g / r.z_st.max(1e-3)).sqrt();
@@ -378,4 +371,26 @@ impl Observer for Collect {
             });
         }
     }
+}
+
+/// The push scenario on `model` in `mode` after `profile`, into `out` (a folder the
+/// phase-plane command holds) if given, `probe` seeing every tick.
+fn push_run(
+    model: &Model,
+    cfg: &Config,
+    mode: Mode,
+    profile: Profile,
+    out: Option<&Path>,
+    probe: &mut dyn Observer,
+) -> Result<Summary<RunMetrics>> {
+    let opts = RunOptions {
+        out,
+        out_held: true,
+        profile: Some(profile),
+        probe: Some(probe),
+        model: ModelSource::Loaded(model),
+        duration: None,
+    };
+    let make = |r: &RobotParams, c: &Config, p: &Profile| Ok(built_in(mode, r, c, p));
+    scenario::run(Scenario::PUSH, mode.label(), make, cfg, opts)
 }

@@ -1,8 +1,9 @@
 //! Experiments on the co-simulation: the scenarios of `fipm run` and what each command
 //! builds on them.
 //!
-//! - [`kind`]: the scenarios by name;
-//! - [`scenario`]: which model, controller, disturbance and metrics a scenario runs;
+//! - [`scenario`]: a scenario as one value, and the one call that runs any scenario with
+//!   any controller;
+//! - [`scenarios`]: the built-in scenarios;
 //! - [`folder`]: a run folder's files by name;
 //! - [`runner`]: the run loop, fall detection, `trace.csv`, `steps.csv`, `summary.json`;
 //! - [`observe`]: what observers of a run see, and their interface;
@@ -10,7 +11,7 @@
 //! - [`disturbance`]: dumbbell, force pulses, snow, stones;
 //! - [`perturb`]: model error (the simulated robot against the believed one);
 //! - [`models`]: where the model files are found at run time;
-//! - [`registry`]: controllers by name, for a study's modes;
+//! - [`registry`]: controllers by name, for `fipm run --mode`, a study's modes and the bench;
 //! - [`figure7`], [`figure7_mujoco`]: the phase-plane experiment on the reduced model and on
 //!   the whole robot;
 //! - [`compare`]: run folders side by side, labelled by what differs;
@@ -26,7 +27,6 @@ pub mod figure7;
 pub mod figure7_mujoco;
 pub mod folder;
 pub mod info;
-pub mod kind;
 pub mod metrics;
 pub mod models;
 pub mod observe;
@@ -36,4 +36,5 @@ pub mod render;
 pub mod replay;
 pub mod runner;
 pub mod scenario;
+pub mod scenarios;
 pub mod workspace;

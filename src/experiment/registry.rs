@@ -1,16 +1,51 @@
-//! Controllers by name: what a study's `modes` name. The built-in `fipm` and `ipm`, and any
-//! that a program of one's own adds before it runs a study (`examples/ankle_stand.rs`).
+//! Controllers by name: what `fipm run --mode`, a study's `modes` and the bench name. The
+//! built-in `fipm`, `ipm` and `joint-servo`, and any that a program of one's own adds before
+//! it runs a study (`examples/ankle_stand.rs`).
 
 use std::sync::Arc;
 
 use anyhow::{Result, bail};
 
 use crate::config::Config;
-use crate::controller::Mode;
+use crate::controller::fipm::Fipm;
+use crate::controller::stand::Stand;
+use crate::controller::{Controller, Mode};
 use crate::profile::Profile;
 use crate::robot::RobotParams;
 
-use super::scenario::{Built, built_in};
+/// A controller made for one run by its builder.
+pub struct Built {
+    /// The controller.
+    pub controller: Box<dyn Controller>,
+    /// The ZMP range it commands within, m from the ankle (heel, toe), against which the
+    /// metrics count the CoP on the foot's edges; none: the foot's own edges.
+    pub zmp_limits: Option<(f64, f64)>,
+}
+
+/// Makes the controller of a run from the robot as the controller may know it (read from
+/// the model, [`RobotParams`]), the configuration and the desired-velocity profile.
+pub type Builder<'a> = dyn FnMut(&RobotParams, &Config, &Profile) -> Result<Built> + 'a;
+
+/// The joint servos that hold the `stand` pose ([`Stand`]): the standing scenario's own.
+pub const JOINT_SERVO: &str = "joint-servo";
+
+/// The walking controller in `mode`, with the ZMP range its laws command within.
+pub fn built_in(mode: Mode, robot: &RobotParams, cfg: &Config, profile: &Profile) -> Built {
+    let ctl = Fipm::new(robot.clone(), cfg.walk.clone(), mode, profile.clone());
+    let limits = ctl.zmp_limits();
+    Built {
+        controller: Box::new(ctl) as Box<dyn Controller>,
+        zmp_limits: Some(limits),
+    }
+}
+
+/// The joint servos of `stand`, holding the configured standing pose.
+pub fn joint_servo(robot: &RobotParams, cfg: &Config, _: &Profile) -> Result<Built> {
+    Ok(Built {
+        controller: Box::new(Stand::new(robot.clone(), cfg.stand.clone())?),
+        zmp_limits: None,
+    })
+}
 
 /// Makes one run's controller from the robot as read from the model, the run's
 /// configuration and its desired-velocity profile. Shared by the threads of a study.
@@ -23,7 +58,8 @@ pub struct Registry {
 }
 
 impl Registry {
-    /// The paper's two modes, `fipm` and `ipm` ([`Mode`]).
+    /// The paper's two modes, `fipm` and `ipm` ([`Mode`]), and the standing scenario's joint
+    /// servos, `joint-servo`.
     pub fn builtin() -> Self {
         let mut r = Registry {
             entries: Vec::new(),
@@ -34,6 +70,8 @@ impl Registry {
                 Arc::new(move |robot, cfg, profile| Ok(built_in(mode, robot, cfg, profile))),
             ));
         }
+        r.entries
+            .push((JOINT_SERVO.to_string(), Arc::new(joint_servo)));
         r
     }
 

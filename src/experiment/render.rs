@@ -21,7 +21,7 @@ use crate::trace::AtomicFile;
 use super::folder::RunFolder;
 use super::models;
 use super::runner::qpos_columns;
-use super::scenario::{self, ScenarioKind};
+use super::scenario::Scenario;
 
 /// How to film a run.
 #[derive(Debug, Clone, Copy)]
@@ -48,7 +48,7 @@ pub struct RenderReport {
 /// The run folder's scene, and its coordinates over time.
 pub struct Replay {
     /// The run's scenario.
-    pub scenario: ScenarioKind,
+    pub scenario: &'static Scenario,
     /// The scene, built as the run built it.
     pub model: Model,
     /// Sample times, s.
@@ -70,7 +70,7 @@ impl Replay {
         let folder = RunFolder::new(dir);
         let summary = folder.summary()?;
         let summary_path = folder.file(RunFolder::SUMMARY);
-        let scenario: ScenarioKind = summary["scenario"]
+        let scenario: &'static Scenario = summary["scenario"]
             .as_str()
             .unwrap_or("")
             .parse()
@@ -84,7 +84,7 @@ impl Replay {
             );
         }
         let cfg = Config::load(Some(&cfg_path), &[])?;
-        let path = models::resolve(model, scenario.model_file())?;
+        let path = models::resolve(model, scenario.model_file)?;
         // A folder made with another model replays wrongly, or not at all: say so.
         if let Some(ran) = summary["provenance"]["model_hash"].as_str() {
             let here = models::content_hash(&path)?;
@@ -97,7 +97,7 @@ impl Replay {
                 );
             }
         }
-        let model = scenario::prepare_model(scenario, &path, &cfg)?;
+        let model = scenario.prepare_model(&path, &cfg)?;
         let (t, qpos) = read_qpos(&folder.file(RunFolder::QPOS), &model)?;
         let [vx_des, stance] = read_columns(&folder.file(RunFolder::TRACE), ["vx_des", "stance"])?;
         let vx_des = vx_des

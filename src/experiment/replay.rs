@@ -18,7 +18,7 @@ use crate::mujoco::{MjError, Model};
 use crate::sim::CoSim;
 
 use super::observe::{Observer, Tick};
-use super::scenario::{self, ScenarioKind};
+use super::scenario::{self, Scenario};
 
 /// Ticks between two checks that the replay is on the run's trajectory.
 const CHECK_EVERY: usize = 64;
@@ -70,13 +70,13 @@ impl<'m> BareReplay<'m> {
     /// A replay of a `kind` run on `model` (simulating `physics` where a model error is
     /// configured), placed where the run starts, as the run places itself.
     pub fn placed(
-        kind: ScenarioKind,
+        kind: &Scenario,
         model: &'m Model,
         physics: &'m Option<Model>,
         cfg: &Config,
     ) -> anyhow::Result<Self> {
         let mut bare = scenario::cosim(model, physics, cfg)?;
-        scenario::place(kind, &mut bare, cfg)?;
+        kind.place(&mut bare, cfg)?;
         Ok(BareReplay {
             bare,
             spent: Duration::ZERO,

@@ -15,7 +15,6 @@ use crate::trace::{CsvFile, Format, RowFile, write_json, write_text};
 
 use super::disturbance::{Disturbance, DisturbanceReport};
 use super::folder::RunFolder;
-use super::kind::ScenarioKind;
 use super::observe::{Metrics, Observer, Tick};
 
 /// The columns of `trace.csv` and their resolution: ground truth, then the controller's
@@ -196,7 +195,7 @@ pub struct FinalState {
 #[derive(Debug, Serialize)]
 pub struct Summary<M> {
     /// Scenario name.
-    pub scenario: ScenarioKind,
+    pub scenario: &'static str,
     /// Controller mode.
     pub mode: String,
     /// The configuration's preset (`default` or `paper`).
@@ -225,6 +224,35 @@ pub struct Summary<M> {
     pub disturbance: DisturbanceReport,
     /// Which code and which model made it.
     pub provenance: Provenance,
+}
+
+impl<M> Summary<M> {
+    /// The same summary with its metrics mapped.
+    pub fn map_metrics<N>(self, f: impl FnOnce(M) -> N) -> Summary<N> {
+        self.try_map_metrics(|m| Ok(f(m)))
+            .expect("an infallible map")
+    }
+
+    /// The same summary with its metrics mapped, or `f`'s error.
+    pub fn try_map_metrics<N>(self, f: impl FnOnce(M) -> Result<N>) -> Result<Summary<N>> {
+        Ok(Summary {
+            scenario: self.scenario,
+            mode: self.mode,
+            preset: self.preset,
+            departures: self.departures,
+            readings: self.readings,
+            duration: self.duration,
+            fell: self.fell,
+            fall_time: self.fall_time,
+            fall_reason: self.fall_reason,
+            final_state: self.final_state,
+            ticks: self.ticks,
+            substeps: self.substeps,
+            metrics: f(self.metrics)?,
+            disturbance: self.disturbance,
+            provenance: self.provenance,
+        })
+    }
 }
 
 /// Which code and which model made a run.
@@ -299,8 +327,8 @@ pub struct Actors<'a, M> {
 /// What is being run, for the summary and the fall test.
 #[derive(Debug, Clone)]
 pub struct RunSpec {
-    /// Scenario.
-    pub scenario: ScenarioKind,
+    /// Scenario name.
+    pub scenario: &'static str,
     /// Controller mode, as written in the summary.
     pub mode: String,
     /// Nominal trunk COM height above the floor, m (falls are judged against it).

@@ -1,27 +1,232 @@
-//! The scenarios of `fipm run`: which model, which controller, which disturbance, which
-//! metrics; then [`super::runner::run_loop`].
+//! A scenario as one value ([`Scenario`]: its model, settings, scene edits, disturbance,
+//! default profile and duration, and what the robot is asked to do, which fixes its pose and
+//! its metrics), and the one call that runs any scenario with any controller ([`run`]).
+//! The built-in scenarios are in [`super::scenarios`].
 
 use std::path::Path;
 
 use anyhow::{Result, bail};
 
 use crate::config::Config;
-use crate::controller::fipm::Fipm;
-use crate::controller::stand::Stand;
-use crate::controller::{Controller, Mode};
 use crate::mujoco::Model;
 use crate::profile::Profile;
 use crate::robot::RobotParams;
 use crate::sim::CoSim;
 use crate::trace::prepare_out_dir;
 
-use super::disturbance::{Disturbance, Dumbbell, Pulse, Undisturbed};
+use super::disturbance::{Disturbance, Undisturbed};
 use super::metrics::{StandMetrics, StandObserver, WalkMetrics, WalkObserver};
 use super::observe::{NoProbe, Observer};
 use super::perturb;
+use super::registry::Registry;
+pub use super::registry::{Builder, Built};
 use super::runner::{Actors, RunSpec, Summary, run_loop};
 
-pub use super::kind::ScenarioKind;
+/// What the robot is asked to do in a scenario: it fixes the pose a run starts from, the
+/// controller `fipm run` uses unless `--mode` names another, and the metrics.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Task {
+    /// Stand still on both feet: placed at `stand.z0`; the joint servos of `stand` by
+    /// default; the stand metrics (COM drift, pitch); no `steps.csv`.
+    Stand,
+    /// Walk or step: placed at `walk.z0` and `walk.pitch_des`; the FIPM by default; the
+    /// walking metrics (tracking, height, pitch, ZMP, recovery); `steps.csv`.
+    Walk,
+}
+
+impl Task {
+    /// The controller a run of this task uses unless one is named (a registry name).
+    pub fn default_controller(self) -> &'static str {
+        match self {
+            Task::Stand => super::registry::JOINT_SERVO,
+            Task::Walk => "fipm",
+        }
+    }
+}
+
+/// The disturbance of one run, made once the robot is placed (`out`: the run folder, for a
+/// disturbance that writes its own file).
+pub type MakeDisturbance = fn(&CoSim, &Config, Option<&Path>) -> Result<Box<dyn Disturbance>>;
+
+/// One scenario, everything about it in one value. The built-in ones are
+/// [`Scenario::ALL`] (`src/experiment/scenarios.rs`); a program may write its own (a `static`
+/// of this type) and run it with [`run`] (`tests/scenario_of_ones_own.rs` does).
+pub struct Scenario {
+    /// Its name: on the command line, in a study file, in `summary.json`.
+    pub name: &'static str,
+    /// One line of `fipm run --help`.
+    pub about: &'static str,
+    /// The model file it runs on unless `--model` names another, found by
+    /// [`super::models::find`].
+    pub model_file: &'static str,
+    /// What the robot does (pose, default controller, metrics).
+    pub task: Task,
+    /// The configuration section holding its own settings, if it has one (`[push]`).
+    pub section: Option<&'static str>,
+    /// Whether something strikes the robot, so that the recovery metrics exist.
+    pub disturbed: bool,
+    /// The desired-velocity profile unless a file is given.
+    pub profile: fn() -> Profile,
+    /// The duration it runs for unless told, s, from its profile; none: `sim.duration`.
+    pub duration: fn(&Profile) -> Option<f64>,
+    /// Compiles its scene from the model file (`load_model` for most; the stones lay
+    /// theirs). It may read the configuration only where [`Scenario::scene_key`] says.
+    pub scene: fn(&Path, &Config) -> Result<Model>,
+    /// What of the configuration `scene` reads besides `sim.timestep`, as text (empty: nothing): a
+    /// batch compiles one scene per distinct key and duplicates it for every run, because
+    /// MuJoCo 2.2.2's `mj_loadXML` leaks about 26 KB per call (heaptrack).
+    pub scene_key: fn(&Config) -> Result<String>,
+    /// Edits the compiled scene from the configuration (through `Model::edit`, which runs
+    /// `mj_setConst`): the snow's ground, the dumbbell's size; none: it edits nothing.
+    pub edit: Option<fn(&mut Model, &Config) -> Result<()>>,
+    /// Makes its disturbance.
+    pub disturbance: MakeDisturbance,
+}
+
+impl std::fmt::Debug for Scenario {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name)
+    }
+}
+
+impl std::fmt::Display for Scenario {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name)
+    }
+}
+
+/// Scenarios are the same when they have the same name (names are unique among the
+/// built-in ones, which is what studies and run folders name).
+impl PartialEq for Scenario {
+    fn eq(&self, other: &Self) -> bool {
+        self.name == other.name
+    }
+}
+
+impl Eq for Scenario {}
+
+impl std::hash::Hash for Scenario {
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        self.name.hash(state)
+    }
+}
+
+impl serde::Serialize for Scenario {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name)
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for &'static Scenario {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let name = String::deserialize(d)?;
+        Scenario::named(&name).map_err(serde::de::Error::custom)
+    }
+}
+
+/// A built-in scenario by name ([`Scenario::named`]); the error lists them.
+impl std::str::FromStr for &'static Scenario {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Scenario::named(s).map_err(|e| e.to_string())
+    }
+}
+
+impl Scenario {
+    /// Whether the walking controller's task: [`Task::Walk`].
+    pub fn walks(&self) -> bool {
+        self.task == Task::Walk
+    }
+
+    /// The desired-velocity profile: the file given, else the scenario's own. A standing
+    /// scenario takes none.
+    pub fn profile_from(&self, file: Option<&Path>) -> Result<Profile> {
+        match file {
+            Some(_) if !self.walks() => {
+                bail!(
+                    "--profile applies to the walking scenarios, not `{}`",
+                    self.name
+                )
+            }
+            Some(p) => Profile::from_csv(p),
+            None => Ok((self.profile)()),
+        }
+    }
+
+    /// The duration it runs for unless told, s; none: `sim.duration`.
+    pub fn default_duration(&self, profile: &Profile) -> Option<f64> {
+        (self.duration)(profile)
+    }
+
+    /// Loads the model it runs on from `path`: its scene compiled, then edited as the
+    /// configuration says.
+    pub fn prepare_model(&self, path: &Path, cfg: &Config) -> Result<Model> {
+        let mut model = (self.scene)(path, cfg)?;
+        self.configure(&mut model, cfg)?;
+        Ok(model)
+    }
+
+    /// Sets what the configuration says on a compiled scene: the timestep, and the
+    /// scenario's own edits.
+    pub fn configure(&self, model: &mut Model, cfg: &Config) -> Result<()> {
+        model.set_timestep(cfg.sim.timestep);
+        match self.edit {
+            Some(edit) => edit(model, cfg),
+            None => Ok(()),
+        }
+    }
+
+    /// The model a run under `cfg` simulates, from a compiled `scene`: `None` when
+    /// [`Scenario::configure`] would change nothing in it (its timestep already the
+    /// configured one, no edits), so the run can simulate the shared scene itself (a
+    /// simulation only reads its model); else a configured copy. Copying the model was a
+    /// third of a short run's set-up.
+    pub fn configured(&self, scene: &Model, cfg: &Config) -> Result<Option<Model>> {
+        if scene.timestep().to_bits() == cfg.sim.timestep.to_bits() && self.edit.is_none() {
+            return Ok(None);
+        }
+        let mut model = scene.duplicate();
+        self.configure(&mut model, cfg)?;
+        Ok(Some(model))
+    }
+
+    /// Puts the robot in the pose its task starts from.
+    pub fn place(&self, sim: &mut CoSim, cfg: &Config) -> Result<()> {
+        match self.task {
+            Task::Stand => sim.place_standing(0.0, cfg.stand.z0, 0.0, 0.0)?,
+            Task::Walk => sim.place_standing(0.0, cfg.walk.z0, cfg.walk.pitch_des, 0.0)?,
+        };
+        Ok(())
+    }
+
+    /// The nominal trunk COM height of its task, m.
+    fn z_nominal(&self, robot: &RobotParams, cfg: &Config) -> f64 {
+        robot.com_height(match self.task {
+            Task::Stand => cfg.stand.z0,
+            Task::Walk => cfg.walk.z0,
+        })
+    }
+}
+
+/// An undisturbed scenario's [`Scenario::disturbance`].
+pub fn undisturbed(_: &CoSim, _: &Config, _: Option<&Path>) -> Result<Box<dyn Disturbance>> {
+    Ok(Box::new(Undisturbed))
+}
+
+/// No profile of its own: standing still.
+pub fn standing_still() -> Profile {
+    Profile::zero()
+}
+
+/// No duration of its own: `sim.duration`.
+pub fn config_duration(_: &Profile) -> Option<f64> {
+    None
+}
+
+/// A scene that reads nothing of the configuration.
+pub fn no_scene_key(_: &Config) -> Result<String> {
+    Ok(String::new())
+}
 
 /// Loads the model with the configured timestep.
 pub fn load_model(path: &Path, cfg: &Config) -> Result<Model> {
@@ -31,74 +236,6 @@ pub fn load_model(path: &Path, cfg: &Config) -> Result<Model> {
     }
     model.set_timestep(cfg.sim.timestep);
     Ok(model)
-}
-
-/// Loads the model a scenario runs on: the dumbbell sized as configured, the snow's ground,
-/// the stones laid on the floor of `path`.
-pub fn prepare_model(kind: ScenarioKind, path: &Path, cfg: &Config) -> Result<Model> {
-    let mut model = load_scene(kind, path, cfg)?;
-    configure(kind, &mut model, cfg)?;
-    Ok(model)
-}
-
-/// The compiled scene of `kind` before [`configure`]: the model file, or for `stones` a
-/// scene of that file and the configured stones. It depends on the configuration only
-/// through `cfg.stones` (and `cfg.sim.timestep`, which [`configure`] sets again), so a batch
-/// can compile it once and [`Model::duplicate`] it for every run: MuJoCo 2.2.2's
-/// `mj_loadXML` leaks about 26 KB per call (heaptrack), which a study's thousands of loads
-/// would pile up.
-pub fn load_scene(kind: ScenarioKind, path: &Path, cfg: &Config) -> Result<Model> {
-    match kind {
-        ScenarioKind::Stones => {
-            let dir = std::env::temp_dir();
-            let robot = RobotParams::from_model(&load_model(path, cfg)?)?;
-            let scene =
-                super::disturbance::stones_scene(path, (robot.heel, robot.toe), &cfg.stones, &dir)?;
-            let model = load_model(&scene, cfg);
-            let _ = std::fs::remove_file(&scene);
-            model.map(|mut m| {
-                m.set_path(path);
-                m
-            })
-        }
-        _ => load_model(path, cfg),
-    }
-}
-
-/// Sets what the configuration says on a compiled scene: timestep, the snow's ground, the
-/// dumbbell's size. What it sets, [`configured`] must know it leaves alone.
-pub fn configure(kind: ScenarioKind, model: &mut Model, cfg: &Config) -> Result<()> {
-    model.set_timestep(cfg.sim.timestep);
-    match kind {
-        ScenarioKind::Snow => super::disturbance::set_ground(model, &cfg.snow),
-        ScenarioKind::Dumbbell => Dumbbell::configure(model, &cfg.dumbbell),
-        _ => Ok(()),
-    }
-}
-
-/// The `scene` a `kind` run under `cfg` simulates: `None` when [`configure`] would change
-/// nothing in it (its timestep already the configured one, no ground or dumbbell to set),
-/// so the run can simulate the shared scene itself (a simulation only reads its model);
-/// else a configured copy. Copying the model was a third of a short run's set-up.
-pub fn configured(kind: ScenarioKind, scene: &Model, cfg: &Config) -> Result<Option<Model>> {
-    let as_compiled = scene.timestep().to_bits() == cfg.sim.timestep.to_bits()
-        && !matches!(kind, ScenarioKind::Snow | ScenarioKind::Dumbbell);
-    if as_compiled {
-        return Ok(None);
-    }
-    let mut model = scene.duplicate();
-    configure(kind, &mut model, cfg)?;
-    Ok(Some(model))
-}
-
-/// Puts the robot in the pose a `kind` run starts from: standing at `stand.z0`, or at
-/// `walk.z0` and `walk.pitch_des` for the walking scenarios.
-pub fn place(kind: ScenarioKind, sim: &mut CoSim, cfg: &Config) -> Result<()> {
-    match kind {
-        ScenarioKind::Stand => sim.place_standing(0.0, cfg.stand.z0, 0.0, 0.0)?,
-        _ => sim.place_standing(0.0, cfg.walk.z0, cfg.walk.pitch_des, 0.0)?,
-    };
-    Ok(())
 }
 
 /// The simulation of `model` under the configured model error and sensor noise: the
@@ -112,238 +249,204 @@ pub fn cosim<'m>(model: &'m Model, physics: &'m Option<Model>, cfg: &Config) -> 
     Ok(sim)
 }
 
-/// `fipm run stand`.
-pub fn run_stand(model: &Model, cfg: &Config, out: &Path) -> Result<Summary<StandMetrics>> {
-    run_stand_to(model, cfg, Some(out))
+/// The metrics of a run: those of its scenario's task (`summary.json`'s `metrics`).
+#[derive(Debug, serde::Serialize)]
+#[serde(untagged)]
+pub enum RunMetrics {
+    /// A standing task's.
+    Stand(StandMetrics),
+    /// A walking task's.
+    Walk(WalkMetrics),
 }
 
-/// [`run_stand`], writing into `out` only if given.
-pub fn run_stand_to(
-    model: &Model,
-    cfg: &Config,
-    out: Option<&Path>,
-) -> Result<Summary<StandMetrics>> {
-    run_stand_probed(model, cfg, out, &mut NoProbe)
-}
-
-/// [`run_stand_to`], with `probe` seeing every tick beside the metrics.
-pub fn run_stand_probed(
-    model: &Model,
-    cfg: &Config,
-    out: Option<&Path>,
-    probe: &mut dyn Observer,
-) -> Result<Summary<StandMetrics>> {
-    if let Some(out) = out {
-        prepare_out_dir(out)?;
+impl Summary<RunMetrics> {
+    /// The summary of a walking run, with its metrics typed; an error for a standing one.
+    pub fn into_walk(self) -> Result<Summary<WalkMetrics>> {
+        let scenario = self.scenario;
+        self.try_map_metrics(|m| match m {
+            RunMetrics::Walk(w) => Ok(w),
+            RunMetrics::Stand(_) => bail!("{scenario} is a standing scenario: no walking metrics"),
+        })
     }
-    let physics = perturb::physics_model(model, &cfg.model)?;
-    let mut sim = cosim(model, &physics, cfg)?;
-    place(ScenarioKind::Stand, &mut sim, cfg)?;
-    let params = sim.params().clone();
-    let z_target = params.com_height(cfg.stand.z0);
-    let mut ctl = Stand::new(params, cfg.stand.clone())?;
-    let spec = RunSpec {
-        scenario: ScenarioKind::Stand,
-        mode: "joint-servo".into(),
-        z_nominal: z_target,
-        steps: false,
-    };
-    let actors = Actors {
-        controller: &mut ctl,
-        metrics: StandObserver::new(z_target),
-        probe,
-        disturbance: Box::new(Undisturbed),
-    };
-    run_loop(spec, &mut sim, actors, cfg, out)
-}
 
-/// The walking scenarios: the walking controller after `profile`, with the scenario's
-/// disturbance.
-pub fn run_walk(
-    model: &Model,
-    cfg: &Config,
-    scenario: ScenarioKind,
-    mode: Mode,
-    profile: Profile,
-    out: &Path,
-) -> Result<Summary<WalkMetrics>> {
-    run_walk_probed(model, cfg, scenario, mode, profile, Some(out), &mut NoProbe)
-}
-
-/// [`run_walk`], with `probe` seeing every tick beside the metrics, writing into `out` only
-/// if given.
-pub fn run_walk_probed(
-    model: &Model,
-    cfg: &Config,
-    scenario: ScenarioKind,
-    mode: Mode,
-    profile: Profile,
-    out: Option<&Path>,
-    probe: &mut dyn Observer,
-) -> Result<Summary<WalkMetrics>> {
-    let mut build = |robot: &RobotParams, cfg: &Config, profile: &Profile| {
-        Ok(built_in(mode, robot, cfg, profile))
-    };
-    run_with(
-        model,
-        cfg,
-        scenario,
-        mode.label(),
-        &mut build,
-        profile,
-        out,
-        probe,
-    )
-}
-
-/// The FIPM controller in `mode`, with the ZMP range its laws command within.
-pub fn built_in(mode: Mode, robot: &RobotParams, cfg: &Config, profile: &Profile) -> Built {
-    let ctl = Fipm::new(robot.clone(), cfg.walk.clone(), mode, profile.clone());
-    let limits = ctl.zmp_limits();
-    Built {
-        controller: Box::new(ctl) as Box<dyn Controller>,
-        zmp_limits: Some(limits),
+    /// The summary of a standing run, with its metrics typed; an error for a walking one.
+    pub fn into_stand(self) -> Result<Summary<StandMetrics>> {
+        let scenario = self.scenario;
+        self.try_map_metrics(|m| match m {
+            RunMetrics::Stand(s) => Ok(s),
+            RunMetrics::Walk(_) => bail!("{scenario} is a walking scenario: no standing metrics"),
+        })
     }
+}
+
+/// Where a run's model comes from.
+#[derive(Default, Clone, Copy)]
+pub enum ModelSource<'a> {
+    /// The scenario's own file, found as `fipm run` finds it (`$FIPM_MODELS`, `./models`,
+    /// beside the executable).
+    #[default]
+    Own,
+    /// This model file, loaded and edited as the scenario says.
+    File(&'a Path),
+    /// This model, already compiled and configured for the scenario
+    /// ([`Scenario::prepare_model`]; a batch shares one).
+    Loaded(&'a Model),
 }
 
 /// What a run needs besides its scenario, controller and configuration. Every field has a
-/// default (`RunOptions::default()`): no files, no probe, the scenario's own profile and
-/// model.
+/// default (`RunOptions::default()`): no files, no probe, the scenario's own profile,
+/// model and duration.
 #[derive(Default)]
 pub struct RunOptions<'a> {
     /// Write the run folder here, as `fipm run --out` does (trace.csv, steps.csv,
-    /// summary.json, ...); none: only the returned summary.
+    /// summary.json, ...), under `fipm run`'s folder rules (its manifest, a foreign folder
+    /// refused); none: only the returned summary.
     pub out: Option<&'a Path>,
-    /// The desired-velocity profile v_d(t); none: the scenario's own (the paper's session
-    /// for `walk`, standing still otherwise).
+    /// Set when `out` lies in a folder the caller already holds under those rules (a
+    /// study's traces, the bench's scratch folder): the run then only clears its own files.
+    pub out_held: bool,
+    /// The desired-velocity profile v_d(t); none: the scenario's own.
     pub profile: Option<Profile>,
     /// Sees every tick and every touchdown ([`Observer`]); none: nothing does.
     pub probe: Option<&'a mut dyn Observer>,
-    /// The model file; none: the scenario's own, found as `fipm run` finds it (`--model`,
-    /// `$FIPM_MODELS`, `./models`, beside the executable).
-    pub model: Option<&'a Path>,
+    /// The model.
+    pub model: ModelSource<'a>,
+    /// The simulated duration, s, over `sim.duration`; none: the configuration's.
+    pub duration: Option<f64>,
 }
 
-/// Runs one controller in one walking scenario, in one call: the scenario's model (found, and
+/// Runs one controller in one scenario, in one call: the scenario's model (found, and
 /// edited as the scenario says: the dumbbell, the snow, the stones), its placement,
 /// disturbance and metrics, and the controller `make` builds from the robot as read from the
 /// model, the configuration and the profile. `name` is the summary's mode. `cfg` is checked
 /// first ([`Config::validate`]): build it as `Config::default()` and set its typed fields,
-/// or load a file. For the built-in `fipm` and `ipm`, the mode's own values
-/// (`cfg.walk_modes[name]`, which `Config::default()` fills for the IPM) are folded in over
-/// `cfg.walk`: to change one of those keys for that mode, change it in its table (or clear
-/// the table). The same path `fipm run` and the studies take.
+/// or load a file. The mode's own values (`cfg.walk_modes[name]`, which `Config::default()`
+/// fills for the IPM) are folded in over `cfg.walk`: to change one of those keys for that
+/// mode, change it in its table (or clear the table). `fipm run`, the studies, the bench and
+/// Figure 7's overlay all run through here; this is how a controller of one's own is run
+/// (`examples/`).
 pub fn run(
-    scenario: ScenarioKind,
+    scenario: &Scenario,
     name: &str,
     mut make: impl FnMut(&RobotParams, &Config, &Profile) -> Result<Built>,
     cfg: &Config,
     opts: RunOptions,
-) -> Result<Summary<WalkMetrics>> {
+) -> Result<Summary<RunMetrics>> {
+    let RunOptions {
+        out,
+        out_held,
+        profile,
+        probe,
+        model,
+        duration,
+    } = opts;
+    let mut cfg = cfg.for_mode(name)?;
+    if let Some(d) = duration {
+        cfg.sim.duration = d;
+    }
     cfg.validate()?;
-    let path = super::models::resolve(opts.model, scenario.model_file())?;
-    let model = prepare_model(scenario, &path, cfg)?;
-    let profile = match opts.profile {
+    let loaded;
+    let model = match model {
+        ModelSource::Loaded(m) => m,
+        ModelSource::Own | ModelSource::File(_) => {
+            let file = match model {
+                ModelSource::File(p) => Some(p),
+                _ => None,
+            };
+            let path = super::models::resolve(file, scenario.model_file)?;
+            loaded = scenario.prepare_model(&path, &cfg)?;
+            &loaded
+        }
+    };
+    let profile = match profile {
         Some(p) => p,
-        None => scenario.profile(None)?,
+        None => (scenario.profile)(),
     };
     let mut no_probe = NoProbe;
-    let probe: &mut dyn Observer = match opts.probe {
+    let probe: &mut dyn Observer = match probe {
         Some(p) => p,
         None => &mut no_probe,
     };
-    let mut go = || {
-        run_with(
-            &model,
-            cfg,
-            scenario,
-            name,
-            &mut |robot, cfg, profile| make(robot, cfg, profile),
-            profile.clone(),
-            opts.out,
-            probe,
-        )
-    };
-    match opts.out {
-        // The folder rules of `fipm run`: its manifest, a foreign folder refused.
-        Some(out) => crate::outdir::in_out_dir(out, go),
-        None => go(),
+    let mut go = || run_in(scenario, name, &mut make, &cfg, model, &profile, out, probe);
+    match out {
+        Some(out) if !out_held => crate::outdir::in_out_dir(out, go),
+        _ => go(),
     }
 }
 
-/// A controller made for one run by [`run_with`]'s builder.
-pub struct Built {
-    /// The controller.
-    pub controller: Box<dyn Controller>,
-    /// The ZMP range it commands within, m from the ankle (heel, toe), against which the
-    /// metrics count the CoP on the foot's edges; none: the foot's own edges.
-    pub zmp_limits: Option<(f64, f64)>,
+/// [`run`] with a built-in controller by its registry name (`fipm`, `ipm`, `joint-servo`),
+/// or the scenario's own (`None`: [`Task::default_controller`]).
+pub fn run_named(
+    scenario: &Scenario,
+    controller: Option<&str>,
+    cfg: &Config,
+    opts: RunOptions,
+) -> Result<Summary<RunMetrics>> {
+    let name = controller.unwrap_or(scenario.task.default_controller());
+    let controllers = Registry::builtin();
+    let make = controllers.find(name)?;
+    run(scenario, name, |r, c, p| make(r, c, p), cfg, opts)
 }
 
-/// Makes the controller of a run from the robot as the controller may know it (read from
-/// the model, [`RobotParams`]), the configuration and the desired-velocity profile.
-pub type Builder<'a> = dyn FnMut(&RobotParams, &Config, &Profile) -> Result<Built> + 'a;
-
-/// Runs any controller in a walking scenario (`walk`, `step`, `dumbbell`, `push`, `kick`,
-/// `snow`, `stones`): the scenario's model edits, placement, disturbance and metrics, the
-/// controller `build` makes, `name` written as the summary's mode. With `out`, the run
-/// folder's files as `fipm run` writes them. This is how a controller of one's own is run
-/// (`examples/`); the built-in modes run through it too.
+/// [`run`] once the configuration, model, profile and probe are settled.
 #[allow(clippy::too_many_arguments)]
-pub fn run_with(
-    model: &Model,
-    cfg: &Config,
-    scenario: ScenarioKind,
+fn run_in(
+    scenario: &Scenario,
     name: &str,
-    build: &mut Builder,
-    profile: Profile,
+    make: &mut Builder,
+    cfg: &Config,
+    model: &Model,
+    profile: &Profile,
     out: Option<&Path>,
     probe: &mut dyn Observer,
-) -> Result<Summary<WalkMetrics>> {
-    if !scenario.walks() {
-        bail!("run_with runs the walking scenarios; {scenario} has its own controller");
-    }
-    // The mode's own [walk.MODE] values folded in: what the run uses, and what its
-    // config.toml records.
-    let cfg = &cfg.for_mode(name)?;
+) -> Result<Summary<RunMetrics>> {
     if let Some(out) = out {
         prepare_out_dir(out)?;
     }
     let physics = perturb::physics_model(model, &cfg.model)?;
     let mut sim = cosim(model, &physics, cfg)?;
-    place(scenario, &mut sim, cfg)?;
+    scenario.place(&mut sim, cfg)?;
     let params = sim.params().clone();
-    let z_target = params.com_height(cfg.walk.z0);
-    let foot = (params.heel, params.toe);
+    let z_target = scenario.z_nominal(&params, cfg);
     let Built {
         mut controller,
         zmp_limits,
-    } = build(&params, cfg, &profile)?;
-    let obs = WalkObserver::new(
-        z_target,
-        cfg.walk.pitch_des,
-        zmp_limits.unwrap_or(foot),
-        foot,
-        &profile,
-        cfg.sim.duration,
-    );
-    let disturbance: Box<dyn Disturbance> = match scenario {
-        ScenarioKind::Dumbbell => Box::new(Dumbbell::new(&sim, &cfg.dumbbell, out)?),
-        ScenarioKind::Push => Box::new(Pulse::new(&sim, &cfg.push)?),
-        ScenarioKind::Kick => Box::new(Pulse::new(&sim, &cfg.kick)?),
-        _ => Box::new(Undisturbed),
-    };
+    } = make(&params, cfg, profile)?;
+    let disturbance = (scenario.disturbance)(&sim, cfg, out)?;
     let spec = RunSpec {
-        scenario,
+        scenario: scenario.name,
         mode: name.into(),
         z_nominal: z_target,
-        steps: true,
+        steps: scenario.walks(),
     };
-    let actors = Actors {
-        controller: controller.as_mut(),
-        metrics: obs,
-        probe,
-        disturbance,
-    };
-    run_loop(spec, &mut sim, actors, cfg, out)
+    // One loop, compiled once for each task's metrics (no per-tick dispatch on them).
+    match scenario.task {
+        Task::Stand => {
+            let actors = Actors {
+                controller: controller.as_mut(),
+                metrics: StandObserver::new(z_target),
+                probe,
+                disturbance,
+            };
+            Ok(run_loop(spec, &mut sim, actors, cfg, out)?.map_metrics(RunMetrics::Stand))
+        }
+        Task::Walk => {
+            let foot = (params.heel, params.toe);
+            let metrics = WalkObserver::new(
+                z_target,
+                cfg.walk.pitch_des,
+                zmp_limits.unwrap_or(foot),
+                foot,
+                profile,
+                cfg.sim.duration,
+            );
+            let actors = Actors {
+                controller: controller.as_mut(),
+                metrics,
+                probe,
+                disturbance,
+            };
+            Ok(run_loop(spec, &mut sim, actors, cfg, out)?.map_metrics(RunMetrics::Walk))
+        }
+    }
 }

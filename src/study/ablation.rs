@@ -15,7 +15,7 @@ use anyhow::Result;
 
 use crate::config::{DEPARTURES, READINGS, default_values};
 use crate::controller::Mode;
-use crate::experiment::scenario::ScenarioKind;
+use crate::experiment::scenario::Scenario;
 use crate::precision::round_significant;
 use crate::trace::{CsvFile, write_text};
 
@@ -131,21 +131,21 @@ pub fn variants() -> Vec<Variant> {
 }
 
 /// A scenario of the table: its label, the scenario and its extra `--set` pairs.
-type Row = (&'static str, ScenarioKind, Vec<(String, String)>);
+type Row = (&'static str, &'static Scenario, Vec<(String, String)>);
 
 /// The scenarios of the table.
 fn scenarios() -> Vec<Row> {
     vec![
-        ("walk", ScenarioKind::Walk, Vec::new()),
+        ("walk", Scenario::WALK, Vec::new()),
         (
             "step",
-            ScenarioKind::Step,
+            Scenario::STEP,
             vec![("sim.duration".into(), "20".into())],
         ),
-        ("dumbbell", ScenarioKind::Dumbbell, Vec::new()),
+        ("dumbbell", Scenario::DUMBBELL, Vec::new()),
         (
             "push 150 N",
-            ScenarioKind::Push,
+            Scenario::PUSH,
             vec![("sim.duration".into(), "8".into())],
         ),
     ]

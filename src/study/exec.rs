@@ -18,16 +18,19 @@ use crate::experiment::observe::{NoProbe, Observer};
 use crate::experiment::perturb;
 use crate::experiment::registry::Registry;
 use crate::experiment::replay::BareReplay;
-use crate::experiment::scenario::{self, ScenarioKind};
+use crate::experiment::scenario::{self, ModelSource, RunOptions, Scenario};
 use crate::mujoco::Model;
 use crate::profile::Profile;
 use crate::trace::write_json;
+
+/// A compiled scene's identity: its scenario, model file and [`Scenario::scene_key`].
+type SceneKey = (&'static Scenario, PathBuf, String);
 
 /// What one run runs: its identity.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunKey {
     /// Scenario.
-    pub scenario: ScenarioKind,
+    pub scenario: &'static Scenario,
     /// ipm or fipm.
     pub mode: String,
     /// Desired-velocity profile file, if not the scenario's.
@@ -147,7 +150,7 @@ pub struct Executor {
     cache_only: bool,
     progress: Progress,
     /// Compiled scenes, by (scenario, model file, stones): loaded once, duplicated per run.
-    scenes: Mutex<HashMap<(ScenarioKind, PathBuf, String), Arc<Model>>>,
+    scenes: Mutex<HashMap<SceneKey, Arc<Model>>>,
     /// The controllers a run's mode names.
     controllers: Registry,
     /// With [`Executor::with_replay`]: what the bare replays beside the runs measured.
@@ -331,7 +334,7 @@ impl Executor {
 
     /// The profile and the configuration of a run.
     fn config(&self, key: &RunKey) -> Result<(Profile, Config)> {
-        let profile = key.scenario.profile(key.profile.as_deref())?;
+        let profile = key.scenario.profile_from(key.profile.as_deref())?;
         let mut sets: Vec<String> = key
             .scenario
             .default_duration(&profile)
@@ -345,9 +348,9 @@ impl Executor {
     fn simulate(&self, key: &RunKey, id: &str) -> Result<Outcome> {
         let kind = key.scenario;
         let (profile, cfg) = self.config(key)?;
-        let path = models::resolve(self.model.as_deref(), kind.model_file())?;
+        let path = models::resolve(self.model.as_deref(), kind.model_file)?;
         let scene = self.scene(kind, &path, &cfg)?;
-        let configured = scenario::configured(kind, &scene, &cfg)?;
+        let configured = kind.configured(&scene, &cfg)?;
         let model = configured.as_ref().unwrap_or(&scene);
         let out = match &self.traces {
             Traces::None => None,
@@ -369,22 +372,17 @@ impl Executor {
             Some((r, _)) => r,
             None => &mut NoProbe,
         };
-        let summary = match kind {
-            ScenarioKind::Stand => {
-                scenario::run_stand_probed(model, &cfg, out.as_deref(), probe).map(|s| to_value(&s))
-            }
-            _ => scenario::run_with(
-                model,
-                &cfg,
-                kind,
-                &key.mode,
-                &mut |robot, cfg, profile| make(robot, cfg, profile),
-                profile,
-                out.as_deref(),
-                probe,
-            )
-            .map(|s| to_value(&s)),
+        let opts = RunOptions {
+            out: out.as_deref(),
+            // The study holds its folder; a run clears only its own files in it.
+            out_held: true,
+            profile: Some(profile),
+            probe: Some(probe),
+            model: ModelSource::Loaded(model),
+            duration: None,
         };
+        let summary = scenario::run(kind, &key.mode, |r, c, p| make(r, c, p), &cfg, opts)
+            .map(|s| to_value(&s));
         if let (Some((r, setup)), Some(totals)) = (replay, &self.replay) {
             let mut t = totals.lock().expect("replay lock");
             t.setup_seconds += setup.as_secs_f64();
@@ -414,18 +412,13 @@ impl Executor {
     }
 
     /// The compiled scene for a run, compiled on first use.
-    fn scene(&self, kind: ScenarioKind, path: &Path, cfg: &Config) -> Result<Arc<Model>> {
-        let stones = if kind == ScenarioKind::Stones {
-            serde_json::to_string(&cfg.stones)?
-        } else {
-            String::new()
-        };
-        let key = (kind, path.to_path_buf(), stones);
+    fn scene(&self, kind: &'static Scenario, path: &Path, cfg: &Config) -> Result<Arc<Model>> {
+        let key = (kind, path.to_path_buf(), (kind.scene_key)(cfg)?);
         if let Some(m) = self.scenes.lock().expect("scene lock").get(&key) {
             return Ok(m.clone());
         }
         // Compiled outside the lock; two threads may both compile a new scene once.
-        let m = Arc::new(scenario::load_scene(kind, path, cfg)?);
+        let m = Arc::new((kind.scene)(path, cfg)?);
         Ok(self
             .scenes
             .lock()

@@ -13,7 +13,7 @@ use anyhow::{Result, bail};
 use rayon::prelude::*;
 
 use crate::config::Config;
-use crate::experiment::scenario::ScenarioKind;
+use crate::experiment::scenario::Scenario;
 use crate::precision::round_significant;
 use crate::rng::{SplitMix, derive};
 
@@ -149,7 +149,7 @@ fn evaluate(
     mode: &str,
     keys: &[(String, f64, f64, f64)],
     values: &[f64],
-    terms: &[(ScenarioKind, String, f64)],
+    terms: &[(&'static Scenario, String, f64)],
 ) -> Result<(f64, Vec<Option<f64>>, bool)> {
     let mut cost = 0.0;
     let mut out = Vec::new();
@@ -162,7 +162,7 @@ fn evaluate(
                 .map(|(k, v)| (k.0.clone(), format!("{v:?}"))),
         );
         let key = RunKey {
-            scenario: *scenario,
+            scenario,
             mode: mode.to_string(),
             profile: (*scenario == study.kind())
                 .then(|| study.profile.clone())

@@ -55,7 +55,7 @@ impl Inputs {
             Some(m) => vec![m.to_path_buf()],
             None => vec![
                 models::find(models::BIPED)?,
-                models::find(crate::experiment::scenario::ScenarioKind::Dumbbell.model_file())?,
+                models::find(crate::experiment::scenario::Scenario::DUMBBELL.model_file)?,
             ],
         };
         let hashes: Result<Vec<String>> = files.iter().map(|f| models::content_hash(f)).collect();

@@ -8,14 +8,15 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::Config;
 use crate::experiment::registry::Registry;
-use crate::experiment::scenario::ScenarioKind;
+use crate::experiment::scenario::Scenario;
 
 /// A study file.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Study {
-    /// Any scenario of `fipm run`.
-    pub scenario: String,
+    /// Any scenario of `fipm run`, typed as the file is read (an unknown name is refused
+    /// there, with the names there are).
+    pub scenario: &'static Scenario,
     /// Controller modes, each run separately.
     #[serde(default = "both_modes")]
     pub modes: Vec<String>,
@@ -189,7 +190,10 @@ pub enum Objective {
 
 impl Objective {
     /// (scenario, metric, weight) terms.
-    pub fn terms(&self, scenario: ScenarioKind) -> Result<Vec<(ScenarioKind, String, f64)>> {
+    pub fn terms(
+        &self,
+        scenario: &'static Scenario,
+    ) -> Result<Vec<(&'static Scenario, String, f64)>> {
         match self {
             Objective::Metric(m) => Ok(vec![(scenario, m.clone(), 1.0)]),
             Objective::Weighted(w) => w
@@ -198,7 +202,7 @@ impl Objective {
                     let (s, m) = k.split_once('.').with_context(|| {
                         format!("optimize.objective key {k:?}: write SCENARIO.METRIC, e.g. walk.velocity_error_rms")
                     })?;
-                    let s: ScenarioKind = s
+                    let s: &'static Scenario = s
                         .parse()
                         .map_err(|e: String| anyhow::anyhow!("optimize.objective {k:?}: {e}"))?;
                     if !(weight.is_finite() && weight > 0.0) {
@@ -321,8 +325,8 @@ impl Study {
     }
 
     /// The scenario.
-    pub fn kind(&self) -> ScenarioKind {
-        self.scenario.parse().expect("checked")
+    pub fn kind(&self) -> &'static Scenario {
+        self.scenario
     }
 
     /// Which method, with its table (the checks allow one at most).
@@ -375,11 +379,8 @@ impl Study {
 
     /// The scenario, the modes (each a controller `controllers` names), the preset, the
     /// duration, and one method at most; the scenario.
-    fn check_header(&self, controllers: &Registry) -> Result<ScenarioKind> {
-        let kind: ScenarioKind = self
-            .scenario
-            .parse()
-            .map_err(|e: String| anyhow::anyhow!("scenario: {e}"))?;
+    fn check_header(&self, controllers: &Registry) -> Result<&'static Scenario> {
+        let kind = self.scenario;
         if self.modes.is_empty() {
             bail!("modes is empty: give [\"ipm\"], [\"fipm\"] or both");
         }
@@ -388,9 +389,6 @@ impl Study {
                 bail!("modes lists {m:?} twice: give each mode once");
             }
             controllers.find(m).context("modes")?;
-        }
-        if kind == ScenarioKind::Stand && self.modes != ["fipm"] && self.modes != both_modes() {
-            bail!("scenario stand has no controller modes");
         }
         self.preset
             .parse::<crate::config::Preset>()
@@ -682,7 +680,7 @@ fn check_random(r: &Random, fixed: &Fixed) -> Result<()> {
     Ok(())
 }
 
-fn check_optimize(o: &Optimize, kind: ScenarioKind, fixed: &Fixed) -> Result<()> {
+fn check_optimize(o: &Optimize, kind: &'static Scenario, fixed: &Fixed) -> Result<()> {
     if o.budget == 0 {
         bail!("[optimize] budget = 0: give the number of candidates per mode");
     }
@@ -713,13 +711,15 @@ fn check_optimize(o: &Optimize, kind: ScenarioKind, fixed: &Fixed) -> Result<()>
             );
         }
         // The recovery metrics exist only where something disturbs the robot.
-        let disturbed = matches!(
-            s,
-            ScenarioKind::Dumbbell | ScenarioKind::Push | ScenarioKind::Kick
-        );
-        if !disturbed && DISTURBANCE_METRICS.contains(&m.as_str()) {
+        if !s.disturbed && DISTURBANCE_METRICS.contains(&m.as_str()) {
+            let disturbed: Vec<_> = Scenario::ALL
+                .iter()
+                .filter(|s| s.disturbed)
+                .map(|s| s.name)
+                .collect();
             bail!(
-                "[optimize] objective {s}.{m}: {s} has no disturbance, so it never produces {m}; use dumbbell, push or kick"
+                "[optimize] objective {s}.{m}: {s} has no disturbance, so it never produces {m}; use {}",
+                disturbed.join(", ")
             );
         }
     }

@@ -13,7 +13,7 @@ use serde::Serialize;
 use crate::config::Config;
 use crate::controller::Mode;
 use crate::experiment::folder::RunFolder;
-use crate::experiment::scenario::ScenarioKind;
+use crate::experiment::scenario::Scenario;
 use crate::trace::CsvFile;
 
 use super::exec::{Executor, RunKey, Traces};
@@ -53,7 +53,7 @@ pub struct SweepRow {
 #[derive(Debug, Clone)]
 pub struct SweepSpec<'a> {
     /// Scenario.
-    pub kind: ScenarioKind,
+    pub kind: &'static Scenario,
     /// Model file.
     pub model: &'a Path,
     /// Configuration file applied first, if any.

@@ -6,8 +6,10 @@ use std::path::{Path, PathBuf};
 use fipm::config::Config;
 use fipm::controller::Mode;
 use fipm::experiment::metrics::WalkMetrics;
+use fipm::experiment::observe::Observer;
 use fipm::experiment::runner::Summary;
-use fipm::experiment::scenario::{self, ScenarioKind};
+use fipm::experiment::scenario::{self, ModelSource, RunMetrics, RunOptions, Scenario};
+use fipm::mujoco::Model;
 use fipm::profile::Profile;
 
 /// A model file of the checkout.
@@ -26,17 +28,48 @@ pub fn out(name: &str) -> PathBuf {
 
 /// Runs a walking-controller scenario on its default model with `sets` applied.
 pub fn run(
-    kind: ScenarioKind,
+    kind: &'static Scenario,
     mode: Mode,
     profile: Profile,
     sets: &[String],
     name: &str,
 ) -> (Summary<WalkMetrics>, PathBuf) {
     let cfg = Config::load(None, sets).unwrap();
-    let model = scenario::prepare_model(kind, &model_path(kind.model_file()), &cfg).unwrap();
+    let model = kind
+        .prepare_model(&model_path(kind.model_file), &cfg)
+        .unwrap();
     let dir = out(name);
-    let o = scenario::run_walk(&model, &cfg, kind, mode, profile, &dir).unwrap();
-    (o, dir)
+    let o = run_on(
+        kind,
+        mode.label(),
+        &model,
+        &cfg,
+        Some(profile),
+        Some(&dir),
+        None,
+    );
+    (o.into_walk().unwrap(), dir)
+}
+
+/// Runs `kind` with the built-in controller `controller` on `model` (prepared for `kind`),
+/// after `profile` (none: the scenario's), into `out` if given, `probe` seeing every tick.
+pub fn run_on<'a>(
+    kind: &Scenario,
+    controller: &str,
+    model: &'a Model,
+    cfg: &Config,
+    profile: Option<Profile>,
+    out: Option<&'a Path>,
+    probe: Option<&'a mut dyn Observer>,
+) -> Summary<RunMetrics> {
+    let opts = RunOptions {
+        out,
+        profile,
+        probe,
+        model: ModelSource::Loaded(model),
+        ..RunOptions::default()
+    };
+    scenario::run_named(kind, Some(controller), cfg, opts).unwrap()
 }
 
 /// One numeric column of a CSV output.

@@ -1,0 +1,237 @@
+//! The built-in scenarios, one [`Scenario`] value each. A new one is a value here and its
+//! name in [`Scenario::ALL`], plus its settings' section in `src/config.rs` if it has any
+//! (docs/architecture.md, "Extending it").
+
+use std::path::Path;
+
+use anyhow::{Result, bail};
+
+use crate::config::Config;
+use crate::mujoco::Model;
+use crate::profile::Profile;
+use crate::robot::RobotParams;
+use crate::sim::CoSim;
+
+use super::disturbance::{self, Disturbance, Dumbbell, Pulse};
+use super::scenario::{
+    Scenario, Task, config_duration, load_model, no_scene_key, standing_still, undisturbed,
+};
+
+impl Scenario {
+    /// Stand on both feet with joint servos.
+    pub const STAND: &'static Scenario = &Scenario {
+        name: "stand",
+        about: "stand on both feet (the joint servos)",
+        model_file: super::models::BIPED,
+        task: Task::Stand,
+        section: Some("stand"),
+        disturbed: false,
+        profile: standing_still,
+        duration: config_duration,
+        scene: load_model,
+        scene_key: no_scene_key,
+        edit: None,
+        disturbance: undisturbed,
+    };
+
+    /// Walk after a desired-velocity profile (Figure 12).
+    pub const WALK: &'static Scenario = &Scenario {
+        name: "walk",
+        about: "walk the paper's 40 s session of Figure 12, or --profile's, then 4 s to rest",
+        model_file: super::models::BIPED,
+        task: Task::Walk,
+        section: None,
+        disturbed: false,
+        profile: Profile::paper_session,
+        duration: walk_duration,
+        scene: load_model,
+        scene_key: no_scene_key,
+        edit: None,
+        disturbance: undisturbed,
+    };
+
+    /// Step in place, v_d = 0.
+    pub const STEP: &'static Scenario = &Scenario {
+        name: "step",
+        about: "step in place (v_d = 0)",
+        model_file: super::models::BIPED,
+        task: Task::Walk,
+        section: None,
+        disturbed: false,
+        profile: standing_still,
+        duration: config_duration,
+        scene: load_model,
+        scene_key: no_scene_key,
+        edit: None,
+        disturbance: undisturbed,
+    };
+
+    /// Stepping in place, hit by the dumbbell (Figures 13-14; models/dumbbell.xml).
+    pub const DUMBBELL: &'static Scenario = &Scenario {
+        name: "dumbbell",
+        about: "step in place, struck by a swinging dumbbell (Figures 13-14)",
+        model_file: "dumbbell.xml",
+        task: Task::Walk,
+        section: Some("dumbbell"),
+        disturbed: true,
+        profile: standing_still,
+        duration: config_duration,
+        scene: load_model,
+        scene_key: no_scene_key,
+        edit: Some(dumbbell_edit),
+        disturbance: dumbbell,
+    };
+
+    /// A force pulse on the trunk (Figure 15a).
+    pub const PUSH: &'static Scenario = &Scenario {
+        name: "push",
+        about: "step in place, pushed on the trunk (Figure 15a)",
+        model_file: super::models::BIPED,
+        task: Task::Walk,
+        section: Some("push"),
+        disturbed: true,
+        profile: standing_still,
+        duration: config_duration,
+        scene: load_model,
+        scene_key: no_scene_key,
+        edit: None,
+        disturbance: push,
+    };
+
+    /// A force pulse on a calf (Figure 15b).
+    pub const KICK: &'static Scenario = &Scenario {
+        name: "kick",
+        about: "step in place, kicked on a calf (Figure 15b)",
+        model_file: super::models::BIPED,
+        task: Task::Walk,
+        section: Some("kick"),
+        disturbed: true,
+        profile: standing_still,
+        duration: config_duration,
+        scene: load_model,
+        scene_key: no_scene_key,
+        edit: None,
+        disturbance: kick,
+    };
+
+    /// Soft, slippery ground (Figure 15c).
+    pub const SNOW: &'static Scenario = &Scenario {
+        name: "snow",
+        about: "step in place on soft, slippery ground for 20 s (Figure 15c)",
+        model_file: super::models::BIPED,
+        task: Task::Walk,
+        section: Some("snow"),
+        disturbed: false,
+        profile: standing_still,
+        duration: twenty_seconds,
+        scene: load_model,
+        scene_key: no_scene_key,
+        edit: Some(snow_edit),
+        disturbance: undisturbed,
+    };
+
+    /// Rough ground of fixed stones (Figure 15d).
+    pub const STONES: &'static Scenario = &Scenario {
+        name: "stones",
+        about: "step in place on fixed stones for 20 s (Figure 15d)",
+        model_file: super::models::BIPED,
+        task: Task::Walk,
+        section: Some("stones"),
+        disturbed: false,
+        profile: standing_still,
+        duration: twenty_seconds,
+        scene: stones_scene,
+        scene_key: stones_key,
+        edit: None,
+        disturbance: undisturbed,
+    };
+
+    /// Every built-in scenario, in the order of the help text.
+    pub const ALL: [&'static Scenario; 8] = [
+        Scenario::STAND,
+        Scenario::WALK,
+        Scenario::STEP,
+        Scenario::DUMBBELL,
+        Scenario::PUSH,
+        Scenario::KICK,
+        Scenario::SNOW,
+        Scenario::STONES,
+    ];
+
+    /// The built-in scenario called `name`, or an error listing them.
+    pub fn named(name: &str) -> Result<&'static Scenario> {
+        match Scenario::ALL.into_iter().find(|s| s.name == name) {
+            Some(s) => Ok(s),
+            None => bail!(
+                "unknown scenario {name:?}, expected one of {}",
+                Scenario::names().join(", ")
+            ),
+        }
+    }
+
+    /// The built-in scenarios' names, in order.
+    pub fn names() -> Vec<&'static str> {
+        Scenario::ALL.iter().map(|s| s.name).collect()
+    }
+
+    /// The built-in scenarios a line each, for `fipm run --help`.
+    pub fn help() -> String {
+        let mut s = String::from("Scenarios:\n");
+        for sc in Scenario::ALL {
+            let settings = sc
+                .section
+                .map_or(String::new(), |k| format!("; settings [{k}]"));
+            s.push_str(&format!("  {:<9} {}{settings}\n", sc.name, sc.about));
+        }
+        s
+    }
+}
+
+/// A walk: to its profile's last change plus 4 s to come to rest.
+fn walk_duration(profile: &Profile) -> Option<f64> {
+    Some(profile.last_change().max(0.0) + 4.0)
+}
+
+/// 20 s: the paper's snow and stones clips show some 20 s of stepping.
+fn twenty_seconds(_: &Profile) -> Option<f64> {
+    Some(20.0)
+}
+
+fn dumbbell_edit(model: &mut Model, cfg: &Config) -> Result<()> {
+    Dumbbell::configure(model, &cfg.dumbbell)
+}
+
+fn snow_edit(model: &mut Model, cfg: &Config) -> Result<()> {
+    disturbance::set_ground(model, &cfg.snow)
+}
+
+fn dumbbell(sim: &CoSim, cfg: &Config, out: Option<&Path>) -> Result<Box<dyn Disturbance>> {
+    Ok(Box::new(Dumbbell::new(sim, &cfg.dumbbell, out)?))
+}
+
+fn push(sim: &CoSim, cfg: &Config, _: Option<&Path>) -> Result<Box<dyn Disturbance>> {
+    Ok(Box::new(Pulse::new(sim, &cfg.push)?))
+}
+
+fn kick(sim: &CoSim, cfg: &Config, _: Option<&Path>) -> Result<Box<dyn Disturbance>> {
+    Ok(Box::new(Pulse::new(sim, &cfg.kick)?))
+}
+
+/// The stones' scene: the model file with the configured stones laid on its floor, clear of
+/// the feet as the model's foot is long. Written to a temporary file, compiled, removed;
+/// the model keeps the robot file's path.
+fn stones_scene(path: &Path, cfg: &Config) -> Result<Model> {
+    let dir = std::env::temp_dir();
+    let robot = RobotParams::from_model(&load_model(path, cfg)?)?;
+    let scene = disturbance::stones_scene(path, (robot.heel, robot.toe), &cfg.stones, &dir)?;
+    let model = load_model(&scene, cfg);
+    let _ = std::fs::remove_file(&scene);
+    model.map(|mut m| {
+        m.set_path(path);
+        m
+    })
+}
+
+fn stones_key(cfg: &Config) -> Result<String> {
+    Ok(serde_json::to_string(&cfg.stones)?)
+}
