@@ -20,7 +20,7 @@ use fipm::experiment::registry::Registry;
 use fipm::experiment::scenario::{self, Built, RunOptions, Scenario};
 use fipm::kinematics::{LegAngles, LegGeometry};
 use fipm::robot::{Joint, NJ, RobotParams, SensorSnapshot, Side, jidx};
-use fipm::study::output;
+use fipm::study::driver;
 use fipm::study::spec::{Shard, Study};
 
 /// Joint servo and ankle-strategy gains.
@@ -170,7 +170,7 @@ fn main() -> Result<()> {
     let file = out.join("study.toml");
     std::fs::write(&file, STUDY)?;
     let study = Study::load_with(&file, &controllers)?;
-    let done = output::run_with(
+    let done = driver::run_with(
         &study,
         &out.join("study"),
         Shard::ALL,

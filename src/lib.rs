@@ -35,10 +35,13 @@
 //! pendulum and [`reduced`] the phase-plane model built on it; [`profile`] desired
 //! velocities; [`controller`] the controllers and their interface (the paper's laws by name in
 //! [`controller::laws`]); [`sim`] the 1 kHz loop;
-//! [`trace`] output files; [`experiment`] scenarios, runs, metrics and the commands' work;
-//! [`study`] many runs: grids, samples, envelopes, tuning, shards.
+//! [`trace`] and [`outdir`] output files and folders; [`experiment`] the run framework
+//! (scenarios, the run loop, metrics, disturbances, controllers by name); [`study`] many
+//! runs: grids, samples, envelopes, tuning, shards; [`commands`] the other commands'
+//! work (Figure 7, the workspace, compare, render, bench, info).
 #![warn(missing_docs)]
 
+pub mod commands;
 pub mod config;
 pub mod controller;
 pub mod experiment;

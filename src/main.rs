@@ -7,11 +7,12 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
+use fipm::commands::{bench, compare, figure7, figure7_mujoco, info, render, workspace};
 use fipm::config::Config;
 use fipm::controller::Mode;
+use fipm::experiment::models;
 use fipm::experiment::registry::Registry;
 use fipm::experiment::scenario::{self, RunMetrics, Scenario};
-use fipm::experiment::{bench, compare, figure7, figure7_mujoco, info, models, render, workspace};
 use fipm::robot::RobotParams;
 use fipm::study::sweep;
 use fipm::trace;
@@ -971,7 +972,7 @@ fn run_render(
 }
 
 fn run_study(command: StudyCommand) -> Result<()> {
-    use fipm::study::{Shard, Study, output};
+    use fipm::study::{Shard, Study, driver};
     let done = match command {
         StudyCommand::Run {
             file,
@@ -985,13 +986,13 @@ fn run_study(command: StudyCommand) -> Result<()> {
             let pool = workers(threads)?;
             let shard = shard.unwrap_or(Shard::ALL);
             let done =
-                pool.install(|| output::run(&study, &out, shard, traces, model.as_deref()))?;
+                pool.install(|| driver::run(&study, &out, shard, traces, model.as_deref()))?;
             (done, out)
         }
         StudyCommand::Merge { shards, out } => {
             let inputs: Vec<&Path> = shards.iter().map(PathBuf::as_path).collect();
             fipm::outdir::refuse_out_over_inputs(&out, &inputs)?;
-            (output::merge(&shards, &out)?, out)
+            (driver::merge(&shards, &out)?, out)
         }
     };
     let (done, out) = done;

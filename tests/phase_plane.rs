@@ -1,8 +1,8 @@
 //! The reduced model of Figures 6-7: analytic checks and the paper's numbers.
 
+use fipm::commands::figure7;
 use fipm::config::Config;
 use fipm::controller::Mode;
-use fipm::experiment::figure7;
 use fipm::lipm::{omega, orbit_energy, step as lipm_step};
 use fipm::mujoco::Model;
 use fipm::reduced::{Reduced, ReducedLaws, ankle_alone_recovers};
@@ -204,7 +204,7 @@ fn the_whole_robot_under_the_figure_7_pushes() {
     let model = Model::from_xml(MODEL).unwrap();
     let robot = RobotParams::from_model(&model).unwrap();
     let dir = std::env::temp_dir().join(format!("fipm-phase-mujoco-{}", std::process::id()));
-    let reports = fipm::experiment::figure7_mujoco::run(&model, &cfg, &robot, &dir).unwrap();
+    let reports = fipm::commands::figure7_mujoco::run(&model, &cfg, &robot, &dir).unwrap();
     assert_eq!(reports.len(), 6);
     for push in ["A", "F", "O"] {
         let get = |m: &str| {

@@ -11,8 +11,9 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 
+use super::driver::{self, Done};
 use super::exec::ReplayTotals;
-use super::output::{self, Done, StudyReport, Throughput};
+use super::output::{StudyReport, Throughput};
 use super::{Shard, Study};
 
 /// Rounds of the one- and two-thread passes.
@@ -39,7 +40,7 @@ pub fn run(
             .context("cannot start the worker threads")
     };
     let (replayed, totals) =
-        pool(1)?.install(|| output::run_replayed(study, &scratch.join("replayed"), model))?;
+        pool(1)?.install(|| driver::run_replayed(study, &scratch.join("replayed"), model))?;
     // One thread and two in alternate rounds, the fastest of each: the host's speed drifts
     // over seconds, and a pass takes a few. The last two-thread pass is the one kept.
     let reference = std::fs::read(scratch.join("replayed").join("results.csv"))?;
@@ -75,7 +76,7 @@ pub fn run(
 }
 
 fn plain(study: &Study, dir: &Path, model: Option<&Path>) -> Result<Done> {
-    output::run(study, dir, Shard::ALL, false, model)
+    driver::run(study, dir, Shard::ALL, false, model)
 }
 
 /// The throughput from the replayed pass and the fastest one- and two-thread wall times, s.

@@ -116,7 +116,9 @@ pub fn check_record(path: &Path, study: &super::spec::Study) -> Result<()> {
     let k = &rec.key;
     let mut prefix = study.mode_sets(&k.mode).to_vec();
     prefix.extend(study.fixed_sets());
-    if k.scenario != study.kind() || !study.modes.contains(&k.mode) || !k.sets.starts_with(&prefix)
+    if k.scenario != study.scenario
+        || !study.modes.contains(&k.mode)
+        || !k.sets.starts_with(&prefix)
     {
         bail!(
             "run record {} is not a run of this study ({} {} {:?}); remove it",

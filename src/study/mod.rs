@@ -18,6 +18,7 @@
 
 pub mod ablation;
 pub mod bench;
+pub mod driver;
 pub mod exec;
 pub mod optimize;
 pub mod output;

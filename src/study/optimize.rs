@@ -52,7 +52,7 @@ pub struct Candidate {
 // One piece (about 90 lines): the cross-entropy loop reads top to bottom as the method is
 // stated (sample, evaluate, keep the elite, refit), and its state is local to it.
 pub fn run(ex: &Executor, study: &Study, o: &Optimize) -> Result<Vec<Candidate>> {
-    let terms = o.objective.terms(study.kind())?;
+    let terms = o.objective.terms(study.scenario)?;
     ex.expect(o.budget as usize * terms.len() * study.modes.len());
     // The search starts from the shared [walk] values (the FIPM's), not a mode's own
     // [walk.MODE] ones: the IPM's shipped values are this tuning's result, and starting from
@@ -164,7 +164,7 @@ fn evaluate(
         let key = RunKey {
             scenario,
             mode: mode.to_string(),
-            profile: (*scenario == study.kind())
+            profile: (*scenario == study.scenario)
                 .then(|| study.profile.clone())
                 .flatten(),
             sets,

@@ -1,38 +1,42 @@
-//! A study folder: `study-spec.json` (what it runs, written first), `runs/` (one record per
-//! run), `results.csv` and `study.json` (written last); `fipm study run` and `merge`.
+//! A study folder's files: `study-spec.json` (what it runs, written first, and the claim on
+//! the folder), `runs/` (one record per run), `results.csv`, the search's and the
+//! optimiser's tables, and `study.json` (written last). [`super::driver`] runs the study
+//! that fills them.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
 
-use crate::experiment::registry::Registry;
 use crate::precision::{cell, exact, round_significant};
 use crate::trace::{CsvFile, write_json, write_text};
 
-use super::exec::{Counts, Executor, Outcome, ReplayTotals, Traces};
+use super::exec::{Counts, Executor, Outcome};
 use super::optimize;
-use super::plan::{self, Point};
+use super::plan::Point;
 use super::search;
-use super::spec::{Method, Optimize, Search, Shard, Study};
+use super::spec::{Optimize, Search, Shard, Study};
 
-const SPEC_FILE: &str = "study-spec.json";
+pub(super) const SPEC_FILE: &str = "study-spec.json";
 
 /// `study-spec.json`: the study a folder holds, so a resume or a merge can check it.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
-struct SpecFile {
-    digest: String,
-    shard: Shard,
-    study: Study,
-    inputs: Inputs,
+pub(super) struct SpecFile {
+    /// Digest of the study, its inputs and fipm's defaults.
+    pub(super) digest: String,
+    /// Which shard the folder holds.
+    pub(super) shard: Shard,
+    /// The study.
+    pub(super) study: Study,
+    /// What it reads besides its file.
+    pub(super) inputs: Inputs,
 }
 
 /// What a study reads besides its file, by content: a resume with an edited model or
 /// profile is another study.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
-struct Inputs {
+pub(super) struct Inputs {
     /// The model files the runs load (`--model`, else biped.xml and dumbbell.xml), with
     /// their includes: content hash.
     models: String,
@@ -49,7 +53,7 @@ struct Inputs {
 }
 
 impl Inputs {
-    fn of(study: &Study, model: Option<&Path>) -> Result<Self> {
+    pub(super) fn of(study: &Study, model: Option<&Path>) -> Result<Self> {
         use crate::experiment::models;
         let files = match model {
             Some(m) => vec![m.to_path_buf()],
@@ -82,7 +86,7 @@ impl Inputs {
     }
 
     /// The study's digest with these inputs: equal for every shard of one study.
-    fn digest(&self, study: &Study) -> String {
+    pub(super) fn digest(&self, study: &Study) -> String {
         let text = format!(
             "{}{}",
             study.digest(),
@@ -148,151 +152,8 @@ pub struct Throughput {
     pub replay_diverged: usize,
 }
 
-/// What `fipm study run` did, for its last line.
-#[derive(Debug)]
-pub struct Done {
-    /// The report written.
-    pub report: StudyReport,
-    /// Files written besides results.csv and study.json (tuned configurations).
-    pub extra: Vec<PathBuf>,
-    /// One line on the results.
-    pub summary: String,
-}
-
-/// Runs (or resumes) `study` into `dir`, its modes the built-in controllers.
-pub fn run(
-    study: &Study,
-    dir: &Path,
-    shard: Shard,
-    traces: bool,
-    model: Option<&Path>,
-) -> Result<Done> {
-    run_with(study, dir, shard, traces, model, &Registry::builtin())
-}
-
-/// [`run`], its modes named in `controllers`: how a program of one's own runs a study of
-/// its controller beside the built-in ones (`examples/ankle_stand.rs`). `study` must have
-/// been loaded with the same names ([`Study::load_with`]).
-pub fn run_with(
-    study: &Study,
-    dir: &Path,
-    shard: Shard,
-    traces: bool,
-    model: Option<&Path>,
-    controllers: &Registry,
-) -> Result<Done> {
-    run_in(study, dir, shard, traces, model, controllers, false).map(|(done, _)| done)
-}
-
-/// [`run`], every run beside a bare `mj_step` replay in lock step (`fipm bench --study`):
-/// the study's results, and what the replays measured.
-pub fn run_replayed(
-    study: &Study,
-    dir: &Path,
-    model: Option<&Path>,
-) -> Result<(Done, ReplayTotals)> {
-    let (done, replayed) = run_in(
-        study,
-        dir,
-        Shard::ALL,
-        false,
-        model,
-        &Registry::builtin(),
-        true,
-    )?;
-    Ok((done, replayed.expect("replayed")))
-}
-
-fn run_in(
-    study: &Study,
-    dir: &Path,
-    shard: Shard,
-    traces: bool,
-    model: Option<&Path>,
-    controllers: &Registry,
-    replay: bool,
-) -> Result<(Done, Option<ReplayTotals>)> {
-    if matches!(study.method(), Method::Optimize(_)) && shard != Shard::ALL {
-        bail!(
-            "--shard applies to grid, random and search studies; an optimisation runs its generations in order"
-        );
-    }
-    let inputs = Inputs::of(study, model)?;
-    let spec = SpecFile {
-        digest: inputs.digest(study),
-        shard,
-        study: study.clone(),
-        inputs,
-    };
-    preflight(study, model, controllers)?;
-    // Held for the whole command: a second writer is refused, never mixed in.
-    let _lock = crate::trace::lock_dir(dir)?;
-    claim(dir, &spec)?;
-    let start = Instant::now();
-    let traces = if traces { Traces::ById } else { Traces::None };
-    let mut ex = Executor::new(dir, traces, model, false)?.with_controllers(controllers.clone());
-    if replay {
-        ex = ex.with_replay();
-    }
-    let done = assemble(study, &spec.digest, dir, shard, &ex, start);
-    ex.finish();
-    Ok((done?, ex.replayed()))
-}
-
-/// Seconds between two lines of the check's progress.
-const PROGRESS_EVERY: f64 = 2.0;
-
-/// Checks, before the folder is claimed, that every run of the plan loads its configuration
-/// and that one tick runs of the first run of each mode and of each value of a text axis (a
-/// body name): a study that cannot run fails here and leaves nothing behind, instead of
-/// recording an error for every run.
-fn preflight(study: &Study, model: Option<&Path>, controllers: &Registry) -> Result<()> {
-    let ex = Executor::checker(model).with_controllers(controllers.clone());
-    let points = match study.method() {
-        Method::Optimize(_) => study
-            .modes
-            .iter()
-            .map(|m| Point {
-                mode: m.clone(),
-                axes: Vec::new(),
-                sample: None,
-            })
-            .collect(),
-        _ => plan::points(study),
-    };
-    let mut tried = BTreeSet::new();
-    // A large plan takes a while to check (a configuration load a run): say so, and how far.
-    let start = Instant::now();
-    let mut said = start;
-    for (k, p) in points.iter().enumerate() {
-        if said.elapsed().as_secs_f64() >= PROGRESS_EVERY {
-            said = Instant::now();
-            let rate = k as f64 / start.elapsed().as_secs_f64();
-            eprintln!(
-                "study: checked {k}/{} runs before writing anything, about {:.0} s left",
-                points.len(),
-                (points.len() - k) as f64 / rate
-            );
-        }
-        let text: Vec<&(String, String)> = p
-            .axes
-            .iter()
-            .filter(|(_, v)| v.parse::<f64>().is_err())
-            .collect();
-        let dry = tried.insert((p.mode.clone(), format!("{text:?}")));
-        let key = p.key(study, &[]);
-        ex.check(&key, dry).with_context(|| {
-            format!(
-                "the study cannot run {} {} with {:?}; nothing was written",
-                key.scenario, key.mode, key.sets
-            )
-        })?;
-    }
-    Ok(())
-}
-
 /// Makes `dir` this study's: new, empty, or holding the same study and shard (a resume).
-fn claim(dir: &Path, spec: &SpecFile) -> Result<()> {
+pub(super) fn claim(dir: &Path, spec: &SpecFile) -> Result<()> {
     let path = dir.join(SPEC_FILE);
     if dir.exists() {
         match std::fs::read_to_string(&path) {
@@ -331,100 +192,6 @@ fn claim(dir: &Path, spec: &SpecFile) -> Result<()> {
     Ok(())
 }
 
-/// The plan's points (runs, or a search's cells) that `shard` owns, in the plan's order.
-fn owned_points(study: &Study, shard: Shard) -> Vec<Point> {
-    plan::points(study)
-        .into_iter()
-        .enumerate()
-        .filter(|(i, _)| shard.owns(*i))
-        .map(|(_, p)| p)
-        .collect()
-}
-
-/// Each mode's lowest and highest limit over the cells, for the command's last line.
-fn limits(study: &Study, s: &super::spec::Search, found: &[search::Cell]) -> String {
-    let per_mode: Vec<String> = study
-        .modes
-        .iter()
-        .map(|m| {
-            let l: Vec<f64> = found
-                .iter()
-                .filter(|c| &c.point.mode == m)
-                .map(|c| c.limit.unwrap_or(0.0))
-                .collect();
-            let min = l.iter().copied().fold(f64::INFINITY, f64::min);
-            let max = l.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            format!("{m} {} {}..{}", s.key, exact(Some(min)), exact(Some(max)))
-        })
-        .collect();
-    per_mode.join(", ")
-}
-
-/// Runs whatever is missing (nothing, when merging) and writes results.csv and study.json.
-fn assemble(
-    study: &Study,
-    digest: &str,
-    dir: &Path,
-    shard: Shard,
-    ex: &Executor,
-    start: Instant,
-) -> Result<Done> {
-    let mut extra = Vec::new();
-    let (rows, summary) = match study.method() {
-        Method::Grid | Method::Random(_) => {
-            let points = owned_points(study, shard);
-            ex.expect(points.len());
-            ex.record_all(points.len(), |i| points[i].key(study, &[]))?;
-            let (n, fell) = write_runs(dir, study, &points, ex)?;
-            (n, format!("{n} runs, {fell} fell"))
-        }
-        Method::Search(s) => {
-            let found = search::run(ex, study, s, &owned_points(study, shard))?;
-            let n = write_cells(dir, s, &found)?;
-            (n, format!("{n} cells; limits {}", limits(study, s, &found)))
-        }
-        Method::Optimize(o) => {
-            let cands = optimize::run(ex, study, o)?;
-            let n = write_candidates(dir, study, o, &cands)?;
-            let mut lines = Vec::new();
-            for mode in &study.modes {
-                if let Some(b) = optimize::best(&cands, mode) {
-                    let first = cands.iter().find(|c| &c.mode == mode).expect("one");
-                    extra.push(write_tuned(dir, study, o, b, first.cost)?);
-                    lines.push(format!(
-                        "{mode} cost {} (defaults {})",
-                        round_significant(b.cost, 4),
-                        round_significant(first.cost, 4)
-                    ));
-                }
-            }
-            (n, format!("{n} candidates; best {}", lines.join(", ")))
-        }
-    };
-    let counts = ex.counts();
-    let wall = start.elapsed().as_secs_f64();
-    let threads = rayon::current_num_threads();
-    let report = StudyReport {
-        digest: digest.to_string(),
-        study: study.clone(),
-        shard,
-        fipm_version: env!("CARGO_PKG_VERSION"),
-        mujoco_version: crate::mujoco::version(),
-        rows,
-        counts,
-        threads,
-        wall_time: wall,
-        physics_steps_per_second_per_thread: counts.physics_steps as f64 / wall / threads as f64,
-        throughput: None,
-    };
-    write_json(dir, "study.json", &report)?;
-    Ok(Done {
-        report,
-        extra,
-        summary,
-    })
-}
-
 /// Metric columns: every metric any outcome has, in order of first appearance.
 fn metric_columns(outcomes: impl Iterator<Item = Result<Outcome>>) -> Result<Vec<String>> {
     let mut seen = BTreeSet::new();
@@ -448,7 +215,7 @@ fn axis_names(points: &[Point]) -> Vec<String> {
 
 /// results.csv of a grid or random study, streamed from the records (two passes: the
 /// metric columns, then the rows), so memory does not grow with the number of runs.
-fn write_runs(
+pub(super) fn write_runs(
     dir: &Path,
     study: &Study,
     points: &[Point],
@@ -457,7 +224,7 @@ fn write_runs(
     let outcome = |p: &Point| ex.reread(&p.key(study, &[]));
     let axes = axis_names(points);
     let metrics = metric_columns(points.iter().map(outcome))?;
-    let random = study.random.is_some();
+    let random = study.random().is_some();
     let mut csv = CsvFile::create(dir, "results.csv")?;
     let mut header = vec!["mode".to_string()];
     if random {
@@ -488,7 +255,7 @@ fn write_runs(
     Ok((points.len(), fell))
 }
 
-fn write_cells(dir: &Path, s: &Search, cells: &[search::Cell]) -> Result<usize> {
+pub(super) fn write_cells(dir: &Path, s: &Search, cells: &[search::Cell]) -> Result<usize> {
     let points: Vec<Point> = cells.iter().map(|c| c.point.clone()).collect();
     let axes = axis_names(&points);
     let mut csv = CsvFile::create(dir, "results.csv")?;
@@ -537,7 +304,7 @@ fn write_cells(dir: &Path, s: &Search, cells: &[search::Cell]) -> Result<usize> 
 }
 
 /// survival.csv: a row per cell and level of the survival curves.
-fn write_survival(dir: &Path, axes: &[String], cells: &[search::Cell]) -> Result<()> {
+pub(super) fn write_survival(dir: &Path, axes: &[String], cells: &[search::Cell]) -> Result<()> {
     let mut csv = CsvFile::create(dir, "survival.csv")?;
     let mut header = vec!["mode".to_string()];
     header.extend(axes.iter().cloned());
@@ -559,13 +326,13 @@ fn write_survival(dir: &Path, axes: &[String], cells: &[search::Cell]) -> Result
     Ok(())
 }
 
-fn write_candidates(
+pub(super) fn write_candidates(
     dir: &Path,
     study: &Study,
     o: &Optimize,
     cands: &[optimize::Candidate],
 ) -> Result<usize> {
-    let terms = o.objective.terms(study.kind())?;
+    let terms = o.objective.terms(study.scenario)?;
     let mut csv = CsvFile::create(dir, "results.csv")?;
     let mut header = vec!["mode".to_string(), "generation".into(), "candidate".into()];
     header.extend(o.keys.keys().cloned());
@@ -590,7 +357,7 @@ fn write_candidates(
 }
 
 /// `DIR/tuned-MODE.toml`: the best candidate as a configuration file for `--config`.
-fn write_tuned(
+pub(super) fn write_tuned(
     dir: &Path,
     study: &Study,
     o: &Optimize,
@@ -607,7 +374,7 @@ fn write_tuned(
             .expect("section")
             .insert(f.to_string(), toml::Value::Float(*v));
     }
-    let terms = o.objective.terms(study.kind())?;
+    let terms = o.objective.terms(study.scenario)?;
     let objective: Vec<String> = terms
         .iter()
         .map(|(s, m, w)| format!("{w} x {s}.{m}"))
@@ -627,34 +394,9 @@ fn write_tuned(
     write_text(dir, &format!("tuned-{}.toml", best.mode), &text)
 }
 
-/// Merges finished shard folders of one study into `out`: their run records, then the
-/// results assembled exactly as an unsharded run would.
-pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Done> {
-    let first = shard_spec(shards)?;
-    let mut study = first.study.clone();
-    study.read_configs()?;
-    let spec = SpecFile {
-        digest: first.digest.clone(),
-        shard: Shard::ALL,
-        study: study.clone(),
-        inputs: first.inputs.clone(),
-    };
-    crate::trace::in_out_dir(out, || {
-        claim(out, &spec)?;
-        let runs = out.join("runs");
-        crate::outdir::register(&runs)?;
-        std::fs::create_dir_all(&runs)?;
-        for d in shards {
-            copy_records(d, &runs, &study)?;
-        }
-        let ex = Executor::new(out, Traces::None, None, true)?;
-        assemble(&study, &spec.digest, out, Shard::ALL, &ex, Instant::now())
-    })
-}
-
 /// The spec the shard folders share, once each is checked: its own digest recomputed (not
 /// trusted), finished, of one study, and together shards 1..N each once.
-fn shard_spec(shards: &[PathBuf]) -> Result<SpecFile> {
+pub(super) fn shard_spec(shards: &[PathBuf]) -> Result<SpecFile> {
     if shards.is_empty() {
         bail!("give the shard folders to merge");
     }
@@ -720,7 +462,7 @@ fn shard_spec(shards: &[PathBuf]) -> Result<SpecFile> {
 
 /// Copies the run records of shard folder `d` into `runs`, each checked to be intact and a
 /// run of `study`.
-fn copy_records(d: &Path, runs: &Path, study: &Study) -> Result<()> {
+pub(super) fn copy_records(d: &Path, runs: &Path, study: &Study) -> Result<()> {
     for e in std::fs::read_dir(d.join("runs"))
         .with_context(|| format!("cannot list {}/runs", d.display()))?
     {

@@ -26,7 +26,7 @@ impl Point {
         sets.extend(self.axes.iter().cloned());
         sets.extend(extra.iter().cloned());
         RunKey {
-            scenario: study.kind(),
+            scenario: study.scenario,
             mode: self.mode.clone(),
             profile: study.profile.clone(),
             sets,
@@ -44,7 +44,7 @@ pub fn points(study: &Study) -> Vec<Point> {
     let mut out = Vec::new();
     for mode in &study.modes {
         for combo in grid(study) {
-            match &study.random {
+            match study.random() {
                 None => out.push(Point {
                     mode: mode.clone(),
                     axes: combo.clone(),

@@ -10,48 +10,140 @@ use crate::config::Config;
 use crate::experiment::registry::Registry;
 use crate::experiment::scenario::Scenario;
 
-/// A study file.
+/// A study: what runs, with which settings, by which method. Read from a study file
+/// ([`Study::load`]) or a study folder's spec; its scenario and its method are typed values
+/// decided as it is read.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
+#[serde(try_from = "StudyFile", into = "StudyFile")]
 pub struct Study {
-    /// Any scenario of `fipm run`, typed as the file is read (an unknown name is refused
-    /// there, with the names there are).
+    /// Any scenario of `fipm run` (an unknown name is refused as the file is read, with the
+    /// names there are).
     pub scenario: &'static Scenario,
     /// Controller modes, each run separately.
-    #[serde(default = "both_modes")]
     pub modes: Vec<String>,
     /// Simulated duration of every run, s (default: each scenario's own).
-    #[serde(default)]
     pub duration: Option<f64>,
     /// `default`, or `paper`: every departure from the paper off.
-    #[serde(default = "default_preset")]
     pub preset: String,
     /// Desired-velocity profile (CSV t,v_d), relative to the working folder.
-    #[serde(default)]
     pub profile: Option<PathBuf>,
     /// Per mode, a configuration file (as `--config`, relative to the working folder)
     /// applied before `[set]`: each mode at its own gains, e.g.
     /// `configs = { ipm = "studies/tuned-ipm.toml", fipm = "studies/tuned-fipm.toml" }`.
-    #[serde(default)]
     pub configs: BTreeMap<String, PathBuf>,
     /// Fixed overrides, as `--set`.
-    #[serde(default)]
     pub set: BTreeMap<String, toml::Value>,
+    /// Every combination of these values.
+    pub grid: BTreeMap<String, Vec<toml::Value>>,
+    /// How the runs are chosen: the grid alone, `[random]`, `[search]` or `[optimize]`.
+    pub method: Method,
     /// The `configs` files as `--set` pairs per mode, read when the study is loaded.
-    #[serde(skip)]
     mode_sets: BTreeMap<String, Vec<(String, String)>>,
+}
+
+/// How a study chooses its runs: the table of its file that says so.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Method {
+    /// Every grid combination (one run if there is no grid).
+    Grid,
+    /// Seeded samples (per grid combination), `[random]`.
+    Random(Random),
+    /// The largest value of one key that does not fall, per grid combination, `[search]`.
+    Search(Search),
+    /// Gains tuned per mode against an objective, `[optimize]`.
+    Optimize(Optimize),
+}
+
+impl TryFrom<StudyFile> for Study {
+    type Error = String;
+    fn try_from(f: StudyFile) -> Result<Self, String> {
+        let method = match (f.random, f.search, f.optimize) {
+            (None, None, None) => Method::Grid,
+            (Some(r), None, None) => Method::Random(r),
+            (None, Some(s), None) => Method::Search(s),
+            (None, None, Some(o)) => Method::Optimize(o),
+            _ => return Err("use one of [random], [search] and [optimize] per study".into()),
+        };
+        Ok(Study {
+            scenario: f.scenario,
+            modes: f.modes,
+            duration: f.duration,
+            preset: f.preset,
+            profile: f.profile,
+            configs: f.configs,
+            set: f.set,
+            grid: f.grid,
+            method,
+            mode_sets: BTreeMap::new(),
+        })
+    }
+}
+
+impl From<Study> for StudyFile {
+    fn from(s: Study) -> Self {
+        let (mut random, mut search, mut optimize) = (None, None, None);
+        match s.method {
+            Method::Grid => {}
+            Method::Random(r) => random = Some(r),
+            Method::Search(x) => search = Some(x),
+            Method::Optimize(o) => optimize = Some(o),
+        }
+        StudyFile {
+            scenario: s.scenario,
+            modes: s.modes,
+            duration: s.duration,
+            preset: s.preset,
+            profile: s.profile,
+            configs: s.configs,
+            set: s.set,
+            grid: s.grid,
+            random,
+            search,
+            optimize,
+        }
+    }
+}
+
+/// A study file as written: every table by its key, at most one method among them
+/// ([`Study`] is what it means).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+struct StudyFile {
+    /// Any scenario of `fipm run`, typed as the file is read (an unknown name is refused
+    /// there, with the names there are).
+    scenario: &'static Scenario,
+    /// Controller modes, each run separately.
+    #[serde(default = "both_modes")]
+    modes: Vec<String>,
+    /// Simulated duration of every run, s (default: each scenario's own).
+    #[serde(default)]
+    duration: Option<f64>,
+    /// `default`, or `paper`: every departure from the paper off.
+    #[serde(default = "default_preset")]
+    preset: String,
+    /// Desired-velocity profile (CSV t,v_d), relative to the working folder.
+    #[serde(default)]
+    profile: Option<PathBuf>,
+    /// Per mode, a configuration file (as `--config`, relative to the working folder)
+    /// applied before `[set]`: each mode at its own gains, e.g.
+    /// `configs = { ipm = "studies/tuned-ipm.toml", fipm = "studies/tuned-fipm.toml" }`.
+    #[serde(default)]
+    configs: BTreeMap<String, PathBuf>,
+    /// Fixed overrides, as `--set`.
+    #[serde(default)]
+    set: BTreeMap<String, toml::Value>,
     /// Every combination of these values.
     #[serde(default)]
-    pub grid: BTreeMap<String, Vec<toml::Value>>,
+    grid: BTreeMap<String, Vec<toml::Value>>,
     /// Seeded samples.
     #[serde(default)]
-    pub random: Option<Random>,
+    random: Option<Random>,
     /// The largest value of one key that does not fall, per combination of the grid.
     #[serde(default)]
-    pub search: Option<Search>,
+    search: Option<Search>,
     /// Gains tuned per mode against an objective.
     #[serde(default)]
-    pub optimize: Option<Optimize>,
+    optimize: Option<Optimize>,
 }
 
 /// Metrics only the disturbed scenarios (dumbbell, push, kick) produce.
@@ -252,19 +344,6 @@ impl std::str::FromStr for Shard {
     }
 }
 
-/// What the study does with its runs, and its table.
-#[derive(Debug, Clone, Copy)]
-pub enum Method<'a> {
-    /// Every grid combination (one run if there is no grid).
-    Grid,
-    /// Seeded samples (per grid combination), `[random]`.
-    Random(&'a Random),
-    /// Bisection per grid combination, `[search]`.
-    Search(&'a Search),
-    /// Tuning per mode, `[optimize]`.
-    Optimize(&'a Optimize),
-}
-
 impl Study {
     /// Reads and checks `path`: every key by name, every axis on a known configuration key,
     /// every value loadable, every mode a built-in controller, before anything runs.
@@ -324,21 +403,11 @@ impl Study {
         self.mode_sets.get(mode).map_or(&[], Vec::as_slice)
     }
 
-    /// The scenario.
-    pub fn kind(&self) -> &'static Scenario {
-        self.scenario
-    }
-
-    /// Which method, with its table (the checks allow one at most).
-    pub fn method(&self) -> Method<'_> {
-        if let Some(o) = &self.optimize {
-            Method::Optimize(o)
-        } else if let Some(s) = &self.search {
-            Method::Search(s)
-        } else if let Some(r) = &self.random {
-            Method::Random(r)
-        } else {
-            Method::Grid
+    /// The `[random]` table, if that is the method.
+    pub fn random(&self) -> Option<&Random> {
+        match &self.method {
+            Method::Random(r) => Some(r),
+            _ => None,
         }
     }
 
@@ -359,17 +428,16 @@ impl Study {
         let kind = self.check_header(controllers)?;
         let fixed = self.check_configs()?;
         self.check_grid(&fixed)?;
-        if let Some(r) = &self.random {
-            check_random(r, &fixed)?;
-        }
-        if let Some(s) = &self.search {
-            self.check_search(s, &fixed)?;
-            if let Some(sv) = &s.survival {
-                self.check_jitter_per_cell(sv)?;
+        match &self.method {
+            Method::Grid => {}
+            Method::Random(r) => check_random(r, &fixed)?,
+            Method::Search(s) => {
+                self.check_search(s, &fixed)?;
+                if let Some(sv) = &s.survival {
+                    self.check_jitter_per_cell(sv)?;
+                }
             }
-        }
-        if let Some(o) = &self.optimize {
-            check_optimize(o, kind, &fixed)?;
+            Method::Optimize(o) => check_optimize(o, kind, &fixed)?,
         }
         if let Some(p) = &self.profile {
             crate::profile::Profile::from_csv(p).context("profile")?;
@@ -398,21 +466,11 @@ impl Study {
         {
             bail!("duration = {d}: give a positive number of seconds");
         }
-        let methods = [
-            self.random.is_some(),
-            self.search.is_some(),
-            self.optimize.is_some(),
-        ]
-        .iter()
-        .filter(|&&b| b)
-        .count();
-        if methods > 1 {
-            bail!("use one of [random], [search] and [optimize] per study");
-        }
-        if self.optimize.is_some() && !self.configs.is_empty() {
+        let optimize = matches!(self.method, Method::Optimize(_));
+        if optimize && !self.configs.is_empty() {
             bail!("[optimize] tunes from the defaults: drop configs (or put the gains in [set])");
         }
-        if self.optimize.is_some() && !self.grid.is_empty() {
+        if optimize && !self.grid.is_empty() {
             bail!("[optimize] tunes its own keys: drop the [grid]");
         }
         Ok(kind)

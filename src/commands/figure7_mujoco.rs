@@ -25,10 +25,10 @@ use crate::reduced::{PhaseRow, ReducedLaws, episode};
 use crate::robot::RobotParams;
 use crate::trace::{CsvFile, write_json};
 
-use super::observe::{Observer, Tick};
-use super::registry::built_in;
-use super::runner::Summary;
-use super::scenario::{self, ModelSource, RunMetrics, RunOptions, Scenario};
+use crate::experiment::observe::{Observer, Tick};
+use crate::experiment::registry::built_in;
+use crate::experiment::runner::Summary;
+use crate::experiment::scenario::{self, ModelSource, RunMetrics, RunOptions, Scenario};
 
 /// How long a push lasts, s: short against the 0.4 s step, as the paper's instantaneous jumps.
 const PUSH_DURATION: f64 = 0.02;

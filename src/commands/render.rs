@@ -18,10 +18,10 @@ use crate::mujoco::{Data, Model};
 
 use crate::trace::AtomicFile;
 
-use super::folder::RunFolder;
-use super::models;
-use super::runner::qpos_columns;
-use super::scenario::Scenario;
+use crate::experiment::folder::RunFolder;
+use crate::experiment::models;
+use crate::experiment::runner::qpos_columns;
+use crate::experiment::scenario::Scenario;
 
 /// How to film a run.
 #[derive(Debug, Clone, Copy)]

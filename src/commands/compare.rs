@@ -11,10 +11,10 @@ use crate::config::Config;
 use crate::precision::cell;
 use crate::trace::{CsvFile, write_text};
 
-use super::folder::RunFolder;
-use super::metrics;
-use super::models;
-use super::scenario::Scenario;
+use crate::experiment::folder::RunFolder;
+use crate::experiment::metrics;
+use crate::experiment::models;
+use crate::experiment::scenario::Scenario;
 
 /// The trace columns overlaid: time (s), displacement (m), velocity (m/s), trunk COM height
 /// (m), pitch (rad), stance CoP from the ankle (m).

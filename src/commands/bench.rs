@@ -1,5 +1,5 @@
 //! `fipm bench`: co-simulation against bare `mj_step` on the same model, same process, the
-//! bare replay ([`super::replay`]) in lock step with the run; its time is taken out of the
+//! bare replay ([`crate::experiment::replay`]) in lock step with the run; its time is taken out of the
 //! run's.
 
 use std::path::Path;
@@ -11,9 +11,9 @@ use serde::Serialize;
 use crate::config::Config;
 use crate::mujoco::Model;
 
-use super::perturb;
-use super::replay::BareReplay;
-use super::scenario::{self, ModelSource, RunOptions, Scenario};
+use crate::experiment::perturb;
+use crate::experiment::replay::BareReplay;
+use crate::experiment::scenario::{self, ModelSource, RunOptions, Scenario};
 
 /// Benchmark result for one scenario, physics steps per second.
 #[derive(Debug, Serialize)]

@@ -1,0 +1,287 @@
+//! Runs a study: checks every run of its plan before anything is written, claims its
+//! folder (new, empty, or the same study's: a resume), runs what is missing by its method
+//! (grid, random, search, optimize) on the executor's threads, and assembles `results.csv`
+//! and `study.json`; merges shards into the same files. The files themselves are
+//! [`super::output`]'s.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+
+use crate::experiment::registry::Registry;
+use crate::precision::{exact, round_significant};
+use crate::trace::write_json;
+
+use super::exec::{Executor, ReplayTotals, Traces};
+use super::optimize;
+use super::output::{
+    Inputs, SpecFile, StudyReport, claim, copy_records, shard_spec, write_candidates, write_cells,
+    write_runs, write_tuned,
+};
+use super::plan::{self, Point};
+use super::search;
+use super::spec::{Method, Shard, Study};
+
+/// What `fipm study run` did, for its last line.
+#[derive(Debug)]
+pub struct Done {
+    /// The report written.
+    pub report: StudyReport,
+    /// Files written besides results.csv and study.json (tuned configurations).
+    pub extra: Vec<PathBuf>,
+    /// One line on the results.
+    pub summary: String,
+}
+
+/// Runs (or resumes) `study` into `dir`, its modes the built-in controllers.
+pub fn run(
+    study: &Study,
+    dir: &Path,
+    shard: Shard,
+    traces: bool,
+    model: Option<&Path>,
+) -> Result<Done> {
+    run_with(study, dir, shard, traces, model, &Registry::builtin())
+}
+
+/// [`run`], its modes named in `controllers`: how a program of one's own runs a study of
+/// its controller beside the built-in ones (`examples/ankle_stand.rs`). `study` must have
+/// been loaded with the same names ([`Study::load_with`]).
+pub fn run_with(
+    study: &Study,
+    dir: &Path,
+    shard: Shard,
+    traces: bool,
+    model: Option<&Path>,
+    controllers: &Registry,
+) -> Result<Done> {
+    run_in(study, dir, shard, traces, model, controllers, false).map(|(done, _)| done)
+}
+
+/// [`run`], every run beside a bare `mj_step` replay in lock step (`fipm bench --study`):
+/// the study's results, and what the replays measured.
+pub fn run_replayed(
+    study: &Study,
+    dir: &Path,
+    model: Option<&Path>,
+) -> Result<(Done, ReplayTotals)> {
+    let (done, replayed) = run_in(
+        study,
+        dir,
+        Shard::ALL,
+        false,
+        model,
+        &Registry::builtin(),
+        true,
+    )?;
+    Ok((done, replayed.expect("replayed")))
+}
+
+fn run_in(
+    study: &Study,
+    dir: &Path,
+    shard: Shard,
+    traces: bool,
+    model: Option<&Path>,
+    controllers: &Registry,
+    replay: bool,
+) -> Result<(Done, Option<ReplayTotals>)> {
+    if matches!(&study.method, Method::Optimize(_)) && shard != Shard::ALL {
+        bail!(
+            "--shard applies to grid, random and search studies; an optimisation runs its generations in order"
+        );
+    }
+    let inputs = Inputs::of(study, model)?;
+    let spec = SpecFile {
+        digest: inputs.digest(study),
+        shard,
+        study: study.clone(),
+        inputs,
+    };
+    preflight(study, model, controllers)?;
+    // Held for the whole command: a second writer is refused, never mixed in.
+    let _lock = crate::trace::lock_dir(dir)?;
+    claim(dir, &spec)?;
+    let start = Instant::now();
+    let traces = if traces { Traces::ById } else { Traces::None };
+    let mut ex = Executor::new(dir, traces, model, false)?.with_controllers(controllers.clone());
+    if replay {
+        ex = ex.with_replay();
+    }
+    let done = assemble(study, &spec.digest, dir, shard, &ex, start);
+    ex.finish();
+    Ok((done?, ex.replayed()))
+}
+
+/// Seconds between two lines of the check's progress.
+const PROGRESS_EVERY: f64 = 2.0;
+
+/// Checks, before the folder is claimed, that every run of the plan loads its configuration
+/// and that one tick runs of the first run of each mode and of each value of a text axis (a
+/// body name): a study that cannot run fails here and leaves nothing behind, instead of
+/// recording an error for every run.
+fn preflight(study: &Study, model: Option<&Path>, controllers: &Registry) -> Result<()> {
+    let ex = Executor::checker(model).with_controllers(controllers.clone());
+    let points = match &study.method {
+        Method::Optimize(_) => study
+            .modes
+            .iter()
+            .map(|m| Point {
+                mode: m.clone(),
+                axes: Vec::new(),
+                sample: None,
+            })
+            .collect(),
+        _ => plan::points(study),
+    };
+    let mut tried = BTreeSet::new();
+    // A large plan takes a while to check (a configuration load a run): say so, and how far.
+    let start = Instant::now();
+    let mut said = start;
+    for (k, p) in points.iter().enumerate() {
+        if said.elapsed().as_secs_f64() >= PROGRESS_EVERY {
+            said = Instant::now();
+            let rate = k as f64 / start.elapsed().as_secs_f64();
+            eprintln!(
+                "study: checked {k}/{} runs before writing anything, about {:.0} s left",
+                points.len(),
+                (points.len() - k) as f64 / rate
+            );
+        }
+        let text: Vec<&(String, String)> = p
+            .axes
+            .iter()
+            .filter(|(_, v)| v.parse::<f64>().is_err())
+            .collect();
+        let dry = tried.insert((p.mode.clone(), format!("{text:?}")));
+        let key = p.key(study, &[]);
+        ex.check(&key, dry).with_context(|| {
+            format!(
+                "the study cannot run {} {} with {:?}; nothing was written",
+                key.scenario, key.mode, key.sets
+            )
+        })?;
+    }
+    Ok(())
+}
+
+/// The plan's points (runs, or a search's cells) that `shard` owns, in the plan's order.
+fn owned_points(study: &Study, shard: Shard) -> Vec<Point> {
+    plan::points(study)
+        .into_iter()
+        .enumerate()
+        .filter(|(i, _)| shard.owns(*i))
+        .map(|(_, p)| p)
+        .collect()
+}
+
+/// Each mode's lowest and highest limit over the cells, for the command's last line.
+fn limits(study: &Study, s: &super::spec::Search, found: &[search::Cell]) -> String {
+    let per_mode: Vec<String> = study
+        .modes
+        .iter()
+        .map(|m| {
+            let l: Vec<f64> = found
+                .iter()
+                .filter(|c| &c.point.mode == m)
+                .map(|c| c.limit.unwrap_or(0.0))
+                .collect();
+            let min = l.iter().copied().fold(f64::INFINITY, f64::min);
+            let max = l.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            format!("{m} {} {}..{}", s.key, exact(Some(min)), exact(Some(max)))
+        })
+        .collect();
+    per_mode.join(", ")
+}
+
+/// Runs whatever is missing (nothing, when merging) and writes results.csv and study.json.
+fn assemble(
+    study: &Study,
+    digest: &str,
+    dir: &Path,
+    shard: Shard,
+    ex: &Executor,
+    start: Instant,
+) -> Result<Done> {
+    let mut extra = Vec::new();
+    let (rows, summary) = match &study.method {
+        Method::Grid | Method::Random(_) => {
+            let points = owned_points(study, shard);
+            ex.expect(points.len());
+            ex.record_all(points.len(), |i| points[i].key(study, &[]))?;
+            let (n, fell) = write_runs(dir, study, &points, ex)?;
+            (n, format!("{n} runs, {fell} fell"))
+        }
+        Method::Search(s) => {
+            let found = search::run(ex, study, s, &owned_points(study, shard))?;
+            let n = write_cells(dir, s, &found)?;
+            (n, format!("{n} cells; limits {}", limits(study, s, &found)))
+        }
+        Method::Optimize(o) => {
+            let cands = optimize::run(ex, study, o)?;
+            let n = write_candidates(dir, study, o, &cands)?;
+            let mut lines = Vec::new();
+            for mode in &study.modes {
+                if let Some(b) = optimize::best(&cands, mode) {
+                    let first = cands.iter().find(|c| &c.mode == mode).expect("one");
+                    extra.push(write_tuned(dir, study, o, b, first.cost)?);
+                    lines.push(format!(
+                        "{mode} cost {} (defaults {})",
+                        round_significant(b.cost, 4),
+                        round_significant(first.cost, 4)
+                    ));
+                }
+            }
+            (n, format!("{n} candidates; best {}", lines.join(", ")))
+        }
+    };
+    let counts = ex.counts();
+    let wall = start.elapsed().as_secs_f64();
+    let threads = rayon::current_num_threads();
+    let report = StudyReport {
+        digest: digest.to_string(),
+        study: study.clone(),
+        shard,
+        fipm_version: env!("CARGO_PKG_VERSION"),
+        mujoco_version: crate::mujoco::version(),
+        rows,
+        counts,
+        threads,
+        wall_time: wall,
+        physics_steps_per_second_per_thread: counts.physics_steps as f64 / wall / threads as f64,
+        throughput: None,
+    };
+    write_json(dir, "study.json", &report)?;
+    Ok(Done {
+        report,
+        extra,
+        summary,
+    })
+}
+
+/// Merges finished shard folders of one study into `out`: their run records, then the
+/// results assembled exactly as an unsharded run would.
+pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Done> {
+    let first = shard_spec(shards)?;
+    let mut study = first.study.clone();
+    study.read_configs()?;
+    let spec = SpecFile {
+        digest: first.digest.clone(),
+        shard: Shard::ALL,
+        study: study.clone(),
+        inputs: first.inputs.clone(),
+    };
+    crate::trace::in_out_dir(out, || {
+        claim(out, &spec)?;
+        let runs = out.join("runs");
+        crate::outdir::register(&runs)?;
+        std::fs::create_dir_all(&runs)?;
+        for d in shards {
+            copy_records(d, &runs, &study)?;
+        }
+        let ex = Executor::new(out, Traces::None, None, true)?;
+        assemble(&study, &spec.digest, out, Shard::ALL, &ex, Instant::now())
+    })
+}
