@@ -204,6 +204,12 @@ pub struct WalkConfig {
     /// its touch sensor has read it unloaded (a reading: `lift_each_support`). false: eq. 25
     /// from the first tick, a touchdown any time after 0.6 of the step period.
     pub lift_each_support: bool,
+    /// Under eq. 25's phase timing, a body that at its present speed would not reach its
+    /// support within one step period (1 / `step_frequency`) counts as at rest, not as
+    /// approaching, so the swing foot comes down (a reading: `rest_descent`). false: eq. 25's
+    /// sign of x v alone, which holds the foot up for as long as the body creeps toward
+    /// its support.
+    pub rest_descent: bool,
     /// The swing foot's horizontal path to its placement: "clock" (a smooth step over
     /// `swing_fraction` of the period) or "lift" (in proportion to how far it has risen:
     /// over the target once it reaches z_sw0).
@@ -225,6 +231,19 @@ pub struct WalkConfig {
     /// Eq. 22's gain k = m z / dT on the measured pendulum height z_st (a departure); false:
     /// the paper's k = m z0 / dT.
     pub ankle_gain_measured: bool,
+}
+
+impl WalkConfig {
+    /// The horizon eq. 25 looks ahead for the body's arrival at its support, s: one step
+    /// period under the `rest_descent` reading, else for ever (`phase_swing_height` in the
+    /// controller's gait).
+    pub fn rest_horizon(&self) -> f64 {
+        if self.rest_descent {
+            1.0 / self.step_frequency
+        } else {
+            f64::INFINITY
+        }
+    }
 }
 
 impl Default for WalkConfig {
@@ -260,6 +279,7 @@ impl Default for WalkConfig {
             joint_velocity_cutoff: 60.0,
             accel_cutoff: 20.0,
             lift_each_support: true,
+            rest_descent: true,
             swing_path: SwingPath::Clock,
             swing_foot_level: true,
             stance_foot_level: true,
@@ -431,6 +451,13 @@ pub const READINGS: &[Reading] = &[
         rests_on: "\"One single step is composed of the swing foot's lifting up and touchdown\" (eq. 26 assumes a full rise each step); eq. 25 does not say what starts a rise when the body is at rest over its support",
         paper: &[("walk.lift_each_support", "true")],
         off: &[("walk.lift_each_support", "false")],
+    },
+    Reading {
+        name: "rest_descent",
+        what: "under eq. 25 a body that at its present speed would not reach its support within one step period counts as at rest, not approaching: the swing foot comes down (the step ends) instead of being held up while the body creeps toward its support",
+        rests_on: "eq. 25 in words (the foot rises while the body moves toward the support and descends while it moves away) and eq. 26 (\"one single step is composed of the swing foot's lifting up and touchdown\", f_step = z'_sw / (2 z_sw0)); the paper does not say what the foot does with the body at rest over its support, where the sign of x v no longer times a step, and its robot stepped in place through the whole dumbbell test (Figure 14 (a))",
+        paper: &[("walk.rest_descent", "true")],
+        off: &[("walk.rest_descent", "false")],
     },
     Reading {
         name: "lift_path",

@@ -1,5 +1,5 @@
 //! The reduced model of the paper's "Comparative analysis in phase-plane" (Figures 6, 7), the
-//! physics only (the Figure 7 experiment is [`crate::experiment::figure7`]): the linear
+//! physics only (the Figure 7 experiment is [`crate::commands::figure7`]): the linear
 //! inverted pendulum at z0 (eq. 29) run by the walking controller's own laws with the same
 //! `walk.*` keys, no MuJoCo:
 //! - the FIPM's stance ZMP by the ankle law (eq. 22 clamped by eq. 16; [`laws::velocity_reference`]
@@ -188,8 +188,15 @@ impl Reduced {
             SwingTiming::Phase => {
                 let rise =
                     laws::swing_vertical_speed(laws_.walk.lift_height, laws_.walk.step_frequency);
-                self.swing
-                    .advance(self.x, self.v, rise * dt, laws_.walk.lift_height, 0.0);
+                let horizon = laws_.walk.rest_horizon();
+                self.swing.advance(
+                    self.x,
+                    self.v,
+                    rise * dt,
+                    laws_.walk.lift_height,
+                    0.0,
+                    horizon,
+                );
                 let down = self.swing.z <= 0.0;
                 if laws_.walk.lift_each_support {
                     self.swing.risen && down

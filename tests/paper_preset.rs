@@ -136,8 +136,12 @@ fn the_papers_drift_is_the_bias_of_its_massless_leg_pendulum_point() {
     // joint angles through the model's mass layout, tick by tick.
     let model = fipm::mujoco::Model::from_xml(common::model_path("biped.xml")).unwrap();
     let robot = fipm::robot::RobotParams::from_model(&model).unwrap();
-    let cfg = fipm::config::Config::load(None, &common::sets(&["preset=paper"])).unwrap();
-    let s = common::sets(&["preset=paper", "sim.duration=8"]);
+    // Eq. 25 alone (the rest_descent reading off): the body creeps toward its support and
+    // the foot stays up, so the ankle alone holds the ZMP and the bias shows as a drift.
+    // With the reading the robot steps in place and eq. 24's integral term takes it out.
+    let rest_off = "walk.rest_descent=false";
+    let cfg = fipm::config::Config::load(None, &common::sets(&["preset=paper", rest_off])).unwrap();
+    let s = common::sets(&["preset=paper", rest_off, "sim.duration=8"]);
     let (summary, dir) = common::run(Scenario::STEP, Mode::Fipm, Profile::zero(), &s, "drift");
     let col = |n: &str| common::floats(&dir, "trace.csv", n);
     let (t, vx, pitch) = (col("t"), col("vx"), col("pitch"));
@@ -167,5 +171,42 @@ fn the_papers_drift_is_the_bias_of_its_massless_leg_pendulum_point() {
     assert!(
         (drift / predicted - 1.0).abs() < 0.25,
         "drift {drift} m/s, predicted {predicted} m/s from delta {delta} m"
+    );
+}
+
+#[test]
+fn the_rest_reading_keeps_the_robot_stepping_after_the_dumbbell() {
+    // Figure 14 (a): the paper's robot stepped in place through the whole dumbbell test.
+    // Eq. 25 alone holds the swing foot up while the body creeps toward its support on the
+    // pendulum's E = 0 line, which after the impact it does for as long as we looked; the
+    // rest_descent reading lets the foot down when the body will not arrive within a step.
+    // Observed on MuJoCo's contact forces (the trace's grf_l, grf_r) from 6 to 12 s.
+    let run = |reading: &str| {
+        let s = common::sets(&["preset=paper", "sim.duration=12", reading]);
+        let (summary, dir) = common::run(
+            Scenario::DUMBBELL,
+            Mode::Fipm,
+            Profile::zero(),
+            &s,
+            &format!("rest-{reading}"),
+        );
+        assert!(!summary.fell, "{reading}: {:?}", summary.fall_reason);
+        let col = |n: &str| common::floats(&dir, "trace.csv", n);
+        let (t, l, r) = (col("t"), col("grf_l"), col("grf_r"));
+        std::fs::remove_dir_all(dir).unwrap();
+        let window: Vec<usize> = (0..t.len()).filter(|&i| t[i] >= 6.0).collect();
+        let off =
+            |f: &[f64]| window.iter().filter(|&&i| f[i] < 1.0).count() as f64 / window.len() as f64;
+        (off(&l), off(&r))
+    };
+    let (l, r) = run("walk.rest_descent=true");
+    assert!(
+        l > 0.2 && r > 0.2,
+        "with the reading each foot is off the ground part of the time: left {l:.3}, right {r:.3}"
+    );
+    let (l, r) = run("walk.rest_descent=false");
+    assert!(
+        l.max(r) > 0.99 && l.min(r) < 0.01,
+        "eq. 25 alone: one foot held up, the other never lifted: left {l:.3}, right {r:.3}"
     );
 }

@@ -137,9 +137,11 @@ fn with_dt_above_one_over_w_the_ankle_wastes_part_of_the_foot() {
 
 #[test]
 fn figure_7_numbers_under_the_papers_laws() {
+    // Each mode at its own [walk] values, as `fipm phase-plane` runs it.
     let cfg = paper();
+    let ipm_cfg = cfg.for_mode("ipm").unwrap();
     let s = laws(&cfg);
-    let (_, ipm) = figure7::simulate(Mode::Ipm, &cfg.phase, &s);
+    let (_, ipm) = figure7::simulate(Mode::Ipm, &ipm_cfg.phase, &laws(&ipm_cfg));
     let (_, fipm) = figure7::simulate(Mode::Fipm, &cfg.phase, &s);
     for reports in [&ipm, &fipm] {
         let names: Vec<_> = reports.iter().map(|r| r.name).collect();
@@ -162,24 +164,32 @@ fn figure_7_numbers_under_the_papers_laws() {
         s.toe
     );
     assert!(a.energy_before_touchdown.is_some(), "{a:?}");
-    // F: the ankle alone balances it before any touchdown (the paper's G -> H); the one
-    // touchdown that still comes (eq. 25 lowers the foot once the body drifts past its
-    // support) finds it on E = 0 already.
+    // F: the ankle alone balances it before any touchdown (the paper's G -> H), and the
+    // first touchdown finds it on E = 0 already.
     assert!(f.energy_before_touchdown.unwrap().abs() < 0.003, "{f:?}");
-    assert!(f.steps <= 1, "{f:?}");
     assert!(f.rest_after.unwrap() < 2.0, "{f:?}");
-    // O: the FIPM is at rest within 2 s, stepping at most once.
-    assert!(o.steps <= 1 && o.rest_after.unwrap() < 2.0, "{o:?}");
-    assert!(o.cycle.is_none());
+    // O: the FIPM is at rest within 2 s.
+    assert!(o.rest_after.unwrap() < 2.0, "{o:?}");
+    // At rest it steps in place (the rest_descent reading: a body that will not reach its
+    // support within a step lets the foot down, so each step ends), on the spot: the late
+    // cycle moves the body by less than 0.1 mm.
+    for r in [f, o] {
+        let c = r.cycle.as_ref().expect("stepping in place at rest");
+        assert!(c.x_peak_to_peak < 1e-4, "{r:?}");
+    }
     // The IPM pushed at O from rest over its support: E = dv^2 / 2, and it never stops.
     let io = &ipm[2];
     assert!((io.energy_after - 0.003).abs() <= 0.001, "{io:?}");
     for r in &ipm {
         assert!(r.rest_after.is_none(), "{r:?}");
-        // With the lift_each_support reading each step is a full rise and descent, so the
-        // IPM steps every 0.40-0.47 s: 3 or 4 whole steps in the measured window.
-        let c = r.cycle.expect("the IPM still steps late in the episode");
-        assert!(c.steps >= 3 && c.x_peak_to_peak > 0.01, "{c:?}");
+        // With the lift_each_support and rest_descent readings each step is a full rise
+        // and descent, so the IPM steps every 0.40-0.47 s: 3 or 4 whole steps in the
+        // measured window.
+        let c = r
+            .cycle
+            .as_ref()
+            .expect("the IPM still steps late in the episode");
+        assert!(c.steps >= 3 && c.x_peak_to_peak > 0.01, "{r:?}");
     }
 }
 

@@ -206,6 +206,7 @@ impl Fipm {
             self.gains.lift_speed * CONTROL_PERIOD,
             self.cfg.lift_height,
             -TOUCHDOWN_REACH,
+            self.cfg.rest_horizon(),
         );
     }
 

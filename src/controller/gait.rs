@@ -86,8 +86,20 @@ impl Phase {
 /// Eq. 25 as the paper words it, one tick of it: the swing foot height `z` (m) rises by `dz`
 /// while the body moves toward the supporting point (x v < 0: COM `x` m from the stance ankle,
 /// velocity `v`) until `lift_height`, and otherwise comes down by `dz`, to `floor` at the lowest.
-pub fn phase_swing_height(z: f64, x: f64, v: f64, dz: f64, lift_height: f64, floor: f64) -> f64 {
-    if x * v < 0.0 {
+/// With a finite `horizon` (s; the `rest_descent` reading: one step period), a body that at
+/// its speed would not reach the support within it counts as at rest, not approaching, and
+/// the foot comes down: on the pendulum's E = 0 line the body approaches its support for
+/// ever, and eq. 25 alone would hold the foot up for ever. `f64::INFINITY`: eq. 25 alone.
+pub fn phase_swing_height(
+    z: f64,
+    x: f64,
+    v: f64,
+    dz: f64,
+    lift_height: f64,
+    floor: f64,
+    horizon: f64,
+) -> f64 {
+    if x * v < 0.0 && x.abs() < v.abs() * horizon {
         (z + dz).min(lift_height)
     } else {
         (z - dz).max(floor)
@@ -131,13 +143,14 @@ impl PhaseSwing {
     }
 
     /// One tick on: rise by `dz` (m) while in the first rise, else eq. 25 with the body at
-    /// `x` (m from the stance ankle) moving at `v` (m/s); never below `floor`.
-    pub fn advance(&mut self, x: f64, v: f64, dz: f64, lift_height: f64, floor: f64) {
+    /// `x` (m from the stance ankle) moving at `v` (m/s) and `horizon` as
+    /// [`phase_swing_height`] takes it; never below `floor`.
+    pub fn advance(&mut self, x: f64, v: f64, dz: f64, lift_height: f64, floor: f64, horizon: f64) {
         if self.rising {
             self.z = (self.z + dz).min(lift_height);
             self.rising = self.z < lift_height;
         } else {
-            self.z = phase_swing_height(self.z, x, v, dz, lift_height, floor);
+            self.z = phase_swing_height(self.z, x, v, dz, lift_height, floor, horizon);
         }
         self.rose |= self.z > 0.0;
         self.risen |= self.z >= lift_height;
@@ -164,18 +177,40 @@ mod tests {
         let (dz, top) = (0.001, 0.04);
         let mut literal = PhaseSwing::start(false);
         let mut read = PhaseSwing::start(true);
+        let inf = f64::INFINITY;
         for _ in 0..40 {
-            literal.advance(0.01, 0.1, dz, top, -0.01);
-            read.advance(0.01, 0.1, dz, top, -0.01);
+            literal.advance(0.01, 0.1, dz, top, -0.01, inf);
+            read.advance(0.01, 0.1, dz, top, -0.01, inf);
         }
         assert!(literal.z < 0.0 && !literal.risen, "{literal:?}");
         assert!((read.z - top).abs() < 1e-12 && read.risen, "{read:?}");
-        read.advance(0.01, 0.1, dz, top, -0.01);
+        read.advance(0.01, 0.1, dz, top, -0.01, inf);
         assert!(read.z < top, "then eq. 25 lowers it: {read:?}");
         // Held at the top while the body approaches its support.
         let mut held = PhaseSwing::at_top(top);
-        held.advance(-0.01, 0.1, dz, top, -0.01);
+        held.advance(-0.01, 0.1, dz, top, -0.01, inf);
         assert_eq!(held.z, top);
+    }
+
+    #[test]
+    fn with_the_rest_reading_a_body_that_will_not_arrive_within_a_step_lets_the_foot_down() {
+        let (dz, top, period) = (0.001, 0.04, 0.4);
+        // 36 mm from the support, approaching at 8 mm/s (the paper preset after the
+        // dumbbell): 4.5 s away. Eq. 25 alone holds the foot up; the reading lowers it.
+        let (mut literal, mut read) = (PhaseSwing::at_top(top), PhaseSwing::at_top(top));
+        for _ in 0..10 {
+            literal.advance(0.036, -0.008, dz, top, -0.01, f64::INFINITY);
+            read.advance(0.036, -0.008, dz, top, -0.01, period);
+        }
+        assert_eq!(literal.z, top);
+        assert!((read.z - (top - 10.0 * dz)).abs() < 1e-12, "{read:?}");
+        // A body that passes within the period holds it up under both: 50 mm at 0.3 m/s.
+        let mut walking = PhaseSwing::at_top(top);
+        walking.advance(-0.05, 0.3, dz, top, -0.01, period);
+        assert_eq!(walking.z, top);
+        // Moving away lowers it under both.
+        walking.advance(0.05, 0.3, dz, top, -0.01, period);
+        assert!(walking.z < top);
     }
 
     #[test]
