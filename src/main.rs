@@ -256,6 +256,11 @@ enum StudyCommand {
         /// The model, if not the scenario's default.
         #[arg(long)]
         model: Option<PathBuf>,
+        /// Simulate every run from its start: runs that differ only in a push's or kick's
+        /// force, duration or body no longer share the stepping before it (the same
+        /// results.csv, more physics steps).
+        #[arg(long)]
+        no_branch: bool,
     },
     /// Merge finished shard folders of one study into DIR (the same results.csv as one run).
     Merge {
@@ -857,7 +862,18 @@ fn run_study_bench(
     )?;
     writeln!(
         out,
-        "(one thread: the study's wall time less the replays' in lock step beside it, their mj_step, set-up, copying and checks; alone: the fastest of 3 alternating rounds; every pass wrote the same results.csv{})",
+        "branching (runs that share their beginning go on from a state saved there, as `fipm study run` runs them): {} of the {} runs branched, {} physics steps simulated, {:.1} % fewer; one thread {:.2} s against {:.2} s from tick 0, wall-time ratio {:.3}",
+        t.branched_runs,
+        t.runs,
+        t.branched_physics_steps,
+        100.0 * t.physics_steps_saved_share,
+        t.one_thread_branched_wall_time,
+        t.one_thread_unbranched_wall_time,
+        t.branched_wall_ratio
+    )?;
+    writeln!(
+        out,
+        "(one thread: the study's wall time less the replays' in lock step beside it, their mj_step, set-up, copying and checks; alone: every run from tick 0, the fastest of 3 alternating rounds; every pass, branched or not, wrote the same results.csv{})",
         keep.map_or(String::new(), |d| format!(
             "; {} holds the two-thread pass",
             d.display()
@@ -981,12 +997,17 @@ fn run_study(command: StudyCommand) -> Result<()> {
             shard,
             traces,
             model,
+            no_branch,
         } => {
             let study = Study::load(&file)?;
             let pool = workers(threads)?;
             let shard = shard.unwrap_or(Shard::ALL);
-            let done =
-                pool.install(|| driver::run(&study, &out, shard, traces, model.as_deref()))?;
+            let run = if no_branch {
+                driver::run_unbranched
+            } else {
+                driver::run
+            };
+            let done = pool.install(|| run(&study, &out, shard, traces, model.as_deref()))?;
             (done, out)
         }
         StudyCommand::Merge { shards, out } => {

@@ -69,6 +69,16 @@ pub struct CoSim<'m> {
     force_loop: ForceLoop,
 }
 
+/// What a [`CoSim`] carries from one tick to the next: MuJoCo's whole state, the force
+/// loop's integrators and the noise generator's state. Restored into a co-simulation of the
+/// same model and settings ([`CoSim::restore`]), the run goes on exactly as it did.
+#[derive(Debug)]
+pub struct SimState {
+    data: crate::mujoco::SavedData,
+    force_integral: [f64; NJ],
+    noise_rng: Option<SplitMix>,
+}
+
 /// The cylinders' force loop ([`crate::config::ValveConfig`]): each cylinder's pressure
 /// command is the one for the wanted force plus a PI correction on the force sensor's error,
 /// as a hydraulic robot's valve controller closes it. Zero gains: feedforward pressure only.
@@ -194,6 +204,26 @@ impl<'m> CoSim<'m> {
             cfg: noise.clone(),
             rng: SplitMix::new(noise.seed),
         });
+    }
+
+    /// Its state between two ticks ([`SimState`]).
+    pub fn save(&self) -> SimState {
+        SimState {
+            data: self.data.save(),
+            force_integral: self.force_loop.integral,
+            noise_rng: self.noise.as_ref().map(|n| n.rng.clone()),
+        }
+    }
+
+    /// Puts a saved state back. `self` must simulate the model the state was saved on, with
+    /// the same noise and force-loop settings (what a branch of the same run has).
+    pub fn restore(&mut self, state: &SimState) -> Result<(), crate::mujoco::OtherModel> {
+        self.data.restore(&state.data)?;
+        self.force_loop.integral = state.force_integral;
+        if let (Some(n), Some(rng)) = (self.noise.as_mut(), &state.noise_rng) {
+            n.rng = rng.clone();
+        }
+        Ok(())
     }
 
     /// Robot parameters read from the model.

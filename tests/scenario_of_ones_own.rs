@@ -59,6 +59,7 @@ static TUGGED: Scenario = Scenario {
     scene_key: scenario::no_scene_key,
     edit: None,
     disturbance: tug,
+    branch: None,
 };
 
 /// What MuJoCo was given on the trunk, and where the trunk was, every tick.

@@ -662,3 +662,100 @@ jitter = { "push.time" = 0.003 }
     assert!(rerun(&bracket[0]), "the bracket {} N survived", bracket[0]);
     std::fs::remove_dir_all(d).unwrap();
 }
+
+const BRANCHING: &str = r#"
+scenario = "push"
+modes = ["ipm", "fipm"]
+duration = 3
+
+[grid]
+"push.time" = [1.5, 1.6]
+
+[search]
+key = "push.force"
+lo = 0
+hi = 1500
+tol = 50
+
+[search.survival]
+step = 250
+samples = 2
+seed = 3
+jitter = { "push.time" = 0.005 }
+"#;
+
+/// Every file of `dir/sub` by name, with its bytes.
+fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            let name = e.file_name().to_string_lossy().into_owned();
+            (name, std::fs::read(e.path()).unwrap_or_default())
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn runs_that_share_their_beginning_branch_from_it_and_give_the_same_bytes() {
+    // A push search: the runs of a cell differ only in the push's force, so the stepping
+    // before the push is simulated once and every run goes on from the state saved there.
+    let d = scratch("branching");
+    std::fs::write(d.join("s.toml"), BRANCHING).unwrap();
+    ok(&["study", "run", "s.toml", "--out", "branched"], &d);
+    ok(
+        &["study", "run", "s.toml", "--out", "plain", "--no-branch"],
+        &d,
+    );
+    let read = |f: &str| std::fs::read(d.join(f)).unwrap();
+    assert!(read("branched/results.csv") == read("plain/results.csv"));
+    assert!(read("branched/survival.csv") == read("plain/survival.csv"));
+    // Every run's record (its key, its outcome, its checksum): the same bytes.
+    assert_eq!(
+        files(&d.join("branched/runs")),
+        files(&d.join("plain/runs"))
+    );
+    let counts = |f: &str| {
+        let v: serde_json::Value = serde_json::from_slice(&read(f)).unwrap();
+        let c = &v["counts"];
+        let n = |k: &str| c[k].as_u64().unwrap();
+        (n("physics_steps"), n("physics_steps_saved"), n("branched"))
+    };
+    let (steps, saved, branched) = counts("branched/study.json");
+    let (plain, none, _) = counts("plain/study.json");
+    assert_eq!(none, 0);
+    assert_eq!(steps + saved, plain, "the steps simulated and saved add up");
+    assert!(
+        branched > 0 && saved * 10 > plain * 3,
+        "saved {saved} of {plain}"
+    );
+    // With per-tick files a run writes its whole trace, so nothing branches: the traces
+    // are those of the plain runs.
+    ok(
+        &["study", "run", "s.toml", "--out", "traced", "--traces"],
+        &d,
+    );
+    ok(
+        &[
+            "study",
+            "run",
+            "s.toml",
+            "--out",
+            "traced-plain",
+            "--traces",
+            "--no-branch",
+        ],
+        &d,
+    );
+    let traces = |f: &str| {
+        let mut v = Vec::new();
+        for run in files(&d.join(f)) {
+            v.push((run.0.clone(), files(&d.join(f).join(&run.0))));
+        }
+        v
+    };
+    assert_eq!(traces("traced/traces"), traces("traced-plain/traces"));
+    std::fs::remove_dir_all(d).unwrap();
+}

@@ -390,6 +390,7 @@ fn push_run(
         probe: Some(probe),
         model: ModelSource::Loaded(model),
         duration: None,
+        branch: None,
     };
     let make = |r: &RobotParams, c: &Config, p: &Profile| Ok(built_in(mode, r, c, p));
     scenario::run(Scenario::PUSH, mode.label(), make, cfg, opts)

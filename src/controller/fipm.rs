@@ -39,6 +39,7 @@ struct Gains {
 }
 
 /// The walking controller.
+#[derive(Debug, Clone)]
 pub struct Fipm {
     params: RobotParams,
     cfg: WalkConfig,
@@ -463,6 +464,10 @@ impl Fipm {
 }
 
 impl Controller for Fipm {
+    fn snapshot(&self) -> Option<Box<dyn Controller + Send>> {
+        Some(Box::new(self.clone()))
+    }
+
     // One tick of the paper's control in the order it runs (sensors, phase, stance laws,
     // placement, swing, torques): kept in one piece so it reads as the paper's sequence.
     fn tick(&mut self, s: &SensorSnapshot) -> Command {

@@ -151,6 +151,12 @@ pub trait Controller {
     fn take_step(&mut self) -> Option<StepEvent> {
         None
     }
+    /// A copy of the controller as it is now, to resume a run from (a study's runs that
+    /// share their beginning simulate it once and branch); `None`: it cannot be copied, and
+    /// its runs do not branch. A copy must go on exactly as the original would.
+    fn snapshot(&self) -> Option<Box<dyn Controller + Send>> {
+        None
+    }
 }
 
 /// Whether the stance ankle helps (the paper's FIPM) or is limp (the point-foot IPM).

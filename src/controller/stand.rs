@@ -9,6 +9,7 @@ use crate::robot::{Joint, NJ, RobotParams, SensorSnapshot, Side, jidx};
 use super::estimate::JointEstimator;
 
 /// The standing controller.
+#[derive(Debug, Clone)]
 pub struct Stand {
     params: RobotParams,
     gains: StandConfig,
@@ -41,6 +42,10 @@ impl Stand {
 }
 
 impl Controller for Stand {
+    fn snapshot(&self) -> Option<Box<dyn Controller + Send>> {
+        Some(Box::new(self.clone()))
+    }
+
     fn tick(&mut self, s: &SensorSnapshot) -> Command {
         self.joints.update(&self.params, s);
         let g = &self.gains;

@@ -9,7 +9,7 @@ use crate::sim::GroundTruth;
 use super::observe::{Metrics, Observer, Tick};
 
 /// Metrics of a `stand` run.
-#[derive(Debug, Serialize, Default)]
+#[derive(Debug, Clone, Serialize, Default)]
 pub struct StandMetrics {
     /// Trunk COM height the controller aims for (foot height + z0), m.
     pub z_target: f64,
@@ -26,6 +26,7 @@ pub struct StandMetrics {
 }
 
 /// The metrics of `stand`.
+#[derive(Debug, Clone)]
 pub struct StandObserver {
     z_target: f64,
     z_ref: Option<f64>,
@@ -116,7 +117,7 @@ impl Histogram {
 }
 
 /// Metrics of `walk` and `step` (all errors against ground truth).
-#[derive(Debug, Serialize, Default)]
+#[derive(Debug, Clone, Serialize, Default)]
 pub struct WalkMetrics {
     /// Trunk COM height the controller aims for (foot height + z0), m.
     pub z_target: f64,
@@ -175,6 +176,7 @@ pub const COP_EDGE_BAND: f64 = 0.005;
 const COP_SETTLE_TICKS: u32 = 20;
 
 /// The metrics of the walking scenarios.
+#[derive(Debug, Clone)]
 pub struct WalkObserver {
     z_target: f64,
     pitch_des: f64,

@@ -9,7 +9,7 @@ use serde::Serialize;
 use crate::config::Config;
 use crate::controller::{CONTROL_PERIOD, Controller, ControllerView, Support};
 use crate::mujoco::{Data, Model, ObjKind};
-use crate::sim::{CoSim, GroundTruth};
+use crate::sim::{CoSim, GroundTruth, SimState};
 use crate::trace::Format::{Fixed, Word};
 use crate::trace::{CsvFile, Format, RowFile, write_json, write_text};
 
@@ -387,53 +387,47 @@ fn summarize<M>(
     })
 }
 
-/// Runs the controller for the configured duration, writing `trace.csv`, `qpos.csv`,
-/// `steps.csv`, `config.toml` and `summary.json` into `out` (nothing when `out` is `None`: a
-/// study keeps only the summary). Stops early at a fall (a result, not an error). Divergence
-/// is an error and leaves no output.
-// One piece (about 100 lines): the order of a tick's parts (disturbance, qpos row, tick,
-// fall check, observers, rows) is the loop's contract with every observer, best read in one
-// place.
-pub fn run_loop<M: Metrics>(
-    spec: RunSpec,
+/// Where a run is between two ticks, besides the simulation and its actors: the next
+/// tick, the fall if there was one, the last tick's ground truth, the ticks run.
+#[derive(Debug, Clone, Default)]
+pub struct Progress {
+    next: u64,
+    fell: Option<(f64, String)>,
+    last: Option<GroundTruth>,
+    done: u64,
+}
+
+impl Progress {
+    /// The next tick to run (ticks before it have run).
+    pub fn next_tick(&self) -> u64 {
+        self.next
+    }
+}
+
+/// Runs ticks `p.next_tick()..to` (or until a fall): the order of a tick's parts
+/// (disturbance, qpos row, tick, fall check, observers, rows) is the loop's contract with
+/// every observer, best read in one place.
+#[allow(clippy::too_many_arguments)]
+fn run_ticks<M: Metrics>(
+    spec: &RunSpec,
     sim: &mut CoSim,
-    actors: Actors<M>,
+    controller: &mut dyn Controller,
+    metrics: &mut M,
+    probe: &mut dyn Observer,
+    disturbance: &mut dyn Disturbance,
     cfg: &Config,
-    out: Option<&Path>,
-) -> Result<Summary<M::Output>> {
-    let Actors {
-        controller,
-        mut metrics,
-        probe,
-        mut disturbance,
-    } = actors;
+    files: &mut Option<RunFiles>,
+    p: &mut Progress,
+    to: u64,
+) -> Result<()> {
     let RunSpec {
         scenario,
         ref mode,
         z_nominal,
-        steps,
-    } = spec;
-    let mut files = match out {
-        Some(dir) => Some(RunFiles {
-            trace: RowFile::create(dir, RunFolder::TRACE, &TRACE_COLUMNS)?,
-            qpos: QposFile::create(sim.data().model(), dir)?,
-            steps: if steps {
-                Some(CsvFile::create_with_header(
-                    dir,
-                    RunFolder::STEPS,
-                    &crate::controller::StepEvent::COLUMNS,
-                )?)
-            } else {
-                None
-            },
-        }),
-        None => None,
-    };
-    let ticks = (cfg.sim.duration / CONTROL_PERIOD).round() as u64;
-    let mut fell = None;
-    let mut last = None;
-    let mut done = 0;
-    for k in 0..ticks {
+        ..
+    } = *spec;
+    while p.next < to && p.fell.is_none() {
+        let k = p.next;
         disturbance.before_tick(k as f64 * CONTROL_PERIOD, sim)?;
         if let Some(f) = files.as_mut() {
             f.qpos.row(sim.data())?;
@@ -442,7 +436,8 @@ pub fn run_loop<M: Metrics>(
             .tick(controller)
             .with_context(|| format!("scenario {scenario} ({mode})"))?;
         disturbance.after_tick(sim, &truth)?;
-        done += 1;
+        p.done += 1;
+        p.next += 1;
         let reason = fall_reason(&truth, z_nominal, cfg);
         let view = controller.view();
         let cop = stance_cop(&truth, view.support);
@@ -466,19 +461,72 @@ pub fn run_loop<M: Metrics>(
                 f.row(&ev)?;
             }
         }
-        last = Some(truth);
+        p.last = Some(truth);
         if let Some(r) = reason {
-            fell = Some((truth.t, r));
-            break;
+            p.fell = Some((truth.t, r));
         }
     }
-    let g = last.context("duration shorter than one control tick")?;
+    Ok(())
+}
+
+/// The run's ticks at its configured duration.
+fn planned_ticks(cfg: &Config) -> u64 {
+    (cfg.sim.duration / CONTROL_PERIOD).round() as u64
+}
+
+/// Runs the controller for the configured duration, writing `trace.csv`, `qpos.csv`,
+/// `steps.csv`, `config.toml` and `summary.json` into `out` (nothing when `out` is `None`: a
+/// study keeps only the summary). Stops early at a fall (a result, not an error). Divergence
+/// is an error and leaves no output.
+pub fn run_loop<M: Metrics>(
+    spec: RunSpec,
+    sim: &mut CoSim,
+    actors: Actors<M>,
+    cfg: &Config,
+    out: Option<&Path>,
+) -> Result<Summary<M::Output>> {
+    let Actors {
+        controller,
+        mut metrics,
+        probe,
+        mut disturbance,
+    } = actors;
+    let mut files = match out {
+        Some(dir) => Some(RunFiles {
+            trace: RowFile::create(dir, RunFolder::TRACE, &TRACE_COLUMNS)?,
+            qpos: QposFile::create(sim.data().model(), dir)?,
+            steps: if spec.steps {
+                Some(CsvFile::create_with_header(
+                    dir,
+                    RunFolder::STEPS,
+                    &crate::controller::StepEvent::COLUMNS,
+                )?)
+            } else {
+                None
+            },
+        }),
+        None => None,
+    };
+    let mut p = Progress::default();
+    run_ticks(
+        &spec,
+        sim,
+        controller,
+        &mut metrics,
+        probe,
+        disturbance.as_mut(),
+        cfg,
+        &mut files,
+        &mut p,
+        planned_ticks(cfg),
+    )?;
+    let g = p.last.context("duration shorter than one control tick")?;
     let summary = summarize(
         &spec,
         cfg,
-        fell,
+        p.fell,
         g,
-        done,
+        p.done,
         sim,
         metrics.finish(),
         disturbance,
@@ -494,4 +542,100 @@ pub fn run_loop<M: Metrics>(
         write_json(dir, RunFolder::SUMMARY, &summary)?;
     }
     Ok(summary)
+}
+
+/// A run paused between two ticks, to go on from as often as wanted: the simulation's
+/// state, a copy of the controller and of the metrics, and the loop's progress. A run that
+/// writes no files and has no probe can pause; its disturbance is not kept (one that acts
+/// only after the pause is made again for each branch: [`resume`]).
+pub struct Paused<M> {
+    sim: SimState,
+    controller: Box<dyn Controller + Send>,
+    metrics: M,
+    progress: Progress,
+}
+
+impl<M> Paused<M> {
+    /// The tick it goes on from.
+    pub fn next_tick(&self) -> u64 {
+        self.progress.next
+    }
+}
+
+/// Runs ticks `0..at` (or to a fall) and pauses there; `None` if the controller cannot be
+/// copied ([`Controller::snapshot`]). The disturbance must not act, nor keep anything,
+/// before `at`.
+pub fn pause<M: Metrics + Clone>(
+    spec: &RunSpec,
+    sim: &mut CoSim,
+    controller: &mut dyn Controller,
+    mut metrics: M,
+    mut disturbance: Box<dyn Disturbance>,
+    cfg: &Config,
+    at: u64,
+) -> Result<Option<Paused<M>>> {
+    if controller.snapshot().is_none() {
+        return Ok(None);
+    }
+    let mut p = Progress::default();
+    run_ticks(
+        spec,
+        sim,
+        controller,
+        &mut metrics,
+        &mut super::observe::NoProbe,
+        disturbance.as_mut(),
+        cfg,
+        &mut None,
+        &mut p,
+        at,
+    )?;
+    Ok(controller.snapshot().map(|controller| Paused {
+        sim: sim.save(),
+        controller,
+        metrics,
+        progress: p,
+    }))
+}
+
+/// Goes on from `paused` to the end of the run `cfg` configures, on `sim` (a co-simulation
+/// of the model and settings it was paused with, which this restores) with `disturbance`
+/// (made for this branch): the same summary, bit for bit, as the run from tick 0 would give.
+pub fn resume<M: Metrics + Clone>(
+    paused: &Paused<M>,
+    spec: &RunSpec,
+    sim: &mut CoSim,
+    mut disturbance: Box<dyn Disturbance>,
+    cfg: &Config,
+) -> Result<Summary<M::Output>> {
+    sim.restore(&paused.sim)?;
+    let mut controller = paused
+        .controller
+        .snapshot()
+        .context("a paused controller copies")?;
+    let mut metrics = paused.metrics.clone();
+    let mut p = paused.progress.clone();
+    run_ticks(
+        spec,
+        sim,
+        controller.as_mut(),
+        &mut metrics,
+        &mut super::observe::NoProbe,
+        disturbance.as_mut(),
+        cfg,
+        &mut None,
+        &mut p,
+        planned_ticks(cfg),
+    )?;
+    let g = p.last.context("duration shorter than one control tick")?;
+    summarize(
+        spec,
+        cfg,
+        p.fell,
+        g,
+        p.done,
+        sim,
+        metrics.finish(),
+        disturbance,
+    )
 }

@@ -20,7 +20,7 @@ use super::observe::{NoProbe, Observer};
 use super::perturb;
 use super::registry::Registry;
 pub use super::registry::{Builder, Built};
-use super::runner::{Actors, RunSpec, Summary, run_loop};
+use super::runner::{Actors, Paused, RunSpec, Summary, pause, resume, run_loop};
 
 /// What the robot is asked to do in a scenario: it fixes the pose a run starts from, the
 /// controller `fipm run` uses unless `--mode` names another, and the metrics.
@@ -81,6 +81,62 @@ pub struct Scenario {
     pub edit: Option<fn(&mut Model, &Config) -> Result<()>>,
     /// Makes its disturbance.
     pub disturbance: MakeDisturbance,
+    /// Where its runs may branch: none, or the time its disturbance starts to act and the
+    /// keys it reads only from then on ([`BranchPoint`]).
+    pub branch: Option<BranchPoint>,
+}
+
+/// Where the runs of a scenario that differ only in some keys can share their beginning: its
+/// disturbance neither acts nor keeps anything before `onset`, and the `late` keys act only
+/// through it. A study's runs that differ only in those keys then simulate the common part
+/// once and go on from a saved state ([`Branches`]).
+#[derive(Debug, Clone, Copy)]
+pub struct BranchPoint {
+    /// The time the disturbance starts to act, s, from the configuration.
+    pub onset: fn(&Config) -> f64,
+    /// The keys that act only from `onset` on (`push.force`, ...).
+    pub late: &'static [&'static str],
+}
+
+impl BranchPoint {
+    /// The tick a branch goes on from: two ticks before the onset's (the loop's clock is a
+    /// sum of ticks, so the tick at the onset time may come one early).
+    pub fn tick(&self, cfg: &Config) -> u64 {
+        let onset = (self.onset)(cfg);
+        ((onset / crate::controller::CONTROL_PERIOD).floor() as u64).saturating_sub(2)
+    }
+}
+
+/// The shared beginnings of a batch's runs, by a key the batch gives (its runs' identity
+/// without the late keys): the first run of a key simulates to the branch point and saves
+/// the state there, every run of the key (the first too) goes on from it. Counts what it
+/// saved.
+#[derive(Default)]
+pub struct Branches {
+    saved: std::sync::Mutex<std::collections::HashMap<String, SharedPause>>,
+    /// Runs that went on from a state another run saved.
+    pub reused: std::sync::atomic::AtomicU64,
+    /// Physics steps those runs did not simulate.
+    pub steps_saved: std::sync::atomic::AtomicU64,
+}
+
+/// One saved beginning: empty until its first run has simulated it.
+type SharedPause = std::sync::Arc<std::sync::Mutex<Option<Box<dyn std::any::Any + Send>>>>;
+
+impl Branches {
+    fn slot(&self, key: &str) -> SharedPause {
+        let mut map = self.saved.lock().expect("branches lock");
+        map.entry(key.to_string()).or_default().clone()
+    }
+}
+
+/// A run that may branch: where its shared beginning is kept, under which key.
+pub struct Branch<'a> {
+    /// The batch's saved beginnings.
+    pub cache: &'a Branches,
+    /// This run's identity without the scenario's late keys (and with everything else:
+    /// scenario, controller, profile, model, every other key).
+    pub key: String,
 }
 
 impl std::fmt::Debug for Scenario {
@@ -313,6 +369,10 @@ pub struct RunOptions<'a> {
     pub model: ModelSource<'a>,
     /// The simulated duration, s, over `sim.duration`; none: the configuration's.
     pub duration: Option<f64>,
+    /// Share the run's beginning with the batch's other runs of the same key: taken when the
+    /// scenario has a branch point, the run writes no files and has no probe, and simulates
+    /// its model unperturbed; the summary is the same either way.
+    pub branch: Option<Branch<'a>>,
 }
 
 /// Runs one controller in one scenario, in one call: the scenario's model (found, and
@@ -339,6 +399,7 @@ pub fn run(
         probe,
         model,
         duration,
+        branch,
     } = opts;
     let mut cfg = cfg.for_mode(name)?;
     if let Some(d) = duration {
@@ -362,6 +423,11 @@ pub fn run(
         Some(p) => p,
         None => (scenario.profile)(),
     };
+    // A branch only where nothing but the summary comes out of the run.
+    let branch = branch.filter(|_| out.is_none() && probe.is_none() && cfg.model.is_nominal());
+    if let (Some(b), Some(point)) = (branch, scenario.branch) {
+        return run_branched(scenario, name, &mut make, &cfg, model, &profile, &b, point);
+    }
     let mut no_probe = NoProbe;
     let probe: &mut dyn Observer = match probe {
         Some(p) => p,
@@ -386,6 +452,137 @@ pub fn run_named(
     let controllers = Registry::builtin();
     let make = controllers.find(name)?;
     run(scenario, name, |r, c, p| make(r, c, p), cfg, opts)
+}
+
+/// [`run`] from a saved beginning ([`Branches`]): the first run of `branch.key` simulates up
+/// to the branch point and saves it, then this run, like every other of the key, goes on
+/// from there with its own disturbance.
+#[allow(clippy::too_many_arguments)]
+fn run_branched(
+    scenario: &Scenario,
+    name: &str,
+    make: &mut Builder,
+    cfg: &Config,
+    model: &Model,
+    profile: &Profile,
+    branch: &Branch,
+    point: BranchPoint,
+) -> Result<Summary<RunMetrics>> {
+    let at = point.tick(cfg);
+    let mut sim = cosim(model, &None, cfg)?;
+    scenario.place(&mut sim, cfg)?;
+    let params = sim.params().clone();
+    let z_target = scenario.z_nominal(&params, cfg);
+    let spec = RunSpec {
+        scenario: scenario.name,
+        mode: name.into(),
+        z_nominal: z_target,
+        steps: scenario.walks(),
+    };
+    // A state restores only on the model it was saved on: a per-run copy shares with nobody.
+    let slot = branch
+        .cache
+        .slot(&format!("{} on model {}", branch.key, model.serial()));
+    let mut saved = slot.lock().expect("branch lock");
+    let reused = saved.is_some();
+    if !reused {
+        let Built {
+            mut controller,
+            zmp_limits,
+        } = make(&params, cfg, profile)?;
+        let disturbance = (scenario.disturbance)(&sim, cfg, None)?;
+        let paused: Box<dyn std::any::Any + Send> = match scenario.task {
+            Task::Stand => {
+                let m = StandObserver::new(z_target);
+                match pause(
+                    &spec,
+                    &mut sim,
+                    controller.as_mut(),
+                    m,
+                    disturbance,
+                    cfg,
+                    at,
+                )? {
+                    Some(p) => Box::new(p),
+                    None => {
+                        drop(saved);
+                        return run_in(
+                            scenario,
+                            name,
+                            make,
+                            cfg,
+                            model,
+                            profile,
+                            None,
+                            &mut NoProbe,
+                        );
+                    }
+                }
+            }
+            Task::Walk => {
+                let foot = (params.heel, params.toe);
+                let m = WalkObserver::new(
+                    z_target,
+                    cfg.walk.pitch_des,
+                    zmp_limits.unwrap_or(foot),
+                    foot,
+                    profile,
+                    cfg.sim.duration,
+                );
+                match pause(
+                    &spec,
+                    &mut sim,
+                    controller.as_mut(),
+                    m,
+                    disturbance,
+                    cfg,
+                    at,
+                )? {
+                    Some(p) => Box::new(p),
+                    None => {
+                        drop(saved);
+                        return run_in(
+                            scenario,
+                            name,
+                            make,
+                            cfg,
+                            model,
+                            profile,
+                            None,
+                            &mut NoProbe,
+                        );
+                    }
+                }
+            }
+        };
+        *saved = Some(paused);
+    }
+    let paused = saved.as_ref().expect("saved above");
+    let disturbance = (scenario.disturbance)(&sim, cfg, None)?;
+    let summary = match scenario.task {
+        Task::Stand => {
+            let p = paused
+                .downcast_ref::<Paused<StandObserver>>()
+                .expect("a key's runs share their task");
+            resume(p, &spec, &mut sim, disturbance, cfg)?.map_metrics(RunMetrics::Stand)
+        }
+        Task::Walk => {
+            let p = paused
+                .downcast_ref::<Paused<WalkObserver>>()
+                .expect("a key's runs share their task");
+            resume(p, &spec, &mut sim, disturbance, cfg)?.map_metrics(RunMetrics::Walk)
+        }
+    };
+    if reused {
+        use std::sync::atomic::Ordering::Relaxed;
+        let ticks = at.min(summary.ticks);
+        branch.cache.reused.fetch_add(1, Relaxed);
+        branch
+            .cache
+            .steps_saved
+            .fetch_add(ticks * summary.substeps as u64, Relaxed);
+    }
+    Ok(summary)
 }
 
 /// [`run`] once the configuration, model, profile and probe are settled.

@@ -14,7 +14,8 @@ use crate::sim::CoSim;
 
 use super::disturbance::{self, Disturbance, Dumbbell, Pulse};
 use super::scenario::{
-    Scenario, Task, config_duration, load_model, no_scene_key, standing_still, undisturbed,
+    BranchPoint, Scenario, Task, config_duration, load_model, no_scene_key, standing_still,
+    undisturbed,
 };
 
 impl Scenario {
@@ -32,6 +33,7 @@ impl Scenario {
         scene_key: no_scene_key,
         edit: None,
         disturbance: undisturbed,
+        branch: None,
     };
 
     /// Walk after a desired-velocity profile (Figure 12).
@@ -48,6 +50,7 @@ impl Scenario {
         scene_key: no_scene_key,
         edit: None,
         disturbance: undisturbed,
+        branch: None,
     };
 
     /// Step in place, v_d = 0.
@@ -64,6 +67,7 @@ impl Scenario {
         scene_key: no_scene_key,
         edit: None,
         disturbance: undisturbed,
+        branch: None,
     };
 
     /// Stepping in place, hit by the dumbbell (Figures 13-14; models/dumbbell.xml).
@@ -80,6 +84,7 @@ impl Scenario {
         scene_key: no_scene_key,
         edit: Some(dumbbell_edit),
         disturbance: dumbbell,
+        branch: None,
     };
 
     /// A force pulse on the trunk (Figure 15a).
@@ -96,6 +101,10 @@ impl Scenario {
         scene_key: no_scene_key,
         edit: None,
         disturbance: push,
+        branch: Some(BranchPoint {
+            onset: push_onset,
+            late: &["push.force", "push.duration", "push.body"],
+        }),
     };
 
     /// A force pulse on a calf (Figure 15b).
@@ -112,6 +121,10 @@ impl Scenario {
         scene_key: no_scene_key,
         edit: None,
         disturbance: kick,
+        branch: Some(BranchPoint {
+            onset: kick_onset,
+            late: &["kick.force", "kick.duration", "kick.body"],
+        }),
     };
 
     /// Soft, slippery ground (Figure 15c).
@@ -128,6 +141,7 @@ impl Scenario {
         scene_key: no_scene_key,
         edit: Some(snow_edit),
         disturbance: undisturbed,
+        branch: None,
     };
 
     /// Rough ground of fixed stones (Figure 15d).
@@ -144,6 +158,7 @@ impl Scenario {
         scene_key: stones_key,
         edit: None,
         disturbance: undisturbed,
+        branch: None,
     };
 
     /// Every built-in scenario, in the order of the help text.
@@ -195,6 +210,16 @@ fn walk_duration(profile: &Profile) -> Option<f64> {
 /// 20 s: the paper's snow and stones clips show some 20 s of stepping.
 fn twenty_seconds(_: &Profile) -> Option<f64> {
     Some(20.0)
+}
+
+/// The push acts from `push.time` on, and nothing of it exists before.
+fn push_onset(cfg: &Config) -> f64 {
+    cfg.push.time
+}
+
+/// The kick acts from `kick.time` on, and nothing of it exists before.
+fn kick_onset(cfg: &Config) -> f64 {
+    cfg.kick.time
 }
 
 fn dumbbell_edit(model: &mut Model, cfg: &Config) -> Result<()> {

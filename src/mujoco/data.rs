@@ -114,7 +114,74 @@ impl Contact {
     }
 }
 
+/// A copy of a simulation's whole state (`mj_copyData`: positions, velocities, warm-start
+/// accelerations, actuator states, sensors, contacts, time), owned apart from any [`Data`] so
+/// that it can outlive the run it came from; [`Data::restore`] puts it back into a state of
+/// the same model. What a run that branches keeps of its common prefix.
+pub struct SavedData {
+    ptr: NonNull<sys::mjData>,
+    /// The serial of the model it was made on: it restores into a state of that model only.
+    model: u64,
+}
+
+// SAFETY: plain memory owned by this value, like `Data`'s; shared references only read it
+// (`mj_copyData` takes its source as `const`), so it may be read from several threads.
+unsafe impl Send for SavedData {}
+// SAFETY: see above: nothing writes through a shared reference.
+unsafe impl Sync for SavedData {}
+
+impl Drop for SavedData {
+    fn drop(&mut self) {
+        // SAFETY: `ptr` came from `mj_makeData`, is owned by us alone and is freed once here.
+        unsafe { sys::mj_deleteData(self.ptr.as_ptr()) }
+    }
+}
+
+/// [`Data::restore`] was handed a state saved on another model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("a saved state restores only into a state of the model it was saved on")]
+pub struct OtherModel;
+
+impl std::fmt::Debug for SavedData {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SavedData")
+            .field("model", &self.model)
+            .finish_non_exhaustive()
+    }
+}
+
 impl<'m> Data<'m> {
+    /// A copy of the whole state, to [`Data::restore`] later.
+    pub fn save(&self) -> SavedData {
+        // SAFETY: the model pointer is valid; mj_makeData returns a valid pointer or calls
+        // mju_error (ours ends the process). mj_copyData then copies `self`, a state of the
+        // same model and so of the same sizes, into it.
+        let raw = unsafe {
+            let dest = sys::mj_makeData(self.model.as_ptr());
+            sys::mj_copyData(dest, self.model.as_ptr(), self.ptr.as_ptr())
+        };
+        let ptr = NonNull::new(raw).expect("mj_makeData returned NULL after mju_error");
+        SavedData {
+            ptr,
+            model: self.model.serial(),
+        }
+    }
+
+    /// Puts a saved state back, exactly: the simulation goes on as the one it was saved
+    /// from went on. It must have been saved on this very model (not a copy of it).
+    pub fn restore(&mut self, saved: &SavedData) -> Result<(), OtherModel> {
+        if saved.model != self.model.serial() {
+            return Err(OtherModel);
+        }
+        // SAFETY: both states were made by mj_makeData on this model (checked by serial), so
+        // their buffers and stacks have the same sizes; `&mut self` excludes other access to
+        // the destination, and the source is only read.
+        unsafe {
+            sys::mj_copyData(self.ptr.as_ptr(), self.model.as_ptr(), saved.ptr.as_ptr());
+        }
+        Ok(())
+    }
+
     /// Allocates a state for `model`, at the model's reference configuration.
     pub fn new(model: &'m Model) -> Self {
         // SAFETY: the model pointer is valid; mj_makeData either returns a valid pointer or

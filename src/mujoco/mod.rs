@@ -11,6 +11,6 @@ pub mod handlers;
 mod model;
 pub mod render;
 
-pub use data::{Contact, Data};
+pub use data::{Contact, Data, OtherModel, SavedData};
 pub use error::MjError;
 pub use model::{Id, Kind, Model, ModelEdit, ObjKind, check_version, kind, version};

@@ -329,6 +329,12 @@ impl Model {
         self.path = path.to_path_buf();
     }
 
+    /// This model's serial, unique in the process: a copy gets its own. What a saved state
+    /// ([`super::SavedData`]) checks it is restored on.
+    pub fn serial(&self) -> u64 {
+        self.serial
+    }
+
     pub(super) fn as_ptr(&self) -> *const sys::mjModel {
         self.ptr.as_ptr()
     }

@@ -3,16 +3,18 @@
 //!
 //! Passes of the same study, each into a folder of its own: on one thread with every run
 //! beside a bare replay in lock step ([`crate::experiment::replay`]), which gives the ratio
-//! to bare `mj_step` measured on the same host at the same moments; then plainly on one
-//! thread and on two, alternating, 3 rounds, which gives the speed-up. Every pass must write
-//! the same `results.csv`, byte for byte.
+//! to bare `mj_step` measured on the same host at the same moments; then plainly (every run
+//! from tick 0) on one thread and on two, and as `fipm study run` runs it (runs that share
+//! their beginning branch from it) on one thread, alternating, 3 rounds: the speed-up, and
+//! what branching saves in physics steps and in wall time. Every pass must write the same
+//! `results.csv`, byte for byte.
 
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 
 use super::driver::{self, Done};
-use super::exec::ReplayTotals;
+use super::exec::{Counts, ReplayTotals};
 use super::output::{StudyReport, Throughput};
 use super::{Shard, Study};
 
@@ -44,43 +46,60 @@ pub fn run(
     // One thread and two in alternate rounds, the fastest of each: the host's speed drifts
     // over seconds, and a pass takes a few. The last two-thread pass is the one kept.
     let reference = std::fs::read(scratch.join("replayed").join("results.csv"))?;
-    let mut fastest = [f64::INFINITY; 2];
+    // [one thread, two threads, one thread branched]
+    let mut fastest = [f64::INFINITY; 3];
     let mut kept = None;
+    let mut branched = None;
     for round in 0..ROUNDS {
-        for (i, threads) in [1, 2].into_iter().enumerate() {
+        for (i, (threads, branching)) in [(1, false), (2, false), (1, true)].into_iter().enumerate()
+        {
             let last = round + 1 == ROUNDS && threads == 2;
             let dir = if last {
                 out.to_path_buf()
             } else {
-                scratch.join(format!("{threads}-{round}"))
+                let how = if branching { "-branched" } else { "" };
+                scratch.join(format!("{threads}{how}-{round}"))
             };
-            let d = pool(threads)?.install(|| plain(study, &dir, model))?;
+            let d = pool(threads)?.install(|| {
+                if branching {
+                    driver::run(study, &dir, Shard::ALL, false, model)
+                } else {
+                    driver::run_unbranched(study, &dir, Shard::ALL, false, model)
+                }
+            })?;
             if std::fs::read(dir.join("results.csv"))? != reference {
                 bail!(
-                    "the study wrote other results on {threads} threads ({}) than beside the replays on one ({}): runs must not depend on the threads; please report it",
+                    "the study wrote other results on {threads} threads{} ({}) than beside the replays on one ({}): runs must not depend on the threads or on branching; please report it",
+                    if branching { ", branched" } else { "" },
                     dir.display(),
                     scratch.join("replayed").display()
                 );
             }
             fastest[i] = fastest[i].min(d.report.wall_time);
+            if branching {
+                branched = Some(d.report.counts);
+            }
             if last {
                 kept = Some(d);
             }
         }
     }
-    let t = throughput(&replayed, &totals, fastest)?;
+    let branched = branched.expect("a branched round");
+    let t = throughput(&replayed, &totals, fastest, &branched)?;
     let mut report = kept.expect("a last round").report;
     report.throughput = Some(t);
     crate::trace::write_json(out, "study.json", &report)?;
     Ok((report, t))
 }
 
-fn plain(study: &Study, dir: &Path, model: Option<&Path>) -> Result<Done> {
-    driver::run(study, dir, Shard::ALL, false, model)
-}
-
-/// The throughput from the replayed pass and the fastest one- and two-thread wall times, s.
-fn throughput(replayed: &Done, totals: &ReplayTotals, fastest: [f64; 2]) -> Result<Throughput> {
+/// The throughput from the replayed pass, the fastest one- and two-thread and branched
+/// one-thread wall times, s, and the branched pass's counts.
+fn throughput(
+    replayed: &Done,
+    totals: &ReplayTotals,
+    fastest: [f64; 3],
+    branched: &Counts,
+) -> Result<Throughput> {
     let r = &replayed.report;
     let steps = r.counts.physics_steps;
     if steps == 0 || totals.physics_steps != steps {
@@ -104,6 +123,12 @@ fn throughput(replayed: &Done, totals: &ReplayTotals, fastest: [f64; 2]) -> Resu
         one_thread_plain_steps_per_s: one_plain,
         two_threads_steps_per_s: two_plain,
         two_thread_speedup: two_plain / one_plain,
+        branched_physics_steps: branched.physics_steps,
+        branched_runs: branched.branched,
+        physics_steps_saved_share: branched.physics_steps_saved as f64 / steps_f,
+        one_thread_branched_wall_time: fastest[2],
+        one_thread_unbranched_wall_time: fastest[0],
+        branched_wall_ratio: fastest[2] / fastest[0],
         replay_diverged: totals.diverged,
     })
 }

@@ -57,7 +57,32 @@ pub fn run_with(
     model: Option<&Path>,
     controllers: &Registry,
 ) -> Result<Done> {
-    run_in(study, dir, shard, traces, model, controllers, false).map(|(done, _)| done)
+    run_in(study, dir, shard, traces, model, controllers, Pass::Plain).map(|(done, _)| done)
+}
+
+/// [`run`] with every run simulated from tick 0: no run goes on from a beginning another
+/// simulated (`fipm study run --no-branch`). The same results, bytes for bytes; the
+/// reference the branched study is checked and timed against.
+pub fn run_unbranched(
+    study: &Study,
+    dir: &Path,
+    shard: Shard,
+    traces: bool,
+    model: Option<&Path>,
+) -> Result<Done> {
+    let c = Registry::builtin();
+    run_in(study, dir, shard, traces, model, &c, Pass::Unbranched).map(|(done, _)| done)
+}
+
+/// How a pass runs its runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Pass {
+    /// As `fipm study run`: runs that share their beginning branch from it.
+    Plain,
+    /// Every run from tick 0.
+    Unbranched,
+    /// Every run from tick 0 beside a bare `mj_step` replay.
+    Replayed,
 }
 
 /// [`run`], every run beside a bare `mj_step` replay in lock step (`fipm bench --study`):
@@ -74,7 +99,7 @@ pub fn run_replayed(
         false,
         model,
         &Registry::builtin(),
-        true,
+        Pass::Replayed,
     )?;
     Ok((done, replayed.expect("replayed")))
 }
@@ -86,7 +111,7 @@ fn run_in(
     traces: bool,
     model: Option<&Path>,
     controllers: &Registry,
-    replay: bool,
+    pass: Pass,
 ) -> Result<(Done, Option<ReplayTotals>)> {
     if matches!(&study.method, Method::Optimize(_)) && shard != Shard::ALL {
         bail!(
@@ -107,8 +132,11 @@ fn run_in(
     let start = Instant::now();
     let traces = if traces { Traces::ById } else { Traces::None };
     let mut ex = Executor::new(dir, traces, model, false)?.with_controllers(controllers.clone());
-    if replay {
-        ex = ex.with_replay();
+    match pass {
+        Pass::Plain => {}
+        Pass::Unbranched => ex = ex.without_branching(),
+        // A run beside a replay has a probe, and a run with a probe never branches.
+        Pass::Replayed => ex = ex.with_replay().without_branching(),
     }
     let done = assemble(study, &spec.digest, dir, shard, &ex, start);
     ex.finish();

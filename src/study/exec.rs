@@ -14,11 +14,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::Config;
 use crate::experiment::models;
-use crate::experiment::observe::{NoProbe, Observer};
+use crate::experiment::observe::Observer;
 use crate::experiment::perturb;
 use crate::experiment::registry::Registry;
 use crate::experiment::replay::BareReplay;
-use crate::experiment::scenario::{self, ModelSource, RunOptions, Scenario};
+use crate::experiment::scenario::{self, Branch, Branches, ModelSource, RunOptions, Scenario};
 use crate::mujoco::Model;
 use crate::profile::Profile;
 use crate::trace::write_json;
@@ -157,6 +157,8 @@ pub struct Executor {
     controllers: Registry,
     /// With [`Executor::with_replay`]: what the bare replays beside the runs measured.
     replay: Option<Mutex<ReplayTotals>>,
+    /// The runs' shared beginnings; none: every run from tick 0.
+    branches: Option<Branches>,
 }
 
 /// What bare `mj_step` replays in lock step beside a study's runs measured
@@ -186,8 +188,13 @@ pub struct Counts {
     pub reused: usize,
     /// Runs ended by an error (recorded as results).
     pub failed: usize,
-    /// Physics steps simulated now.
+    /// Physics steps simulated now (without those branched runs took from a saved state).
     pub physics_steps: u64,
+    /// Runs that went on from a beginning another run of the study simulated
+    /// ([`crate::experiment::scenario::Branches`]).
+    pub branched: u64,
+    /// Physics steps those runs did not simulate.
+    pub physics_steps_saved: u64,
 }
 
 impl Executor {
@@ -207,7 +214,15 @@ impl Executor {
             scenes: Mutex::new(HashMap::new()),
             controllers: Registry::builtin(),
             replay: None,
+            branches: Some(Branches::default()),
         })
+    }
+
+    /// Runs every run from tick 0: no shared beginnings (the results are the same bytes;
+    /// `fipm study run --no-branch`, and the bench's reference).
+    pub fn without_branching(mut self) -> Self {
+        self.branches = None;
+        self
     }
 
     /// Replays every run on bare `mj_step` in lock step, for [`Executor::replayed`].
@@ -231,7 +246,14 @@ impl Executor {
 
     /// The counts so far.
     pub fn counts(&self) -> Counts {
-        self.progress.counts()
+        let mut c = self.progress.counts();
+        if let Some(b) = &self.branches {
+            use std::sync::atomic::Ordering::Relaxed;
+            c.branched = b.reused.load(Relaxed);
+            c.physics_steps_saved = b.steps_saved.load(Relaxed);
+            c.physics_steps -= c.physics_steps_saved;
+        }
+        c
     }
 
     /// Announces `n` more runs to come (for the progress and the time left).
@@ -316,6 +338,7 @@ impl Executor {
             scenes: Mutex::new(HashMap::new()),
             controllers: Registry::builtin(),
             replay: None,
+            branches: None,
         }
     }
 
@@ -370,18 +393,16 @@ impl Executor {
             }
             None => None,
         };
-        let probe: &mut dyn Observer = match replay.as_mut() {
-            Some((r, _)) => r,
-            None => &mut NoProbe,
-        };
+        let probe = replay.as_mut().map(|(r, _)| r as &mut dyn Observer);
         let opts = RunOptions {
             out: out.as_deref(),
             // The study holds its folder; a run clears only its own files in it.
             out_held: true,
             profile: Some(profile),
-            probe: Some(probe),
+            probe,
             model: ModelSource::Loaded(model),
             duration: None,
+            branch: self.branch_of(key),
         };
         let summary = scenario::run(kind, &key.mode, |r, c, p| make(r, c, p), &cfg, opts)
             .map(|s| to_value(&s));
@@ -411,6 +432,21 @@ impl Executor {
             }),
             Err(e) => Err(e),
         }
+    }
+
+    /// Where `key`'s run keeps its beginning: under its identity without the scenario's
+    /// late keys, so that runs differing only in those share it.
+    fn branch_of(&self, key: &RunKey) -> Option<Branch<'_>> {
+        let (cache, point) = (self.branches.as_ref()?, key.scenario.branch?);
+        let mut early = key.clone();
+        early
+            .sets
+            .retain(|(k, _)| !point.late.contains(&k.as_str()));
+        let model = self.model.as_deref().map(Path::display);
+        Some(Branch {
+            cache,
+            key: format!("{} {:?}", early.id(), model.map(|m| m.to_string())),
+        })
     }
 
     /// The compiled scene for a run, compiled on first use.

@@ -140,13 +140,27 @@ pub struct Throughput {
     pub one_thread_steps_per_s: f64,
     /// `one_thread_steps_per_s / bare_steps_per_s`.
     pub one_thread_ratio: f64,
-    /// The study alone on one thread, steps/s, in the fastest of 3 rounds.
+    /// The study alone on one thread, every run from tick 0, steps/s, in the fastest of 3
+    /// rounds.
     pub one_thread_plain_steps_per_s: f64,
-    /// The study alone on two threads, steps/s, in the fastest of 3 rounds (alternating
-    /// with the one-thread ones).
+    /// The study alone on two threads, every run from tick 0, steps/s, in the fastest of 3
+    /// rounds (alternating with the one-thread ones).
     pub two_threads_steps_per_s: f64,
     /// `two_threads_steps_per_s / one_thread_plain_steps_per_s`.
     pub two_thread_speedup: f64,
+    /// Physics steps the study simulates as `fipm study run` runs it, its runs that share
+    /// their beginning going on from a state saved there.
+    pub branched_physics_steps: u64,
+    /// Runs that went on from a saved beginning.
+    pub branched_runs: u64,
+    /// The share of `physics_steps` branching did not simulate.
+    pub physics_steps_saved_share: f64,
+    /// The branched study on one thread, its fastest wall time of 3 rounds, s.
+    pub one_thread_branched_wall_time: f64,
+    /// The study with every run from tick 0 on one thread, its fastest wall time, s.
+    pub one_thread_unbranched_wall_time: f64,
+    /// `one_thread_branched_wall_time / one_thread_unbranched_wall_time`.
+    pub branched_wall_ratio: f64,
     /// Runs whose replay left the run's trajectory (the dumbbell's hold moves the state
     /// itself): their bare time is of other physics, so the ratio is approximate if not 0.
     pub replay_diverged: usize,
