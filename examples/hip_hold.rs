@@ -9,10 +9,11 @@ use std::path::PathBuf;
 use anyhow::Result;
 use fipm::config::Config;
 use fipm::controller::estimate::JointEstimator;
-use fipm::controller::{Command, Controller, ControllerView, Support};
+use fipm::controller::{Channel, Command, Controller, ControllerView, Support};
 use fipm::experiment::registry::Registry;
 use fipm::experiment::scenario::{self, Built, RunOptions, Scenario};
 use fipm::kinematics::{LegAngles, LegGeometry};
+use fipm::precision::Format;
 use fipm::robot::{Joint, NJ, RobotParams, SensorSnapshot, Side, jidx};
 
 const NAME: &str = "hip-hold";
@@ -28,6 +29,8 @@ struct HipHold {
     target: [f64; NJ],
     joints: JointEstimator,
     view: ControllerView,
+    /// Its own log: the pitch error its hip servo acts on, rad, and the t_h it commands, N m.
+    pitch_error: f64,
 }
 
 impl HipHold {
@@ -53,6 +56,7 @@ impl HipHold {
             target,
             joints: JointEstimator::new(cfg.stand.velocity_cutoff),
             view: ControllerView::initial(Support::Double),
+            pitch_error: 0.0,
         })
     }
 }
@@ -73,7 +77,8 @@ impl Controller for HipHold {
         // t_h), opposes the pitch error and its rate. Both feet are down, so both hips share
         // it, and a hip cylinder applies -t_h to its thigh (commands act on the distal link).
         let (pkp, pkd) = self.pitch_gains;
-        let t_h = -pkp * (pitch - self.pitch_des) - pkd * pitch_rate;
+        self.pitch_error = pitch - self.pitch_des;
+        let t_h = -pkp * self.pitch_error - pkd * pitch_rate;
         for side in Side::BOTH {
             torque[jidx(side, Joint::Hip)] -= 0.5 * t_h;
         }
@@ -91,6 +96,18 @@ impl Controller for HipHold {
 
     fn view(&self) -> ControllerView {
         self.view
+    }
+
+    // Its own columns of trace.csv, after the loop's (time, truth, contact forces, joints).
+    fn channels(&self) -> &'static [Channel] {
+        &[
+            ("pitch_error", Format::Fixed(5)),
+            ("t_hip", Format::Fixed(2)),
+        ]
+    }
+
+    fn channel_values(&self, out: &mut [f64]) {
+        out.copy_from_slice(&[self.pitch_error, self.view.t_hip]);
     }
     // No `take_step`: it never steps, so steps.csv holds only its header.
 }

@@ -173,6 +173,15 @@ pub fn write_fixed(out: &mut Vec<u8>, x: f64, d: u32) {
     out.truncate(end);
 }
 
+/// How a column of a per-tick file (`trace::RowFile`) prints its values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Format {
+    /// Rounded to this many decimals (at most 6).
+    Fixed(u32),
+    /// One of these words (letters, digits, `_`, `-`); the value is the word's index.
+    Word(&'static [&'static str]),
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

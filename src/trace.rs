@@ -24,6 +24,7 @@ use std::thread::JoinHandle;
 use anyhow::{Context, Result};
 
 use crate::mujoco::handlers;
+pub use crate::precision::Format;
 use crate::precision::{JSON_DIGITS, round_significant};
 
 use crate::outdir::PARTIAL_SUFFIX;
@@ -216,15 +217,6 @@ pub struct RowFile {
     to_writer: Option<SyncSender<Vec<f64>>>,
     recycled: Receiver<Vec<f64>>,
     writer: Option<JoinHandle<std::io::Result<()>>>,
-}
-
-/// How a [`RowFile`] column prints its values.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Format {
-    /// Rounded to this many decimals (at most 6).
-    Fixed(u32),
-    /// One of these words (letters, digits, `_`, `-`); the value is the word's index.
-    Word(&'static [&'static str]),
 }
 
 /// Values a block holds (about 580 ticks of trace, 128 kB).

@@ -1,5 +1,7 @@
 //! Bad input: a clear error naming the input, a non-zero exit, nothing left behind, no hang.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -254,11 +256,13 @@ fn a_fall_is_a_result_not_a_crash() {
     assert_eq!(s["fell"], true);
     let t = s["fall_time"].as_f64().unwrap();
     assert!(t > 2.0 && t < 5.0, "{t}");
-    let trace = std::fs::read_to_string(dir.join("out/trace.csv")).unwrap();
-    assert!(
-        trace.trim_end().ends_with(",1"),
+    let fell = common::floats(&dir.join("out"), "trace.csv", "fell");
+    assert_eq!(
+        fell.last(),
+        Some(&1.0),
         "the last row is the one flagged fell"
     );
+    assert_eq!(fell.iter().filter(|&&f| f == 1.0).count(), 1);
     std::fs::remove_dir_all(dir).unwrap();
 }
 

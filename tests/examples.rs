@@ -1,6 +1,8 @@
 //! Every example runs, and does what its documentation says (scripts/test.sh builds them
 //! before the tests).
 
+mod common;
+
 use std::path::PathBuf;
 use std::process::Command;
 
@@ -115,6 +117,27 @@ fn hip_hold_written_from_the_docs_alone_runs_and_writes_a_run_folder() {
         serde_json::from_str(&std::fs::read_to_string(folder.join("summary.json")).unwrap())
             .unwrap();
     assert_eq!(summary["mode"], "hip-hold");
+    // Its trace: the loop's columns, then the two channels it declares.
+    let trace = std::fs::read_to_string(folder.join("trace.csv")).unwrap();
+    let header: Vec<&str> = trace.lines().next().unwrap().split(',').collect();
+    let loop_columns: Vec<&str> = fipm::experiment::runner::LOOP_COLUMNS
+        .iter()
+        .map(|c| c.0)
+        .collect();
+    assert_eq!(header[..loop_columns.len()], loop_columns[..]);
+    assert_eq!(header[loop_columns.len()..], ["pitch_error", "t_hip"]);
+    // What it logged as its pitch error is MuJoCo's trunk pitch (the IMU, no noise) less
+    // the pitch it holds, to the trace's resolution.
+    let pitch_des = fipm::config::Config::default().walk.pitch_des;
+    let col = |n: &str| common::floats(&folder, "trace.csv", n);
+    let (pitch, error) = (col("pitch"), col("pitch_error"));
+    assert!(pitch.len() > 1000);
+    for (p, e) in pitch.iter().zip(&error) {
+        assert!(
+            (p - pitch_des - e).abs() < 2e-5,
+            "pitch {p}, logged error {e}"
+        );
+    }
     // Written under fipm's folder rules: its manifest lists what it wrote.
     let listed = std::fs::read_to_string(folder.join(".fipm-outputs")).unwrap();
     assert!(

@@ -55,12 +55,13 @@ pub struct Replay {
     pub t: Vec<f64>,
     /// qpos at each sample.
     pub qpos: Vec<Vec<f64>>,
-    /// The desired velocity at each sample (from `trace.csv`), m/s.
+    /// The desired velocity at each sample (from `trace.csv`), m/s; NaN for a controller
+    /// without that channel.
     pub vx_des: Vec<f64>,
     /// The controller mode the run used (`summary.json`), upper case; empty for stand.
     pub mode: String,
     /// The stance leg at each sample (`trace.csv`'s `stance`: `L`, `R`, or another mark
-    /// when neither is).
+    /// when neither is, or none for a controller without that channel).
     pub stance: Vec<String>,
 }
 
@@ -99,7 +100,13 @@ impl Replay {
         }
         let model = scenario.prepare_model(&path, &cfg)?;
         let (t, qpos) = read_qpos(&folder.file(RunFolder::QPOS), &model)?;
-        let [vx_des, stance] = read_columns(&folder.file(RunFolder::TRACE), ["vx_des", "stance"])?;
+        // The FIPM's channels; a controller of one's own may have neither (then no v_d and
+        // no stance leg in the picture).
+        let [t_trace, vx_des, stance] =
+            read_columns(&folder.file(RunFolder::TRACE), ["t", "vx_des", "stance"])?;
+        let rows = t_trace.map_or(0, |t| t.len());
+        let vx_des = vx_des.unwrap_or_else(|| vec!["NaN".into(); rows]);
+        let stance = stance.unwrap_or_else(|| vec![String::new(); rows]);
         let vx_des = vx_des
             .iter()
             .map(|v| {
@@ -212,22 +219,18 @@ fn read_qpos(path: &Path, model: &Model) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
 }
 
 /// The columns `names` of the CSV file at `path`, as text, in one pass.
-fn read_columns<const N: usize>(path: &Path, names: [&str; N]) -> Result<[Vec<String>; N]> {
+fn read_columns<const N: usize>(path: &Path, names: [&str; N]) -> Result<[Option<Vec<String>>; N]> {
     let mut r =
         csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
     let header = r.headers()?.clone();
-    let mut cols = [0; N];
-    for (c, name) in cols.iter_mut().zip(names) {
-        *c = header
-            .iter()
-            .position(|h| h == name)
-            .with_context(|| format!("{} has no column {name}", path.display()))?;
-    }
-    let mut out: [Vec<String>; N] = std::array::from_fn(|_| Vec::new());
+    let cols: [Option<usize>; N] = names.map(|name| header.iter().position(|h| h == name));
+    let mut out: [Option<Vec<String>>; N] = cols.map(|c| c.map(|_| Vec::new()));
     for rec in r.records() {
         let rec = rec?;
-        for (o, &c) in out.iter_mut().zip(&cols) {
-            o.push(rec[c].to_string());
+        for (o, c) in out.iter_mut().zip(&cols) {
+            if let (Some(o), Some(c)) = (o, c) {
+                o.push(rec[*c].to_string());
+            }
         }
     }
     Ok(out)
@@ -292,9 +295,14 @@ impl<'r> Camera<'r> {
         } else {
             format!(", {}", r.mode)
         };
+        let v_d = if r.vx_des[i].is_nan() {
+            String::new()
+        } else {
+            format!("  v_d = {:+.2} m/s", r.vx_des[i])
+        };
         let text = format!(
-            "{}{mode}\nt = {:.2} s  v_d = {:+.2} m/s\nstance leg orange, swing blue",
-            r.scenario, r.t[i], r.vx_des[i]
+            "{}{mode}\nt = {:.2} s{v_d}\nstance leg orange, swing blue",
+            r.scenario, r.t[i]
         );
         let leg = &self.leg;
         let tint = |g: usize| {

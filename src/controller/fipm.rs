@@ -19,7 +19,9 @@ use crate::robot::{Joint, LinkDirections, NJ, RobotParams, SensorSnapshot, Side,
 use super::estimate::{JointEstimator, LowPass, VelocityEstimator};
 use super::gait::{Phase, PhaseSwing, SwingStage};
 use super::laws;
-use super::{CONTROL_PERIOD, Command, Controller, ControllerView, Mode, StepEvent, Support};
+use super::{
+    CONTROL_PERIOD, Channel, Command, Controller, ControllerView, Mode, StepEvent, Support,
+};
 
 /// Derived gains, computed once from the configuration and the model.
 #[derive(Debug, Clone, Copy)]
@@ -464,6 +466,14 @@ impl Fipm {
 }
 
 impl Controller for Fipm {
+    fn channels(&self) -> &'static [Channel] {
+        &ControllerView::CHANNELS
+    }
+
+    fn channel_values(&self, out: &mut [f64]) {
+        self.view.channel_values(out)
+    }
+
     fn snapshot(&self) -> Option<Box<dyn Controller + Send>> {
         Some(Box::new(self.clone()))
     }

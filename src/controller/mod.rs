@@ -11,6 +11,7 @@ pub mod gait;
 pub mod laws;
 pub mod stand;
 
+use crate::precision::Format::{Fixed, Word};
 use serde::Serialize;
 
 use crate::robot::{NJ, SensorSnapshot, Side};
@@ -122,7 +123,44 @@ impl StepEvent {
     ];
 }
 
+/// A column a controller adds to `trace.csv` after the loop's own: its name (letters,
+/// digits, `_`) and the resolution it is written at.
+pub type Channel = (&'static str, crate::precision::Format);
+
 impl ControllerView {
+    /// The channels of a controller that reports itself as a pendulum
+    /// ([`ControllerView::channel_values`]): the FIPM's estimates, support, ZMP command,
+    /// energy and torques. Positions 0.1 mm, angles 1e-5 rad, velocities 0.1 mm/s, energy
+    /// 1e-6 J/kg, torques 0.01 N m.
+    pub const CHANNELS: [Channel; 10] = [
+        ("vx_des", Fixed(4)),
+        ("x_st", Fixed(4)),
+        ("z_st", Fixed(4)),
+        ("pitch_est", Fixed(5)),
+        ("vx_est", Fixed(4)),
+        ("stance", Word(&Support::LABELS)),
+        ("zmp_cmd", Fixed(4)),
+        ("energy", Fixed(6)),
+        ("t_hip", Fixed(2)),
+        ("t_ankle", Fixed(2)),
+    ];
+
+    /// This view's values of [`ControllerView::CHANNELS`], in order.
+    pub fn channel_values(&self, out: &mut [f64]) {
+        out.copy_from_slice(&[
+            self.vx_des,
+            self.x_st,
+            self.z_st,
+            self.pitch,
+            self.vx,
+            self.support.label_index() as f64,
+            self.zmp_cmd,
+            self.energy,
+            self.t_hip,
+            self.t_ankle,
+        ]);
+    }
+
     /// Nothing estimated or commanded yet.
     pub fn initial(support: Support) -> Self {
         ControllerView {
@@ -151,6 +189,14 @@ pub trait Controller {
     fn take_step(&mut self) -> Option<StepEvent> {
         None
     }
+    /// The columns it adds to `trace.csv` after the loop's own (time, ground truth, contact
+    /// forces, joint angles, fall), in order: what it believes and commands. Default: none.
+    fn channels(&self) -> &'static [Channel] {
+        &[]
+    }
+    /// This tick's values of [`Controller::channels`], in order, into `out` (one per
+    /// channel).
+    fn channel_values(&self, _out: &mut [f64]) {}
     /// A copy of the controller as it is now, to resume a run from (a study's runs that
     /// share their beginning simulate it once and branch); `None`: it cannot be copied, and
     /// its runs do not branch. A copy must go on exactly as the original would.

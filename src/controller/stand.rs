@@ -1,7 +1,7 @@
 //! `stand`: hold the nominal posture (COM over the ankles at z0, trunk upright, feet flat)
 //! on both feet with a PID servo per joint on the displacement-sensor angles.
 
-use super::{CONTROL_PERIOD, Command, Controller, ControllerView, Support};
+use super::{CONTROL_PERIOD, Channel, Command, Controller, ControllerView, Support};
 use crate::config::StandConfig;
 use crate::kinematics::LegGeometry;
 use crate::robot::{Joint, NJ, RobotParams, SensorSnapshot, Side, jidx};
@@ -42,6 +42,14 @@ impl Stand {
 }
 
 impl Controller for Stand {
+    fn channels(&self) -> &'static [Channel] {
+        &ControllerView::CHANNELS
+    }
+
+    fn channel_values(&self, out: &mut [f64]) {
+        self.view.channel_values(out)
+    }
+
     fn snapshot(&self) -> Option<Box<dyn Controller + Send>> {
         Some(Box::new(self.clone()))
     }

@@ -7,7 +7,7 @@ use anyhow::{Context, Result};
 use serde::Serialize;
 
 use crate::config::Config;
-use crate::controller::{CONTROL_PERIOD, Controller, ControllerView, Support};
+use crate::controller::{CONTROL_PERIOD, Controller, Support};
 use crate::mujoco::{Data, Model, ObjKind};
 use crate::sim::{CoSim, GroundTruth, SimState};
 use crate::trace::Format::{Fixed, Word};
@@ -17,29 +17,20 @@ use super::disturbance::{Disturbance, DisturbanceReport};
 use super::folder::RunFolder;
 use super::observe::{Metrics, Observer, Tick};
 
-/// The columns of `trace.csv` and their resolution: ground truth, then the controller's
-/// view (suffix `_est` or `_cmd`). Units SI (m, s, rad, N, N m); documented in docs/outputs.md.
-/// Time 1 us, trunk COM x and z 10 um, the other positions (x_st, z_st, zmp, zmp_cmd, hip_x,
-/// hip_z) 0.1 mm, angles 1e-5 rad, velocities 0.1 mm/s, energy 1e-6 J/kg, torques 0.01 N m,
-/// forces 0.1 N: finer than the sensors' noise and than any figure shows.
-pub const TRACE_COLUMNS: [(&str, Format); 28] = [
+/// The loop's own columns of `trace.csv`, for every controller, and their resolution: time,
+/// the ground truth, the measured stance CoP, the contact forces, the joint angles and the
+/// fall flag. The controller's own channels follow them ([`Controller::channels`]). Units SI
+/// (m, s, rad, N); documented in docs/outputs.md. Time 1 us, trunk COM x and z 10 um, the
+/// other positions 0.1 mm, angles 1e-5 rad, velocities 0.1 mm/s, forces 0.1 N: finer than
+/// the sensors' noise and than any figure shows.
+pub const LOOP_COLUMNS: [(&str, Format); 18] = [
     ("t", Fixed(6)),
     ("x", Fixed(5)),
     ("z", Fixed(5)),
     ("pitch", Fixed(5)),
     ("vx", Fixed(4)),
     ("vz", Fixed(4)),
-    ("vx_des", Fixed(4)),
-    ("x_st", Fixed(4)),
-    ("z_st", Fixed(4)),
-    ("pitch_est", Fixed(5)),
-    ("vx_est", Fixed(4)),
-    ("stance", Word(&Support::LABELS)),
     ("zmp", Fixed(4)),
-    ("zmp_cmd", Fixed(4)),
-    ("energy", Fixed(6)),
-    ("t_hip", Fixed(2)),
-    ("t_ankle", Fixed(2)),
     ("grf_l", Fixed(1)),
     ("grf_r", Fixed(1)),
     ("hip_x", Fixed(4)),
@@ -53,33 +44,32 @@ pub const TRACE_COLUMNS: [(&str, Format); 28] = [
     ("fell", Word(&["0", "1"])),
 ];
 
-/// One row of `trace.csv` in [`TRACE_COLUMNS`] order, from the truth, the controller's view
-/// of one tick and the measured stance CoP ([`stance_cop`]).
+/// The columns of a `trace.csv` of `controller`: the loop's, then its own channels.
+pub fn trace_columns(controller: &dyn Controller) -> Vec<(&'static str, Format)> {
+    let mut c = LOOP_COLUMNS.to_vec();
+    c.extend_from_slice(controller.channels());
+    c
+}
+
+/// One row of `trace.csv` into `row` (cleared first): the loop's columns from the truth and
+/// the measured stance CoP ([`stance_cop`]), then the controller's channels.
 pub fn trace_row(
+    row: &mut Vec<f64>,
     g: &GroundTruth,
-    v: &ControllerView,
     stance_cop: f64,
     fell: bool,
-) -> [f64; TRACE_COLUMNS.len()] {
+    controller: &dyn Controller,
+) {
     let q = g.q;
-    [
+    row.clear();
+    row.extend_from_slice(&[
         g.t,
         g.x,
         g.z,
         g.pitch,
         g.vx,
         g.vz,
-        v.vx_des,
-        v.x_st,
-        v.z_st,
-        v.pitch,
-        v.vx,
-        v.support.label_index() as f64,
         stance_cop,
-        v.zmp_cmd,
-        v.energy,
-        v.t_hip,
-        v.t_ankle,
         g.grf[0],
         g.grf[1],
         g.hip[0],
@@ -91,7 +81,10 @@ pub fn trace_row(
         q[4],
         q[5],
         f64::from(u8::from(fell)),
-    ]
+    ]);
+    let n = row.len();
+    row.resize(n + controller.channels().len(), 0.0);
+    controller.channel_values(&mut row[n..]);
 }
 
 /// Decimals of `qpos.csv` (m and rad: 10 um, 1e-5 rad).
@@ -340,6 +333,8 @@ pub struct RunSpec {
 /// The per-tick files of a run folder.
 struct RunFiles {
     trace: RowFile,
+    /// The trace row being written, reused.
+    row: Vec<f64>,
     qpos: QposFile,
     steps: Option<CsvFile>,
 }
@@ -451,8 +446,8 @@ fn run_ticks<M: Metrics>(
         metrics.observe(&tick);
         probe.observe(&tick);
         if let Some(f) = files.as_mut() {
-            f.trace
-                .row(&trace_row(&truth, &view, cop, reason.is_some()))?;
+            trace_row(&mut f.row, &truth, cop, reason.is_some(), controller);
+            f.trace.row(&f.row)?;
         }
         if let Some(ev) = controller.take_step() {
             metrics.step(&ev, &truth);
@@ -493,7 +488,8 @@ pub fn run_loop<M: Metrics>(
     } = actors;
     let mut files = match out {
         Some(dir) => Some(RunFiles {
-            trace: RowFile::create(dir, RunFolder::TRACE, &TRACE_COLUMNS)?,
+            trace: RowFile::create(dir, RunFolder::TRACE, &trace_columns(controller))?,
+            row: Vec::new(),
             qpos: QposFile::create(sim.data().model(), dir)?,
             steps: if spec.steps {
                 Some(CsvFile::create_with_header(
