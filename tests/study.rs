@@ -759,3 +759,20 @@ fn runs_that_share_their_beginning_branch_from_it_and_give_the_same_bytes() {
     assert_eq!(traces("traced/traces"), traces("traced-plain/traces"));
     std::fs::remove_dir_all(d).unwrap();
 }
+
+#[test]
+fn a_push_after_the_runs_end_branches_to_the_same_bytes() {
+    // The branch point is capped at the run's end: a 1.5 s run never sees the 2 s push,
+    // and every one of its runs is the same shared beginning.
+    let d = scratch("branch-late");
+    let study = "scenario = \"push\"\nmodes = [\"fipm\"]\nduration = 1.5\n[grid]\n\"push.force\" = [100, 200, 300]\n";
+    std::fs::write(d.join("s.toml"), study).unwrap();
+    ok(&["study", "run", "s.toml", "--out", "b"], &d);
+    ok(&["study", "run", "s.toml", "--out", "p", "--no-branch"], &d);
+    let read = |f: &str| std::fs::read(d.join(f)).unwrap();
+    assert!(read("b/results.csv") == read("p/results.csv"));
+    assert_eq!(files(&d.join("b/runs")), files(&d.join("p/runs")));
+    let v: serde_json::Value = serde_json::from_slice(&read("b/study.json")).unwrap();
+    assert_eq!(v["counts"]["branched"], 2, "{}", v["counts"]);
+    std::fs::remove_dir_all(d).unwrap();
+}

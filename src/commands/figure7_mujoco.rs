@@ -13,7 +13,7 @@
 
 use std::path::Path;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use serde::Serialize;
 
 use crate::config::{Config, PulseConfig};
@@ -167,6 +167,13 @@ fn push_once(
         time: push_time,
         body: "body".into(),
     };
+    // The push is built here, not typed by the user: say which input sized it.
+    c.validate().with_context(|| {
+        format!(
+            "push {}: a velocity change of {} m/s on the {} kg robot needs {} N for {} s",
+            p.name, p.dv, robot.mass, c.push.force, PUSH_DURATION
+        )
+    })?;
     let dir = out.join(format!("mujoco-{}-{}", p.name, p.mode.label()));
     let start = push_time + PUSH_DURATION;
     let mut collect = Collect {

@@ -465,7 +465,7 @@ fn run_ticks<M: Metrics>(
 }
 
 /// The run's ticks at its configured duration.
-fn planned_ticks(cfg: &Config) -> u64 {
+pub fn planned_ticks(cfg: &Config) -> u64 {
     (cfg.sim.duration / CONTROL_PERIOD).round() as u64
 }
 
@@ -594,23 +594,45 @@ pub fn pause<M: Metrics + Clone>(
     }))
 }
 
-/// Goes on from `paused` to the end of the run `cfg` configures, on `sim` (a co-simulation
-/// of the model and settings it was paused with, which this restores) with `disturbance`
-/// (made for this branch): the same summary, bit for bit, as the run from tick 0 would give.
-pub fn resume<M: Metrics + Clone>(
-    paused: &Paused<M>,
+/// A branch of a paused run, ready to go on: the paused simulation's state restored into
+/// its co-simulation, and its own copies of the controller, the metrics and the progress.
+pub struct Branched<M> {
+    controller: Box<dyn Controller + Send>,
+    metrics: M,
+    progress: Progress,
+}
+
+impl<M: Clone> Paused<M> {
+    /// A branch of this run on `sim` (a co-simulation of the model and settings it was paused
+    /// with), restored to the paused state. The pause itself is left as it was, for more.
+    pub fn branch(&self, sim: &mut CoSim) -> Result<Branched<M>> {
+        sim.restore(&self.sim)?;
+        Ok(Branched {
+            controller: self
+                .controller
+                .snapshot()
+                .context("a paused controller copies")?,
+            metrics: self.metrics.clone(),
+            progress: self.progress.clone(),
+        })
+    }
+}
+
+/// Goes on from a branch ([`Paused::branch`]) on `sim` to the end of the run `cfg`
+/// configures, with `disturbance` (made for this branch): the same summary, bit for bit, as
+/// the run from tick 0 would give.
+pub fn resume<M: Metrics>(
+    branch: Branched<M>,
     spec: &RunSpec,
     sim: &mut CoSim,
     mut disturbance: Box<dyn Disturbance>,
     cfg: &Config,
 ) -> Result<Summary<M::Output>> {
-    sim.restore(&paused.sim)?;
-    let mut controller = paused
-        .controller
-        .snapshot()
-        .context("a paused controller copies")?;
-    let mut metrics = paused.metrics.clone();
-    let mut p = paused.progress.clone();
+    let Branched {
+        mut controller,
+        mut metrics,
+        progress: mut p,
+    } = branch;
     run_ticks(
         spec,
         sim,

@@ -113,7 +113,12 @@ impl BranchPoint {
 /// saved.
 #[derive(Default)]
 pub struct Branches {
-    saved: std::sync::Mutex<std::collections::HashMap<String, SharedPause>>,
+    /// The saved beginnings by key, and the keys oldest first: at most [`Branches::KEEP`]
+    /// are kept (a key dropped and met again is simulated again, to the same state).
+    saved: std::sync::Mutex<(
+        std::collections::HashMap<String, SharedPause>,
+        std::collections::VecDeque<String>,
+    )>,
     /// Runs that went on from a state another run saved.
     pub reused: std::sync::atomic::AtomicU64,
     /// Physics steps those runs did not simulate.
@@ -124,9 +129,27 @@ pub struct Branches {
 type SharedPause = std::sync::Arc<std::sync::Mutex<Option<Box<dyn std::any::Any + Send>>>>;
 
 impl Branches {
+    /// Beginnings kept at once: a study's runs of one key come together (a search cell's
+    /// bisection, a grid's forces), a few keys at a time per thread; a study of keys met
+    /// once each (random samples of an early key) would otherwise keep a state per run.
+    pub const KEEP: usize = 64;
+
     fn slot(&self, key: &str) -> SharedPause {
-        let mut map = self.saved.lock().expect("branches lock");
-        map.entry(key.to_string()).or_default().clone()
+        let mut guard = self.saved.lock().expect("branches lock");
+        let (map, order) = &mut *guard;
+        if let Some(s) = map.get(key) {
+            return s.clone();
+        }
+        let s = SharedPause::default();
+        map.insert(key.to_string(), s.clone());
+        order.push_back(key.to_string());
+        while order.len() > Self::KEEP {
+            // A run still going on from a dropped beginning keeps its own handle to it.
+            if let Some(old) = order.pop_front() {
+                map.remove(&old);
+            }
+        }
+        s
     }
 }
 
@@ -468,7 +491,8 @@ fn run_branched(
     branch: &Branch,
     point: BranchPoint,
 ) -> Result<Summary<RunMetrics>> {
-    let at = point.tick(cfg);
+    // Not past the run's end: a push after it never acts, and the run is all beginning.
+    let at = point.tick(cfg).min(super::runner::planned_ticks(cfg));
     let mut sim = cosim(model, &None, cfg)?;
     scenario.place(&mut sim, cfg)?;
     let params = sim.params().clone();
@@ -558,19 +582,26 @@ fn run_branched(
         *saved = Some(paused);
     }
     let paused = saved.as_ref().expect("saved above");
-    let disturbance = (scenario.disturbance)(&sim, cfg, None)?;
+    // The state copied out under the lock; the run goes on without it, beside the key's
+    // other runs.
     let summary = match scenario.task {
         Task::Stand => {
-            let p = paused
+            let b = paused
                 .downcast_ref::<Paused<StandObserver>>()
-                .expect("a key's runs share their task");
-            resume(p, &spec, &mut sim, disturbance, cfg)?.map_metrics(RunMetrics::Stand)
+                .expect("a key's runs share their task")
+                .branch(&mut sim)?;
+            drop(saved);
+            let disturbance = (scenario.disturbance)(&sim, cfg, None)?;
+            resume(b, &spec, &mut sim, disturbance, cfg)?.map_metrics(RunMetrics::Stand)
         }
         Task::Walk => {
-            let p = paused
+            let b = paused
                 .downcast_ref::<Paused<WalkObserver>>()
-                .expect("a key's runs share their task");
-            resume(p, &spec, &mut sim, disturbance, cfg)?.map_metrics(RunMetrics::Walk)
+                .expect("a key's runs share their task")
+                .branch(&mut sim)?;
+            drop(saved);
+            let disturbance = (scenario.disturbance)(&sim, cfg, None)?;
+            resume(b, &spec, &mut sim, disturbance, cfg)?.map_metrics(RunMetrics::Walk)
         }
     };
     if reused {

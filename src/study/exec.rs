@@ -402,7 +402,8 @@ impl Executor {
             probe,
             model: ModelSource::Loaded(model),
             duration: None,
-            branch: self.branch_of(key),
+            // A per-run copy of the model shares its state with no other run.
+            branch: configured.is_none().then(|| self.branch_of(key)).flatten(),
         };
         let summary = scenario::run(kind, &key.mode, |r, c, p| make(r, c, p), &cfg, opts)
             .map(|s| to_value(&s));

@@ -19,7 +19,8 @@ pub struct Study {
     /// Any scenario of `fipm run` (an unknown name is refused as the file is read, with the
     /// names there are).
     pub scenario: &'static Scenario,
-    /// Controller modes, each run separately.
+    /// Controller modes, each run separately (from the file; if it gives none, both walking
+    /// modes, or for a standing scenario its own joint servos).
     pub modes: Vec<String>,
     /// Simulated duration of every run, s (default: each scenario's own).
     pub duration: Option<f64>,
@@ -66,7 +67,12 @@ impl TryFrom<StudyFile> for Study {
         };
         Ok(Study {
             scenario: f.scenario,
-            modes: f.modes,
+            modes: f.modes.unwrap_or_else(|| match f.scenario.task {
+                crate::experiment::scenario::Task::Stand => {
+                    vec![f.scenario.task.default_controller().to_string()]
+                }
+                crate::experiment::scenario::Task::Walk => both_modes(),
+            }),
             duration: f.duration,
             preset: f.preset,
             profile: f.profile,
@@ -90,7 +96,7 @@ impl From<Study> for StudyFile {
         }
         StudyFile {
             scenario: s.scenario,
-            modes: s.modes,
+            modes: Some(s.modes),
             duration: s.duration,
             preset: s.preset,
             profile: s.profile,
@@ -112,9 +118,10 @@ struct StudyFile {
     /// Any scenario of `fipm run`, typed as the file is read (an unknown name is refused
     /// there, with the names there are).
     scenario: &'static Scenario,
-    /// Controller modes, each run separately.
-    #[serde(default = "both_modes")]
-    modes: Vec<String>,
+    /// Controller modes, each run separately (default: both walking modes, or for a
+    /// standing scenario its own joint servos).
+    #[serde(default)]
+    modes: Option<Vec<String>>,
     /// Simulated duration of every run, s (default: each scenario's own).
     #[serde(default)]
     duration: Option<f64>,
