@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 
 use crate::config::Config;
 use crate::mujoco::Model;
@@ -510,38 +510,37 @@ fn run_branched(
     let mut saved = slot.lock().expect("branch lock");
     let reused = saved.is_some();
     if !reused {
+        let built = make(&params, cfg, profile)?;
+        if built.controller.snapshot().is_none() {
+            // A controller that cannot be copied runs from tick 0, as built.
+            drop(saved);
+            let mut once = Some(built);
+            let mut make_once = |r: &RobotParams, c: &Config, p: &Profile| match once.take() {
+                Some(b) => Ok(b),
+                None => make(r, c, p),
+            };
+            return run_in(
+                scenario,
+                name,
+                &mut make_once,
+                cfg,
+                model,
+                profile,
+                None,
+                &mut NoProbe,
+            );
+        }
         let Built {
             mut controller,
             zmp_limits,
-        } = make(&params, cfg, profile)?;
+        } = built;
         let disturbance = (scenario.disturbance)(&sim, cfg, None)?;
+        let copied = "a controller that copied a moment ago";
         let paused: Box<dyn std::any::Any + Send> = match scenario.task {
             Task::Stand => {
                 let m = StandObserver::new(z_target);
-                match pause(
-                    &spec,
-                    &mut sim,
-                    controller.as_mut(),
-                    m,
-                    disturbance,
-                    cfg,
-                    at,
-                )? {
-                    Some(p) => Box::new(p),
-                    None => {
-                        drop(saved);
-                        return run_in(
-                            scenario,
-                            name,
-                            make,
-                            cfg,
-                            model,
-                            profile,
-                            None,
-                            &mut NoProbe,
-                        );
-                    }
-                }
+                let c = controller.as_mut();
+                Box::new(pause(&spec, &mut sim, c, m, disturbance, cfg, at)?.context(copied)?)
             }
             Task::Walk => {
                 let foot = (params.heel, params.toe);
@@ -553,30 +552,8 @@ fn run_branched(
                     profile,
                     cfg.sim.duration,
                 );
-                match pause(
-                    &spec,
-                    &mut sim,
-                    controller.as_mut(),
-                    m,
-                    disturbance,
-                    cfg,
-                    at,
-                )? {
-                    Some(p) => Box::new(p),
-                    None => {
-                        drop(saved);
-                        return run_in(
-                            scenario,
-                            name,
-                            make,
-                            cfg,
-                            model,
-                            profile,
-                            None,
-                            &mut NoProbe,
-                        );
-                    }
-                }
+                let c = controller.as_mut();
+                Box::new(pause(&spec, &mut sim, c, m, disturbance, cfg, at)?.context(copied)?)
             }
         };
         *saved = Some(paused);
