@@ -543,15 +543,7 @@ fn run_branched(
                 Box::new(pause(&spec, &mut sim, c, m, disturbance, cfg, at)?.context(copied)?)
             }
             Task::Walk => {
-                let foot = (params.heel, params.toe);
-                let m = WalkObserver::new(
-                    z_target,
-                    cfg.walk.pitch_des,
-                    zmp_limits.unwrap_or(foot),
-                    foot,
-                    profile,
-                    cfg.sim.duration,
-                );
+                let m = walk_metrics(z_target, &params, zmp_limits, profile, cfg);
                 let c = controller.as_mut();
                 Box::new(pause(&spec, &mut sim, c, m, disturbance, cfg, at)?.context(copied)?)
             }
@@ -591,6 +583,26 @@ fn run_branched(
             .fetch_add(ticks * summary.substeps as u64, Relaxed);
     }
     Ok(summary)
+}
+
+/// The walking metrics of a run: against the nominal height `z_target`, the configured
+/// pitch, and the ZMP range the controller commands within (none: the foot's own edges).
+fn walk_metrics(
+    z_target: f64,
+    robot: &RobotParams,
+    zmp_limits: Option<(f64, f64)>,
+    profile: &Profile,
+    cfg: &Config,
+) -> WalkObserver {
+    let foot = (robot.heel, robot.toe);
+    WalkObserver::new(
+        z_target,
+        cfg.walk.pitch_des,
+        zmp_limits.unwrap_or(foot),
+        foot,
+        profile,
+        cfg.sim.duration,
+    )
 }
 
 /// [`run`] once the configuration, model, profile and probe are settled.
@@ -636,15 +648,7 @@ fn run_in(
             Ok(run_loop(spec, &mut sim, actors, cfg, out)?.map_metrics(RunMetrics::Stand))
         }
         Task::Walk => {
-            let foot = (params.heel, params.toe);
-            let metrics = WalkObserver::new(
-                z_target,
-                cfg.walk.pitch_des,
-                zmp_limits.unwrap_or(foot),
-                foot,
-                profile,
-                cfg.sim.duration,
-            );
+            let metrics = walk_metrics(z_target, &params, zmp_limits, profile, cfg);
             let actors = Actors {
                 controller: controller.as_mut(),
                 metrics,
