@@ -24,3 +24,13 @@ for m in "${margins[@]}"; do
   "$fipm" run dumbbell "${tuned[@]}" --out "$dir/dumbbell"
 done
 /usr/bin/python3 scripts/fit_front.py "$out" tables/fit-front.md figures "${margins[@]}"
+# The preset's own margin's gains: what --preset paper carries (config::PAPER_GAINS, which a
+# test holds to this file).
+{
+  echo "# The gains the paper does not give, fitted to Figure 12 under the paper's laws at the"
+  echo "# preset's ZMP margin (walk.zmp_margin = 0.015) by studies/fit-paper.toml, as"
+  echo "# scripts/fit_front.sh runs it (its 0.015 row of tables/fit-front.md). --preset paper carries"
+  echo "# these values (config::PAPER_GAINS; tests/paper_preset.rs checks they are this file's)."
+  grep -v '^#' "$out/margin-0.015/study/tuned-fipm.toml"
+} > studies/fitted-paper.toml.partial
+mv studies/fitted-paper.toml.partial studies/fitted-paper.toml

@@ -507,7 +507,8 @@ impl Preset {
         }
     }
 
-    /// The `--set` pairs of this preset.
+    /// The `--set` pairs of this preset: for `paper`, every departure off, every reading on,
+    /// and the gains fitted under them ([`PAPER_GAINS`]).
     pub fn sets(self) -> Vec<String> {
         match self {
             Preset::Default => Vec::new(),
@@ -515,11 +516,25 @@ impl Preset {
                 .iter()
                 .flat_map(|d| d.paper.iter())
                 .chain(READINGS.iter().flat_map(|r| r.paper.iter()))
+                .chain(PAPER_GAINS.iter())
                 .map(|(k, v)| format!("{k}={v}"))
                 .collect(),
         }
     }
 }
+
+/// The gains the paper does not give, as `--preset paper` sets them: fitted to Figure 12's
+/// targets under the paper's laws at the preset's ZMP margin (`walk.zmp_margin` 0.015) by
+/// `studies/fit-paper.toml` (`scripts/fit_front.sh`, which writes them to
+/// `studies/fitted-paper.toml`; a test holds these to that file). The default preset keeps
+/// fipm's own.
+pub const PAPER_GAINS: &[(&str, &str)] = &[
+    ("walk.placement_kp", "0.1181"),
+    ("walk.placement_ki", "0.1066"),
+    ("walk.ankle_dt", "0.1823"),
+    ("walk.lift_height", "0.02828"),
+    ("walk.height_wn", "67.21"),
+];
 
 /// Whether each departure of [`DEPARTURES`] is on in `cfg` (some key differs from the
 /// paper's value), by name, in order.
