@@ -698,25 +698,32 @@ fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
     v
 }
 
+/// Runs `d/s.toml` into `d/branched` as `fipm study run` does and into `d/plain` with
+/// `--no-branch`, and checks that results.csv and every run's record (its key, outcome and
+/// checksum) are the same bytes.
+fn branched_and_plain(d: &Path, branched: &str, plain: &str) {
+    ok(&["study", "run", "s.toml", "--out", branched], d);
+    ok(
+        &["study", "run", "s.toml", "--out", plain, "--no-branch"],
+        d,
+    );
+    let read = |f: String| std::fs::read(d.join(f)).unwrap();
+    assert!(read(format!("{branched}/results.csv")) == read(format!("{plain}/results.csv")));
+    assert_eq!(
+        files(&d.join(branched).join("runs")),
+        files(&d.join(plain).join("runs"))
+    );
+}
+
 #[test]
 fn runs_that_share_their_beginning_branch_from_it_and_give_the_same_bytes() {
     // A push search: the runs of a cell differ only in the push's force, so the stepping
     // before the push is simulated once and every run goes on from the state saved there.
     let d = scratch("branching");
     std::fs::write(d.join("s.toml"), BRANCHING).unwrap();
-    ok(&["study", "run", "s.toml", "--out", "branched"], &d);
-    ok(
-        &["study", "run", "s.toml", "--out", "plain", "--no-branch"],
-        &d,
-    );
+    branched_and_plain(&d, "branched", "plain");
     let read = |f: &str| std::fs::read(d.join(f)).unwrap();
-    assert!(read("branched/results.csv") == read("plain/results.csv"));
     assert!(read("branched/survival.csv") == read("plain/survival.csv"));
-    // Every run's record (its key, its outcome, its checksum): the same bytes.
-    assert_eq!(
-        files(&d.join("branched/runs")),
-        files(&d.join("plain/runs"))
-    );
     let counts = |f: &str| {
         let v: serde_json::Value = serde_json::from_slice(&read(f)).unwrap();
         let c = &v["counts"];
@@ -767,11 +774,8 @@ fn a_push_after_the_runs_end_branches_to_the_same_bytes() {
     let d = scratch("branch-late");
     let study = "scenario = \"push\"\nmodes = [\"fipm\"]\nduration = 1.5\n[grid]\n\"push.force\" = [100, 200, 300]\n";
     std::fs::write(d.join("s.toml"), study).unwrap();
-    ok(&["study", "run", "s.toml", "--out", "b"], &d);
-    ok(&["study", "run", "s.toml", "--out", "p", "--no-branch"], &d);
+    branched_and_plain(&d, "b", "p");
     let read = |f: &str| std::fs::read(d.join(f)).unwrap();
-    assert!(read("b/results.csv") == read("p/results.csv"));
-    assert_eq!(files(&d.join("b/runs")), files(&d.join("p/runs")));
     let v: serde_json::Value = serde_json::from_slice(&read("b/study.json")).unwrap();
     assert_eq!(v["counts"]["branched"], 2, "{}", v["counts"]);
     std::fs::remove_dir_all(d).unwrap();

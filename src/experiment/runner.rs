@@ -385,21 +385,14 @@ fn summarize<M>(
 /// Where a run is between two ticks, besides the simulation and its actors: the next
 /// tick, the fall if there was one, the last tick's ground truth, the ticks run.
 #[derive(Debug, Clone, Default)]
-pub struct Progress {
+struct Progress {
     next: u64,
     fell: Option<(f64, String)>,
     last: Option<GroundTruth>,
     done: u64,
 }
 
-impl Progress {
-    /// The next tick to run (ticks before it have run).
-    pub fn next_tick(&self) -> u64 {
-        self.next
-    }
-}
-
-/// Runs ticks `p.next_tick()..to` (or until a fall): the order of a tick's parts
+/// Runs ticks `p.next..to` (or until a fall): the order of a tick's parts
 /// (disturbance, qpos row, tick, fall check, observers, rows) is the loop's contract with
 /// every observer, best read in one place.
 #[allow(clippy::too_many_arguments)]
@@ -549,13 +542,6 @@ pub struct Paused<M> {
     controller: Box<dyn Controller + Send>,
     metrics: M,
     progress: Progress,
-}
-
-impl<M> Paused<M> {
-    /// The tick it goes on from.
-    pub fn next_tick(&self) -> u64 {
-        self.progress.next
-    }
 }
 
 /// Runs ticks `0..at` (or to a fall) and pauses there; `None` if the controller cannot be
