@@ -1078,16 +1078,45 @@ impl Config {
         file: Option<&Path>,
         sets: &[String],
     ) -> Result<Self, ConfigError> {
+        let overlay = match file {
+            Some(path) => Some((read_table(path)?, path.display().to_string())),
+            None => None,
+        };
+        Self::load_layers(defaults, overlay, sets)
+    }
+
+    /// As [`Config::load`], from the text of a configuration file (`origin` names it in
+    /// errors): a saved run's configuration, then `sets` over it.
+    pub fn load_text(text: &str, origin: &str, sets: &[String]) -> Result<Self, ConfigError> {
+        let table = parse_table(text, origin)?;
+        Self::load_layers(&[], Some((table, origin.to_string())), sets)
+    }
+
+    /// The dotted keys whose values differ between two configurations (the per-mode
+    /// tables left out: compare configurations a mode ran, [`Config::for_mode`]).
+    pub fn differing_keys(&self, other: &Config) -> Vec<String> {
+        let a = toml::Table::try_from(self).expect("a configuration serializes");
+        let b = toml::Table::try_from(other).expect("a configuration serializes");
+        let mut keys = Vec::new();
+        for k in Config::keys() {
+            if value_in(&a, &k.key) != value_in(&b, &k.key) {
+                keys.push(k.key.clone());
+            }
+        }
+        keys
+    }
+
+    fn load_layers(
+        defaults: &[String],
+        mut overlay: Option<(toml::Table, String)>,
+        sets: &[String],
+    ) -> Result<Self, ConfigError> {
         let mut table = toml::Table::try_from(Config::default()).expect("defaults serialize");
         let mut modes = default_walk_modes();
         for set in defaults {
             apply_set(&mut table, set, &format!("the scenario's default {set}"))?;
             forget_in_modes(&mut modes, set.split_once('=').map_or("", |kv| kv.0));
         }
-        let mut overlay = match file {
-            Some(path) => Some((read_table(path)?, path.display().to_string())),
-            None => None,
-        };
         // The preset comes first, whether a --set or the file names it, so that the file's
         // and the command line's own keys override it.
         let named = sets
@@ -1553,7 +1582,13 @@ fn read_table(path: &Path) -> Result<toml::Table, ConfigError> {
         path: path.display().to_string(),
         source,
     })?;
-    let origin = path.display().to_string();
+    parse_table(&text, &path.display().to_string())
+}
+
+/// A configuration file's text as a table (`origin` names it in errors, with the line and
+/// column).
+fn parse_table(text: &str, origin: &str) -> Result<toml::Table, ConfigError> {
+    let origin = origin.to_string();
     text.parse()
         .map_err(|e: toml::de::Error| ConfigError::Parse {
             origin: match e.span() {

@@ -4,7 +4,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 use fipm::commands::{bench, compare, figure7, figure7_mujoco, info, render, workspace};
@@ -100,6 +100,23 @@ enum Command {
         /// Desired-velocity profile for the walking scenarios: CSV with columns t,v_d (s, m/s).
         #[arg(long)]
         profile: Option<PathBuf>,
+        /// Save the run's state before the tick at T seconds, to DIR/state-<ms>ms.fipm, for
+        /// a later run to go on from with --from (repeatable, or comma-separated; only
+        /// before a disturbance acts).
+        #[arg(
+            long,
+            value_name = "T",
+            value_delimiter = ',',
+            allow_negative_numbers = true
+        )]
+        save_state_at: Vec<f64>,
+        /// Go on from a state an earlier run saved (--save-state-at), under its
+        /// configuration, profile and controller, in this scenario (of the same task): the
+        /// trace from that tick on and the summary are those the run from the start gives.
+        /// --set may change the duration and this scenario's disturbance (push.*, kick.*);
+        /// --config, --preset and --profile are the saved run's.
+        #[arg(long, value_name = "FILE")]
+        from: Option<PathBuf>,
         #[command(flatten)]
         common: Common,
     },
@@ -357,6 +374,8 @@ fn dispatch(cli: Cli, out: &mut dyn Write) -> Result<()> {
             duration,
             mode,
             profile,
+            save_state_at,
+            from,
             common,
         } => run(
             scenario,
@@ -364,6 +383,10 @@ fn dispatch(cli: Cli, out: &mut dyn Write) -> Result<()> {
             duration,
             mode.as_deref(),
             profile.as_deref(),
+            States {
+                save_at: &save_state_at,
+                from: from.as_deref(),
+            },
             &common,
         ),
         Command::PhasePlane {
@@ -471,33 +494,71 @@ fn duration_set(d: Option<f64>) -> Vec<String> {
     d.map(|d| format!("sim.duration={d}")).into_iter().collect()
 }
 
+/// The states a `fipm run` saves, and the one it goes on from.
+struct States<'a> {
+    save_at: &'a [f64],
+    from: Option<&'a Path>,
+}
+
 fn run(
     kind: &'static Scenario,
     dir: &Path,
     duration: Option<f64>,
     mode: Option<&str>,
     profile: Option<&Path>,
+    states: States,
     common: &Common,
 ) -> Result<()> {
     // Named as studies name theirs: one registry of controllers.
     let controllers = Registry::builtin();
-    let mode = mode.unwrap_or(kind.task.default_controller());
+    let saved = match states.from {
+        Some(file) => {
+            for (given, what) in [
+                (common.config.is_some(), "--config"),
+                (common.preset.is_some(), "--preset"),
+                (profile.is_some(), "--profile"),
+            ] {
+                if given {
+                    bail!(
+                        "{what} with --from {}: a run that goes on from a saved state runs under the saved run's configuration and profile (--set may change its duration and disturbance)",
+                        file.display()
+                    );
+                }
+            }
+            Some(fipm::experiment::saved::SavedRun::read(file)?)
+        }
+        None => None,
+    };
+    let mode = mode
+        .or(saved.as_ref().map(|s| s.header.controller.as_str()))
+        .unwrap_or(kind.task.default_controller());
     let make = controllers.find(mode)?;
-    let profile = kind.profile_from(profile)?;
-    // The scenario's default duration under the file; --duration, the user's, over it.
-    let cfg = Config::load_over(
-        &duration_set(kind.default_duration(&profile)),
-        common.config.as_deref(),
-        &[duration_set(duration), common.all_sets()].concat(),
-    )?;
+    let (cfg, profile) = match &saved {
+        Some(s) => (
+            s.config_with(&[duration_set(duration), common.sets.clone()].concat())?,
+            None,
+        ),
+        None => {
+            let profile = kind.profile_from(profile)?;
+            // The scenario's default duration under the file; --duration, the user's, over it.
+            let cfg = Config::load_over(
+                &duration_set(kind.default_duration(&profile)),
+                common.config.as_deref(),
+                &[duration_set(duration), common.all_sets()].concat(),
+            )?;
+            (cfg, Some(profile))
+        }
+    };
     let model = match common.model.as_deref() {
         Some(p) => scenario::ModelSource::File(p),
         None => scenario::ModelSource::Own,
     };
     let opts = scenario::RunOptions {
         out: Some(dir),
-        profile: Some(profile),
+        profile,
         model,
+        save_at: states.save_at,
+        from: saved.as_ref(),
         ..Default::default()
     };
     let s = scenario::run(kind, mode, |r, c, p| make(r, c, p), &cfg, opts)?;

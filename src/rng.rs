@@ -3,7 +3,7 @@
 //! for cryptography.
 
 /// SplitMix64 (Steele, Lea and Flood 2014), with uniform and normal samples.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct SplitMix(u64);
 
 impl SplitMix {

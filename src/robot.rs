@@ -6,7 +6,7 @@ use serde::Serialize;
 use crate::kinematics::{LegGeometry, dir};
 
 /// A leg.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 pub enum Side {
     /// Left leg (suffix `_L` in the model).
     L,

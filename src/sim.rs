@@ -19,7 +19,7 @@ use crate::robot::{Joint, NJ, RobotParams, SensorSnapshot, Side, jidx};
 use crate::robot_reader::{RobotIds, SensorLayout};
 
 /// Simulator state at a tick, for the log and the metrics only.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct GroundTruth {
     /// Time, s.
     pub t: f64,
@@ -75,6 +75,14 @@ pub struct CoSim<'m> {
 #[derive(Debug)]
 pub struct SimState {
     data: crate::mujoco::SavedData,
+    force_integral: [f64; NJ],
+    noise_rng: Option<SplitMix>,
+}
+
+/// [`CoSim::state_bytes`]'s layout.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct SimStateBytes {
+    data: Vec<u8>,
     force_integral: [f64; NJ],
     noise_rng: Option<SplitMix>,
 }
@@ -222,6 +230,42 @@ impl<'m> CoSim<'m> {
         self.force_loop.integral = state.force_integral;
         if let (Some(n), Some(rng)) = (self.noise.as_mut(), &state.noise_rng) {
             n.rng = rng.clone();
+        }
+        Ok(())
+    }
+
+    /// Its whole state as bytes, for a file ([`CoSim::set_state_bytes`], in another process
+    /// too): MuJoCo's ([`crate::mujoco::Data::state_bytes`]), the force loop's integrators
+    /// and the noise generator's state.
+    pub fn state_bytes(&self) -> Vec<u8> {
+        let state = SimStateBytes {
+            data: self.data.state_bytes(),
+            force_integral: self.force_loop.integral,
+            noise_rng: self.noise.as_ref().map(|n| n.rng.clone()),
+        };
+        crate::controller::state::encode(&state).expect("plain values encode")
+    }
+
+    /// Puts back what [`CoSim::state_bytes`] wrote, on a co-simulation of the same model
+    /// (checked by its digest) and settings; refused, with this one left as it was, for
+    /// anything else.
+    pub fn set_state_bytes(&mut self, bytes: &[u8]) -> anyhow::Result<()> {
+        let state: SimStateBytes = crate::controller::state::decode(bytes)
+            .map_err(|_| anyhow::anyhow!("not a simulation state written by this fipm"))?;
+        anyhow::ensure!(
+            state.noise_rng.is_some() == self.noise.is_some(),
+            "the state was saved with sensor noise {} and this run has it {}",
+            if state.noise_rng.is_some() {
+                "on"
+            } else {
+                "off"
+            },
+            if self.noise.is_some() { "on" } else { "off" },
+        );
+        self.data.set_state_bytes(&state.data)?;
+        self.force_loop.integral = state.force_integral;
+        if let (Some(n), Some(rng)) = (self.noise.as_mut(), state.noise_rng) {
+            n.rng = rng;
         }
         Ok(())
     }

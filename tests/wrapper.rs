@@ -152,3 +152,62 @@ fn mj_set_const_follows_a_model_edit() {
         "rope rest length {before} -> {after}"
     );
 }
+
+/// Steps `d` with a constant control on every actuator.
+fn drive(d: &mut Data, steps: usize) {
+    for _ in 0..steps {
+        d.ctrl_mut().iter_mut().for_each(|c| *c = 0.3);
+        d.step().unwrap();
+    }
+}
+
+#[test]
+fn a_state_written_as_bytes_goes_on_bit_for_bit_in_another_state() {
+    let m = Model::from_xml(MODEL).unwrap();
+    let mut a = Data::new(&m);
+    drive(&mut a, 300);
+    let bytes = a.state_bytes();
+    // Another state of another load of the same file (as in another process).
+    let m2 = Model::from_xml(MODEL).unwrap();
+    let mut b = Data::new(&m2);
+    b.set_state_bytes(&bytes).unwrap();
+    assert_eq!(b.time().to_bits(), a.time().to_bits());
+    assert_eq!(b.state_bytes(), bytes, "the same state, the same bytes");
+    drive(&mut a, 200);
+    drive(&mut b, 200);
+    // What MuJoCo computed from there on: positions, velocities, sensors.
+    let bits = |d: &Data| -> Vec<u64> {
+        let mut v: Vec<u64> = d.qpos().iter().map(|x| x.to_bits()).collect();
+        v.extend(d.qvel().iter().map(|x| x.to_bits()));
+        v.extend(d.sensordata().iter().map(|x| x.to_bits()));
+        v
+    };
+    assert_eq!(bits(&a), bits(&b));
+    assert!(a.time() > 0.2, "it stepped");
+}
+
+#[test]
+fn a_state_of_another_model_or_damaged_bytes_is_refused_and_changes_nothing() {
+    let m = Model::from_xml(MODEL).unwrap();
+    let mut a = Data::new(&m);
+    drive(&mut a, 100);
+    let bytes = a.state_bytes();
+    // The same file with one mass edited (mj_setConst after) is another model.
+    let mut edited = Model::from_xml(MODEL).unwrap();
+    assert_eq!(edited.digest(), m.digest(), "the same file, the same digest");
+    edited.edit(|e| e.body_mass_mut()[1] += 0.5);
+    assert_ne!(edited.digest(), m.digest());
+    let mut b = Data::new(&edited);
+    let before = b.state_bytes();
+    let e = b.set_state_bytes(&bytes).unwrap_err().to_string();
+    assert!(e.contains("another model"), "{e}");
+    let mut c = Data::new(&m);
+    for cut in [0, 10, bytes.len() / 2, bytes.len() - 1] {
+        assert!(c.set_state_bytes(&bytes[..cut]).is_err(), "cut at {cut}");
+    }
+    let mut longer = bytes.clone();
+    longer.push(0);
+    assert!(c.set_state_bytes(&longer).is_err(), "a byte too many");
+    assert_eq!(b.state_bytes(), before, "a refused state leaves it as it was");
+    assert_eq!(c.time(), 0.0);
+}

@@ -398,6 +398,7 @@ fn push_run(
         model: ModelSource::Loaded(model),
         duration: None,
         branch: None,
+        ..Default::default()
     };
     let make = |r: &RobotParams, c: &Config, p: &Profile| Ok(built_in(mode, r, c, p));
     scenario::run(Scenario::PUSH, mode.label(), make, cfg, opts)

@@ -5,7 +5,7 @@ use crate::robot::{NJ, RobotParams, SensorSnapshot};
 
 /// A first-order low-pass on a finite-difference derivative: the velocity a real controller
 /// gets from a displacement sensor.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 pub struct FilteredDerivative {
     filter: LowPass,
     last: Option<f64>,
@@ -41,7 +41,7 @@ impl FilteredDerivative {
 }
 
 /// Joint angles and rates from the cylinder displacement sensors.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct JointEstimator {
     rates: [FilteredDerivative; NJ],
     /// Joint angles, rad, in [`crate::robot::jidx`] order.
@@ -70,7 +70,7 @@ impl JointEstimator {
 }
 
 /// A first-order low-pass filter at the control rate.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 pub struct LowPass {
     alpha: f64,
     value: Option<f64>,
@@ -109,7 +109,7 @@ impl LowPass {
 /// the kinematic velocity is right on average but jumps when a foot rolls or lands; the
 /// accelerometer is smooth but drifts. Below `crossover_hz` the estimate follows the
 /// kinematics, above it the accelerometer.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 pub struct VelocityEstimator {
     kinematic: FilteredDerivative,
     gain: f64,

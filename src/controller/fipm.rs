@@ -40,7 +40,8 @@ struct Gains {
     toe: f64,
 }
 
-/// The walking controller.
+/// The walking controller: what it was built from (robot, settings, profile, derived gains),
+/// and its state.
 #[derive(Debug, Clone)]
 pub struct Fipm {
     params: RobotParams,
@@ -48,6 +49,14 @@ pub struct Fipm {
     mode: Mode,
     profile: Profile,
     gains: Gains,
+    state: FipmState,
+}
+
+/// What the FIPM carries from one tick to the next: its filters, phase, dead reckoning and
+/// swing foot. All of it, and nothing it was built from: the bytes of
+/// [`Controller::save_state`].
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+struct FipmState {
     joints: JointEstimator,
     velocity: VelocityEstimator,
     accel_x: LowPass,
@@ -65,6 +74,9 @@ pub struct Fipm {
     /// How far the swing foot's height target has risen in this support, share of z_sw0
     /// (the horizontal path of `walk.swing_path = "lift"`).
     lift_progress: f64,
+    /// This tick's touchdown, until taken. Empty between ticks once the loop has taken it
+    /// (where a state is saved), so not saved.
+    #[serde(skip)]
     event: Option<StepEvent>,
     view: ControllerView,
 }
@@ -138,17 +150,12 @@ impl Fipm {
             heel: params.heel + cfg.zmp_margin,
             toe: params.toe - cfg.zmp_margin,
         };
-        Fipm {
+        let state = FipmState {
             swing: PhaseSwing::start(cfg.lift_each_support),
             joints: JointEstimator::new(cfg.joint_velocity_cutoff),
             velocity: VelocityEstimator::new(cfg.velocity_cutoff, cfg.velocity_crossover),
             accel_x: LowPass::new(cfg.accel_cutoff),
             accel_z: LowPass::new(cfg.accel_cutoff),
-            params,
-            cfg,
-            mode,
-            profile,
-            gains,
             phase: Phase::Start,
             ankle_x: 0.0,
             x_des: 0.0,
@@ -157,6 +164,14 @@ impl Fipm {
             lift_progress: 0.0,
             event: None,
             view: ControllerView::initial(Support::Single(Side::L)),
+        };
+        Fipm {
+            params,
+            cfg,
+            mode,
+            profile,
+            gains,
+            state,
         }
     }
 
@@ -167,14 +182,14 @@ impl Fipm {
 
     fn angles(&self, side: Side) -> LegAngles {
         LegAngles {
-            hip: self.joints.q[jidx(side, Joint::Hip)],
-            knee: self.joints.q[jidx(side, Joint::Knee)],
+            hip: self.state.joints.q[jidx(side, Joint::Hip)],
+            knee: self.state.joints.q[jidx(side, Joint::Knee)],
         }
     }
 
     /// Levelling torque on a foot, N m: PD on its world angle and rate.
     fn foot_level(&self, side: Side, pitch: f64, pitch_rate: f64) -> f64 {
-        let q = &self.joints;
+        let q = &self.state.joints;
         let (h, k, a) = (
             jidx(side, Joint::Hip),
             jidx(side, Joint::Knee),
@@ -191,7 +206,7 @@ impl Fipm {
     /// [`Fipm::advance_swing`] integrates.
     fn swing_height(&self, tau: f64) -> f64 {
         if self.cfg.swing_timing == SwingTiming::Phase {
-            return self.swing.z;
+            return self.state.swing.z;
         }
         let half = 0.5 * self.gains.period;
         let v = self.gains.lift_speed;
@@ -203,7 +218,7 @@ impl Fipm {
 
     /// Eq. 25's phase-triggered swing height, one tick on ([`PhaseSwing`]).
     fn advance_swing(&mut self, pend: &Pendulum) {
-        self.swing.advance(
+        self.state.swing.advance(
             pend.x,
             pend.v,
             self.gains.lift_speed * CONTROL_PERIOD,
@@ -220,12 +235,13 @@ impl Fipm {
     fn touches_down(&self, t: f64, swing_touch: f64) -> bool {
         let threshold = self.cfg.touchdown_force;
         if self.cfg.swing_timing == SwingTiming::Phase && self.cfg.lift_each_support {
-            self.phase != Phase::Start
-                && self.swing.risen
-                && self.swing_unloaded
+            self.state.phase != Phase::Start
+                && self.state.swing.risen
+                && self.state.swing_unloaded
                 && swing_touch > threshold
         } else {
-            self.phase
+            self.state
+                .phase
                 .touches_down(t, swing_touch, self.gains.period, threshold)
         }
     }
@@ -233,7 +249,7 @@ impl Fipm {
     /// The stance foot, the time its support began and where the swing foot lifted off
     /// (m from the stance ankle).
     fn support(&self) -> (Side, f64, f64) {
-        match self.phase {
+        match self.state.phase {
             Phase::Single {
                 stance,
                 since,
@@ -260,10 +276,11 @@ impl Fipm {
         // World-frame COM acceleration from the IMU (specific force rotated by the pitch).
         let (sp, cp) = trunk;
         let ax_raw = cp * s.accel[0] + sp * s.accel[2];
-        let xdd = self.accel_x.update(ax_raw);
+        let xdd = self.state.accel_x.update(ax_raw);
         // Impacts spike the accelerometer; beyond these bounds the reading says nothing the
         // ZMP model (eq. 9, 16) can use.
         let zdd = self
+            .state
             .accel_z
             .update(-sp * s.accel[0] + cp * s.accel[2] - g)
             .clamp(-0.5 * g, g);
@@ -282,11 +299,11 @@ impl Fipm {
     /// the swing foot touches down (with its [`StepEvent`]).
     fn advance_phase(&mut self, s: &SensorSnapshot, dirs: &LinkDirections) {
         let t = s.t;
-        if self.phase == Phase::Start {
+        if self.state.phase == Phase::Start {
             let (x_st, _) = self.com(Side::L, dirs);
             let (x_sw, _) = self.com(Side::R, dirs);
-            self.ankle_x = -x_st;
-            self.phase = Phase::begin(Side::L, x_st - x_sw, t);
+            self.state.ankle_x = -x_st;
+            self.state.phase = Phase::begin(Side::L, x_st - x_sw, t);
         }
         let (stance, _, _) = self.support();
         let swing = stance.other();
@@ -294,23 +311,23 @@ impl Fipm {
         if self.touches_down(t, swing_touch) {
             let (x_old, _) = self.com(stance, dirs);
             let (x_new, _) = self.com(swing, dirs);
-            self.velocity.rebase(x_new - x_old);
+            self.state.velocity.rebase(x_new - x_old);
             let step_length = x_old - x_new;
-            self.ankle_x += step_length;
-            self.event = Some(StepEvent {
+            self.state.ankle_x += step_length;
+            self.state.event = Some(StepEvent {
                 t,
                 foot: swing,
-                x_sw_cmd: self.last_x_sw_cmd,
+                x_sw_cmd: self.state.last_x_sw_cmd,
                 foot_error: -x_new - x_old,
                 step_length,
-                vx_est: self.velocity.velocity(),
+                vx_est: self.state.velocity.velocity(),
             });
-            self.phase = self.phase.exchange(t, step_length);
-            self.swing = PhaseSwing::start(self.cfg.lift_each_support);
-            self.swing_unloaded = false;
-            self.lift_progress = 0.0;
+            self.state.phase = self.state.phase.exchange(t, step_length);
+            self.state.swing = PhaseSwing::start(self.cfg.lift_each_support);
+            self.state.swing_unloaded = false;
+            self.state.lift_progress = 0.0;
         } else {
-            self.swing_unloaded |= swing_touch < self.cfg.touchdown_force;
+            self.state.swing_unloaded |= swing_touch < self.cfg.touchdown_force;
         }
     }
 
@@ -410,8 +427,8 @@ impl Fipm {
         let (s_c, c_c) = calf;
         let knee_ff = -t_a + p.leg.l_c * (c_c * fx - s_c * fz);
         let k = jidx(stance, Joint::Knee);
-        self.gains.knee_kp * (knee_target - self.joints.q[k])
-            - self.gains.knee_kd * self.joints.qd[k]
+        self.gains.knee_kp * (knee_target - self.state.joints.q[k])
+            - self.gains.knee_kd * self.state.joints.qd[k]
             + knee_ff
     }
 
@@ -446,7 +463,7 @@ impl Fipm {
         let foot_z = self.swing_height(tau);
         let reach = match self.cfg.swing_path {
             SwingPath::Clock => smoothstep(tau / (self.cfg.swing_fraction * self.gains.period)),
-            SwingPath::Lift => smoothstep(self.lift_progress),
+            SwingPath::Lift => smoothstep(self.state.lift_progress),
         };
         let foot_x = lift_x + (target_x - lift_x) * reach;
         let q_sw = self.angles(swing);
@@ -457,7 +474,7 @@ impl Fipm {
             .inverse(trunk.0 - foot_x, trunk.1 - foot_z, imu.pitch)
             .unwrap_or(q_sw);
         let (h, kn) = (jidx(swing, Joint::Hip), jidx(swing, Joint::Knee));
-        let q = &self.joints;
+        let q = &self.state.joints;
         (
             self.cfg.swing_kp * (q_target.hip - q.q[h]) - self.cfg.swing_kd * q.qd[h],
             self.cfg.swing_kp * (q_target.knee - q.q[kn]) - self.cfg.swing_kd * q.qd[kn],
@@ -471,20 +488,31 @@ impl Controller for Fipm {
     }
 
     fn channel_values(&self, out: &mut [f64]) {
-        self.view.channel_values(out)
+        self.state.view.channel_values(out)
     }
 
     fn snapshot(&self) -> Option<Box<dyn Controller + Send>> {
         Some(Box::new(self.clone()))
     }
 
+    fn save_state(&self) -> Option<Vec<u8>> {
+        // The loop takes a touchdown in the tick it happens, before a state is saved.
+        debug_assert!(self.state.event.is_none(), "a touchdown not taken");
+        super::state::encode(&self.state)
+    }
+
+    fn load_state(&mut self, bytes: &[u8]) -> anyhow::Result<()> {
+        self.state = super::state::decode(bytes)?;
+        Ok(())
+    }
+
     // One tick of the paper's control in the order it runs (sensors, phase, stance laws,
     // placement, swing, torques): kept in one piece so it reads as the paper's sequence.
     fn tick(&mut self, s: &SensorSnapshot) -> Command {
         let t = s.t;
-        self.joints.update(&self.params, s);
+        self.state.joints.update(&self.params, s);
         let pitch = s.pitch();
-        let dirs = LinkDirections::new(pitch, &self.joints.q);
+        let dirs = LinkDirections::new(pitch, &self.state.joints.q);
         let imu = self.read_imu(s, pitch, dirs.trunk);
         let v_des = self.profile.at(t);
         // The profile's own acceleration, fed forward (eq. 21 before the paper approximates
@@ -495,20 +523,20 @@ impl Controller for Fipm {
             0.0
         };
         self.advance_phase(s, &dirs);
-        self.x_des += v_des * CONTROL_PERIOD;
+        self.state.x_des += v_des * CONTROL_PERIOD;
         let (stance, since, lift_x) = self.support();
         let swing = stance.other();
         let tau = t - since;
         let (x_st, z_st) = self.com(stance, &dirs);
         // The trunk point of eq. 31, which the height servo and the leg kinematics use.
         let (x_tr, z_tr) = self.params.leg.forward_along(dirs.chain(stance));
-        let v = self.velocity.update(x_st, imu.ax_raw);
+        let v = self.state.velocity.update(x_st, imu.ax_raw);
         let pend = Pendulum {
             x: x_st,
             z: z_st,
             v,
             v_des,
-            x_err: self.ankle_x + x_st - self.x_des,
+            x_err: self.state.ankle_x + x_st - self.state.x_des,
         };
 
         // What the stance foot carries by its touch sensor, for `walk.zmp_load = "touch"`.
@@ -517,11 +545,12 @@ impl Controller for Fipm {
         if self.cfg.swing_timing == SwingTiming::Phase {
             self.advance_swing(&pend);
         }
-        self.lift_progress = self
+        self.state.lift_progress = self
+            .state
             .lift_progress
             .max(self.swing_height(tau) / self.cfg.lift_height);
         let (x_sw_cmd, x_td) = self.placement(tau, &pend, st.zmp_cmd);
-        self.last_x_sw_cmd = x_sw_cmd;
+        self.state.last_x_sw_cmd = x_sw_cmd;
         let (swing_hip, swing_knee) =
             self.swing_torques(&imu, swing, tau, (lift_x, x_td + x_sw_cmd), (x_tr, z_tr));
 
@@ -551,7 +580,7 @@ impl Controller for Fipm {
         };
         torque[jidx(stance, Joint::Hip)] = -st.t_h - reaction;
 
-        self.view = ControllerView {
+        self.state.view = ControllerView {
             x_st,
             z_st,
             pitch: imu.pitch,
@@ -568,10 +597,10 @@ impl Controller for Fipm {
     }
 
     fn view(&self) -> ControllerView {
-        self.view
+        self.state.view
     }
 
     fn take_step(&mut self) -> Option<StepEvent> {
-        self.event.take()
+        self.state.event.take()
     }
 }

@@ -14,7 +14,7 @@ use crate::robot::Side;
 pub const TOUCHDOWN_AFTER: f64 = 0.6;
 
 /// Where the walking controller is in the gait.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Phase {
     /// Before the first tick: nothing measured yet.
     Start,
@@ -30,7 +30,7 @@ pub enum Phase {
 }
 
 /// The two halves of a swing (eq. 25).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum SwingStage {
     /// Rising at the eq. 26 speed to the lift height.
     Lift,
@@ -109,7 +109,7 @@ pub fn phase_swing_height(
 /// The swing foot under eq. 25's phase timing, with the `lift_each_support` reading
 /// (`walk.lift_each_support`): at the start of each support the foot first rises to z_sw0,
 /// then follows [`phase_swing_height`]. Without the reading it follows eq. 25 from the start.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PhaseSwing {
     /// Height target above the ground the foot left, m.
     pub z: f64,

@@ -10,6 +10,7 @@ pub mod fipm;
 pub mod gait;
 pub mod laws;
 pub mod stand;
+pub mod state;
 
 use crate::precision::Format::{Fixed, Word};
 use serde::Serialize;
@@ -31,7 +32,7 @@ pub struct Command {
 }
 
 /// Which feet the controller treats as supporting.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Support {
     /// Both feet.
     Double,
@@ -54,7 +55,7 @@ impl Support {
 }
 
 /// The controller's own view of the robot at a tick, logged beside the ground truth.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ControllerView {
     /// Estimated pendulum point x relative to the stance ankle, m (positive: ahead of it).
     /// The FIPM's pendulum point is `walk.pendulum_point`: the whole-robot COM by default,
@@ -202,6 +203,20 @@ pub trait Controller {
     /// its runs do not branch. A copy must go on exactly as the original would.
     fn snapshot(&self) -> Option<Box<dyn Controller + Send>> {
         None
+    }
+    /// Its state as bytes, for a run in another process to go on from
+    /// ([`Controller::load_state`]; `fipm run --save-state-at`): what changes as it runs,
+    /// not what it was built from (the run that loads it builds it again from the same
+    /// robot, configuration and profile). Called between ticks, after
+    /// [`Controller::take_step`]. `None`: it cannot be saved, and a run of it saves no
+    /// state (the default). [`state::encode`] writes any serde value exactly.
+    fn save_state(&self) -> Option<Vec<u8>> {
+        None
+    }
+    /// Puts back a state [`Controller::save_state`] wrote, into a controller built as the
+    /// saved one was: from then on it goes on exactly as the saved one went on.
+    fn load_state(&mut self, _bytes: &[u8]) -> anyhow::Result<()> {
+        anyhow::bail!("this controller cannot load a saved state (it saves none)")
     }
 }
 

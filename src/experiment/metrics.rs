@@ -9,7 +9,7 @@ use crate::sim::GroundTruth;
 use super::observe::{Metrics, Observer, Tick};
 
 /// Metrics of a `stand` run.
-#[derive(Debug, Clone, Serialize, Default)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize, Default)]
 pub struct StandMetrics {
     /// Trunk COM height the controller aims for (foot height + z0), m.
     pub z_target: f64,
@@ -26,7 +26,7 @@ pub struct StandMetrics {
 }
 
 /// The metrics of `stand`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct StandObserver {
     z_target: f64,
     z_ref: Option<f64>,
@@ -80,10 +80,17 @@ impl Metrics for StandObserver {
         };
         self.m
     }
+    fn save(&self) -> Vec<u8> {
+        crate::controller::state::encode(self).expect("plain values encode")
+    }
+    fn load(&mut self, bytes: &[u8]) -> anyhow::Result<()> {
+        *self = crate::controller::state::decode(bytes)?;
+        Ok(())
+    }
 }
 
 /// |error| histogram with 0.05 mm bins up to 0.1 m: percentiles in flat memory.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 struct Histogram {
     bins: Vec<u64>,
     n: u64,
@@ -117,7 +124,7 @@ impl Histogram {
 }
 
 /// Metrics of `walk` and `step` (all errors against ground truth).
-#[derive(Debug, Clone, Serialize, Default)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize, Default)]
 pub struct WalkMetrics {
     /// Trunk COM height the controller aims for (foot height + z0), m.
     pub z_target: f64,
@@ -176,7 +183,7 @@ pub const COP_EDGE_BAND: f64 = 0.005;
 const COP_SETTLE_TICKS: u32 = 20;
 
 /// The metrics of the walking scenarios.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct WalkObserver {
     z_target: f64,
     pitch_des: f64,
@@ -342,6 +349,17 @@ impl Observer for WalkObserver {
 
 impl Metrics for WalkObserver {
     type Output = WalkMetrics;
+    fn save(&self) -> Vec<u8> {
+        crate::controller::state::encode(self).expect("plain values encode")
+    }
+    fn load(&mut self, bytes: &[u8]) -> anyhow::Result<()> {
+        let saved: WalkObserver = crate::controller::state::decode(bytes)?;
+        *self = WalkObserver {
+            duration: self.duration,
+            ..saved
+        };
+        Ok(())
+    }
     fn finish(mut self) -> WalkMetrics {
         let nh = self.n_height.max(1) as f64;
         self.m.height_error_rms = (self.height_sq / nh).sqrt();

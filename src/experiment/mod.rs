@@ -24,5 +24,6 @@ pub mod perturb;
 pub mod registry;
 pub mod replay;
 pub mod runner;
+pub mod saved;
 pub mod scenario;
 pub mod scenarios;

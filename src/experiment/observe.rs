@@ -39,6 +39,11 @@ pub trait Metrics: Observer {
     type Output: Serialize;
     /// Final metrics.
     fn finish(self) -> Self::Output;
+    /// Its tallies so far as bytes, for a run saved to a file ([`Metrics::load`]).
+    fn save(&self) -> Vec<u8>;
+    /// Goes on from the tallies [`Metrics::save`] wrote, judged as this one was built to
+    /// judge (its duration: a run that goes on from a saved state may run longer).
+    fn load(&mut self, bytes: &[u8]) -> anyhow::Result<()>;
 }
 
 /// Observes nothing: for runs with only their metrics.

@@ -1,7 +1,7 @@
 //! The run loop: ticks the co-simulation for a duration, detects falls, feeds observers,
 //! writes `trace.csv`, `steps.csv` and `summary.json`.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use serde::Serialize;
@@ -217,6 +217,13 @@ pub struct Summary<M> {
     pub disturbance: DisturbanceReport,
     /// Which code and which model made it.
     pub provenance: Provenance,
+    /// The saved state this run went on from (`fipm run --from`); absent for a run from
+    /// tick 0.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub from: Option<super::saved::Origin>,
+    /// The states this run saved on its way (`fipm run --save-state-at`); absent when none.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub states: Vec<super::saved::Written>,
 }
 
 impl<M> Summary<M> {
@@ -244,6 +251,8 @@ impl<M> Summary<M> {
             metrics: f(self.metrics)?,
             disturbance: self.disturbance,
             provenance: self.provenance,
+            from: self.from,
+            states: self.states,
         })
     }
 }
@@ -379,12 +388,14 @@ fn summarize<M>(
         metrics,
         disturbance: disturbance.finish()?,
         provenance: Provenance::of(sim.data().model())?,
+        from: None,
+        states: Vec::new(),
     })
 }
 
 /// Where a run is between two ticks, besides the simulation and its actors: the next
 /// tick, the fall if there was one, the last tick's ground truth, the ticks run.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, Serialize, serde::Deserialize)]
 struct Progress {
     next: u64,
     fell: Option<(f64, String)>,
@@ -462,16 +473,99 @@ pub fn planned_ticks(cfg: &Config) -> u64 {
     (cfg.sim.duration / CONTROL_PERIOD).round() as u64
 }
 
+/// A run between two ticks, as bytes: the co-simulation's state, the controller's, the
+/// metrics' tallies and the loop's progress. What a state file carries
+/// ([`super::saved::SavedRun`]); [`LoopState::restore`] puts it back.
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
+pub struct LoopState {
+    /// The tick it goes on with: ticks `0..tick` have run.
+    pub tick: u64,
+    sim: Vec<u8>,
+    controller: Vec<u8>,
+    metrics: Vec<u8>,
+    progress: Progress,
+}
+
+/// A run restored from a [`LoopState`], ready for [`run_loop`] to go on from
+/// ([`Waypoints::from`]).
+#[derive(Debug)]
+pub struct Restored {
+    progress: Progress,
+}
+
+impl LoopState {
+    /// The state of a run about to run tick `p.next`.
+    fn of<M: Metrics>(
+        sim: &CoSim,
+        controller: &dyn Controller,
+        metrics: &M,
+        p: &Progress,
+    ) -> Result<Self> {
+        Ok(LoopState {
+            tick: p.next,
+            sim: sim.state_bytes(),
+            controller: controller
+                .save_state()
+                .context("this controller cannot save its state")?,
+            metrics: metrics.save(),
+            progress: p.clone(),
+        })
+    }
+
+    /// Puts the saved run back into `sim` (the same model and settings: checked by the
+    /// model's digest), `controller` (built as the saved one was) and `metrics` (built for
+    /// this run); [`run_loop`] goes on from the returned value.
+    pub fn restore<M: Metrics>(
+        &self,
+        sim: &mut CoSim,
+        controller: &mut dyn Controller,
+        metrics: &mut M,
+    ) -> Result<Restored> {
+        sim.set_state_bytes(&self.sim)?;
+        controller.load_state(&self.controller)?;
+        metrics.load(&self.metrics)?;
+        anyhow::ensure!(
+            self.progress.next == self.tick && self.progress.fell.is_none(),
+            "a saved state at tick {} that says it is at tick {}{}",
+            self.tick,
+            self.progress.next,
+            if self.progress.fell.is_some() {
+                " after a fall"
+            } else {
+                ""
+            }
+        );
+        Ok(Restored {
+            progress: self.progress.clone(),
+        })
+    }
+}
+
+/// Where a run starts and which of its states it hands out on its way.
+#[derive(Default)]
+pub struct Waypoints<'a> {
+    /// Go on from a restored state ([`LoopState::restore`]) instead of tick 0.
+    pub from: Option<Restored>,
+    /// Ticks to save the state at (each before that tick runs), ascending; those past the
+    /// end or a fall are never reached.
+    pub save_at: &'a [u64],
+    /// Takes each state saved.
+    pub save: Option<&'a mut dyn FnMut(LoopState) -> Result<()>>,
+}
+
 /// Runs the controller for the configured duration, writing `trace.csv`, `qpos.csv`,
 /// `steps.csv`, `config.toml` and `summary.json` into `out` (nothing when `out` is `None`: a
 /// study keeps only the summary). Stops early at a fall (a result, not an error). Divergence
-/// is an error and leaves no output.
+/// is an error and leaves no output. From tick 0, or from a restored state
+/// (`waypoints.from`: its files then begin at that tick); hands the states asked for to
+/// `waypoints.save`.
 pub fn run_loop<M: Metrics>(
     spec: RunSpec,
     sim: &mut CoSim,
     actors: Actors<M>,
     cfg: &Config,
     out: Option<&Path>,
+    waypoints: Waypoints,
 ) -> Result<Summary<M::Output>> {
     let Actors {
         controller,
@@ -496,7 +590,34 @@ pub fn run_loop<M: Metrics>(
         }),
         None => None,
     };
-    let mut p = Progress::default();
+    let Waypoints {
+        from,
+        save_at,
+        mut save,
+    } = waypoints;
+    let mut p = from.map_or_else(Progress::default, |r| r.progress);
+    let end = planned_ticks(cfg);
+    let start = p.next;
+    for &at in save_at.iter().filter(|&&at| at >= start && at <= end) {
+        run_ticks(
+            &spec,
+            sim,
+            controller,
+            &mut metrics,
+            probe,
+            disturbance.as_mut(),
+            cfg,
+            &mut files,
+            &mut p,
+            at,
+        )?;
+        if p.fell.is_some() {
+            break;
+        }
+        if let Some(save) = save.as_mut() {
+            save(LoopState::of(sim, controller, &metrics, &p)?)?;
+        }
+    }
     run_ticks(
         &spec,
         sim,
@@ -507,7 +628,7 @@ pub fn run_loop<M: Metrics>(
         cfg,
         &mut files,
         &mut p,
-        planned_ticks(cfg),
+        end,
     )?;
     let g = p.last.context("duration shorter than one control tick")?;
     let summary = summarize(
@@ -527,10 +648,14 @@ pub fn run_loop<M: Metrics>(
             s.commit()?;
         }
         write_text(dir, RunFolder::CONFIG, &cfg.to_toml())?;
-        // Summary last: its presence means the files beside it are complete.
-        write_json(dir, RunFolder::SUMMARY, &summary)?;
     }
     Ok(summary)
+}
+
+/// Writes a run's `summary.json` into its folder: last, since its presence means the files
+/// beside it are complete.
+pub fn write_summary<M: Serialize>(dir: &Path, summary: &Summary<M>) -> Result<PathBuf> {
+    write_json(dir, RunFolder::SUMMARY, summary)
 }
 
 /// A run paused between two ticks, to go on from as often as wanted: the simulation's

@@ -20,7 +20,10 @@ use super::observe::{NoProbe, Observer};
 use super::perturb;
 use super::registry::Registry;
 pub use super::registry::{Builder, Built};
-use super::runner::{Actors, Paused, RunSpec, Summary, pause, resume, run_loop};
+use super::runner::{
+    Actors, LoopState, Paused, RunSpec, Summary, Waypoints, pause, resume, run_loop,
+};
+use super::saved::{self, SavedRun};
 
 /// What the robot is asked to do in a scenario: it fixes the pose a run starts from, the
 /// controller `fipm run` uses unless `--mode` names another, and the metrics.
@@ -396,6 +399,16 @@ pub struct RunOptions<'a> {
     /// scenario has a branch point, the run writes no files and has no probe, and simulates
     /// its model unperturbed; the summary is the same either way.
     pub branch: Option<Branch<'a>>,
+    /// Save the run's state before the ticks at these times, s, each to its own file in
+    /// `out` ([`super::saved`]; `fipm run --save-state-at`): only before a disturbance
+    /// acts, and with a controller that can save its state.
+    pub save_at: &'a [f64],
+    /// Go on from this saved state instead of tick 0 (`fipm run --from`): under its
+    /// configuration (`cfg` must be it but for the keys [`SavedRun::check`] allows), its
+    /// profile and its controller; `profile` must be none. The files in `out` begin at its
+    /// tick; the summary is the one the run from tick 0 would give, and says where it went
+    /// on from.
+    pub from: Option<&'a SavedRun>,
 }
 
 /// Runs one controller in one scenario, in one call: the scenario's model (found, and
@@ -423,12 +436,27 @@ pub fn run(
         model,
         duration,
         branch,
+        save_at,
+        from,
     } = opts;
     let mut cfg = cfg.for_mode(name)?;
     if let Some(d) = duration {
         cfg.sim.duration = d;
     }
     cfg.validate()?;
+    let saves = Saves {
+        ticks: saved::save_ticks(save_at, scenario, &cfg)?,
+        from: match from {
+            Some(f) => Some((f, f.check(scenario, name, &cfg)?)),
+            None => None,
+        },
+    };
+    if !saves.ticks.is_empty() && out.is_none() {
+        bail!("a run that saves its state needs a folder to save it in (--out)");
+    }
+    if from.is_some() && profile.is_some() {
+        bail!("a run that goes on from a saved state runs after its profile: give no --profile");
+    }
     let loaded;
     let model = match model {
         ModelSource::Loaded(m) => m,
@@ -442,12 +470,14 @@ pub fn run(
             &loaded
         }
     };
-    let profile = match profile {
-        Some(p) => p,
-        None => (scenario.profile)(),
+    let profile = match (profile, from) {
+        (Some(p), _) => p,
+        (None, Some(f)) => f.profile()?,
+        (None, None) => (scenario.profile)(),
     };
     // A branch only where nothing but the summary comes out of the run.
-    let branch = branch.filter(|_| out.is_none() && probe.is_none() && cfg.model.is_nominal());
+    let branch = branch
+        .filter(|_| out.is_none() && probe.is_none() && cfg.model.is_nominal() && saves.is_plain());
     if let (Some(b), Some(point)) = (branch, scenario.branch) {
         return run_branched(scenario, name, &mut make, &cfg, model, &profile, &b, point);
     }
@@ -456,7 +486,11 @@ pub fn run(
         Some(p) => p,
         None => &mut no_probe,
     };
-    let mut go = || run_in(scenario, name, &mut make, &cfg, model, &profile, out, probe);
+    let mut go = || {
+        run_in(
+            scenario, name, &mut make, &cfg, model, &profile, out, probe, &saves,
+        )
+    };
     match out {
         Some(out) if !out_held => crate::outdir::in_out_dir(out, go),
         _ => go(),
@@ -528,6 +562,7 @@ fn run_branched(
                 profile,
                 None,
                 &mut NoProbe,
+                &Saves::default(),
             );
         }
         let Built {
@@ -605,6 +640,22 @@ fn walk_metrics(
     )
 }
 
+/// What a run saves of itself, and where it goes on from.
+#[derive(Default)]
+struct Saves<'a> {
+    /// Ticks to save the state before, ascending.
+    ticks: Vec<u64>,
+    /// The saved state it goes on from, and what the summary says of it.
+    from: Option<(&'a SavedRun, saved::Origin)>,
+}
+
+impl Saves<'_> {
+    /// Neither saves nor goes on from a state.
+    fn is_plain(&self) -> bool {
+        self.ticks.is_empty() && self.from.is_none()
+    }
+}
+
 /// [`run`] once the configuration, model, profile and probe are settled.
 #[allow(clippy::too_many_arguments)]
 fn run_in(
@@ -616,6 +667,7 @@ fn run_in(
     profile: &Profile,
     out: Option<&Path>,
     probe: &mut dyn Observer,
+    saves: &Saves,
 ) -> Result<Summary<RunMetrics>> {
     if let Some(out) = out {
         prepare_out_dir(out)?;
@@ -629,33 +681,111 @@ fn run_in(
         mut controller,
         zmp_limits,
     } = make(&params, cfg, profile)?;
-    let disturbance = (scenario.disturbance)(&sim, cfg, out)?;
+    if !saves.ticks.is_empty() && controller.save_state().is_none() {
+        bail!("controller {name} cannot save its state (--save-state-at)");
+    }
     let spec = RunSpec {
         scenario: scenario.name,
         mode: name.into(),
         z_nominal: z_target,
         steps: scenario.walks(),
     };
+    let run = Run {
+        scenario,
+        name,
+        cfg,
+        profile,
+        out,
+        saves,
+        spec,
+        sim: &mut sim,
+        controller: controller.as_mut(),
+        probe,
+    };
     // One loop, compiled once for each task's metrics (no per-tick dispatch on them).
-    match scenario.task {
-        Task::Stand => {
-            let actors = Actors {
-                controller: controller.as_mut(),
-                metrics: StandObserver::new(z_target),
-                probe,
-                disturbance,
-            };
-            Ok(run_loop(spec, &mut sim, actors, cfg, out)?.map_metrics(RunMetrics::Stand))
-        }
-        Task::Walk => {
-            let metrics = walk_metrics(z_target, &params, zmp_limits, profile, cfg);
-            let actors = Actors {
-                controller: controller.as_mut(),
-                metrics,
-                probe,
-                disturbance,
-            };
-            Ok(run_loop(spec, &mut sim, actors, cfg, out)?.map_metrics(RunMetrics::Walk))
-        }
+    let summary = match scenario.task {
+        Task::Stand => run
+            .go(StandObserver::new(z_target))?
+            .map_metrics(RunMetrics::Stand),
+        Task::Walk => run
+            .go(walk_metrics(z_target, &params, zmp_limits, profile, cfg))?
+            .map_metrics(RunMetrics::Walk),
+    };
+    if let Some(dir) = out {
+        super::runner::write_summary(dir, &summary)?;
+    }
+    Ok(summary)
+}
+
+/// One run of [`run_in`], set up to go.
+struct Run<'r, 's> {
+    scenario: &'r Scenario,
+    name: &'r str,
+    cfg: &'r Config,
+    profile: &'r Profile,
+    out: Option<&'r Path>,
+    saves: &'r Saves<'r>,
+    spec: RunSpec,
+    sim: &'r mut CoSim<'s>,
+    controller: &'r mut dyn crate::controller::Controller,
+    probe: &'r mut dyn Observer,
+}
+
+impl Run<'_, '_> {
+    /// Runs the loop with `metrics`: from tick 0 or the saved state, saving the states
+    /// asked for; the disturbance is made once the robot is where the run begins.
+    fn go<M: super::observe::Metrics>(self, mut metrics: M) -> Result<Summary<M::Output>> {
+        let Run {
+            scenario,
+            name,
+            cfg,
+            profile,
+            out,
+            saves,
+            spec,
+            sim,
+            controller,
+            probe,
+        } = self;
+        let restored = match &saves.from {
+            Some((f, _)) => Some(
+                f.payload
+                    .state
+                    .restore(sim, &mut *controller, &mut metrics)
+                    .with_context(|| {
+                        format!(
+                            "--from {} (saved in {} on {}: go on from it on that model)",
+                            f.source.as_ref().map_or(Path::new(""), |s| &s.0).display(),
+                            f.header.scenario,
+                            f.header.model.display()
+                        )
+                    })?,
+            ),
+            None => None,
+        };
+        let disturbance = (scenario.disturbance)(sim, cfg, out)?;
+        let model = sim.data().model();
+        let mut written = Vec::new();
+        let mut save = |state: LoopState| -> Result<()> {
+            let dir = out.expect("checked: a run that saves has a folder");
+            let file = SavedRun::new(scenario, name, cfg, profile, model, state)?;
+            written.push(file.write(dir)?);
+            Ok(())
+        };
+        let waypoints = Waypoints {
+            from: restored,
+            save_at: &saves.ticks,
+            save: Some(&mut save),
+        };
+        let actors = Actors {
+            controller,
+            metrics,
+            probe,
+            disturbance,
+        };
+        let mut summary = run_loop(spec, sim, actors, cfg, out, waypoints)?;
+        summary.from = saves.from.as_ref().map(|(_, o)| o.clone());
+        summary.states = written;
+        Ok(summary)
     }
 }

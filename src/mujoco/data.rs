@@ -150,6 +150,53 @@ impl std::fmt::Debug for SavedData {
     }
 }
 
+/// The first bytes of [`Data::state_bytes`]: what they are and the MuJoCo they are for.
+pub const STATE_TAG: &[u8] = b"fipm mjData state, MuJoCo 2.2.2\n";
+
+/// Why [`Data::set_state_bytes`] refused.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum StateBytesError {
+    /// Not bytes [`Data::state_bytes`] wrote (cut short, or something else).
+    #[error("not a MuJoCo state written by this fipm (cut short or another file)")]
+    NotAState,
+    /// Written from another model.
+    #[error("the state is of another model (digest {saved}; this one is {here})")]
+    OtherModel {
+        /// The digest the state was written with.
+        saved: String,
+        /// The digest of the model it was to go into.
+        here: String,
+    },
+    /// Written where MuJoCo's sizes differ.
+    #[error("the state was written with other MuJoCo sizes (another build or version)")]
+    Sizes,
+}
+
+/// Reads [`Data::state_bytes`]'s layout.
+struct Reader<'a> {
+    bytes: &'a [u8],
+    at: usize,
+}
+
+impl<'a> Reader<'a> {
+    fn take(&mut self, n: usize) -> Result<&'a [u8], StateBytesError> {
+        let s = self
+            .bytes
+            .get(self.at..self.at + n)
+            .ok_or(StateBytesError::NotAState)?;
+        self.at += n;
+        Ok(s)
+    }
+    fn int(&mut self) -> Result<c_int, StateBytesError> {
+        let b = self.take(4)?;
+        Ok(c_int::from_le_bytes(b.try_into().expect("4 bytes")))
+    }
+    fn num(&mut self) -> Result<f64, StateBytesError> {
+        let b = self.take(8)?;
+        Ok(f64::from_le_bytes(b.try_into().expect("8 bytes")))
+    }
+}
+
 impl<'m> Data<'m> {
     /// A copy of the whole state, to [`Data::restore`] later.
     pub fn save(&self) -> SavedData {
@@ -178,6 +225,132 @@ impl<'m> Data<'m> {
         // the destination, and the source is only read.
         unsafe {
             sys::mj_copyData(self.ptr.as_ptr(), self.model.as_ptr(), saved.ptr.as_ptr());
+        }
+        Ok(())
+    }
+
+    /// The whole state as bytes, for a file ([`Data::set_state_bytes`] puts it back, in
+    /// another process too): what `mj_copyData` copies but the timers (wall-clock
+    /// durations, which nothing reads back): time, energy, warning and solver statistics,
+    /// the constraint counts, and the whole buffer (every array: state, controls, derived
+    /// quantities, contacts, sensors). MuJoCo zeroes a state's buffer when it makes it and no
+    /// array writes into the padding, so the same state gives the same bytes. Laid out
+    /// little-endian after [`STATE_TAG`], with the model's [`Model::digest`]; for this
+    /// MuJoCo version and this machine's sizes (they are checked on reading).
+    pub fn state_bytes(&self) -> Vec<u8> {
+        let d = self.raw();
+        let mut w = Vec::with_capacity(d.nbuffer as usize + 64 * 1024);
+        w.extend_from_slice(STATE_TAG);
+        w.extend_from_slice(self.model.digest().as_bytes());
+        for i in [d.nbuffer, d.nstack, d.pstack] {
+            w.extend_from_slice(&i.to_le_bytes());
+        }
+        for i in [d.maxuse_stack, d.maxuse_con, d.maxuse_efc] {
+            w.extend_from_slice(&i.to_le_bytes());
+        }
+        for s in &d.warning {
+            w.extend_from_slice(&s.lastinfo.to_le_bytes());
+            w.extend_from_slice(&s.number.to_le_bytes());
+        }
+        for s in &d.solver {
+            for x in [s.improvement, s.gradient, s.lineslope] {
+                w.extend_from_slice(&x.to_le_bytes());
+            }
+            for i in [s.nactive, s.nchange, s.neval, s.nupdate] {
+                w.extend_from_slice(&i.to_le_bytes());
+            }
+        }
+        for i in [d.solver_iter, d.solver_nnz, d.ne, d.nf, d.nefc, d.ncon] {
+            w.extend_from_slice(&i.to_le_bytes());
+        }
+        for x in [
+            d.solver_fwdinv[0],
+            d.solver_fwdinv[1],
+            d.time,
+            d.energy[0],
+            d.energy[1],
+        ] {
+            w.extend_from_slice(&x.to_le_bytes());
+        }
+        // SAFETY: `buffer` holds `nbuffer` bytes that MuJoCo allocated and zeroed (mj_makeData
+        // runs mj_resetData), read here under `&self`.
+        let buffer =
+            unsafe { std::slice::from_raw_parts(d.buffer as *const u8, d.nbuffer as usize) };
+        w.extend_from_slice(buffer);
+        w
+    }
+
+    /// Puts back a state [`Data::state_bytes`] wrote: the simulation goes on exactly as the
+    /// one it was written from. Refused, leaving this state as it was, when the bytes are not
+    /// such a state, or one of another model or build (sizes, [`Model::digest`]).
+    pub fn set_state_bytes(&mut self, bytes: &[u8]) -> Result<(), StateBytesError> {
+        let mut r = Reader { bytes, at: 0 };
+        if r.take(STATE_TAG.len())? != STATE_TAG {
+            return Err(StateBytesError::NotAState);
+        }
+        let digest = r.take(16)?;
+        let ours = self.model.digest();
+        if digest != ours.as_bytes() {
+            return Err(StateBytesError::OtherModel {
+                saved: String::from_utf8_lossy(digest).into_owned(),
+                here: ours,
+            });
+        }
+        let (nbuffer, nstack, pstack) = (r.int()?, r.int()?, r.int()?);
+        let d = self.raw();
+        if nbuffer != d.nbuffer || nstack != d.nstack || pstack != 0 {
+            return Err(StateBytesError::Sizes);
+        }
+        // Read everything before writing anything: a refused state leaves ours untouched.
+        let maxuse = [r.int()?, r.int()?, r.int()?];
+        let mut warning = d.warning;
+        for s in &mut warning {
+            s.lastinfo = r.int()?;
+            s.number = r.int()?;
+        }
+        let mut solver = d.solver;
+        for s in &mut solver {
+            s.improvement = r.num()?;
+            s.gradient = r.num()?;
+            s.lineslope = r.num()?;
+            s.nactive = r.int()?;
+            s.nchange = r.int()?;
+            s.neval = r.int()?;
+            s.nupdate = r.int()?;
+        }
+        let counts = [r.int()?, r.int()?, r.int()?, r.int()?, r.int()?, r.int()?];
+        let nums = [r.num()?, r.num()?, r.num()?, r.num()?, r.num()?];
+        let buffer = r.take(nbuffer as usize)?;
+        if r.at != bytes.len() {
+            return Err(StateBytesError::NotAState);
+        }
+        let [solver_iter, solver_nnz, ne, nf, nefc, ncon] = counts;
+        let m = self.model.raw();
+        let fits = |n: c_int, max: c_int| (0..=max).contains(&n);
+        let sane = fits(ncon, m.nconmax)
+            && fits(nefc, m.njmax)
+            && fits(ne, nefc)
+            && fits(nf, nefc)
+            && (0..=solver.len() as c_int).contains(&solver_iter);
+        if !sane {
+            return Err(StateBytesError::NotAState);
+        }
+        // SAFETY: `&mut self` excludes every other access to the state; `buffer` has exactly
+        // `nbuffer` bytes (checked), the size of the state's buffer on this model, and the
+        // constraint counts written below lie within the arrays that buffer holds (checked
+        // against nconmax and njmax), so later reads through them stay in bounds.
+        unsafe {
+            let d = self.ptr.as_mut();
+            [d.maxuse_stack, d.maxuse_con, d.maxuse_efc] = maxuse;
+            d.warning = warning;
+            d.solver = solver;
+            (d.solver_iter, d.solver_nnz, d.ne, d.nf, d.nefc, d.ncon) =
+                (solver_iter, solver_nnz, ne, nf, nefc, ncon);
+            let [f0, f1, time, e0, e1] = nums;
+            d.solver_fwdinv = [f0, f1];
+            d.time = time;
+            d.energy = [e0, e1];
+            std::ptr::copy_nonoverlapping(buffer.as_ptr(), d.buffer as *mut u8, buffer.len());
         }
         Ok(())
     }

@@ -335,11 +335,34 @@ impl Model {
         self.serial
     }
 
+    /// A digest of the compiled model: its sizes, options, visual and statistics header and
+    /// its whole buffer (every array: geometry, inertia, actuators, names), 16 hex digits.
+    /// Two models simulate alike if their digests agree: what a state saved to a file
+    /// ([`super::Data::state_bytes`]) checks it is restored into. Deterministic: MuJoCo zeroes
+    /// a model's header and buffer when it makes one, so padding hashes as zeros.
+    pub fn digest(&self) -> String {
+        let header = std::mem::offset_of!(sys::mjModel, buffer);
+        let m = self.raw();
+        // SAFETY: the first `header` bytes are the struct's own plain fields (ints and
+        // doubles, and padding MuJoCo zeroed); `buffer` holds `nbuffer` bytes MuJoCo
+        // allocated and zeroed before filling. Both are only read, under `&self`.
+        let (head, buffer) = unsafe {
+            (
+                std::slice::from_raw_parts(self.ptr.as_ptr() as *const u8, header),
+                std::slice::from_raw_parts(m.buffer as *const u8, m.nbuffer as usize),
+            )
+        };
+        let mut h = crate::hash::Fnv::new();
+        h.write(head);
+        h.write(buffer);
+        format!("{:016x}", h.finish())
+    }
+
     pub(super) fn as_ptr(&self) -> *const sys::mjModel {
         self.ptr.as_ptr()
     }
 
-    fn raw(&self) -> &sys::mjModel {
+    pub(super) fn raw(&self) -> &sys::mjModel {
         // SAFETY: `ptr` is valid for the model's lifetime and never mutated after load.
         unsafe { self.ptr.as_ref() }
     }

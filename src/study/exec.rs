@@ -404,6 +404,7 @@ impl Executor {
             duration: None,
             // A per-run copy of the model shares its state with no other run.
             branch: configured.is_none().then(|| self.branch_of(key)).flatten(),
+            ..Default::default()
         };
         let summary = scenario::run(kind, &key.mode, |r, c, p| make(r, c, p), &cfg, opts)
             .map(|s| to_value(&s));
