@@ -194,7 +194,11 @@ fn a_state_of_another_model_or_damaged_bytes_is_refused_and_changes_nothing() {
     let bytes = a.state_bytes();
     // The same file with one mass edited (mj_setConst after) is another model.
     let mut edited = Model::from_xml(MODEL).unwrap();
-    assert_eq!(edited.digest(), m.digest(), "the same file, the same digest");
+    assert_eq!(
+        edited.digest(),
+        m.digest(),
+        "the same file, the same digest"
+    );
     edited.edit(|e| e.body_mass_mut()[1] += 0.5);
     assert_ne!(edited.digest(), m.digest());
     let mut b = Data::new(&edited);
@@ -208,6 +212,10 @@ fn a_state_of_another_model_or_damaged_bytes_is_refused_and_changes_nothing() {
     let mut longer = bytes.clone();
     longer.push(0);
     assert!(c.set_state_bytes(&longer).is_err(), "a byte too many");
-    assert_eq!(b.state_bytes(), before, "a refused state leaves it as it was");
+    assert_eq!(
+        b.state_bytes(),
+        before,
+        "a refused state leaves it as it was"
+    );
     assert_eq!(c.time(), 0.0);
 }

@@ -220,10 +220,10 @@ pub struct Summary<M> {
     /// The saved state this run went on from (`fipm run --from`); absent for a run from
     /// tick 0.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub from: Option<super::saved::Origin>,
+    pub from: Option<Origin>,
     /// The states this run saved on its way (`fipm run --save-state-at`); absent when none.
     #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub states: Vec<super::saved::Written>,
+    pub states: Vec<Written>,
 }
 
 impl<M> Summary<M> {
@@ -255,6 +255,44 @@ impl<M> Summary<M> {
             states: self.states,
         })
     }
+}
+
+/// In `summary.json` of a run that went on from a saved state: which state, and who saved
+/// it.
+#[derive(Debug, Clone, Serialize)]
+pub struct Origin {
+    /// The state file, as given.
+    pub file: PathBuf,
+    /// FNV-1a of its bytes, 16 hex digits.
+    pub file_digest: String,
+    /// The scenario and controller it was saved in.
+    pub scenario: String,
+    /// See `scenario`.
+    pub controller: String,
+    /// The tick and time it went on from, s.
+    pub tick: u64,
+    /// See `tick`.
+    pub t: f64,
+    /// The keys this run set to other values than the saved run had (the disturbance's,
+    /// the duration).
+    pub changed: Vec<String>,
+    /// The fipm that saved it, and its git revision.
+    pub fipm_version: String,
+    /// See `fipm_version`.
+    pub git_revision: Option<String>,
+    /// The model it simulated: its digest.
+    pub model_digest: String,
+}
+
+/// In `summary.json` of a run that saved states: each one.
+#[derive(Debug, Clone, Serialize)]
+pub struct Written {
+    /// Its file's name in the run folder.
+    pub file: String,
+    /// The tick and time it goes on from, s.
+    pub tick: u64,
+    /// See `tick`.
+    pub t: f64,
 }
 
 /// Which code and which model made a run.

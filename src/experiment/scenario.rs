@@ -8,6 +8,7 @@ use std::path::Path;
 use anyhow::{Context, Result, bail};
 
 use crate::config::Config;
+use crate::controller::CONTROL_PERIOD;
 use crate::mujoco::Model;
 use crate::profile::Profile;
 use crate::robot::RobotParams;
@@ -21,9 +22,9 @@ use super::perturb;
 use super::registry::Registry;
 pub use super::registry::{Builder, Built};
 use super::runner::{
-    Actors, LoopState, Paused, RunSpec, Summary, Waypoints, pause, resume, run_loop,
+    Actors, LoopState, Origin, Paused, RunSpec, Summary, Waypoints, pause, resume, run_loop,
 };
-use super::saved::{self, SavedRun};
+use super::saved::{SavedRun, tick_of};
 
 /// What the robot is asked to do in a scenario: it fixes the pose a run starts from, the
 /// controller `fipm run` uses unless `--mode` names another, and the metrics.
@@ -106,7 +107,7 @@ impl BranchPoint {
     /// sum of ticks, so the tick at the onset time may come one early).
     pub fn tick(&self, cfg: &Config) -> u64 {
         let onset = (self.onset)(cfg);
-        ((onset / crate::controller::CONTROL_PERIOD).floor() as u64).saturating_sub(2)
+        ((onset / CONTROL_PERIOD).floor() as u64).saturating_sub(2)
     }
 }
 
@@ -404,7 +405,7 @@ pub struct RunOptions<'a> {
     /// acts, and with a controller that can save its state.
     pub save_at: &'a [f64],
     /// Go on from this saved state instead of tick 0 (`fipm run --from`): under its
-    /// configuration (`cfg` must be it but for the keys [`SavedRun::check`] allows), its
+    /// configuration (`cfg` must be it but for the keys [`check_from`] allows), its
     /// profile and its controller; `profile` must be none. The files in `out` begin at its
     /// tick; the summary is the one the run from tick 0 would give, and says where it went
     /// on from.
@@ -445,9 +446,9 @@ pub fn run(
     }
     cfg.validate()?;
     let saves = Saves {
-        ticks: saved::save_ticks(save_at, scenario, &cfg)?,
+        ticks: save_ticks(save_at, scenario, &cfg)?,
         from: match from {
-            Some(f) => Some((f, f.check(scenario, name, &cfg)?)),
+            Some(f) => Some((f, check_from(f, scenario, name, &cfg)?)),
             None => None,
         },
     };
@@ -646,7 +647,7 @@ struct Saves<'a> {
     /// Ticks to save the state before, ascending.
     ticks: Vec<u64>,
     /// The saved state it goes on from, and what the summary says of it.
-    from: Option<(&'a SavedRun, saved::Origin)>,
+    from: Option<(&'a SavedRun, Origin)>,
 }
 
 impl Saves<'_> {
@@ -768,7 +769,15 @@ impl Run<'_, '_> {
         let mut written = Vec::new();
         let mut save = |state: LoopState| -> Result<()> {
             let dir = out.expect("checked: a run that saves has a folder");
-            let file = SavedRun::new(scenario, name, cfg, profile, model, state)?;
+            let file = SavedRun::new(
+                scenario.name,
+                scenario.task.name(),
+                name,
+                cfg,
+                profile,
+                model,
+                state,
+            )?;
             written.push(file.write(dir)?);
             Ok(())
         };
@@ -788,4 +797,161 @@ impl Run<'_, '_> {
         summary.states = written;
         Ok(summary)
     }
+}
+
+// Saved states: what a run may save, and whether it may go on from a state.
+
+impl Task {
+    /// Its name in a state file: `stand` or `walk`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Task::Stand => "stand",
+            Task::Walk => "walk",
+        }
+    }
+}
+
+/// What the robot does in a task, in words.
+fn task_words(task: &str) -> &str {
+    match task {
+        "stand" => "stands",
+        "walk" => "walks or steps",
+        other => other,
+    }
+}
+
+/// The ticks `--save-state-at` asks for, checked against the run: times within it, none
+/// twice, and none once the scenario's disturbance has begun (its state is not saved).
+pub fn save_ticks(times: &[f64], scenario: &Scenario, cfg: &Config) -> Result<Vec<u64>> {
+    let end = super::runner::planned_ticks(cfg);
+    let mut ticks = Vec::with_capacity(times.len());
+    for &t in times {
+        if !t.is_finite() || t < 0.0 || tick_of(t) > end {
+            bail!(
+                "--save-state-at {t}: a time within the run, 0 to {} s, was expected",
+                cfg.sim.duration
+            );
+        }
+        let tick = tick_of(t);
+        if scenario.disturbed {
+            match scenario.branch {
+                Some(b) if tick <= b.tick(cfg) => {}
+                Some(b) => bail!(
+                    "--save-state-at {t}: {} is disturbed from {} s on, and a state is saved only before its disturbance acts (at most {} s)",
+                    scenario.name,
+                    (b.onset)(cfg),
+                    b.tick(cfg) as f64 * CONTROL_PERIOD
+                ),
+                None => bail!(
+                    "--save-state-at {t}: the disturbance of {} keeps state from the start, which is not saved; save the state in an undisturbed scenario (step) and go on from it",
+                    scenario.name
+                ),
+            }
+        }
+        if ticks.contains(&tick) {
+            bail!("--save-state-at {t}: that tick ({tick} ms) is asked for twice");
+        }
+        ticks.push(tick);
+    }
+    ticks.sort_unstable();
+    Ok(ticks)
+}
+
+/// Checks that a run of `scenario` with `controller` under `cfg` can go on from the saved
+/// state, and says what of the configuration it changes: the same controller and
+/// task; a configuration that differs only in the duration and, in a scenario whose
+/// disturbance begins later, in that disturbance's section; a disturbance that does
+/// not act before the state's tick; a duration that reaches past it. (The model is
+/// checked by its digest when the state is put back.)
+pub fn check_from(
+    saved: &SavedRun,
+    scenario: &Scenario,
+    controller: &str,
+    cfg: &Config,
+) -> Result<Origin> {
+    let h = &saved.header;
+    let file = saved
+        .source
+        .as_ref()
+        .map(|s| s.0.clone())
+        .unwrap_or_default();
+    let what = format!("--from {}", file.display());
+    if h.controller != controller {
+        bail!(
+            "{what} was saved with controller {}, not {controller}: run it with --mode {} (or leave --mode out)",
+            h.controller,
+            h.controller
+        );
+    }
+    if h.task != scenario.task.name() {
+        bail!(
+            "{what} was saved in {}, where the robot {}; in {} it {}: go on from it in a scenario where it {} too",
+            h.scenario,
+            task_words(&h.task),
+            scenario.name,
+            task_words(scenario.task.name()),
+            task_words(&h.task)
+        );
+    }
+    let saved_cfg = saved.config_with(&[])?;
+    let mut changed = saved_cfg.differing_keys(cfg);
+    let section = scenario
+        .branch
+        .and(scenario.section)
+        .map(|s| format!("{s}."));
+    let may = |k: &str| k == "sim.duration" || section.as_deref().is_some_and(|s| k.starts_with(s));
+    let refused: Vec<&String> = changed.iter().filter(|k| !may(k)).collect();
+    if !refused.is_empty() {
+        let list = refused
+            .iter()
+            .map(|k| k.as_str())
+            .collect::<Vec<_>>()
+            .join(", ");
+        bail!(
+            "{what}: {list} acted before the saved state ({} s) and cannot change in a run that goes on from it; the keys that may: sim.duration{}",
+            h.t,
+            section
+                .as_deref()
+                .map_or(String::new(), |s| format!(" and {s}*"))
+        );
+    }
+    if scenario.disturbed {
+        match scenario.branch {
+            Some(b) if h.tick <= b.tick(cfg) => {}
+            Some(b) => bail!(
+                "{what}: the disturbance of {} begins at {} s, before the saved state's {} s: set it later",
+                scenario.name,
+                (b.onset)(cfg),
+                h.t
+            ),
+            None => bail!(
+                "{what}: the disturbance of {} acts from the start; a run of it cannot go on from a saved state",
+                scenario.name
+            ),
+        }
+    }
+    if h.tick > super::runner::planned_ticks(cfg) {
+        bail!(
+            "{what}: the state is at {} s, past this run's end ({} s): give a longer --duration",
+            h.t,
+            cfg.sim.duration
+        );
+    }
+    changed.sort();
+    Ok(Origin {
+        file,
+        file_digest: saved
+            .source
+            .as_ref()
+            .map(|s| s.1.clone())
+            .unwrap_or_default(),
+        scenario: h.scenario.clone(),
+        controller: h.controller.clone(),
+        tick: h.tick,
+        t: h.t,
+        changed,
+        fipm_version: h.fipm_version.clone(),
+        git_revision: h.git_revision.clone(),
+        model_digest: h.model_digest.clone(),
+    })
 }
