@@ -76,3 +76,23 @@ fn stand(
     );
     s.into_stand().unwrap()
 }
+
+#[test]
+fn a_stand_of_under_a_second_reports_no_after_the_first_second_metrics() {
+    let cfg = Config::load(None, &["sim.duration=0.5".into()]).unwrap();
+    let model = scenario::load_model(MODEL.as_ref(), &cfg).unwrap();
+    let dir = out("short-stand");
+    let s = stand(&model, &cfg, &dir);
+    let m = &s.metrics;
+    assert!(
+        m.com_height_drift.is_nan() && m.com_height_offset.is_nan() && m.pitch_max_abs.is_nan()
+    );
+    // The ones of the whole run stay numbers.
+    assert!(m.x_excursion.is_finite() && m.zmp_max_abs.is_finite());
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    for k in ["com_height_drift", "com_height_offset", "pitch_max_abs"] {
+        assert!(json["metrics"][k].is_null(), "{k}: {}", json["metrics"][k]);
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}

@@ -13,7 +13,8 @@ use super::observe::{Metrics, Observer, Tick};
 pub struct StandMetrics {
     /// Trunk COM height the controller aims for (foot height + z0), m.
     pub z_target: f64,
-    /// Largest |z(t) - z(1 s)| after the first second: drift of the COM height, m.
+    /// Largest |z(t) - z(1 s)| after the first second: drift of the COM height, m (null in a
+    /// run of a second or less, as the offset and the pitch).
     pub com_height_drift: f64,
     /// Mean |z - z_target| after the first second (static sag of the servos), m.
     pub com_height_offset: f64,
@@ -73,11 +74,15 @@ impl Metrics for StandObserver {
     type Output = StandMetrics;
     fn finish(mut self) -> StandMetrics {
         self.m.z_target = self.z_target;
-        self.m.com_height_offset = if self.n > 0 {
-            self.offset_sum / self.n as f64
+        if self.n > 0 {
+            self.m.com_height_offset = self.offset_sum / self.n as f64;
         } else {
-            f64::NAN
-        };
+            // A run shorter than the first second has nothing after it to judge: the three
+            // metrics of "after the first second" do not apply (empty), not 0.
+            self.m.com_height_offset = f64::NAN;
+            self.m.com_height_drift = f64::NAN;
+            self.m.pitch_max_abs = f64::NAN;
+        }
         self.m
     }
     fn save(&self) -> Vec<u8> {
