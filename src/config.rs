@@ -970,6 +970,23 @@ fn default_walk_modes() -> BTreeMap<String, toml::Table> {
 
 /// A later layer's shared `[walk]` value of `field` is every mode's: it replaces what an
 /// earlier layer (the defaults, the preset) gave a mode of its own.
+/// [`forget_in_modes`] for a `KEY=VALUE` set: `walk.FIELD=V` forgets FIELD, and a whole
+/// section, `walk={FIELD = V, ...}`, forgets each of its fields (it is as shared as they are).
+fn forget_set_in_modes(modes: &mut BTreeMap<String, toml::Table>, set: &str) {
+    let Some((key, value)) = set.split_once('=') else {
+        return;
+    };
+    if key.trim() == "walk" {
+        if let Ok(toml::Value::Table(fields)) = parse_value(value.trim()) {
+            for field in fields.keys() {
+                forget_in_modes(modes, &format!("walk.{field}"));
+            }
+        }
+    } else {
+        forget_in_modes(modes, key);
+    }
+}
+
 fn forget_in_modes(modes: &mut BTreeMap<String, toml::Table>, key: &str) {
     if let Some(field) = key.trim().strip_prefix("walk.") {
         for t in modes.values_mut() {
@@ -1115,7 +1132,7 @@ impl Config {
         let mut modes = default_walk_modes();
         for set in defaults {
             apply_set(&mut table, set, &format!("the scenario's default {set}"))?;
-            forget_in_modes(&mut modes, set.split_once('=').map_or("", |kv| kv.0));
+            forget_set_in_modes(&mut modes, set);
         }
         // The preset comes first, whether a --set or the file names it, so that the file's
         // and the command line's own keys override it.
@@ -1138,7 +1155,7 @@ impl Config {
             })?;
             for set in preset.sets() {
                 apply_set(&mut table, &set, &format!("preset {name}"))?;
-                forget_in_modes(&mut modes, set.split_once('=').map_or("", |kv| kv.0));
+                forget_set_in_modes(&mut modes, &set);
             }
             table.insert("preset".into(), toml::Value::String(name));
         }
@@ -1164,7 +1181,7 @@ impl Config {
                 continue;
             }
             apply_set(&mut table, set, &origin)?;
-            forget_in_modes(&mut modes, set.split_once('=').map_or("", |kv| kv.0));
+            forget_set_in_modes(&mut modes, set);
         }
         modes.retain(|_, t| !t.is_empty());
         let mut cfg = typed(table, "configuration")?;

@@ -329,3 +329,24 @@ fn a_files_sets_keep_its_per_mode_values_over_its_shared_ones() {
     assert_eq!(by_sets.for_mode("ipm").unwrap().walk.placement_kp, 0.05);
     std::fs::remove_dir_all(d).unwrap();
 }
+
+#[test]
+fn a_whole_walk_section_set_is_as_shared_as_its_dotted_keys() {
+    // `--set walk={placement_kp = 0.2}` and `--set walk.placement_kp=0.2` are the same set: a
+    // later layer's shared key replaces the IPM's own value in both.
+    let inline = fipm::config::Config::load(None, &["walk={placement_kp = 0.2}".into()]).unwrap();
+    let dotted = fipm::config::Config::load(None, &["walk.placement_kp=0.2".into()]).unwrap();
+    for mode in ["ipm", "fipm"] {
+        let (a, b) = (
+            inline.for_mode(mode).unwrap().walk,
+            dotted.for_mode(mode).unwrap().walk,
+        );
+        assert_eq!(a, b, "{mode}");
+        assert_eq!(a.placement_kp, 0.2, "{mode}");
+    }
+    // The IPM keeps its own values of the keys the section does not name.
+    let own = fipm::config::Config::default().walk_modes["ipm"]["placement_ki"]
+        .as_float()
+        .unwrap();
+    assert_eq!(inline.for_mode("ipm").unwrap().walk.placement_ki, own);
+}
