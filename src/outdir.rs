@@ -160,11 +160,13 @@ fn resolved(path: &Path) -> PathBuf {
 /// and flushed before this returns, so that even a SIGKILL right after leaves it listed.
 /// Paths outside every such folder are not recorded.
 pub fn register(path: &Path) -> Result<()> {
-    let mut roots = ROOTS.lock().unwrap_or_else(|e| e.into_inner());
-    if roots.is_empty() {
+    if ROOTS.lock().unwrap_or_else(|e| e.into_inner()).is_empty() {
         return Ok(());
     }
+    // Resolved before the lock: canonicalizing is file-system calls, and a study's threads
+    // register their runs' files here at once.
     let path = resolved(path);
+    let mut roots = ROOTS.lock().unwrap_or_else(|e| e.into_inner());
     for root in roots.iter_mut() {
         let Ok(rest) = path.strip_prefix(&root.dir) else {
             continue;
