@@ -573,6 +573,24 @@ fn run(
             r.back_within_5cm_after
                 .map_or("never".into(), |t| format!("{t:.2} s"))
         ),
+        (RunMetrics::Reduced(m), _) => {
+            let e = |p: &fipm::experiment::metrics::PushMetrics| {
+                p.energy_before_touchdown
+                    .map_or("no touchdown".into(), |e| format!("{e:+.4} J/kg"))
+            };
+            let rest = |p: &fipm::experiment::metrics::PushMetrics| {
+                p.rest_after.map_or("never".into(), |t| format!("{t:.2} s"))
+            };
+            let [a, f, o] = &m.pushes;
+            format!(
+                "energy before the first touchdown after A {}, F {}; at rest after A {}, F {}, O {}",
+                e(a),
+                e(f),
+                rest(a),
+                rest(f),
+                rest(o)
+            )
+        }
         (RunMetrics::Walk(m), None) => format!(
             "velocity error rms {:.3} m/s, displacement error max {:.3} m",
             m.velocity_error_rms, m.displacement_error_max

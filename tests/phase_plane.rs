@@ -272,3 +272,88 @@ fn the_whole_robot_under_the_figure_7_pushes() {
     }
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn the_reduced_scenario_is_figure_7s_pushes_in_one_mode_and_a_study_scores_it() {
+    use fipm::experiment::scenario::{RunMetrics, RunOptions, Scenario, run_named};
+    let cfg = paper();
+    for mode in Mode::BOTH {
+        let own = cfg.for_mode(mode.label()).unwrap();
+        let (_, reports) = figure7::simulate(mode, &own.phase, &laws(&own));
+        let s = run_named(
+            Scenario::REDUCED,
+            Some(mode.label()),
+            &cfg,
+            RunOptions::default(),
+        )
+        .unwrap();
+        let RunMetrics::Reduced(m) = &s.metrics else {
+            panic!("not the reduced model's metrics: {:?}", s.metrics)
+        };
+        for (r, p) in reports.iter().zip(&m.pushes) {
+            assert_eq!(
+                p.energy_before_touchdown, r.energy_before_touchdown,
+                "{mode} {}",
+                r.name
+            );
+            assert_eq!(p.rest_after, r.rest_after, "{mode} {}", r.name);
+            assert_eq!(p.steps, r.steps, "{mode} {}", r.name);
+            assert_eq!(p.cycle_x_peak_to_peak, r.cycle.map(|c| c.x_peak_to_peak));
+        }
+        // The pushes' sizes are inputs, apart from the results.
+        let v = serde_json::to_value(&s).unwrap();
+        let sized = v["disturbance"]["sized_for"][0].as_f64().unwrap();
+        assert!((sized - reports[0].energy_after).abs() < 1e-9, "{sized}");
+        assert!(v["metrics"]["a_energy_after"].is_null());
+    }
+    // A study runs it and reports its metrics by name, as any scenario's.
+    let d = std::env::temp_dir().join(format!("fipm-reduced-study-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    let file = d.join("s.toml");
+    std::fs::write(
+        &file,
+        "scenario = \"reduced\"\npreset = \"paper\"\nmodes = [\"fipm\"]\n[grid]\n\"walk.zmp_margin\" = [0.015, 0.045]\n",
+    )
+    .unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_fipm"))
+        .args(["study", "run", file.to_str().unwrap(), "--out"])
+        .arg(d.join("out"))
+        .env(
+            "FIPM_MODELS",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/models"),
+        )
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut r = csv::Reader::from_path(d.join("out/results.csv")).unwrap();
+    let h = r.headers().unwrap().clone();
+    let col = h
+        .iter()
+        .position(|c| c == "a_energy_before_touchdown")
+        .unwrap();
+    let margin = h.iter().position(|c| c == "walk.zmp_margin").unwrap();
+    for row in r.records() {
+        let row = row.unwrap();
+        let m: f64 = row[margin].parse().unwrap();
+        let sets = [format!("walk.zmp_margin={m}")];
+        let cfg = Config::load(None, &["preset=paper".into(), sets[0].clone()]).unwrap();
+        let (_, reports) = figure7::simulate(
+            Mode::Fipm,
+            &cfg.phase,
+            &laws(&cfg.for_mode("fipm").unwrap()),
+        );
+        let want = reports[0].energy_before_touchdown.unwrap();
+        let got: f64 = row[col].parse().unwrap();
+        assert!(
+            (got - want).abs() <= 1e-5 * want.abs().max(1e-3),
+            "margin {m}: {got} vs {want}"
+        );
+    }
+    // A larger margin is a shorter foot: the ankle absorbs less of A before the step.
+    std::fs::remove_dir_all(d).unwrap();
+}

@@ -36,13 +36,16 @@ pub enum DisturbanceReport {
     Dumbbell(DumbbellSummary),
     /// A force pulse (push, kick).
     Pulse(PulseSummary),
+    /// The reduced model's pushes A, F and O (`reduced`): their starts and sizes, which the
+    /// setup fixes.
+    Pushes(crate::reduced::pushes::PhaseInputs),
 }
 
 impl DisturbanceReport {
     /// How far the body was carried and whether it came back, if anything hit it.
     pub fn recovery(&self) -> Option<&Recovery> {
         match self {
-            DisturbanceReport::None => None,
+            DisturbanceReport::None | DisturbanceReport::Pushes(_) => None,
             DisturbanceReport::Dumbbell(d) => Some(&d.recovery),
             DisturbanceReport::Pulse(p) => Some(&p.recovery),
         }

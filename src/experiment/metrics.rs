@@ -379,6 +379,77 @@ impl Metrics for WalkObserver {
     }
 }
 
+/// Metrics of the `reduced` scenario: what each of Figure 7's pushes (A, F, O) did to the
+/// reduced model, one mode, as `a_*`, `f_*` and `o_*` (the pushes' sizes and starts, which
+/// the setup fixes, are the summary's `disturbance`).
+#[derive(Debug, Clone, Default)]
+pub struct ReducedMetrics {
+    /// A, F, O in order.
+    pub pushes: [PushMetrics; 3],
+}
+
+/// What one push did to the reduced model ([`crate::reduced::pushes::DisturbanceReport`]).
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct PushMetrics {
+    /// Orbit energy about the pivot just before the first touchdown, J/kg (Figure 7 (b):
+    /// what the ankle left for the step; null: no touchdown).
+    pub energy_before_touchdown: Option<f64>,
+    /// Largest |energy about the pivot| just before any touchdown, J/kg (null: none).
+    pub energy_at_touchdowns_max_abs: Option<f64>,
+    /// When the first touchdown came after the push, s (null: none).
+    pub first_touchdown: Option<f64>,
+    /// Touchdowns in the episode.
+    pub steps: u32,
+    /// Largest |x - x at the push| in the world, m.
+    pub excursion: f64,
+    /// Time after the push from which |xdot| < 0.01 m/s to the end, s (null: never rests).
+    pub rest_after: Option<f64>,
+    /// Largest |energy| over the episode's last second, J/kg.
+    pub energy_residual: f64,
+    /// Peak-to-peak COM position over the whole steps of the episode's second half, m (null:
+    /// fewer than two such steps: no cycle).
+    pub cycle_x_peak_to_peak: Option<f64>,
+    /// Their mean step period, s.
+    pub cycle_period: Option<f64>,
+}
+
+impl ReducedMetrics {
+    /// From the three pushes' reports, A, F, O in order.
+    pub fn of(reports: &[crate::reduced::pushes::DisturbanceReport]) -> Self {
+        ReducedMetrics {
+            pushes: std::array::from_fn(|k| {
+                let r = &reports[k];
+                PushMetrics {
+                    energy_before_touchdown: r.energy_before_touchdown,
+                    energy_at_touchdowns_max_abs: r.energy_at_touchdowns_max_abs,
+                    first_touchdown: r.first_touchdown,
+                    steps: r.steps,
+                    excursion: r.excursion,
+                    rest_after: r.rest_after,
+                    energy_residual: r.energy_residual,
+                    cycle_x_peak_to_peak: r.cycle.map(|c| c.x_peak_to_peak),
+                    cycle_period: r.cycle.map(|c| c.period),
+                }
+            }),
+        }
+    }
+}
+
+/// Flat, as a summary's metrics: each push's fields under its letter (`a_rest_after`).
+impl Serialize for ReducedMetrics {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::{Error, SerializeMap};
+        let mut map = s.serialize_map(None)?;
+        for (name, p) in crate::reduced::pushes::PUSHES.iter().zip(&self.pushes) {
+            let v = serde_json::to_value(p).map_err(S::Error::custom)?;
+            for (k, x) in v.as_object().expect("a struct") {
+                map.serialize_entry(&format!("{}_{k}", name.to_lowercase()), x)?;
+            }
+        }
+        map.end()
+    }
+}
+
 /// Metric names a study can report or optimise: the fields of the summaries' metrics (walking
 /// and stand) and of a disturbance's recovery, as a study's [`crate::study::exec::Outcome`] names them.
 pub fn names() -> Vec<String> {
@@ -388,6 +459,7 @@ pub fn names() -> Vec<String> {
         serde_json::to_value(WalkMetrics::default()),
         serde_json::to_value(StandMetrics::default()),
         serde_json::to_value(Recovery::default()),
+        serde_json::to_value(ReducedMetrics::default()),
     ] {
         let v = v.expect("metrics serialize");
         for (k, value) in v.as_object().expect("a struct") {
@@ -443,7 +515,19 @@ pub fn unit(name: &str) -> Option<&'static str> {
         "rest_after_stop" | "disturbance_time" | "back_within_5cm_after" | "fall_time" => "s",
         "ankle_torque_error_rms" | "ankle_torque_rms" => "N m",
         "steps" | "cop_on_edge" | "fell" => "1",
-        _ => return None,
+        _ => match name
+            .strip_prefix(['a', 'f', 'o'])
+            .and_then(|n| n.strip_prefix('_'))
+        {
+            // The reduced model's pushes ([`ReducedMetrics`]).
+            Some(
+                "energy_before_touchdown" | "energy_at_touchdowns_max_abs" | "energy_residual",
+            ) => "J/kg",
+            Some("first_touchdown" | "rest_after" | "cycle_period") => "s",
+            Some("excursion" | "cycle_x_peak_to_peak") => "m",
+            Some("steps") => "1",
+            _ => return None,
+        },
     })
 }
 

@@ -10,6 +10,7 @@
 //! - [`observe`]: what observers of a run see, and their interface;
 //! - [`metrics`]: observers that end in a summary's metrics;
 //! - [`disturbance`]: dumbbell, force pulses, snow, stones;
+//! - [`phase`]: the `reduced` scenario's run (Figure 7's pushes on the reduced model);
 //! - [`perturb`]: model error (the simulated robot against the believed one);
 //! - [`models`]: where the model files are found at run time;
 //! - [`registry`]: controllers by name, for `fipm run --mode`, a study's modes and the bench;
@@ -21,6 +22,7 @@ pub mod metrics;
 pub mod models;
 pub mod observe;
 pub mod perturb;
+pub mod phase;
 pub mod registry;
 pub mod replay;
 pub mod runner;

@@ -36,6 +36,10 @@ pub enum Task {
     /// Walk or step: placed at `walk.z0` and `walk.pitch_des`; the FIPM by default; the
     /// walking metrics (tracking, height, pitch, ZMP, recovery); `steps.csv`.
     Walk,
+    /// Figure 7's pushes on the reduced model of the robot (no MuJoCo stepping): the FIPM's
+    /// or the IPM's laws; the pushes' metrics ([`super::metrics::ReducedMetrics`]);
+    /// `phase.csv` instead of the per-tick files.
+    Reduced,
 }
 
 impl Task {
@@ -43,7 +47,7 @@ impl Task {
     pub fn default_controller(self) -> &'static str {
         match self {
             Task::Stand => super::registry::JOINT_SERVO,
-            Task::Walk => "fipm",
+            Task::Walk | Task::Reduced => "fipm",
         }
     }
 }
@@ -277,7 +281,9 @@ impl Scenario {
     pub fn place(&self, sim: &mut CoSim, cfg: &Config) -> Result<()> {
         match self.task {
             Task::Stand => sim.place_standing(0.0, cfg.stand.z0, 0.0, 0.0)?,
-            Task::Walk => sim.place_standing(0.0, cfg.walk.z0, cfg.walk.pitch_des, 0.0)?,
+            Task::Walk | Task::Reduced => {
+                sim.place_standing(0.0, cfg.walk.z0, cfg.walk.pitch_des, 0.0)?
+            }
         };
         Ok(())
     }
@@ -286,7 +292,7 @@ impl Scenario {
     fn z_nominal(&self, robot: &RobotParams, cfg: &Config) -> f64 {
         robot.com_height(match self.task {
             Task::Stand => cfg.stand.z0,
-            Task::Walk => cfg.walk.z0,
+            Task::Walk | Task::Reduced => cfg.walk.z0,
         })
     }
 }
@@ -340,6 +346,8 @@ pub enum RunMetrics {
     Stand(StandMetrics),
     /// A walking task's.
     Walk(WalkMetrics),
+    /// The reduced model's pushes'.
+    Reduced(super::metrics::ReducedMetrics),
 }
 
 impl Summary<RunMetrics> {
@@ -349,6 +357,9 @@ impl Summary<RunMetrics> {
         self.try_map_metrics(|m| match m {
             RunMetrics::Walk(w) => Ok(w),
             RunMetrics::Stand(_) => bail!("{scenario} is a standing scenario: no walking metrics"),
+            RunMetrics::Reduced(_) => {
+                bail!("{scenario} runs the reduced model: no walking metrics")
+            }
         })
     }
 
@@ -357,7 +368,9 @@ impl Summary<RunMetrics> {
         let scenario = self.scenario;
         self.try_map_metrics(|m| match m {
             RunMetrics::Stand(s) => Ok(s),
-            RunMetrics::Walk(_) => bail!("{scenario} is a walking scenario: no standing metrics"),
+            RunMetrics::Walk(_) | RunMetrics::Reduced(_) => {
+                bail!("{scenario} is not a standing scenario: no standing metrics")
+            }
         })
     }
 }
@@ -471,6 +484,26 @@ pub fn run(
             &loaded
         }
     };
+    if scenario.task == Task::Reduced {
+        if probe.is_some() || !saves.is_plain() {
+            bail!(
+                "{} runs the reduced model: it has no ticks to observe, save or go on from",
+                scenario.name
+            );
+        }
+        let go = || {
+            let s = super::phase::run(scenario.name, name, &cfg, model, out)?
+                .map_metrics(RunMetrics::Reduced);
+            if let Some(dir) = out {
+                super::runner::write_summary(dir, &s)?;
+            }
+            Ok(s)
+        };
+        return match out {
+            Some(out) if !out_held => crate::outdir::in_out_dir(out, go),
+            _ => go(),
+        };
+    }
     let profile = match (profile, from) {
         (Some(p), _) => p,
         (None, Some(f)) => f.profile()?,
@@ -583,6 +616,7 @@ fn run_branched(
                 let c = controller.as_mut();
                 Box::new(pause(&spec, &mut sim, c, m, disturbance, cfg, at)?.context(copied)?)
             }
+            Task::Reduced => unreachable!("run() takes the reduced model apart"),
         };
         *saved = Some(paused);
     }
@@ -608,6 +642,7 @@ fn run_branched(
             let disturbance = (scenario.disturbance)(&sim, cfg, None)?;
             resume(b, &spec, &mut sim, disturbance, cfg)?.map_metrics(RunMetrics::Walk)
         }
+        Task::Reduced => unreachable!("run() takes the reduced model apart"),
     };
     if reused {
         use std::sync::atomic::Ordering::Relaxed;
@@ -711,6 +746,7 @@ fn run_in(
         Task::Walk => run
             .go(walk_metrics(z_target, &params, zmp_limits, profile, cfg))?
             .map_metrics(RunMetrics::Walk),
+        Task::Reduced => unreachable!("run() takes the reduced model apart"),
     };
     if let Some(dir) = out {
         super::runner::write_summary(dir, &summary)?;
@@ -807,6 +843,7 @@ impl Task {
         match self {
             Task::Stand => "stand",
             Task::Walk => "walk",
+            Task::Reduced => "reduced",
         }
     }
 }

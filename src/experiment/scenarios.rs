@@ -161,8 +161,26 @@ impl Scenario {
         branch: None,
     };
 
+    /// Figure 7's pushes A, F and O on the reduced model of the robot (no MuJoCo stepping),
+    /// one mode: what `fipm phase-plane` draws, as a run a study can score.
+    pub const REDUCED: &'static Scenario = &Scenario {
+        name: "reduced",
+        about: "push the reduced model of Figures 6-7 with A, F and O (no MuJoCo); writes phase.csv",
+        model_file: super::models::BIPED,
+        task: Task::Reduced,
+        section: Some("phase"),
+        disturbed: false,
+        profile: standing_still,
+        duration: config_duration,
+        scene: load_model,
+        scene_key: no_scene_key,
+        edit: None,
+        disturbance: undisturbed,
+        branch: None,
+    };
+
     /// Every built-in scenario, in the order of the help text.
-    pub const ALL: [&'static Scenario; 8] = [
+    pub const ALL: [&'static Scenario; 9] = [
         Scenario::STAND,
         Scenario::WALK,
         Scenario::STEP,
@@ -171,6 +189,7 @@ impl Scenario {
         Scenario::KICK,
         Scenario::SNOW,
         Scenario::STONES,
+        Scenario::REDUCED,
     ];
 
     /// The built-in scenario called `name`, or an error listing them.

@@ -71,7 +71,8 @@ impl TryFrom<StudyFile> for Study {
                 crate::experiment::scenario::Task::Stand => {
                     vec![f.scenario.task.default_controller().to_string()]
                 }
-                crate::experiment::scenario::Task::Walk => both_modes(),
+                crate::experiment::scenario::Task::Walk
+                | crate::experiment::scenario::Task::Reduced => both_modes(),
             }),
             duration: f.duration,
             preset: f.preset,

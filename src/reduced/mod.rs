@@ -18,6 +18,8 @@
 //! same ankle (0 for the IPM): x'' = g / z0 (x - p). The energy logged is taken about the
 //! current pivot p: E = x'^2 / 2 - g / (2 z0) (x - p)^2 (eq. 28 for p = 0).
 
+pub mod pushes;
+
 use serde::Serialize;
 
 pub use crate::config::PhaseConfig;

@@ -1,0 +1,88 @@
+//! The `reduced` scenario's run: Figure 7's pushes A, F and O on the reduced model
+//! ([`crate::reduced::pushes`]) in one mode, with the robot's geometry and masses read from
+//! the model and the walking controller's laws under the same keys, so that a study can
+//! score Figure 7 beside the whole robot's figures. No MuJoCo stepping: nothing falls, and
+//! no physics steps are counted.
+
+use std::path::Path;
+
+use anyhow::{Result, bail};
+
+use crate::config::Config;
+use crate::controller::Mode;
+use crate::mujoco::Model;
+use crate::reduced::ReducedLaws;
+use crate::reduced::pushes::{self, PhaseInputs};
+use crate::robot::RobotParams;
+use crate::trace::{CsvFile, write_text};
+
+use super::disturbance::DisturbanceReport;
+use super::folder::RunFolder;
+use super::metrics::ReducedMetrics;
+use super::runner::{FinalState, Provenance, Summary, Switch};
+
+/// The file of the reduced model's rows, as `fipm phase-plane` writes it (one mode here).
+pub const PHASE_CSV: &str = "phase.csv";
+
+/// Runs the reduced model of `model`'s robot in the mode the controller `name` is (`fipm` or
+/// `ipm`) under `cfg` (the mode's own values folded in) through the three pushes; writes
+/// `phase.csv`, `config.toml` into `out` if given (the caller writes `summary.json`).
+pub fn run(
+    scenario: &'static str,
+    name: &str,
+    cfg: &Config,
+    model: &Model,
+    out: Option<&Path>,
+) -> Result<Summary<ReducedMetrics>> {
+    let mode = match name {
+        "fipm" => Mode::Fipm,
+        "ipm" => Mode::Ipm,
+        other => bail!(
+            "the reduced model runs the walking controller's laws, as fipm or ipm; not {other} (give --mode fipm or --mode ipm)"
+        ),
+    };
+    let robot = RobotParams::from_model(model)?;
+    let laws = ReducedLaws::new(&cfg.walk, &robot);
+    let (rows, reports) = pushes::simulate(mode, &cfg.phase, &laws);
+    if let Some(dir) = out {
+        crate::trace::prepare_out_dir(dir)?;
+        let mut csv = CsvFile::create(dir, PHASE_CSV)?;
+        for r in &rows {
+            csv.row(r)?;
+        }
+        csv.commit()?;
+        write_text(dir, RunFolder::CONFIG, &cfg.to_toml())?;
+    }
+    let last = rows.last().expect("an episode has rows");
+    let switches = |list: Vec<(&'static str, bool)>| {
+        list.into_iter()
+            .map(|(name, on)| Switch { name, on })
+            .collect()
+    };
+    Ok(Summary {
+        scenario,
+        mode: name.into(),
+        preset: cfg.preset,
+        departures: switches(crate::config::departures_on(cfg)),
+        readings: switches(crate::config::readings_on(cfg)),
+        duration: pushes::PUSHES.len() as f64 * cfg.phase.duration,
+        fell: false,
+        fall_time: None,
+        fall_reason: None,
+        // The end of the last episode (O): the COM against its first support ankle.
+        final_state: FinalState {
+            t: last.t,
+            x: last.x_world,
+            z: laws.z0,
+            pitch: 0.0,
+            vx: last.xdot,
+        },
+        ticks: rows.len() as u64,
+        substeps: 0,
+        metrics: ReducedMetrics::of(&reports),
+        disturbance: DisturbanceReport::Pushes(PhaseInputs::of(&cfg.phase, laws.omega())),
+        provenance: Provenance::of(model)?,
+        from: None,
+        states: Vec::new(),
+    })
+}
