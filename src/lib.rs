@@ -29,7 +29,8 @@
 //! # Layout
 //!
 //! Bottom up: [`config`] (parameters), [`precision`] (output resolution), [`rng`] (seeded
-//! numbers) and [`hash`] (content hashes), leaves;
+//! numbers), [`hash`] (content hashes) and [`state_bytes`] (a running part's state as exact
+//! bytes), leaves;
 //! [`mujoco`] the safe FFI layer;
 //! [`robot`] the biped read from its model; [`kinematics`] eq. 31-35; [`lipm`] the linear
 //! pendulum and [`reduced`] the phase-plane model built on it; [`profile`] desired
@@ -58,5 +59,6 @@ pub mod rng;
 pub mod robot;
 pub mod robot_reader;
 pub mod sim;
+pub mod state_bytes;
 pub mod study;
 pub mod trace;

@@ -89,12 +89,13 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
         /// Simulated duration, s (same as --set sim.duration=S; default: the profile's length
-        /// plus 4 s for walk, 20 s on snow and stones, 10 s otherwise).
+        /// plus 4 s for walk, 20 s on snow and stones, 10 s otherwise; with --from, the saved
+        /// run's, counted from its start).
         #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
         /// The controller, by its name in the registry of controllers (the one studies name
         /// theirs by): fipm, ipm or joint-servo (default: joint-servo for stand, fipm for the
-        /// others).
+        /// others; with --from, the saved run's).
         #[arg(long)]
         mode: Option<String>,
         /// Desired-velocity profile for the walking scenarios: CSV with columns t,v_d (s, m/s).

@@ -243,15 +243,14 @@ impl<'m> CoSim<'m> {
             force_integral: self.force_loop.integral,
             noise_rng: self.noise.as_ref().map(|n| n.rng.clone()),
         };
-        crate::controller::state::encode(&state).expect("plain values encode")
+        crate::state_bytes::encode(&state).expect("plain values encode")
     }
 
     /// Puts back what [`CoSim::state_bytes`] wrote, on a co-simulation of the same model
     /// (checked by its digest) and settings; refused, with this one left as it was, for
     /// anything else.
     pub fn set_state_bytes(&mut self, bytes: &[u8]) -> anyhow::Result<()> {
-        let state: SimStateBytes = crate::controller::state::decode(bytes)
-            .map_err(|_| anyhow::anyhow!("not a simulation state written by this fipm"))?;
+        let state: SimStateBytes = crate::state_bytes::decode(bytes, "simulation state")?;
         anyhow::ensure!(
             state.noise_rng.is_some() == self.noise.is_some(),
             "the state was saved with sensor noise {} and this run has it {}",

@@ -229,7 +229,7 @@ fn a_state_that_cannot_go_on_is_refused_with_its_reason_and_nothing_is_written()
     let cases: Vec<(Vec<&str>, &str)> = vec![
         (
             vec!["step", "--from", state, "--set", "walk.placement_kp=0.2"],
-            "walk.placement_kp acted before",
+            "walk.placement_kp may have acted before",
         ),
         (
             vec!["step", "--from", state, "--mode", "ipm"],
@@ -243,8 +243,14 @@ fn a_state_that_cannot_go_on_is_refused_with_its_reason_and_nothing_is_written()
             vec!["step", "--from", state, "--duration", "2"],
             "give a longer --duration",
         ),
-        (vec!["push", "--from", state], "set it later"),
-        (vec!["dumbbell", "--from", state], "acts from the start"),
+        (
+            vec!["push", "--from", state],
+            "set push.time to 3.002 s or later",
+        ),
+        (
+            vec!["dumbbell", "--from", state],
+            "acts (or keeps state) from the start",
+        ),
         (
             vec!["step", "--from", state, "--preset", "paper"],
             "--preset with --from",
@@ -263,11 +269,11 @@ fn a_state_that_cannot_go_on_is_refused_with_its_reason_and_nothing_is_written()
         ),
         (
             vec!["push", "--save-state-at", "3"],
-            "before its disturbance acts",
+            "at 1.998 s at the latest",
         ),
         (
             vec!["dumbbell", "--save-state-at", "1"],
-            "keeps state from the start",
+            "neither saves a state nor goes on from one",
         ),
         (
             vec!["step", "--save-state-at", "11"],
@@ -276,6 +282,14 @@ fn a_state_that_cannot_go_on_is_refused_with_its_reason_and_nothing_is_written()
         (
             vec!["step", "--save-state-at", "1,1.0004"],
             "asked for twice",
+        ),
+        (
+            vec!["step", "--from", state, "--save-state-at", "2"],
+            "before the saved state this run goes on from",
+        ),
+        (
+            vec!["step", "--from", state, "--set", "model.leg_mass_scale=1.1"],
+            "model.leg_mass_scale may have acted",
         ),
     ];
     for (i, (args, says)) in cases.into_iter().enumerate() {
@@ -291,4 +305,65 @@ fn a_state_that_cannot_go_on_is_refused_with_its_reason_and_nothing_is_written()
         );
         assert!(!out.exists(), "fipm {all:?} left {}", out.display());
     }
+    // Refused over a folder holding an earlier run: that run's files are left as they were.
+    for args in [
+        vec!["step", "--from", state, "--set", "walk.placement_kp=0.2"],
+        vec!["step", "--from", state, "--model", dumbbell],
+        vec!["dumbbell", "--save-state-at", "1"],
+    ] {
+        let before = std::fs::read(saved.join("trace.csv")).unwrap();
+        let mut all = vec!["run"];
+        all.extend_from_slice(&args);
+        all.extend_from_slice(&["--out", saved.to_str().unwrap()]);
+        let (code, err) = fipm(&all);
+        assert_eq!(code, 1, "fipm {all:?}: {err}");
+        assert_eq!(
+            std::fs::read(saved.join("trace.csv")).unwrap(),
+            before,
+            "{all:?}"
+        );
+        assert!(saved.join("state-3000ms.fipm").exists(), "{all:?}");
+    }
+}
+
+#[test]
+fn a_longer_run_from_a_state_is_the_longer_run_from_the_start_ipm_and_model_error_too() {
+    // The duration decides metrics at the end (the last 2 s's speed): a run that goes on for
+    // longer than the saved one must give the longer run's summary. The IPM, a perturbed
+    // model (the physics apart from the believed model) and the force loop ride along.
+    let d = scratch("longer");
+    let (short, long, resumed) = (d.join("short"), d.join("long"), d.join("resumed"));
+    let common = [
+        "--mode",
+        "ipm",
+        "--set",
+        "model.leg_mass_scale=1.1",
+        "--set",
+        "valve.force_ki=20",
+    ];
+    let run = |out: &Path, extra: &[&str]| {
+        let mut a = vec!["run", "step", "--out", out.to_str().unwrap()];
+        a.extend_from_slice(&common);
+        a.extend_from_slice(extra);
+        ok(&a);
+    };
+    run(&short, &["--duration", "6", "--save-state-at", "5"]);
+    run(&long, &["--duration", "9"]);
+    let state = short.join("state-5000ms.fipm");
+    ok(&[
+        "run",
+        "step",
+        "--out",
+        resumed.to_str().unwrap(),
+        "--from",
+        state.to_str().unwrap(),
+        "--duration",
+        "9",
+    ]);
+    same_from(&long, &resumed, 5000);
+    assert_eq!(summary(&resumed)["mode"], "ipm");
+    assert_eq!(
+        summary(&resumed)["from"]["changed"],
+        serde_json::json!(["sim.duration"])
+    );
 }

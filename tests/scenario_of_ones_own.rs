@@ -160,3 +160,23 @@ fn any_controller_runs_in_any_scenario_which_fixes_the_pose_and_the_metrics() {
     let e = scenario::run_named(Scenario::STAND, Some("nobody"), &cfg, opts).unwrap_err();
     assert!(e.to_string().contains("fipm, ipm, joint-servo"), "{e}");
 }
+
+#[test]
+fn a_scenario_whose_disturbance_may_act_from_the_start_saves_no_state() {
+    // TUGGED says nothing of when its pull begins (Disturbance::quiet_until's default), so
+    // a state saved in it could miss the pull: refused before anything runs.
+    let mut cfg = Config::default();
+    cfg.sim.duration = 4.0;
+    let d = std::env::temp_dir().join(format!("fipm-tugged-save-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    let opts = RunOptions {
+        out: Some(&d),
+        save_at: &[3.0],
+        ..Default::default()
+    };
+    let e = scenario::run_named(&TUGGED, None, &cfg, opts)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("from the start"), "{e}");
+    assert!(!d.exists(), "nothing written");
+}

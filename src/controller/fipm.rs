@@ -498,11 +498,11 @@ impl Controller for Fipm {
     fn save_state(&self) -> Option<Vec<u8>> {
         // The loop takes a touchdown in the tick it happens, before a state is saved.
         debug_assert!(self.state.event.is_none(), "a touchdown not taken");
-        super::state::encode(&self.state)
+        crate::state_bytes::encode(&self.state)
     }
 
     fn load_state(&mut self, bytes: &[u8]) -> anyhow::Result<()> {
-        self.state = super::state::decode(bytes)?;
+        self.state = crate::state_bytes::decode(bytes, "FIPM's state")?;
         Ok(())
     }
 

@@ -10,7 +10,6 @@ pub mod fipm;
 pub mod gait;
 pub mod laws;
 pub mod stand;
-pub mod state;
 
 use crate::precision::Format::{Fixed, Word};
 use serde::Serialize;
@@ -209,7 +208,7 @@ pub trait Controller {
     /// not what it was built from (the run that loads it builds it again from the same
     /// robot, configuration and profile). Called between ticks, after
     /// [`Controller::take_step`]. `None`: it cannot be saved, and a run of it saves no
-    /// state (the default). [`state::encode`] writes any serde value exactly.
+    /// state (the default). [`crate::state_bytes::encode`] writes any serde value exactly.
     fn save_state(&self) -> Option<Vec<u8>> {
         None
     }

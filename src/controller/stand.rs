@@ -67,11 +67,11 @@ impl Controller for Stand {
     }
 
     fn save_state(&self) -> Option<Vec<u8>> {
-        super::state::encode(&self.state)
+        crate::state_bytes::encode(&self.state)
     }
 
     fn load_state(&mut self, bytes: &[u8]) -> anyhow::Result<()> {
-        self.state = super::state::decode(bytes)?;
+        self.state = crate::state_bytes::decode(bytes, "joint servos' state")?;
         Ok(())
     }
 

@@ -24,6 +24,13 @@ pub trait Disturbance {
     fn after_tick(&mut self, sim: &CoSim, truth: &GroundTruth) -> Result<()>;
     /// Finishes its files and returns its part of `summary.json`.
     fn finish(self: Box<Self>) -> Result<DisturbanceReport>;
+    /// Until when, s, it neither acts on the simulation nor keeps anything: a run's state
+    /// saved before then carries nothing of it, and a run may go on from such a state with
+    /// it made anew (`fipm run --save-state-at`, `--from`). By default 0: it may act or keep
+    /// something from the start, and no state is saved or gone on from in its scenario.
+    fn quiet_until(&self) -> f64 {
+        0.0
+    }
 }
 
 /// What a disturbance did: the `disturbance` section of `summary.json`.
@@ -56,6 +63,9 @@ impl DisturbanceReport {
 pub struct Undisturbed;
 
 impl Disturbance for Undisturbed {
+    fn quiet_until(&self) -> f64 {
+        f64::INFINITY
+    }
     fn before_tick(&mut self, _t: f64, _sim: &mut CoSim) -> Result<()> {
         Ok(())
     }
@@ -345,6 +355,9 @@ impl Pulse {
 }
 
 impl Disturbance for Pulse {
+    fn quiet_until(&self) -> f64 {
+        self.cfg.time
+    }
     fn before_tick(&mut self, t: f64, sim: &mut CoSim) -> Result<()> {
         let on = t >= self.cfg.time && t < self.cfg.time + self.cfg.duration;
         sim.data_mut().xfrc_applied_of_mut(self.body)[0] = if on { self.cfg.force } else { 0.0 };

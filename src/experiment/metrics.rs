@@ -85,11 +85,11 @@ impl Metrics for StandObserver {
         }
         self.m
     }
-    fn save(&self) -> Vec<u8> {
-        crate::controller::state::encode(self).expect("plain values encode")
+    fn save(&self) -> Option<Vec<u8>> {
+        crate::state_bytes::encode(self)
     }
     fn load(&mut self, bytes: &[u8]) -> anyhow::Result<()> {
-        *self = crate::controller::state::decode(bytes)?;
+        *self = crate::state_bytes::decode(bytes, "standing metrics' tallies")?;
         Ok(())
     }
 }
@@ -215,6 +215,9 @@ pub struct WalkObserver {
     ankle_sq: f64,
     stop_time: Option<f64>,
     duration: f64,
+    /// Each whole step's end time and mean |vx| (s, m/s), for `final_speed`, which the run's
+    /// duration decides at the end: a run that goes on from a saved state may run longer.
+    step_speeds: Vec<(f64, f64)>,
     m: WalkMetrics,
 }
 
@@ -258,6 +261,7 @@ impl WalkObserver {
             stop_time: (ends_at_rest && profile.points().iter().any(|p| p.1 != 0.0))
                 .then(|| profile.last_change()),
             duration,
+            step_speeds: Vec::new(),
             m: WalkMetrics {
                 z_target,
                 zmp_min: f64::INFINITY,
@@ -341,9 +345,7 @@ impl Observer for WalkObserver {
             {
                 self.m.rest_after_stop = Some(g.t - stop);
             }
-            if g.t >= self.duration - 2.0 {
-                self.m.final_speed = self.m.final_speed.max(vx.abs());
-            }
+            self.step_speeds.push((g.t, vx.abs()));
         }
         self.step_start = g.t;
         self.step_vx = 0.0;
@@ -354,11 +356,11 @@ impl Observer for WalkObserver {
 
 impl Metrics for WalkObserver {
     type Output = WalkMetrics;
-    fn save(&self) -> Vec<u8> {
-        crate::controller::state::encode(self).expect("plain values encode")
+    fn save(&self) -> Option<Vec<u8>> {
+        crate::state_bytes::encode(self)
     }
     fn load(&mut self, bytes: &[u8]) -> anyhow::Result<()> {
-        let saved: WalkObserver = crate::controller::state::decode(bytes)?;
+        let saved: WalkObserver = crate::state_bytes::decode(bytes, "walking metrics' tallies")?;
         *self = WalkObserver {
             duration: self.duration,
             ..saved
@@ -366,6 +368,12 @@ impl Metrics for WalkObserver {
         Ok(())
     }
     fn finish(mut self) -> WalkMetrics {
+        let last = self.duration - 2.0;
+        self.m.final_speed = self
+            .step_speeds
+            .iter()
+            .filter(|(t, _)| *t >= last)
+            .fold(0.0, |m, &(_, v)| f64::max(m, v));
         let nh = self.n_height.max(1) as f64;
         self.m.height_error_rms = (self.height_sq / nh).sqrt();
         self.m.height_error_p99 = self.height.quantile(0.99);

@@ -39,11 +39,16 @@ pub trait Metrics: Observer {
     type Output: Serialize;
     /// Final metrics.
     fn finish(self) -> Self::Output;
-    /// Its tallies so far as bytes, for a run saved to a file ([`Metrics::load`]).
-    fn save(&self) -> Vec<u8>;
+    /// Its tallies so far as bytes, for a run saved to a file ([`Metrics::load`]); `None`
+    /// (the default): it cannot be saved, and a run with it saves no state.
+    fn save(&self) -> Option<Vec<u8>> {
+        None
+    }
     /// Goes on from the tallies [`Metrics::save`] wrote, judged as this one was built to
     /// judge (its duration: a run that goes on from a saved state may run longer).
-    fn load(&mut self, bytes: &[u8]) -> anyhow::Result<()>;
+    fn load(&mut self, _bytes: &[u8]) -> anyhow::Result<()> {
+        anyhow::bail!("these metrics cannot load a saved state (they save none)")
+    }
 }
 
 /// Observes nothing: for runs with only their metrics.

@@ -545,7 +545,9 @@ impl LoopState {
             controller: controller
                 .save_state()
                 .context("this controller cannot save its state")?,
-            metrics: metrics.save(),
+            metrics: metrics
+                .save()
+                .context("these metrics cannot save their state")?,
             progress: p.clone(),
         })
     }
@@ -592,9 +594,11 @@ pub struct Waypoints<'a> {
 }
 
 /// Runs the controller for the configured duration, writing `trace.csv`, `qpos.csv`,
-/// `steps.csv`, `config.toml` and `summary.json` into `out` (nothing when `out` is `None`: a
-/// study keeps only the summary). Stops early at a fall (a result, not an error). Divergence
-/// is an error and leaves no output. From tick 0, or from a restored state
+/// `steps.csv` and `config.toml` into `out` (nothing when `out` is `None`: a study keeps only
+/// the summary); the caller writes `summary.json` after them ([`write_summary`]). Stops early
+/// at a fall (a result, not an error). Divergence is an error, and the files being written
+/// are not committed (a state already saved stays; the folder's rules remove it with the
+/// rest, [`crate::outdir::in_out_dir`]). From tick 0, or from a restored state
 /// (`waypoints.from`: its files then begin at that tick); hands the states asked for to
 /// `waypoints.save`.
 pub fn run_loop<M: Metrics>(

@@ -51,6 +51,9 @@ pub struct Header {
     pub fipm_version: String,
     /// See `fipm_version`.
     pub git_revision: Option<String>,
+    /// FNV-1a of the binary part, 16 hex digits: a damaged state is refused, not run.
+    #[serde(default)]
+    pub payload_digest: String,
 }
 
 /// A state file's binary part.
@@ -78,9 +81,15 @@ pub fn tick_of(t: f64) -> u64 {
     (t / CONTROL_PERIOD).round() as u64
 }
 
-/// The name of the state file saved before `tick`.
+/// The time of `tick`, s, correctly rounded (2.3, where `tick * CONTROL_PERIOD` gives
+/// 2.3000000000000003).
+pub fn tick_time(tick: u64) -> f64 {
+    tick as f64 / (1.0 / CONTROL_PERIOD).round()
+}
+
+/// The name of the state file saved before `tick`: its time in whole milliseconds.
 pub fn file_name(tick: u64) -> String {
-    format!("state-{tick}ms.fipm")
+    format!("state-{}ms.fipm", (tick_time(tick) * 1000.0).round() as u64)
 }
 
 impl SavedRun {
@@ -103,13 +112,14 @@ impl SavedRun {
                 task: task.into(),
                 controller: controller.into(),
                 tick: state.tick,
-                t: state.tick as f64 * CONTROL_PERIOD,
+                t: tick_time(state.tick),
                 config: cfg.to_toml(),
                 model_digest: model.digest(),
                 model: p.model,
                 model_hash: p.model_hash,
                 fipm_version: p.fipm_version.into(),
                 git_revision: p.git_revision.map(Into::into),
+                payload_digest: String::new(),
             },
             payload: Payload {
                 profile: profile.points().to_vec(),
@@ -126,10 +136,14 @@ impl SavedRun {
         let (guard, file) = crate::trace::AtomicFile::create(dir, &name)?;
         let mut out = std::io::BufWriter::new(file);
         let ctx = || format!("cannot write {}", dir.join(&name).display());
-        out.write_all(MAGIC).with_context(ctx)?;
-        serde_json::to_writer(&mut out, &self.header).with_context(ctx)?;
-        out.write_all(b"\n").with_context(ctx)?;
         let payload = postcard::to_stdvec(&self.payload).context("a state encodes")?;
+        let header = Header {
+            payload_digest: crate::hash::hex(&payload),
+            ..self.header.clone()
+        };
+        out.write_all(MAGIC).with_context(ctx)?;
+        serde_json::to_writer(&mut out, &header).with_context(ctx)?;
+        out.write_all(b"\n").with_context(ctx)?;
         out.write_all(&payload).with_context(ctx)?;
         let file = out
             .into_inner()
@@ -165,8 +179,12 @@ impl SavedRun {
             .with_context(not_one)?;
         let header: Header = serde_json::from_slice(&rest[..line]).with_context(not_one)?;
         let damaged = || format!("{}: its state is cut short or damaged", what());
+        let body = &rest[line + 1..];
+        if crate::hash::hex(body) != header.payload_digest {
+            bail!(damaged());
+        }
         let (payload, left): (Payload, _) =
-            postcard::take_from_bytes(&rest[line + 1..]).with_context(damaged)?;
+            postcard::take_from_bytes(body).with_context(damaged)?;
         if !left.is_empty() {
             bail!(damaged());
         }

@@ -24,7 +24,7 @@ pub use super::registry::{Builder, Built};
 use super::runner::{
     Actors, LoopState, Origin, Paused, RunSpec, Summary, Waypoints, pause, resume, run_loop,
 };
-use super::saved::{SavedRun, tick_of};
+use super::saved::{self, SavedRun, tick_of, tick_time};
 
 /// What the robot is asked to do in a scenario: it fixes the pose a run starts from, the
 /// controller `fipm run` uses unless `--mode` names another, and the metrics.
@@ -458,16 +458,6 @@ pub fn run(
         cfg.sim.duration = d;
     }
     cfg.validate()?;
-    let saves = Saves {
-        ticks: save_ticks(save_at, scenario, &cfg)?,
-        from: match from {
-            Some(f) => Some((f, check_from(f, scenario, name, &cfg)?)),
-            None => None,
-        },
-    };
-    if !saves.ticks.is_empty() && out.is_none() {
-        bail!("a run that saves its state needs a folder to save it in (--out)");
-    }
     if from.is_some() && profile.is_some() {
         bail!("a run that goes on from a saved state runs after its profile: give no --profile");
     }
@@ -485,7 +475,7 @@ pub fn run(
         }
     };
     if scenario.task == Task::Reduced {
-        if probe.is_some() || !saves.is_plain() {
+        if probe.is_some() || !save_at.is_empty() || from.is_some() {
             bail!(
                 "{} runs the reduced model: it has no ticks to observe, save or go on from",
                 scenario.name
@@ -508,6 +498,13 @@ pub fn run(
         (Some(p), _) => p,
         (None, Some(f)) => f.profile()?,
         (None, None) => (scenario.profile)(),
+    };
+    let saves = if save_at.is_empty() && from.is_none() {
+        Saves::default()
+    } else {
+        saves(
+            scenario, name, &mut make, &cfg, model, &profile, out, save_at, from,
+        )?
     };
     // A branch only where nothing but the summary comes out of the run.
     let branch = branch
@@ -676,6 +673,69 @@ fn walk_metrics(
     )
 }
 
+/// What a run saves of itself and where it goes on from, checked before anything is
+/// written or run: the times (within the run, before its disturbance may act, none before
+/// the state it goes on from), the state (this build's, the controller, the task, the keys
+/// that may change, the model by its digest), a controller that can save its state, and a
+/// folder to save in.
+#[allow(clippy::too_many_arguments)]
+fn saves<'a>(
+    scenario: &Scenario,
+    name: &str,
+    make: &mut Builder,
+    cfg: &Config,
+    model: &Model,
+    profile: &Profile,
+    out: Option<&Path>,
+    save_at: &[f64],
+    from: Option<&'a SavedRun>,
+) -> Result<Saves<'a>> {
+    let quiet = quiet_until(scenario, model, cfg)?;
+    let from = match from {
+        Some(f) => {
+            let origin = check_from(f, scenario, name, cfg, quiet)?;
+            // The state goes into the model the run simulates: the perturbed one if any.
+            let physics = perturb::physics_model(model, &cfg.model)?;
+            let digest = physics.as_ref().unwrap_or(model).digest();
+            if digest != f.header.model_digest {
+                bail!(
+                    "--from {}: the state is of another model (digest {}; {} here is {digest}): go on from it on the model it was saved on ({}, in {})",
+                    origin.file.display(),
+                    f.header.model_digest,
+                    scenario.name,
+                    f.header.model.display(),
+                    f.header.scenario
+                );
+            }
+            Some((f, origin))
+        }
+        None => None,
+    };
+    let ticks = save_ticks(
+        save_at,
+        scenario,
+        cfg,
+        quiet,
+        from.as_ref().map(|f| f.1.tick),
+    )?;
+    if !ticks.is_empty() {
+        if out.is_none() {
+            bail!("a run that saves its state needs a folder to save it in (--out)");
+        }
+        let robot = RobotParams::from_model(model)?;
+        if make(&robot, cfg, profile)?
+            .controller
+            .save_state()
+            .is_none()
+        {
+            bail!(
+                "controller {name} cannot save its state: drop --save-state-at, or give it Controller::save_state and load_state (docs/controller.md)"
+            );
+        }
+    }
+    Ok(Saves { ticks, from })
+}
+
 /// What a run saves of itself, and where it goes on from.
 #[derive(Default)]
 struct Saves<'a> {
@@ -717,8 +777,12 @@ fn run_in(
         mut controller,
         zmp_limits,
     } = make(&params, cfg, profile)?;
-    if !saves.ticks.is_empty() && controller.save_state().is_none() {
-        bail!("controller {name} cannot save its state (--save-state-at)");
+    if let Some(dir) = out {
+        // Listed before the run: a file of a user's by one of these names is refused now,
+        // not when the run reaches its time.
+        for &tick in &saves.ticks {
+            crate::outdir::register(&dir.join(saved::file_name(tick)))?;
+        }
     }
     let spec = RunSpec {
         scenario: scenario.name,
@@ -791,10 +855,8 @@ impl Run<'_, '_> {
                     .restore(sim, &mut *controller, &mut metrics)
                     .with_context(|| {
                         format!(
-                            "--from {} (saved in {} on {}: go on from it on that model)",
-                            f.source.as_ref().map_or(Path::new(""), |s| &s.0).display(),
-                            f.header.scenario,
-                            f.header.model.display()
+                            "--from {}",
+                            f.source.as_ref().map_or(Path::new(""), |s| &s.0).display()
                         )
                     })?,
             ),
@@ -829,6 +891,16 @@ impl Run<'_, '_> {
             disturbance,
         };
         let mut summary = run_loop(spec, sim, actors, cfg, out, waypoints)?;
+        for &tick in &saves.ticks {
+            if !written.iter().any(|w| w.tick == tick) {
+                // A fall is a result: the run's files are written, the state after it is not.
+                eprintln!(
+                    "fipm: no state saved at {} s: the robot fell at {} s, before it",
+                    tick_time(tick),
+                    summary.fall_time.unwrap_or(f64::NAN)
+                );
+            }
+        }
         summary.from = saves.from.as_ref().map(|(_, o)| o.clone());
         summary.states = written;
         Ok(summary)
@@ -838,7 +910,7 @@ impl Run<'_, '_> {
 // Saved states: what a run may save, and whether it may go on from a state.
 
 impl Task {
-    /// Its name in a state file: `stand` or `walk`.
+    /// Its name in a state file: `stand`, `walk` or `reduced`.
     pub fn name(self) -> &'static str {
         match self {
             Task::Stand => "stand",
@@ -857,9 +929,37 @@ fn task_words(task: &str) -> &str {
     }
 }
 
+/// Until when, s, the disturbance of a run of `scenario` under `cfg` on `model` neither acts
+/// nor keeps anything ([`Disturbance::quiet_until`]): made once, as the run would make it, on
+/// a throwaway co-simulation.
+fn quiet_until(scenario: &Scenario, model: &Model, cfg: &Config) -> Result<f64> {
+    let mut sim = cosim(model, &None, cfg)?;
+    scenario.place(&mut sim, cfg)?;
+    Ok((scenario.disturbance)(&sim, cfg, None)?.quiet_until())
+}
+
+/// The last tick a state may be saved before, or gone on from, under a disturbance quiet
+/// until `quiet` s: two ticks before the tick at that time (the loop's clock is a sum of
+/// physics steps, and the truth's time may run a tick ahead of the tick's); none for one
+/// that acts from the start.
+fn last_quiet_tick(quiet: f64) -> Option<u64> {
+    if quiet == f64::INFINITY {
+        return Some(u64::MAX);
+    }
+    let k = (quiet / CONTROL_PERIOD).floor() - 2.0;
+    (k >= 0.0).then_some(k as u64)
+}
+
 /// The ticks `--save-state-at` asks for, checked against the run: times within it, none
-/// twice, and none once the scenario's disturbance has begun (its state is not saved).
-pub fn save_ticks(times: &[f64], scenario: &Scenario, cfg: &Config) -> Result<Vec<u64>> {
+/// twice, none before the state it goes on from (`from`, its tick), and none once its
+/// disturbance, quiet until `quiet` s, may act.
+fn save_ticks(
+    times: &[f64],
+    scenario: &Scenario,
+    cfg: &Config,
+    quiet: f64,
+    from: Option<u64>,
+) -> Result<Vec<u64>> {
     let end = super::runner::planned_ticks(cfg);
     let mut ticks = Vec::with_capacity(times.len());
     for &t in times {
@@ -870,20 +970,23 @@ pub fn save_ticks(times: &[f64], scenario: &Scenario, cfg: &Config) -> Result<Ve
             );
         }
         let tick = tick_of(t);
-        if scenario.disturbed {
-            match scenario.branch {
-                Some(b) if tick <= b.tick(cfg) => {}
-                Some(b) => bail!(
-                    "--save-state-at {t}: {} is disturbed from {} s on, and a state is saved only before its disturbance acts (at most {} s)",
-                    scenario.name,
-                    (b.onset)(cfg),
-                    b.tick(cfg) as f64 * CONTROL_PERIOD
-                ),
-                None => bail!(
-                    "--save-state-at {t}: the disturbance of {} keeps state from the start, which is not saved; save the state in an undisturbed scenario (step) and go on from it",
-                    scenario.name
-                ),
-            }
+        match last_quiet_tick(quiet) {
+            Some(last) if tick <= last => {}
+            Some(last) => bail!(
+                "--save-state-at {t}: the disturbance of {} acts from {quiet} s, and a state is saved only before it acts: at {} s at the latest",
+                scenario.name,
+                tick_time(last)
+            ),
+            None => bail!(
+                "--save-state-at {t}: the disturbance of {} acts (or keeps state) from the start, so a run of it neither saves a state nor goes on from one",
+                scenario.name
+            ),
+        }
+        if let Some(f) = from.filter(|&f| tick < f) {
+            bail!(
+                "--save-state-at {t}: before the saved state this run goes on from ({} s)",
+                tick_time(f)
+            );
         }
         if ticks.contains(&tick) {
             bail!("--save-state-at {t}: that tick ({tick} ms) is asked for twice");
@@ -895,16 +998,17 @@ pub fn save_ticks(times: &[f64], scenario: &Scenario, cfg: &Config) -> Result<Ve
 }
 
 /// Checks that a run of `scenario` with `controller` under `cfg` can go on from the saved
-/// state, and says what of the configuration it changes: the same controller and
+/// state, and says what of the configuration it changes: the same fipm build, controller and
 /// task; a configuration that differs only in the duration and, in a scenario whose
-/// disturbance begins later, in that disturbance's section; a disturbance that does
-/// not act before the state's tick; a duration that reaches past it. (The model is
-/// checked by its digest when the state is put back.)
-pub fn check_from(
+/// disturbance (quiet until `quiet` s) begins later, in that disturbance's section; a
+/// disturbance that does not act before the state's tick; a duration that reaches past it.
+/// (The model is checked by its digest before the run, [`run`].)
+fn check_from(
     saved: &SavedRun,
     scenario: &Scenario,
     controller: &str,
     cfg: &Config,
+    quiet: f64,
 ) -> Result<Origin> {
     let h = &saved.header;
     let file = saved
@@ -913,6 +1017,16 @@ pub fn check_from(
         .map(|s| s.0.clone())
         .unwrap_or_default();
     let what = format!("--from {}", file.display());
+    let here = (env!("CARGO_PKG_VERSION"), option_env!("FIPM_GIT_REVISION"));
+    if h.fipm_version != here.0 || h.git_revision.as_deref() != here.1 {
+        bail!(
+            "{what} was saved by fipm {} ({}), and this is fipm {} ({}): a state goes on only in the build that saved it (its layout is the build's); run the saving run again with this fipm",
+            h.fipm_version,
+            h.git_revision.as_deref().unwrap_or("no git revision"),
+            here.0,
+            here.1.unwrap_or("no git revision")
+        );
+    }
     if h.controller != controller {
         bail!(
             "{what} was saved with controller {}, not {controller}: run it with --mode {} (or leave --mode out)",
@@ -932,44 +1046,46 @@ pub fn check_from(
     }
     let saved_cfg = saved.config_with(&[])?;
     let mut changed = saved_cfg.differing_keys(cfg);
+    // A disturbance that begins later reads its section only from then on.
     let section = scenario
-        .branch
-        .and(scenario.section)
+        .section
+        .filter(|_| quiet > 0.0 && quiet < f64::INFINITY)
         .map(|s| format!("{s}."));
     let may = |k: &str| k == "sim.duration" || section.as_deref().is_some_and(|s| k.starts_with(s));
-    let refused: Vec<&String> = changed.iter().filter(|k| !may(k)).collect();
+    let refused: Vec<&str> = changed
+        .iter()
+        .map(String::as_str)
+        .filter(|k| !may(k))
+        .collect();
     if !refused.is_empty() {
-        let list = refused
-            .iter()
-            .map(|k| k.as_str())
-            .collect::<Vec<_>>()
-            .join(", ");
         bail!(
-            "{what}: {list} acted before the saved state ({} s) and cannot change in a run that goes on from it; the keys that may: sim.duration{}",
+            "{what}: {} may have acted before the saved state ({} s) and cannot change in a run that goes on from it; the keys that may: sim.duration{}",
+            refused.join(", "),
             h.t,
             section
                 .as_deref()
                 .map_or(String::new(), |s| format!(" and {s}*"))
         );
     }
-    if scenario.disturbed {
-        match scenario.branch {
-            Some(b) if h.tick <= b.tick(cfg) => {}
-            Some(b) => bail!(
-                "{what}: the disturbance of {} begins at {} s, before the saved state's {} s: set it later",
-                scenario.name,
-                (b.onset)(cfg),
-                h.t
-            ),
-            None => bail!(
-                "{what}: the disturbance of {} acts from the start; a run of it cannot go on from a saved state",
-                scenario.name
-            ),
-        }
+    match last_quiet_tick(quiet) {
+        Some(last) if h.tick <= last => {}
+        Some(_) => bail!(
+            "{what}: the disturbance of {} acts from {quiet} s, too soon for a state at {} s{}",
+            scenario.name,
+            h.t,
+            scenario.section.map_or(String::new(), |s| format!(
+                ": set {s}.time to {} s or later",
+                tick_time(h.tick + 2)
+            ))
+        ),
+        None => bail!(
+            "{what}: the disturbance of {} acts (or keeps state) from the start, so a run of it cannot go on from a saved state",
+            scenario.name
+        ),
     }
     if h.tick > super::runner::planned_ticks(cfg) {
         bail!(
-            "{what}: the state is at {} s, past this run's end ({} s): give a longer --duration",
+            "{what}: the state is at {} s, past this run's end ({} s; --duration counts from the saved run's start): give a longer --duration",
             h.t,
             cfg.sim.duration
         );

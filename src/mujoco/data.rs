@@ -151,7 +151,7 @@ impl std::fmt::Debug for SavedData {
 }
 
 /// The first bytes of [`Data::state_bytes`]: what they are and the MuJoCo they are for.
-pub const STATE_TAG: &[u8] = b"fipm mjData state, MuJoCo 2.2.2\n";
+const STATE_TAG: &[u8] = b"fipm mjData state, MuJoCo 2.2.2\n";
 
 /// Why [`Data::set_state_bytes`] refused.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -168,8 +168,45 @@ pub enum StateBytesError {
         here: String,
     },
     /// Written where MuJoCo's sizes differ.
-    #[error("the state was written with other MuJoCo sizes (another build or version)")]
+    #[error(
+        "the state was written with other MuJoCo sizes (another build or version of MuJoCo or fipm): save it again with this one"
+    )]
     Sizes,
+}
+
+/// Whether the first `ncon` contacts in a state's `buffer` (bytes to be restored, laid out
+/// as `d`'s) name geoms of the model and constraint rows within the first `nefc`: what
+/// `mj_contactForce` and [`Data::contacts`] index by.
+fn contacts_fit(
+    d: &sys::mjData,
+    m: &sys::mjModel,
+    buffer: &[u8],
+    ncon: c_int,
+    nefc: c_int,
+) -> bool {
+    let at = d.contact as usize - d.buffer as usize;
+    let size = std::mem::size_of::<sys::mjContact>();
+    let int = |base: usize, field: usize| -> Option<c_int> {
+        let b = buffer.get(base + field..base + field + 4)?;
+        Some(c_int::from_ne_bytes(b.try_into().ok()?))
+    };
+    (0..ncon as usize).all(|i| {
+        let base = at + i * size;
+        let (Some(dim), Some(g1), Some(g2), Some(efc)) = (
+            int(base, std::mem::offset_of!(sys::mjContact, dim)),
+            int(base, std::mem::offset_of!(sys::mjContact, geom1)),
+            int(base, std::mem::offset_of!(sys::mjContact, geom2)),
+            int(base, std::mem::offset_of!(sys::mjContact, efc_address)),
+        ) else {
+            return false;
+        };
+        // Rows a contact takes: 2 (dim - 1) in a pyramidal cone, dim in an elliptic one.
+        let rows = (2 * (dim - 1)).max(dim);
+        matches!(dim, 1 | 3 | 4 | 6)
+            && (0..m.ngeom).contains(&g1)
+            && (0..m.ngeom).contains(&g2)
+            && (efc < 0 || efc.checked_add(rows).is_some_and(|end| end <= nefc))
+    })
 }
 
 /// Reads [`Data::state_bytes`]'s layout.
@@ -180,9 +217,10 @@ struct Reader<'a> {
 
 impl<'a> Reader<'a> {
     fn take(&mut self, n: usize) -> Result<&'a [u8], StateBytesError> {
+        let end = self.at.checked_add(n).ok_or(StateBytesError::NotAState)?;
         let s = self
             .bytes
-            .get(self.at..self.at + n)
+            .get(self.at..end)
             .ok_or(StateBytesError::NotAState)?;
         self.at += n;
         Ok(s)
@@ -235,7 +273,7 @@ impl<'m> Data<'m> {
     /// the constraint counts, and the whole buffer (every array: state, controls, derived
     /// quantities, contacts, sensors). MuJoCo zeroes a state's buffer when it makes it and no
     /// array writes into the padding, so the same state gives the same bytes. Laid out
-    /// little-endian after [`STATE_TAG`], with the model's [`Model::digest`]; for this
+    /// little-endian after a tag line naming it and MuJoCo 2.2.2, with the model's [`Model::digest`]; for this
     /// MuJoCo version and this machine's sizes (they are checked on reading).
     pub fn state_bytes(&self) -> Vec<u8> {
         let d = self.raw();
@@ -298,8 +336,12 @@ impl<'m> Data<'m> {
         }
         let (nbuffer, nstack, pstack) = (r.int()?, r.int()?, r.int()?);
         let d = self.raw();
-        if nbuffer != d.nbuffer || nstack != d.nstack || pstack != 0 {
+        if nbuffer != d.nbuffer || nstack != d.nstack {
             return Err(StateBytesError::Sizes);
+        }
+        if pstack != 0 {
+            // Written between steps, the stack is empty.
+            return Err(StateBytesError::NotAState);
         }
         // Read everything before writing anything: a refused state leaves ours untouched.
         let maxuse = [r.int()?, r.int()?, r.int()?];
@@ -329,16 +371,20 @@ impl<'m> Data<'m> {
         let fits = |n: c_int, max: c_int| (0..=max).contains(&n);
         let sane = fits(ncon, m.nconmax)
             && fits(nefc, m.njmax)
-            && fits(ne, nefc)
-            && fits(nf, nefc)
+            && fits(ne + nf, nefc)
+            && ne >= 0
+            && nf >= 0
             && (0..=solver.len() as c_int).contains(&solver_iter);
-        if !sane {
+        if !sane || !contacts_fit(d, m, buffer, ncon, nefc) {
             return Err(StateBytesError::NotAState);
         }
         // SAFETY: `&mut self` excludes every other access to the state; `buffer` has exactly
-        // `nbuffer` bytes (checked), the size of the state's buffer on this model, and the
-        // constraint counts written below lie within the arrays that buffer holds (checked
-        // against nconmax and njmax), so later reads through them stay in bounds.
+        // `nbuffer` bytes (checked), the size of the state's buffer on this model. What is
+        // read through indices before the next step recomputes them stays in bounds: the
+        // counts lie within the arrays the buffer holds (nconmax, njmax), and each listed
+        // contact's geoms and constraint rows within theirs (`contacts_fit`; its force is
+        // read at its efc_address). Every other index array MuJoCo rewrites in a step before
+        // reading it.
         unsafe {
             let d = self.ptr.as_mut();
             [d.maxuse_stack, d.maxuse_con, d.maxuse_efc] = maxuse;

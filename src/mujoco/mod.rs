@@ -11,6 +11,6 @@ pub mod handlers;
 mod model;
 pub mod render;
 
-pub use data::{Contact, Data, OtherModel, STATE_TAG, SavedData, StateBytesError};
+pub use data::{Contact, Data, OtherModel, SavedData, StateBytesError};
 pub use error::MjError;
 pub use model::{Id, Kind, Model, ModelEdit, ObjKind, check_version, kind, version};
