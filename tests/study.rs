@@ -780,3 +780,82 @@ fn a_push_after_the_runs_end_branches_to_the_same_bytes() {
     assert_eq!(v["counts"]["branched"], 2, "{}", v["counts"]);
     std::fs::remove_dir_all(d).unwrap();
 }
+
+#[test]
+fn a_band_term_costs_its_distance_outside_the_band_and_nothing_within() {
+    // On the reduced model (fast): E before A's first touchdown against a band, and the O
+    // push's rest time against an upper bound, both by what the runs computed.
+    let d = scratch("band");
+    std::fs::write(
+        d.join("o.toml"),
+        r#"
+scenario = "reduced"
+modes = ["fipm"]
+preset = "paper"
+[set]
+# Started near the band's edge (E 0.038 J/kg at a 0.045 margin), so candidates fall on both
+# sides of it.
+"walk.zmp_margin" = 0.045
+[optimize]
+keys = { "walk.zmp_margin" = [0.015, 0.05] }
+budget = 8
+seed = 2
+[optimize.objective]
+"reduced.a_energy_before_touchdown" = { min = 0.035, max = 0.065, weight = 30.0 }
+"reduced.o_rest_after" = { max = 0.5, weight = 2.0 }
+"reduced.f_steps" = { weight = 0.0 }
+"#,
+    )
+    .unwrap();
+    ok(&["study", "run", "o.toml", "--out", "a"], &d);
+    let mut r = csv::Reader::from_path(d.join("a/results.csv")).unwrap();
+    let h = r.headers().unwrap().clone();
+    let col = |n: &str| h.iter().position(|c| c == n).unwrap();
+    let (cost, e, rest) = (
+        col("cost"),
+        col("reduced.a_energy_before_touchdown"),
+        col("reduced.o_rest_after"),
+    );
+    let (mut inside, mut outside) = (0, 0);
+    for row in r.records() {
+        let row = row.unwrap();
+        let (e, rest): (f64, f64) = (row[e].parse().unwrap(), row[rest].parse().unwrap());
+        let want =
+            30.0 * ((0.035 - e).max(0.0) + (e - 0.065).max(0.0)) + 2.0 * (rest - 0.5).max(0.0);
+        let got: f64 = row[cost].parse().unwrap();
+        assert!(
+            (got - want).abs() <= 1e-4 * want.max(1e-3),
+            "cost {got}, terms give {want}"
+        );
+        if (0.035..=0.065).contains(&e) {
+            inside += 1;
+        } else {
+            outside += 1;
+        }
+    }
+    // The margins searched reach both sides of the band's edge (issue 28's front).
+    assert!(
+        inside > 0 && outside > 0,
+        "{inside} inside, {outside} outside"
+    );
+    let tuned = std::fs::read_to_string(d.join("a/tuned-fipm.toml")).unwrap();
+    assert!(
+        tuned.contains("30 x outside(reduced.a_energy_before_touchdown, in [0.035, 0.065])"),
+        "{tuned}"
+    );
+    // A band's ends out of order, a negative weight: refused before any run.
+    for (term, says) in [
+        ("{ min = 0.1, max = 0.0, weight = 1.0 }", "min <= max"),
+        ("{ max = 0.1, weight = -1.0 }", "positive finite weight"),
+    ] {
+        let text = format!(
+            "scenario = \"reduced\"\n[optimize]\nkeys = {{ \"walk.zmp_margin\" = [0.015, 0.05] }}\nbudget = 2\nseed = 1\n[optimize.objective]\n\"reduced.a_excursion\" = {term}\n"
+        );
+        std::fs::write(d.join("bad.toml"), text).unwrap();
+        let (code, err) = fipm(&["study", "run", "bad.toml", "--out", "bad"], &d);
+        assert_eq!(code, 1, "{err}");
+        assert!(err.contains(says), "{err}");
+        assert!(!d.join("bad").exists());
+    }
+    std::fs::remove_dir_all(d).unwrap();
+}

@@ -13,12 +13,11 @@ use anyhow::{Result, bail};
 use rayon::prelude::*;
 
 use crate::config::Config;
-use crate::experiment::scenario::Scenario;
 use crate::precision::round_significant;
 use crate::rng::{SplitMix, derive};
 
 use super::exec::{Executor, Outcome, RunKey};
-use super::spec::{Optimize, Study};
+use super::spec::{Optimize, Study, Term};
 
 /// Candidates per generation.
 pub const POPULATION: usize = 8;
@@ -149,12 +148,13 @@ fn evaluate(
     mode: &str,
     keys: &[(String, f64, f64, f64)],
     values: &[f64],
-    terms: &[(&'static Scenario, String, f64)],
+    terms: &[Term],
 ) -> Result<(f64, Vec<Option<f64>>, bool)> {
     let mut cost = 0.0;
     let mut out = Vec::new();
     let mut any_fell = false;
-    for (scenario, metric, weight) in terms {
+    for term in terms {
+        let (scenario, metric) = (&term.scenario, &term.metric);
         let mut sets = study.fixed_sets();
         sets.extend(
             keys.iter()
@@ -178,7 +178,7 @@ fn evaluate(
         }
         match o.metric(metric) {
             Some(v) => {
-                cost += weight * v;
+                cost += term.cost(v);
                 out.push(Some(v));
             }
             None => {

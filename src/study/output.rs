@@ -352,7 +352,7 @@ pub(super) fn write_candidates(
     header.extend(o.keys.keys().cloned());
     header.push("cost".into());
     header.push("fell".into());
-    header.extend(terms.iter().map(|(s, m, _)| format!("{s}.{m}")));
+    header.extend(terms.iter().map(|t| format!("{}.{}", t.scenario, t.metric)));
     csv.record(&header)?;
     for c in cands {
         let mut row = vec![
@@ -389,10 +389,7 @@ pub(super) fn write_tuned(
             .insert(f.to_string(), toml::Value::Float(*v));
     }
     let terms = o.objective.terms(study.scenario)?;
-    let objective: Vec<String> = terms
-        .iter()
-        .map(|(s, m, w)| format!("{w} x {s}.{m}"))
-        .collect();
+    let objective: Vec<String> = terms.iter().map(|t| t.describe()).collect();
     let text = format!(
         "# {} gains tuned by `fipm study run` (cross-entropy method, seed {}, {} candidates):\n\
          # cost {} against {} at the defaults; cost = {} (a fall costs {}).\n{}",

@@ -284,33 +284,123 @@ pub struct Optimize {
 pub enum Objective {
     /// One metric of the study's scenario.
     Metric(String),
-    /// `scenario.metric` -> weight.
-    Weighted(BTreeMap<String, f64>),
+    /// `scenario.metric` -> its weight, or its target band.
+    Weighted(BTreeMap<String, TermSpec>),
+}
+
+/// One term of a weighted objective, as a study file writes it.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum TermSpec {
+    /// The metric times this weight (`"walk.velocity_error_rms" = 1.0`).
+    Weight(f64),
+    /// A target band: the metric's distance outside `[min, max]` (either end may be left
+    /// out) times `weight`; 0 within it (`"walk.displacement_error_max" = { max = 0.1,
+    /// weight = 10.0 }`). A weight of 0 only runs the scenario, so that a fall costs.
+    Band {
+        /// Per unit of the metric outside the band.
+        weight: f64,
+        /// Lowest value within the band.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        min: Option<f64>,
+        /// Highest value within the band.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        max: Option<f64>,
+    },
+}
+
+/// One term of an objective: a metric of a scenario and what it costs.
+#[derive(Debug, Clone)]
+pub struct Term {
+    /// The scenario run for it.
+    pub scenario: &'static Scenario,
+    /// The metric, by its name in the summary.
+    pub metric: String,
+    /// Its weight, and its band if it has one (none: the metric itself is weighed).
+    pub weight: f64,
+    /// See `weight`.
+    pub band: Option<(Option<f64>, Option<f64>)>,
+}
+
+impl Term {
+    /// What the metric's value `v` costs.
+    pub fn cost(&self, v: f64) -> f64 {
+        match self.band {
+            None => self.weight * v,
+            Some((lo, hi)) => {
+                let below = lo.map_or(0.0, |lo| (lo - v).max(0.0));
+                let above = hi.map_or(0.0, |hi| (v - hi).max(0.0));
+                if self.weight == 0.0 {
+                    0.0
+                } else {
+                    self.weight * (below + above)
+                }
+            }
+        }
+    }
+
+    /// The term in words: `2 x walk.velocity_error_rms`, `10 x outside(walk.x, <= 0.1)`.
+    pub fn describe(&self) -> String {
+        let name = format!("{}.{}", self.scenario.name, self.metric);
+        match self.band {
+            None => format!("{} x {name}", self.weight),
+            Some((lo, hi)) => {
+                let band = match (lo, hi) {
+                    (Some(lo), Some(hi)) => format!("in [{lo}, {hi}]"),
+                    (Some(lo), None) => format!(">= {lo}"),
+                    (None, Some(hi)) => format!("<= {hi}"),
+                    (None, None) => "run".into(),
+                };
+                format!("{} x outside({name}, {band})", self.weight)
+            }
+        }
+    }
 }
 
 impl Objective {
-    /// (scenario, metric, weight) terms.
-    pub fn terms(
-        &self,
-        scenario: &'static Scenario,
-    ) -> Result<Vec<(&'static Scenario, String, f64)>> {
+    /// Its terms, checked: a known scenario, a finite weight (positive, or 0 in a band that
+    /// only runs the scenario), a band's ends in order.
+    pub fn terms(&self, scenario: &'static Scenario) -> Result<Vec<Term>> {
         match self {
-            Objective::Metric(m) => Ok(vec![(scenario, m.clone(), 1.0)]),
+            Objective::Metric(m) => Ok(vec![Term {
+                scenario,
+                metric: m.clone(),
+                weight: 1.0,
+                band: None,
+            }]),
             Objective::Weighted(w) => w
                 .iter()
-                .map(|(k, &weight)| {
+                .map(|(k, spec)| {
                     let (s, m) = k.split_once('.').with_context(|| {
                         format!("optimize.objective key {k:?}: write SCENARIO.METRIC, e.g. walk.velocity_error_rms")
                     })?;
                     let s: &'static Scenario = s
                         .parse()
                         .map_err(|e: String| anyhow::anyhow!("optimize.objective {k:?}: {e}"))?;
-                    if !(weight.is_finite() && weight > 0.0) {
+                    let (weight, band) = match *spec {
+                        TermSpec::Weight(w) => (w, None),
+                        TermSpec::Band { weight, min, max } => (weight, Some((min, max))),
+                    };
+                    let zero_ok = band.is_some() && weight == 0.0;
+                    if !(weight.is_finite() && (weight > 0.0 || zero_ok)) {
                         bail!(
-                            "optimize.objective {k:?} = {weight}: give a positive finite weight (the optimiser minimises the weighted sum, so a negative weight would maximise that error)"
+                            "optimize.objective {k:?} weight {weight}: give a positive finite weight (the optimiser minimises the weighted sum, so a negative weight would maximise that error)"
                         );
                     }
-                    Ok((s, m.to_string(), weight))
+                    if let Some((lo, hi)) = band {
+                        let finite = |x: Option<f64>| x.is_none_or(f64::is_finite);
+                        if !(finite(lo) && finite(hi)) || lo.zip(hi).is_some_and(|(lo, hi)| lo > hi) {
+                            bail!(
+                                "optimize.objective {k:?}: a band's min and max must be finite numbers, min <= max"
+                            );
+                        }
+                    }
+                    Ok(Term {
+                        scenario: s,
+                        metric: m.to_string(),
+                        weight,
+                        band,
+                    })
                 })
                 .collect(),
         }
@@ -765,9 +855,12 @@ fn check_optimize(o: &Optimize, kind: &'static Scenario, fixed: &Fixed) -> Resul
     if terms.is_empty() {
         bail!("[optimize] objective has no terms");
     }
-    for (s, m, _) in &terms {
-        if !s.walks() {
-            bail!("[optimize] objective {s}.{m}: tuning needs a walking scenario");
+    for t in &terms {
+        let (s, m) = (t.scenario, &t.metric);
+        if s.task == crate::experiment::scenario::Task::Stand {
+            bail!(
+                "[optimize] objective {s}.{m}: tuning needs a scenario the walking controller runs in (not {s})"
+            );
         }
         let known = crate::experiment::metrics::names();
         if !known.contains(m) {

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Every paper target at once, one optimizer run per start (issue 28): studies/fit-paper-all.toml
+# from its own start (ZMP margin 0.015, fipm's gains) and from a 0.045 margin (where Figure
+# 7 (b)'s E is within its band), and the shipped --preset paper scored by the same objective
+# (a one-candidate run of the same study at the preset's values). Writes results/fit-all/ and
+# tables/fit-all.md. Part of `scripts/reproduce.sh --studies`; resumes where it stopped.
+#   usage: scripts/fit_all.sh [FIPM_BINARY]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+fipm=${1:-target/release/fipm}
+out=results/fit-all
+mkdir -p "$out"
+study=studies/fit-paper-all.toml
+"$fipm" study run "$study" --out "$out/from-0.015"
+sed 's/^"walk.zmp_margin" = .*/"walk.zmp_margin" = 0.045/' "$study" > "$out/from-0.045.toml"
+"$fipm" study run "$out/from-0.045.toml" --out "$out/from-0.045"
+# The preset's own values (studies/fitted-paper.toml) as the start, and one candidate: the
+# start itself, scored.
+{
+  sed -e '/^\[set\]/,/^\[optimize\]/{/^"walk\./d;/^#/d}' -e 's/^budget = .*/budget = 1/' "$study" |
+    sed '/^\[set\]/a "walk.zmp_margin" = 0.015'
+} > "$out/shipped.toml.partial"
+grep -v '^#' studies/fitted-paper.toml | grep '=' | while read -r k _ v; do
+  sed -i "/^\[set\]/a \"walk.$k\" = $v" "$out/shipped.toml.partial"
+done
+mv "$out/shipped.toml.partial" "$out/shipped.toml"
+"$fipm" study run "$out/shipped.toml" --out "$out/shipped"
+/usr/bin/python3 scripts/fit_all.py "$out" "$study" tables/fit-all.md
