@@ -196,6 +196,7 @@ studies_job() {
   for s in "${envelopes[@]}"; do plan 500 "study $s"; done
   for s in "${envelopes[@]}"; do plan 500 "study $s-tuned"; done
   plan 400 "the Figure 7 (b) / Figure 12 trade-off (scripts/fit_front.sh)"
+  plan 300 "every target in one objective (scripts/fit_all.sh)"
   plan 10 "Figures 16-18 and tables/studies.md"
   local i=0
   for s in "${tuning[@]}"; do
@@ -214,6 +215,8 @@ studies_job() {
     i=$((i + 1))
   done
   step 400 "${steps[$i]}" scripts/fit_front.sh "$fipm"
+  i=$((i + 1))
+  step 300 "${steps[$i]}" scripts/fit_all.sh "$fipm"
   i=$((i + 1))
   step 10 "${steps[$i]}" studies_tables
 }
