@@ -5,7 +5,7 @@ usage: scripts/fit_all.py RESULTS/fit-all STUDY.toml TABLE.md
 
 One row per run: the joint fit's winner from each start, and the shipped --preset paper scored
 by the same objective. Columns: the fitted values, each target's value (a tick where it is
-within its band), the cost. Values are the study's results.csv, as the optimizer saw them.
+within its band), the cost. Values are the study's results.csv (6 significant digits).
 """
 import csv
 import sys
@@ -43,7 +43,9 @@ def band(t):
     lo, hi = t.get("min"), t.get("max")
     if lo is not None and hi is not None:
         return f"{lo} to {hi}"
-    return f"<= {hi}" if hi is not None else f">= {lo}"
+    if hi is not None:
+        return f"<= {hi}"
+    return f">= {lo}" if lo is not None else "runs"
 
 
 lines = [
@@ -58,15 +60,27 @@ lines = [
     + " | ".join(f"{k} ({band(t)})" for k, t in targets) + " | met | cost |",
     "|---" * (len(keys) + len(targets) + 3) + "|",
 ]
+summary = {}
 for label, d in runs:
     r = best(f"{out}/{d}/results.csv")
     met = sum(within(r[k], t) for k, t in targets)
+    missed = [k for k, t in targets if not within(r[k], t)]
+    summary[d] = (met, float(r["cost"]), r["walk.zmp_margin"], missed)
     cells = [r[k] for k in keys]
     cells += [(r[k] or "none") + (" ✓" if within(r[k], t) else "") for k, t in targets]
     fell = " (fell)" if r["fell"] == "1" else ""
     lines.append(
         f"| {label} | " + " | ".join(cells) + f" | {met}/{len(targets)} | {float(r['cost']):.4g}{fell} |"
     )
+n = len(targets)
+a, b, c = summary["from-0.015"], summary["from-0.045"], summary["shipped"]
+lines += [
+    "",
+    f"From the preset's margin the fit meets {a[0]} of {n} targets at margin {a[2]} (cost "
+    f"{a[1]:.4g}; missed: {', '.join(a[3]) or 'none'}). From a 0.045 margin it settles at "
+    f"{b[2]} and meets {b[0]} (cost {b[1]:.4g}; missed: {', '.join(b[3]) or 'none'}). The "
+    f"preset as shipped meets {c[0]} (cost {c[1]:.4g}; missed: {', '.join(c[3]) or 'none'}).",
+]
 with open(table + ".partial", "w") as f:
     f.write("\n".join(lines) + "\n")
 import os  # noqa: E402

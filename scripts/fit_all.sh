@@ -14,15 +14,9 @@ study=studies/fit-paper-all.toml
 "$fipm" study run "$study" --out "$out/from-0.015"
 sed 's/^"walk.zmp_margin" = .*/"walk.zmp_margin" = 0.045/' "$study" > "$out/from-0.045.toml"
 "$fipm" study run "$out/from-0.045.toml" --out "$out/from-0.045"
-# The preset's own values (studies/fitted-paper.toml) as the start, and one candidate: the
-# start itself, scored.
-{
-  sed -e '/^\[set\]/,/^\[optimize\]/{/^"walk\./d;/^#/d}' -e 's/^budget = .*/budget = 1/' "$study" |
-    sed '/^\[set\]/a "walk.zmp_margin" = 0.015'
-} > "$out/shipped.toml.partial"
-grep -v '^#' studies/fitted-paper.toml | grep '=' | while read -r k _ v; do
-  sed -i "/^\[set\]/a \"walk.$k\" = $v" "$out/shipped.toml.partial"
-done
-mv "$out/shipped.toml.partial" "$out/shipped.toml"
+# The preset as the binary carries it (its gains and margin, no [set] over them) as the
+# start, and one candidate: the start itself, scored.
+sed -e '/^\[set\]/,/^\[optimize\]/{/^"walk\./d;/^#/d}' -e 's/^budget = .*/budget = 1/' "$study" \
+  > "$out/shipped.toml"
 "$fipm" study run "$out/shipped.toml" --out "$out/shipped"
 /usr/bin/python3 scripts/fit_all.py "$out" "$study" tables/fit-all.md

@@ -512,6 +512,11 @@ fn run(
 ) -> Result<()> {
     // Named as studies name theirs: one registry of controllers.
     let controllers = Registry::builtin();
+    if kind.task == fipm::experiment::scenario::Task::Reduced && duration.is_some() {
+        bail!(
+            "--duration with {kind}: the reduced model runs three episodes of phase.duration each; give --set phase.duration=S"
+        );
+    }
     let saved = match states.from {
         Some(file) => {
             for (given, what) in [

@@ -847,15 +847,40 @@ seed = 2
     for (term, says) in [
         ("{ min = 0.1, max = 0.0, weight = 1.0 }", "min <= max"),
         ("{ max = 0.1, weight = -1.0 }", "positive finite weight"),
+        // A misspelt end would drop the target: refused, naming it.
+        ("{ mx = 0.1, weight = 1.0 }", "unknown field `mx`"),
+        ("{ max = 0.1 }", "a band needs its weight"),
+        ("{ weight = 2.0 }", "needs its min or max"),
+        ("{ max = 0.1, weight = 0.0 }", "a band of weight 0"),
     ] {
         let text = format!(
             "scenario = \"reduced\"\n[optimize]\nkeys = {{ \"walk.zmp_margin\" = [0.015, 0.05] }}\nbudget = 2\nseed = 1\n[optimize.objective]\n\"reduced.a_excursion\" = {term}\n"
         );
         std::fs::write(d.join("bad.toml"), text).unwrap();
+        assert!(!d.join("bad").exists());
         let (code, err) = fipm(&["study", "run", "bad.toml", "--out", "bad"], &d);
         assert_eq!(code, 1, "{err}");
         assert!(err.contains(says), "{err}");
         assert!(!d.join("bad").exists());
+    }
+    // A metric of another task's runs would cost the same on every candidate: refused.
+    for (term, says) in [
+        (
+            "\"reduced.steps\" = 1.0",
+            "reduced's runs have no metric steps",
+        ),
+        (
+            "\"walk.a_rest_after\" = 1.0",
+            "walk's runs have no metric a_rest_after",
+        ),
+    ] {
+        let text = format!(
+            "scenario = \"reduced\"\n[optimize]\nkeys = {{ \"walk.zmp_margin\" = [0.015, 0.05] }}\nbudget = 2\nseed = 1\n[optimize.objective]\n{term}\n"
+        );
+        std::fs::write(d.join("bad.toml"), text).unwrap();
+        let (code, err) = fipm(&["study", "run", "bad.toml", "--out", "bad"], &d);
+        assert_eq!(code, 1, "{err}");
+        assert!(err.contains(says), "{err}");
     }
     std::fs::remove_dir_all(d).unwrap();
 }

@@ -461,14 +461,33 @@ impl Serialize for ReducedMetrics {
 /// Metric names a study can report or optimise: the fields of the summaries' metrics (walking
 /// and stand) and of a disturbance's recovery, as a study's [`crate::study::exec::Outcome`] names them.
 pub fn names() -> Vec<String> {
+    names_of(&[Kind::Walk, Kind::Stand, Kind::Recovery, Kind::Reduced])
+}
+
+/// The kinds of metrics a summary may carry ([`names_of`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// A walking run's ([`WalkMetrics`]).
+    Walk,
+    /// A standing run's ([`StandMetrics`]).
+    Stand,
+    /// A disturbed run's recovery.
+    Recovery,
+    /// The reduced model's pushes' ([`ReducedMetrics`]).
+    Reduced,
+}
+
+/// The metric names of these kinds, in order, each once.
+pub fn names_of(kinds: &[Kind]) -> Vec<String> {
     use super::disturbance::Recovery;
     let mut names = Vec::new();
-    for v in [
-        serde_json::to_value(WalkMetrics::default()),
-        serde_json::to_value(StandMetrics::default()),
-        serde_json::to_value(Recovery::default()),
-        serde_json::to_value(ReducedMetrics::default()),
-    ] {
+    for kind in kinds {
+        let v = match kind {
+            Kind::Walk => serde_json::to_value(WalkMetrics::default()),
+            Kind::Stand => serde_json::to_value(StandMetrics::default()),
+            Kind::Recovery => serde_json::to_value(Recovery::default()),
+            Kind::Reduced => serde_json::to_value(ReducedMetrics::default()),
+        };
         let v = v.expect("metrics serialize");
         for (k, value) in v.as_object().expect("a struct") {
             if (value.is_number() || value.is_null()) && !names.contains(&name(k).to_string()) {

@@ -38,9 +38,14 @@ pub fn run(
         "fipm" => Mode::Fipm,
         "ipm" => Mode::Ipm,
         other => bail!(
-            "the reduced model runs the walking controller's laws, as fipm or ipm; not {other} (give --mode fipm or --mode ipm)"
+            "the reduced model runs the walking controller's laws, as fipm or ipm; not {other} (--mode fipm or --mode ipm; in a study, modes = [\"ipm\", \"fipm\"])"
         ),
     };
+    if !cfg.model.is_nominal() {
+        bail!(
+            "the reduced model steps no MuJoCo model, so [model] errors do not reach it: leave the model.* keys at 1 for {scenario}"
+        );
+    }
     let robot = RobotParams::from_model(model)?;
     let laws = ReducedLaws::new(&cfg.walk, &robot);
     let (rows, reports) = pushes::simulate(mode, &cfg.phase, &laws);

@@ -475,9 +475,15 @@ pub fn run(
         }
     };
     if scenario.task == Task::Reduced {
+        if duration.is_some() {
+            bail!(
+                "{} runs three episodes of phase.duration each, not sim.duration: set phase.duration",
+                scenario.name
+            );
+        }
         if probe.is_some() || !save_at.is_empty() || from.is_some() {
             bail!(
-                "{} runs the reduced model: it has no ticks to observe, save or go on from",
+                "{} runs the reduced model: it has no ticks to observe, save or go on from (drop --save-state-at and --from)",
                 scenario.name
             );
         }

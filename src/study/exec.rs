@@ -385,13 +385,14 @@ impl Executor {
         let make = self.controllers.find(&key.mode)?;
         let physics;
         let mut replay = match &self.replay {
-            Some(_) => {
+            // The reduced model steps no MuJoCo: nothing to replay beside it.
+            Some(_) if kind.task != crate::experiment::scenario::Task::Reduced => {
                 let t0 = Instant::now();
                 physics = perturb::physics_model(model, &cfg.model)?;
                 let bare = BareReplay::placed(kind, model, &physics, &cfg)?;
                 Some((bare, t0.elapsed()))
             }
-            None => None,
+            _ => None,
         };
         let probe = replay.as_mut().map(|(r, _)| r as &mut dyn Observer);
         let opts = RunOptions {

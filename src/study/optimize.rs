@@ -182,7 +182,10 @@ fn evaluate(
                 out.push(Some(v));
             }
             None => {
-                cost += MISSING_COST;
+                // A term of weight 0 only runs its scenario: a missing metric costs nothing.
+                if term.weight > 0.0 {
+                    cost += MISSING_COST;
+                }
                 out.push(None);
             }
         }

@@ -279,7 +279,7 @@ pub struct Optimize {
 }
 
 /// What an optimisation minimises.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, PartialEq)]
 #[serde(untagged)]
 pub enum Objective {
     /// One metric of the study's scenario.
@@ -288,8 +288,41 @@ pub enum Objective {
     Weighted(BTreeMap<String, TermSpec>),
 }
 
-/// One term of a weighted objective, as a study file writes it.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+/// A metric's name, or a table of terms, each read strictly: an error names its key.
+impl<'de> Deserialize<'de> for Objective {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Obj;
+        impl<'de> serde::de::Visitor<'de> for Obj {
+            type Value = Objective;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a metric's name, or a table of SCENARIO.METRIC = weight or band")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Objective, E> {
+                Ok(Objective::Metric(v.to_string()))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut m: A,
+            ) -> Result<Objective, A::Error> {
+                use serde::de::Error;
+                let mut terms = BTreeMap::new();
+                while let Some(key) = m.next_key::<String>()? {
+                    let spec: TermSpec = m
+                        .next_value()
+                        .map_err(|e| A::Error::custom(format!("{key:?}: {e}")))?;
+                    terms.insert(key, spec);
+                }
+                Ok(Objective::Weighted(terms))
+            }
+        }
+        d.deserialize_any(Obj)
+    }
+}
+
+/// One term of a weighted objective, as a study file writes it: a number (its weight) or a
+/// table of `weight` and `min` and/or `max` (a band). Read strictly: another key in the table
+/// is an error naming it, so a misspelt end cannot drop a target.
+#[derive(Debug, Clone, Copy, Serialize, PartialEq)]
 #[serde(untagged)]
 pub enum TermSpec {
     /// The metric times this weight (`"walk.velocity_error_rms" = 1.0`).
@@ -307,6 +340,51 @@ pub enum TermSpec {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         max: Option<f64>,
     },
+}
+
+impl<'de> Deserialize<'de> for TermSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Spec;
+        const FIELDS: &[&str] = &["weight", "min", "max"];
+        impl<'de> serde::de::Visitor<'de> for Spec {
+            type Value = TermSpec;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a weight, or a band { min = A, max = B, weight = W }")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<TermSpec, E> {
+                Ok(TermSpec::Weight(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<TermSpec, E> {
+                Ok(TermSpec::Weight(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<TermSpec, E> {
+                Ok(TermSpec::Weight(v as f64))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut m: A,
+            ) -> Result<TermSpec, A::Error> {
+                use serde::de::Error;
+                let (mut weight, mut min, mut max) = (None, None, None);
+                while let Some(key) = m.next_key::<String>()? {
+                    let slot = match key.as_str() {
+                        "weight" => &mut weight,
+                        "min" => &mut min,
+                        "max" => &mut max,
+                        other => return Err(A::Error::unknown_field(other, FIELDS)),
+                    };
+                    if slot.replace(m.next_value::<f64>()?).is_some() {
+                        return Err(A::Error::custom(format!("`{key}` given twice")));
+                    }
+                }
+                let weight = weight.ok_or_else(|| {
+                    A::Error::custom("a band needs its weight: { max = B, weight = W }")
+                })?;
+                Ok(TermSpec::Band { weight, min, max })
+            }
+        }
+        d.deserialize_any(Spec)
+    }
 }
 
 /// One term of an objective: a metric of a scenario and what it costs.
@@ -388,6 +466,15 @@ impl Objective {
                         );
                     }
                     if let Some((lo, hi)) = band {
+                        match (weight == 0.0, lo.is_some() || hi.is_some()) {
+                            (false, false) => bail!(
+                                "optimize.objective {k:?}: a band with a weight needs its min or max (or give the weight alone, {k:?} = {weight}, to weigh the metric itself)"
+                            ),
+                            (true, true) => bail!(
+                                "optimize.objective {k:?}: a band of weight 0 costs nothing outside it; give it a weight, or leave min and max out to only run {s}"
+                            ),
+                            _ => {}
+                        }
                         let finite = |x: Option<f64>| x.is_none_or(f64::is_finite);
                         if !(finite(lo) && finite(hi)) || lo.zip(hi).is_some_and(|(lo, hi)| lo > hi) {
                             bail!(
@@ -563,6 +650,14 @@ impl Study {
             && !(d.is_finite() && d > 0.0)
         {
             bail!("duration = {d}: give a positive number of seconds");
+        }
+        if self.duration.is_some()
+            && self.scenario.task == crate::experiment::scenario::Task::Reduced
+        {
+            bail!(
+                "duration with scenario {}: the reduced model runs three episodes of phase.duration each; put \"phase.duration\" in [set]",
+                self.scenario.name
+            );
         }
         let optimize = matches!(self.method, Method::Optimize(_));
         if optimize && !self.configs.is_empty() {
@@ -870,7 +965,7 @@ fn check_optimize(o: &Optimize, kind: &'static Scenario, fixed: &Fixed) -> Resul
             );
         }
         // The recovery metrics exist only where something disturbs the robot.
-        if !s.disturbed && DISTURBANCE_METRICS.contains(&m.as_str()) {
+        if !s.disturbed && s.walks() && DISTURBANCE_METRICS.contains(&m.as_str()) {
             let disturbed: Vec<_> = Scenario::ALL
                 .iter()
                 .filter(|s| s.disturbed)
@@ -879,6 +974,19 @@ fn check_optimize(o: &Optimize, kind: &'static Scenario, fixed: &Fixed) -> Resul
             bail!(
                 "[optimize] objective {s}.{m}: {s} has no disturbance, so it never produces {m}; use {}",
                 disturbed.join(", ")
+            );
+        }
+        // A metric of another task's runs would cost a missing metric on every candidate.
+        use crate::experiment::metrics::{Kind, names_of};
+        let own = match s.task {
+            crate::experiment::scenario::Task::Reduced => names_of(&[Kind::Reduced]),
+            _ if s.disturbed => names_of(&[Kind::Walk, Kind::Recovery]),
+            _ => names_of(&[Kind::Walk]),
+        };
+        if !own.contains(m) {
+            bail!(
+                "[optimize] objective {s}.{m}: {s}'s runs have no metric {m}; theirs: {}",
+                own.join(", ")
             );
         }
     }
