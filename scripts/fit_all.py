@@ -81,6 +81,25 @@ lines += [
     f"{b[2]} and meets {b[0]} (cost {b[1]:.4g}; missed: {', '.join(b[3]) or 'none'}). The "
     f"preset as shipped meets {c[0]} (cost {c[1]:.4g}; missed: {', '.join(c[3]) or 'none'}).",
 ]
+# The IPM of Figure 7 (a): its winner and its start (the preset's values), every term.
+with open(f"{out}/ipm-figure7/results.csv") as f:
+    ipm_rows = list(csv.DictReader(f))
+ipm_best = best(f"{out}/ipm-figure7/results.csv")
+ipm_start = ipm_rows[0]
+ipm_cols = [c for c in ipm_rows[0] if c.startswith("walk.") or c.startswith("reduced.")]
+rest = lambda v: "never" if v == "" else v  # noqa: E731
+lines += [
+    "",
+    "The IPM of Figure 7 (a) on the reduced model (`studies/fit-ipm-figure7.toml`: after O a "
+    "cycle with x peak-to-peak 0.15 to 0.25 m and |E| <= 0.006 J/kg at every touchdown; after A "
+    "and F no rest):",
+    "",
+    "| IPM | " + " | ".join(ipm_cols) + " | cost |",
+    "|---" * (len(ipm_cols) + 2) + "|",
+]
+for label, r in [("the preset's values", ipm_start), ("fitted", ipm_best)]:
+    cells = [rest(r[c]) if c.endswith("rest_after") else r[c] for c in ipm_cols]
+    lines.append(f"| {label} | " + " | ".join(cells) + f" | {float(r['cost']):.4g} |")
 with open(table + ".partial", "w") as f:
     f.write("\n".join(lines) + "\n")
 import os  # noqa: E402

@@ -19,4 +19,6 @@ sed 's/^"walk.zmp_margin" = .*/"walk.zmp_margin" = 0.045/' "$study" > "$out/from
 sed -e '/^\[set\]/,/^\[optimize\]/{/^"walk\./d;/^#/d}' -e 's/^budget = .*/budget = 1/' "$study" \
   > "$out/shipped.toml"
 "$fipm" study run "$out/shipped.toml" --out "$out/shipped"
+# The IPM of Figure 7 (a), apart: a point foot on the reduced model.
+"$fipm" study run studies/fit-ipm-figure7.toml --out "$out/ipm-figure7"
 /usr/bin/python3 scripts/fit_all.py "$out" "$study" tables/fit-all.md
