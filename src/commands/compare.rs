@@ -75,6 +75,13 @@ pub fn read(dirs: &[PathBuf]) -> Result<Vec<Run>> {
                 RunFolder::SUMMARY
             );
         }
+        if s["ticks"].is_u64() && s["substeps"] == 0 {
+            bail!(
+                "{} is a run of the reduced model ({}), which writes no trace.csv to compare; compare its summary.json's metrics, or the runs of `fipm phase-plane`",
+                dir.display(),
+                s["scenario"].as_str().unwrap_or("?")
+            );
+        }
         if !folder.file(RunFolder::TRACE).exists() {
             bail!(
                 "{} has no {}; re-run it with --out",

@@ -76,6 +76,12 @@ impl Replay {
             .unwrap_or("")
             .parse()
             .map_err(|e: String| anyhow::anyhow!("{}: {e}", summary_path.display()))?;
+        if scenario.task == crate::experiment::scenario::Task::Reduced {
+            bail!(
+                "{} is a run of the reduced model, which moves no MuJoCo body to render (it writes phase.csv); render a run of the robot",
+                dir.display()
+            );
+        }
         let cfg_path = folder.file(RunFolder::CONFIG);
         if !cfg_path.exists() {
             bail!(

@@ -106,7 +106,10 @@ struct Job {
 /// Runs the sweep; writes `out/sweep.csv` and one folder per run.
 pub fn run(spec: &SweepSpec, out: &Path) -> Result<SweepResult> {
     if !spec.kind.walks() {
-        bail!("fipm sweep runs the walking scenarios, not `stand`");
+        bail!(
+            "fipm sweep runs the walking scenarios, not `{}` (a study sweeps the others: [grid] in a study file, docs/studies.md)",
+            spec.kind.name
+        );
     }
     if spec.values.is_empty() {
         bail!("--values is empty: give a comma-separated list, e.g. --values 0.1,0.2");
