@@ -639,8 +639,10 @@ pub fn run_loop<M: Metrics>(
     } = waypoints;
     let mut p = from.map_or_else(Progress::default, |r| r.progress);
     let end = planned_ticks(cfg);
+    // Run to each save point in turn, then to the end; a fall ends the run wherever it comes.
     let start = p.next;
-    for &at in save_at.iter().filter(|&&at| at >= start && at <= end) {
+    let saves = save_at.iter().filter(|&&at| at >= start && at <= end);
+    for (to, saving) in saves.map(|&at| (at, true)).chain([(end, false)]) {
         run_ticks(
             &spec,
             sim,
@@ -651,27 +653,15 @@ pub fn run_loop<M: Metrics>(
             cfg,
             &mut files,
             &mut p,
-            at,
+            to,
         )?;
         if p.fell.is_some() {
             break;
         }
-        if let Some(save) = save.as_mut() {
+        if let (true, Some(save)) = (saving, save.as_mut()) {
             save(LoopState::of(sim, controller, &metrics, &p)?)?;
         }
     }
-    run_ticks(
-        &spec,
-        sim,
-        controller,
-        &mut metrics,
-        probe,
-        disturbance.as_mut(),
-        cfg,
-        &mut files,
-        &mut p,
-        end,
-    )?;
     let g = p.last.context("duration shorter than one control tick")?;
     let summary = summarize(
         &spec,
