@@ -191,20 +191,31 @@ fn the_rest_reading_keeps_the_robot_stepping_after_the_dumbbell() {
             &format!("rest-{reading}"),
         );
         assert!(!summary.fell, "{reading}: {:?}", summary.fall_reason);
+        let back = summary
+            .disturbance
+            .recovery()
+            .expect("the dumbbell struck")
+            .back_within_5cm_after;
         let col = |n: &str| common::floats(&dir, "trace.csv", n);
         let (t, l, r) = (col("t"), col("grf_l"), col("grf_r"));
         std::fs::remove_dir_all(dir).unwrap();
         let window: Vec<usize> = (0..t.len()).filter(|&i| t[i] >= 6.0).collect();
         let off =
             |f: &[f64]| window.iter().filter(|&&i| f[i] < 1.0).count() as f64 / window.len() as f64;
-        (off(&l), off(&r))
+        (off(&l), off(&r), back)
     };
-    let (l, r) = run("walk.rest_descent=true");
+    let (l, r, back) = run("walk.rest_descent=true");
     assert!(
         l > 0.2 && r > 0.2,
         "with the reading each foot is off the ground part of the time: left {l:.3}, right {r:.3}"
     );
-    let (l, r) = run("walk.rest_descent=false");
+    // Figure 14 (a)'s return, on the shipped preset: within 5 cm of where it was struck
+    // within 6 s of the impact, and from then on to the end of the run.
+    assert!(
+        back.is_some_and(|b| b <= 6.0),
+        "back within 5 cm after {back:?}"
+    );
+    let (l, r, _) = run("walk.rest_descent=false");
     assert!(
         l.max(r) > 0.99 && l.min(r) < 0.01,
         "eq. 25 alone: one foot held up, the other never lifted: left {l:.3}, right {r:.3}"
