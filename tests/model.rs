@@ -107,3 +107,31 @@ fn the_stand_keyframe_is_the_pose_every_run_starts_from() {
         assert!(key[9..].iter().all(|&q| q == 0.0), "{file}: {key:?}");
     }
 }
+
+#[test]
+fn the_shipped_robots_swing_range_is_figure_11s() {
+    // Figure 11: at zero pitch and z0 = 0.7 m the joint limits let the swing foot land from
+    // about -0.2 to +0.2 m of the COM; the target: 0.17-0.25 m each way. From the model's own
+    // geometry and joint ranges (the legs are checked equal at load), and the range shrinks
+    // as the pitch leaves 0 (the figure's other half).
+    let m = fipm::mujoco::Model::from_xml(MODEL).unwrap();
+    let p = fipm::robot::RobotParams::from_model(&m).unwrap();
+    let d = std::env::temp_dir().join(format!("fipm-figure11-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    let (lo, hi) = fipm::commands::workspace::run(&p, 0.7, &d)
+        .unwrap()
+        .expect("a range at the nominal posture");
+    assert!((-0.25..=-0.17).contains(&lo), "x_sw from {lo} m");
+    assert!((0.17..=0.25).contains(&hi), "x_sw to {hi} m");
+    let text = std::fs::read_to_string(d.join("figure11.csv")).unwrap();
+    let width = |pitch: &str| {
+        let row = text
+            .lines()
+            .find(|l| l.starts_with(&format!("pitch,{pitch},")))
+            .unwrap();
+        let f: Vec<f64> = row.split(',').skip(3).map(|v| v.parse().unwrap()).collect();
+        f[1] - f[0]
+    };
+    assert!(width("0.300") < width("0.000") && width("-0.300") < width("0.000"));
+    std::fs::remove_dir_all(d).unwrap();
+}
