@@ -768,35 +768,24 @@ pub fn resume<M: Metrics>(
     branch: Branched<M>,
     spec: &RunSpec,
     sim: &mut CoSim,
-    mut disturbance: Box<dyn Disturbance>,
+    disturbance: Box<dyn Disturbance>,
     cfg: &Config,
 ) -> Result<Summary<M::Output>> {
     let Branched {
         mut controller,
-        mut metrics,
-        progress: mut p,
+        metrics,
+        progress,
     } = branch;
-    run_ticks(
-        spec,
-        sim,
-        controller.as_mut(),
-        &mut metrics,
-        &mut super::observe::NoProbe,
-        disturbance.as_mut(),
-        cfg,
-        &mut None,
-        &mut p,
-        planned_ticks(cfg),
-    )?;
-    let g = p.last.context("duration shorter than one control tick")?;
-    summarize(
-        spec,
-        cfg,
-        p.fell,
-        g,
-        p.done,
-        sim,
-        metrics.finish(),
+    // The loop as every run has it, from the branch's progress, with no files.
+    let actors = Actors {
+        controller: controller.as_mut(),
+        metrics,
+        probe: &mut super::observe::NoProbe,
         disturbance,
-    )
+    };
+    let from = Waypoints {
+        from: Some(Restored { progress }),
+        ..Default::default()
+    };
+    run_loop(spec.clone(), sim, actors, cfg, None, from)
 }

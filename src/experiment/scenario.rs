@@ -623,28 +623,11 @@ fn run_branched(
         };
         *saved = Some(paused);
     }
-    let paused = saved.as_ref().expect("saved above");
-    // The state copied out under the lock; the run goes on without it, beside the key's
-    // other runs.
     let summary = match scenario.task {
-        Task::Stand => {
-            let b = paused
-                .downcast_ref::<Paused<StandObserver>>()
-                .expect("a key's runs share their task")
-                .branch(&mut sim)?;
-            drop(saved);
-            let disturbance = (scenario.disturbance)(&sim, cfg, None)?;
-            resume(b, &spec, &mut sim, disturbance, cfg)?.map_metrics(RunMetrics::Stand)
-        }
-        Task::Walk => {
-            let b = paused
-                .downcast_ref::<Paused<WalkObserver>>()
-                .expect("a key's runs share their task")
-                .branch(&mut sim)?;
-            drop(saved);
-            let disturbance = (scenario.disturbance)(&sim, cfg, None)?;
-            resume(b, &spec, &mut sim, disturbance, cfg)?.map_metrics(RunMetrics::Walk)
-        }
+        Task::Stand => go_on::<StandObserver>(saved, scenario, &spec, &mut sim, cfg)?
+            .map_metrics(RunMetrics::Stand),
+        Task::Walk => go_on::<WalkObserver>(saved, scenario, &spec, &mut sim, cfg)?
+            .map_metrics(RunMetrics::Walk),
         Task::Reduced => unreachable!("run() takes the reduced model apart"),
     };
     if reused {
@@ -657,6 +640,27 @@ fn run_branched(
             .fetch_add(ticks * summary.substeps as u64, Relaxed);
     }
     Ok(summary)
+}
+
+/// Goes on from the beginning `saved` holds (a run of metrics `M`) on `sim` with its own
+/// disturbance; the lock is let go once the state is copied out, so the key's other runs go
+/// on beside this one.
+fn go_on<M: super::observe::Metrics + Clone + 'static>(
+    saved: std::sync::MutexGuard<Option<Box<dyn std::any::Any + Send>>>,
+    scenario: &Scenario,
+    spec: &RunSpec,
+    sim: &mut CoSim,
+    cfg: &Config,
+) -> Result<Summary<M::Output>> {
+    let b = saved
+        .as_ref()
+        .expect("saved before going on")
+        .downcast_ref::<Paused<M>>()
+        .expect("a key's runs share their task")
+        .branch(sim)?;
+    drop(saved);
+    let disturbance = (scenario.disturbance)(sim, cfg, None)?;
+    resume(b, spec, sim, disturbance, cfg)
 }
 
 /// The walking metrics of a run: against the nominal height `z_target`, the configured
