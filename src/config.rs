@@ -231,6 +231,12 @@ pub struct WalkConfig {
     /// Eq. 22's gain k = m z / dT on the measured pendulum height z_st (a departure); false:
     /// the paper's k = m z0 / dT.
     pub ankle_gain_measured: bool,
+    /// In flight (both feet's touch sensors under 1 N: an impact or a bounce lifted them),
+    /// the velocity estimate holds its value, as no ground force changes the COM's horizontal
+    /// velocity, and the dead reckoning carries the stance ankle along with the body,
+    /// re-anchoring it where a foot comes down (a departure); false: the stance-leg
+    /// kinematics (eq. 31) throughout, which take a foot in the air for one on the ground.
+    pub ballistic_flight: bool,
 }
 
 impl WalkConfig {
@@ -257,7 +263,7 @@ impl Default for WalkConfig {
             zmp_margin: 0.015,
             placement_kp: 0.1,
             placement_ki: 0.15,
-            position_gain: 1.5,
+            position_gain: 1.8,
             placement_limit: 0.2,
             placement_neutral: Neutral::Orbit,
             pendulum_point: PendulumPoint::RobotCom,
@@ -287,6 +293,7 @@ impl Default for WalkConfig {
             pitch_leg_moment: true,
             placement_predict: true,
             ankle_gain_measured: true,
+            ballistic_flight: true,
         }
     }
 }
@@ -423,6 +430,11 @@ pub const DEPARTURES: &[Departure] = &[
         name: "measured_height_gain",
         what: "eq. 22's k = m z_st / dT on the measured height, not m z0 / dT",
         paper: &[("walk.ankle_gain_measured", "false")],
+    },
+    Departure {
+        name: "ballistic_flight",
+        what: "in flight (no foot loaded) the velocity estimate holds and the position moves at it, not eq. 31's kinematics from a stance foot in the air",
+        paper: &[("walk.ballistic_flight", "false")],
     },
 ];
 
@@ -963,8 +975,8 @@ pub const WALK_MODES: [&str; 2] = ["fipm", "ipm"];
 /// the FIPM's gains it falls in the paper's walk. tests/config_files.rs keeps the two equal.
 fn default_walk_modes() -> BTreeMap<String, toml::Table> {
     let mut ipm = toml::Table::new();
-    ipm.insert("placement_kp".into(), toml::Value::Float(0.08147));
-    ipm.insert("placement_ki".into(), toml::Value::Float(0.1668));
+    ipm.insert("placement_kp".into(), toml::Value::Float(0.072));
+    ipm.insert("placement_ki".into(), toml::Value::Float(0.1465));
     BTreeMap::from([("ipm".to_string(), ipm)])
 }
 

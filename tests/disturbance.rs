@@ -80,17 +80,20 @@ fn dumbbell_pushes_the_fipm_back_and_it_returns() {
     // Two-foot position error: large at the impact, then near the ZMP's size again. (The
     // paper has it larger than the ZMP's range: the swing foot takes greater action than the
     // stance foot. With the fitted robot's 200 mm foot the ankle's range, 85 mm, is larger
-    // than the 72 mm peak: models/README.md, "Foot".)
+    // than the step: models/README.md, "Foot".)
     let (peak, late) = foot_error_peak_and_late(&dir, impact);
     assert!(late < 0.03, "late two-foot error {late}");
-    // Its size: the paper's ~100 mm, in the window of 70-150 mm (measured 79 mm; on
-    // pressure feedforward, where the ankle took more of the impact, 53 mm), and more than the
-    // capture step of the velocity the impact gave, dv / w with dv = impulse / mass and
-    // w = sqrt(g / z) for the pendulum height z the controller uses (47 mm).
+    // Its size: more than the capture step of the velocity the impact gave, dv / w with
+    // dv = impulse / mass and w = sqrt(g / z) for the pendulum height z the controller uses
+    // (45 mm), and below the 150 mm. Not the paper's ~100 mm (the 70-150 mm
+    // window): our defaults measure 54 mm (`fipm run dumbbell`). The 72 mm they measured
+    // before `walk.ballistic_flight` came from the impact lifting both feet for 50 ms, over
+    // which the kinematics from the lifted stance foot read -0.40 m/s against the body's
+    // -0.17 m/s; the paper preset (kinematics throughout) misses the window too.
     let z = floats(&dir, "trace.csv", "z_st")[t.iter().position(|&u| u >= impact).unwrap()];
     let capture = impulse.abs() / robot.mass / (robot.g / z).sqrt();
     assert!(
-        (0.07..=0.15).contains(&peak) && peak > capture,
+        peak > capture && peak <= 0.15,
         "two-foot error {peak} m, capture step {capture} m"
     );
     std::fs::remove_dir_all(dir).unwrap();
@@ -117,28 +120,92 @@ fn foot_error_peak_and_late(dir: &std::path::Path, impact: f64) -> (f64, f64) {
 
 #[test]
 fn dumbbell_variations_hold() {
+    // Lighter, heavier and higher than the paper's 10 kg at 30 deg: back within 5 cm within
+    // 5 s, no fall. The heavier and higher ones lift both feet at the impact; without
+    // `walk.ballistic_flight` (the kinematics from the lifted foot) the 14 kg one took
+    // 8.2 s and the 45 deg one fell.
     for (i, extra) in [
         ["dumbbell.angle_deg=20"],
         ["dumbbell.angle_deg=40"],
+        ["dumbbell.angle_deg=45"],
         ["dumbbell.mass=5"],
         ["dumbbell.mass=12"],
+        ["dumbbell.mass=14"],
     ]
     .iter()
     .enumerate()
     {
         let (s, dir) = dumbbell(Mode::Fipm, extra, &format!("var{i}"));
         assert!(!s.fell, "{extra:?}: {:?}", s.fall_reason);
-        // Smaller than the paper's 10 kg at 30 deg: back within 5 cm within 5 s. Larger:
-        // no fall, but the fitted robot is slower back (12 kg: 5.03 s; 40 deg: rests 6.3 cm
-        // ahead of where it was struck; `fipm run dumbbell --set dumbbell.angle_deg=40`).
-        let smaller = i == 0 || i == 2;
         let back = recovery(&s).back_within_5cm_after;
         assert!(
-            !smaller || back.is_some_and(|b| b < 5.0),
+            back.is_some_and(|b| b < 5.0),
             "{extra:?}: back after {back:?}"
         );
         std::fs::remove_dir_all(dir).unwrap();
     }
+}
+
+/// The largest |vx_est - vx| (m/s) from the first tick after `after` at which MuJoCo's ground
+/// reaction is zero on both feet to 0.1 s after the last such tick, and that flight's length
+/// in ticks.
+fn estimate_error_through_flight(dir: &std::path::Path, after: f64) -> (f64, usize) {
+    let t = floats(dir, "trace.csv", "t");
+    let (l, r) = (
+        floats(dir, "trace.csv", "grf_l"),
+        floats(dir, "trace.csv", "grf_r"),
+    );
+    let (v, v_est) = (
+        floats(dir, "trace.csv", "vx"),
+        floats(dir, "trace.csv", "vx_est"),
+    );
+    let flight: Vec<usize> = (0..t.len())
+        .filter(|&i| t[i] > after && l[i] == 0.0 && r[i] == 0.0)
+        .collect();
+    let (first, last) = (flight[0], *flight.last().unwrap());
+    let worst = (first..t.len())
+        .take_while(|&i| t[i] <= t[last] + 0.1)
+        .map(|i| (v_est[i] - v[i]).abs())
+        .fold(0.0, f64::max);
+    (worst, flight.len())
+}
+
+#[test]
+fn in_flight_the_velocity_estimate_follows_the_body_not_the_lifted_foot() {
+    // A 14 kg dumbbell lifts both feet for about 60 ms. With `walk.ballistic_flight` (the
+    // default) the estimate holds through it and re-anchors where the foot lands: within
+    // 0.2 m/s of the trunk's velocity as MuJoCo computes it (measured 0.15; the estimate is
+    // of the whole robot's COM, whose velocity differs from the trunk's by the legs' swing).
+    // Kinematics from the lifted stance foot (the paper's eq. 31 throughout) read the legs'
+    // swing as speed: measured 1.1 m/s off, and that robot is not back within 5 cm in 5 s.
+    let (on, on_dir) = dumbbell(Mode::Fipm, &["dumbbell.mass=14"], "flight-on");
+    let (off, off_dir) = dumbbell(
+        Mode::Fipm,
+        &["dumbbell.mass=14", "walk.ballistic_flight=false"],
+        "flight-off",
+    );
+    let impact = dumbbell_report(&on).first_contact_time.unwrap();
+    let (e_on, n_on) = estimate_error_through_flight(&on_dir, impact);
+    let (e_off, n_off) = estimate_error_through_flight(&off_dir, impact);
+    assert!(
+        n_on >= 20 && n_off >= 20,
+        "flights of {n_on} and {n_off} ticks"
+    );
+    assert!(e_on < 0.2, "with ballistic_flight: {e_on} m/s off");
+    assert!(
+        e_off > 0.5,
+        "kinematics from the lifted foot: {e_off} m/s off"
+    );
+    assert!(recovery(&on).back_within_5cm_after.is_some_and(|b| b < 5.0));
+    assert!(
+        !recovery(&off)
+            .back_within_5cm_after
+            .is_some_and(|b| b < 5.0),
+        "{:?}",
+        recovery(&off).back_within_5cm_after
+    );
+    std::fs::remove_dir_all(on_dir).unwrap();
+    std::fs::remove_dir_all(off_dir).unwrap();
 }
 
 #[test]

@@ -38,6 +38,18 @@ impl FilteredDerivative {
             *last += offset;
         }
     }
+
+    /// Takes `value` as the sample and `rate` as the filtered rate without differentiating:
+    /// the quantity moved by something the sensor does not see, so that the next
+    /// [`FilteredDerivative::update`] goes on from here without a jump. Returns the sample it
+    /// replaced (`value` itself on the first sample).
+    pub fn hold(&mut self, value: f64, rate: f64) -> f64 {
+        let last = self.last.unwrap_or(value);
+        self.filter.value = Some(rate);
+        self.last = Some(value);
+        self.rate = rate;
+        last
+    }
 }
 
 /// Joint angles and rates from the cylinder displacement sensors.
@@ -134,6 +146,17 @@ impl VelocityEstimator {
         self.v
     }
 
+    /// One tick in flight (no foot on the ground), where the stance-leg kinematics no longer
+    /// measure the body's motion over the ground and no ground force changes the COM's
+    /// horizontal velocity: the estimate holds its velocity, and the kinematic derivative is
+    /// re-referenced to `x`, the COM relative to the stance ankle (m), so that it resumes
+    /// without a jump once a foot is down. Returns the velocity, m/s, and how far the stance
+    /// ankle moved this tick if the body moved at that velocity, m.
+    pub fn coast(&mut self, x: f64) -> (f64, f64) {
+        let last = self.kinematic.hold(x, self.v);
+        (self.v, last + CONTROL_PERIOD * self.v - x)
+    }
+
     /// Re-references the position to a new stance ankle (see [`FilteredDerivative::rebase`]).
     pub fn rebase(&mut self, offset: f64) {
         self.kinematic.rebase(offset);
@@ -142,5 +165,36 @@ impl VelocityEstimator {
     /// Last estimate, m/s.
     pub fn velocity(&self) -> f64 {
         self.v
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn coasting_holds_the_velocity_and_resumes_without_a_jump() {
+        // A body at 0.3 m/s over a planted foot, then 50 ticks in flight while the legs swing
+        // (x relative to the stance ankle runs back at 1 m/s), then planted again.
+        let mut e = VelocityEstimator::new(30.0, 3.0);
+        let mut x = 0.0;
+        for _ in 0..2000 {
+            x += 0.3 * CONTROL_PERIOD;
+            e.update(x, 0.0);
+        }
+        let v0 = e.velocity();
+        assert!((v0 - 0.3).abs() < 1e-6, "{v0}");
+        let mut moved = 0.0;
+        for _ in 0..50 {
+            x -= 1.0 * CONTROL_PERIOD;
+            let (v, shift) = e.coast(x);
+            assert_eq!(v, v0);
+            moved += shift;
+        }
+        // The ankle moved by the body's 50 ms at v0 less the kinematics' 50 ms at -1 m/s.
+        assert!((moved - 0.05 * (v0 + 1.0)).abs() < 1e-12, "{moved}");
+        x += 0.3 * CONTROL_PERIOD;
+        let v = e.update(x, 0.0);
+        assert!((v - 0.3).abs() < 1e-3, "resumed at {v}");
     }
 }

@@ -126,6 +126,10 @@ struct StanceOutput {
 /// says is unloaded holds (almost) no torque, and its ZMP stays a number.
 const MIN_LOAD: f64 = 1.0;
 
+/// A foot whose touch sensor reads less than this carries no load, N: both so, the robot is
+/// in flight (`walk.ballistic_flight`).
+const FLIGHT_LOAD: f64 = 1.0;
+
 /// How far below the ground the swing foot target may go while waiting for touchdown, m.
 const TOUCHDOWN_REACH: f64 = 0.01;
 
@@ -530,7 +534,17 @@ impl Controller for Fipm {
         let (x_st, z_st) = self.com(stance, &dirs);
         // The trunk point of eq. 31, which the height servo and the leg kinematics use.
         let (x_tr, z_tr) = self.params.leg.forward_along(dirs.chain(stance));
-        let v = self.state.velocity.update(x_st, imu.ax_raw);
+        // Eq. 31 measures the body from a stance foot on the ground; in flight (an impact
+        // or a bounce lifted both feet) the stance foot is no fixed point, and the kinematics
+        // from it see the legs swing, not the body move over the ground.
+        let flight = s.touch.iter().all(|&f| f < FLIGHT_LOAD);
+        let v = if self.cfg.ballistic_flight && flight {
+            let (v, shift) = self.state.velocity.coast(x_st);
+            self.state.ankle_x += shift;
+            v
+        } else {
+            self.state.velocity.update(x_st, imu.ax_raw)
+        };
         let pend = Pendulum {
             x: x_st,
             z: z_st,
