@@ -263,6 +263,10 @@ impl Default for WalkConfig {
             zmp_margin: 0.015,
             placement_kp: 0.1,
             placement_ki: 0.15,
+            // Scanned at 1.5, 1.8, 2.0 and 2.5 over every default target (with
+            // ballistic_flight): the fast profile's displacement error 0.100, 0.090, 0.082,
+            // 0.075 m; 2.0 falls to an 800 N push at 2 s, 2.5 walks the default profile worse
+            // (0.071 m against 0.066 m at 1.8).
             position_gain: 1.8,
             placement_limit: 0.2,
             placement_neutral: Neutral::Orbit,
