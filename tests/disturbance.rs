@@ -86,9 +86,9 @@ fn dumbbell_pushes_the_fipm_back_and_it_returns() {
     // Its size: more than the capture step of the velocity the impact gave, dv / w with
     // dv = impulse / mass and w = sqrt(g / z) for the pendulum height z the controller uses
     // (45 mm), and below the 150 mm. Not the paper's ~100 mm (the 70-150 mm
-    // window): our defaults measure 54 mm (`fipm run dumbbell`). The 72 mm they measured
-    // before `walk.ballistic_flight` came from the impact lifting both feet for 50 ms, over
-    // which the kinematics from the lifted stance foot read -0.40 m/s against the body's
+    // window): our defaults measure 55 mm (`fipm run dumbbell`). The 72 mm they measured
+    // before `walk.ballistic_flight` came from the impact lifting both feet for 43 ms, after
+    // which the kinematics from the re-landed stance foot read -0.40 m/s against the body's
     // -0.17 m/s; the paper preset (kinematics throughout) misses the window too.
     let z = floats(&dir, "trace.csv", "z_st")[t.iter().position(|&u| u >= impact).unwrap()];
     let capture = impulse.abs() / robot.mass / (robot.g / z).sqrt();
