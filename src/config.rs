@@ -232,8 +232,9 @@ pub struct WalkConfig {
     /// the paper's k = m z0 / dT.
     pub ankle_gain_measured: bool,
     /// In flight (both feet's touch sensors under 1 N: an impact or a bounce lifted them),
-    /// the velocity estimate holds its value, as no ground force changes the COM's horizontal
-    /// velocity, and the dead reckoning carries the stance ankle along with the body,
+    /// the velocity estimate holds its value, as no ground force changes the whole robot's
+    /// horizontal COM velocity (the trunk's, under `pendulum_point = "trunk_com"`, only
+    /// nearly: the legs swing), and the dead reckoning carries the stance ankle along with the body,
     /// re-anchoring it where a foot comes down (a departure); false: the stance-leg
     /// kinematics (eq. 31) throughout, which take a foot in the air for one on the ground.
     pub ballistic_flight: bool,

@@ -80,7 +80,7 @@ fn dumbbell_pushes_the_fipm_back_and_it_returns() {
     // Two-foot position error: large at the impact, then near the ZMP's size again. (The
     // paper has it larger than the ZMP's range: the swing foot takes greater action than the
     // stance foot. With the fitted robot's 200 mm foot the ankle's range, 85 mm, is larger
-    // than the step: models/README.md, "Foot".)
+    // than the two-foot error's peak: models/README.md, "Foot".)
     let (peak, late) = foot_error_peak_and_late(&dir, impact);
     assert!(late < 0.03, "late two-foot error {late}");
     // Its size: more than the capture step of the velocity the impact gave, dv / w with
@@ -121,7 +121,7 @@ fn foot_error_peak_and_late(dir: &std::path::Path, impact: f64) -> (f64, f64) {
 #[test]
 fn dumbbell_variations_hold() {
     // Lighter, heavier and higher than the paper's 10 kg at 30 deg: back within 5 cm within
-    // 5 s, no fall. The heavier and higher ones lift both feet at the impact; without
+    // 5 s, no fall. Every one lifts both feet at the impact (10 kg: 43 ms); without
     // `walk.ballistic_flight` (the kinematics from the lifted foot) the 14 kg one took
     // 8.2 s and the 45 deg one fell.
     for (i, extra) in [
@@ -147,8 +147,8 @@ fn dumbbell_variations_hold() {
 }
 
 /// The largest |vx_est - vx| (m/s) from the first tick after `after` at which MuJoCo's ground
-/// reaction is zero on both feet to 0.1 s after the last such tick, and that flight's length
-/// in ticks.
+/// reaction is zero on both feet to 0.1 s after the last such tick (every flight and what
+/// lies between them), and how many ticks were in flight.
 fn estimate_error_through_flight(dir: &std::path::Path, after: f64) -> (f64, usize) {
     let t = floats(dir, "trace.csv", "t");
     let (l, r) = (
@@ -162,7 +162,12 @@ fn estimate_error_through_flight(dir: &std::path::Path, after: f64) -> (f64, usi
     let flight: Vec<usize> = (0..t.len())
         .filter(|&i| t[i] > after && l[i] == 0.0 && r[i] == 0.0)
         .collect();
-    let (first, last) = (flight[0], *flight.last().unwrap());
+    let (Some(&first), Some(&last)) = (flight.first(), flight.last()) else {
+        panic!(
+            "{}: no tick with both feet off the ground after {after} s",
+            dir.display()
+        );
+    };
     let worst = (first..t.len())
         .take_while(|&i| t[i] <= t[last] + 0.1)
         .map(|i| (v_est[i] - v[i]).abs())

@@ -147,8 +147,8 @@ impl VelocityEstimator {
     }
 
     /// One tick in flight (no foot on the ground), where the stance-leg kinematics no longer
-    /// measure the body's motion over the ground and no ground force changes the COM's
-    /// horizontal velocity: the estimate holds its velocity, and the kinematic derivative is
+    /// measure the body's motion over the ground and no ground force changes the whole
+    /// robot's horizontal COM velocity: the estimate holds its velocity, and the kinematic derivative is
     /// re-referenced to `x`, the COM relative to the stance ankle (m), so that it resumes
     /// without a jump once a foot is down. Returns the velocity, m/s, and how far the stance
     /// ankle moved this tick if the body moved at that velocity, m.

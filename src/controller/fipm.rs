@@ -126,9 +126,9 @@ struct StanceOutput {
 /// says is unloaded holds (almost) no torque, and its ZMP stays a number.
 const MIN_LOAD: f64 = 1.0;
 
-/// A foot whose touch sensor reads less than this carries no load, N: both so, the robot is
-/// in flight (`walk.ballistic_flight`).
-const FLIGHT_LOAD: f64 = 1.0;
+/// A foot whose touch sensor reads less than this carries no load, N (the least load the
+/// ZMP limit divides by): both so, the robot is in flight (`walk.ballistic_flight`).
+const FLIGHT_LOAD: f64 = MIN_LOAD;
 
 /// How far below the ground the swing foot target may go while waiting for touchdown, m.
 const TOUCHDOWN_REACH: f64 = 0.01;
