@@ -237,6 +237,8 @@ pub struct WalkConfig {
     /// nearly: the legs swing), and the dead reckoning carries the stance ankle along with the body,
     /// re-anchoring it where a foot comes down (a departure); false: the stance-leg
     /// kinematics (eq. 31) throughout, which take a foot in the air for one on the ground.
+    /// Under `noise.touch` of a few N a foot in the air often reads over 1 N, and those
+    /// ticks fall back to the kinematics.
     pub ballistic_flight: bool,
 }
 
