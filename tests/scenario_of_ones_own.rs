@@ -11,7 +11,7 @@ use anyhow::Result;
 use fipm::config::Config;
 use fipm::experiment::disturbance::{Disturbance, DisturbanceReport};
 use fipm::experiment::observe::{Observer, Tick};
-use fipm::experiment::scenario::{self, RunOptions, Scenario, Task};
+use fipm::experiment::scenario::{self, RunOptions, Scenario};
 use fipm::mujoco::kind;
 use fipm::sim::{CoSim, GroundTruth};
 
@@ -49,17 +49,9 @@ fn tug(sim: &CoSim, _: &Config, _: Option<&Path>) -> Result<Box<dyn Disturbance>
 static TUGGED: Scenario = Scenario {
     name: "tugged",
     about: "step in place, pulled backward on the trunk from 2 s",
-    model_file: "biped.xml",
-    task: Task::Walk,
-    section: None,
-    disturbed: false,
-    profile: scenario::standing_still,
-    duration: scenario::config_duration,
-    scene: scenario::load_model,
-    scene_key: scenario::no_scene_key,
-    edit: None,
     disturbance: tug,
-    branch: None,
+    // The rest as the built-in stepping in place has it.
+    ..*Scenario::STEP
 };
 
 /// What MuJoCo was given on the trunk, and where the trunk was, every tick.

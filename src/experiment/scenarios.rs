@@ -23,37 +23,22 @@ impl Scenario {
     pub const STAND: &'static Scenario = &Scenario {
         name: "stand",
         about: "stand on both feet (the joint servos)",
-        model_file: super::models::BIPED,
         task: Task::Stand,
         section: Some("stand"),
-        disturbed: false,
-        profile: standing_still,
-        duration: config_duration,
-        scene: load_model,
-        scene_key: no_scene_key,
-        edit: None,
-        disturbance: undisturbed,
-        branch: None,
+        ..*Scenario::STEP
     };
 
     /// Walk after a desired-velocity profile (Figure 12).
     pub const WALK: &'static Scenario = &Scenario {
         name: "walk",
         about: "walk the paper's 40 s session of Figure 12, or --profile's, then 4 s to rest",
-        model_file: super::models::BIPED,
-        task: Task::Walk,
-        section: None,
-        disturbed: false,
         profile: Profile::paper_session,
         duration: walk_duration,
-        scene: load_model,
-        scene_key: no_scene_key,
-        edit: None,
-        disturbance: undisturbed,
-        branch: None,
+        ..*Scenario::STEP
     };
 
-    /// Step in place, v_d = 0.
+    /// Step in place, v_d = 0, on the flat floor, undisturbed: every other scenario is this
+    /// one with what it changes (`..*Scenario::STEP`).
     pub const STEP: &'static Scenario = &Scenario {
         name: "step",
         about: "step in place (v_d = 0)",
@@ -75,90 +60,60 @@ impl Scenario {
         name: "dumbbell",
         about: "step in place, struck by a swinging dumbbell (Figures 13-14)",
         model_file: "dumbbell.xml",
-        task: Task::Walk,
         section: Some("dumbbell"),
         disturbed: true,
-        profile: standing_still,
-        duration: config_duration,
-        scene: load_model,
-        scene_key: no_scene_key,
         edit: Some(dumbbell_edit),
         disturbance: dumbbell,
-        branch: None,
+        ..*Scenario::STEP
     };
 
     /// A force pulse on the trunk (Figure 15a).
     pub const PUSH: &'static Scenario = &Scenario {
         name: "push",
         about: "step in place, pushed on the trunk (Figure 15a)",
-        model_file: super::models::BIPED,
-        task: Task::Walk,
         section: Some("push"),
         disturbed: true,
-        profile: standing_still,
-        duration: config_duration,
-        scene: load_model,
-        scene_key: no_scene_key,
-        edit: None,
         disturbance: push,
         branch: Some(BranchPoint {
             onset: push_onset,
             late: &["push.force", "push.duration", "push.body"],
         }),
+        ..*Scenario::STEP
     };
 
     /// A force pulse on a calf (Figure 15b).
     pub const KICK: &'static Scenario = &Scenario {
         name: "kick",
         about: "step in place, kicked on a calf (Figure 15b)",
-        model_file: super::models::BIPED,
-        task: Task::Walk,
         section: Some("kick"),
         disturbed: true,
-        profile: standing_still,
-        duration: config_duration,
-        scene: load_model,
-        scene_key: no_scene_key,
-        edit: None,
         disturbance: kick,
         branch: Some(BranchPoint {
             onset: kick_onset,
             late: &["kick.force", "kick.duration", "kick.body"],
         }),
+        ..*Scenario::STEP
     };
 
     /// Soft, slippery ground (Figure 15c).
     pub const SNOW: &'static Scenario = &Scenario {
         name: "snow",
         about: "step in place on soft, slippery ground for 20 s (Figure 15c)",
-        model_file: super::models::BIPED,
-        task: Task::Walk,
         section: Some("snow"),
-        disturbed: false,
-        profile: standing_still,
         duration: twenty_seconds,
-        scene: load_model,
-        scene_key: no_scene_key,
         edit: Some(snow_edit),
-        disturbance: undisturbed,
-        branch: None,
+        ..*Scenario::STEP
     };
 
     /// Rough ground of fixed stones (Figure 15d).
     pub const STONES: &'static Scenario = &Scenario {
         name: "stones",
         about: "step in place on fixed stones for 20 s (Figure 15d)",
-        model_file: super::models::BIPED,
-        task: Task::Walk,
         section: Some("stones"),
-        disturbed: false,
-        profile: standing_still,
         duration: twenty_seconds,
         scene: stones_scene,
         scene_key: stones_key,
-        edit: None,
-        disturbance: undisturbed,
-        branch: None,
+        ..*Scenario::STEP
     };
 
     /// Figure 7's pushes A, F and O on the reduced model of the robot (no MuJoCo stepping),
@@ -166,17 +121,9 @@ impl Scenario {
     pub const REDUCED: &'static Scenario = &Scenario {
         name: "reduced",
         about: "push the reduced model of Figures 6-7 with A, F and O (no MuJoCo); writes phase.csv",
-        model_file: super::models::BIPED,
         task: Task::Reduced,
         section: Some("phase"),
-        disturbed: false,
-        profile: standing_still,
-        duration: config_duration,
-        scene: load_model,
-        scene_key: no_scene_key,
-        edit: None,
-        disturbance: undisturbed,
-        branch: None,
+        ..*Scenario::STEP
     };
 
     /// Every built-in scenario, in the order of the help text.
