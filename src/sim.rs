@@ -41,6 +41,13 @@ pub struct GroundTruth {
     pub ankle: [[f64; 2]; 2],
     /// Vertical ground reaction per foot, N (from the last physics substep).
     pub grf: [f64; 2],
+    /// Horizontal (world x) ground reaction per foot, N (from the last physics substep):
+    /// with `grf`, how far inside its friction cone a foot stands.
+    pub grf_x: [f64; 2],
+    /// Middle of each sole (halfway between the model's `heel_*` and `toe_*` sites), world
+    /// x, m: where a foot is on the floor, nearly unmoved by the foot's tilt (the sites lie
+    /// on the sole, the ankle 0.07 m above it), so its motion under load is slip.
+    pub sole_x: [f64; 2],
     /// Centre of pressure per foot relative to its ankle, m (NaN when the foot is unloaded).
     pub cop: [f64; 2],
     /// A geom other than a foot touches the ground (any geom of the world body: the floor,
@@ -410,6 +417,7 @@ impl<'m> CoSim<'m> {
         let qpos = d.qpos();
         let mut q = [0.0; NJ];
         let mut ankle = [[0.0; 2]; 2];
+        let mut sole_x = [0.0; 2];
         for s in Side::BOTH {
             let leg = &self.ids.legs[s.index()];
             for j in Joint::ALL {
@@ -418,6 +426,8 @@ impl<'m> CoSim<'m> {
             let f = leg.foot.index();
             let xp = d.xpos_of(f);
             ankle[s.index()] = [xp[0], xp[2]];
+            sole_x[s.index()] =
+                0.5 * (d.site_xpos_of(leg.heel.index())[0] + d.site_xpos_of(leg.toe.index())[0]);
         }
         Ok(GroundTruth {
             t: d.time(),
@@ -430,6 +440,8 @@ impl<'m> CoSim<'m> {
             q,
             ankle,
             grf: [0.0; 2],
+            grf_x: [0.0; 2],
+            sole_x,
             cop: [f64::NAN; 2],
             body_on_ground: false,
             torque_cmd: [0.0; NJ],
@@ -442,6 +454,7 @@ impl<'m> CoSim<'m> {
     fn truth_contacts(&self, truth: &mut GroundTruth) {
         let d = &self.data;
         let mut fz = [0.0; 2];
+        let mut fx = [0.0; 2];
         let mut moment = [0.0; 2];
         for c in d.contacts() {
             let other = match c.geom {
@@ -455,12 +468,17 @@ impl<'m> CoSim<'m> {
                 truth.body_on_ground |= self.robot_geom[other];
                 continue;
             };
-            let z = d.contact_force(&c).z.abs();
+            let f = d.contact_force(&c);
+            let z = f.z.abs();
             fz[s.index()] += z;
+            // The force on geom[1]; on the foot, the floor's push is the same sign when the
+            // foot is geom[1], the opposite when it is geom[0].
+            fx[s.index()] += if c.geom[1] == other { f.x } else { -f.x };
             moment[s.index()] += z * c.pos.x;
         }
         for s in 0..2 {
             truth.grf[s] = fz[s];
+            truth.grf_x[s] = fx[s];
             if fz[s] > 1.0 {
                 truth.cop[s] = moment[s] / fz[s] - truth.ankle[s][0];
             }

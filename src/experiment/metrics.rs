@@ -461,7 +461,13 @@ impl Serialize for ReducedMetrics {
 /// Metric names a study can report or optimise: the fields of the summaries' metrics (walking
 /// and stand) and of a disturbance's recovery, as a study's [`crate::study::exec::Outcome`] names them.
 pub fn names() -> Vec<String> {
-    names_of(&[Kind::Walk, Kind::Stand, Kind::Recovery, Kind::Reduced])
+    names_of(&[
+        Kind::Walk,
+        Kind::Stand,
+        Kind::Slip,
+        Kind::Recovery,
+        Kind::Reduced,
+    ])
 }
 
 /// The kinds of metrics a summary may carry ([`names_of`]).
@@ -475,6 +481,8 @@ pub enum Kind {
     Recovery,
     /// The reduced model's pushes' ([`ReducedMetrics`]).
     Reduced,
+    /// The feet's slip on the floor, every MuJoCo run's ([`super::slip::SlipMetrics`]).
+    Slip,
 }
 
 /// The metric names of these kinds, in order, each once.
@@ -487,6 +495,7 @@ pub fn names_of(kinds: &[Kind]) -> Vec<String> {
             Kind::Stand => serde_json::to_value(StandMetrics::default()),
             Kind::Recovery => serde_json::to_value(Recovery::default()),
             Kind::Reduced => serde_json::to_value(ReducedMetrics::default()),
+            Kind::Slip => serde_json::to_value(super::slip::SlipMetrics::default()),
         };
         let v = v.expect("metrics serialize");
         for (k, value) in v.as_object().expect("a struct") {
@@ -502,7 +511,11 @@ pub fn names_of(kinds: &[Kind]) -> Vec<String> {
 /// disturbance's recovery ([`names`]); null where one does not apply.
 pub fn flat(summary: &serde_json::Value) -> Vec<(String, Option<f64>)> {
     let mut metrics = Vec::new();
-    for obj in [&summary["metrics"], &summary["disturbance"]["recovery"]] {
+    for obj in [
+        &summary["metrics"],
+        &summary["slip"],
+        &summary["disturbance"]["recovery"],
+    ] {
         if let Some(o) = obj.as_object() {
             for (k, v) in o {
                 if v.is_number() || v.is_null() {
@@ -536,12 +549,14 @@ pub fn unit(name: &str) -> Option<&'static str> {
         | "disturbance_x"
         | "excursion"
         | "excursion_signed"
-        | "final_offset" => "m",
+        | "final_offset"
+        | "slip_stance_max"
+        | "slip_net_max_abs" => "m",
         "pitch_error_rms" | "pitch_error_max_abs" | "pitch_max_abs" => "rad",
         "velocity_error_rms" | "final_speed" => "m/s",
         "rest_after_stop" | "disturbance_time" | "back_within_5cm_after" | "fall_time" => "s",
         "ankle_torque_error_rms" | "ankle_torque_rms" => "N m",
-        "steps" | "cop_on_edge" | "fell" => "1",
+        "steps" | "cop_on_edge" | "fell" | "slip_force_ratio_mean" | "slip_ticks" => "1",
         _ => match name
             .strip_prefix(['a', 'f', 'o'])
             .and_then(|n| n.strip_prefix('_'))

@@ -9,6 +9,7 @@
 //! - [`runner`]: the run loop, fall detection, `trace.csv`, `steps.csv`, `summary.json`;
 //! - [`observe`]: what observers of a run see, and their interface;
 //! - [`metrics`]: observers that end in a summary's metrics;
+//! - [`slip`]: the feet's ground-truth slip on the floor, in every MuJoCo run's summary;
 //! - [`disturbance`]: dumbbell, force pulses, snow, stones;
 //! - [`phase`]: the `reduced` scenario's run (Figure 7's pushes on the reduced model);
 //! - [`perturb`]: model error (the simulated robot against the believed one);
@@ -29,3 +30,4 @@ pub mod runner;
 pub mod saved;
 pub mod scenario;
 pub mod scenarios;
+pub mod slip;

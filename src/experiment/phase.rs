@@ -85,6 +85,7 @@ pub fn run(
         ticks: rows.len() as u64,
         substeps: 0,
         metrics: ReducedMetrics::of(&reports),
+        slip: None,
         disturbance: DisturbanceReport::Pushes(PhaseInputs::of(&cfg.phase, laws.omega())),
         provenance: Provenance::of(model)?,
         from: None,

@@ -16,6 +16,7 @@ use crate::trace::{CsvFile, Format, RowFile, write_json, write_text};
 use super::disturbance::{Disturbance, DisturbanceReport};
 use super::folder::RunFolder;
 use super::observe::{Metrics, Observer, Tick};
+use super::slip::{SlipMetrics, SlipObserver};
 
 /// The loop's own columns of `trace.csv`, for every controller, and their resolution: time,
 /// the ground truth, the measured stance CoP, the contact forces, the joint angles and the
@@ -213,6 +214,10 @@ pub struct Summary<M> {
     pub substeps: usize,
     /// Scenario metrics.
     pub metrics: M,
+    /// The feet's slip on the floor by MuJoCo's positions and contact forces (absent for a
+    /// run without MuJoCo: the reduced model has no floor).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub slip: Option<SlipMetrics>,
     /// What the disturbance did (dumbbell, pulse), or null.
     pub disturbance: DisturbanceReport,
     /// Which code and which model made it.
@@ -249,6 +254,7 @@ impl<M> Summary<M> {
             ticks: self.ticks,
             substeps: self.substeps,
             metrics: f(self.metrics)?,
+            slip: self.slip,
             disturbance: self.disturbance,
             provenance: self.provenance,
             from: self.from,
@@ -396,6 +402,7 @@ fn summarize<M>(
     done: u64,
     sim: &CoSim,
     metrics: M,
+    slip: SlipMetrics,
     disturbance: Box<dyn Disturbance>,
 ) -> Result<Summary<M>> {
     Ok(Summary {
@@ -424,6 +431,7 @@ fn summarize<M>(
         ticks: done,
         substeps: sim.substeps(),
         metrics,
+        slip: Some(slip),
         disturbance: disturbance.finish()?,
         provenance: Provenance::of(sim.data().model())?,
         from: None,
@@ -439,6 +447,8 @@ struct Progress {
     fell: Option<(f64, String)>,
     last: Option<GroundTruth>,
     done: u64,
+    /// The feet on the floor, watched from tick 0 (a run from a saved state goes on with it).
+    slip: SlipObserver,
 }
 
 /// Runs ticks `p.next..to` (or until a fall): the order of a tick's parts
@@ -487,6 +497,7 @@ fn run_ticks<M: Metrics>(
         };
         metrics.observe(&tick);
         probe.observe(&tick);
+        p.slip.observe(&truth, CONTROL_PERIOD);
         if let Some(f) = files.as_mut() {
             trace_row(&mut f.row, &truth, cop, reason.is_some(), controller);
             f.trace.row(&f.row)?;
@@ -671,6 +682,7 @@ pub fn run_loop<M: Metrics>(
         p.done,
         sim,
         metrics.finish(),
+        p.slip.finish(),
         disturbance,
     )?;
     if let (Some(f), Some(dir)) = (files, out) {

@@ -980,8 +980,8 @@ fn check_optimize(o: &Optimize, kind: &'static Scenario, fixed: &Fixed) -> Resul
         use crate::experiment::metrics::{Kind, names_of};
         let own = match s.task {
             crate::experiment::scenario::Task::Reduced => names_of(&[Kind::Reduced]),
-            _ if s.disturbed => names_of(&[Kind::Walk, Kind::Recovery]),
-            _ => names_of(&[Kind::Walk]),
+            _ if s.disturbed => names_of(&[Kind::Walk, Kind::Slip, Kind::Recovery]),
+            _ => names_of(&[Kind::Walk, Kind::Slip]),
         };
         if !own.contains(m) {
             bail!(
