@@ -61,7 +61,8 @@ impl Common {
 
 #[derive(Subcommand)]
 enum Command {
-    /// MuJoCo version, model counts and the robot as the controller reads it.
+    /// MuJoCo version, model counts, the robot as the controller reads it and the sensor
+    /// layout (each sensor's type, slice of sensordata and unit).
     Info {
         /// MJCF model of the biped (default: biped.xml on the model search path).
         #[arg(long)]
@@ -82,7 +83,8 @@ enum Command {
     /// Run a scenario (the list below) with a controller; writes DIR/trace.csv and
     /// DIR/summary.json.
     Run {
-        /// Scenario: stand, walk, step, dumbbell, push, kick, snow or stones.
+        /// Scenario: stand, walk, step, dumbbell, push, kick, snow, stones or reduced (the list
+        /// below).
         #[arg(value_parser = parse_scenario)]
         scenario: &'static Scenario,
         /// Output folder (created if missing).

@@ -191,6 +191,102 @@ fn info_json_reports_the_model() {
     std::fs::remove_dir_all(cwd).unwrap();
 }
 
+/// docs/commands.md: `fipm info` prints the sensor layout. Each sensor's slice is the one
+/// MuJoCo compiled (checked against the model loaded here, not against numbers typed in),
+/// the slices tile sensordata, and the text names every sensor with its slice and unit.
+#[test]
+fn info_prints_the_sensor_layout_of_the_loaded_model() {
+    use fipm::mujoco::{Model, ObjKind};
+    let model = Model::from_xml(common::model_path("biped.xml")).unwrap();
+    let run = |args: &[&str]| {
+        let out = Command::new(BIN)
+            .args(args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .stdin(Stdio::null())
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let v: serde_json::Value = serde_json::from_str(&run(&["info", "--json"])).unwrap();
+    let sensors = v["sensors"].as_array().unwrap();
+    assert_eq!(sensors.len(), model.nsensor());
+    assert_eq!(v["nsensordata"], model.nsensordata());
+    let mut next = 0;
+    for (i, s) in sensors.iter().enumerate() {
+        let name = model.name_of(ObjKind::Sensor, i).unwrap();
+        assert_eq!(s["name"], name.as_str());
+        assert_eq!(s["adr"], model.sensor_adr()[i], "{name}");
+        assert_eq!(s["dim"], model.sensor_dim()[i], "{name}");
+        assert_eq!(
+            s["adr"], next,
+            "{name}: the slices tile sensordata in order"
+        );
+        next += s["dim"].as_u64().unwrap();
+        assert!(!s["unit"].as_str().unwrap().is_empty(), "{name}: no unit");
+    }
+    assert_eq!(next as usize, model.nsensordata());
+    // The types and units the controller reads them in (src/robot_reader.rs).
+    let by_name = |n: &str| sensors.iter().find(|s| s["name"] == n).unwrap();
+    for (name, kind, unit) in [
+        ("disp_knee_L", "actuatorpos", "m"),
+        ("force_ankle_R", "actuatorfrc", "N"),
+        ("touch_L", "touch", "N"),
+        ("imu_gyro", "gyro", "rad/s"),
+        ("imu_accel", "accelerometer", "m/s^2"),
+    ] {
+        assert_eq!(by_name(name)["type"], kind, "{name}");
+        assert_eq!(by_name(name)["unit"], unit, "{name}");
+    }
+    assert_eq!(by_name("imu_quat")["type"], "framequat");
+    let text = run(&["info"]);
+    for s in sensors {
+        let (adr, dim) = (s["adr"].as_u64().unwrap(), s["dim"].as_u64().unwrap());
+        let slice = if dim == 1 {
+            format!("[{adr}]")
+        } else {
+            format!("[{adr}..{}]", adr + dim)
+        };
+        let line = text
+            .lines()
+            .find(|l| l.split_whitespace().next() == s["name"].as_str())
+            .unwrap_or_else(|| panic!("no line for {}: {text}", s["name"]));
+        let words: Vec<&str> = line.split_whitespace().collect();
+        assert_eq!(words[1], s["type"], "{line}");
+        assert_eq!(words[2], slice, "{line}");
+        assert!(line.ends_with(s["unit"].as_str().unwrap()), "{line}");
+    }
+}
+
+/// The SCENARIO line of `fipm run --help` is typed by hand (clap's doc comment), unlike the
+/// list under it: it must name every built-in scenario, and the walk's line says how long
+/// the paper's session runs, which is what a run of it lasts.
+#[test]
+fn run_help_names_every_scenario_and_the_walks_length() {
+    let out = Command::new(BIN)
+        .args(["run", "--help"])
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let help = String::from_utf8(out.stdout).unwrap();
+    let line = help
+        .lines()
+        .find(|l| l.trim_start().starts_with("<SCENARIO>"))
+        .unwrap_or_else(|| panic!("no SCENARIO line: {help}"));
+    for name in fipm::experiment::scenario::Scenario::names() {
+        assert!(line.contains(name), "{line}: {name} missing");
+    }
+    let walk = fipm::experiment::scenario::Scenario::WALK;
+    let profile = fipm::profile::Profile::paper_session();
+    assert_eq!(walk.default_duration(&profile), Some(40.0));
+    assert!(walk.about.contains("40 s in all"), "{}", walk.about);
+}
+
 #[test]
 fn bad_profile_file() {
     let dir = scratch("profile");

@@ -1,4 +1,5 @@
-//! `fipm info`: the MuJoCo library, the model's counts and the robot as the controller reads it.
+//! `fipm info`: the MuJoCo library, the model's counts, the robot as the controller reads it
+//! and the sensor layout.
 
 use std::io::Write;
 use std::path::Path;
@@ -6,7 +7,7 @@ use std::path::Path;
 use anyhow::Result;
 use serde::Serialize;
 
-use crate::mujoco::{Model, kind, version};
+use crate::mujoco::{Model, ObjKind, kind, version};
 use crate::robot::RobotParams;
 use crate::sim::CoSim;
 
@@ -48,6 +49,74 @@ pub struct Info {
     pub ankle_passive_damping: f64,
     /// The robot as the controller reads it.
     pub robot: RobotParams,
+    /// Length of `sensordata`, values.
+    pub nsensordata: usize,
+    /// The sensor layout, in the model's order (which is `sensordata`'s).
+    pub sensors: Vec<SensorInfo>,
+}
+
+/// One sensor as the model declares it, and where its values sit in `sensordata`.
+#[derive(Debug, Serialize)]
+pub struct SensorInfo {
+    /// Its name in the model (`null`: unnamed).
+    pub name: Option<String>,
+    /// The MJCF element that declares it (`touch`, `actuatorpos`, ...).
+    #[serde(rename = "type")]
+    pub kind: String,
+    /// Its first value's index in `sensordata`.
+    pub adr: usize,
+    /// How many values it has: `sensordata[adr..adr + dim]`.
+    pub dim: usize,
+    /// The unit of its values.
+    pub unit: &'static str,
+}
+
+/// The sensors of `model` in its order.
+fn sensors(model: &Model) -> Vec<SensorInfo> {
+    let (adr, dim) = (model.sensor_adr(), model.sensor_dim());
+    (0..model.nsensor())
+        .map(|i| {
+            let kind = model.sensor_type_name(i);
+            SensorInfo {
+                name: model.name_of(ObjKind::Sensor, i),
+                kind: kind.map_or_else(
+                    || format!("mjtSensor {}", model.sensor_type()[i]),
+                    str::to_string,
+                ),
+                adr: adr[i] as usize,
+                dim: dim[i] as usize,
+                unit: kind.map_or("unknown", unit),
+            }
+        })
+        .collect()
+}
+
+/// The unit of a sensor's values, by its MJCF type, in SI as the model's own units are.
+/// An actuator's length, velocity and force are in the units of its gear times its joint's
+/// coordinate: fipm's cylinders have a hinge transmission whose gear is the moment arm in m
+/// (models/README.md), so rod displacement in m and rod force in N, as the controller reads
+/// them. Where the unit depends on the joint (hinge or slide), both are given.
+fn unit(kind: &str) -> &'static str {
+    match kind {
+        "touch" | "force" | "actuatorfrc" | "tendonlimitfrc" => "N",
+        "torque" => "N m",
+        "accelerometer" | "framelinacc" => "m/s^2",
+        "frameangacc" => "rad/s^2",
+        "velocimeter" | "framelinvel" | "subtreelinvel" | "tendonvel" | "actuatorvel"
+        | "tendonlimitvel" => "m/s",
+        "gyro" | "frameangvel" | "ballangvel" => "rad/s",
+        "rangefinder" | "framepos" | "subtreecom" | "tendonpos" | "actuatorpos"
+        | "tendonlimitpos" => "m",
+        "framequat" | "ballquat" => "1 (quaternion w x y z)",
+        "framexaxis" | "frameyaxis" | "framezaxis" => "1 (unit vector)",
+        "jointpos" | "jointlimitpos" => "rad or m (hinge or slide)",
+        "jointvel" | "jointlimitvel" => "rad/s or m/s (hinge or slide)",
+        "jointlimitfrc" => "N m or N (hinge or slide)",
+        "subtreeangmom" => "kg m^2/s",
+        "clock" => "s",
+        "magnetometer" => "the model's (option magnetic)",
+        _ => "user-defined",
+    }
 }
 
 /// Gathers [`Info`] for a model file.
@@ -82,6 +151,8 @@ pub fn gather(path: &Path) -> Result<Info> {
             leakage * arm * arm + model.dof_damping()[dof]
         },
         robot: RobotParams::from_model(&model)?,
+        nsensordata: model.nsensordata(),
+        sensors: sensors(&model),
     })
 }
 
@@ -143,6 +214,34 @@ pub fn print(path: &Path, json: bool, out: &mut dyn Write) -> Result<()> {
             c.timeconst,
             c.max_force,
             c.max_torque()
+        )?;
+    }
+    writeln!(
+        out,
+        "sensors: {} of them, sensordata {} values (name, type, slice of sensordata, unit)",
+        i.sensors.len(),
+        i.nsensordata
+    )?;
+    let name_width = i
+        .sensors
+        .iter()
+        .map(|s| s.name.as_deref().map_or(9, str::len))
+        .max()
+        .unwrap_or(0);
+    for s in &i.sensors {
+        // Half-open, as Rust and Python slice it: [14..18] is 14, 15, 16 and 17.
+        let slice = if s.dim == 1 {
+            format!("[{}]", s.adr)
+        } else {
+            format!("[{}..{}]", s.adr, s.adr + s.dim)
+        };
+        writeln!(
+            out,
+            "  {:<name_width$}  {:<13}  {:<8}  {}",
+            s.name.as_deref().unwrap_or("(unnamed)"),
+            s.kind,
+            slice,
+            s.unit
         )?;
     }
     Ok(())

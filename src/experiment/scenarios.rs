@@ -31,7 +31,7 @@ impl Scenario {
     /// Walk after a desired-velocity profile (Figure 12).
     pub const WALK: &'static Scenario = &Scenario {
         name: "walk",
-        about: "walk the paper's 40 s session of Figure 12, or --profile's, then 4 s to rest",
+        about: "walk the paper's session of Figure 12, or --profile's, until 4 s after its last point (the paper's: 40 s in all)",
         profile: Profile::paper_session,
         duration: walk_duration,
         ..*Scenario::STEP

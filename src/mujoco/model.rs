@@ -40,6 +40,51 @@ impl Drop for Model {
     }
 }
 
+/// Each `mjtSensor` value and its MJCF element name, paired by name rather than by
+/// position so that the table cannot drift from the header's numbering.
+const SENSOR_TYPES: [(sys::mjtSensor, &str); 37] = {
+    use sys::mjtSensor as S;
+    [
+        (S::TOUCH, "touch"),
+        (S::ACCELEROMETER, "accelerometer"),
+        (S::VELOCIMETER, "velocimeter"),
+        (S::GYRO, "gyro"),
+        (S::FORCE, "force"),
+        (S::TORQUE, "torque"),
+        (S::MAGNETOMETER, "magnetometer"),
+        (S::RANGEFINDER, "rangefinder"),
+        (S::JOINTPOS, "jointpos"),
+        (S::JOINTVEL, "jointvel"),
+        (S::TENDONPOS, "tendonpos"),
+        (S::TENDONVEL, "tendonvel"),
+        (S::ACTUATORPOS, "actuatorpos"),
+        (S::ACTUATORVEL, "actuatorvel"),
+        (S::ACTUATORFRC, "actuatorfrc"),
+        (S::BALLQUAT, "ballquat"),
+        (S::BALLANGVEL, "ballangvel"),
+        (S::JOINTLIMITPOS, "jointlimitpos"),
+        (S::JOINTLIMITVEL, "jointlimitvel"),
+        (S::JOINTLIMITFRC, "jointlimitfrc"),
+        (S::TENDONLIMITPOS, "tendonlimitpos"),
+        (S::TENDONLIMITVEL, "tendonlimitvel"),
+        (S::TENDONLIMITFRC, "tendonlimitfrc"),
+        (S::FRAMEPOS, "framepos"),
+        (S::FRAMEQUAT, "framequat"),
+        (S::FRAMEXAXIS, "framexaxis"),
+        (S::FRAMEYAXIS, "frameyaxis"),
+        (S::FRAMEZAXIS, "framezaxis"),
+        (S::FRAMELINVEL, "framelinvel"),
+        (S::FRAMEANGVEL, "frameangvel"),
+        (S::FRAMELINACC, "framelinacc"),
+        (S::FRAMEANGACC, "frameangacc"),
+        (S::SUBTREECOM, "subtreecom"),
+        (S::SUBTREELINVEL, "subtreelinvel"),
+        (S::SUBTREEANGMOM, "subtreeangmom"),
+        (S::CLOCK, "clock"),
+        (S::USER, "user"),
+    ]
+};
+
 /// Kinds of named objects, for typed id look-ups.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ObjKind {
@@ -502,6 +547,17 @@ impl Model {
     /// Total length of the sensor data vector.
     pub fn nsensordata(&self) -> usize {
         self.raw().nsensordata as usize
+    }
+
+    /// The MJCF element that declares sensor `index` (`touch`, `actuatorpos`, `framequat`,
+    /// ...), read from its `sensor_type`: the name a reader of the model file knows it by.
+    /// `None` for a type code this MuJoCo's header does not list.
+    pub fn sensor_type_name(&self, index: usize) -> Option<&'static str> {
+        let t = *self.sensor_type().get(index)?;
+        SENSOR_TYPES
+            .iter()
+            .find(|(k, _)| *k as c_int == t)
+            .map(|&(_, name)| name)
     }
 
     model_arrays! {
