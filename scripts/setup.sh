@@ -4,16 +4,20 @@
 #   libclang-dev                      bindgen's libclang
 #   python3-matplotlib                the figures, run by Debian's /usr/bin/python3 (not pip:
 #                                     Debian's python3 refuses pip installs, PEP 668)
+#   python3-pandas                    reading the CSV outputs as the docs show (docs/outputs.md)
 #   ffmpeg, libegl1, libegl-mesa0     `fipm render`: headless EGL (Mesa) and the encoder
 # and with --test (scripts/test.sh) also what only the tests need:
 #   slurm-wlm, munge                  tests/slurm.rs runs a study on a one-node Slurm
-# Idempotent and quiet when everything is there. Needs root for apt-get: run as root, or
-# with password-less sudo; it never asks for a password, it says what to run instead.
+# Idempotent: when everything is there, it says so in one line and installs nothing. Needs
+# root for apt-get: run as root, or with password-less sudo; it never asks for a password, it
+# says what to run instead.
 set -euo pipefail
 
-packages=(libmujoco-dev libmujoco-samples libclang-dev python3-matplotlib ffmpeg libegl1 libegl-mesa0)
+packages=(libmujoco-dev libmujoco-samples libclang-dev python3-matplotlib python3-pandas ffmpeg libegl1 libegl-mesa0)
+needs="fipm needs"
 if [ "${1:-}" = "--test" ]; then
   packages+=(slurm-wlm munge)
+  needs="fipm and its tests need"
 fi
 missing=()
 for p in "${packages[@]}"; do
@@ -33,4 +37,7 @@ if ((${#missing[@]})); then
   echo "setup: installing Debian packages: ${missing[*]}" >&2
   "${sudo[@]}" apt-get update -qq
   DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq "${missing[@]}" >/dev/null
+else
+  # Silence would leave a first-time user wondering whether it ran at all.
+  echo "setup: every Debian package $needs is installed" >&2
 fi
