@@ -229,6 +229,10 @@ enum Command {
         /// The model the run used, if not the scenario's default.
         #[arg(long)]
         model: Option<PathBuf>,
+        /// Replace the --out file if it exists (without it an existing file is refused:
+        /// fipm cannot tell a video it wrote from a user's file of that name).
+        #[arg(long, conflicts_with = "stills")]
+        force: bool,
     },
     /// Co-simulation against bare mj_step on the same model: steps/s and their ratio, for
     /// stand, step and walk (FIPM), or the one --scenario names; or, with --study, a study's
@@ -474,9 +478,17 @@ fn dispatch(cli: Cli, out: &mut dyn Write) -> Result<()> {
             width,
             height,
             model,
+            force,
         } => {
             let spec = render::RenderSpec { fps, width, height };
-            run_render(&run, &file, stills.as_deref(), &spec, model.as_deref())
+            run_render(
+                &run,
+                &file,
+                stills.as_deref(),
+                &spec,
+                model.as_deref(),
+                force,
+            )
         }
     }
 }
@@ -517,6 +529,18 @@ fn run(
             "--duration with {kind}: the reduced model runs three episodes of phase.duration each; give --set phase.duration=S"
         );
     }
+    // An input is never an output: `--out w --from w/state-2000ms.fipm` would clear the
+    // state (and the run's other files) as the folder's old outputs before reading it.
+    let inputs: Vec<&Path> = [
+        states.from,
+        common.config.as_deref(),
+        profile,
+        common.model.as_deref(),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    fipm::outdir::refuse_out_over_inputs(dir, &inputs)?;
     let saved = match states.from {
         Some(file) => {
             for (given, what) in [
@@ -997,6 +1021,9 @@ fn print_config(cfg: &Config, toml: bool, out: &mut dyn Write) -> Result<()> {
     Ok(())
 }
 
+/// Most stills one `fipm render --stills` makes: each is a PNG file and an ffmpeg process.
+const MAX_STILLS: usize = 1000;
+
 fn parse_stills(text: &str) -> Result<Vec<f64>> {
     let bad = || {
         anyhow::anyhow!(
@@ -1015,6 +1042,11 @@ fn parse_stills(text: &str) -> Result<Vec<f64>> {
     if n == 0 || !from.is_finite() || !to.is_finite() || from > to {
         return Err(bad());
     }
+    if n > MAX_STILLS {
+        anyhow::bail!(
+            "--stills {text}: {n} frames, more than the {MAX_STILLS} stills fipm makes at once; give N of at most {MAX_STILLS} (or render a video)"
+        );
+    }
     Ok((0..n)
         .map(|k| {
             if n == 1 {
@@ -1032,6 +1064,7 @@ fn run_render(
     stills: Option<&str>,
     spec: &render::RenderSpec,
     model: Option<&Path>,
+    force: bool,
 ) -> Result<()> {
     if spec.fps == 0 || spec.fps > 240 {
         anyhow::bail!("--fps {}: must be within 1 to 240", spec.fps);
@@ -1043,6 +1076,10 @@ fn run_render(
     }
     fipm::outdir::refuse_out_over_inputs(out, &[run])?;
     let times = stills.map(parse_stills).transpose()?;
+    if times.is_none() {
+        // Before the run is read: a taken name is refused at once.
+        fipm::outdir::refuse_existing_file(out, force)?;
+    }
     let replay = render::Replay::load(run, model)?;
     match times {
         Some(times) => {
@@ -1058,7 +1095,7 @@ fn run_render(
             );
         }
         None => {
-            let r = render::video(&replay, out, spec)?;
+            let r = render::video(&replay, out, spec, force)?;
             eprintln!(
                 "fipm: wrote {}: {} frames, {:.3} s of {} at {} fps",
                 r.file.display(),

@@ -56,13 +56,54 @@ pub fn refuse_dangling_parent(path: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Writes `text` to `dir/name` whole: beside it first, then renamed into place.
+/// Where `dir/name` is written before it is renamed into place: `.NAME.PID-N.partial`, unique
+/// per writer (two threads or processes writing one name never share a file), and a name
+/// [`is_partial`] knows, so that whatever stops the writer, the next command removes it.
+pub fn partial_path(dir: &Path, name: &str) -> PathBuf {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    dir.join(format!(
+        ".{name}.{}-{n}{PARTIAL_SUFFIX}",
+        std::process::id()
+    ))
+}
+
+pub use crate::mujoco::handlers::create_new;
+
+/// What to tell the user when [`create_new`] of `path` failed with `e`.
+pub fn create_new_error(path: &Path, e: &std::io::Error) -> String {
+    if e.kind() == std::io::ErrorKind::AlreadyExists {
+        format!(
+            "{} already exists and fipm did not make it (a file or a symbolic link put there while fipm writes the folder); fipm creates its files only where nothing is, so remove it and run again",
+            path.display()
+        )
+    } else {
+        format!(
+            "cannot create {} (check the folder exists and is writable, and the disk is not full, or pick another --out)",
+            path.display()
+        )
+    }
+}
+
+/// Writes `text` to `dir/name` whole: beside it first ([`partial_path`], created by
+/// [`create_new`] and registered for removal on a signal), then renamed into place; on any
+/// failure the partial file goes too, so a full disk leaves nothing behind.
 fn write_text(dir: &Path, name: &str, text: &str) -> Result<()> {
     let path = dir.join(name);
-    let partial = dir.join(format!(".{name}.{}{PARTIAL_SUFFIX}", std::process::id()));
-    std::fs::write(&partial, text)
-        .and_then(|()| std::fs::rename(&partial, &path))
-        .with_context(|| format!("cannot write {}", path.display()))
+    let partial = partial_path(dir, name);
+    let file = crate::mujoco::handlers::create_partial(partial.clone())
+        .map_err(|e| anyhow::anyhow!(create_new_error(&partial, &e)))?;
+    let written = (|| {
+        let mut file = file;
+        file.write_all(text.as_bytes())?;
+        drop(file);
+        std::fs::rename(&partial, &path)
+    })();
+    if written.is_err() {
+        let _ = std::fs::remove_file(&partial);
+    }
+    crate::mujoco::handlers::forget_partial(&partial);
+    written.with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// The file that marks an output folder as fipm's and lists what the last command wrote
@@ -95,12 +136,33 @@ pub fn lock_dir(dir: &Path) -> Result<DirLock> {
         )
     })?;
     let path = dir.join(LOCK);
+    // Never through a link (O_NOFOLLOW: a planted `.fipm-lock` link would make fipm create
+    // a file wherever it points) and never blocking on a FIFO put there (O_NONBLOCK); the
+    // lock file is kept between commands, so it is opened if it is there.
+    use std::os::unix::fs::OpenOptionsExt;
     let file = std::fs::OpenOptions::new()
         .create(true)
         .truncate(false)
         .write(true)
+        .custom_flags(libc::O_NOFOLLOW | libc::O_NONBLOCK)
         .open(&path)
-        .with_context(|| format!("cannot open the lock file {}", path.display()))?;
+        .map_err(|e| {
+            if path.is_symlink() {
+                anyhow::anyhow!(
+                    "{} is a symbolic link, not fipm's lock file; fipm follows no link it writes in an output folder: remove it and run again",
+                    path.display()
+                )
+            } else {
+                anyhow::Error::new(e)
+                    .context(format!("cannot open the lock file {}", path.display()))
+            }
+        })?;
+    if !file.metadata().is_ok_and(|m| m.is_file()) {
+        anyhow::bail!(
+            "{} is not a regular file, so not fipm's lock file; remove it and run again",
+            path.display()
+        );
+    }
     match file.try_lock() {
         Ok(()) => Ok(DirLock { _file: file }),
         Err(std::fs::TryLockError::WouldBlock) => anyhow::bail!(
@@ -208,12 +270,10 @@ struct Pushed(u64);
 impl Pushed {
     fn push(dir: &Path) -> Result<Self> {
         let path = dir.join(MANIFEST);
-        let mut manifest = std::fs::OpenOptions::new()
-            .create(true)
-            .truncate(true)
-            .write(true)
-            .open(&path)
-            .with_context(|| format!("cannot write {}", path.display()))?;
+        // The earlier manifest was removed with the outputs it listed: a file there now
+        // (a link planted meanwhile) is not fipm's, and is neither followed nor replaced.
+        let mut manifest =
+            create_new(&path).map_err(|e| anyhow::anyhow!(create_new_error(&path, &e)))?;
         manifest
             .write_all(format!("{IN_PROGRESS}\n").as_bytes())
             .with_context(|| format!("cannot write {}", path.display()))?;
@@ -362,7 +422,16 @@ fn remove_entry(dir: &Path, name: &str) -> Result<()> {
 
 /// Refuses a folder without a [`MANIFEST`] that holds anything but fipm's unfinished files.
 fn refuse_foreign(dir: &Path) -> Result<()> {
-    if dir.join(MANIFEST).exists() {
+    let manifest = dir.join(MANIFEST);
+    if manifest.is_symlink() || (manifest.exists() && !manifest.is_file()) {
+        // Read through, a link would list another file's lines as names to remove (or block
+        // on a FIFO): fipm writes its manifest as a plain file only.
+        anyhow::bail!(
+            "{} is not a regular file, so not a manifest fipm wrote (a symbolic link?); remove it, or pick another --out",
+            manifest.display()
+        );
+    }
+    if manifest.exists() {
         return Ok(());
     }
     // A study's folder has no manifest (a study resumes in it): say what it is.
@@ -417,25 +486,63 @@ fn clear_previous_outputs(dir: &Path) -> Result<usize> {
     }
 }
 
-/// Refuses an output path that is one of `inputs` (folders a command reads), holds one, or
-/// lies inside one: writing it would first clear files the command is about to read, or put
-/// its outputs among a run's own. Checked before anything is touched.
+/// The rule for a single-file `--out` (`fipm render --out FILE.mp4`), which has no manifest
+/// of its own: fipm cannot tell a file it wrote from a user's, so a name that is taken (a
+/// file, a link, anything) is refused unless `replace` (`--force`) says to replace it; a
+/// folder is refused either way. The file is then linked into place, which fails if the name
+/// was taken meanwhile ([`crate::trace::AtomicFile::commit_new`]).
+pub fn refuse_existing_file(path: &Path, replace: bool) -> Result<()> {
+    match std::fs::symlink_metadata(path) {
+        Err(_) => Ok(()),
+        Ok(m) if m.is_dir() => anyhow::bail!(
+            "--out {} is a folder; give a file name (e.g. {}/video.mp4)",
+            path.display(),
+            path.display()
+        ),
+        Ok(_) if replace => Ok(()),
+        Ok(_) => anyhow::bail!(
+            "--out {} exists, and fipm replaces no single file it cannot tell it wrote (such a file has no manifest); remove it, pick another --out, or give --force to replace it",
+            path.display()
+        ),
+    }
+}
+
+/// The device and inode of `path` (followed if a link), if it exists: what says two paths
+/// are one file or folder, however they are spelt (a symbolic link, `..`, a bind mount).
+fn identity(path: &Path) -> Option<(u64, u64)> {
+    use std::os::unix::fs::MetadataExt;
+    std::fs::metadata(path).ok().map(|m| (m.dev(), m.ino()))
+}
+
+/// The identities of `path` and of every folder above it, nearest first; the part of the
+/// path that does not exist yet has none.
+fn identity_chain(path: &Path) -> Vec<(u64, u64)> {
+    resolved(path).ancestors().filter_map(identity).collect()
+}
+
+/// Refuses an output path that is one of `inputs` (folders or files a command reads), holds
+/// one, or lies inside one: writing it would first clear files the command is about to read,
+/// or put its outputs among a run's own. Compared by device and inode, so that a link, a
+/// `..` or a bind mount of an input is that input. Checked before anything is touched.
 pub fn refuse_out_over_inputs(out: &Path, inputs: &[&Path]) -> Result<()> {
     refuse_dangling_parent(out)?;
-    let o = resolved(out);
+    let out_chain = identity_chain(out);
+    let out_id = identity(out);
     for input in inputs {
-        let i = resolved(input);
-        let relation = if o == i {
+        let Some(i) = identity(input) else {
+            continue;
+        };
+        let relation = if out_id == Some(i) {
             "is"
-        } else if i.starts_with(&o) {
+        } else if out_id.is_some_and(|o| identity_chain(input).contains(&o)) {
             "holds"
-        } else if o.starts_with(&i) {
+        } else if out_chain.contains(&i) {
             "lies inside"
         } else {
             continue;
         };
         anyhow::bail!(
-            "--out {} {relation} the input {}: writing it would clear or mix with the files this command reads; pick an --out outside every input folder",
+            "--out {} {relation} the input {}: writing it would clear or mix with the files this command reads; pick an --out that is, holds and lies inside none of its inputs",
             out.display(),
             input.display()
         );
@@ -547,5 +654,93 @@ mod tests {
         }
         refuse_out_over_inputs(&dir.join("c"), &[&a]).unwrap();
         refuse_out_over_inputs(&dir.join("ab"), &[&a]).unwrap();
+        // A file input inside the out folder (`run --out w --from w/state-2000ms.fipm`).
+        std::fs::write(a.join("state.fipm"), "x").unwrap();
+        let e = refuse_out_over_inputs(&a, &[&a.join("state.fipm")]).unwrap_err();
+        assert!(e.to_string().contains("holds"), "{e}");
+    }
+
+    #[test]
+    fn a_link_planted_at_a_partial_the_lock_or_the_manifest_is_never_followed() {
+        let dir = scratch("links");
+        let outside = scratch("links-outside");
+        // Every partial name the next write of x.csv may take, each a dangling link out.
+        let pid = std::process::id();
+        for n in 0..10_000 {
+            let at = dir.join(format!(".x.csv.{pid}-{n}{PARTIAL_SUFFIX}"));
+            std::os::unix::fs::symlink(outside.join(format!("p{n}")), at).unwrap();
+        }
+        let e = write_text(&dir, "x.csv", "1\n").unwrap_err();
+        assert!(e.to_string().contains("already exists"), "{e}");
+        assert!(!dir.join("x.csv").exists());
+        // The lock and the manifest, planted in folders fipm wrote before.
+        let locked = scratch("links-lock");
+        in_out_dir(&locked, || Ok(())).unwrap();
+        std::fs::remove_file(locked.join(LOCK)).unwrap();
+        std::os::unix::fs::symlink(outside.join("lock"), locked.join(LOCK)).unwrap();
+        let e = in_out_dir(&locked, || Ok(())).unwrap_err();
+        assert!(e.to_string().contains("symbolic link"), "{e}");
+        let listed = scratch("links-manifest");
+        in_out_dir(&listed, || Ok(())).unwrap();
+        std::fs::remove_file(listed.join(MANIFEST)).unwrap();
+        std::os::unix::fs::symlink(outside.join("manifest"), listed.join(MANIFEST)).unwrap();
+        let e = in_out_dir(&listed, || Ok(())).unwrap_err();
+        assert!(e.to_string().contains("not a regular file"), "{e}");
+        let made: Vec<_> = std::fs::read_dir(&outside).unwrap().collect();
+        assert!(made.is_empty(), "fipm wrote outside its folder: {made:?}");
+    }
+
+    #[test]
+    fn a_failed_final_manifest_leaves_no_partial_and_its_name_is_one() {
+        assert!(is_partial(
+            &partial_path(Path::new("d"), MANIFEST)
+                .file_name()
+                .unwrap()
+                .to_string_lossy()
+        ));
+        let dir = scratch("final");
+        // The manifest's rename fails (a folder took its name, as a full disk fails its
+        // write): the command fails, and leaves no partial the next one would not remove.
+        let r = in_out_dir(&dir, || {
+            write_text(&dir, "a.csv", "1\n")?;
+            std::fs::remove_file(dir.join(MANIFEST))?;
+            std::fs::create_dir_all(dir.join(MANIFEST).join("x"))?;
+            Ok(())
+        });
+        assert!(r.is_err());
+        let left: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.ends_with(PARTIAL_SUFFIX))
+            .collect();
+        assert!(left.is_empty(), "{left:?}");
+    }
+
+    #[test]
+    fn a_bind_mount_of_an_input_is_that_input() {
+        let dir = scratch("bind");
+        let (a, b) = (dir.join("a"), dir.join("b"));
+        std::fs::create_dir_all(a.join("run")).unwrap();
+        std::fs::create_dir_all(&b).unwrap();
+        let mounted = std::process::Command::new("mount")
+            .args(["--bind"])
+            .args([&a, &b])
+            .stderr(std::process::Stdio::null())
+            .status()
+            .is_ok_and(|s| s.success());
+        if !mounted {
+            // Binding needs root (CAP_SYS_ADMIN): elsewhere the path cases above stand in.
+            eprintln!("skipped: cannot bind-mount here");
+            return;
+        }
+        let results = [
+            refuse_out_over_inputs(&b, &[&a]).map_err(|e| e.to_string()),
+            refuse_out_over_inputs(&b.join("run"), &[&a]).map_err(|e| e.to_string()),
+            refuse_out_over_inputs(&b, &[&a.join("run")]).map_err(|e| e.to_string()),
+        ];
+        let _ = std::process::Command::new("umount").arg(&b).status();
+        for (r, word) in results.iter().zip(["is", "lies inside", "holds"]) {
+            assert!(r.as_ref().is_err_and(|e| e.contains(word)), "{r:?}");
+        }
     }
 }

@@ -27,7 +27,6 @@ use crate::mujoco::handlers;
 pub use crate::precision::Format;
 use crate::precision::{JSON_DIGITS, round_significant};
 
-use crate::outdir::PARTIAL_SUFFIX;
 pub use crate::outdir::is_partial;
 
 /// A file being written in place of `path`; removed on drop unless committed.
@@ -48,18 +47,17 @@ impl AtomicFile {
 
     /// As [`AtomicFile::create`], not listed in any manifest (a file never committed).
     fn create_unlisted(dir: &Path, name: &str, path: PathBuf) -> Result<(Self, File)> {
-        // Unique per writer: two threads (or processes) writing one name never share a file.
-        static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-        let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let partial = dir.join(format!(
-            ".{name}.{}-{n}{PARTIAL_SUFFIX}",
-            std::process::id()
-        ));
-        let file = handlers::create_partial(partial.clone()).with_context(|| {
-            format!(
-                "cannot write in output folder {} (check it exists and is writable, or pick another --out)",
-                dir.display()
-            )
+        let partial = crate::outdir::partial_path(dir, name);
+        // Created where nothing is, never through a link: see `create_new`.
+        let file = handlers::create_partial(partial.clone()).map_err(|e| {
+            if e.kind() == std::io::ErrorKind::AlreadyExists {
+                anyhow::anyhow!(crate::outdir::create_new_error(&partial, &e))
+            } else {
+                anyhow::Error::new(e).context(format!(
+                    "cannot write in output folder {} (check it exists and is writable, or pick another --out)",
+                    dir.display()
+                ))
+            }
         })?;
         Ok((
             AtomicFile {
@@ -71,23 +69,36 @@ impl AtomicFile {
         ))
     }
 
-    /// Where the partial file is: for another program to write it.
-    pub fn partial_path(&self) -> &Path {
-        &self.partial
-    }
-
-    /// Renames into place a partial file that another program wrote.
-    pub fn commit_written(self) -> Result<PathBuf> {
-        let file = File::open(&self.partial)
-            .with_context(|| format!("{} was not written", self.partial.display()))?;
-        self.commit(file)
-    }
-
     /// Closes `file` (the one [`AtomicFile::create`] returned, fully written) and renames it
     /// into place.
     pub fn commit(self, file: File) -> Result<PathBuf> {
         drop(file);
         self.rename_written()
+    }
+
+    /// As [`AtomicFile::commit`], but never over a file that is there by then (a single-file
+    /// `--out` that appeared while it was written): linked into place, which fails on any
+    /// existing name, then unlinked from its partial name.
+    pub fn commit_new(mut self, file: File) -> Result<PathBuf> {
+        drop(file);
+        match std::fs::hard_link(&self.partial, &self.path) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => anyhow::bail!(
+                "{} appeared while fipm wrote it, and fipm replaces no file it did not write; nothing was kept: move it away, or give --force",
+                self.path.display()
+            ),
+            // A file system without hard links: the name was checked free up front.
+            Err(_) if !self.path.exists() && !self.path.is_symlink() => {
+                return self.rename_written();
+            }
+            Err(e) => {
+                return Err(e).with_context(|| format!("cannot write {}", self.path.display()));
+            }
+        }
+        let _ = std::fs::remove_file(&self.partial);
+        handlers::forget_partial(&self.partial);
+        self.committed = true;
+        Ok(self.path.clone())
     }
 
     /// Renames into place the partial file, written and closed.

@@ -437,20 +437,62 @@ fn check_video(path: &Path, frames: usize, file: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Films the whole of `replay` into `file` (MP4, H.264), in real time at `spec.fps`.
-pub fn video(replay: &Replay, file: &Path, spec: &RenderSpec) -> Result<RenderReport> {
+/// Most frames a video is made of (11 min at the default 30 fps): each is drawn and encoded
+/// one by one, so a longer plan would run for hours.
+pub const MAX_FRAMES: usize = 20_000;
+
+/// The frames a video of `replay` at `fps` has, checked against [`MAX_FRAMES`] before anything
+/// is drawn or written.
+pub fn frames(replay: &Replay, fps: u32) -> Result<usize> {
+    let end = *replay.t.last().expect("non-empty");
+    let frames = (end * fps as f64).floor() as usize + 1;
+    if frames > MAX_FRAMES {
+        bail!(
+            "--fps {fps}: a video of this run ({end} s) would have {frames} frames, more than the {MAX_FRAMES} fipm makes one of; give --fps {} or less, or film part of it with --stills",
+            ((MAX_FRAMES - 1) as f64 / end).floor().max(1.0)
+        );
+    }
+    Ok(frames)
+}
+
+/// The path another process opens to write `file`, an open file of this one: through this
+/// process's descriptor (/proc/PID/fd/N), so ffmpeg writes the very file fipm created, even
+/// if its name were replaced by a link meanwhile.
+fn through_fd(file: &std::fs::File) -> PathBuf {
+    use std::os::fd::AsRawFd;
+    PathBuf::from(format!(
+        "/proc/{}/fd/{}",
+        std::process::id(),
+        file.as_raw_fd()
+    ))
+}
+
+/// Films the whole of `replay` into `file` (MP4, H.264), in real time at `spec.fps`; a file
+/// there already is replaced only if `replace` (`--force`), else refused.
+pub fn video(
+    replay: &Replay,
+    file: &Path,
+    spec: &RenderSpec,
+    replace: bool,
+) -> Result<RenderReport> {
     let (dir, name) = split_out(file)?;
+    crate::outdir::refuse_existing_file(file, replace)?;
+    let frames = frames(replay, spec.fps)?;
     let mut camera = Camera::new(replay, spec)?;
     let end = *replay.t.last().expect("non-empty");
-    let frames = (end * spec.fps as f64).floor() as usize + 1;
-    let guard = AtomicFile::create(dir, name)?.0;
+    let (guard, partial) = AtomicFile::create(dir, name)?;
+    let target = through_fd(&partial);
     let args = ["-c:v", "libx264", "-pix_fmt", "yuv420p", "-f", "mp4"];
-    let child = ffmpeg(spec, spec.fps, &args, guard.partial_path())?;
+    let child = ffmpeg(spec, spec.fps, &args, &target)?;
     let times = (0..frames).map(|f| f as f64 / spec.fps as f64);
     feed(child, times, &mut camera, file)?;
-    check_video(guard.partial_path(), frames, file)?;
+    check_video(&target, frames, file)?;
+    let file = match replace {
+        true => guard.commit(partial)?,
+        false => guard.commit_new(partial)?,
+    };
     Ok(RenderReport {
-        file: guard.commit_written()?,
+        file,
         frames,
         duration: end,
     })
@@ -471,11 +513,11 @@ pub fn stills(
             bail!("--stills: t = {t} s is outside the run (0 to {end} s)");
         }
         let name = format!("still-{:06}.png", (t * 1000.0).round() as u64);
-        let guard = AtomicFile::create(dir, &name)?.0;
+        let (guard, partial) = AtomicFile::create(dir, &name)?;
         let args = ["-frames:v", "1", "-c:v", "png", "-f", "image2"];
-        let child = ffmpeg(spec, 1, &args, guard.partial_path())?;
+        let child = ffmpeg(spec, 1, &args, &through_fd(&partial))?;
         feed(child, [t], &mut camera, &dir.join(&name))?;
-        files.push(guard.commit_written()?);
+        files.push(guard.commit(partial)?);
     }
     Ok(files)
 }

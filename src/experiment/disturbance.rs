@@ -460,6 +460,17 @@ pub fn stones_scene(
     static SCENES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let n = SCENES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let path = dir.join(format!("fipm-stones-{}-{n}.xml", std::process::id()));
-    std::fs::write(&path, xml).with_context(|| format!("cannot write {}", path.display()))?;
+    // In a shared temporary folder: created where nothing is and never through a link
+    // planted at the name (`create_new`), or another user could make fipm overwrite a file.
+    let written = crate::mujoco::handlers::create_new(&path).and_then(|mut f| {
+        use std::io::Write;
+        f.write_all(xml.as_bytes())
+    });
+    if let Err(e) = written {
+        if e.kind() != std::io::ErrorKind::AlreadyExists {
+            let _ = std::fs::remove_file(&path);
+        }
+        anyhow::bail!("{}", crate::outdir::create_new_error(&path, &e));
+    }
     Ok(path)
 }

@@ -52,12 +52,26 @@ pub fn take_warnings() -> Vec<String> {
 /// Creates the file `path` and registers it as being written, to be deleted if MuJoCo
 /// aborts the process or a signal stops it. Both under the list's lock, so that a signal
 /// ([`remove_partials_and_exit`]) sees either no file or a registered one, never a file it
-/// does not know.
+/// does not know. The file must not exist, and a symbolic link there is not followed
+/// ([`create_new`]).
 pub fn create_partial(path: PathBuf) -> std::io::Result<std::fs::File> {
     let mut files = PARTIAL_FILES.lock().unwrap_or_else(|e| e.into_inner());
-    let file = std::fs::File::create(&path)?;
+    let file = create_new(&path)?;
     files.push(path);
     Ok(file)
+}
+
+/// Creates `path`, which must not exist: never through a symbolic link (O_CREAT | O_EXCL
+/// fails on one, dangling or not; O_NOFOLLOW says so once more) and never over a file that
+/// is there. Anyone who may write an output folder could otherwise plant a link at a name
+/// fipm is about to create and make it write any file the user may write.
+pub fn create_new(path: &std::path::Path) -> std::io::Result<std::fs::File> {
+    use std::os::unix::fs::OpenOptionsExt;
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .custom_flags(libc::O_NOFOLLOW)
+        .open(path)
 }
 
 /// Registers a scratch folder of this process, to be removed with everything in it if MuJoCo

@@ -482,8 +482,13 @@ pub(super) fn copy_records(d: &Path, runs: &Path, study: &Study) -> Result<()> {
         let plain = !name.to_string_lossy().starts_with('.');
         if plain && name.to_string_lossy().ends_with(".json") {
             super::exec::check_record(&e.path(), study)?;
-            std::fs::copy(e.path(), runs.join(&name))
-                .with_context(|| format!("cannot copy {}", e.path().display()))?;
+            // As every output: beside it first, never through a link planted at the name.
+            let name = name.to_string_lossy();
+            let (guard, mut file) = crate::trace::AtomicFile::create(runs, &name)?;
+            let ctx = || format!("cannot copy {}", e.path().display());
+            let mut from = std::fs::File::open(e.path()).with_context(ctx)?;
+            std::io::copy(&mut from, &mut file).with_context(ctx)?;
+            guard.commit(file)?;
         }
     }
     Ok(())
