@@ -1525,6 +1525,19 @@ fn merge(
             (slot @ toml::Value::Float(_), toml::Value::Integer(i)) => {
                 *slot = toml::Value::Float(i as f64)
             }
+            // `noise.seed=7.0`: the whole number the user meant; a fraction names the key.
+            (slot @ toml::Value::Integer(_), toml::Value::Float(x)) => {
+                if x.fract() != 0.0 || !x.is_finite() || x.abs() >= 9.007_199_254_740_992e15 {
+                    return Err(ConfigError::Parse {
+                        origin: origin.into(),
+                        message: format!(
+                            "`{key}` must be a whole number (an integer), got `{x}`; give e.g. `{}`",
+                            if x.is_finite() { x.trunc() } else { 0.0 }
+                        ),
+                    });
+                }
+                *slot = toml::Value::Integer(x as i64)
+            }
             (slot, v) if std::mem::discriminant(slot) == std::mem::discriminant(&v) => *slot = v,
             (slot, v) => {
                 return Err(ConfigError::Parse {
@@ -1592,24 +1605,42 @@ pub const MAX_TEXT_FILE_BYTES: u64 = 16 << 20;
 /// The text of `path`, which must be a regular file of at most [`MAX_TEXT_FILE_BYTES`]: a
 /// FIFO would block, a device such as /dev/zero never end.
 pub fn read_text_file(path: &Path) -> std::io::Result<String> {
-    let meta = std::fs::metadata(path)?;
+    let bytes = read_regular_file(path, MAX_TEXT_FILE_BYTES, "a TOML file")?;
+    String::from_utf8(bytes).map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e))
+}
+
+/// The bytes of `path` (`kind`, e.g. "a TOML file", names what to give instead), which must
+/// be a regular file of at most `max` bytes. Checked on the file opened, before reading it:
+/// opened without blocking (a FIFO would block for ever), then its own metadata (a device
+/// such as /dev/zero never ends, a folder has no bytes); at most `max` bytes are read even
+/// if it grows meanwhile.
+pub fn read_regular_file(path: &Path, max: u64, kind: &str) -> std::io::Result<Vec<u8>> {
+    use std::io::Read;
+    use std::os::unix::fs::OpenOptionsExt;
+    let file = std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags(libc::O_NONBLOCK)
+        .open(path)?;
+    let meta = file.metadata()?;
     if !meta.is_file() {
-        return Err(std::io::Error::other(
-            "not a regular file (a FIFO, a device or a folder); give a TOML file",
-        ));
-    }
-    if meta.len() > MAX_TEXT_FILE_BYTES {
         return Err(std::io::Error::other(format!(
-            "{} bytes, more than the {MAX_TEXT_FILE_BYTES} a TOML file of fipm's may hold",
+            "not a regular file (a FIFO, a device or a folder); give {kind}"
+        )));
+    }
+    if meta.len() > max {
+        return Err(std::io::Error::other(format!(
+            "{} bytes, more than the {max} {kind} of fipm's may hold",
             meta.len()
         )));
     }
-    use std::io::Read;
-    let mut text = String::new();
-    std::fs::File::open(path)?
-        .take(MAX_TEXT_FILE_BYTES + 1)
-        .read_to_string(&mut text)?;
-    Ok(text)
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    file.take(max + 1).read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > max {
+        return Err(std::io::Error::other(format!(
+            "grew past the {max} bytes {kind} of fipm's may hold while it was read"
+        )));
+    }
+    Ok(bytes)
 }
 
 /// A TOML file as a table, a syntax error with its line and column.

@@ -871,3 +871,80 @@ fn a_truncated_qpos_file_is_named_in_its_error() {
     assert!(!cwd.join("s").exists());
     std::fs::remove_dir_all(cwd).unwrap();
 }
+
+/// Issue 37's round: an existing single-file `--out` (item 3), counts without a bound (item 6)
+/// and a whole number typed as a float (item 11).
+#[test]
+fn a_taken_render_file_counts_past_their_bound_and_a_whole_float_seed() {
+    let cwd = scratch("round37");
+    let (code, err) = fipm(&["run", "stand", "--out", "r", "--duration", "0.2"], &cwd);
+    assert_eq!(code, 0, "{err}");
+    // A user's file at the video's name is neither replaced nor touched.
+    std::fs::write(cwd.join("notes.txt"), "mine").unwrap();
+    let (code, err) = fipm(&["render", "r", "--out", "notes.txt"], &cwd);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("notes.txt") && err.contains("--force"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(cwd.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    // A run whose qpos ends at t = 3000 s: 90 001 frames at 30 fps, refused before filming.
+    let path = cwd.join("r/qpos.csv");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let body = text.trim_end();
+    let (before, last) = body.rsplit_once('\n').unwrap();
+    let (_, values) = last.split_once(',').unwrap();
+    std::fs::write(&path, format!("{before}\n3000,{values}\n")).unwrap();
+    let (code, err) = fipm(&["render", "r", "--out", "v.mp4"], &cwd);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("more than the 20000"), "{err}");
+    let (code, err) = fipm(
+        &["render", "r", "--out", "s", "--stills", "0:0.1:100000000"],
+        &cwd,
+    );
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("more than the 1000"), "{err}");
+    assert!(!cwd.join("v.mp4").exists() && !cwd.join("s").exists());
+    // 2 000 states of a 3 s walk wrote 1.9 GB.
+    let times: Vec<String> = (0..101).map(|k| format!("{}", k as f64 * 0.01)).collect();
+    let (code, err) = fipm(
+        &[
+            "run",
+            "walk",
+            "--duration",
+            "3",
+            "--save-state-at",
+            &times.join(","),
+            "--out",
+            "w",
+        ],
+        &cwd,
+    );
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("more than the 100 states"), "{err}");
+    assert!(!cwd.join("w").exists());
+    // [optimize] budget = 4294967295 was accepted ("about 98961831 s left").
+    std::fs::write(
+        cwd.join("tune.toml"),
+        "scenario = \"walk\"\nmodes = [\"ipm\"]\n[optimize]\nkeys = { \"walk.placement_kp\" = [0.0, 0.4] }\nobjective = \"velocity_error_rms\"\nbudget = 4294967295\nseed = 1\n",
+    )
+    .unwrap();
+    let (code, err) = fipm(&["study", "run", "tune.toml", "--out", "t"], &cwd);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("1 to 100000"), "{err}");
+    assert!(!cwd.join("t").exists());
+    // A whole number typed as a float is that number for an integer key; 7.5 is not.
+    let (code, out, err) = fipm_full(&["config", "--toml", "--set", "noise.seed=7.0"], &cwd);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("seed = 7\n"), "{out}");
+    let (code, _, err) = fipm_full(&["config", "--set", "noise.seed=7.5"], &cwd);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("noise.seed") && err.contains("whole number"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(cwd).unwrap();
+}

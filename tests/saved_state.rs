@@ -367,3 +367,128 @@ fn a_longer_run_from_a_state_is_the_longer_run_from_the_start_ipm_and_model_erro
         serde_json::json!(["sim.duration"])
     );
 }
+
+/// `fipm ARGS` that must end within 30 s (a FIFO once blocked for ever, /dev/zero read until
+/// memory ran out): exit code and stderr.
+fn fipm_soon(args: &[&str]) -> (i32, String) {
+    let mut child = Command::new(BIN)
+        .args(args)
+        .env(
+            "FIPM_MODELS",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/models"),
+        )
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed().as_secs() > 30 {
+            child.kill().unwrap();
+            panic!("fipm {args:?} did not end");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let out = child.wait_with_output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// Issue 37 items 2, 4 and 5: a state's header is inside its digest, `--from` is a regular
+/// file of a bounded size, and never inside the run's own `--out`.
+#[test]
+fn an_edited_header_a_fifo_a_device_and_a_state_inside_its_out_are_refused() {
+    let d = scratch("round37");
+    let saved = d.join("saved");
+    ok(&[
+        "run",
+        "step",
+        "--out",
+        saved.to_str().unwrap(),
+        "--duration",
+        "3",
+        "--save-state-at",
+        "2",
+    ]);
+    let state = saved.join("state-2000ms.fipm");
+    let bytes = std::fs::read(&state).unwrap();
+    let edit = |from: &str, to: &str, name: &str| {
+        let at = bytes
+            .windows(from.len())
+            .position(|w| w == from.as_bytes())
+            .unwrap_or_else(|| panic!("{from} not in the state"));
+        let mut edited = bytes[..at].to_vec();
+        edited.extend_from_slice(to.as_bytes());
+        edited.extend_from_slice(&bytes[at + from.len()..]);
+        let path = d.join(name);
+        std::fs::write(&path, edited).unwrap();
+        path
+    };
+    let fifo = d.join("fifo");
+    assert!(
+        Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let cases = [
+        (
+            edit(
+                "\"controller\":\"fipm\"",
+                "\"controller\":\"ipm\"",
+                "ipm.fipm",
+            ),
+            "cut short or damaged, or was edited",
+        ),
+        (
+            edit("placement_kp = ", "placement_kp = 9", "kp.fipm"),
+            "cut short or damaged, or was edited",
+        ),
+        (fifo.clone(), "not a regular file"),
+        (PathBuf::from("/dev/zero"), "not a regular file"),
+    ];
+    for (i, (from, says)) in cases.iter().enumerate() {
+        let out = d.join(format!("out{i}"));
+        let (code, err) = fipm_soon(&[
+            "run",
+            "step",
+            "--from",
+            from.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 1, "--from {from:?}: {err}");
+        assert!(
+            err.contains(says) && err.contains(from.to_str().unwrap()),
+            "--from {from:?}: {err}"
+        );
+        assert!(!out.exists(), "--from {from:?} left {out:?}");
+    }
+    // The state is an input of the run that would clear it as its folder's old output.
+    let trace = std::fs::read(saved.join("trace.csv")).unwrap();
+    let (code, err) = fipm(&[
+        "run",
+        "step",
+        "--out",
+        saved.to_str().unwrap(),
+        "--from",
+        state.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("holds the input"), "{err}");
+    assert_eq!(std::fs::read(&state).unwrap(), bytes);
+    assert_eq!(std::fs::read(saved.join("trace.csv")).unwrap(), trace);
+    // The unedited state still goes on.
+    ok(&[
+        "run",
+        "step",
+        "--from",
+        state.to_str().unwrap(),
+        "--out",
+        d.join("on").to_str().unwrap(),
+    ]);
+}

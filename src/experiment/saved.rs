@@ -6,7 +6,9 @@
 //! The file: [`MAGIC`], one line of JSON saying who saved what ([`Header`]: scenario,
 //! controller, time, configuration, model, fipm's revision; `head -2 FILE` reads it), then
 //! the state in postcard's binary form ([`Payload`]: the profile and
-//! [`super::runner::LoopState`], every number bit for bit). A state is for the fipm and
+//! [`super::runner::LoopState`], every number bit for bit). The header's last field, its
+//! `digest`, covers every byte of the file, the header's own too, so an edited header (a
+//! gain, the controller) is refused as a damaged payload is. A state is for the fipm and
 //! MuJoCo build that wrote it on a machine of the same word sizes, and for the same
 //! compiled model: the model's digest is checked when it is put back.
 
@@ -23,7 +25,25 @@ use crate::profile::Profile;
 use super::runner::{LoopState, Written};
 
 /// The first bytes of a state file.
-pub const MAGIC: &[u8] = b"fipm saved run, format 1\n";
+pub const MAGIC: &[u8] = b"fipm saved run, format 2\n";
+
+/// The first bytes of a state file of format 1, whose digest covered its payload only.
+const MAGIC_1: &[u8] = b"fipm saved run, format 1\n";
+
+/// The most states one run saves (`--save-state-at`): each is a file of about 1 MB, and
+/// 2 000 of them filled 1.9 GB.
+pub const MAX_SAVED_STATES: usize = 100;
+
+/// The most bytes a state file may hold (one is about 1 MB): checked before it is read.
+pub const MAX_STATE_FILE_BYTES: u64 = 64 << 20;
+
+/// The digest's place-holder while the file's digest is computed: 16 zeros.
+const NO_DIGEST: &str = "0000000000000000";
+
+/// How the header's line ends: its `digest` field, then the closing brace.
+fn digest_field(digest: &str) -> String {
+    format!(",\"digest\":\"{digest}\"}}")
+}
 
 /// Who saved a state, and of what: the state file's readable part.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -51,9 +71,9 @@ pub struct Header {
     pub fipm_version: String,
     /// See `fipm_version`.
     pub git_revision: Option<String>,
-    /// FNV-1a of the binary part, 16 hex digits: a damaged state is refused, not run.
-    #[serde(default)]
-    pub payload_digest: String,
+    /// FNV-1a of the whole file, this field's 16 hex digits read as zeros: a damaged or
+    /// edited state is refused, not run. Always the header's last field.
+    pub digest: String,
 }
 
 /// A state file's binary part.
@@ -119,7 +139,7 @@ impl SavedRun {
                 model_hash: p.model_hash,
                 fipm_version: p.fipm_version.into(),
                 git_revision: p.git_revision.map(Into::into),
-                payload_digest: String::new(),
+                digest: String::new(),
             },
             payload: Payload {
                 profile: profile.points().to_vec(),
@@ -138,11 +158,18 @@ impl SavedRun {
         let ctx = || format!("cannot write {}", dir.join(&name).display());
         let payload = postcard::to_stdvec(&self.payload).context("a state encodes")?;
         let header = Header {
-            payload_digest: crate::hash::hex(&payload),
+            digest: NO_DIGEST.into(),
             ..self.header.clone()
         };
+        let mut line = serde_json::to_string(&header).context("a header encodes")?;
+        let mut h = crate::hash::Fnv::new();
+        for part in [MAGIC, line.as_bytes(), b"\n", &payload] {
+            h.write(part);
+        }
+        let at = line.len() - digest_field(NO_DIGEST).len();
+        line.replace_range(at.., &digest_field(&format!("{:016x}", h.finish())));
         out.write_all(MAGIC).with_context(ctx)?;
-        serde_json::to_writer(&mut out, &header).with_context(ctx)?;
+        out.write_all(line.as_bytes()).with_context(ctx)?;
         out.write_all(b"\n").with_context(ctx)?;
         out.write_all(&payload).with_context(ctx)?;
         let file = out
@@ -160,29 +187,62 @@ impl SavedRun {
     /// Reads a state file; the error names the file and what is wrong with it.
     pub fn read(path: &Path) -> Result<Self> {
         let what = || format!("--from {}", path.display());
-        let bytes = std::fs::read(path).with_context(|| {
-            format!(
-                "{}: cannot read it (give a state file that `fipm run --save-state-at` wrote)",
-                what()
-            )
-        })?;
+        let kind = "a state file that `fipm run --save-state-at` wrote";
+        let bytes = crate::config::read_regular_file(path, MAX_STATE_FILE_BYTES, kind)
+            .with_context(|| format!("{}: cannot read it (give {kind})", what()))?;
         let not_one = || {
             format!(
                 "{}: not a state file of this fipm (`fipm run --save-state-at` writes them)",
                 what()
             )
         };
+        if bytes.starts_with(MAGIC_1) {
+            bail!(
+                "{}: a state file of format 1, whose digest left its header out; save it again with this fipm (`fipm run --save-state-at`)",
+                what()
+            );
+        }
         let rest = bytes.strip_prefix(MAGIC).with_context(not_one)?;
         let line = rest
             .iter()
             .position(|&b| b == b'\n')
             .with_context(not_one)?;
-        let header: Header = serde_json::from_slice(&rest[..line]).with_context(not_one)?;
-        let damaged = || format!("{}: its state is cut short or damaged", what());
-        let body = &rest[line + 1..];
-        if crate::hash::hex(body) != header.payload_digest {
+        let damaged = || {
+            format!(
+                "{}: its header or state is cut short or damaged, or was edited (its digest covers every byte); save it again",
+                what()
+            )
+        };
+        // The digest is checked before the header is believed: over the file as written,
+        // its own 16 digits read as zeros.
+        let text = std::str::from_utf8(&rest[..line]).with_context(not_one)?;
+        let tail = digest_field(NO_DIGEST).len();
+        let (head, field) = text
+            .len()
+            .checked_sub(tail)
+            .filter(|&at| text.is_char_boundary(at))
+            .map(|at| text.split_at(at))
+            .with_context(not_one)?;
+        let digest = field
+            .strip_prefix(",\"digest\":\"")
+            .and_then(|f| f.strip_suffix("\"}"))
+            .filter(|d| d.bytes().all(|b| b.is_ascii_hexdigit()))
+            .with_context(not_one)?;
+        let mut h = crate::hash::Fnv::new();
+        for part in [
+            MAGIC,
+            head.as_bytes(),
+            digest_field(NO_DIGEST).as_bytes(),
+            b"\n",
+            &rest[line + 1..],
+        ] {
+            h.write(part);
+        }
+        if format!("{:016x}", h.finish()) != digest {
             bail!(damaged());
         }
+        let header: Header = serde_json::from_str(text).with_context(not_one)?;
+        let body = &rest[line + 1..];
         let (payload, left): (Payload, _) =
             postcard::take_from_bytes(body).with_context(damaged)?;
         if !left.is_empty() {

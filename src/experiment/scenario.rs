@@ -970,6 +970,13 @@ fn save_ticks(
     quiet: f64,
     from: Option<u64>,
 ) -> Result<Vec<u64>> {
+    let max = super::saved::MAX_SAVED_STATES;
+    if times.len() > max {
+        bail!(
+            "--save-state-at: {} times, more than the {max} states one run saves (each is a file of about 1 MB); give at most {max}",
+            times.len()
+        );
+    }
     let end = super::runner::planned_ticks(cfg);
     let mut ticks = Vec::with_capacity(times.len());
     for &t in times {

@@ -264,6 +264,10 @@ fn plus_one() -> f64 {
     1.0
 }
 
+/// The most candidates an optimisation evaluates per mode: each is a run of every term's
+/// scenario, so more would plan days (as `[random] samples` is capped by [`MAX_SAMPLES`]).
+pub const MAX_BUDGET: u32 = 100_000;
+
 /// `[optimize]`.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -932,8 +936,11 @@ fn check_random(r: &Random, fixed: &Fixed) -> Result<()> {
 }
 
 fn check_optimize(o: &Optimize, kind: &'static Scenario, fixed: &Fixed) -> Result<()> {
-    if o.budget == 0 {
-        bail!("[optimize] budget = 0: give the number of candidates per mode");
+    if o.budget == 0 || o.budget > MAX_BUDGET {
+        bail!(
+            "[optimize] budget = {}: give the number of candidates per mode, 1 to {MAX_BUDGET}",
+            o.budget
+        );
     }
     if o.keys.is_empty() {
         bail!("[optimize] keys is empty");
