@@ -838,10 +838,13 @@ fn run_sweep(a: &SweepArgs, dir: &Path, common: &Common, out: &mut dyn Write) ->
     Ok(())
 }
 
-/// The bench's scratch folder, `fipm-bench-PID` in the temp folder: removed when dropped,
-/// and by the signal and fatal-error paths (registered). Made after removing the ones whose
-/// process is gone (a bench killed by SIGKILL).
-struct BenchScratch(PathBuf);
+/// The bench's scratch folder, `fipm-bench-PID` in the temp folder, locked for the bench's
+/// life ([`fipm::outdir::lock_dir`]): removed when dropped, and by the signal and
+/// fatal-error paths (registered). Made after removing the stale ones: a folder whose lock is
+/// free (its bench is gone, whatever stopped it: a SIGKILL too, and whatever PID namespace it
+/// ran in, since the kernel drops a dead process's locks), or one without a lock (an older
+/// fipm's) whose process is gone and that is untouched for a day.
+struct BenchScratch(PathBuf, Option<fipm::outdir::DirLock>);
 
 impl BenchScratch {
     fn new() -> Result<Self> {
@@ -849,27 +852,42 @@ impl BenchScratch {
         if let Ok(entries) = std::fs::read_dir(&tmp) {
             for e in entries.flatten() {
                 let name = e.file_name().to_string_lossy().into_owned();
-                let stale = name
+                let Some(pid) = name
                     .strip_prefix("fipm-bench-")
                     .and_then(|pid| pid.parse::<u32>().ok())
-                    .is_some_and(|pid| {
-                        pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists()
-                    })
-                    // A process of another PID namespace sharing the temp folder may still
-                    // use it: only folders untouched for a day are another's leftovers.
+                    .filter(|&pid| pid != std::process::id())
+                else {
+                    continue;
+                };
+                let path = e.path();
+                let locked = path.join(fipm::outdir::LOCK);
+                if std::fs::symlink_metadata(&path).is_ok_and(|m| m.is_dir())
+                    && locked.is_file()
+                    && !locked.is_symlink()
+                {
+                    // Free only if its bench is gone: held while the folder is removed.
+                    if let Ok(lock) = fipm::outdir::lock_dir(&path) {
+                        let _ = std::fs::remove_dir_all(&path);
+                        drop(lock);
+                    }
+                    continue;
+                }
+                // A process of another PID namespace sharing the temp folder may still use
+                // it: only folders untouched for a day are another's leftovers.
+                let stale = !Path::new(&format!("/proc/{pid}")).exists()
                     && e.metadata()
                         .and_then(|m| m.modified())
                         .is_ok_and(|t| t.elapsed().is_ok_and(|d| d.as_secs() > 86_400));
                 if stale {
-                    let _ = std::fs::remove_dir_all(e.path());
+                    let _ = std::fs::remove_dir_all(path);
                 }
             }
         }
         let dir = tmp.join(format!("fipm-bench-{}", std::process::id()));
         fipm::mujoco::handlers::register_scratch(dir.clone());
-        std::fs::create_dir_all(&dir)
+        let lock = fipm::outdir::lock_dir(&dir)
             .with_context(|| format!("cannot create {}", dir.display()))?;
-        Ok(BenchScratch(dir))
+        Ok(BenchScratch(dir, Some(lock)))
     }
 }
 
@@ -877,6 +895,7 @@ impl Drop for BenchScratch {
     fn drop(&mut self) {
         let _ = std::fs::remove_dir_all(&self.0);
         fipm::mujoco::handlers::forget_scratch(&self.0);
+        self.1.take();
     }
 }
 

@@ -624,6 +624,40 @@ fn a_stopped_bench_leaves_no_scratch_folder_and_clears_stale_ones() {
 }
 
 #[test]
+fn a_bench_killed_by_sigkill_leaves_a_scratch_folder_the_next_bench_removes() {
+    let cwd = scratch("bench-sigkill");
+    let tmp = std::env::temp_dir();
+    std::fs::write(
+        cwd.join("b.toml"),
+        "scenario = \"walk\"\nmodes = [\"fipm\"]\nduration = 30.0\n[grid]\n\"walk.placement_kp\" = [0.1, 0.2]\n",
+    )
+    .unwrap();
+    let started = |child: &Child| {
+        let mine = tmp.join(format!("fipm-bench-{}", child.id()));
+        let start = Instant::now();
+        while !mine.join(".fipm-lock").exists() {
+            assert!(start.elapsed() < Duration::from_secs(30), "no {mine:?}");
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        mine
+    };
+    let first = spawn(&["bench", "--study", "b.toml"], &cwd);
+    let killed = started(&first);
+    std::thread::sleep(Duration::from_millis(300));
+    signal(&first, "KILL");
+    first.wait_with_output().unwrap();
+    assert!(killed.exists(), "a SIGKILL removes nothing");
+    let second = spawn(&["bench", "--study", "b.toml"], &cwd);
+    let mine = started(&second);
+    // The stale folders go before the bench makes its own.
+    assert!(!killed.exists(), "the SIGKILLed bench's {killed:?} stayed");
+    signal(&second, "INT");
+    second.wait_with_output().unwrap();
+    assert!(!mine.exists(), "SIGINT left {mine:?}");
+    std::fs::remove_dir_all(cwd).unwrap();
+}
+
+#[test]
 fn a_users_files_survive_dotted_paths_partial_like_names_and_name_clashes() {
     let cwd = scratch("review");
     std::fs::create_dir_all(cwd.join("d")).unwrap();
