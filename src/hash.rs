@@ -8,6 +8,31 @@ pub fn fnv1a(bytes: &[u8]) -> u64 {
     h.finish()
 }
 
+/// The running executable's identity: [`fnv1a`] of its content (`/proc/self/exe`, read
+/// once), 16 hex digits; "unknown" if it cannot be read. It changes with any code a run
+/// executes, a user's own controller in their own binary included, so that a study never
+/// mixes records of two builds.
+pub fn executable() -> &'static str {
+    static ID: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    ID.get_or_init(|| {
+        let mut h = Fnv::new();
+        let read = std::fs::File::open("/proc/self/exe").and_then(|mut f| {
+            use std::io::Read;
+            let mut buf = vec![0u8; 1 << 16];
+            loop {
+                match f.read(&mut buf)? {
+                    0 => return Ok(()),
+                    n => h.write(&buf[..n]),
+                }
+            }
+        });
+        match read {
+            Ok(()) => format!("{:016x}", h.finish()),
+            Err(_) => "unknown".into(),
+        }
+    })
+}
+
 /// [`fnv1a`] of `bytes` as 16 hex digits.
 pub fn hex(bytes: &[u8]) -> String {
     format!("{:016x}", fnv1a(bytes))

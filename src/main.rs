@@ -283,6 +283,10 @@ enum StudyCommand {
         /// results.csv, more physics steps).
         #[arg(long)]
         no_branch: bool,
+        /// Start the study over in --out: remove the records and results a study wrote
+        /// there (another build's, another study file's) instead of resuming from them.
+        #[arg(long)]
+        restart: bool,
     },
     /// Merge finished shard folders of one study into DIR (the same results.csv as one run).
     Merge {
@@ -1139,8 +1143,18 @@ fn run_study(command: StudyCommand) -> Result<()> {
             traces,
             model,
             no_branch,
+            restart,
         } => {
             let study = Study::load(&file)?;
+            if restart {
+                let gone = driver::restart(&out)?;
+                if gone > 0 {
+                    eprintln!(
+                        "study: --restart: removed the {gone} file(s) and folder(s) the earlier study wrote in {}",
+                        out.display()
+                    );
+                }
+            }
             let pool = workers(threads)?;
             let shard = shard.unwrap_or(Shard::ALL);
             let run = if no_branch {

@@ -238,6 +238,60 @@ fn an_edited_profile_or_model_is_another_study() {
 }
 
 #[test]
+fn a_study_folder_of_another_build_is_refused_until_restarted() {
+    // Issue 40 item 1: a study's identity covers the code that runs. Another build is made
+    // here by appending a byte to a copy of this one (an ELF runs the same with it): another
+    // executable's content, as any change to any code gives.
+    let cwd = scratch("build");
+    std::fs::write(cwd.join("g.toml"), GRID).unwrap();
+    let other = cwd.join("fipm-other");
+    let mut bytes = std::fs::read(env!("CARGO_BIN_EXE_fipm")).unwrap();
+    bytes.push(0);
+    std::fs::write(&other, bytes).unwrap();
+    let mut perms = std::fs::metadata(&other).unwrap().permissions();
+    std::os::unix::fs::PermissionsExt::set_mode(&mut perms, 0o755);
+    std::fs::set_permissions(&other, perms).unwrap();
+    let run_other = |args: &[&str]| {
+        let out = Command::new(&other)
+            .args(args)
+            .current_dir(&cwd)
+            .env(
+                "FIPM_MODELS",
+                concat!(env!("CARGO_MANIFEST_DIR"), "/models"),
+            )
+            .output()
+            .unwrap();
+        (
+            out.status.code().unwrap_or(-1),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    let (code, err) = fipm(&["study", "run", "g.toml", "--out", "o"], &cwd);
+    assert_eq!(code, 0, "{err}");
+    let results = std::fs::read(cwd.join("o/results.csv")).unwrap();
+    let (code, err) = fipm(&["study", "run", "g.toml", "--out", "o"], &cwd);
+    assert!(
+        code == 0 && err.contains("2 reused"),
+        "the same build resumes: {err}"
+    );
+    let (code, err) = run_other(&["study", "run", "g.toml", "--out", "o"]);
+    assert_eq!(code, 1, "another build reused the records: {err}");
+    assert!(
+        err.contains("another build") && err.contains("--restart"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(cwd.join("o/results.csv")).unwrap(), results);
+    let (code, err) = run_other(&["study", "run", "g.toml", "--out", "o", "--restart"]);
+    assert!(
+        code == 0 && err.contains("2 runs simulated, 0 reused"),
+        "{err}"
+    );
+    // The same results from the other build, started over.
+    assert_eq!(std::fs::read(cwd.join("o/results.csv")).unwrap(), results);
+    std::fs::remove_dir_all(cwd).unwrap();
+}
+
+#[test]
 fn merge_recomputes_the_digest_of_each_shard() {
     let cwd = scratch("merge");
     std::fs::write(cwd.join("g.toml"), GRID).unwrap();

@@ -35,6 +35,18 @@ pub struct Done {
     pub summary: String,
 }
 
+/// Starts the study in `dir` over (`fipm study run --restart`): removes what a study wrote
+/// there (its spec, records, results and tables; a user's other files stay), under the
+/// folder's lock, so that the next run neither resumes nor refuses it. A folder without a
+/// study is left as it is. Returns how many names went.
+pub fn restart(dir: &Path) -> Result<usize> {
+    if !dir.exists() {
+        return Ok(0);
+    }
+    let _lock = crate::trace::lock_dir(dir)?;
+    super::output::restart(dir)
+}
+
 /// Runs (or resumes) `study` into `dir`, its modes the built-in controllers.
 pub fn run(
     study: &Study,

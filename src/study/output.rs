@@ -37,8 +37,8 @@ pub(super) struct SpecFile {
 /// profile is another study.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub(super) struct Inputs {
-    /// The model files the runs load (`--model`, else biped.xml and dumbbell.xml), with
-    /// their includes: content hash.
+    /// The model files the runs load (`--model`, else the model file of every scenario the
+    /// study runs: its own and its objective's), with their includes: content hash.
     models: String,
     /// The study's profile file: content hash.
     profile: Option<String>,
@@ -50,6 +50,12 @@ pub(super) struct Inputs {
     /// default is another study, never a reuse of records made under the old one.
     #[serde(default)]
     defaults: String,
+    /// The build that runs it: [`crate::hash::executable`], the executable's content hash
+    /// (empty in a folder of a fipm that did not record it). Records of one build are never
+    /// reused by another: code changed between two runs (a controller's, a user's own) would
+    /// otherwise mix two programs' results in one results.csv.
+    #[serde(default)]
+    pub(super) build: String,
 }
 
 impl Inputs {
@@ -57,10 +63,21 @@ impl Inputs {
         use crate::experiment::models;
         let files = match model {
             Some(m) => vec![m.to_path_buf()],
-            None => vec![
-                models::find(models::BIPED)?,
-                models::find(crate::experiment::scenario::Scenario::DUMBBELL.model_file)?,
-            ],
+            None => {
+                // Each scenario's own file: a scenario of one's own may load another.
+                let mut names = vec![study.scenario.model_file];
+                if let super::spec::Method::Optimize(o) = &study.method {
+                    names.extend(
+                        o.objective
+                            .terms(study.scenario)?
+                            .iter()
+                            .map(|t| t.scenario.model_file),
+                    );
+                }
+                let mut seen = BTreeSet::new();
+                names.retain(|n| seen.insert(*n));
+                names.into_iter().map(models::find).collect::<Result<_>>()?
+            }
         };
         let hashes: Result<Vec<String>> = files.iter().map(|f| models::content_hash(f)).collect();
         let profile = match &study.profile {
@@ -82,6 +99,7 @@ impl Inputs {
             profile,
             configs,
             defaults: crate::hash::hex(crate::config::Config::default().to_toml().as_bytes()),
+            build: crate::hash::executable().to_string(),
         })
     }
 
@@ -174,9 +192,21 @@ pub(super) fn claim(dir: &Path, spec: &SpecFile) -> Result<()> {
             Ok(text) => {
                 let old: SpecFile = serde_json::from_str(&text)
                     .with_context(|| format!("corrupt {}", path.display()))?;
+                if old.inputs.build != spec.inputs.build {
+                    bail!(
+                        "{} holds records of another build of fipm (executable {}; this one is {}): records made by other code are never reused; pick a new --out, or give --restart to start the study over in it",
+                        dir.display(),
+                        if old.inputs.build.is_empty() {
+                            "not recorded: an older fipm"
+                        } else {
+                            &old.inputs.build
+                        },
+                        spec.inputs.build
+                    );
+                }
                 if old.digest != spec.digest || old.shard != spec.shard {
                     bail!(
-                        "{} holds another study or shard (its file, inputs, model or fipm's defaults differ); pick another --out, or remove it to start over",
+                        "{} holds another study or shard (its file, inputs, model or fipm's defaults differ); pick another --out, or give --restart to start the study over in it",
                         dir.display()
                     );
                 }
@@ -204,6 +234,44 @@ pub(super) fn claim(dir: &Path, spec: &SpecFile) -> Result<()> {
     crate::trace::prepare_out_dir(dir)?;
     write_json(dir, SPEC_FILE, spec)?;
     Ok(())
+}
+
+/// What a study writes in its folder: removed by [`restart`], and nothing else is.
+const STUDY_FILES: [&str; 6] = [
+    SPEC_FILE,
+    "study.json",
+    "results.csv",
+    "survival.csv",
+    "runs",
+    "traces",
+];
+
+/// Empties `dir` of a study's files (`--restart`), so the study starts over in it: the
+/// names a study writes ([`STUDY_FILES`], `tuned-MODE.toml`) and fipm's unfinished files;
+/// a user's other files stay (and the claim then refuses them, naming one). A folder that
+/// holds no study is left alone. Returns how many names went.
+pub(super) fn restart(dir: &Path) -> Result<usize> {
+    if !dir.join(SPEC_FILE).is_file() {
+        return Ok(0);
+    }
+    let mut gone = 0;
+    for e in std::fs::read_dir(dir).with_context(|| format!("cannot list {}", dir.display()))? {
+        let e = e?;
+        let name = e.file_name().to_string_lossy().into_owned();
+        let tuned = name.starts_with("tuned-") && name.ends_with(".toml");
+        if !(STUDY_FILES.contains(&name.as_str()) || tuned || crate::trace::is_partial(&name)) {
+            continue;
+        }
+        let path = e.path();
+        let removed = if e.file_type()?.is_dir() {
+            std::fs::remove_dir_all(&path)
+        } else {
+            std::fs::remove_file(&path)
+        };
+        removed.with_context(|| format!("--restart: cannot remove {}", path.display()))?;
+        gone += 1;
+    }
+    Ok(gone)
 }
 
 /// Metric columns: every metric any outcome has, in order of first appearance.
@@ -492,4 +560,38 @@ pub(super) fn copy_records(d: &Path, runs: &Path, study: &Study) -> Result<()> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::scenario::Scenario;
+
+    /// A scenario of one's own on another model file (the robot without its floor).
+    static ON_ROBOT_XML: Scenario = Scenario {
+        model_file: "robot.xml",
+        ..*Scenario::WALK
+    };
+
+    #[test]
+    fn the_identity_hashes_the_model_file_of_every_scenario_a_study_runs() {
+        let dir = std::env::temp_dir().join(format!("fipm-inputs-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("s.toml");
+        std::fs::write(&file, "scenario = \"walk\"\nmodes = [\"fipm\"]\n").unwrap();
+        let walk = Study::load(&file).unwrap();
+        let mut own = walk.clone();
+        own.scenario = &ON_ROBOT_XML;
+        let (a, b) = (
+            Inputs::of(&walk, None).unwrap(),
+            Inputs::of(&own, None).unwrap(),
+        );
+        assert_ne!(
+            a.models, b.models,
+            "robot.xml's runs would reuse biped.xml's records"
+        );
+        assert_eq!(a.build, crate::hash::executable());
+        assert_eq!(a.build.len(), 16, "{}", a.build);
+        std::fs::remove_dir_all(dir).unwrap();
+    }
 }
