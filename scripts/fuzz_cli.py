@@ -15,7 +15,7 @@ SCRATCH = tempfile.mkdtemp(prefix="fipm-fuzz-")
 keys = ["scenario", "modes", "duration", "preset", "profile", "configs", "[set]", "[grid]", "[random]", "[search]", "[optimize]",
         '"push.force"', '"walk.placement_kp"', '"push.time"', "lo", "hi", "tol", "scan", "samples", "seed", "step", "jitter", "[search.survival]",
         "key", "budget", "objective", "keys", '"walk.ipm.placement_kp"', '"sim.timestep"', '"dumbbell.angle_deg"']
-vals = ["0", "-1", "1e300", "1e-300", "nan", "inf", '"x"', "[]", "[1, 1]", "[0.1, 0.2]", "{}", '{ min = 0, max = 1 }', "true", '"fipm"', '["ipm"]', '["nope"]', "3", "0.001", '"/dev/zero"', '"step"', '"walk"', '{ "walk.placement_kp" = [0.0, 0.4] }']
+vals = ["0", "-1", "1e300", "1e-300", "nan", "inf", '"x"', "[]", "[1, 1]", "[0.1, 0.2]", "{}", "4294967295", "7.0", "7.5", '{ min = 0, max = 1 }', "true", '"fipm"', '["ipm"]', '["nope"]', "3", "0.001", '"/dev/zero"', '"step"', '"walk"', '{ "walk.placement_kp" = [0.0, 0.4] }']
 stats = {"runs": 0, "panic": 0, "hang": 0, "ok": 0, "refused": 0, "other": 0}
 bad = []
 def run(args, cwd, timeout=20):
@@ -58,11 +58,23 @@ cmds = [["run"], ["run", "walk"], ["run", "fly", "--out", "o"], ["run", "step", 
         ["render", "nope", "--out", "o.mp4"], ["render", "nope", "--out", "o", "--stills", "1:0:3"], ["study", "merge", "--out", "o"], ["config", "--set", "preset=x"],
         ["phase-plane", "--out", "o", "--set", "phase.trigger_speed=0.7"], ["bench", "--study", "/dev/zero"], ["run", "step", "--out", "o", "--config", "/tmp"],
         ["run", "step", "--out", "o", "--set", "walk={placement_kp=0.3}", "--duration", "0.1"], ["run", "step", "--out", "o/../o", "--duration", "0.1"],
-        ["run", "step", "--out", "o", "--profile", "/dev/zero"], ["workspace", "--out", "o", "--set", "walk.z0=5"]]
+        ["run", "step", "--out", "o", "--profile", "/dev/zero"], ["workspace", "--out", "o", "--set", "walk.z0=5"],
+        # Issue 37's round: --from a FIFO or a device, an existing single-file --out, counts past their bound, links planted
+        # in an output folder (the setup below makes fifo, notes.txt and l/ with a dangling .fipm-lock), a whole float seed.
+        ["run", "step", "--out", "o", "--from", "/dev/zero"], ["run", "step", "--out", "o", "--from", "fifo"],
+        ["run", "step", "--out", "o", "--from", "notes.txt"], ["run", "step", "--out", ".", "--from", "notes.txt"],
+        ["render", "nope", "--out", "notes.txt"], ["render", "nope", "--out", "s", "--stills", "0:1:100000000"],
+        ["run", "walk", "--out", "o", "--duration", "3", "--save-state-at", ",".join(str(k / 100) for k in range(101))],
+        ["run", "stand", "--out", "l", "--duration", "0.1"], ["run", "stand", "--out", "o", "--duration", "0.1", "--set", "noise.seed=7.0"],
+        ["run", "stand", "--out", "o", "--duration", "0.1", "--set", "noise.seed=7.5"], ["study", "run", "nope.toml", "--out", "o", "--restart"]]
 for c in cmds:
     d = f"{SCRATCH}/c"; shutil.rmtree(d, ignore_errors=True); os.makedirs(d)
+    os.mkfifo(f"{d}/fifo"); open(f"{d}/notes.txt", "w").write("mine")
+    os.makedirs(f"{d}/l"); open(f"{d}/l/.fipm-outputs", "w").write(""); os.symlink(f"{d}/outside", f"{d}/l/.fipm-lock")
     code, err = run(c, d)
     stats["runs"] += 1
+    if os.path.lexists(f"{d}/outside") or open(f"{d}/notes.txt").read() != "mine":
+        bad.append((c, "wrote outside its folder or over notes.txt (left: wrote outside)", err[-200:]))
     if code is None: stats["hang"] += 1; bad.append((c, "timeout", ""))
     elif code == 101 or "panicked" in err: stats["panic"] += 1; bad.append((c, err[-300:], ""))
     elif code not in (0, 1, 2): stats["other"] += 1; bad.append((c, f"exit {code}", err[-200:]))

@@ -188,8 +188,13 @@ impl SavedRun {
     pub fn read(path: &Path) -> Result<Self> {
         let what = || format!("--from {}", path.display());
         let kind = "a state file that `fipm run --save-state-at` wrote";
-        let bytes = crate::config::read_regular_file(path, MAX_STATE_FILE_BYTES, kind)
-            .with_context(|| format!("{}: cannot read it (give {kind})", what()))?;
+        let bytes = crate::config::read_regular_file(path, MAX_STATE_FILE_BYTES, kind).map_err(
+            |e| match e.kind() {
+                // Not a regular file, or too large: the message says what to give.
+                std::io::ErrorKind::Other => anyhow::anyhow!("{}: {e}", what()),
+                _ => anyhow::anyhow!("{}: cannot read it ({e}); give {kind}", what()),
+            },
+        )?;
         let not_one = || {
             format!(
                 "{}: not a state file of this fipm (`fipm run --save-state-at` writes them)",
