@@ -231,6 +231,10 @@ enum Command {
         /// The model the run used, if not the scenario's default.
         #[arg(long)]
         model: Option<PathBuf>,
+        /// Replace the --out file if it exists (without it an existing file is refused:
+        /// fipm cannot tell a video it wrote from a user's file of that name).
+        #[arg(long, conflicts_with = "stills")]
+        force: bool,
     },
     /// Co-simulation against bare mj_step on the same model: steps/s and their ratio, for
     /// stand, step and walk (FIPM), or the one --scenario names; or, with --study, a study's
@@ -281,6 +285,10 @@ enum StudyCommand {
         /// results.csv, more physics steps).
         #[arg(long)]
         no_branch: bool,
+        /// Start the study over in --out: remove the records and results a study wrote
+        /// there (another build's, another study file's) instead of resuming from them.
+        #[arg(long)]
+        restart: bool,
     },
     /// Merge finished shard folders of one study into DIR (the same results.csv as one run).
     Merge {
@@ -476,9 +484,17 @@ fn dispatch(cli: Cli, out: &mut dyn Write) -> Result<()> {
             width,
             height,
             model,
+            force,
         } => {
             let spec = render::RenderSpec { fps, width, height };
-            run_render(&run, &file, stills.as_deref(), &spec, model.as_deref())
+            run_render(
+                &run,
+                &file,
+                stills.as_deref(),
+                &spec,
+                model.as_deref(),
+                force,
+            )
         }
     }
 }
@@ -519,6 +535,18 @@ fn run(
             "--duration with {kind}: the reduced model runs three episodes of phase.duration each; give --set phase.duration=S"
         );
     }
+    // An input is never an output: `--out w --from w/state-2000ms.fipm` would clear the
+    // state (and the run's other files) as the folder's old outputs before reading it.
+    let inputs: Vec<&Path> = [
+        states.from,
+        common.config.as_deref(),
+        profile,
+        common.model.as_deref(),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    fipm::outdir::refuse_out_over_inputs(dir, &inputs)?;
     let saved = match states.from {
         Some(file) => {
             for (given, what) in [
@@ -816,10 +844,13 @@ fn run_sweep(a: &SweepArgs, dir: &Path, common: &Common, out: &mut dyn Write) ->
     Ok(())
 }
 
-/// The bench's scratch folder, `fipm-bench-PID` in the temp folder: removed when dropped,
-/// and by the signal and fatal-error paths (registered). Made after removing the ones whose
-/// process is gone (a bench killed by SIGKILL).
-struct BenchScratch(PathBuf);
+/// The bench's scratch folder, `fipm-bench-PID` in the temp folder, locked for the bench's
+/// life ([`fipm::outdir::lock_dir`]): removed when dropped, and by the signal and
+/// fatal-error paths (registered). Made after removing the stale ones: a folder whose lock is
+/// free (its bench is gone, whatever stopped it: a SIGKILL too, and whatever PID namespace it
+/// ran in, since the kernel drops a dead process's locks), or one without a lock (an older
+/// fipm's) whose process is gone and that is untouched for a day.
+struct BenchScratch(PathBuf, Option<fipm::outdir::DirLock>);
 
 impl BenchScratch {
     fn new() -> Result<Self> {
@@ -827,27 +858,42 @@ impl BenchScratch {
         if let Ok(entries) = std::fs::read_dir(&tmp) {
             for e in entries.flatten() {
                 let name = e.file_name().to_string_lossy().into_owned();
-                let stale = name
+                let Some(pid) = name
                     .strip_prefix("fipm-bench-")
                     .and_then(|pid| pid.parse::<u32>().ok())
-                    .is_some_and(|pid| {
-                        pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists()
-                    })
-                    // A process of another PID namespace sharing the temp folder may still
-                    // use it: only folders untouched for a day are another's leftovers.
+                    .filter(|&pid| pid != std::process::id())
+                else {
+                    continue;
+                };
+                let path = e.path();
+                let locked = path.join(fipm::outdir::LOCK);
+                if std::fs::symlink_metadata(&path).is_ok_and(|m| m.is_dir())
+                    && locked.is_file()
+                    && !locked.is_symlink()
+                {
+                    // Free only if its bench is gone: held while the folder is removed.
+                    if let Ok(lock) = fipm::outdir::lock_dir(&path) {
+                        let _ = std::fs::remove_dir_all(&path);
+                        drop(lock);
+                    }
+                    continue;
+                }
+                // A process of another PID namespace sharing the temp folder may still use
+                // it: only folders untouched for a day are another's leftovers.
+                let stale = !Path::new(&format!("/proc/{pid}")).exists()
                     && e.metadata()
                         .and_then(|m| m.modified())
                         .is_ok_and(|t| t.elapsed().is_ok_and(|d| d.as_secs() > 86_400));
                 if stale {
-                    let _ = std::fs::remove_dir_all(e.path());
+                    let _ = std::fs::remove_dir_all(path);
                 }
             }
         }
         let dir = tmp.join(format!("fipm-bench-{}", std::process::id()));
         fipm::mujoco::handlers::register_scratch(dir.clone());
-        std::fs::create_dir_all(&dir)
+        let lock = fipm::outdir::lock_dir(&dir)
             .with_context(|| format!("cannot create {}", dir.display()))?;
-        Ok(BenchScratch(dir))
+        Ok(BenchScratch(dir, Some(lock)))
     }
 }
 
@@ -855,6 +901,7 @@ impl Drop for BenchScratch {
     fn drop(&mut self) {
         let _ = std::fs::remove_dir_all(&self.0);
         fipm::mujoco::handlers::forget_scratch(&self.0);
+        self.1.take();
     }
 }
 
@@ -999,6 +1046,9 @@ fn print_config(cfg: &Config, toml: bool, out: &mut dyn Write) -> Result<()> {
     Ok(())
 }
 
+/// Most stills one `fipm render --stills` makes: each is a PNG file and an ffmpeg process.
+const MAX_STILLS: usize = 1000;
+
 fn parse_stills(text: &str) -> Result<Vec<f64>> {
     let bad = || {
         anyhow::anyhow!(
@@ -1017,6 +1067,11 @@ fn parse_stills(text: &str) -> Result<Vec<f64>> {
     if n == 0 || !from.is_finite() || !to.is_finite() || from > to {
         return Err(bad());
     }
+    if n > MAX_STILLS {
+        anyhow::bail!(
+            "--stills {text}: {n} frames, more than the {MAX_STILLS} stills fipm makes at once; give N of at most {MAX_STILLS} (or render a video)"
+        );
+    }
     Ok((0..n)
         .map(|k| {
             if n == 1 {
@@ -1034,6 +1089,7 @@ fn run_render(
     stills: Option<&str>,
     spec: &render::RenderSpec,
     model: Option<&Path>,
+    force: bool,
 ) -> Result<()> {
     if spec.fps == 0 || spec.fps > 240 {
         anyhow::bail!("--fps {}: must be within 1 to 240", spec.fps);
@@ -1045,6 +1101,10 @@ fn run_render(
     }
     fipm::outdir::refuse_out_over_inputs(out, &[run])?;
     let times = stills.map(parse_stills).transpose()?;
+    if times.is_none() {
+        // Before the run is read: a taken name is refused at once.
+        fipm::outdir::refuse_existing_file(out, force)?;
+    }
     let replay = render::Replay::load(run, model)?;
     match times {
         Some(times) => {
@@ -1060,7 +1120,7 @@ fn run_render(
             );
         }
         None => {
-            let r = render::video(&replay, out, spec)?;
+            let r = render::video(&replay, out, spec, force)?;
             eprintln!(
                 "fipm: wrote {}: {} frames, {:.3} s of {} at {} fps",
                 r.file.display(),
@@ -1085,8 +1145,18 @@ fn run_study(command: StudyCommand) -> Result<()> {
             traces,
             model,
             no_branch,
+            restart,
         } => {
             let study = Study::load(&file)?;
+            if restart {
+                let gone = driver::restart(&out)?;
+                if gone > 0 {
+                    eprintln!(
+                        "study: --restart: removed the {gone} file(s) and folder(s) the earlier study wrote in {}",
+                        out.display()
+                    );
+                }
+            }
             let pool = workers(threads)?;
             let shard = shard.unwrap_or(Shard::ALL);
             let run = if no_branch {

@@ -238,6 +238,60 @@ fn an_edited_profile_or_model_is_another_study() {
 }
 
 #[test]
+fn a_study_folder_of_another_build_is_refused_until_restarted() {
+    // Issue 40 item 1: a study's identity covers the code that runs. Another build is made
+    // here by appending a byte to a copy of this one (an ELF runs the same with it): another
+    // executable's content, as any change to any code gives.
+    let cwd = scratch("build");
+    std::fs::write(cwd.join("g.toml"), GRID).unwrap();
+    let other = cwd.join("fipm-other");
+    let mut bytes = std::fs::read(env!("CARGO_BIN_EXE_fipm")).unwrap();
+    bytes.push(0);
+    std::fs::write(&other, bytes).unwrap();
+    let mut perms = std::fs::metadata(&other).unwrap().permissions();
+    std::os::unix::fs::PermissionsExt::set_mode(&mut perms, 0o755);
+    std::fs::set_permissions(&other, perms).unwrap();
+    let run_other = |args: &[&str]| {
+        let out = Command::new(&other)
+            .args(args)
+            .current_dir(&cwd)
+            .env(
+                "FIPM_MODELS",
+                concat!(env!("CARGO_MANIFEST_DIR"), "/models"),
+            )
+            .output()
+            .unwrap();
+        (
+            out.status.code().unwrap_or(-1),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    let (code, err) = fipm(&["study", "run", "g.toml", "--out", "o"], &cwd);
+    assert_eq!(code, 0, "{err}");
+    let results = std::fs::read(cwd.join("o/results.csv")).unwrap();
+    let (code, err) = fipm(&["study", "run", "g.toml", "--out", "o"], &cwd);
+    assert!(
+        code == 0 && err.contains("2 reused"),
+        "the same build resumes: {err}"
+    );
+    let (code, err) = run_other(&["study", "run", "g.toml", "--out", "o"]);
+    assert_eq!(code, 1, "another build reused the records: {err}");
+    assert!(
+        err.contains("another build") && err.contains("--restart"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(cwd.join("o/results.csv")).unwrap(), results);
+    let (code, err) = run_other(&["study", "run", "g.toml", "--out", "o", "--restart"]);
+    assert!(
+        code == 0 && err.contains("2 runs simulated, 0 reused"),
+        "{err}"
+    );
+    // The same results from the other build, started over.
+    assert_eq!(std::fs::read(cwd.join("o/results.csv")).unwrap(), results);
+    std::fs::remove_dir_all(cwd).unwrap();
+}
+
+#[test]
 fn merge_recomputes_the_digest_of_each_shard() {
     let cwd = scratch("merge");
     std::fs::write(cwd.join("g.toml"), GRID).unwrap();
@@ -620,6 +674,40 @@ fn a_stopped_bench_leaves_no_scratch_folder_and_clears_stale_ones() {
         assert!(recent.exists(), "a recent {recent:?} went");
     }
     std::fs::remove_dir_all(recent).unwrap();
+    std::fs::remove_dir_all(cwd).unwrap();
+}
+
+#[test]
+fn a_bench_killed_by_sigkill_leaves_a_scratch_folder_the_next_bench_removes() {
+    let cwd = scratch("bench-sigkill");
+    let tmp = std::env::temp_dir();
+    std::fs::write(
+        cwd.join("b.toml"),
+        "scenario = \"walk\"\nmodes = [\"fipm\"]\nduration = 30.0\n[grid]\n\"walk.placement_kp\" = [0.1, 0.2]\n",
+    )
+    .unwrap();
+    let started = |child: &Child| {
+        let mine = tmp.join(format!("fipm-bench-{}", child.id()));
+        let start = Instant::now();
+        while !mine.join(".fipm-lock").exists() {
+            assert!(start.elapsed() < Duration::from_secs(30), "no {mine:?}");
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        mine
+    };
+    let first = spawn(&["bench", "--study", "b.toml"], &cwd);
+    let killed = started(&first);
+    std::thread::sleep(Duration::from_millis(300));
+    signal(&first, "KILL");
+    first.wait_with_output().unwrap();
+    assert!(killed.exists(), "a SIGKILL removes nothing");
+    let second = spawn(&["bench", "--study", "b.toml"], &cwd);
+    let mine = started(&second);
+    // The stale folders go before the bench makes its own.
+    assert!(!killed.exists(), "the SIGKILLed bench's {killed:?} stayed");
+    signal(&second, "INT");
+    second.wait_with_output().unwrap();
+    assert!(!mine.exists(), "SIGINT left {mine:?}");
     std::fs::remove_dir_all(cwd).unwrap();
 }
 
