@@ -13,8 +13,9 @@ use crate::sim::GroundTruth;
 /// weight, above the touchdown and lift-off transients in which a foot brushes the floor.
 pub const SLIP_LOAD: f64 = 30.0;
 
-/// Speed of a loaded sole above which a tick counts as slipping, m/s: 1 mm/s, a tenth of
-/// the creep that moved the trunk 9 cm in 30 s on the soft default contact (issue 43).
+/// Speed of a loaded sole above which a tick counts as slipping, m/s: 1 mm/s, well below a
+/// landing foot's creep on a soft contact (tests/floor.rs) and above the sub-micrometre
+/// motion of a sole that holds.
 pub const SLIP_SPEED: f64 = 1e-3;
 
 /// What the feet did on the floor while loaded.
