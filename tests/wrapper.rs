@@ -161,14 +161,15 @@ fn drive(d: &mut Data, steps: usize) {
     }
 }
 
-#[test]
-fn a_state_written_as_bytes_goes_on_bit_for_bit_in_another_state() {
-    let m = Model::from_xml(MODEL).unwrap();
+/// A state written as bytes on the model file `model`, put into a state of another load of
+/// it, goes on bit for bit.
+fn state_bytes_go_on_bit_for_bit(model: &str) {
+    let m = Model::from_xml(model).unwrap();
     let mut a = Data::new(&m);
     drive(&mut a, 300);
     let bytes = a.state_bytes();
     // Another state of another load of the same file (as in another process).
-    let m2 = Model::from_xml(MODEL).unwrap();
+    let m2 = Model::from_xml(model).unwrap();
     let mut b = Data::new(&m2);
     b.set_state_bytes(&bytes).unwrap();
     assert_eq!(b.time().to_bits(), a.time().to_bits());
@@ -184,6 +185,32 @@ fn a_state_written_as_bytes_goes_on_bit_for_bit_in_another_state() {
     };
     assert_eq!(bits(&a), bits(&b));
     assert!(a.time() > 0.2, "it stepped");
+}
+
+#[test]
+fn a_state_written_as_bytes_goes_on_bit_for_bit_in_another_state() {
+    state_bytes_go_on_bit_for_bit(MODEL);
+}
+
+#[test]
+fn a_state_of_a_model_with_elliptic_cones_is_not_refused() {
+    // An elliptic cone's contact takes dim constraint rows, not a pyramid's 2 (dim - 1): a
+    // state whose last contact sits at the end of the rows was refused as damaged.
+    let dir = std::env::temp_dir().join(format!("fipm-wrapper-{}-elliptic", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let models = concat!(env!("CARGO_MANIFEST_DIR"), "/models");
+    for f in ["biped.xml", "robot.xml"] {
+        let text = std::fs::read_to_string(format!("{models}/{f}")).unwrap();
+        let text = text.replace(
+            "integrator=\"Euler\"",
+            "integrator=\"Euler\" cone=\"elliptic\"",
+        );
+        std::fs::write(dir.join(f), text).unwrap();
+    }
+    let text = std::fs::read_to_string(dir.join("robot.xml")).unwrap();
+    assert!(text.contains("cone=\"elliptic\""));
+    state_bytes_go_on_bit_for_bit(dir.join("biped.xml").to_str().unwrap());
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

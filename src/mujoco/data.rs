@@ -186,6 +186,7 @@ fn contacts_fit(
 ) -> bool {
     let at = d.contact as usize - d.buffer as usize;
     let size = std::mem::size_of::<sys::mjContact>();
+    let elliptic = m.opt.cone == sys::mjtCone_::ELLIPTIC as c_int;
     let int = |base: usize, field: usize| -> Option<c_int> {
         let b = buffer.get(base + field..base + field + 4)?;
         Some(c_int::from_ne_bytes(b.try_into().ok()?))
@@ -200,8 +201,13 @@ fn contacts_fit(
         ) else {
             return false;
         };
-        // Rows a contact takes: 2 (dim - 1) in a pyramidal cone, dim in an elliptic one.
-        let rows = (2 * (dim - 1)).max(dim);
+        // Rows a contact takes: 2 (dim - 1) in a pyramidal cone, dim in an elliptic one
+        // (a frictionless contact one in either).
+        let rows = if dim == 1 || elliptic {
+            dim
+        } else {
+            2 * (dim - 1)
+        };
         matches!(dim, 1 | 3 | 4 | 6)
             && (0..m.ngeom).contains(&g1)
             && (0..m.ngeom).contains(&g2)
