@@ -756,7 +756,7 @@ fn print_mujoco(comparisons: &[figure7_mujoco::Comparison], out: &mut dyn Write)
         }
         writeln!(
             out,
-            "MuJoCo {} {:4}: pushed at {:.3} s from x {:+.4} m, xdot {:+.4} m/s (the paper's state: {:+.4} m, {:+.4} m/s); E after {:.4}, excursion robot {:.3} m / reduced {:.3} m, steps {} / {}, fell {}",
+            "MuJoCo {} {:4}: pushed at {:.3} s from x {:+.4} m, xdot {:+.4} m/s (the paper's state: {:+.4} m, {:+.4} m/s); E after {:.4} (MuJoCo's state: {:.4}), excursion robot {:.3} m / reduced {:.3} m, steps {} / {}, fell {}",
             c.push,
             c.mode,
             c.push_time,
@@ -765,6 +765,7 @@ fn print_mujoco(comparisons: &[figure7_mujoco::Comparison], out: &mut dyn Write)
             c.paper_state[0],
             c.paper_state[1],
             c.energy_after,
+            c.energy_after_truth,
             c.excursion[0],
             c.excursion[1],
             c.steps[0],

@@ -259,14 +259,16 @@ fn the_whole_robot_under_the_figure_7_pushes() {
             ipm.excursion[0]
         );
     }
-    // A's larger velocity change leaves more energy than F's, from the same state.
+    // A's larger velocity change leaves more energy than F's, from the same state, by
+    // MuJoCo's state (A lifts the stance foot, and the controller's flight estimate does
+    // not see a push until a foot is down: `energy_after` may not say it).
     for m in ["ipm", "fipm"] {
         let e = |p: &str| {
             reports
                 .iter()
                 .find(|r| r.push == p && r.mode == m)
                 .unwrap()
-                .energy_after
+                .energy_after_truth
         };
         assert!(e("A") > e("F"), "{m}: A {} F {}", e("A"), e("F"));
     }

@@ -92,8 +92,13 @@ pub struct Comparison {
     pub z0: f64,
     /// State right after the push, as the controller saw it: x (m), xdot (m/s).
     pub after_push: [f64; 2],
-    /// Orbit energy about the ankle right after the push, J/kg.
+    /// Orbit energy about the ankle right after the push, J/kg, as the controller saw it.
     pub energy_after: f64,
+    /// The same from MuJoCo's state: the trunk COM's velocity and its x from the stance
+    /// ankle, J/kg. Apart from `energy_after` where the push lifted the stance foot: in
+    /// flight the controller's estimate holds its value (`walk.ballistic_flight`) and does
+    /// not see the push until a foot is down.
+    pub energy_after_truth: f64,
     /// Largest world excursion within the horizon: robot, reduced model, m.
     pub excursion: [f64; 2],
     /// Touchdowns within the horizon: robot, reduced model.
@@ -199,6 +204,7 @@ fn push_once(
         z0: f64::NAN,
         after_push: [f64::NAN; 2],
         energy_after: f64::NAN,
+        energy_after_truth: f64::NAN,
         excursion: [f64::NAN; 2],
         steps: [0, 0],
         fell: o.fell,
@@ -227,6 +233,7 @@ fn push_once(
     report.z0 = z0;
     report.after_push = [first.x_st, first.vx_est];
     report.energy_after = orbit_energy(first.vx_est, first.x_st, robot.g, z0);
+    report.energy_after_truth = orbit_energy(first.vx_true, first.x_st_true, robot.g, z0);
     report.excursion = [robot_excursion, reduced_excursion];
     report.steps = [
         robot_steps,
@@ -363,6 +370,10 @@ struct Sample {
     support: Support,
     /// Trunk COM world x, m (ground truth, for the excursion).
     x_world: f64,
+    /// Trunk COM velocity, m/s, and x from the stance ankle (both ankles' middle in double
+    /// support), m: ground truth.
+    vx_true: f64,
+    x_st_true: f64,
 }
 
 impl Observer for Collect {
@@ -375,6 +386,12 @@ impl Observer for Collect {
                 vx_est: tick.view.vx,
                 support: tick.view.support,
                 x_world: tick.truth.x,
+                vx_true: tick.truth.vx,
+                x_st_true: tick.truth.x
+                    - match tick.view.support {
+                        Support::Single(side) => tick.truth.ankle[side.index()][0],
+                        Support::Double => 0.5 * (tick.truth.ankle[0][0] + tick.truth.ankle[1][0]),
+                    },
             });
         }
     }
