@@ -4,15 +4,15 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
-use fipm::commands::{bench, compare, figure7, figure7_mujoco, info, render, workspace};
+use fipm::commands::{bench, compare, figure7, figure7_mujoco, info, render, run, workspace};
 use fipm::config::Config;
 use fipm::controller::Mode;
 use fipm::experiment::models;
 use fipm::experiment::registry::Registry;
-use fipm::experiment::scenario::{self, RunMetrics, Scenario};
+use fipm::experiment::scenario::{self, Scenario};
 use fipm::robot::RobotParams;
 use fipm::study::sweep;
 use fipm::trace;
@@ -519,6 +519,8 @@ struct States<'a> {
     from: Option<&'a Path>,
 }
 
+/// `fipm run`: the library's [`run::run`] (which the Python package calls too), with the
+/// built-in controllers, and its line on stderr.
 fn run(
     kind: &'static Scenario,
     dir: &Path,
@@ -528,120 +530,21 @@ fn run(
     states: States,
     common: &Common,
 ) -> Result<()> {
-    // Named as studies name theirs: one registry of controllers.
-    let controllers = Registry::builtin();
-    if kind.task == fipm::experiment::scenario::Task::Reduced && duration.is_some() {
-        bail!(
-            "--duration with {kind}: the reduced model runs three episodes of phase.duration each; give --set phase.duration=S"
-        );
-    }
-    // An input is never an output: `--out w --from w/state-2000ms.fipm` would clear the
-    // state (and the run's other files) as the folder's old outputs before reading it.
-    let inputs: Vec<&Path> = [
-        states.from,
-        common.config.as_deref(),
+    let args = run::RunArgs {
+        out: dir,
+        duration,
+        mode,
         profile,
-        common.model.as_deref(),
-    ]
-    .into_iter()
-    .flatten()
-    .collect();
-    fipm::outdir::refuse_out_over_inputs(dir, &inputs)?;
-    let saved = match states.from {
-        Some(file) => {
-            for (given, what) in [
-                (common.config.is_some(), "--config"),
-                (common.preset.is_some(), "--preset"),
-                (profile.is_some(), "--profile"),
-            ] {
-                if given {
-                    bail!(
-                        "{what} with --from {}: a run that goes on from a saved state runs under the saved run's configuration and profile (--set may change its duration and disturbance)",
-                        file.display()
-                    );
-                }
-            }
-            Some(fipm::experiment::saved::SavedRun::read(file)?)
-        }
-        None => None,
-    };
-    let mode = mode
-        .or(saved.as_ref().map(|s| s.header.controller.as_str()))
-        .unwrap_or(kind.task.default_controller());
-    let make = controllers.find(mode)?;
-    let (cfg, profile) = match &saved {
-        Some(s) => (
-            s.config_with(&[duration_set(duration), common.sets.clone()].concat())?,
-            None,
-        ),
-        None => {
-            let profile = kind.profile_from(profile)?;
-            // The scenario's default duration under the file; --duration, the user's, over it.
-            let cfg = Config::load_over(
-                &duration_set(kind.default_duration(&profile)),
-                common.config.as_deref(),
-                &[duration_set(duration), common.all_sets()].concat(),
-            )?;
-            (cfg, Some(profile))
-        }
-    };
-    let model = match common.model.as_deref() {
-        Some(p) => scenario::ModelSource::File(p),
-        None => scenario::ModelSource::Own,
-    };
-    let opts = scenario::RunOptions {
-        out: Some(dir),
-        profile,
-        model,
         save_at: states.save_at,
-        from: saved.as_ref(),
-        ..Default::default()
+        from: states.from,
+        model: common.model.as_deref(),
+        config: common.config.as_deref(),
+        preset: common.preset,
+        sets: &common.sets,
     };
-    let s = scenario::run(kind, mode, |r, c, p| make(r, c, p), &cfg, opts)?;
-    let line = match (&s.metrics, s.disturbance.recovery()) {
-        (RunMetrics::Stand(m), _) => format!(
-            "COM height drift {:.4} m, pitch max {:.4} rad",
-            m.com_height_drift, m.pitch_max_abs
-        ),
-        (RunMetrics::Walk(_), Some(r)) => format!(
-            "excursion {:.3} m, back within 5 cm after {}",
-            r.excursion,
-            r.back_within_5cm_after
-                .map_or("never".into(), |t| format!("{t:.2} s"))
-        ),
-        (RunMetrics::Reduced(m), _) => {
-            let e = |p: &fipm::experiment::metrics::PushMetrics| {
-                p.energy_before_touchdown
-                    .map_or("no touchdown".into(), |e| format!("{e:+.4} J/kg"))
-            };
-            let rest = |p: &fipm::experiment::metrics::PushMetrics| {
-                p.rest_after.map_or("never".into(), |t| format!("{t:.2} s"))
-            };
-            let [a, f, o] = &m.pushes;
-            format!(
-                "energy before the first touchdown after A {}, F {}; at rest after A {}, F {}, O {}",
-                e(a),
-                e(f),
-                rest(a),
-                rest(f),
-                rest(o)
-            )
-        }
-        (RunMetrics::Walk(m), None) => format!(
-            "velocity error rms {:.3} m/s, displacement error max {:.3} m",
-            m.velocity_error_rms, m.displacement_error_max
-        ),
-    };
-    let who = format!("{kind} ({mode})");
-    match s.fell {
-        true => eprintln!(
-            "fipm: wrote {}: {who} fell at t = {:.3} s ({})",
-            dir.display(),
-            s.fall_time.unwrap_or(f64::NAN),
-            s.fall_reason.unwrap_or_default()
-        ),
-        false => eprintln!("fipm: wrote {}: {who} did not fall; {line}", dir.display()),
-    }
+    // Named as studies name theirs: one registry of controllers.
+    let (mode, s) = run::run(kind, &args, &Registry::builtin())?;
+    eprintln!("{}", run::report_line(kind, &mode, dir, &s));
     Ok(())
 }
 

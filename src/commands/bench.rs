@@ -12,6 +12,7 @@ use crate::config::Config;
 use crate::mujoco::Model;
 
 use crate::experiment::perturb;
+use crate::experiment::registry::{MakeController, Registry};
 use crate::experiment::replay::BareReplay;
 use crate::experiment::scenario::{self, ModelSource, RunOptions, Scenario};
 
@@ -20,6 +21,8 @@ use crate::experiment::scenario::{self, ModelSource, RunOptions, Scenario};
 pub struct BenchResult {
     /// The scenario timed (`stand`, `step` or `walk`).
     pub scenario: &'static Scenario,
+    /// The controller timed, by its registry name (`fipm bench`: the scenario's own).
+    pub controller: String,
     /// The run as `fipm run` does it (controller, force loop, ground truth, metrics, every
     /// per-tick file written and renamed into place), physics steps/s, in the fastest round.
     pub cosim_steps_per_s: f64,
@@ -70,6 +73,21 @@ pub fn run(
     cfg: &Config,
     scratch: &Path,
 ) -> Result<BenchResult> {
+    let name = scenario.task.default_controller();
+    let controllers = Registry::builtin();
+    run_with(scenario, name, controllers.find(name)?, model, cfg, scratch)
+}
+
+/// [`run`] with the controller `make` builds, named `name` (the Python package times a
+/// controller written in Python this way).
+pub fn run_with(
+    scenario: &'static Scenario,
+    name: &str,
+    make: &MakeController,
+    model: &Model,
+    cfg: &Config,
+    scratch: &Path,
+) -> Result<BenchResult> {
     if !SCENARIOS.contains(&scenario) {
         bail!("fipm bench times stand, step or walk, not {scenario}");
     }
@@ -81,7 +99,7 @@ pub fn run(
     let (mut substeps, mut ticks) = (1, 0);
     for _ in 0..cfg.bench.rounds {
         let r;
-        (r, substeps, ticks) = round(scenario, model, &physics, &cfg, &out)?;
+        (r, substeps, ticks) = round(scenario, name, make, model, &physics, &cfg, &out)?;
         rounds.push(r);
     }
     let steps = (ticks * substeps) as f64;
@@ -94,6 +112,7 @@ pub fn run(
     let ratios = sorted(&|r| r.bare / r.cosim);
     Ok(BenchResult {
         scenario,
+        controller: name.to_string(),
         cosim_steps_per_s: steps / best(|r| r.cosim),
         bare_steps_per_s: steps / best(|r| r.bare),
         ratio: median(&ratios),
@@ -111,6 +130,8 @@ pub fn run(
 /// steps per tick and the ticks.
 fn round(
     scenario: &'static Scenario,
+    name: &str,
+    make: &MakeController,
     model: &Model,
     physics: &Option<Model>,
     cfg: &Config,
@@ -130,8 +151,7 @@ fn round(
         model: ModelSource::Loaded(model),
         ..Default::default()
     };
-    // The scenario's own controller (FIPM for the walking ones), as `fipm run` picks it.
-    let s = scenario::run_named(scenario, None, cfg, opts)?;
+    let s = scenario::run(scenario, name, |r, c, p| make(r, c, p), cfg, opts)?;
     let (substeps, ticks) = (s.substeps, s.ticks as usize);
     let total = t0.elapsed();
     let r = replay

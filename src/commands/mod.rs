@@ -1,5 +1,5 @@
-//! The commands over the run framework ([`crate::experiment`]) that are not plain runs or
-//! studies: each a module, called from `src/main.rs`.
+//! The commands over the run framework ([`crate::experiment`]), but the studies: each a
+//! module, called from `src/main.rs` (and [`run`](mod@run) also from `python/`).
 //!
 //! - [`figure7`], [`figure7_mujoco`]: `fipm phase-plane`, the pushes of Figure 7 on the
 //!   reduced model and on the whole robot;
@@ -7,7 +7,8 @@
 //! - [`compare`]: `fipm compare`, run folders side by side, labelled by what differs;
 //! - [`render`]: `fipm render`, a run folder through MuJoCo's renderer into a video or stills;
 //! - [`bench`](mod@bench): `fipm bench`, co-simulation against bare `mj_step`;
-//! - [`info`]: `fipm info`, what a model holds and what the controller reads from it.
+//! - [`info`]: `fipm info`, what a model holds and what the controller reads from it;
+//! - [`run`](mod@run): `fipm run` from its inputs, for the command line and the Python package.
 
 pub mod bench;
 pub mod compare;
@@ -15,4 +16,5 @@ pub mod figure7;
 pub mod figure7_mujoco;
 pub mod info;
 pub mod render;
+pub mod run;
 pub mod workspace;

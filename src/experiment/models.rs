@@ -3,7 +3,8 @@
 //!
 //! Searched in order: `$FIPM_MODELS` (a folder), `./models` in the working directory, then
 //! `models/` beside the executable and beside each of its ancestors (a `target/release/fipm`
-//! finds the checkout's).
+//! finds the checkout's), then the folder a program set with [`set_fallback`] (the Python
+//! package's: the checkout it was built from, since its executable is Python's).
 
 use std::path::{Path, PathBuf};
 
@@ -15,6 +16,16 @@ pub const BIPED: &str = "biped.xml";
 /// The environment variable naming a models folder.
 pub const ENV: &str = "FIPM_MODELS";
 
+/// The folder searched last, when a program set one ([`set_fallback`]).
+static FALLBACK: std::sync::RwLock<Option<PathBuf>> = std::sync::RwLock::new(None);
+
+/// Searches `dir` last, after `$FIPM_MODELS`, `./models` and the executable's folders: for a
+/// program whose executable is not fipm's (the Python package, which sets its checkout's
+/// `models/`). A model found earlier on the path is still found first, under the same name.
+pub fn set_fallback(dir: PathBuf) {
+    *FALLBACK.write().unwrap_or_else(|e| e.into_inner()) = Some(dir);
+}
+
 /// The folders searched, in order.
 pub fn search_path() -> Vec<PathBuf> {
     let mut dirs = Vec::new();
@@ -25,6 +36,9 @@ pub fn search_path() -> Vec<PathBuf> {
     if let Ok(exe) = std::env::current_exe() {
         let exe = exe.canonicalize().unwrap_or(exe);
         dirs.extend(exe.ancestors().skip(1).map(|a| a.join("models")));
+    }
+    if let Some(d) = FALLBACK.read().unwrap_or_else(|e| e.into_inner()).clone() {
+        dirs.push(d);
     }
     dirs
 }
