@@ -325,28 +325,6 @@ fn main() -> ExitCode {
     }
 }
 
-/// The worker threads of a batch: `threads`, or one per core. More threads than cores run
-/// no faster (every run is bound by its core) and only cost memory and start-up, so a larger
-/// `--threads` is capped at the cores, with a note; the outputs do not depend on it.
-fn workers(threads: Option<usize>) -> Result<rayon::ThreadPool> {
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let threads = match threads {
-        Some(0) => anyhow::bail!("--threads 0: give at least 1 (or leave it out: one per core)"),
-        Some(n) if n > cores => {
-            eprintln!(
-                "fipm: --threads {n} capped at the {cores} cores (more threads than cores run no faster)"
-            );
-            cores
-        }
-        Some(n) => n,
-        None => cores,
-    };
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .context("cannot start the worker threads")
-}
-
 fn is_broken_pipe(e: &anyhow::Error) -> bool {
     e.chain().any(|c| {
         c.downcast_ref::<std::io::Error>()
@@ -442,7 +420,7 @@ fn dispatch(cli: Cli, out: &mut dyn Write) -> Result<()> {
         } => run_bench(scenario, &common, json, out),
         Command::Study { command } => run_study(command),
         Command::Ablation { out: dir, threads } => {
-            let pool = workers(threads)?;
+            let pool = fipm::study::workers(threads)?;
             let n = trace::in_out_dir(&dir, || pool.install(|| fipm::study::ablation::run(&dir)))?;
             eprintln!(
                 "fipm: wrote {}: {n} runs, table in {}",
@@ -694,7 +672,7 @@ fn run_sweep(a: &SweepArgs, dir: &Path, common: &Common, out: &mut dyn Write) ->
     // Checked now, before any folder is made.
     a.scenario.profile_from(a.profile)?;
     let path = models::resolve(common.model.as_deref(), a.scenario.model_file)?;
-    let pool = workers(a.threads)?;
+    let pool = fipm::study::workers(a.threads)?;
     let spec = sweep::SweepSpec {
         kind: a.scenario,
         model: &path,
@@ -1061,7 +1039,7 @@ fn run_study(command: StudyCommand) -> Result<()> {
                     );
                 }
             }
-            let pool = workers(threads)?;
+            let pool = fipm::study::workers(threads)?;
             let shard = shard.unwrap_or(Shard::ALL);
             let run = if no_branch {
                 driver::run_unbranched

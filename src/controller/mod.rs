@@ -217,6 +217,12 @@ pub trait Controller {
     fn load_state(&mut self, _bytes: &[u8]) -> anyhow::Result<()> {
         anyhow::bail!("this controller cannot load a saved state (it saves none)")
     }
+    /// Why it cannot go on, if it cannot: asked after every tick, and a `Some` ends the run
+    /// with that error (the run's partial files removed, as for any failed run). A
+    /// controller written in Python (`python/`) that raised says so here. Default: never.
+    fn failure(&mut self) -> Option<anyhow::Error> {
+        None
+    }
 }
 
 /// Whether the stance ankle helps (the paper's FIPM) or is limp (the point-foot IPM).

@@ -482,6 +482,12 @@ fn run_ticks<M: Metrics>(
         let (sensors, truth) = sim
             .tick(controller)
             .with_context(|| format!("scenario {scenario} ({mode})"))?;
+        if let Some(e) = controller.failure() {
+            return Err(e.context(format!(
+                "scenario {scenario} ({mode}): the controller failed at t = {:.3} s",
+                truth.t
+            )));
+        }
         disturbance.after_tick(sim, &truth)?;
         p.done += 1;
         p.next += 1;

@@ -28,3 +28,25 @@ pub mod spec;
 pub mod sweep;
 
 pub use spec::{Shard, Study};
+
+/// The worker threads of a batch: `threads`, or one per core. More threads than cores run
+/// no faster (every run is bound by its core) and only cost memory and start-up, so a larger
+/// `--threads` is capped at the cores, with a note; the outputs do not depend on it.
+pub fn workers(threads: Option<usize>) -> anyhow::Result<rayon::ThreadPool> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = match threads {
+        Some(0) => anyhow::bail!("--threads 0: give at least 1 (or leave it out: one per core)"),
+        Some(n) if n > cores => {
+            eprintln!(
+                "fipm: --threads {n} capped at the {cores} cores (more threads than cores run no faster)"
+            );
+            cores
+        }
+        Some(n) => n,
+        None => cores,
+    };
+    anyhow::Context::context(
+        rayon::ThreadPoolBuilder::new().num_threads(threads).build(),
+        "cannot start the worker threads",
+    )
+}
