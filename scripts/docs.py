@@ -27,7 +27,7 @@ BLOCK = re.compile(
 )
 # Paths a document cites: markdown links, and `code` spans that name a file of the checkout.
 LINK = re.compile(r"\]\((?P<path>[^)#\s]+)(#[^)]*)?\)")
-CODE = re.compile(r"`(?P<path>(?:figures|tables|docs|scripts|studies|models|profiles|src|tests|examples|\.ci)/[^`\s]*)`")
+CODE = re.compile(r"`(?P<path>(?:figures|tables|docs|scripts|studies|models|profiles|src|tests|examples|python|\.ci)/[^`\s]*)`")
 # Spans that are patterns or placeholders, not one file.
 PATTERN = re.compile(r"[*{}<>\[\]]|\b[A-Z]{3,}\b|\.\.\.")
 

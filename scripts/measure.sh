@@ -3,6 +3,8 @@
 #   tables/timing.md  the wall time of the two set-up commands (scripts/test.sh and
 #                     scripts/reproduce.sh) from a fresh clone of this checkout's HEAD
 #   tables/bench.txt  `fipm bench`: the co-simulation's speed against bare mj_step
+#   python/bench-tick.txt  what a controller's tick costs in Python beyond Rust
+#                     (scripts/bench_python.py, on the package scripts/python.sh installs)
 # then rewrites the documents' generated blocks (scripts/docs.py). Not part of the main job:
 # its numbers differ from machine to machine and run to run, so the main job leaves them be.
 #   usage: scripts/measure.sh [--bench-only]
@@ -49,4 +51,7 @@ fi
 cargo build --release -q
 target/release/fipm bench > tables/bench.txt.partial
 mv tables/bench.txt.partial tables/bench.txt
+scripts/python.sh
+.venv/bin/python scripts/bench_python.py > python/bench-tick.txt.partial
+mv python/bench-tick.txt.partial python/bench-tick.txt
 /usr/bin/python3 scripts/docs.py

@@ -7,6 +7,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 py=/usr/bin/python3 # Debian's: its numpy, pandas and matplotlib (scripts/setup.sh --python)
+scripts/setup.sh --python
 for m in venv numpy; do
   if ! "$py" -c "import $m" 2>/dev/null; then
     echo "python: $py has no $m: run scripts/setup.sh --python (Debian's python3-venv, python3-numpy)" >&2

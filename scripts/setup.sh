@@ -6,7 +6,10 @@
 #                                     Debian's python3 refuses pip installs, PEP 668)
 #   python3-pandas                    reading the CSV outputs as the docs show (docs/outputs.md)
 #   ffmpeg, libegl1, libegl-mesa0     `fipm render`: headless EGL (Mesa) and the encoder
-# and with --test (scripts/test.sh) also what only the tests need:
+# with --python (scripts/python.sh, the Python package) also:
+#   python3-venv, python3-numpy       the package's venv (.venv/) of /usr/bin/python3 and its arrays
+#   python3-pytest                    the package's tests (python/tests/)
+# and with --test (scripts/test.sh) also what only the tests need, the Python package's too:
 #   slurm-wlm, munge                  tests/slurm.rs runs a study on a one-node Slurm
 # Idempotent: when everything is there, it says so in one line and installs nothing. Needs
 # root for apt-get: run as root, or with password-less sudo; it never asks for a password, it
@@ -15,10 +18,16 @@ set -euo pipefail
 
 packages=(libmujoco-dev libmujoco-samples libclang-dev python3-matplotlib python3-pandas ffmpeg libegl1 libegl-mesa0)
 needs="fipm needs"
-if [ "${1:-}" = "--test" ]; then
-  packages+=(slurm-wlm munge)
-  needs="fipm and its tests need"
-fi
+case "${1:-}" in
+  --test)
+    packages+=(python3-venv python3-numpy python3-pytest slurm-wlm munge)
+    needs="fipm and its tests need"
+    ;;
+  --python)
+    packages+=(python3-venv python3-numpy python3-pytest)
+    needs="fipm and its Python package need"
+    ;;
+esac
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

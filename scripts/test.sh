@@ -10,3 +10,10 @@ scripts/setup.sh --test
 # The examples as binaries first: tests/examples.rs runs them.
 cargo build --release --examples
 cargo test --release --all-targets "$@"
+# The Python package (python/): built and installed into .venv/, then its tests (pytest),
+# against the command just built (target/release/fipm). Skipped when cargo test is given a
+# filter: the filter names Rust tests.
+if [ $# -eq 0 ]; then
+  scripts/python.sh
+  .venv/bin/python -m pytest -q python/tests
+fi

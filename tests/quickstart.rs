@@ -57,13 +57,20 @@ fn quick_start_lines() -> Vec<String> {
     lines
 }
 
-/// The ` ```python ` blocks of README.md and docs/*.md, each with the document it is in.
+/// The documents whose ` ```python ` blocks need the Python package (`import fipm`) rather
+/// than Debian's python3 alone: `python/tests/test_examples.py` runs them, in the venv
+/// `scripts/python.sh` installs.
+const PACKAGE_DOCS: [&str; 1] = ["docs/python.md"];
+
+/// The ` ```python ` blocks of README.md and docs/*.md (but [`PACKAGE_DOCS`]), each with the
+/// document it is in.
 fn python_examples() -> Vec<(String, String)> {
     let mut docs = vec![PathBuf::from("README.md")];
     let mut more: Vec<_> = std::fs::read_dir(Path::new(ROOT).join("docs"))
         .unwrap()
         .map(|e| PathBuf::from("docs").join(e.unwrap().file_name()))
         .filter(|p| p.extension().is_some_and(|e| e == "md"))
+        .filter(|p| !PACKAGE_DOCS.iter().any(|d| p == Path::new(d)))
         .collect();
     more.sort();
     docs.extend(more);

@@ -413,11 +413,11 @@ fn registry(
     if let Some(d) = controllers {
         for (k, v) in d.iter() {
             let name: String = k.extract()?;
-            let source = if once && v.hasattr(intern!(py, "tick"))? {
+            let is_class = v.is_instance_of::<pyo3::types::PyType>();
+            let is_object = !is_class && v.hasattr(intern!(py, "tick"))?;
+            let source = if is_object && once {
                 Source::Once(Arc::new(Mutex::new(Some(v.unbind()))))
-            } else if v.is_instance_of::<pyo3::types::PyType>()
-                || (v.is_callable() && !v.hasattr(intern!(py, "tick"))?)
-            {
+            } else if !is_object && v.is_callable() {
                 Source::Factory(Arc::new(v.unbind()))
             } else {
                 return Err(FipmError::new_err(format!(
