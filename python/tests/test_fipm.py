@@ -226,3 +226,16 @@ def test_config_lists_every_key_as_fipm_config_does(cli):
     assert d.loc["sim.duration", "default"] == "10.0"
     assert "walk.ipm.placement_kp" in d.index
     assert "duration = 10.0" in fipm.config_toml()
+
+
+def test_without_pandas_columns_are_numpy_arrays(tmp_path, monkeypatch):
+    r = fipm.run("walk", duration=0.3, out=tmp_path / "w")
+    monkeypatch.setattr(fipm, "_pd", None)
+    trace = fipm.read_table(tmp_path / "w" / "trace.csv")
+    assert isinstance(trace, dict) and list(trace) == list(r.trace.columns)
+    assert trace["x"].dtype == float and len(trace["x"]) == 300
+    assert np.array_equal(trace["x"], r.trace["x"].to_numpy())
+    assert trace["stance"].dtype == object and set(trace["stance"]) <= {"D", "L", "R"}
+    plain = fipm.run("stand", duration=0.1)
+    assert isinstance(plain.trace, dict) and isinstance(plain.trace["z"], np.ndarray)
+    assert isinstance(fipm.config(), list)
