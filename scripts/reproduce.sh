@@ -77,7 +77,7 @@ main_job() {
   plan 3 "Figure 7 on the reduced model and on the whole robot"
   for mode in fipm ipm; do
     plan 40 "the scenarios, $mode, default laws"
-    plan 25 "Figures 12 and 14 on the paper's controller, $mode"
+    plan 35 "Figures 12, 14 and 15 on the paper's controller, $mode"
     plan 15 "each mode at its own tuned gains, $mode"
   done
   plan 15 "Figure 13's frames"
@@ -90,7 +90,7 @@ main_job() {
   local i=2
   for mode in fipm ipm; do
     step 40 "${steps[$i]}" scenarios "$mode"
-    step 25 "${steps[$((i + 1))]}" paper_scenarios "$mode"
+    step 35 "${steps[$((i + 1))]}" paper_scenarios "$mode"
     step 15 "${steps[$((i + 2))]}" tuned_scenarios "$mode"
     i=$((i + 3))
   done
@@ -131,7 +131,8 @@ scenarios() {
   local mode=$1
   $fipm run walk --mode "$mode" --out "results/walk-$mode"
   $fipm run step --mode "$mode" --out "results/step-$mode" --duration 20
-  $fipm run dumbbell --mode "$mode" --out "results/dumbbell-$mode"
+  # 20 s: Figure 14 (a)'s return is read to the end of a 20 s run (docs/replication.md).
+  $fipm run dumbbell --mode "$mode" --out "results/dumbbell-$mode" --duration 20
   $fipm run push --mode "$mode" --out "results/push-fwd-$mode" --duration 8
   $fipm run push --mode "$mode" --out "results/push-back-$mode" --duration 8 --set push.force=-150
   $fipm run kick --mode "$mode" --out "results/kick-$mode" --duration 8
@@ -144,12 +145,23 @@ scenarios() {
 }
 
 # Figures 12 and 14 on the paper's controller (--preset paper: every departure off, every
-# reading on), beside ours.
+# reading on), beside ours; and, for the FIPM (the paper's robot), Figure 15's disturbances.
 paper_scenarios() {
   local mode=$1
-  $fipm run walk --mode "$mode" --preset paper --out "results/paper-walk-$mode"
-  $fipm run step --mode "$mode" --preset paper --out "results/paper-step-$mode" --duration 20
-  $fipm run dumbbell --mode "$mode" --preset paper --out "results/paper-dumbbell-$mode"
+  local paper=(--mode "$mode" --preset paper)
+  $fipm run walk "${paper[@]}" --out "results/paper-walk-$mode"
+  $fipm run step "${paper[@]}" --out "results/paper-step-$mode" --duration 20
+  $fipm run dumbbell "${paper[@]}" --out "results/paper-dumbbell-$mode" --duration 20
+  if [ "$mode" = fipm ]; then
+    $fipm run push "${paper[@]}" --out "results/paper-push-fwd-$mode" --duration 8
+    $fipm run push "${paper[@]}" --out "results/paper-push-back-$mode" --duration 8 \
+      --set push.force=-150
+    $fipm run kick "${paper[@]}" --out "results/paper-kick-$mode" --duration 8
+    for ground in snow stones; do
+      $fipm run "$ground" "${paper[@]}" --out "results/paper-$ground-walk-$mode" --duration 22 \
+        --profile profiles/walk-0.3.csv
+    done
+  fi
 }
 
 # Each mode at the gains its tuning study shipped (studies/tuned-MODE.toml, rewritten by
@@ -178,6 +190,7 @@ main_tables() {
   done
   $py scripts/figures.py results figures
   to tables/comparison.md $py scripts/compare.py results
+  to tables/replication.md $py scripts/replication.py results
   to tables/config.txt $fipm config
   cp results/ablation/ablation.md tables/ablation.md
   for f in phase-report phase-default-report workspace sweep-placement-kp sweep-ankle-dt; do

@@ -1,0 +1,384 @@
+#!/usr/bin/python3
+"""The replication table: every claim of the paper's Figures 6, 7, 11, 12, 14 and 15 that a
+number can test, the band we read from the paper's words, the value on the paper's controller
+(--preset paper) and on our defaults, and a verdict by the band.
+
+usage: scripts/replication.py RESULTS > tables/replication.md
+
+RESULTS is the main job's results/ (scripts/reproduce.sh): nothing here runs a simulation,
+and every number comes from a file a run wrote there. docs/replication.md shows the table
+(a generated block, scripts/docs.py) beside where each band comes from.
+"""
+import csv
+import json
+import math
+import os
+import sys
+
+
+def load_json(root, *parts):
+    with open(os.path.join(root, *parts), encoding="utf-8") as f:
+        return json.load(f)
+
+
+def columns(root, run, name):
+    """The columns of a run's CSV file `name`, as lists of strings by header."""
+    with open(os.path.join(root, run, name), encoding="utf-8", newline="") as f:
+        rows = list(csv.reader(f))
+    header, body = rows[0], rows[1:]
+    return {h: [r[i] for r in body] for i, h in enumerate(header)}
+
+
+def floats(values):
+    return [float(v) if v not in ("", "nan", "NaN") else math.nan for v in values]
+
+
+def p99(values):
+    v = sorted(abs(x) for x in values if math.isfinite(x))
+    if not v:
+        return math.nan
+    return v[min(len(v) - 1, int(math.ceil(0.99 * len(v))) - 1)]
+
+
+# --- what each claim measures, from a run's folder (or the reduced model's summary) -------
+
+
+def phase(root, preset):
+    """The reduced model's Figure 7 summary: the paper's laws, or our defaults'."""
+    return load_json(root, "phase" if preset == "paper" else "phase-default", "summary.json")
+
+
+def push_of(summary, mode, name):
+    return next(p for p in summary[mode] if p["name"] == name)
+
+
+def summary(root, run):
+    return load_json(root, run, "summary.json")
+
+
+def metric(run, key):
+    def get(root):
+        return summary(root, run)["metrics"][key]
+
+    return get
+
+
+def fell(run):
+    def get(root):
+        return bool(summary(root, run)["fell"])
+
+    return get
+
+
+class Dumbbell:
+    """Figure 14's numbers from a dumbbell run's trace and steps (MuJoCo's trunk COM for the
+    position; the controller's commanded ZMP and two-foot error, as the paper plots)."""
+
+    def __init__(self, root, run):
+        s = summary(root, run)
+        self.fell = s["fell"]
+        rec = s["disturbance"]["recovery"]
+        self.t0, self.x0 = rec["t"], rec["x_at"]
+        self.excursion_signed = rec["excursion_signed"]
+        tr = columns(root, run, "trace.csv")
+        self.t, self.x = floats(tr["t"]), floats(tr["x"])
+        self.zmp_cmd = floats(tr["zmp_cmd"])
+        st = columns(root, run, "steps.csv")
+        self.step_t, self.foot_error = floats(st["t"]), floats(st["foot_error"])
+        self.end = self.t[-1]
+
+    def back_from(self, after):
+        """Largest |x - x at the impact| from `after` s after the impact to the end, m."""
+        return max(
+            (abs(x - self.x0) for t, x in zip(self.t, self.x) if t >= self.t0 + after),
+            default=math.nan,
+        )
+
+    def zmp_p99_after(self):
+        return p99([z for t, z in zip(self.t, self.zmp_cmd) if t >= self.t0])
+
+    def first_foot_error_after(self):
+        return next(
+            (abs(e) for t, e in zip(self.step_t, self.foot_error) if t > self.t0), math.nan
+        )
+
+    def foot_error_before(self):
+        return max(
+            (abs(e) for t, e in zip(self.step_t, self.foot_error) if t < self.t0),
+            default=math.nan,
+        )
+
+
+def dumbbell(run, what):
+    def get(root):
+        d = Dumbbell(root, run)
+        if d.fell:
+            return "fell"
+        return what(d)
+
+    return get
+
+
+def workspace(root, what):
+    ws = columns(root, "workspace", "figure11.csv")
+    rows = list(zip(ws["sweep"], floats(ws["pitch"]), floats(ws["z"]), floats(ws["x_sw_min"]), floats(ws["x_sw_max"])))
+    return what(rows)
+
+
+def pitch0_range(rows):
+    r = next(r for r in rows if r[0] == "pitch" and abs(r[1]) < 1e-9)
+    return (r[3], r[4])
+
+
+def widest_height(rows):
+    h = [r for r in rows if r[0] == "height" and math.isfinite(r[3]) and math.isfinite(r[4])]
+    return max(h, key=lambda r: r[4] - r[3])[2]
+
+
+# --- the claims ---------------------------------------------------------------------------
+
+# Each: figure, the paper's words (short), the band as text, the test of a value, how to get
+# the value for the paper preset and for our defaults (None: the same run serves both, as
+# geometry does), and the reading a verdict rests on.
+def between(lo, hi):
+    return lambda v: isinstance(v, float) and lo <= v <= hi
+
+
+def at_most(hi):
+    return lambda v: isinstance(v, float) and abs(v) <= hi
+
+
+def is_false(v):
+    return v is False
+
+
+CLAIMS = [
+    (
+        "6",
+        "\"Whatever state the passive linear inverted pendulum is in, it will ultimately fall down\"",
+        "not a main-job number: tests/phase_plane.rs (passive_orbit_energy_is_conserved)",
+        None,
+        None,
+        None,
+        "-",
+    ),
+    (
+        "7 (a)",
+        "A: \"IPM coasts on E = 0.1\" until its next touchdown",
+        "IPM's E before the first touchdown 0.085-0.115 J/kg",
+        between(0.085, 0.115),
+        lambda root: push_of(phase(root, "paper"), "ipm", "A")["energy_before_touchdown"],
+        lambda root: push_of(phase(root, "default"), "ipm", "A")["energy_before_touchdown"],
+        "the reduced model (the laws alone)",
+    ),
+    (
+        "7 (a)",
+        "O: the IPM \"cycles R-S-T-U ... moving about 0.2 m back and forth\"",
+        "IPM's x peak-to-peak over whole steps after O 0.15-0.25 m",
+        between(0.15, 0.25),
+        lambda root: push_of(phase(root, "paper"), "ipm", "O")["cycle"]["x_peak_to_peak"],
+        lambda root: push_of(phase(root, "default"), "ipm", "O")["cycle"]["x_peak_to_peak"],
+        "the reduced model",
+    ),
+    (
+        "7 (b)",
+        "A: \"FIPM's ankle brings E to about 0.05 before that touchdown\"",
+        "FIPM's E before the first touchdown 0.035-0.065 J/kg",
+        between(0.035, 0.065),
+        lambda root: push_of(phase(root, "paper"), "fipm", "A")["energy_before_touchdown"],
+        lambda root: push_of(phase(root, "default"), "fipm", "A")["energy_before_touchdown"],
+        "the reduced model",
+    ),
+    (
+        "7 (b)",
+        "F: \"FIPM's ankle alone brings E to 0\"",
+        "FIPM's abs(E) before the first touchdown <= 0.005 J/kg",
+        at_most(0.005),
+        lambda root: push_of(phase(root, "paper"), "fipm", "F")["energy_before_touchdown"],
+        lambda root: push_of(phase(root, "default"), "fipm", "F")["energy_before_touchdown"],
+        "the reduced model",
+    ),
+    (
+        "7 (b)",
+        "O: \"FIPM stands still\"",
+        "FIPM at rest within 2 s of the push (s)",
+        lambda v: isinstance(v, float) and v <= 2.0,
+        lambda root: push_of(phase(root, "paper"), "fipm", "O")["rest_after"],
+        lambda root: push_of(phase(root, "default"), "fipm", "O")["rest_after"],
+        "the reduced model",
+    ),
+    (
+        "11 (a)",
+        "\"when the body pitch angle is 0 rad, the range x_sw is at its largest, from -200 to 200 mm\"",
+        "x_sw's ends at pitch 0, z0 0.7 m within 10 mm of -0.200 and +0.200 m",
+        lambda v: abs(v[0] + 0.2) <= 0.01 and abs(v[1] - 0.2) <= 0.01,
+        lambda root: workspace(root, pitch0_range),
+        None,
+        "the model's geometry and joint limits (models/README.md)",
+    ),
+    (
+        "11 (b)",
+        "\"the range of x_sw is largest when the body height is just above 684 mm\"",
+        "the widest range at a height of 0.684-0.700 m",
+        between(0.684, 0.700),
+        lambda root: workspace(root, widest_height),
+        None,
+        "the model's geometry",
+    ),
+    (
+        "12",
+        "\"displacement tracking error about 0.1 m\"",
+        "largest displacement error <= 0.1 m",
+        at_most(0.1),
+        metric("paper-walk-fipm", "displacement_error_max"),
+        metric("walk-fipm", "displacement_error_max"),
+        "profiles/walk.csv, our reading of the paper's v_d",
+    ),
+    (
+        "12",
+        "height \"about 700 mm\" within 5 mm",
+        "p99 of the height error <= 5 mm",
+        at_most(0.005),
+        metric("paper-walk-fipm", "height_error_p99"),
+        metric("walk-fipm", "height_error_p99"),
+        "-",
+    ),
+    (
+        "12",
+        "pitch error \"about 0.1 rad\"",
+        "largest pitch error <= 0.1 rad",
+        at_most(0.1),
+        metric("paper-walk-fipm", "pitch_error_max_abs"),
+        metric("walk-fipm", "pitch_error_max_abs"),
+        "-",
+    ),
+    (
+        "12",
+        "the biped walks the session",
+        "no fall",
+        is_false,
+        fell("paper-walk-fipm"),
+        fell("walk-fipm"),
+        "-",
+    ),
+    (
+        "14 (a)",
+        "\"moves backward upon the dumbbell's impact\"",
+        "pushed back by at least 2 cm (m, signed)",
+        lambda v: isinstance(v, float) and v <= -0.02,
+        dumbbell("paper-dumbbell-fipm", lambda d: d.excursion_signed),
+        dumbbell("dumbbell-fipm", lambda d: d.excursion_signed),
+        "-",
+    ),
+    (
+        "14 (a)",
+        "\"before returning automatically to its original position\"",
+        "within 1 cm of where it stood from 8 s after the impact to the end of 20 s (largest offset, m)",
+        at_most(0.01),
+        dumbbell("paper-dumbbell-fipm", lambda d: d.back_from(8.0) if d.end >= 19.99 else "run < 20 s"),
+        dumbbell("dumbbell-fipm", lambda d: d.back_from(8.0) if d.end >= 19.99 else "run < 20 s"),
+        "rest_descent (stepping in place at rest)",
+    ),
+    (
+        "14 (c)",
+        "\"the stance foot ZMP fluctuates continuously in a range of about +/-50 mm\"",
+        "p99 of abs(zmp_cmd) (eq. 9) from the impact to the end <= 60 mm",
+        at_most(0.06),
+        dumbbell("paper-dumbbell-fipm", Dumbbell.zmp_p99_after),
+        dumbbell("dumbbell-fipm", Dumbbell.zmp_p99_after),
+        "-",
+    ),
+    (
+        "14 (d)",
+        "two-foot error \"about 100 mm\" at the impact, \"more than the ZMP wave of 50 mm\"",
+        "abs(two-foot error) at the first touchdown after the impact 70-150 mm",
+        between(0.07, 0.15),
+        dumbbell("paper-dumbbell-fipm", Dumbbell.first_foot_error_after),
+        dumbbell("dumbbell-fipm", Dumbbell.first_foot_error_after),
+        "-",
+    ),
+    (
+        "14 (d)",
+        "before the impact the error is \"near the ZMP size\"",
+        "largest abs(two-foot error) before the impact <= 50 mm",
+        at_most(0.05),
+        dumbbell("paper-dumbbell-fipm", Dumbbell.foot_error_before),
+        dumbbell("dumbbell-fipm", Dumbbell.foot_error_before),
+        "-",
+    ),
+] + [
+    (
+        "15",
+        f"{what}: \"balanced as well\"",
+        "no fall",
+        is_false,
+        fell(f"paper-{run}-fipm"),
+        fell(f"{run}-fipm"),
+        "-",
+    )
+    for what, run in [
+        ("hand push (150 N forward)", "push-fwd"),
+        ("hand push (150 N backward)", "push-back"),
+        ("foot kick", "kick"),
+        ("snow ground", "snow-walk"),
+        ("stone ground", "stones-walk"),
+    ]
+]
+
+
+def show(v):
+    if v is None:
+        return "-"
+    if isinstance(v, bool):
+        return "fell" if v else "no fall"
+    if isinstance(v, str):
+        return v
+    if isinstance(v, tuple):
+        return "{:+.3f} to {:+.3f}".format(*v)
+    return "{:.3g}".format(v)
+
+
+def value(get, root):
+    """A claim's value from the files, or what kept it from being measured."""
+    try:
+        v = get(root)
+    except FileNotFoundError as e:
+        return f"missing {os.path.relpath(e.filename, root)}"
+    return v
+
+
+def verdict(test, v):
+    if test is None or isinstance(v, str) and v.startswith("missing"):
+        return "-"
+    return "reproduced" if test(v) else "not"
+
+
+def main():
+    if len(sys.argv) != 2:
+        print(__doc__, file=sys.stderr)
+        sys.exit(2)
+    root = sys.argv[1]
+    out = [
+        "| Figure | the paper | band (our reading) | paper preset | verdict | our defaults | verdict | rests on |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    counts = {"paper": 0, "default": 0, "claims": 0}
+    for fig, words, band, test, paper, ours, rests in CLAIMS:
+        pv = value(paper, root) if paper else None
+        dv = value(ours, root) if ours else (pv if paper else None)
+        vp, vd = verdict(test, pv), verdict(test, dv)
+        if test is not None:
+            counts["claims"] += 1
+            counts["paper"] += vp == "reproduced"
+            counts["default"] += vd == "reproduced"
+        out.append(f"| {fig} | {words} | {band} | {show(pv)} | {vp} | {show(dv)} | {vd} | {rests} |")
+    out.append("")
+    out.append(
+        f"Reproduced by the band: the paper preset {counts['paper']} of {counts['claims']} claims, "
+        f"our defaults {counts['default']} of {counts['claims']}."
+    )
+    print("\n".join(out))
+
+
+if __name__ == "__main__":
+    main()
