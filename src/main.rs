@@ -628,8 +628,10 @@ fn run(
             )
         }
         (RunMetrics::Walk(m), None) => format!(
-            "velocity error rms {:.3} m/s, displacement error max {:.3} m",
-            m.velocity_error_rms, m.displacement_error_max
+            "velocity error rms {}, displacement error max {:.3} m",
+            m.velocity_error_rms
+                .map_or("-".to_string(), |v| format!("{v:.3} m/s")),
+            m.displacement_error_max
         ),
     };
     let who = format!("{kind} ({mode})");

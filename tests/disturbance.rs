@@ -61,7 +61,10 @@ fn dumbbell_pushes_the_fipm_back_and_it_returns() {
     let robot = fipm::robot::RobotParams::from_model(&model).unwrap();
     let (zmp, cmd) = (
         (s.metrics.zmp_min, s.metrics.zmp_max),
-        (s.metrics.zmp_cmd_min, s.metrics.zmp_cmd_max),
+        (
+            s.metrics.ctrl_zmp_cmd_min.unwrap(),
+            s.metrics.ctrl_zmp_cmd_max.unwrap(),
+        ),
     );
     assert!(
         zmp.0 >= robot.heel - 1e-3 && zmp.1 <= robot.toe + 1e-3,
@@ -247,11 +250,8 @@ fn pushes_of_150_n_forward_and_backward_at_three_phases() {
                 &format!("push{force}-{time}"),
             );
             assert!(!s.fell, "{force} N at {time} s: {:?}", s.fall_reason);
-            assert!(
-                s.metrics.final_speed < 0.03,
-                "{force} N at {time} s: still moving {}",
-                s.metrics.final_speed
-            );
+            let speed = s.metrics.final_speed.expect("steps in the last 2 s");
+            assert!(speed < 0.03, "{force} N at {time} s: still moving {speed}");
             std::fs::remove_dir_all(dir).unwrap();
         }
     }

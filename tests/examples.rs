@@ -71,6 +71,34 @@ fn ankle_stand_runs_a_controller_of_ones_own_beside_the_fipm_in_a_scenario_and_a
         std::fs::read_to_string(out.join("ankle-stand-50/steps.csv")).unwrap(),
         "t,foot,x_sw_cmd,foot_error,step_length,vx_est\n"
     );
+    // Nor did MuJoCo see it step: a run without a step has no step metrics (null, not a
+    // perfect 0), and a push scenario's velocity target stays zero: nothing tracked.
+    let m = &summary["metrics"];
+    assert_eq!(m["steps"], 0, "{m}");
+    assert_eq!(m["ctrl_steps"], 0, "{m}");
+    let step_metrics = [
+        "x_sw_min",
+        "x_sw_max",
+        "foot_error_max_abs",
+        "final_speed",
+        "velocity_error_rms",
+        "ctrl_x_sw_cmd_min",
+        "ctrl_x_sw_cmd_max",
+        "ctrl_foot_error_max_abs",
+    ];
+    for k in step_metrics {
+        assert!(m[k].is_null(), "{k}: {m}");
+    }
+    // The FIPM beside it, in the same scenario, steps: its step metrics are numbers.
+    let fipm: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("fipm-50/summary.json")).unwrap())
+            .unwrap();
+    let f = &fipm["metrics"];
+    assert!(f["steps"].as_u64().unwrap() > 0, "{f}");
+    for k in step_metrics.iter().filter(|k| **k != "velocity_error_rms") {
+        assert!(f[k].is_number(), "{k}: {f}");
+    }
+    assert!(f["velocity_error_rms"].is_null(), "{f}");
 
     // The study names it in `modes` as it names the FIPM: a row per (mode, force), each the
     // same run as the one above (its excursion to the printed millimetre).
@@ -88,7 +116,8 @@ fn ankle_stand_runs_a_controller_of_ones_own_beside_the_fipm_in_a_scenario_and_a
     }
     assert!(rows.iter().any(|r| &r[col("mode")] == "ankle-stand"));
 
-    // The `fipm` command knows only its own controllers, and says which.
+    // The `fipm` command knows only its own controllers (fipm, ipm, joint-servo), and says
+    // which.
     let refused = Command::new(env!("CARGO_BIN_EXE_fipm"))
         .args(["study", "run"])
         .arg(out.join("study.toml"))

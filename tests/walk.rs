@@ -68,7 +68,7 @@ fn assert_walk_targets(s: &Summary<WalkMetrics>, dir: &Path, (height, displaceme
         "displacement {}",
         m.displacement_error_max
     );
-    assert!(m.x_sw_min >= -0.2 && m.x_sw_max <= 0.2);
+    assert!(m.ctrl_x_sw_cmd_min.unwrap() >= -0.2 && m.ctrl_x_sw_cmd_max.unwrap() <= 0.2);
     let rest = m.rest_after_stop.expect("comes to rest");
     assert!(rest < 3.0, "rest after {rest} s");
     assert_velocity_integrates_to_displacement(dir);
@@ -361,15 +361,17 @@ fn the_force_loop_delivers_the_commanded_ankle_torque_and_keeps_the_foot_off_its
         "walk.zmp_load=model",
     ]);
     let closed = run(&[]);
-    assert!(
-        open.ankle_torque_error_rms > 0.15 * open.ankle_torque_rms,
-        "{open:?}"
-    );
-    assert!(
-        closed.ankle_torque_error_rms < 0.1 * closed.ankle_torque_rms,
-        "{closed:?}"
-    );
+    let torque = |m: &WalkMetrics| {
+        (
+            m.ankle_torque_error_rms.unwrap(),
+            m.ankle_torque_rms.unwrap(),
+        )
+    };
+    let ((open_error, open_rms), (closed_error, closed_rms)) = (torque(&open), torque(&closed));
+    assert!(open_error > 0.15 * open_rms, "{open:?}");
+    assert!(closed_error < 0.1 * closed_rms, "{closed:?}");
     // The same gains on feedforward pressure: the foot on its edge beyond the 1 % target.
-    assert!(open.cop_on_edge > 0.01, "{}", open.cop_on_edge);
-    assert!(closed.cop_on_edge < 0.01, "{}", closed.cop_on_edge);
+    let (open_edge, closed_edge) = (open.cop_on_edge.unwrap(), closed.cop_on_edge.unwrap());
+    assert!(open_edge > 0.01, "{open_edge}");
+    assert!(closed_edge < 0.01, "{closed_edge}");
 }

@@ -128,7 +128,12 @@ impl Histogram {
     }
 }
 
-/// Metrics of `walk` and `step` (all errors against ground truth).
+/// Metrics of `walk` and `step`: every one measured by MuJoCo (the ground truth, the contact
+/// forces, the actuators' forces, [`super::touchdown`]'s steps) against the scenario's inputs,
+/// for every controller, except the `ctrl_*` ones, which are what the controller reported of
+/// itself (its [`crate::controller::ControllerView`] and its
+/// [`crate::controller::StepEvent`]s). A metric that does not apply is null: the step metrics
+/// of a run with no step, the tracking metrics of a run whose velocity target stays zero.
 #[derive(Debug, Clone, Serialize, serde::Deserialize, Default)]
 pub struct WalkMetrics {
     /// Trunk COM height the controller aims for (foot height + z0), m.
@@ -141,45 +146,62 @@ pub struct WalkMetrics {
     pub pitch_error_rms: f64,
     /// Largest |pitch error|, rad.
     pub pitch_error_max_abs: f64,
-    /// RMS over steps of (mean vx - mean v_d) during the step, m/s.
-    pub velocity_error_rms: f64,
-    /// Largest |x - x0 - integral of v_d|, m.
+    /// RMS over the steps (MuJoCo's touchdowns) of (mean vx - mean v_d) during the step, m/s
+    /// (null: no whole step, or a velocity target that stays zero: nothing tracked).
+    pub velocity_error_rms: Option<f64>,
+    /// Largest |x - x0 - integral of v_d|, m (with a target that stays zero: how far the
+    /// trunk COM strayed from where it began).
     pub displacement_error_max: f64,
     /// Stance-foot centre of pressure relative to its ankle from the contact forces, lowest
     /// and highest, m.
     pub zmp_min: f64,
     /// See `zmp_min`.
     pub zmp_max: f64,
-    /// ZMP of eq. 9 on the controller's data (the paper's Figure 14c), lowest and highest, m.
-    pub zmp_cmd_min: f64,
-    /// See `zmp_cmd_min`.
-    pub zmp_cmd_max: f64,
     /// ZMP limits the ankle law used (foot edges less the margin), m.
     pub zmp_limits: [f64; 2],
-    /// Commanded placement x_sw at touchdown, lowest and highest, m.
-    pub x_sw_min: f64,
-    /// See `x_sw_min`.
-    pub x_sw_max: f64,
-    /// Two-foot position error at touchdown (Figure 14d), largest |value|, m.
-    pub foot_error_max_abs: f64,
-    /// Touchdowns.
+    /// Touchdowns by MuJoCo's contact forces ([`super::touchdown`]).
     pub steps: u64,
+    /// Placement at those touchdowns (the landed ankle's x minus the trunk COM's, world, by
+    /// MuJoCo), lowest and highest, m (null: no step).
+    pub x_sw_min: Option<f64>,
+    /// See `x_sw_min`.
+    pub x_sw_max: Option<f64>,
+    /// Two-foot position error at those touchdowns (Figure 14d: the placement minus the trunk
+    /// COM's x from the stance ankle, by MuJoCo), largest |value|, m (null: no step).
+    pub foot_error_max_abs: Option<f64>,
     /// Time after the profile's last change at which the step-averaged |vx| first fell
     /// below 0.02 m/s (null if never, if the profile does not end at rest, or if it never
     /// moves: nothing to stop from), s.
     pub rest_after_stop: Option<f64>,
-    /// Largest step-averaged |vx| over the last 2 s, m/s.
-    pub final_speed: f64,
+    /// Largest step-averaged |vx| over the steps that end in the last 2 s, m/s (null: none
+    /// does).
+    pub final_speed: Option<f64>,
     /// Share of single-support ticks whose measured stance CoP lies within 5 mm of the heel
     /// or the toe (the model's `heel_*`, `toe_*` sites): the foot rolling on its edge. The
-    /// first 20 ms after each support change (touchdown transients) are left out, 1.
-    pub cop_on_edge: f64,
+    /// first 20 ms after each support change (touchdown transients) are left out, 1 (null:
+    /// no such tick).
+    pub cop_on_edge: Option<f64>,
     /// RMS over single-support ticks of the stance ankle's delivered torque (MuJoCo's
-    /// actuator force x arm) minus the commanded one, N m.
-    pub ankle_torque_error_rms: f64,
+    /// actuator force x arm) minus the commanded one, N m (null: no single-support tick).
+    pub ankle_torque_error_rms: Option<f64>,
     /// RMS of the commanded stance ankle torque over the same ticks, N m (the scale of the
     /// error above).
-    pub ankle_torque_rms: f64,
+    pub ankle_torque_rms: Option<f64>,
+    /// The controller's: the support exchanges it reported ([`crate::controller::Controller::take_step`]).
+    pub ctrl_steps: u64,
+    /// The controller's: the ZMP of eq. 9 on its own data (the paper's Figure 14c, `zmp_cmd`
+    /// in the trace), lowest and highest, m (null: it reported none).
+    pub ctrl_zmp_cmd_min: Option<f64>,
+    /// See `ctrl_zmp_cmd_min`.
+    pub ctrl_zmp_cmd_max: Option<f64>,
+    /// The controller's: its commanded placement x_sw (eq. 24) at the touchdowns it
+    /// reported, lowest and highest, m (null: it reported none).
+    pub ctrl_x_sw_cmd_min: Option<f64>,
+    /// See `ctrl_x_sw_cmd_min`.
+    pub ctrl_x_sw_cmd_max: Option<f64>,
+    /// The controller's: the two-foot position error it reported at its touchdowns (from its
+    /// own kinematics and pendulum point), largest |value|, m (null: it reported none).
+    pub ctrl_foot_error_max_abs: Option<f64>,
 }
 
 /// Band inside the heel and toe edges that [`WalkMetrics::cop_on_edge`] counts, m.
@@ -187,11 +209,43 @@ pub const COP_EDGE_BAND: f64 = 0.005;
 /// Ticks after a support change left out of that count.
 const COP_SETTLE_TICKS: u32 = 20;
 
+/// A running lowest and highest, none at first.
+#[derive(Debug, Clone, Copy, Default, Serialize, serde::Deserialize)]
+struct Range(Option<(f64, f64)>);
+
+impl Range {
+    fn add(&mut self, v: f64) {
+        if v.is_finite() {
+            let (lo, hi) = self.0.unwrap_or((v, v));
+            self.0 = Some((lo.min(v), hi.max(v)));
+        }
+    }
+    fn min(self) -> Option<f64> {
+        self.0.map(|r| r.0)
+    }
+    fn max(self) -> Option<f64> {
+        self.0.map(|r| r.1)
+    }
+}
+
+/// A running largest |value|, none at first.
+fn max_abs(m: &mut Option<f64>, v: f64) {
+    if v.is_finite() {
+        *m = Some(m.map_or(v.abs(), |m| m.max(v.abs())));
+    }
+}
+
 /// The metrics of the walking scenarios.
 #[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct WalkObserver {
     z_target: f64,
     pitch_des: f64,
+    /// The desired velocity (the scenario's input, not the controller's word); kept by
+    /// [`Metrics::load`] from the observer built for the run.
+    #[serde(skip)]
+    profile: Option<Profile>,
+    /// The velocity target moves at some time (else there is nothing to track).
+    tracks: bool,
     x0: Option<f64>,
     x_des: f64,
     height: Histogram,
@@ -204,6 +258,9 @@ pub struct WalkObserver {
     step_vd: f64,
     step_n: u64,
     vel_sq: f64,
+    /// Whole steps in `vel_sq`.
+    vel_n: u64,
+    touchdowns: super::touchdown::TouchdownDetector,
     support: Option<crate::controller::Support>,
     since_change: u32,
     /// Heel and toe from the ankle less [`COP_EDGE_BAND`], m.
@@ -218,6 +275,10 @@ pub struct WalkObserver {
     /// Each whole step's end time and mean |vx| (s, m/s), for `final_speed`, which the run's
     /// duration decides at the end: a run that goes on from a saved state may run longer.
     step_speeds: Vec<(f64, f64)>,
+    zmp: Range,
+    placement: Range,
+    ctrl_zmp_cmd: Range,
+    ctrl_x_sw_cmd: Range,
     m: WalkMetrics,
 }
 
@@ -233,9 +294,12 @@ impl WalkObserver {
         duration: f64,
     ) -> Self {
         let ends_at_rest = profile.points().last().is_some_and(|p| p.1 == 0.0);
+        let tracks = profile.points().iter().any(|p| p.1 != 0.0);
         WalkObserver {
             z_target,
             pitch_des,
+            profile: Some(profile.clone()),
+            tracks,
             x0: None,
             x_des: 0.0,
             height: Histogram::new(),
@@ -248,6 +312,8 @@ impl WalkObserver {
             step_vd: 0.0,
             step_n: 0,
             vel_sq: 0.0,
+            vel_n: 0,
+            touchdowns: Default::default(),
             support: None,
             since_change: 0,
             cop_inner: (foot.0 + COP_EDGE_BAND, foot.1 - COP_EDGE_BAND),
@@ -258,30 +324,53 @@ impl WalkObserver {
             ankle_sq: 0.0,
             // A profile that never moves has no stop to come to rest after (stepping in
             // place, a push, a dumbbell): the metric would read the first touchdown.
-            stop_time: (ends_at_rest && profile.points().iter().any(|p| p.1 != 0.0))
-                .then(|| profile.last_change()),
+            stop_time: (ends_at_rest && tracks).then(|| profile.last_change()),
             duration,
             step_speeds: Vec::new(),
+            zmp: Range::default(),
+            placement: Range::default(),
+            ctrl_zmp_cmd: Range::default(),
+            ctrl_x_sw_cmd: Range::default(),
             m: WalkMetrics {
                 z_target,
-                zmp_min: f64::INFINITY,
-                zmp_max: f64::NEG_INFINITY,
-                zmp_cmd_min: f64::INFINITY,
-                zmp_cmd_max: f64::NEG_INFINITY,
                 zmp_limits: [zmp_limits.0, zmp_limits.1],
-                x_sw_min: f64::INFINITY,
-                x_sw_max: f64::NEG_INFINITY,
                 ..Default::default()
             },
         }
+    }
+
+    /// A touchdown by MuJoCo: the step it ends.
+    fn touchdown(&mut self, td: &super::touchdown::Touchdown) {
+        self.m.steps += 1;
+        self.placement.add(td.placement);
+        max_abs(&mut self.m.foot_error_max_abs, td.foot_error);
+        if self.step_n > 0 {
+            let n = self.step_n as f64;
+            let (vx, vd) = (self.step_vx / n, self.step_vd / n);
+            self.vel_sq += (vx - vd).powi(2);
+            self.vel_n += 1;
+            if let Some(stop) = self.stop_time
+                && self.step_start >= stop
+                && self.m.rest_after_stop.is_none()
+                && vx.abs() < 0.02
+            {
+                self.m.rest_after_stop = Some(td.t - stop);
+            }
+            self.step_speeds.push((td.t, vx.abs()));
+        }
+        self.step_start = td.t;
+        self.step_vx = 0.0;
+        self.step_vd = 0.0;
+        self.step_n = 0;
     }
 }
 
 impl Observer for WalkObserver {
     fn observe(&mut self, tick: &Tick) {
         let (g, v, zmp) = (tick.truth, tick.view, tick.stance_cop);
+        let vx_des = self.profile.as_ref().map_or(0.0, |p| p.at(g.t));
         let x0 = *self.x0.get_or_insert(g.x);
-        self.x_des += v.vx_des * CONTROL_PERIOD;
+        self.x_des += vx_des * CONTROL_PERIOD;
         self.m.displacement_error_max = self
             .m
             .displacement_error_max
@@ -296,10 +385,7 @@ impl Observer for WalkObserver {
             self.height_sq += he * he;
             self.n_height += 1;
         }
-        if zmp.is_finite() {
-            self.m.zmp_min = self.m.zmp_min.min(zmp);
-            self.m.zmp_max = self.m.zmp_max.max(zmp);
-        }
+        self.zmp.add(zmp);
         self.since_change = if self.support == Some(v.support) {
             self.since_change + 1
         } else {
@@ -320,37 +406,19 @@ impl Observer for WalkObserver {
             self.ankle_err_sq += (got - want).powi(2);
             self.ankle_sq += want * want;
         }
-        if v.zmp_cmd.is_finite() {
-            self.m.zmp_cmd_min = self.m.zmp_cmd_min.min(v.zmp_cmd);
-            self.m.zmp_cmd_max = self.m.zmp_cmd_max.max(v.zmp_cmd);
-        }
+        self.ctrl_zmp_cmd.add(v.zmp_cmd);
         self.step_vx += g.vx;
-        self.step_vd += v.vx_des;
+        self.step_vd += vx_des;
         self.step_n += 1;
+        for td in self.touchdowns.observe(g).into_iter().flatten() {
+            self.touchdown(&td);
+        }
     }
 
-    fn step(&mut self, ev: &StepEvent, g: &GroundTruth) {
-        self.m.steps += 1;
-        self.m.x_sw_min = self.m.x_sw_min.min(ev.x_sw_cmd);
-        self.m.x_sw_max = self.m.x_sw_max.max(ev.x_sw_cmd);
-        self.m.foot_error_max_abs = self.m.foot_error_max_abs.max(ev.foot_error.abs());
-        if self.step_n > 0 {
-            let n = self.step_n as f64;
-            let (vx, vd) = (self.step_vx / n, self.step_vd / n);
-            self.vel_sq += (vx - vd).powi(2);
-            if let Some(stop) = self.stop_time
-                && self.step_start >= stop
-                && self.m.rest_after_stop.is_none()
-                && vx.abs() < 0.02
-            {
-                self.m.rest_after_stop = Some(g.t - stop);
-            }
-            self.step_speeds.push((g.t, vx.abs()));
-        }
-        self.step_start = g.t;
-        self.step_vx = 0.0;
-        self.step_vd = 0.0;
-        self.step_n = 0;
+    fn step(&mut self, ev: &StepEvent, _g: &GroundTruth) {
+        self.m.ctrl_steps += 1;
+        self.ctrl_x_sw_cmd.add(ev.x_sw_cmd);
+        max_abs(&mut self.m.ctrl_foot_error_max_abs, ev.foot_error);
     }
 }
 
@@ -363,6 +431,7 @@ impl Metrics for WalkObserver {
         let saved: WalkObserver = crate::state_bytes::decode(bytes, "walking metrics' tallies")?;
         *self = WalkObserver {
             duration: self.duration,
+            profile: self.profile.take(),
             ..saved
         };
         Ok(())
@@ -373,16 +442,28 @@ impl Metrics for WalkObserver {
             .step_speeds
             .iter()
             .filter(|(t, _)| *t >= last)
-            .fold(0.0, |m, &(_, v)| f64::max(m, v));
+            .map(|&(_, v)| v)
+            .reduce(f64::max);
         let nh = self.n_height.max(1) as f64;
         self.m.height_error_rms = (self.height_sq / nh).sqrt();
         self.m.height_error_p99 = self.height.quantile(0.99);
         self.m.pitch_error_rms = (self.pitch_sq / self.n.max(1) as f64).sqrt();
-        self.m.velocity_error_rms = (self.vel_sq / self.m.steps.max(1) as f64).sqrt();
-        self.m.cop_on_edge = self.cop_out as f64 / self.cop_n.max(1) as f64;
-        let na = self.ankle_n.max(1) as f64;
-        self.m.ankle_torque_error_rms = (self.ankle_err_sq / na).sqrt();
-        self.m.ankle_torque_rms = (self.ankle_sq / na).sqrt();
+        self.m.velocity_error_rms =
+            (self.tracks && self.vel_n > 0).then(|| (self.vel_sq / self.vel_n as f64).sqrt());
+        self.m.zmp_min = self.zmp.min().unwrap_or(f64::NAN);
+        self.m.zmp_max = self.zmp.max().unwrap_or(f64::NAN);
+        self.m.x_sw_min = self.placement.min();
+        self.m.x_sw_max = self.placement.max();
+        self.m.cop_on_edge = (self.cop_n > 0).then(|| self.cop_out as f64 / self.cop_n as f64);
+        if self.ankle_n > 0 {
+            let na = self.ankle_n as f64;
+            self.m.ankle_torque_error_rms = Some((self.ankle_err_sq / na).sqrt());
+            self.m.ankle_torque_rms = Some((self.ankle_sq / na).sqrt());
+        }
+        self.m.ctrl_zmp_cmd_min = self.ctrl_zmp_cmd.min();
+        self.m.ctrl_zmp_cmd_max = self.ctrl_zmp_cmd.max();
+        self.m.ctrl_x_sw_cmd_min = self.ctrl_x_sw_cmd.min();
+        self.m.ctrl_x_sw_cmd_max = self.ctrl_x_sw_cmd.max();
         self.m
     }
 }
@@ -537,11 +618,14 @@ pub fn unit(name: &str) -> Option<&'static str> {
         | "displacement_error_max"
         | "zmp_min"
         | "zmp_max"
-        | "zmp_cmd_min"
-        | "zmp_cmd_max"
         | "x_sw_min"
         | "x_sw_max"
         | "foot_error_max_abs"
+        | "ctrl_zmp_cmd_min"
+        | "ctrl_zmp_cmd_max"
+        | "ctrl_x_sw_cmd_min"
+        | "ctrl_x_sw_cmd_max"
+        | "ctrl_foot_error_max_abs"
         | "com_height_drift"
         | "com_height_offset"
         | "x_excursion"
@@ -556,7 +640,12 @@ pub fn unit(name: &str) -> Option<&'static str> {
         "velocity_error_rms" | "final_speed" => "m/s",
         "rest_after_stop" | "disturbance_time" | "back_within_5cm_after" | "fall_time" => "s",
         "ankle_torque_error_rms" | "ankle_torque_rms" => "N m",
-        "steps" | "cop_on_edge" | "fell" | "slip_force_ratio_mean" | "slip_ticks" => "1",
+        "steps"
+        | "ctrl_steps"
+        | "cop_on_edge"
+        | "fell"
+        | "slip_force_ratio_mean"
+        | "slip_ticks" => "1",
         _ => match name
             .strip_prefix(['a', 'f', 'o'])
             .and_then(|n| n.strip_prefix('_'))

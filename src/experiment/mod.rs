@@ -10,6 +10,7 @@
 //! - [`observe`]: what observers of a run see, and their interface;
 //! - [`metrics`]: observers that end in a summary's metrics;
 //! - [`slip`]: the feet's ground-truth slip on the floor, in every MuJoCo run's summary;
+//! - [`touchdown`]: the steps by MuJoCo's contact forces and positions, for every controller;
 //! - [`disturbance`]: dumbbell, force pulses, snow, stones;
 //! - [`phase`]: the `reduced` scenario's run (Figure 7's pushes on the reduced model);
 //! - [`perturb`]: model error (the simulated robot against the believed one);
@@ -31,3 +32,4 @@ pub mod saved;
 pub mod scenario;
 pub mod scenarios;
 pub mod slip;
+pub mod touchdown;
