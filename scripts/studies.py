@@ -370,7 +370,7 @@ def tuned(results):
                 rec = (s.get("disturbance") or {}).get("recovery") if isinstance(s.get("disturbance"), dict) else None
                 rec = rec or {}
                 print(
-                    f"| {run} | {m} | {gains} | {'yes' if s['fell'] else 'no'} | {mt['velocity_error_rms']:.3f} | {mt['displacement_error_max']:.3f} "
+                    f"| {run} | {m} | {gains} | {'yes' if s['fell'] else 'no'} | {fmt(mt['velocity_error_rms'], 3)} | {mt['displacement_error_max']:.3f} "
                     f"| {fmt(rec.get('excursion'), 3)} | {fmt(rec.get('back_within_5cm_after'), 2)} |"
                 )
     print()
