@@ -434,7 +434,7 @@ configs = { fipm = "slow.toml" }
     let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
     let col = header
         .iter()
-        .position(|h| *h == "velocity_error_rms")
+        .position(|h| *h == "displacement_error_max")
         .unwrap();
     let row = |mode: &str| -> String {
         text.lines()
@@ -451,7 +451,9 @@ configs = { fipm = "slow.toml" }
         ok(&args, &d);
         let s = std::fs::read_to_string(d.join(out).join("summary.json")).unwrap();
         let v: serde_json::Value = serde_json::from_str(&s).unwrap();
-        format!("{}", v["metrics"]["velocity_error_rms"])
+        // (Stepping in place has no velocity target to track: its velocity_error_rms is
+        // null, its displacement error how far it strayed.)
+        format!("{}", v["metrics"]["displacement_error_max"])
     };
     let tuned = summary(&["--mode", "fipm", "--config", "slow.toml"], "r1");
     let plain = summary(&["--mode", "ipm"], "r2");
