@@ -25,10 +25,14 @@ use crate::profile::Profile;
 use super::runner::{LoopState, Written};
 
 /// The first bytes of a state file.
-pub const MAGIC: &[u8] = b"fipm saved run, format 2\n";
+pub const MAGIC: &[u8] = b"fipm saved run, format 3\n";
 
 /// The first bytes of a state file of format 1, whose digest covered its payload only.
 const MAGIC_1: &[u8] = b"fipm saved run, format 1\n";
+
+/// The first bytes of a state file of format 2, whose walking metrics had no MuJoCo
+/// touchdowns (`experiment::touchdown`): its state no longer decodes.
+const MAGIC_2: &[u8] = b"fipm saved run, format 2\n";
 
 /// The most states one run saves (`--save-state-at`): each is a file of about 1 MB, and
 /// 2 000 of them filled 1.9 GB.
@@ -204,6 +208,12 @@ impl SavedRun {
         if bytes.starts_with(MAGIC_1) {
             bail!(
                 "{}: a state file of format 1, whose digest left its header out; save it again with this fipm (`fipm run --save-state-at`)",
+                what()
+            );
+        }
+        if bytes.starts_with(MAGIC_2) {
+            bail!(
+                "{}: a state file of format 2, from before the step metrics were MuJoCo's; save it again with this fipm (`fipm run --save-state-at`)",
                 what()
             );
         }
