@@ -39,9 +39,11 @@
 //! [`trace`] and [`outdir`] output files and folders; [`experiment`] the run framework
 //! (scenarios, the run loop, metrics, disturbances, controllers by name); [`study`] many
 //! runs: grids, samples, envelopes, tuning, shards; [`commands`] the other commands'
-//! work (Figure 7, the workspace, compare, render, bench, info).
+//! work (Figure 7, the workspace, compare, render, bench, info); [`cli`] the whole command
+//! line over them, with the controllers it is given.
 #![warn(missing_docs)]
 
+pub mod cli;
 pub mod commands;
 pub mod config;
 pub mod controller;

@@ -4,6 +4,7 @@
 mod common;
 
 use fipm::config::Config;
+use fipm::experiment::registry::Registry;
 use fipm::experiment::scenario::Scenario;
 use fipm::profile::Profile;
 
@@ -17,7 +18,8 @@ fn the_bench_runs_the_scenario_as_fipm_run_does() {
             .prepare_model(&common::model_path(kind.model_file), &cfg)
             .unwrap();
         let scratch = common::out(&format!("bench-{kind}"));
-        let r = fipm::commands::bench::run(kind, &model, &cfg, &scratch).unwrap();
+        let r =
+            fipm::commands::bench::run(kind, &model, &cfg, &scratch, &Registry::builtin()).unwrap();
         assert!(r.ratio > 0.0 && r.substeps == 2, "{r:?}");
         // The same scenario through `fipm run`'s entry points, 0.5 s.
         let run_cfg = Config::load(None, &sets(&["sim.duration=0.5"])).unwrap();

@@ -72,9 +72,9 @@ pub fn run(
     model: &Model,
     cfg: &Config,
     scratch: &Path,
+    controllers: &Registry,
 ) -> Result<BenchResult> {
     let name = scenario.task.default_controller();
-    let controllers = Registry::builtin();
     run_with(scenario, name, controllers.find(name)?, model, cfg, scratch)
 }
 

@@ -1,24 +1,40 @@
 //! `fipm compare`: run folders side by side. Each run is labelled by its mode and by the
 //! configuration keys whose values differ between the runs (read from each folder's
-//! `config.toml`); their metrics go in one table (a column per run) and their traces in one
-//! file for `scripts/plot_compare.py` to overlay on shared axes.
+//! `config.toml`) and that it reads: its controller's ([`Registry::reads`]), its scenario's
+//! pose ([`Scenario::pose_keys`]) and every key no controller reads (the simulation's, the
+//! disturbances', the valves'); their metrics go in one table (a column per run) and their
+//! traces, with each run's v_d and desired displacement, in one file for
+//! `scripts/plot_compare.py` to overlay on shared axes.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 
 use crate::config::Config;
-use crate::precision::cell;
+use crate::controller::CONTROL_PERIOD;
+use crate::precision::{cell, write_fixed};
 use crate::trace::{CsvFile, write_text};
 
 use crate::experiment::folder::RunFolder;
 use crate::experiment::metrics;
 use crate::experiment::models;
+use crate::experiment::registry::Registry;
 use crate::experiment::scenario::Scenario;
+use crate::profile::Profile;
 
-/// The trace columns overlaid: time (s), displacement (m), velocity (m/s), trunk COM height
-/// (m), pitch (rad), stance CoP from the ankle (m).
+/// The trace columns overlaid, MuJoCo's ground truth: time (s), the trunk COM's x (m), its
+/// velocity (m/s) and height (m), the trunk pitch (rad), and the stance CoP from the ankle
+/// (m).
 pub const OVERLAY_COLUMNS: [&str; 6] = ["t", "x", "vx", "z", "pitch", "zmp"];
+
+/// The columns `overlay.csv` adds after [`OVERLAY_COLUMNS`]: the desired velocity v_d (m/s)
+/// and the desired displacement from the run's first row, its sum over the ticks (m), as
+/// the metrics count it (`displacement_error_max` is the largest |x - x0 - x_des|).
+pub const DESIRED_COLUMNS: [&str; 2] = ["v_d", "x_des"];
+
+/// The trace column a controller that reports itself as a pendulum logs its v_d in
+/// ([`crate::controller::ControllerView::CHANNELS`]): the profile's, at each tick.
+const VX_DES: &str = "vx_des";
 
 /// The figure `scripts/plot_compare.py` draws into a compare folder from its overlay.csv
 /// (removed when the folder is written again).
@@ -45,16 +61,23 @@ pub struct Run {
     pub fall_time: Option<f64>,
     /// Its metrics, in its summary's order.
     pub metrics: Vec<(String, Option<f64>)>,
-    /// The configuration keys whose values differ from another run's, with this run's.
+    /// The configuration keys whose values differ from another run's and that this run
+    /// reads, with this run's values: its label's.
     pub differing: Vec<(String, String)>,
+    /// The keys that differ but that only other controllers read (this run's values): not
+    /// in its label.
+    pub not_read: Vec<(String, String)>,
+    /// When its disturbance acted (the pulse began, the dumbbell hit), s; none without one.
+    pub disturbance_time: Option<f64>,
     /// The model file it ran.
     pub model: String,
     /// That file's content hash when it ran ([`models::content_hash`]).
     pub model_hash: String,
 }
 
-/// Reads `dirs` (folders `fipm run --out` wrote) and labels them.
-pub fn read(dirs: &[PathBuf]) -> Result<Vec<Run>> {
+/// Reads `dirs` (folders `fipm run --out` wrote) and labels them, by the configuration
+/// each run's controller reads as `controllers` declares it.
+pub fn read(dirs: &[PathBuf], controllers: &Registry) -> Result<Vec<Run>> {
     if dirs.len() < 2 {
         bail!(
             "fipm compare needs two run folders or more; got {}",
@@ -93,6 +116,11 @@ pub fn read(dirs: &[PathBuf]) -> Result<Vec<Run>> {
             .with_context(|| format!("{}: its {}", dir.display(), RunFolder::CONFIG))?;
         configs.push(settings(&cfg)?);
         let text = |v: &serde_json::Value| v.as_str().unwrap_or("?").to_string();
+        let metrics = metrics::flat(&s);
+        let disturbance_time = metrics
+            .iter()
+            .find(|(m, _)| m == "disturbance_time")
+            .and_then(|(_, v)| *v);
         runs.push(Run {
             dir: dir.clone(),
             label: String::new(),
@@ -100,8 +128,10 @@ pub fn read(dirs: &[PathBuf]) -> Result<Vec<Run>> {
             scenario: text(&s["scenario"]),
             fell: s["fell"].as_bool().unwrap_or(false),
             fall_time: s["fall_time"].as_f64(),
-            metrics: metrics::flat(&s),
+            metrics,
             differing: Vec::new(),
+            not_read: Vec::new(),
+            disturbance_time,
             model: text(&s["provenance"]["model"]),
             model_hash: text(&s["provenance"]["model_hash"]),
         });
@@ -113,13 +143,39 @@ pub fn read(dirs: &[PathBuf]) -> Result<Vec<Run>> {
             .collect();
         if values.iter().any(|v| *v != values[0]) {
             for (run, v) in runs.iter_mut().zip(values) {
-                run.differing.push((key.clone(), v.clone()));
+                let pair = (key.clone(), v.clone());
+                if reads(controllers, run, key) {
+                    run.differing.push(pair);
+                } else {
+                    run.not_read.push(pair);
+                }
             }
+        }
+    }
+    for r in &runs {
+        if controllers.get(&r.mode).is_none() {
+            eprintln!(
+                "fipm: note: {}'s controller {:?} is not one of this program's ({}): its label names none of the controllers' keys",
+                r.dir.display(),
+                r.mode,
+                controllers.names().join(", ")
+            );
         }
     }
     label(&mut runs);
     warn_models(&runs);
     Ok(runs)
+}
+
+/// Whether `run` reads `key`: a key no controller of `controllers` reads (every run does),
+/// one its own controller declares, or one its scenario places the robot by.
+fn reads(controllers: &Registry, run: &Run, key: &str) -> bool {
+    !controllers.is_controllers_key(key)
+        || Registry::key_in(controllers.reads(&run.mode), key)
+        || run
+            .scenario
+            .parse::<&'static Scenario>()
+            .is_ok_and(|s| s.pose_keys().contains(&key))
 }
 
 /// Each run's label: its mode, its scenario where they differ, and its differing keys (or
@@ -197,12 +253,13 @@ fn warn_models(runs: &[Run]) {
 }
 
 /// Writes `out/metrics.csv` and `metrics.md` (a row per metric, a column per run),
-/// `runs.csv` (each run's label, folder, mode, scenario, model and differing keys) and
-/// `overlay.csv` (every run's [`OVERLAY_COLUMNS`], labelled).
+/// `runs.csv` (each run's label, folder, mode, scenario, fall, disturbance, model, the
+/// differing keys it reads and those it does not, and where its v_d is from) and
+/// `overlay.csv` (every run's [`OVERLAY_COLUMNS`] and [`DESIRED_COLUMNS`], labelled).
 pub fn write(runs: &[Run], out: &Path) -> Result<()> {
     write_metrics(runs, out)?;
-    write_runs(runs, out)?;
-    write_overlay(runs, out)
+    let sources = write_overlay(runs, out)?;
+    write_runs(runs, &sources, out)
 }
 
 fn write_metrics(runs: &[Run], out: &Path) -> Result<()> {
@@ -260,7 +317,7 @@ fn write_metrics(runs: &[Run], out: &Path) -> Result<()> {
     Ok(())
 }
 
-fn write_runs(runs: &[Run], out: &Path) -> Result<()> {
+fn write_runs(runs: &[Run], sources: &[VdSource], out: &Path) -> Result<()> {
     let mut csv = CsvFile::create(out, "runs.csv")?;
     csv.record([
         "label",
@@ -269,16 +326,20 @@ fn write_runs(runs: &[Run], out: &Path) -> Result<()> {
         "scenario",
         "fell",
         "fall_time",
+        "disturbance_time",
         "model",
         "model_hash",
         "differing",
+        "not_read",
+        "v_d_from",
     ])?;
-    for r in runs {
-        let differing: Vec<String> = r
-            .differing
-            .iter()
+    let pairs = |p: &[(String, String)]| {
+        p.iter()
             .map(|(k, v)| format!("{k}={v}"))
-            .collect();
+            .collect::<Vec<_>>()
+            .join("; ")
+    };
+    for (r, from) in runs.iter().zip(sources) {
         csv.record([
             r.label.as_str(),
             &r.dir.display().to_string(),
@@ -286,18 +347,46 @@ fn write_runs(runs: &[Run], out: &Path) -> Result<()> {
             &r.scenario,
             if r.fell { "1" } else { "0" },
             &cell(r.fall_time),
+            &cell(r.disturbance_time),
             &r.model,
             &r.model_hash,
-            &differing.join("; "),
+            &pairs(&r.differing),
+            &pairs(&r.not_read),
+            from.word(),
         ])?;
     }
     csv.commit()?;
     Ok(())
 }
 
-fn write_overlay(runs: &[Run], out: &Path) -> Result<()> {
+/// Where a run's v_d in `overlay.csv` is from.
+#[derive(Debug, Clone, Copy)]
+enum VdSource {
+    /// Its trace's `vx_des`, which its controller logged.
+    Trace,
+    /// Its scenario's own profile: its controller logs no v_d, and a run folder does not
+    /// keep a `--profile` file.
+    Scenario,
+}
+
+impl VdSource {
+    fn word(self) -> &'static str {
+        match self {
+            VdSource::Trace => "trace",
+            VdSource::Scenario => "scenario",
+        }
+    }
+}
+
+/// Writes `overlay.csv`; returns where each run's v_d came from.
+fn write_overlay(runs: &[Run], out: &Path) -> Result<Vec<VdSource>> {
     let mut csv = CsvFile::create(out, "overlay.csv")?;
-    csv.record(std::iter::once("label").chain(OVERLAY_COLUMNS))?;
+    csv.record(
+        std::iter::once("label")
+            .chain(OVERLAY_COLUMNS)
+            .chain(DESIRED_COLUMNS),
+    )?;
+    let mut sources = Vec::new();
     for r in runs {
         let path = RunFolder::new(&r.dir).file(RunFolder::TRACE);
         let mut trace = csv::Reader::from_path(&path)
@@ -311,11 +400,58 @@ fn write_overlay(runs: &[Run], out: &Path) -> Result<()> {
                     .with_context(|| format!("{} has no column {c}", path.display()))
             })
             .collect::<Result<_>>()?;
+        let logged = head.iter().position(|h| h == VX_DES);
+        let profile = match logged {
+            Some(_) => None,
+            None => {
+                let own = r
+                    .scenario
+                    .parse::<&'static Scenario>()
+                    .map_or_else(|_| Profile::zero(), |s| (s.profile)());
+                eprintln!(
+                    "fipm: note: {} logs no {VX_DES} (its controller's v_d): its v_d and desired displacement are its scenario's own profile's (a run's folder does not keep a --profile file)",
+                    r.dir.display()
+                );
+                Some(own)
+            }
+        };
+        sources.push(if logged.is_some() {
+            VdSource::Trace
+        } else {
+            VdSource::Scenario
+        });
+        let t_col = cols[0];
+        let mut x_des = 0.0;
+        let (mut vd_text, mut x_text) = (Vec::new(), Vec::new());
         for row in trace.records() {
             let row = row.with_context(|| format!("corrupt {}", path.display()))?;
-            csv.record(std::iter::once(r.label.as_str()).chain(cols.iter().map(|&i| &row[i])))?;
+            let number = |i: usize| {
+                row[i]
+                    .parse::<f64>()
+                    .with_context(|| format!("{}: {:?} is not a number", path.display(), &row[i]))
+            };
+            let v_d = match (logged, &profile) {
+                (Some(i), _) => number(i)?,
+                (None, Some(p)) => p.at(number(t_col)?),
+                (None, None) => unreachable!("a profile when no v_d is logged"),
+            };
+            // As the walking metrics sum it: each tick adds its v_d over one control period.
+            x_des += v_d * CONTROL_PERIOD;
+            vd_text.clear();
+            x_text.clear();
+            write_fixed(&mut vd_text, v_d, 4);
+            write_fixed(&mut x_text, x_des, 5);
+            let desired = [
+                std::str::from_utf8(&vd_text).expect("ascii"),
+                std::str::from_utf8(&x_text).expect("ascii"),
+            ];
+            csv.record(
+                std::iter::once(r.label.as_str())
+                    .chain(cols.iter().map(|&i| &row[i]))
+                    .chain(desired),
+            )?;
         }
     }
     csv.commit()?;
-    Ok(())
+    Ok(sources)
 }

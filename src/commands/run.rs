@@ -45,8 +45,8 @@ fn duration_set(d: Option<f64>) -> Vec<String> {
 }
 
 /// Runs `kind` as `fipm run` does, its controller found by name in `controllers` (the
-/// command line's are [`Registry::builtin`]); returns the controller's name and the summary
-/// written to `args.out`.
+/// command line's: those [`crate::cli::main`] is given); returns the controller's name and
+/// the summary written to `args.out`.
 pub fn run(
     kind: &'static Scenario,
     args: &RunArgs,

@@ -51,10 +51,32 @@ pub fn joint_servo(robot: &RobotParams, cfg: &Config, _: &Profile) -> Result<Bui
 /// configuration and its desired-velocity profile. Shared by the threads of a study.
 pub type MakeController = dyn Fn(&RobotParams, &Config, &Profile) -> Result<Built> + Send + Sync;
 
+/// One controller of a [`Registry`]: its name, its builder and the configuration it reads.
+#[derive(Clone)]
+struct Entry {
+    name: String,
+    make: Arc<MakeController>,
+    reads: Vec<String>,
+}
+
 /// Controllers by name, in the order they were added.
 #[derive(Clone)]
 pub struct Registry {
-    entries: Vec<(String, Arc<MakeController>)>,
+    entries: Vec<Entry>,
+}
+
+/// The configuration the walking controller reads ([`Fipm::new`] is given `[walk]` alone,
+/// its per-mode tables `[walk.fipm]`, `[walk.ipm]` included).
+pub const FIPM_READS: [&str; 1] = ["walk."];
+
+/// The configuration the joint servos read ([`Stand::new`] is given `[stand]` alone).
+pub const JOINT_SERVO_READS: [&str; 1] = ["stand."];
+
+impl Default for Registry {
+    /// [`Registry::builtin`].
+    fn default() -> Self {
+        Registry::builtin()
+    }
 }
 
 impl Registry {
@@ -64,22 +86,42 @@ impl Registry {
         let mut r = Registry {
             entries: Vec::new(),
         };
+        let reads = |keys: &[&str]| keys.iter().map(|k| k.to_string()).collect();
         for mode in [Mode::Fipm, Mode::Ipm] {
-            r.entries.push((
-                mode.label().to_string(),
-                Arc::new(move |robot, cfg, profile| Ok(built_in(mode, robot, cfg, profile))),
-            ));
+            r.entries.push(Entry {
+                name: mode.label().to_string(),
+                make: Arc::new(move |robot, cfg, profile| Ok(built_in(mode, robot, cfg, profile))),
+                reads: reads(&FIPM_READS),
+            });
         }
-        r.entries
-            .push((JOINT_SERVO.to_string(), Arc::new(joint_servo)));
+        r.entries.push(Entry {
+            name: JOINT_SERVO.to_string(),
+            make: Arc::new(joint_servo),
+            reads: reads(&JOINT_SERVO_READS),
+        });
         r
     }
 
     /// Adds the controller `make` builds, as `name` (letters, digits, `_` and `-`, as a
-    /// study's `modes` and `configs.NAME` write it); a name already taken is an error.
+    /// study's `modes` and `configs.NAME` write it); a name already taken is an error. It
+    /// declares no configuration it reads ([`Registry::with_reads`] does): `fipm compare`
+    /// labels its runs by none of the controllers' keys.
     pub fn with(
+        self,
+        name: &str,
+        make: impl Fn(&RobotParams, &Config, &Profile) -> Result<Built> + Send + Sync + 'static,
+    ) -> Result<Self> {
+        self.with_reads(name, &[], make)
+    }
+
+    /// [`Registry::with`], for a controller that reads the configuration keys `reads` names:
+    /// each a whole key (`walk.z0`) or a section's prefix ending in `.` (`walk.`). `fipm
+    /// compare` labels a run of it with the differing keys it reads, and not with the keys
+    /// only other controllers read ([`Registry::reads`]).
+    pub fn with_reads(
         mut self,
         name: &str,
+        reads: &[&str],
         make: impl Fn(&RobotParams, &Config, &Profile) -> Result<Built> + Send + Sync + 'static,
     ) -> Result<Self> {
         let plain = !name.is_empty()
@@ -92,21 +134,47 @@ impl Registry {
         if self.get(name).is_some() {
             bail!("controller name {name:?} is taken; pick another");
         }
-        self.entries.push((name.to_string(), Arc::new(make)));
+        self.entries.push(Entry {
+            name: name.to_string(),
+            make: Arc::new(make),
+            reads: reads.iter().map(|k| k.to_string()).collect(),
+        });
         Ok(self)
     }
 
     /// The controller called `name`.
     pub fn get(&self, name: &str) -> Option<&MakeController> {
-        self.entries
-            .iter()
-            .find(|(n, _)| n == name)
-            .map(|(_, m)| m.as_ref())
+        self.entry(name).map(|e| e.make.as_ref())
+    }
+
+    fn entry(&self, name: &str) -> Option<&Entry> {
+        self.entries.iter().find(|e| e.name == name)
     }
 
     /// The names, in order.
     pub fn names(&self) -> Vec<&str> {
-        self.entries.iter().map(|(n, _)| n.as_str()).collect()
+        self.entries.iter().map(|e| e.name.as_str()).collect()
+    }
+
+    /// The configuration `name` declares it reads: whole keys, and section prefixes ending
+    /// in `.` (the built-in walking controller's `walk.`, the joint servos' `stand.`); none
+    /// for a name not in the registry.
+    pub fn reads(&self, name: &str) -> &[String] {
+        self.entry(name).map_or(&[], |e| e.reads.as_slice())
+    }
+
+    /// Whether `key` is one a controller reads, by `reads`' keys and prefixes.
+    pub fn key_in(reads: &[String], key: &str) -> bool {
+        reads
+            .iter()
+            .any(|r| key == r || (r.ends_with('.') && key.starts_with(r.as_str())))
+    }
+
+    /// Whether some controller of the registry reads `key`: a controller's key, which
+    /// labels in `fipm compare` only the runs whose controller reads it. The others (the
+    /// simulation's, the scenario's, the disturbances', the valves') every run reads.
+    pub fn is_controllers_key(&self, key: &str) -> bool {
+        self.entries.iter().any(|e| Self::key_in(&e.reads, key))
     }
 
     /// `name`'s controller, or an error listing the names there are.

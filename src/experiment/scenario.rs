@@ -288,6 +288,15 @@ impl Scenario {
         Ok(())
     }
 
+    /// The configuration keys its task places the robot by ([`Scenario::place`]): read in
+    /// every run of it, whatever the controller (`fipm compare` labels every run with them).
+    pub fn pose_keys(&self) -> &'static [&'static str] {
+        match self.task {
+            Task::Stand => &["stand.z0"],
+            Task::Walk | Task::Reduced => &["walk.z0", "walk.pitch_des"],
+        }
+    }
+
     /// The nominal trunk COM height of its task, m.
     fn z_nominal(&self, robot: &RobotParams, cfg: &Config) -> f64 {
         robot.com_height(match self.task {

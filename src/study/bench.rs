@@ -17,6 +17,7 @@ use super::driver::{self, Done};
 use super::exec::{Counts, ReplayTotals};
 use super::output::{StudyReport, Throughput};
 use super::{Shard, Study};
+use crate::experiment::registry::Registry;
 
 /// Rounds of the one- and two-thread passes.
 const ROUNDS: usize = 3;
@@ -28,6 +29,18 @@ pub fn run(
     model: Option<&Path>,
     scratch: &Path,
     out: &Path,
+) -> Result<(StudyReport, Throughput)> {
+    run_with(study, model, scratch, out, &Registry::builtin())
+}
+
+/// [`run`], the study's modes named in `controllers` (`fipm bench --study` of a program of
+/// one's own).
+pub fn run_with(
+    study: &Study,
+    model: Option<&Path>,
+    scratch: &Path,
+    out: &Path,
+    controllers: &Registry,
 ) -> Result<(StudyReport, Throughput)> {
     if out.exists() && std::fs::read_dir(out)?.next().is_some() {
         bail!(
@@ -41,8 +54,8 @@ pub fn run(
             .build()
             .context("cannot start the worker threads")
     };
-    let (replayed, totals) =
-        pool(1)?.install(|| driver::run_replayed(study, &scratch.join("replayed"), model))?;
+    let (replayed, totals) = pool(1)?
+        .install(|| driver::run_replayed(study, &scratch.join("replayed"), model, controllers))?;
     // One thread and two in alternate rounds, the fastest of each: the host's speed drifts
     // over seconds, and a pass takes a few. The last two-thread pass is the one kept.
     let reference = std::fs::read(scratch.join("replayed").join("results.csv"))?;
@@ -62,9 +75,9 @@ pub fn run(
             };
             let d = pool(threads)?.install(|| {
                 if branching {
-                    driver::run(study, &dir, Shard::ALL, false, model)
+                    driver::run_with(study, &dir, Shard::ALL, false, model, controllers)
                 } else {
-                    driver::run_unbranched(study, &dir, Shard::ALL, false, model)
+                    driver::run_unbranched_with(study, &dir, Shard::ALL, false, model, controllers)
                 }
             })?;
             if std::fs::read(dir.join("results.csv"))? != reference {

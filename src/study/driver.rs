@@ -82,8 +82,28 @@ pub fn run_unbranched(
     traces: bool,
     model: Option<&Path>,
 ) -> Result<Done> {
-    let c = Registry::builtin();
-    run_in(study, dir, shard, traces, model, &c, Pass::Unbranched).map(|(done, _)| done)
+    run_unbranched_with(study, dir, shard, traces, model, &Registry::builtin())
+}
+
+/// [`run_unbranched`], its modes named in `controllers` (as [`run_with`]).
+pub fn run_unbranched_with(
+    study: &Study,
+    dir: &Path,
+    shard: Shard,
+    traces: bool,
+    model: Option<&Path>,
+    controllers: &Registry,
+) -> Result<Done> {
+    run_in(
+        study,
+        dir,
+        shard,
+        traces,
+        model,
+        controllers,
+        Pass::Unbranched,
+    )
+    .map(|(done, _)| done)
 }
 
 /// How a pass runs its runs.
@@ -97,12 +117,13 @@ enum Pass {
     Replayed,
 }
 
-/// [`run`], every run beside a bare `mj_step` replay in lock step (`fipm bench --study`):
-/// the study's results, and what the replays measured.
+/// [`run_with`], every run beside a bare `mj_step` replay in lock step (`fipm bench
+/// --study`): the study's results, and what the replays measured.
 pub fn run_replayed(
     study: &Study,
     dir: &Path,
     model: Option<&Path>,
+    controllers: &Registry,
 ) -> Result<(Done, ReplayTotals)> {
     let (done, replayed) = run_in(
         study,
@@ -110,7 +131,7 @@ pub fn run_replayed(
         Shard::ALL,
         false,
         model,
-        &Registry::builtin(),
+        controllers,
         Pass::Replayed,
     )?;
     Ok((done, replayed.expect("replayed")))

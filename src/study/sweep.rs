@@ -11,8 +11,8 @@ use anyhow::{Context, Result, bail};
 use serde::Serialize;
 
 use crate::config::Config;
-use crate::controller::Mode;
 use crate::experiment::folder::RunFolder;
+use crate::experiment::registry::Registry;
 use crate::experiment::scenario::Scenario;
 use crate::trace::CsvFile;
 
@@ -21,8 +21,8 @@ use super::exec::{Executor, RunKey, Traces};
 /// One row of `sweep.csv`.
 #[derive(Debug, Serialize)]
 pub struct SweepRow {
-    /// ipm or fipm.
-    pub mode: &'static str,
+    /// The controller, by its registry name (ipm, fipm, ...).
+    pub mode: String,
     /// The parameter swept.
     pub key: String,
     /// Its value, as given.
@@ -50,7 +50,7 @@ pub struct SweepRow {
 }
 
 /// What to sweep.
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub struct SweepSpec<'a> {
     /// Scenario.
     pub kind: &'static Scenario,
@@ -64,10 +64,12 @@ pub struct SweepSpec<'a> {
     pub key: &'a str,
     /// Its values.
     pub values: &'a [String],
-    /// Modes.
-    pub modes: &'a [Mode],
+    /// Modes: controllers by their names in `controllers`.
+    pub modes: &'a [String],
     /// Desired-velocity profile file, if not the scenario's.
     pub profile: Option<&'a Path>,
+    /// The controllers the modes name.
+    pub controllers: &'a Registry,
 }
 
 /// A run's folder name: `MODE-KEY-VALUE`, with characters other than letters, digits, `.`,
@@ -92,12 +94,12 @@ pub struct SweepResult {
     pub rows: Vec<SweepRow>,
     /// Modes in which every value wrote the same `trace.csv` bytes: the key does nothing
     /// there (the ankle gains in IPM mode, say). Empty with fewer than two values.
-    pub no_effect: Vec<Mode>,
+    pub no_effect: Vec<String>,
 }
 
 /// One run of the sweep: its mode, the value, its folder's name, its key.
 struct Job {
-    mode: Mode,
+    mode: String,
     value: String,
     folder: String,
     key: RunKey,
@@ -131,7 +133,8 @@ pub fn run(spec: &SweepSpec, out: &Path) -> Result<SweepResult> {
         .iter()
         .map(|j| (j.key.id(), PathBuf::from(&j.folder)))
         .collect();
-    let ex = Executor::new(out, Traces::Named(names), Some(spec.model), false)?;
+    let ex = Executor::new(out, Traces::Named(names), Some(spec.model), false)?
+        .with_controllers(spec.controllers.clone());
     ex.expect(jobs.len());
     let keys: Vec<RunKey> = jobs.iter().map(|j| j.key.clone()).collect();
     let outcomes = ex.run_all(&keys);
@@ -149,7 +152,7 @@ pub fn run(spec: &SweepSpec, out: &Path) -> Result<SweepResult> {
         .into_iter()
         .zip(&outcomes)
         .map(|(j, o)| SweepRow {
-            mode: j.mode.label(),
+            mode: j.mode,
             key: spec.key.to_string(),
             value: j.value,
             run: j.folder,
@@ -188,19 +191,20 @@ fn plan(spec: &SweepSpec) -> Result<Vec<Job>> {
         fixed.push((k.trim().to_string(), v.trim().to_string()));
     }
     let mut jobs = Vec::new();
-    for &mode in spec.modes {
+    for mode in spec.modes {
+        spec.controllers.find(mode)?;
         for value in spec.values {
             let mut s = fixed.clone();
             s.push((spec.key.to_string(), value.clone()));
             let list: Vec<String> = s.iter().map(|(k, v)| format!("{k}={v}")).collect();
             Config::load(None, &list)?;
             jobs.push(Job {
-                mode,
+                mode: mode.clone(),
                 value: value.clone(),
-                folder: run_folder(mode.label(), spec.key, value),
+                folder: run_folder(mode, spec.key, value),
                 key: RunKey {
                     scenario: spec.kind,
-                    mode: mode.label().to_string(),
+                    mode: mode.clone(),
                     profile: spec.profile.map(Path::to_path_buf),
                     sets: s,
                 },
@@ -211,20 +215,20 @@ fn plan(spec: &SweepSpec) -> Result<Vec<Job>> {
 }
 
 /// The modes in which every value wrote the same `trace.csv` bytes (none with one value).
-fn no_effect(spec: &SweepSpec, out: &Path, rows: &[SweepRow]) -> Result<Vec<Mode>> {
+fn no_effect(spec: &SweepSpec, out: &Path, rows: &[SweepRow]) -> Result<Vec<String>> {
     let mut none = Vec::new();
     if spec.values.len() < 2 {
         return Ok(none);
     }
-    for &mode in spec.modes {
+    for mode in spec.modes {
         let traces = rows
             .iter()
-            .filter(|r| r.mode == mode.label())
+            .filter(|r| &r.mode == mode)
             .map(|r| std::fs::read(RunFolder::new(&out.join(&r.run)).file(RunFolder::TRACE)))
             .collect::<std::io::Result<Vec<_>>>()
             .context("cannot read back a sweep trace")?;
         if traces.windows(2).all(|w| w[0] == w[1]) {
-            none.push(mode);
+            none.push(mode.clone());
         }
     }
     Ok(none)

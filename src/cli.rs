@@ -1,0 +1,1104 @@
+//! The `fipm` command line, whole: its commands' arguments and one small function per
+//! command over [`crate::experiment`], [`crate::study`] and [`crate::commands`], every one
+//! with the controllers of the [`Registry`] it is given. The `fipm` executable is
+//! `cli::main(Registry::builtin())`; a program of one's own passes its controllers too,
+//! and `study run`, `study merge`, `sweep`, `compare`, `bench`, `render` and the Slurm
+//! script (`scripts/slurm/submit.sh --fipm BINARY`) take them as they take the built-in
+//! ones (`examples/my_fipm.rs`, docs/controller.md).
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{Context, Result};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
+
+use crate::commands::{bench, compare, figure7, figure7_mujoco, info, render, run, workspace};
+use crate::config::Config;
+use crate::experiment::models;
+use crate::experiment::registry::Registry;
+use crate::experiment::scenario::{self, Scenario};
+use crate::robot::RobotParams;
+use crate::study::sweep;
+use crate::trace;
+
+/// Co-simulation of the FIPM hydraulic biped in MuJoCo 2.2.2.
+///
+/// Models are found at run time: --model, else $FIPM_MODELS, ./models, or models/ beside
+/// the executable or one of its parent folders. Every parameter, with its default, unit and
+/// meaning: `fipm config`.
+#[derive(Parser)]
+#[command(version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(clap::Args)]
+struct Common {
+    /// MJCF model of the biped (default: biped.xml, dumbbell.xml for `dumbbell`, found as
+    /// `fipm --help` says).
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// TOML file of parameters (`fipm config` lists every key; `fipm config --toml` prints a
+    /// complete file to start from).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Override one parameter, e.g. --set sim.duration=5 (repeatable, applied after --config).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+    /// Start from a preset: default, or paper (every departure from the paper off, every
+    /// reading of it on; docs/paper.md), before --config and --set.
+    #[arg(long)]
+    preset: Option<crate::config::Preset>,
+}
+
+impl Common {
+    /// The --set list with the preset first.
+    fn all_sets(&self) -> Vec<String> {
+        self.preset
+            .map(|p| format!("preset={}", p.name()))
+            .into_iter()
+            .chain(self.sets.iter().cloned())
+            .collect()
+    }
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// MuJoCo version, model counts, the robot as the controller reads it and the sensor
+    /// layout (each sensor's type, slice of sensordata and unit).
+    Info {
+        /// MJCF model of the biped (default: biped.xml on the model search path).
+        #[arg(long)]
+        model: Option<PathBuf>,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Figure 11 from the model: the swing foot placement range the joint limits allow
+    /// against the trunk pitch and the pendulum height; writes DIR/figure11.csv.
+    Workspace {
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// Run a scenario (the list below) with a controller; writes DIR/trace.csv and
+    /// DIR/summary.json.
+    Run {
+        /// Scenario: stand, walk, step, dumbbell, push, kick, snow, stones or reduced (the list
+        /// below).
+        #[arg(value_parser = parse_scenario)]
+        scenario: &'static Scenario,
+        /// Output folder (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// Simulated duration, s (same as --set sim.duration=S; default: the profile's length
+        /// plus 4 s for walk, 20 s on snow and stones, 10 s otherwise; with --from, the saved
+        /// run's, counted from its start).
+        #[arg(long, allow_negative_numbers = true)]
+        duration: Option<f64>,
+        /// The controller, by its name in the registry of controllers (the one studies name
+        /// theirs by): fipm, ipm or joint-servo, and those a program of one's own adds
+        /// (default: joint-servo for stand, fipm for the others; with --from, the saved
+        /// run's).
+        #[arg(long)]
+        mode: Option<String>,
+        /// Desired-velocity profile for the walking scenarios: CSV with columns t,v_d (s, m/s).
+        #[arg(long)]
+        profile: Option<PathBuf>,
+        /// Save the run's state before the tick at T seconds, to DIR/state-<ms>ms.fipm, for
+        /// a later run to go on from with --from (repeatable, or comma-separated; only
+        /// before a disturbance acts).
+        #[arg(
+            long,
+            value_name = "T",
+            value_delimiter = ',',
+            allow_negative_numbers = true
+        )]
+        save_state_at: Vec<f64>,
+        /// Go on from a state an earlier run saved (--save-state-at), under its
+        /// configuration, profile and controller, in this scenario (of the same task): the
+        /// trace from that tick on and the summary are those the run from the start gives.
+        /// --set may change the duration and this scenario's disturbance (push.*, kick.*);
+        /// --config, --preset and --profile are the saved run's.
+        #[arg(long, value_name = "FILE")]
+        from: Option<PathBuf>,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// The reduced model of Figures 6-7 (IPM vs FIPM in the phase plane); writes
+    /// DIR/phase.csv and DIR/summary.json.
+    PhasePlane {
+        /// Output folder (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// Also push the whole robot in MuJoCo with the same velocity changes while it steps
+        /// in place, and compare (DIR/mujoco.csv, DIR/mujoco-summary.json).
+        #[arg(long)]
+        mujoco: bool,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// One parameter over a list of values, in both modes, runs in parallel; writes
+    /// DIR/sweep.csv and a folder per run.
+    Sweep {
+        /// Scenario (a walking one).
+        #[arg(value_parser = parse_scenario)]
+        scenario: &'static Scenario,
+        /// Output folder (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// Parameter to sweep, e.g. walk.placement_kp.
+        #[arg(long)]
+        param: String,
+        /// Comma-separated values, e.g. 0.05,0.1,0.2.
+        #[arg(long, value_delimiter = ',', required = true)]
+        values: Vec<String>,
+        /// Controllers to run, by their registry names, comma-separated (default both
+        /// modes: ipm,fipm).
+        #[arg(long, value_delimiter = ',', default_values = ["ipm", "fipm"])]
+        modes: Vec<String>,
+        /// Desired-velocity profile (CSV t,v_d); default: the scenario's.
+        #[arg(long)]
+        profile: Option<PathBuf>,
+        /// Simulated duration of every run, s (same as --set sim.duration=S; default: the
+        /// scenario's, as `fipm run`).
+        #[arg(long, allow_negative_numbers = true)]
+        duration: Option<f64>,
+        /// Threads (default: all cores; results do not depend on it).
+        #[arg(long)]
+        threads: Option<usize>,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// Studies: grids, seeded samples, push-recovery envelopes and gain tuning, resumable and
+    /// shardable (docs/studies.md).
+    Study {
+        #[command(subcommand)]
+        command: StudyCommand,
+    },
+    /// What each departure from the paper buys: walk, step, dumbbell and push in both modes,
+    /// from our defaults with each departure off alone, and from the paper preset with each
+    /// departure on alone and each reading off alone; writes DIR/ablation.csv and .md.
+    Ablation {
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Threads (default: all cores; results do not depend on it).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Every configuration key with its default, unit and meaning.
+    Config {
+        /// Print a complete TOML file of the defaults (or of --config and --set), which
+        /// --config loads back to the same run.
+        #[arg(long)]
+        toml: bool,
+        /// TOML file to start from.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Override one parameter (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+    },
+    /// Run folders side by side: DIR/metrics.md and metrics.csv (a column per run), runs.csv,
+    /// and overlay.csv, which scripts/plot_compare.py DIR draws; each run labelled by its mode
+    /// and the configuration keys that differ between the runs.
+    Compare {
+        /// Folders `fipm run --out` wrote (two or more).
+        #[arg(required = true, num_args = 2..)]
+        runs: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Replay a run folder through MuJoCo's renderer (offscreen, headless EGL) into an MP4
+    /// video, or into PNG stills with --stills.
+    Render {
+        /// A folder `fipm run --out` wrote (it holds qpos.csv, trace.csv, config.toml).
+        run: PathBuf,
+        /// The video file (.mp4), or with --stills the folder for the PNGs.
+        #[arg(long)]
+        out: PathBuf,
+        /// Still frames instead of a video: FROM:TO:N, N frames evenly from FROM to TO s.
+        #[arg(long, value_name = "FROM:TO:N")]
+        stills: Option<String>,
+        /// Video frames per second (the video plays in real time).
+        #[arg(long, default_value_t = 30)]
+        fps: u32,
+        /// Frame width, pixels (at most the model's offwidth).
+        #[arg(long, default_value_t = 640)]
+        width: i32,
+        /// Frame height, pixels (at most the model's offheight).
+        #[arg(long, default_value_t = 480)]
+        height: i32,
+        /// The model the run used, if not the scenario's default.
+        #[arg(long)]
+        model: Option<PathBuf>,
+        /// Replace the --out file if it exists (without it an existing file is refused:
+        /// fipm cannot tell a video it wrote from a user's file of that name).
+        #[arg(long, conflicts_with = "stills")]
+        force: bool,
+    },
+    /// Co-simulation against bare mj_step on the same model: steps/s and their ratio, for
+    /// stand, step and walk (FIPM), or the one --scenario names; or, with --study, a study's
+    /// steps/s on one thread against bare mj_step and its speed-up on two.
+    Bench {
+        /// Time only this scenario: stand, step or walk.
+        #[arg(long, conflicts_with = "study", value_parser = parse_scenario)]
+        scenario: Option<&'static Scenario>,
+        /// Time this study file instead (one thread beside bare replays, then one thread and
+        /// two alternating, 3 rounds; the same results.csv from each).
+        #[arg(long)]
+        study: Option<PathBuf>,
+        /// With --study: keep the two-thread pass's folder here (new or empty), its
+        /// study.json with the throughput.
+        #[arg(long, requires = "study")]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        common: Common,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(Subcommand)]
+enum StudyCommand {
+    /// Run (or resume) a study file into DIR: DIR/results.csv, DIR/study.json, DIR/runs/.
+    Run {
+        /// The study file (TOML).
+        file: PathBuf,
+        /// Output folder: new, empty, or this study's (then it resumes).
+        #[arg(long)]
+        out: PathBuf,
+        /// Threads (default: all cores; results do not depend on it).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Run only shard K of N (1-based), for a job array; merge the shards after.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<crate::study::Shard>,
+        /// Also write each run's per-tick files under DIR/traces/.
+        #[arg(long)]
+        traces: bool,
+        /// The model, if not the scenario's default.
+        #[arg(long)]
+        model: Option<PathBuf>,
+        /// Simulate every run from its start: runs that differ only in a push's or kick's
+        /// force, duration or body no longer share the stepping before it (the same
+        /// results.csv, more physics steps).
+        #[arg(long)]
+        no_branch: bool,
+        /// Start the study over in --out: remove the records and results a study wrote
+        /// there (another build's, another study file's) instead of resuming from them.
+        #[arg(long)]
+        restart: bool,
+    },
+    /// Merge finished shard folders of one study into DIR (the same results.csv as one run).
+    Merge {
+        /// The shard folders.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+/// Runs the command line of this process's arguments with the controllers of `registry`
+/// (the names `run --mode`, a study's `modes`, `sweep --modes` and `bench` give), and
+/// returns its exit code: `fn main() -> ExitCode { fipm::cli::main(registry) }`. Errors are
+/// printed on stderr, as `fipm: error: ...`.
+pub fn main(registry: Registry) -> ExitCode {
+    // The scenarios' list in `fipm run --help` comes from their descriptors.
+    let command = Cli::command().mut_subcommand("run", |c| c.after_help(Scenario::help()));
+    let cli = match Cli::from_arg_matches(&command.get_matches()) {
+        Ok(cli) => cli,
+        Err(e) => e.exit(),
+    };
+    if let Err(e) = crate::interrupt::install() {
+        eprintln!("fipm: error: {e:#}");
+        return ExitCode::FAILURE;
+    }
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    match dispatch(cli, &registry, &mut out).and_then(|()| Ok(out.flush()?)) {
+        Ok(()) => ExitCode::SUCCESS,
+        // A closed pipe (`fipm info --json | head -1`) is the reader's choice, not an error.
+        Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("fipm: error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
+}
+
+// Long by design: one short arm per command, each handing its arguments to the function or
+// module that does the work.
+fn dispatch(cli: Cli, registry: &Registry, out: &mut dyn Write) -> Result<()> {
+    match cli.command {
+        Command::Workspace { out: dir, common } => {
+            let cfg = load_config(&common, &[])?;
+            let path = models::resolve(common.model.as_deref(), models::BIPED)?;
+            let robot = RobotParams::from_model(&scenario::load_model(&path, &cfg)?)?;
+            let z0 = cfg.walk.z0;
+            let range = trace::in_out_dir(&dir, || workspace::run(&robot, z0, &dir))?;
+            match range {
+                Some((lo, hi)) => writeln!(
+                    out,
+                    "x_sw range at pitch 0, z0 = {z0:.3} m: {lo:+.3} to {hi:+.3} m (the paper's Figure 11: -0.200 to +0.200 m)"
+                )?,
+                None => writeln!(out, "no feasible x_sw at pitch 0, z0 = {z0:.3} m")?,
+            }
+            eprintln!("fipm: wrote {}", dir.join("figure11.csv").display());
+            Ok(())
+        }
+        Command::Info { model, json } => info::print(
+            &models::resolve(model.as_deref(), models::BIPED)?,
+            json,
+            out,
+        ),
+        Command::Run {
+            scenario,
+            out: dir,
+            duration,
+            mode,
+            profile,
+            save_state_at,
+            from,
+            common,
+        } => run(
+            scenario,
+            &dir,
+            duration,
+            mode.as_deref(),
+            profile.as_deref(),
+            States {
+                save_at: &save_state_at,
+                from: from.as_deref(),
+            },
+            &common,
+            registry,
+        ),
+        Command::PhasePlane {
+            out: dir,
+            mujoco,
+            common,
+        } => phase_plane(&dir, mujoco, &common, out),
+        Command::Sweep {
+            scenario,
+            out: dir,
+            param,
+            values,
+            modes,
+            profile,
+            duration,
+            threads,
+            common,
+        } => {
+            let spec = SweepArgs {
+                duration,
+                scenario,
+                param: &param,
+                values: &values,
+                modes: &modes,
+                profile: profile.as_deref(),
+                threads,
+            };
+            run_sweep(&spec, &dir, &common, registry, out)
+        }
+        Command::Bench {
+            study: Some(file),
+            out: dir,
+            common,
+            json,
+            ..
+        } => run_study_bench(&file, dir.as_deref(), &common, json, registry, out),
+        Command::Bench {
+            scenario,
+            common,
+            json,
+            ..
+        } => run_bench(scenario, &common, json, registry, out),
+        Command::Study { command } => run_study(command, registry),
+        Command::Ablation { out: dir, threads } => {
+            let pool = crate::study::workers(threads)?;
+            let n = trace::in_out_dir(&dir, || pool.install(|| crate::study::ablation::run(&dir)))?;
+            eprintln!(
+                "fipm: wrote {}: {n} runs, table in {}",
+                dir.display(),
+                dir.join("ablation.md").display()
+            );
+            Ok(())
+        }
+        Command::Config { toml, config, sets } => {
+            let cfg = Config::load(config.as_deref(), &sets)?;
+            print_config(&cfg, toml, out)
+        }
+        Command::Compare { runs, out: dir } => {
+            let inputs: Vec<&Path> = runs.iter().map(PathBuf::as_path).collect();
+            crate::outdir::refuse_out_over_inputs(&dir, &inputs)?;
+            let read = compare::read(&runs, registry)?;
+            trace::in_out_dir(&dir, || compare::write(&read, &dir))?;
+            // Drawn by scripts/plot_compare.py, not by fipm: left alone, but said to be stale.
+            if dir.join(compare::PLOT_FILE).exists() {
+                eprintln!(
+                    "fipm: {} is from the earlier overlay; redraw it with scripts/plot_compare.py {}",
+                    dir.join(compare::PLOT_FILE).display(),
+                    dir.display()
+                );
+            }
+            write!(out, "{}", std::fs::read_to_string(dir.join("metrics.md"))?)?;
+            eprintln!(
+                "fipm: wrote {}; draw the overlay with scripts/plot_compare.py {}",
+                dir.display(),
+                dir.display()
+            );
+            Ok(())
+        }
+        Command::Render {
+            run,
+            out: file,
+            stills,
+            fps,
+            width,
+            height,
+            model,
+            force,
+        } => {
+            let spec = render::RenderSpec { fps, width, height };
+            run_render(
+                &run,
+                &file,
+                stills.as_deref(),
+                &spec,
+                model.as_deref(),
+                force,
+            )
+        }
+    }
+}
+
+/// Defaults, then `defaults` (the scenario's own, e.g. its duration), then `--config`, then
+/// the `--set` list: what a user writes, in a file or on the command line, always wins.
+fn load_config(common: &Common, defaults: &[String]) -> Result<Config> {
+    Ok(Config::load_over(
+        defaults,
+        common.config.as_deref(),
+        &common.all_sets(),
+    )?)
+}
+
+fn duration_set(d: Option<f64>) -> Vec<String> {
+    d.map(|d| format!("sim.duration={d}")).into_iter().collect()
+}
+
+/// The states a `fipm run` saves, and the one it goes on from.
+struct States<'a> {
+    save_at: &'a [f64],
+    from: Option<&'a Path>,
+}
+
+/// `fipm run`: the library's [`run::run`] (which the Python package calls too), with the
+/// registry's controllers, and its line on stderr.
+#[allow(clippy::too_many_arguments)]
+fn run(
+    kind: &'static Scenario,
+    dir: &Path,
+    duration: Option<f64>,
+    mode: Option<&str>,
+    profile: Option<&Path>,
+    states: States,
+    common: &Common,
+    registry: &Registry,
+) -> Result<()> {
+    let args = run::RunArgs {
+        out: dir,
+        duration,
+        mode,
+        profile,
+        save_at: states.save_at,
+        from: states.from,
+        model: common.model.as_deref(),
+        config: common.config.as_deref(),
+        preset: common.preset,
+        sets: &common.sets,
+    };
+    // Named as studies name theirs: one registry of controllers.
+    let (mode, s) = run::run(kind, &args, registry)?;
+    eprintln!("{}", run::report_line(kind, &mode, dir, &s));
+    Ok(())
+}
+
+/// A scenario of `fipm run` by name.
+fn parse_scenario(s: &str) -> Result<&'static Scenario, String> {
+    Scenario::named(s).map_err(|e| e.to_string())
+}
+
+fn phase_plane(dir: &Path, mujoco: bool, common: &Common, out: &mut dyn Write) -> Result<()> {
+    let cfg = load_config(common, &[])?;
+    let path = models::resolve(common.model.as_deref(), models::BIPED)?;
+    let model = scenario::load_model(&path, &cfg)?;
+    let robot = RobotParams::from_model(&model)?;
+    let (s, comparisons) = trace::in_out_dir(dir, || {
+        let s = figure7::run(&cfg, &robot, dir)?;
+        let c = if mujoco {
+            figure7_mujoco::run(&model, &cfg, &robot, dir)?
+        } else {
+            Vec::new()
+        };
+        Ok((s, c))
+    })?;
+    print_reduced(&s, out)?;
+    print_mujoco(&comparisons, out)?;
+    let settled = |reports: &[figure7::DisturbanceReport]| {
+        let names: Vec<_> = reports
+            .iter()
+            .filter(|r| r.settled)
+            .map(|r| r.name)
+            .collect();
+        if names.is_empty() {
+            "none".to_string()
+        } else {
+            names.join(", ")
+        }
+    };
+    eprintln!(
+        "fipm: wrote {}: reduced model settled after FIPM {} / IPM {}{}",
+        dir.display(),
+        settled(&s.fipm),
+        settled(&s.ipm),
+        if mujoco {
+            let falls = comparisons.iter().filter(|c| c.fell).count();
+            format!("; MuJoCo: {} pushes, {falls} falls", comparisons.len())
+        } else {
+            String::new()
+        }
+    );
+    Ok(())
+}
+
+/// `fipm phase-plane`'s report on the reduced model: the inputs the setup fixes, then each
+/// push's results.
+fn print_reduced(s: &figure7::PhaseSummary, out: &mut dyn Write) -> Result<()> {
+    let i = &s.inputs;
+    writeln!(
+        out,
+        "inputs: start (x, xdot) A/F/O {:?}, dv {:?} m/s, sized for E = {:.4}/{:.4}/{:.4} J/kg; laws: preset {}, {}",
+        i.start,
+        i.dv,
+        i.sized_for[0],
+        i.sized_for[1],
+        i.sized_for[2],
+        s.preset,
+        s.departures
+            .iter()
+            .chain(&s.readings)
+            .map(|(d, on)| format!("{d} {}", if *on { "on" } else { "off" }))
+            .collect::<Vec<_>>()
+            .join(", ")
+    )?;
+    let opt = |e: Option<f64>, unit: &str| e.map_or("-".into(), |e| format!("{e:.4}{unit}"));
+    for (name, reports) in [("IPM", &s.ipm), ("FIPM", &s.fipm)] {
+        for r in reports {
+            writeln!(
+                out,
+                "{name:4} {}: E after {:.4}, after ZMP {:.4}, before the first touchdown {} (at {}), steps {}, excursion {:.3} m, rest after {}, end {:+.3} m",
+                r.name,
+                r.energy_after,
+                r.energy_after_zmp,
+                opt(r.energy_before_touchdown, ""),
+                opt(r.first_touchdown, " s"),
+                r.steps,
+                r.excursion,
+                opt(r.rest_after, " s"),
+                r.final_offset,
+            )?;
+            if let Some(c) = &r.cycle {
+                writeln!(
+                    out,
+                    "       cycle over {} whole steps: x peak-to-peak {:.3} m, E peak-to-peak {:.4} J/kg, period {:.3} s",
+                    c.steps, c.x_peak_to_peak, c.energy_peak_to_peak, c.period
+                )?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `fipm phase-plane --mujoco`'s report on the whole robot.
+fn print_mujoco(comparisons: &[figure7_mujoco::Comparison], out: &mut dyn Write) -> Result<()> {
+    for c in comparisons {
+        if c.fell_before_push {
+            writeln!(
+                out,
+                "MuJoCo {} {:4}: fell at t = {:.3} s, before the push",
+                c.push,
+                c.mode,
+                c.fall_time.unwrap_or(f64::NAN)
+            )?;
+            continue;
+        }
+        writeln!(
+            out,
+            "MuJoCo {} {:4}: pushed at {:.3} s from x {:+.4} m, xdot {:+.4} m/s (the paper's state: {:+.4} m, {:+.4} m/s); E after {:.4} (MuJoCo's state: {:.4}), excursion robot {:.3} m / reduced {:.3} m, steps {} / {}, fell {}",
+            c.push,
+            c.mode,
+            c.push_time,
+            c.before_push[0],
+            c.before_push[1],
+            c.paper_state[0],
+            c.paper_state[1],
+            c.energy_after,
+            c.energy_after_truth,
+            c.excursion[0],
+            c.excursion[1],
+            c.steps[0],
+            c.steps[1],
+            c.fell
+        )?;
+    }
+    Ok(())
+}
+
+struct SweepArgs<'a> {
+    scenario: &'static Scenario,
+    param: &'a str,
+    values: &'a [String],
+    modes: &'a [String],
+    profile: Option<&'a Path>,
+    /// Simulated duration of every run, s.
+    duration: Option<f64>,
+    threads: Option<usize>,
+}
+
+fn run_sweep(
+    a: &SweepArgs,
+    dir: &Path,
+    common: &Common,
+    registry: &Registry,
+    out: &mut dyn Write,
+) -> Result<()> {
+    // Checked now, before any folder is made.
+    a.scenario.profile_from(a.profile)?;
+    for m in a.modes {
+        registry.find(m).with_context(|| format!("--modes {m}"))?;
+    }
+    let path = models::resolve(common.model.as_deref(), a.scenario.model_file)?;
+    let pool = crate::study::workers(a.threads)?;
+    let spec = sweep::SweepSpec {
+        kind: a.scenario,
+        model: &path,
+        config: common.config.as_deref(),
+        sets: &[common.all_sets(), duration_set(a.duration)].concat(),
+        key: a.param,
+        values: a.values,
+        modes: a.modes,
+        profile: a.profile,
+        controllers: registry,
+    };
+    let result = trace::in_out_dir(dir, || pool.install(|| sweep::run(&spec, dir)))?;
+    let show = |v: Option<f64>, d: usize| v.map_or("-".to_string(), |v| format!("{v:.d$}"));
+    for r in &result.rows {
+        writeln!(
+            out,
+            "{:4} {} {}: fell {}, height p99 {} m, velocity rms {} m/s, displacement {} m, excursion {} m",
+            r.mode,
+            r.key,
+            r.value,
+            r.fell,
+            show(r.height_error_p99, 4),
+            show(r.velocity_error_rms, 3),
+            show(r.displacement_error_max, 3),
+            show(r.excursion, 3)
+        )?;
+    }
+    for mode in &result.no_effect {
+        eprintln!(
+            "fipm: note: {} has no effect in {mode} mode: its {} runs wrote identical traces",
+            a.param,
+            a.values.len()
+        );
+    }
+    let fell: Vec<_> = result
+        .rows
+        .iter()
+        .filter(|r| r.fell == 1)
+        .map(|r| r.run.as_str())
+        .collect();
+    eprintln!(
+        "fipm: wrote {}: {} runs, {} fell{}",
+        dir.display(),
+        result.rows.len(),
+        fell.len(),
+        if fell.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", fell.join(", "))
+        }
+    );
+    Ok(())
+}
+
+/// The bench's scratch folder, `fipm-bench-PID` in the temp folder, locked for the bench's
+/// life ([`crate::outdir::lock_dir`]): removed when dropped, and by the signal and
+/// fatal-error paths (registered). Made after removing the stale ones: a folder whose lock is
+/// free (its bench is gone, whatever stopped it: a SIGKILL too, and whatever PID namespace it
+/// ran in, since the kernel drops a dead process's locks), or one without a lock (an older
+/// fipm's) whose process is gone and that is untouched for a day.
+struct BenchScratch(PathBuf, Option<crate::outdir::DirLock>);
+
+impl BenchScratch {
+    fn new() -> Result<Self> {
+        let tmp = std::env::temp_dir();
+        if let Ok(entries) = std::fs::read_dir(&tmp) {
+            for e in entries.flatten() {
+                let name = e.file_name().to_string_lossy().into_owned();
+                let Some(pid) = name
+                    .strip_prefix("fipm-bench-")
+                    .and_then(|pid| pid.parse::<u32>().ok())
+                    .filter(|&pid| pid != std::process::id())
+                else {
+                    continue;
+                };
+                let path = e.path();
+                let locked = path.join(crate::outdir::LOCK);
+                if std::fs::symlink_metadata(&path).is_ok_and(|m| m.is_dir())
+                    && locked.is_file()
+                    && !locked.is_symlink()
+                {
+                    // Free only if its bench is gone: held while the folder is removed.
+                    if let Ok(lock) = crate::outdir::lock_dir(&path) {
+                        let _ = std::fs::remove_dir_all(&path);
+                        drop(lock);
+                    }
+                    continue;
+                }
+                // A process of another PID namespace sharing the temp folder may still use
+                // it: only folders untouched for a day are another's leftovers.
+                let stale = !Path::new(&format!("/proc/{pid}")).exists()
+                    && e.metadata()
+                        .and_then(|m| m.modified())
+                        .is_ok_and(|t| t.elapsed().is_ok_and(|d| d.as_secs() > 86_400));
+                if stale {
+                    let _ = std::fs::remove_dir_all(path);
+                }
+            }
+        }
+        let dir = tmp.join(format!("fipm-bench-{}", std::process::id()));
+        crate::mujoco::handlers::register_scratch(dir.clone());
+        let lock = crate::outdir::lock_dir(&dir)
+            .with_context(|| format!("cannot create {}", dir.display()))?;
+        Ok(BenchScratch(dir, Some(lock)))
+    }
+}
+
+impl Drop for BenchScratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+        crate::mujoco::handlers::forget_scratch(&self.0);
+        self.1.take();
+    }
+}
+
+fn run_bench(
+    only: Option<&'static Scenario>,
+    common: &Common,
+    json: bool,
+    registry: &Registry,
+    out: &mut dyn Write,
+) -> Result<()> {
+    let cfg = load_config(common, &[])?;
+    let path = models::resolve(common.model.as_deref(), models::BIPED)?;
+    let model = scenario::load_model(&path, &cfg)?;
+    let scratch = BenchScratch::new()?;
+    let kinds = only.map_or(bench::SCENARIOS.to_vec(), |k| vec![k]);
+    let results: Result<Vec<_>> = kinds
+        .into_iter()
+        .map(|k| bench::run(k, &model, &cfg, &scratch.0, registry))
+        .collect();
+    drop(scratch);
+    let results = results?;
+    if json {
+        writeln!(out, "{}", serde_json::to_string_pretty(&results)?)?;
+        return Ok(());
+    }
+    for r in &results {
+        writeln!(
+            out,
+            "{:5}: co-simulation {:.0} steps/s, bare mj_step {:.0} steps/s, ratio {:.3} in the best round, {:.3} in the median, {:.3} in the worst; in the loop {:.3}, {:.2} us a tick beyond the physics; {:.1} ms outside the loop",
+            r.scenario.name,
+            r.cosim_steps_per_s,
+            r.bare_steps_per_s,
+            r.ratio_range[1],
+            r.ratio,
+            r.ratio_range[0],
+            r.loop_ratio,
+            r.overhead_us_per_tick,
+            r.fixed_ms
+        )?;
+    }
+    if let Some(r) = results.first() {
+        writeln!(
+            out,
+            "({} physics steps per 1 ms tick; {} rounds of {} s, each a `fipm run` writing all its files with bare mj_step replaying its commands in lock step; ratio: the run's steps/s (its wall time less the replay's, mj_step and its copying and checks) over the replay's mj_step within a round; steps/s: the fastest round's; walking scenarios in FIPM mode)",
+            r.substeps, r.rounds, r.round_seconds
+        )?;
+    }
+    Ok(())
+}
+
+fn run_study_bench(
+    file: &Path,
+    keep: Option<&Path>,
+    common: &Common,
+    json: bool,
+    registry: &Registry,
+    out: &mut dyn Write,
+) -> Result<()> {
+    if common.config.is_some() || !common.sets.is_empty() || common.preset.is_some() {
+        anyhow::bail!(
+            "fipm bench --study: a study's settings are in its file; --config, --set and --preset apply to the scenario bench"
+        );
+    }
+    let study = crate::study::Study::load_with(file, registry)?;
+    let scratch = BenchScratch::new()?;
+    let two = keep.map_or(scratch.0.join("two"), Path::to_path_buf);
+    let r =
+        crate::study::bench::run_with(&study, common.model.as_deref(), &scratch.0, &two, registry);
+    drop(scratch);
+    let (_, t) = r?;
+    if json {
+        writeln!(out, "{}", serde_json::to_string_pretty(&t)?)?;
+        return Ok(());
+    }
+    writeln!(
+        out,
+        "{}: {} runs, {} physics steps; one thread {:.0} steps/s against bare mj_step {:.0} steps/s, ratio {:.3}; alone {:.0} steps/s on one thread, {:.0} on two, speed-up {:.2}x{}",
+        file.display(),
+        t.runs,
+        t.physics_steps,
+        t.one_thread_steps_per_s,
+        t.bare_steps_per_s,
+        t.one_thread_ratio,
+        t.one_thread_plain_steps_per_s,
+        t.two_threads_steps_per_s,
+        t.two_thread_speedup,
+        if t.replay_diverged > 0 {
+            format!(
+                " ({} runs' replays left their trajectory: the ratio is approximate)",
+                t.replay_diverged
+            )
+        } else {
+            String::new()
+        }
+    )?;
+    writeln!(
+        out,
+        "branching (runs that share their beginning go on from a state saved there, as `fipm study run` runs them): {} of the {} runs branched, {} physics steps simulated, {:.1} % fewer; one thread {:.2} s against {:.2} s from tick 0, wall-time ratio {:.3}",
+        t.branched_runs,
+        t.runs,
+        t.branched_physics_steps,
+        100.0 * t.physics_steps_saved_share,
+        t.one_thread_branched_wall_time,
+        t.one_thread_unbranched_wall_time,
+        t.branched_wall_ratio
+    )?;
+    writeln!(
+        out,
+        "(one thread: the study's wall time less the replays' in lock step beside it, their mj_step, set-up, copying and checks; alone: every run from tick 0, the fastest of 3 alternating rounds; every pass, branched or not, wrote the same results.csv{})",
+        keep.map_or(String::new(), |d| format!(
+            "; {} holds the two-thread pass",
+            d.display()
+        ))
+    )?;
+    Ok(())
+}
+
+fn print_config(cfg: &Config, toml: bool, out: &mut dyn Write) -> Result<()> {
+    if toml {
+        write!(out, "{}", cfg.to_toml())?;
+        return Ok(());
+    }
+    let values = ::toml::Table::try_from(cfg)?;
+    for k in Config::keys() {
+        let value = crate::config::value_in(&values, &k.key).expect("every key has a value");
+        let range = k.range().map_or(String::new(), |r| format!(" Range {r}."));
+        writeln!(
+            out,
+            "{:32} {:>12}  {}{range}",
+            k.key,
+            value.to_string(),
+            k.doc
+        )?;
+    }
+    for (mode, own) in &cfg.walk_modes {
+        for (key, value) in own {
+            writeln!(
+                out,
+                "{:32} {:>12}  The {mode} mode's own walk.{key}, over [walk]'s ([walk.{mode}] in a file).",
+                format!("walk.{mode}.{key}"),
+                value.to_string(),
+            )?;
+        }
+    }
+    Ok(())
+}
+
+/// Most stills one `fipm render --stills` makes: each is a PNG file and an ffmpeg process.
+const MAX_STILLS: usize = 1000;
+
+fn parse_stills(text: &str) -> Result<Vec<f64>> {
+    let bad = || {
+        anyhow::anyhow!(
+            "--stills {text}: expected FROM:TO:N, e.g. 1.5:3.5:8 (N >= 1 frames, FROM <= TO, in s)"
+        )
+    };
+    let parts: Vec<&str> = text.split(':').collect();
+    let [from, to, n] = parts[..] else {
+        return Err(bad());
+    };
+    let (from, to): (f64, f64) = (
+        from.parse().map_err(|_| bad())?,
+        to.parse().map_err(|_| bad())?,
+    );
+    let n: usize = n.parse().map_err(|_| bad())?;
+    if n == 0 || !from.is_finite() || !to.is_finite() || from > to {
+        return Err(bad());
+    }
+    if n > MAX_STILLS {
+        anyhow::bail!(
+            "--stills {text}: {n} frames, more than the {MAX_STILLS} stills fipm makes at once; give N of at most {MAX_STILLS} (or render a video)"
+        );
+    }
+    Ok((0..n)
+        .map(|k| {
+            if n == 1 {
+                from
+            } else {
+                from + (to - from) * k as f64 / (n - 1) as f64
+            }
+        })
+        .collect())
+}
+
+fn run_render(
+    run: &Path,
+    out: &Path,
+    stills: Option<&str>,
+    spec: &render::RenderSpec,
+    model: Option<&Path>,
+    force: bool,
+) -> Result<()> {
+    if spec.fps == 0 || spec.fps > 240 {
+        anyhow::bail!("--fps {}: must be within 1 to 240", spec.fps);
+    }
+    for (name, v) in [("--width", spec.width), ("--height", spec.height)] {
+        if v < 16 {
+            anyhow::bail!("{name} {v}: give at least 16 pixels");
+        }
+    }
+    crate::outdir::refuse_out_over_inputs(out, &[run])?;
+    let times = stills.map(parse_stills).transpose()?;
+    if times.is_none() {
+        // Before the run is read: a taken name is refused at once.
+        crate::outdir::refuse_existing_file(out, force)?;
+    }
+    let replay = render::Replay::load(run, model)?;
+    match times {
+        Some(times) => {
+            let files = trace::in_out_dir(out, || {
+                trace::prepare_out_dir(out)?;
+                render::stills(&replay, out, &times, spec)
+            })?;
+            eprintln!(
+                "fipm: wrote {} stills of {} into {}",
+                files.len(),
+                run.display(),
+                out.display()
+            );
+        }
+        None => {
+            let r = render::video(&replay, out, spec, force)?;
+            eprintln!(
+                "fipm: wrote {}: {} frames, {:.3} s of {} at {} fps",
+                r.file.display(),
+                r.frames,
+                r.duration,
+                run.display(),
+                spec.fps
+            );
+        }
+    }
+    Ok(())
+}
+
+fn run_study(command: StudyCommand, registry: &Registry) -> Result<()> {
+    use crate::study::{Shard, Study, driver};
+    let done = match command {
+        StudyCommand::Run {
+            file,
+            out,
+            threads,
+            shard,
+            traces,
+            model,
+            no_branch,
+            restart,
+        } => {
+            let study = Study::load_with(&file, registry)?;
+            if restart {
+                let gone = driver::restart(&out)?;
+                if gone > 0 {
+                    eprintln!(
+                        "study: --restart: removed the {gone} file(s) and folder(s) the earlier study wrote in {}",
+                        out.display()
+                    );
+                }
+            }
+            let pool = crate::study::workers(threads)?;
+            let shard = shard.unwrap_or(Shard::ALL);
+            let run = if no_branch {
+                driver::run_unbranched_with
+            } else {
+                driver::run_with
+            };
+            let done =
+                pool.install(|| run(&study, &out, shard, traces, model.as_deref(), registry))?;
+            (done, out)
+        }
+        StudyCommand::Merge { shards, out } => {
+            let inputs: Vec<&Path> = shards.iter().map(PathBuf::as_path).collect();
+            crate::outdir::refuse_out_over_inputs(&out, &inputs)?;
+            (driver::merge(&shards, &out)?, out)
+        }
+    };
+    let (done, out) = done;
+    let c = done.report.counts;
+    eprintln!(
+        "fipm: wrote {}: {}; {} runs simulated, {} reused, {} failed, {:.1} s{}",
+        out.display(),
+        done.summary,
+        c.simulated,
+        c.reused,
+        c.failed,
+        done.report.wall_time,
+        if done.extra.is_empty() {
+            String::new()
+        } else {
+            let names: Vec<_> = done.extra.iter().map(|p| p.display().to_string()).collect();
+            format!("; {}", names.join(", "))
+        }
+    );
+    Ok(())
+}
