@@ -94,7 +94,7 @@ fn compare_labels_runs_by_their_mode_and_the_keys_that_differ_and_tables_their_o
     let (head, rows) = read(&dir.join("c/overlay.csv"));
     assert_eq!(
         head.iter().collect::<Vec<_>>(),
-        ["label", "t", "x", "vx", "z", "pitch", "zmp"]
+        ["label", "t", "x", "vx", "z", "pitch", "zmp", "v_d", "x_des"]
     );
     let ticks = common::floats(Path::new(&a), "trace.csv", "t").len();
     assert_eq!(rows.iter().filter(|r| &r[0] == labels[0]).count(), ticks);

@@ -253,8 +253,9 @@ fn warn_models(runs: &[Run]) {
 }
 
 /// Writes `out/metrics.csv` and `metrics.md` (a row per metric, a column per run),
-/// `runs.csv` (each run's label, folder, mode, scenario, fall, disturbance, model, the
-/// differing keys it reads and those it does not, and where its v_d is from) and
+/// `runs.csv` (each run's label, folder, mode, scenario, fall, model, the differing keys it
+/// reads, its disturbance's time, the differing keys it does not read, and where its v_d is
+/// from) and
 /// `overlay.csv` (every run's [`OVERLAY_COLUMNS`] and [`DESIRED_COLUMNS`], labelled).
 pub fn write(runs: &[Run], out: &Path) -> Result<()> {
     write_metrics(runs, out)?;
@@ -326,10 +327,10 @@ fn write_runs(runs: &[Run], sources: &[VdSource], out: &Path) -> Result<()> {
         "scenario",
         "fell",
         "fall_time",
-        "disturbance_time",
         "model",
         "model_hash",
         "differing",
+        "disturbance_time",
         "not_read",
         "v_d_from",
     ])?;
@@ -347,10 +348,10 @@ fn write_runs(runs: &[Run], sources: &[VdSource], out: &Path) -> Result<()> {
             &r.scenario,
             if r.fell { "1" } else { "0" },
             &cell(r.fall_time),
-            &cell(r.disturbance_time),
             &r.model,
             &r.model_hash,
             &pairs(&r.differing),
+            &cell(r.disturbance_time),
             &pairs(&r.not_read),
             from.word(),
         ])?;
