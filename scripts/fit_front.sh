@@ -4,7 +4,8 @@
 # then every figure's targets measured at those gains: Figure 7 on the reduced model
 # (fipm phase-plane), Figure 12 on the paper's session and on a profile the fit never saw,
 # Figure 14 on the dumbbell. Writes results/fit-front/, tables/fit-front.md and
-# figures/fit_front.png. Part of `scripts/reproduce.sh --studies`; resumes where it stopped.
+# figures/fit_front.png. Part of `scripts/reproduce.sh --studies`; resumes where it stopped, and
+# starts over a study another build made (scripts/study_run.sh).
 #   usage: scripts/fit_front.sh [FIPM_BINARY]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,7 +17,7 @@ for m in "${margins[@]}"; do
   dir=$out/margin-$m
   # The shipped study at this margin (its [set] line), written beside its results.
   sed "s/^\"walk.zmp_margin\" = .*/\"walk.zmp_margin\" = $m/" studies/fit-paper.toml > "$out/fit-paper-$m.toml"
-  "$fipm" study run "$out/fit-paper-$m.toml" --out "$dir/study"
+  scripts/study_run.sh "$fipm" "$out/fit-paper-$m.toml" "$dir/study"
   tuned=(--preset paper --config "$dir/study/tuned-fipm.toml" --set "walk.zmp_margin=$m")
   "$fipm" phase-plane "${tuned[@]}" --out "$dir/phase" > "$dir/phase-report.txt"
   "$fipm" run walk "${tuned[@]}" --out "$dir/walk"

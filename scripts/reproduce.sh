@@ -8,7 +8,11 @@
 #   scripts/reproduce.sh --studies  the statistical studies (studies/*.toml): each mode tuned
 #                                   on its own (rewrites studies/tuned-*.toml), push and dumbbell
 #                                   envelopes, Monte Carlo, at the default and the tuned gains;
-#                                   Figures 16-18 and tables/studies.md. Resumes where it stopped.
+#                                   Figures 16-18 and tables/studies.md. Says first, for each
+#                                   study, whether it resumes, is complete, is new, or starts
+#                                   over (another build of fipm or another version of its file
+#                                   made its folder: `fipm study run --restart` empties it of
+#                                   what the study wrote); then resumes where it stopped.
 #
 # Both leave the working tree as they found it when nothing changed (same inputs, same
 # bytes). results/ is fipm's scratch (ignored by git): each fipm command replaces only its
@@ -211,20 +215,22 @@ studies_job() {
   plan 400 "the Figure 7 (b) / Figure 12 trade-off (scripts/fit_front.sh)"
   plan 300 "every target in one objective (scripts/fit_all.sh)"
   plan 10 "Figures 16-18 and tables/studies.md"
+  studies_status
   local i=0
   for s in "${tuning[@]}"; do
-    step 300 "${steps[$i]}" "$fipm" study run "studies/$s.toml" --out "results/studies/$s"
+    step 300 "${steps[$i]}" scripts/study_run.sh "$fipm" "studies/$s.toml" "results/studies/$s"
     i=$((i + 1))
   done
   for mode in ipm fipm; do
     cp "results/studies/tune-$mode/tuned-$mode.toml" "studies/tuned-$mode.toml"
   done
   for s in "${envelopes[@]}"; do
-    step 500 "${steps[$i]}" "$fipm" study run "studies/$s.toml" --out "results/studies/$s"
+    step 500 "${steps[$i]}" scripts/study_run.sh "$fipm" "studies/$s.toml" "results/studies/$s"
     i=$((i + 1))
   done
   for s in "${envelopes[@]}"; do
-    step 500 "${steps[$i]}" "$fipm" study run "studies/$s-tuned.toml" --out "results/studies/$s-tuned"
+    step 500 "${steps[$i]}" scripts/study_run.sh "$fipm" "studies/$s-tuned.toml" \
+      "results/studies/$s-tuned"
     i=$((i + 1))
   done
   step 400 "${steps[$i]}" scripts/fit_front.sh "$fipm"
@@ -232,6 +238,23 @@ studies_job() {
   step 300 "${steps[$i]}" scripts/fit_all.sh "$fipm"
   i=$((i + 1))
   step 10 "${steps[$i]}" studies_tables
+}
+
+# Before anything runs: what each study's folder holds against this build and its file
+# (`fipm study status`), so a rebuild's start-overs are said up front. The tuned envelopes
+# read studies/tuned-*.toml, which the tuning rewrites: checked again when they run. The
+# fit scripts' studies (results/fit-front, results/fit-all) are said as each starts.
+# (Bash's scoping: it reads studies_job's tuning and envelopes.)
+studies_status() {
+  local s
+  for s in "${tuning[@]}" "${envelopes[@]}" "${envelopes[@]/%/-tuned}"; do
+    printf 'reproduce: study %s: %s\n' "$s" \
+      "$($fipm study status "studies/$s.toml" --out "results/studies/$s")" >&2
+  done
+  printf 'reproduce: study fit-ipm-figure7: %s\n' \
+    "$($fipm study status studies/fit-ipm-figure7.toml --out results/fit-all/ipm-figure7)" >&2
+  printf 'reproduce: study fit-paper-all: %s\n' \
+    "$($fipm study status studies/fit-paper-all.toml --out results/fit-all/from-0.015)" >&2
 }
 
 studies_tables() {

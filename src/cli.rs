@@ -297,6 +297,22 @@ enum StudyCommand {
         #[arg(long)]
         restart: bool,
     },
+    /// Say what DIR holds against the study file, without writing: `new`, `resumes`,
+    /// `complete`, `other-build` or `other-study` (a run there must start over with
+    /// --restart), or `foreign` (files that are not a study's); one line, that word first.
+    Status {
+        /// The study file (TOML).
+        file: PathBuf,
+        /// The folder `study run --out` would write.
+        #[arg(long)]
+        out: PathBuf,
+        /// The shard `study run --shard` would run.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<crate::study::Shard>,
+        /// The model, if not the scenario's default.
+        #[arg(long)]
+        model: Option<PathBuf>,
+    },
     /// Merge finished shard folders of one study into DIR (the same results.csv as one run).
     Merge {
         /// The shard folders.
@@ -430,6 +446,21 @@ fn dispatch(cli: Cli, registry: &Registry, out: &mut dyn Write) -> Result<()> {
             json,
             ..
         } => run_bench(scenario, &common, json, registry, out),
+        Command::Study {
+            command:
+                StudyCommand::Status {
+                    file,
+                    out: dir,
+                    shard,
+                    model,
+                },
+        } => {
+            let study = crate::study::Study::load_with(&file, registry)?;
+            let shard = shard.unwrap_or(crate::study::Shard::ALL);
+            let status = crate::study::driver::status(&study, &dir, shard, model.as_deref())?;
+            writeln!(out, "{status}")?;
+            Ok(())
+        }
         Command::Study { command } => run_study(command, registry),
         Command::Ablation { out: dir, threads } => {
             let pool = crate::study::workers(threads)?;
@@ -1077,6 +1108,7 @@ fn run_study(command: StudyCommand, registry: &Registry) -> Result<()> {
                 pool.install(|| run(&study, &out, shard, traces, model.as_deref(), registry))?;
             (done, out)
         }
+        StudyCommand::Status { .. } => unreachable!("dispatched before"),
         StudyCommand::Merge { shards, out } => {
             let inputs: Vec<&Path> = shards.iter().map(PathBuf::as_path).collect();
             crate::outdir::refuse_out_over_inputs(&out, &inputs)?;

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # One shard of a study per array task; submit with scripts/slurm/submit.sh, which also queues
 # the merge. By hand: sbatch --array=1-N scripts/slurm/study.sbatch STUDY.toml OUT_DIR
-# $FIPM names the binary (default: target/release/fipm of the submission folder).
+# $FIPM names the binary (default: target/release/fipm of the submission folder): fipm, or a
+# program of one's own that calls fipm::cli::main with its controllers (submit.sh --fipm).
 #SBATCH --job-name=fipm-study
 #SBATCH --cpus-per-task=2
 set -euo pipefail

@@ -16,6 +16,7 @@ use crate::trace::write_json;
 
 use super::exec::{Executor, ReplayTotals, Traces};
 use super::optimize;
+pub use super::output::Status;
 use super::output::{
     Inputs, SpecFile, StudyReport, claim, copy_records, shard_spec, write_candidates, write_cells,
     write_runs, write_tuned,
@@ -45,6 +46,21 @@ pub fn restart(dir: &Path) -> Result<usize> {
     }
     let _lock = crate::trace::lock_dir(dir)?;
     super::output::restart(dir)
+}
+
+/// What `dir` holds against `study` (shard `shard`, `model` as `fipm study run --model`):
+/// whether a `fipm study run` there starts, resumes, finds it complete, or must start over
+/// (`--restart`) because another build or another study made it. Reads only; the digest is
+/// the one the run would claim the folder with.
+pub fn status(study: &Study, dir: &Path, shard: Shard, model: Option<&Path>) -> Result<Status> {
+    let inputs = Inputs::of(study, model)?;
+    let spec = SpecFile {
+        digest: inputs.digest(study),
+        shard,
+        study: study.clone(),
+        inputs,
+    };
+    super::output::status(dir, &spec)
 }
 
 /// Runs (or resumes) `study` into `dir`, its modes the built-in controllers.

@@ -236,6 +236,119 @@ pub(super) fn claim(dir: &Path, spec: &SpecFile) -> Result<()> {
     Ok(())
 }
 
+/// What a study folder holds against the study a run would put there
+/// ([`super::driver::status`], `fipm study status`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Status {
+    /// Nothing yet (no folder, an empty one, or a study's unfinished files only): it starts.
+    New,
+    /// This study, by this build, unfinished: it resumes from the runs recorded.
+    Resumes,
+    /// This study, by this build, finished: a run reuses every record and rewrites the same
+    /// results.
+    Complete,
+    /// A study another build of fipm (another executable) made: its records are never
+    /// reused; `--restart` starts it over. The executable's hash it recorded (empty: an
+    /// older fipm's).
+    OtherBuild(String),
+    /// Another study or shard (its file, inputs, model or fipm's defaults differ): `--restart`
+    /// starts it over.
+    OtherStudy,
+    /// Files that are not a study's, such as this one: a run refuses the folder, and
+    /// `--restart` removes nothing of it.
+    Foreign(String),
+}
+
+impl Status {
+    /// Its word, first on `fipm study status`'s line: new, resumes, complete, other-build,
+    /// other-study or foreign.
+    pub fn word(&self) -> &'static str {
+        match self {
+            Status::New => "new",
+            Status::Resumes => "resumes",
+            Status::Complete => "complete",
+            Status::OtherBuild(_) => "other-build",
+            Status::OtherStudy => "other-study",
+            Status::Foreign(_) => "foreign",
+        }
+    }
+
+    /// Whether the study must start over (`--restart`) to run in its folder.
+    pub fn starts_over(&self) -> bool {
+        matches!(self, Status::OtherBuild(_) | Status::OtherStudy)
+    }
+}
+
+impl std::fmt::Display for Status {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let this = crate::hash::executable();
+        match self {
+            Status::New => write!(f, "new: nothing of it yet, it starts"),
+            Status::Resumes => write!(f, "resumes: this study by this build, unfinished"),
+            Status::Complete => write!(
+                f,
+                "complete: this study by this build, finished (a run rewrites the same results)"
+            ),
+            Status::OtherBuild(b) => write!(
+                f,
+                "other-build: another build of fipm made it (executable {}; this one is {this}): it must start over (--restart)",
+                if b.is_empty() {
+                    "not recorded: an older fipm"
+                } else {
+                    b
+                }
+            ),
+            Status::OtherStudy => write!(
+                f,
+                "other-study: it holds another study or shard (its file, inputs, model or fipm's defaults differ): it must start over (--restart)"
+            ),
+            Status::Foreign(name) => write!(
+                f,
+                "foreign: it holds files that are not a study's (e.g. {name}): fipm neither runs nor removes anything there"
+            ),
+        }
+    }
+}
+
+/// What `dir` holds against `spec` ([`claim`]'s checks, without writing).
+pub(super) fn status(dir: &Path, spec: &SpecFile) -> Result<Status> {
+    if !dir.exists() {
+        return Ok(Status::New);
+    }
+    let path = dir.join(SPEC_FILE);
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        for e in std::fs::read_dir(dir).with_context(|| format!("cannot list {}", dir.display()))? {
+            let name = e?.file_name().to_string_lossy().into_owned();
+            if !crate::trace::is_partial(&name)
+                && name != crate::trace::LOCK
+                && name != crate::trace::MANIFEST
+            {
+                return Ok(Status::Foreign(name));
+            }
+        }
+        return Ok(Status::New);
+    };
+    let old: SpecFile =
+        serde_json::from_str(&text).with_context(|| format!("corrupt {}", path.display()))?;
+    if old.inputs.build != spec.inputs.build {
+        return Ok(Status::OtherBuild(old.inputs.build));
+    }
+    if old.digest != spec.digest || old.shard != spec.shard {
+        return Ok(Status::OtherStudy);
+    }
+    // study.json is written last, when every run is recorded and results.csv assembled.
+    let report: Option<serde_json::Value> = std::fs::read_to_string(dir.join("study.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok());
+    let done = report.is_some_and(|r| r["digest"] == spec.digest.as_str())
+        && dir.join("results.csv").is_file();
+    Ok(if done {
+        Status::Complete
+    } else {
+        Status::Resumes
+    })
+}
+
 /// What a study writes in its folder: removed by [`restart`], and nothing else is.
 const STUDY_FILES: [&str; 6] = [
     SPEC_FILE,
