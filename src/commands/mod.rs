@@ -1,5 +1,5 @@
 //! The commands over the run framework ([`crate::experiment`]), but the studies: each a
-//! module, called from `src/main.rs` (and [`run`](mod@run) also from `python/`).
+//! module, called from `src/cli.rs` (and [`run`](mod@run) also from `python/`).
 //!
 //! - [`figure7`], [`figure7_mujoco`]: `fipm phase-plane`, the pushes of Figure 7 on the
 //!   reduced model and on the whole robot;
