@@ -7,26 +7,8 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const ROOT: &str = env!("CARGO_MANIFEST_DIR");
-
-/// `examples/my_fipm.rs`, built now in this test's profile (a no-op when it is up to date):
-/// `cargo test --test` builds no example.
 fn my_fipm() -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    // target/<profile>/deps/<test> -> target/<profile>/examples/my_fipm
-    let profile_dir = exe.parent().unwrap().parent().unwrap();
-    let mut build = Command::new(env!("CARGO"));
-    build
-        .args(["build", "--example", "my_fipm"])
-        .current_dir(ROOT);
-    if profile_dir.file_name().is_some_and(|n| n == "release") {
-        build.arg("--release");
-    }
-    let status = build.status().unwrap();
-    assert!(status.success(), "cargo build --example my_fipm failed");
-    let path = profile_dir.join("examples").join("my_fipm");
-    assert!(path.exists(), "{} is not built", path.display());
-    path
+    common::example_binary("my_fipm")
 }
 
 /// Runs `bin` with `args` in `cwd`; it must succeed. Its stdout and stderr.

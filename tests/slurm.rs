@@ -1,7 +1,10 @@
 //! A study run for real as a Slurm job array on a single-node cluster started here (Debian's
 //! slurm-wlm and munge, which `scripts/test.sh` installs), merged by a dependent job, equals
-//! the in-process run byte for byte. The daemons live in a temporary folder and are stopped
-//! by pid when the test ends, passed or failed.
+//! the in-process run byte for byte, and so does one a binary of one's own submits
+//! (`submit.sh --fipm`, its controller in the study's modes). The daemons live in a
+//! temporary folder and are stopped by pid when the test ends, passed or failed.
+
+mod common;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -181,6 +184,57 @@ fn a_study_as_a_slurm_job_array_equals_the_in_process_run() {
             std::fs::read_to_string(dir.join(format!("array/shard-{k}/results.csv"))).unwrap();
         assert_eq!(rows.lines().count(), 3, "shard {k}: {rows}");
     }
+
+    // A binary of one's own (`fipm::cli::main` with its controller) runs the shards and
+    // the merge of a study that names its controller: `submit.sh --fipm BINARY`.
+    let mine = common::example_binary("my_fipm");
+    std::fs::write(
+        dir.join("u.toml"),
+        "scenario = \"push\"\nmodes = [\"servo-stand\", \"fipm\"]\nduration = 2.5\n[grid]\n\"push.force\" = [100, 250]\n",
+    )
+    .unwrap();
+    let status = Command::new(format!("{ROOT}/scripts/slurm/submit.sh"))
+        .arg("--fipm")
+        .arg(&mine)
+        .args(["u.toml", "own", "2"])
+        .env("SLURM_CONF", &cluster.conf)
+        .env_remove("FIPM")
+        .current_dir(&dir)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let merged = dir.join("own/merged/study.json");
+    let start = Instant::now();
+    while !merged.exists() {
+        assert!(
+            start.elapsed() < Duration::from_secs(300),
+            "no merged study of my_fipm after 300 s: see {}/own/slurm-*.out",
+            dir.display()
+        );
+        std::thread::sleep(Duration::from_millis(250));
+    }
+    let out = Command::new(&mine)
+        .args(["study", "run", "u.toml", "--out", "own-local"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let local = std::fs::read(dir.join("own-local/results.csv")).unwrap();
+    assert_eq!(
+        local,
+        std::fs::read(dir.join("own/merged/results.csv")).unwrap()
+    );
+    assert_eq!(
+        String::from_utf8_lossy(&local)
+            .lines()
+            .filter(|l| l.contains("servo-stand"))
+            .count(),
+        2
+    );
     drop(cluster);
     std::fs::remove_dir_all(&dir).unwrap();
 }
