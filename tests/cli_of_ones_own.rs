@@ -100,6 +100,59 @@ fn a_user_binarys_controller_runs_a_sharded_study_merged_as_one_run_writes_it() 
 }
 
 #[test]
+fn study_status_tells_another_builds_folder_and_study_run_sh_starts_it_over() {
+    let bin = my_fipm();
+    let fipm = Path::new(env!("CARGO_BIN_EXE_fipm"));
+    let dir = common::scratch("cli-status");
+    std::fs::write(
+        dir.join("f.toml"),
+        "scenario = \"push\"\nmodes = [\"fipm\"]\nduration = 0.5\n[grid]\n\"push.force\" = [100]\n",
+    )
+    .unwrap();
+    let word = |bin: &Path, out: &str| {
+        let (line, _) = ok(bin, &["study", "status", "f.toml", "--out", out], &dir);
+        line.split(':').next().unwrap().to_string()
+    };
+    assert_eq!(word(fipm, "s"), "new");
+    ok(fipm, &["study", "run", "f.toml", "--out", "s"], &dir);
+    assert_eq!(word(fipm, "s"), "complete");
+    // my_fipm is another executable: another build, whose records it never reuses.
+    assert_eq!(word(&bin, "s"), "other-build");
+    let refused = Command::new(&bin)
+        .args(["study", "run", "f.toml", "--out", "s"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(!refused.status.success());
+    // The reproduce script's runner says so and starts it over; then it is my_fipm's.
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/study_run.sh");
+    let bin_arg = bin.display().to_string();
+    let (_, err) = ok(&script, &[&bin_arg, "f.toml", "s"], &dir);
+    assert!(
+        err.contains("study: s: other-build: another build of fipm made it"),
+        "{err}"
+    );
+    assert_eq!(word(&bin, "s"), "complete");
+    assert_eq!(word(fipm, "s"), "other-build");
+    // A folder of files that are not a study's stops the script, untouched.
+    std::fs::create_dir_all(dir.join("other")).unwrap();
+    std::fs::write(dir.join("other/notes.txt"), "mine").unwrap();
+    assert_eq!(word(&bin, "other"), "foreign");
+    let status = Command::new(&script)
+        .args([&bin_arg, "f.toml", "other"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(!status.status.success());
+    assert_eq!(
+        std::fs::read_dir(dir.join("other")).unwrap().count(),
+        1,
+        "nothing written"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
 fn compare_labels_a_user_controllers_run_by_the_keys_it_reads_and_draws_what_was_desired() {
     let bin = my_fipm();
     let dir = common::scratch("cli-compare");
