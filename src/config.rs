@@ -305,6 +305,38 @@ impl Default for WalkConfig {
     }
 }
 
+/// The capture-point baseline's own laws (`--mode capture-point`,
+/// `src/controller/capture.rs`): the stance ankle puts the CoP at p = (1 + k) (xi - xi_nom)
+/// within the sole, the swing foot lands on the capture point predicted at touchdown less
+/// the LIPM's step offset. Everything else (pitch, height, swing leg, timing, estimators,
+/// `walk.zmp_margin`, `walk.placement_limit`) is `[walk]`'s, as for the FIPM.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, JsonSchema)]
+#[serde(deny_unknown_fields, default)]
+pub struct CaptureConfig {
+    /// Ankle gain k on the capture point's error xi - xi_nom (the CoP command is
+    /// (1 + k) times it, so the error decays at k sqrt(g / z)), 1.
+    #[schemars(range(min = 0.0, max = 20.0))]
+    pub cop_gain: f64,
+    /// Gain from the displacement error x - x_d to the velocity the gait is made for
+    /// (v_d less it), 1/s: what brings a pushed body back.
+    #[schemars(range(min = 0.0, max = 10.0))]
+    pub position_gain: f64,
+    /// Share of the LIPM's step offset b = v T / (e^(w T) - 1) the foot lands behind the
+    /// capture point, 1 (0: on the capture point, which stops the body at each step).
+    #[schemars(range(min = 0.0, max = 3.0))]
+    pub offset_scale: f64,
+}
+
+impl Default for CaptureConfig {
+    fn default() -> Self {
+        CaptureConfig {
+            cop_gain: 1.0,
+            position_gain: 1.0,
+            offset_scale: 1.0,
+        }
+    }
+}
+
 /// How the swing foot moves forward to its placement.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, JsonSchema)]
 #[serde(rename_all = "snake_case")]
@@ -941,6 +973,8 @@ pub struct Config {
     pub stand: StandConfig,
     /// Walking controller.
     pub walk: WalkConfig,
+    /// The capture-point baseline (`--mode capture-point`): its ankle and stepping laws.
+    pub capture: CaptureConfig,
     /// `fipm bench`.
     pub bench: BenchConfig,
     /// `fipm phase-plane`: the reduced model.
@@ -1040,6 +1074,7 @@ impl Default for Config {
             sim: SimConfig::default(),
             stand: StandConfig::default(),
             walk: WalkConfig::default(),
+            capture: CaptureConfig::default(),
             bench: BenchConfig::default(),
             phase: PhaseConfig::default(),
             dumbbell: DumbbellConfig::default(),

@@ -16,6 +16,7 @@ use crate::lipm::orbit_energy;
 use crate::profile::Profile;
 use crate::robot::{Joint, LinkDirections, NJ, RobotParams, SensorSnapshot, Side, jidx};
 
+use super::capture::CaptureLaw;
 use super::estimate::{JointEstimator, LowPass, VelocityEstimator};
 use super::gait::{Phase, PhaseSwing, SwingStage};
 use super::laws;
@@ -40,13 +41,32 @@ struct Gains {
     toe: f64,
 }
 
+/// The balance laws of the stance ankle and the swing placement: the paper's (eq. 22 within
+/// 16 and eq. 24, or the IPM's limp ankle), or the capture point's
+/// ([`super::capture`]). Everything else (sensors, estimators, phases, pitch, height, swing
+/// leg) is the same walker's.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Law {
+    /// The paper's controller in this mode.
+    Paper(Mode),
+    /// The capture-point baseline.
+    Capture(CaptureLaw),
+}
+
+impl Law {
+    /// Whether the stance foot holds an ankle torque (every law but the IPM's point foot).
+    fn has_ankle(self) -> bool {
+        !matches!(self, Law::Paper(Mode::Ipm))
+    }
+}
+
 /// The walking controller: what it was built from (robot, settings, profile, derived gains),
 /// and its state.
 #[derive(Debug, Clone)]
 pub struct Fipm {
     params: RobotParams,
     cfg: WalkConfig,
-    mode: Mode,
+    law: Law,
     profile: Profile,
     gains: Gains,
     state: FipmState,
@@ -141,6 +161,16 @@ fn smoothstep(s: f64) -> f64 {
 impl Fipm {
     /// A controller for the robot `params`, starting on the left foot with both feet together.
     pub fn new(params: RobotParams, cfg: WalkConfig, mode: Mode, profile: Profile) -> Self {
+        Fipm::with_law(params, cfg, Law::Paper(mode), profile)
+    }
+
+    /// The same walker on the balance laws `law`.
+    pub(crate) fn with_law(
+        params: RobotParams,
+        cfg: WalkConfig,
+        law: Law,
+        profile: Profile,
+    ) -> Self {
         let (pitch_kp, pitch_kd) =
             laws::pitch_gains(params.trunk_inertia, cfg.pitch_wn, cfg.pitch_xi);
         let (knee_kp, knee_kd) = laws::height_gains(&params, cfg.z0, cfg.height_wn, cfg.height_xi);
@@ -172,7 +202,7 @@ impl Fipm {
         Fipm {
             params,
             cfg,
-            mode,
+            law,
             profile,
             gains,
             state,
@@ -338,7 +368,14 @@ impl Fipm {
     /// Pitch by the stance hip (eq. 17 with the leg force's moment about the trunk COM) and
     /// velocity by the stance ankle (eq. 22 within eq. 16; nothing in IPM mode).
     /// `touch`: the stance foot's measured load, N, used when `walk.zmp_load = "touch"`.
-    fn stance_laws(&self, imu: &Imu, pend: &Pendulum, a_des: f64, touch: f64) -> StanceOutput {
+    /// `tau`: the time into this support, s (the capture point's nominal trajectory).
+    fn stance_laws(
+        &self,
+        imu: &Imu,
+        pend: &Pendulum,
+        (a_des, tau): (f64, f64),
+        touch: f64,
+    ) -> StanceOutput {
         let p = &self.params;
         let (m, g) = (p.mass, p.g);
         let t_h_servo = laws::pitch_servo(
@@ -365,8 +402,8 @@ impl Fipm {
                 laws::ankle_torque_range_on(&plant, heel, toe, (imu.xdd, imu.zdd), touch)
             }
         };
-        let demand = match self.mode {
-            Mode::Fipm => {
+        let demand = match self.law {
+            Law::Paper(Mode::Fipm) => {
                 let v_ref =
                     laws::velocity_reference(pend.v_des, self.cfg.position_gain, pend.x_err);
                 // k = m z / dT (eq. 22): the paper's z0, or the height measured now.
@@ -385,12 +422,24 @@ impl Fipm {
                     pend.v,
                 )
             }
-            Mode::Ipm => 0.0,
+            Law::Paper(Mode::Ipm) => 0.0,
+            Law::Capture(c) => {
+                let w = crate::lipm::omega(g, pend.z);
+                let cop = c.cop_demand(
+                    pend.x,
+                    pend.v,
+                    w,
+                    (pend.v_des, pend.x_err),
+                    (tau, self.gains.period),
+                );
+                self.torque_of(&plant, cop, imu, touch)
+            }
         };
         // A point foot holds no torque: the IPM's zero is not clamped into a foot's range.
-        let t_a = match self.mode {
-            Mode::Fipm => demand.clamp(lo, hi),
-            Mode::Ipm => 0.0,
+        let t_a = if self.law.has_ankle() {
+            demand.clamp(lo, hi)
+        } else {
+            0.0
         };
         StanceOutput {
             t_h,
@@ -406,6 +455,14 @@ impl Fipm {
         match self.cfg.zmp_load {
             ZmpLoad::Model => laws::zmp_of_torque(plant, t_a, imu.xdd, imu.zdd),
             ZmpLoad::Touch => laws::zmp_of_torque_on(plant, t_a, (imu.xdd, imu.zdd), touch),
+        }
+    }
+
+    /// The ankle torque whose ZMP (eq. 9) is `zmp`, m, on the same load as [`Fipm::zmp_of`].
+    fn torque_of(&self, plant: &laws::Plant, zmp: f64, imu: &Imu, touch: f64) -> f64 {
+        match self.cfg.zmp_load {
+            ZmpLoad::Model => laws::torque_of_zmp(plant, zmp, imu.xdd, imu.zdd),
+            ZmpLoad::Touch => laws::torque_of_zmp_on(plant, zmp, (imu.xdd, imu.zdd), touch),
         }
     }
 
@@ -449,7 +506,14 @@ impl Fipm {
         } else {
             (pend.x, v)
         };
-        let x_sw_cmd = laws::swing_placement(&self.cfg, w, (x_td, v_td), v, v_des, pend.x_err);
+        let x_sw_cmd = match self.law {
+            Law::Paper(_) => {
+                laws::swing_placement(&self.cfg, w, (x_td, v_td), v, v_des, pend.x_err)
+            }
+            Law::Capture(c) => c
+                .placement(x_td, v_td, w, (v_des, pend.x_err), self.gains.period)
+                .clamp(-self.cfg.placement_limit, self.cfg.placement_limit),
+        };
         (x_sw_cmd, x_td)
     }
 
@@ -555,7 +619,7 @@ impl Controller for Fipm {
 
         // What the stance foot carries by its touch sensor, for `walk.zmp_load = "touch"`.
         let touch = s.touch[stance.index()].max(MIN_LOAD);
-        let st = self.stance_laws(&imu, &pend, a_des, touch);
+        let st = self.stance_laws(&imu, &pend, (a_des, tau), touch);
         if self.cfg.swing_timing == SwingTiming::Phase {
             self.advance_swing(&pend);
         }
@@ -581,7 +645,7 @@ impl Controller for Fipm {
             torque[jidx(swing, Joint::Ankle)] = self.foot_level(swing, imu.pitch, imu.pitch_rate);
         }
         // IPM: a point foot, so no stance ankle torque at all.
-        if self.mode == Mode::Fipm && self.cfg.stance_foot_level {
+        if self.law.has_ankle() && self.cfg.stance_foot_level {
             torque[jidx(stance, Joint::Ankle)] +=
                 self.foot_level(stance, imu.pitch, imu.pitch_rate);
         }

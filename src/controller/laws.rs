@@ -166,6 +166,18 @@ pub fn zmp_of_torque_on(p: &Plant, t_a: f64, (xdd, zdd): (f64, f64), fz: f64) ->
     -t_a / fz - xdd / (p.g + zdd) * p.foot_height
 }
 
+/// Eq. 9 solved for the torque: the ankle torque on the leg (N m) that puts the ZMP at `zmp`
+/// (m, relative to the ankle), the inverse of [`zmp_of_torque`].
+pub fn torque_of_zmp(p: &Plant, zmp: f64, xdd: f64, zdd: f64) -> f64 {
+    -p.mass * (p.g + zdd) * zmp - p.mass * p.foot_height * xdd
+}
+
+/// [`torque_of_zmp`] for a foot carrying the vertical force `fz` (N), the inverse of
+/// [`zmp_of_torque_on`].
+pub fn torque_of_zmp_on(p: &Plant, zmp: f64, (xdd, zdd): (f64, f64), fz: f64) -> f64 {
+    -fz * (zmp + xdd / (p.g + zdd) * p.foot_height)
+}
+
 /// Eq. 24 in our sign convention (module docs): swing ankle relative to the COM at touchdown,
 /// m, before limits.
 pub fn foot_placement(x_st: f64, kp: f64, ki: f64, v: f64, v_des: f64, x_err: f64) -> f64 {
@@ -266,6 +278,16 @@ mod tests {
         let full = ankle_torque_range_on(&P, -0.05, 0.06, (0.5, 0.0), 637.0);
         let tenth = ankle_torque_range_on(&P, -0.05, 0.06, (0.5, 0.0), 63.7);
         assert!(((full.1 - full.0) / (tenth.1 - tenth.0) - 10.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn torque_of_zmp_inverts_eq_9() {
+        for (zmp, xdd, zdd, fz) in [(0.03, 0.0, 0.0, 600.0), (-0.04, 0.8, -0.3, 90.0)] {
+            let t = torque_of_zmp(&P, zmp, xdd, zdd);
+            assert!((zmp_of_torque(&P, t, xdd, zdd) - zmp).abs() < 1e-12);
+            let t = torque_of_zmp_on(&P, zmp, (xdd, zdd), fz);
+            assert!((zmp_of_torque_on(&P, t, (xdd, zdd), fz) - zmp).abs() < 1e-12);
+        }
     }
 
     #[test]

@@ -4,7 +4,10 @@
 //! - [`stand`]: joint servos holding a nominal posture on both feet.
 //! - [`fipm`]: the walking controller of the paper, FIPM or IPM mode; its laws in [`laws`],
 //!   its support phases in [`gait`], its state estimation in [`estimate`].
+//! - [`capture`]: the capture-point baseline, the same walker on the capture point's ankle
+//!   and stepping laws.
 
+pub mod capture;
 pub mod estimate;
 pub mod fipm;
 pub mod gait;

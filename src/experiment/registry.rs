@@ -1,5 +1,5 @@
 //! Controllers by name: what `fipm run --mode`, a study's `modes` and the bench name. The
-//! built-in `fipm`, `ipm` and `joint-servo`, and any that a program of one's own adds before
+//! built-in `fipm`, `ipm`, `capture-point` and `joint-servo`, and any that a program of one's own adds before
 //! it runs a study (`examples/ankle_stand.rs`).
 
 use std::sync::Arc;
@@ -7,6 +7,7 @@ use std::sync::Arc;
 use anyhow::{Result, bail};
 
 use crate::config::Config;
+use crate::controller::capture::CapturePoint;
 use crate::controller::fipm::Fipm;
 use crate::controller::stand::Stand;
 use crate::controller::{Controller, Mode};
@@ -28,6 +29,25 @@ pub type Builder<'a> = dyn FnMut(&RobotParams, &Config, &Profile) -> Result<Buil
 
 /// The joint servos that hold the `stand` pose ([`Stand`]): the standing scenario's own.
 pub const JOINT_SERVO: &str = "joint-servo";
+
+/// The capture-point baseline ([`CapturePoint`]): the walking controller's walker on the
+/// capture point's laws.
+pub const CAPTURE_POINT: &str = "capture-point";
+
+/// The capture-point baseline, with the CoP range its ankle commands within.
+pub fn capture_point(robot: &RobotParams, cfg: &Config, profile: &Profile) -> Result<Built> {
+    let ctl = CapturePoint::new(
+        robot.clone(),
+        cfg.walk.clone(),
+        &cfg.capture,
+        profile.clone(),
+    );
+    let limits = ctl.zmp_limits();
+    Ok(Built {
+        controller: Box::new(ctl),
+        zmp_limits: Some(limits),
+    })
+}
 
 /// The walking controller in `mode`, with the ZMP range its laws command within.
 pub fn built_in(mode: Mode, robot: &RobotParams, cfg: &Config, profile: &Profile) -> Built {
@@ -58,8 +78,8 @@ pub struct Registry {
 }
 
 impl Registry {
-    /// The paper's two modes, `fipm` and `ipm` ([`Mode`]), and the standing scenario's joint
-    /// servos, `joint-servo`.
+    /// The paper's two modes, `fipm` and `ipm` ([`Mode`]), the capture-point baseline,
+    /// `capture-point`, and the standing scenario's joint servos, `joint-servo`.
     pub fn builtin() -> Self {
         let mut r = Registry {
             entries: Vec::new(),
@@ -70,6 +90,8 @@ impl Registry {
                 Arc::new(move |robot, cfg, profile| Ok(built_in(mode, robot, cfg, profile))),
             ));
         }
+        r.entries
+            .push((CAPTURE_POINT.to_string(), Arc::new(capture_point)));
         r.entries
             .push((JOINT_SERVO.to_string(), Arc::new(joint_servo)));
         r
