@@ -236,7 +236,9 @@ def figure7_mujoco(results, out_dir, z0):
     save(fig, out_dir, "fig7_mujoco_vs_reduced")
 
 
-MODE_COLORS = {"fipm": "tab:blue", "ipm": "tab:orange"}
+MODE_COLORS = {"fipm": "tab:blue", "ipm": "tab:orange", "capture-point": "tab:green"}
+# Figure 14's touchdown markers, one per mode (filled for the FIPM).
+MODE_MARKERS = {"fipm": "o", "ipm": "s", "capture-point": "^"}
 # Figure 12's height (mm) and pitch (rad) axes: this far either side of the target.
 HEIGHT_SPAN = 40
 PITCH_SPAN = 0.15
@@ -270,6 +272,15 @@ def load_compare(results, name):
 def run_label(summary, gains):
     s = summary["mode"].upper() + (f", {gains}" if gains else "")
     return s + (f" (fell at {summary['fall_time']:.2f} s)" if summary["fell"] else "")
+
+
+def modes_named(modes):
+    """The modes a figure shows, in its order, each once: "IPM, FIPM and CAPTURE-POINT"."""
+    names = []
+    for m in modes:
+        if m.upper() not in names:
+            names.append(m.upper())
+    return names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
 
 
 def mark_fall(ax, d, summary, ys, color):
@@ -332,7 +343,7 @@ def figure12(results, out_dir, robot, preset="default"):
         a.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
         a.grid(alpha=0.3)
     laws = "the paper's laws (--preset paper)" if preset == "paper" else "our default laws, each mode at its default and its own tuned gains"
-    fig.suptitle(f"Figure 12: velocity tracking over the paper's session (fipm run walk), IPM and FIPM,\n{laws}; x and dash-dot line: a fall", fontsize=10)
+    fig.suptitle(f"Figure 12: velocity tracking over the paper's session (fipm run walk), {modes_named(m for _, m, _, _ in loaded)},\n{laws}; x and dash-dot line: a fall", fontsize=10)
     fig.tight_layout()
     save(fig, out_dir, f"fig12_{prefix.replace('-', '_')}walk")
 
@@ -363,7 +374,7 @@ def figure14(results, out_dir, robot, preset="default"):
         ax[2].plot(t, [float(v) * 1000 for v in d["zmp"]], ".", color=c, markersize=1.2, label=f"{m.upper()} stance CoP (contact forces)")
         st = read_csv(os.path.join(base, "steps.csv"))
         if st:
-            ax[3].plot(floats(st["t"]), [float(v) * 1000 for v in st["foot_error"]], "o" if m == "fipm" else "s", color=c, markersize=4,
+            ax[3].plot(floats(st["t"]), [float(v) * 1000 for v in st["foot_error"]], MODE_MARKERS[m], color=c, markersize=4,
                        mfc=c if m == "fipm" else "none", label=f"{m.upper()} at each touchdown")
     ax[0].axhline(0, color="k", linestyle=":", linewidth=1.0, label="desired (where it stood)")
     ax[1].axhline(0, color="k", linestyle=":", linewidth=1.0, label="v_d = 0")
@@ -385,7 +396,7 @@ def figure14(results, out_dir, robot, preset="default"):
         a.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False, markerscale=3 if a is ax[2] else 1)
         a.grid(alpha=0.3)
     laws = "the paper's laws (--preset paper)" if preset == "paper" else "our default laws"
-    fig.suptitle(f"Figure 14: dumbbell impact while stepping in place (fipm run dumbbell), IPM and FIPM, {laws}; red line: impact", fontsize=10)
+    fig.suptitle(f"Figure 14: dumbbell impact while stepping in place (fipm run dumbbell), {modes_named(m for _, m in loaded)}, {laws}; red line: impact", fontsize=10)
     fig.tight_layout()
     save(fig, out_dir, f"fig14_{prefix.replace('-', '_')}dumbbell")
 
@@ -446,7 +457,7 @@ FIG15_ROWS = [
     ("snow-walk", "(c) walking on snow"),
     ("stones-walk", "(d) walking over stones"),
 ]
-MODE_STYLE = {"fipm": dict(color="tab:blue", linewidth=0.9), "ipm": dict(color="tab:orange", linewidth=0.9)}
+MODE_STYLE = {m: dict(color=c, linewidth=0.9) for m, c in MODE_COLORS.items()}
 
 
 def desired_x(t, vd, x0):
@@ -457,13 +468,16 @@ def desired_x(t, vd, x0):
 
 
 def figure15(results, out_dir):
-    rows = [(name, title) for name, title in FIG15_ROWS if all(os.path.exists(os.path.join(results, f"{name}-{m}", "trace.csv")) for m in MODE_STYLE)]
+    # The paper's two modes in every row; the capture-point baseline beside them where it ran.
+    rows = [(name, title) for name, title in FIG15_ROWS if all(os.path.exists(os.path.join(results, f"{name}-{m}", "trace.csv")) for m in ("fipm", "ipm"))]
     if not rows:
         print("figures: skip Figure 15 (no push/kick/snow/stones runs in both modes)")
         return
+    shown = [m for m in MODE_STYLE if all(os.path.exists(os.path.join(results, f"{name}-{m}", "trace.csv")) for name, _ in rows)]
     fig, ax = plt.subplots(len(rows), 3, figsize=(14, 2.6 * len(rows)), squeeze=False)
     for r, (name, title) in enumerate(rows):
-        for mode, style in MODE_STYLE.items():
+        for mode in shown:
+            style = MODE_STYLE[mode]
             base = os.path.join(results, f"{name}-{mode}")
             d = read_csv(os.path.join(base, "trace.csv"))
             with open(os.path.join(base, "summary.json")) as f:
@@ -497,7 +511,8 @@ def figure15(results, out_dir):
         ax[r][2].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False, markerscale=8)
     for a in ax[-1]:
         a.set_xlabel("t (s)")
-    fig.suptitle("Figure 15: other disturbances, FIPM (blue) and IPM (orange); red dashed: desired; red line: the push or kick; stance ZMP from the contact forces (dots)", fontsize=10)
+    colors = ", ".join(f"{m.upper()} ({MODE_COLORS[m].removeprefix('tab:')})" for m in shown)
+    fig.suptitle(f"Figure 15: other disturbances, {colors}; red dashed: desired; red line: the push or kick; stance ZMP from the contact forces (dots)", fontsize=10)
     fig.tight_layout()
     save(fig, out_dir, "fig15_disturbances")
 

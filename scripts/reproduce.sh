@@ -72,10 +72,14 @@ to() {
   mv "$file.partial" "$file"
 }
 
+# The walking controllers every comparison runs: the paper's two modes and the capture-point
+# baseline (src/controller/capture.rs).
+MODES=(fipm ipm capture-point)
+
 main_job() {
   plan 2 "model info and Figure 11's workspace"
   plan 3 "Figure 7 on the reduced model and on the whole robot"
-  for mode in fipm ipm; do
+  for mode in "${MODES[@]}"; do
     plan 40 "the scenarios, $mode, default laws"
     plan 35 "Figures 12, 14 and 15 on the paper's controller, $mode"
     plan 15 "each mode at its own tuned gains, $mode"
@@ -88,7 +92,7 @@ main_job() {
   step 2 "${steps[0]}" info_and_workspace
   step 3 "${steps[1]}" figure7
   local i=2
-  for mode in fipm ipm; do
+  for mode in "${MODES[@]}"; do
     step 40 "${steps[$i]}" scenarios "$mode"
     step 35 "${steps[$((i + 1))]}" paper_scenarios "$mode"
     step 15 "${steps[$((i + 2))]}" tuned_scenarios "$mode"
@@ -146,6 +150,8 @@ scenarios() {
 
 # Figures 12 and 14 on the paper's controller (--preset paper: every departure off, every
 # reading on), beside ours; and, for the FIPM (the paper's robot), Figure 15's disturbances.
+# The capture point under the preset walks on the same shared settings (pendulum point,
+# swing, timing) with its own laws.
 paper_scenarios() {
   local mode=$1
   local paper=(--mode "$mode" --preset paper)
@@ -179,12 +185,15 @@ tuned_scenarios() {
 # scripts/plot_compare.py); Figures 6, 7, 11-15 by scripts/figures.py; the tables the
 # documents show, in tables/.
 main_tables() {
-  $fipm compare results/walk-fipm results/walk-ipm results/tuned-walk-fipm results/tuned-walk-ipm \
+  $fipm compare results/walk-fipm results/walk-ipm results/walk-capture-point \
+    results/tuned-walk-fipm results/tuned-walk-ipm results/tuned-walk-capture-point \
     --out results/compare-walk > /dev/null
-  $fipm compare results/paper-walk-fipm results/paper-walk-ipm --out results/compare-paper-walk > /dev/null
-  $fipm compare results/dumbbell-fipm results/dumbbell-ipm --out results/compare-dumbbell > /dev/null
+  $fipm compare results/paper-walk-fipm results/paper-walk-ipm results/paper-walk-capture-point \
+    --out results/compare-paper-walk > /dev/null
+  $fipm compare results/dumbbell-fipm results/dumbbell-ipm results/dumbbell-capture-point \
+    --out results/compare-dumbbell > /dev/null
   $fipm compare results/paper-dumbbell-fipm results/paper-dumbbell-ipm \
-    --out results/compare-paper-dumbbell > /dev/null
+    results/paper-dumbbell-capture-point --out results/compare-paper-dumbbell > /dev/null
   for c in walk paper-walk dumbbell paper-dumbbell; do
     $py scripts/plot_compare.py "results/compare-$c"
   done
@@ -203,7 +212,7 @@ main_tables() {
 }
 
 studies_job() {
-  local tuning=(tune-ipm tune-fipm)
+  local tuning=(tune-ipm tune-fipm tune-capture-point)
   local envelopes=(envelope-push-forward envelope-push-backward envelope-dumbbell montecarlo-walk)
   for s in "${tuning[@]}"; do plan 300 "study $s"; done
   for s in "${envelopes[@]}"; do plan 500 "study $s"; done
@@ -216,7 +225,7 @@ studies_job() {
     step 300 "${steps[$i]}" "$fipm" study run "studies/$s.toml" --out "results/studies/$s"
     i=$((i + 1))
   done
-  for mode in ipm fipm; do
+  for mode in ipm fipm capture-point; do
     cp "results/studies/tune-$mode/tuned-$mode.toml" "studies/tuned-$mode.toml"
   done
   for s in "${envelopes[@]}"; do

@@ -16,8 +16,19 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from figures import plt, read_csv, save  # noqa: E402
 
-MODES = ("ipm", "fipm")
-COLORS = {"ipm": "tab:orange", "fipm": "tab:blue"}
+# The paper's two modes and the capture-point baseline (src/controller/capture.rs), in every
+# table's order; a study that did not run a mode leaves it out (present()).
+ALL_MODES = ("ipm", "fipm", "capture-point")
+MODES = ALL_MODES
+COLORS = {"ipm": "tab:orange", "fipm": "tab:blue", "capture-point": "tab:green"}
+
+
+def present(rs):
+    """Sets MODES to the modes the rows `rs` ran, in ALL_MODES's order."""
+    global MODES
+    ran = {r["mode"] for r in rs}
+    MODES = tuple(m for m in ALL_MODES if m in ran)
+    return MODES
 
 
 def study(results, name):
@@ -84,7 +95,7 @@ def half(r, digits):
 
 SURVIVAL_TEXT = (
     "The **50 % value** comes from the survival curve: at each level ({step}), {samples} runs with the {jitter};\n"
-    "the same {samples} offsets at every level and in both modes; the levels run from two where every\n"
+    "the same {samples} offsets at every level and in every mode; the levels run from two where every\n"
     "run survives up to two where every run falls. The 50 % value is where the curve first drops to one\n"
     "half (linear between levels); in brackets, the nearest levels either side whose survival rate is\n"
     "above (below) one half at 95 % (Wilson's interval); `-` where the curve has no such level.\n"
@@ -121,6 +132,7 @@ def push_envelope(results, out_dir, tuned=False):
         if d is None:
             return
         data[direction] = rows(d)
+    present(data["forward"])
     curves = {d: survival(results, f"envelope-push-{d}{suffix}") for d in ("forward", "backward")}
     times = sorted({float(r["push.time"]) for r in data["forward"]})
     print(f"## Push-recovery envelope, {gains}\n")
@@ -201,6 +213,7 @@ def dumbbell_envelope(results, out_dir, tuned=False):
     if d is None:
         return
     rs = rows(d)
+    present(rs)
     curves = survival(results, "envelope-dumbbell" + suffix)
     angles = sorted({float(r["dumbbell.angle_deg"]) for r in rs})
     print(f"## Dumbbell envelope, {gains}\n")
@@ -275,9 +288,10 @@ def montecarlo(results, out_dir, tuned=False):
     if d is None:
         return
     rs = rows(d)
+    present(rs)
     print(f"## Monte Carlo robustness, {gains}\n")
     print("The default walk under 200 seeded samples of model error and sensor noise, the same")
-    print(f"samples for both modes (`studies/montecarlo-walk{suffix}.toml`). Success: no fall, no error;")
+    print(f"samples for every mode (`studies/montecarlo-walk{suffix}.toml`). Success: no fall, no error;")
     print("95 % interval by Wilson's score. Metrics: median and 90th percentile over the runs")
     print("that did not fall.\n")
     print("| mode | runs | success | 95 % interval | " + " | ".join(f"{label} median / p90" for _, label in MC_METRICS) + " |")
@@ -296,7 +310,7 @@ def montecarlo(results, out_dir, tuned=False):
         axes[0].bar(i, 100 * p, color=COLORS[m])
         axes[0].errorbar(i, 100 * p, yerr=[[100 * (p - lo)], [100 * (hi - p)]], color="k", capsize=4)
         for ax, (key, label) in zip(axes[1:], MC_METRICS):
-            # The same bins for both modes, over both modes' range.
+            # The same bins for every mode, over every mode's range.
             every = [float(r[key]) for r in rs if r[key] and r["fell"] == "0" and not r["error"]]
             lo_, hi_ = min(every), max(every)
             edges = [lo_ + (hi_ - lo_) * k / 30 for k in range(31)]
@@ -306,20 +320,24 @@ def montecarlo(results, out_dir, tuned=False):
             ax.set_xlabel(label, fontsize=8)
             ax.set_ylabel("share of the mode's surviving runs", fontsize=7)
     print()
-    # Paired: the same samples run in both modes.
+    # Paired: the same samples run in every mode.
     survived = {}
     for r in rs:
         survived[(r["mode"], r["sample"])] = r["fell"] == "0" and not r["error"]
     samples = sorted({s for (_, s) in survived})
-    both = sum(1 for s in samples if survived.get(("ipm", s)) and survived.get(("fipm", s)))
-    none = sum(1 for s in samples if not survived.get(("ipm", s)) and not survived.get(("fipm", s)))
-    only_fipm = sum(1 for s in samples if survived.get(("fipm", s)) and not survived.get(("ipm", s)))
-    only_ipm = sum(1 for s in samples if survived.get(("ipm", s)) and not survived.get(("fipm", s)))
-    print(f"Paired (the same {len(samples)} samples in both modes): both survive {both}, neither {none},")
-    print(f"only the FIPM {only_fipm}, only the IPM {only_ipm}; exact McNemar test on the {only_fipm + only_ipm}")
-    print(f"discordant pairs: p = {mcnemar(only_fipm, only_ipm):.2g} (two-sided).\n")
+    # The FIPM against each other mode that ran.
+    for other in (m for m in MODES if m != "fipm"):
+        if "fipm" not in MODES:
+            break
+        both = sum(1 for s in samples if survived.get((other, s)) and survived.get(("fipm", s)))
+        none = sum(1 for s in samples if not survived.get((other, s)) and not survived.get(("fipm", s)))
+        only_fipm = sum(1 for s in samples if survived.get(("fipm", s)) and not survived.get((other, s)))
+        only_other = sum(1 for s in samples if survived.get((other, s)) and not survived.get(("fipm", s)))
+        print(f"Paired, the FIPM against the {other.upper()} (the same {len(samples)} samples): both survive {both}, neither {none},")
+        print(f"only the FIPM {only_fipm}, only the {other.upper()} {only_other}; exact McNemar test on the {only_fipm + only_other}")
+        print(f"discordant pairs: p = {mcnemar(only_fipm, only_other):.2g} (two-sided).\n")
     # Which perturbation matters: the fall rate of each mode in the lower and upper half of
-    # each sampled axis (samples are paired, so both modes see the same halves).
+    # each sampled axis (samples are paired, so every mode sees the same halves).
     axes_sampled = [k for k in d if k not in ("mode", "sample", "fell", "fall_time", "error", "noise.seed") and "." in k]
     print("Falls by half of each sampled range (below / above its median), per mode:\n")
     print("| axis | " + " | ".join(f"{m.upper()} falls, low half | {m.upper()} falls, high half" for m in MODES) + " |")
@@ -349,17 +367,22 @@ def tuned(results):
     print("## Each mode at its own best\n")
     print("Defaults against the gains `studies/tune-*.toml` found for each mode")
     print("(`studies/tuned-*.toml`; `--config studies/tuned-fipm.toml` runs them).\n")
-    for m in MODES:
+    for m in ALL_MODES:
         path = os.path.join("studies", f"tuned-{m}.toml")
         if os.path.exists(path):
+            keys, section = [], ""
             with open(path) as f:
-                lines = [ln.strip() for ln in f if ln.strip() and not ln.startswith("#") and not ln.startswith("[")]
-            print(f"- {m.upper()}: " + ", ".join(f"`walk.{ln}`" for ln in lines))
+                for ln in (ln.strip() for ln in f):
+                    if ln.startswith("["):
+                        section = ln.strip("[]")
+                    elif ln and not ln.startswith("#"):
+                        keys.append(f"`{section}.{ln}`")
+            print(f"- {m.upper()}: " + ", ".join(keys))
     print()
     print("| run | mode | gains | fell | vel. err rms (m/s) | displ. err max (m) | excursion (m) | back within 5 cm after (s) |")
     print("|---|---|---|---|---|---|---|---|")
     for run in TUNED_RUNS:
-        for m in MODES:
+        for m in ALL_MODES:
             for gains, prefix in (("default", ""), ("tuned", "tuned-")):
                 p = os.path.join(results, f"{prefix}{run}-{m}", "summary.json")
                 if not os.path.exists(p):

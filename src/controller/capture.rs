@@ -11,7 +11,8 @@
 //!   `tau` into a support of the nominal gait at the velocity target (the CoP on the ankle),
 //!   so the error xi - xi_nom decays at k w;
 //! - **stepping**: the swing foot lands at the capture point predicted at touchdown (the
-//!   pendulum run on the commanded CoP for the rest of the step period), less the step offset
+//!   pendulum run on the commanded CoP for the rest of the step period, whatever
+//!   `walk.placement_predict` says), less the step offset
 //!   b = v T / (e^(w T) - 1): the capture point's distance ahead of the new ankle at
 //!   touchdown in periodic walking at v with step period T. With v = 0 the foot lands on the
 //!   capture point and the body comes to rest over it.

@@ -494,13 +494,16 @@ impl Fipm {
     }
 
     /// Where the swing foot lands (eq. 24), m from the COM, evaluated for the state now or,
-    /// with `walk.placement_predict`, for the state expected at the clock's touchdown (the
-    /// pendulum run on the commanded ZMP for the rest of the step); also returns the COM at
-    /// that state, m from the stance ankle.
+    /// with `walk.placement_predict` (and always on the capture point's law), for the state
+    /// expected at the clock's touchdown (the pendulum run on the commanded ZMP for the rest
+    /// of the step); also returns the COM at that state, m from the stance ankle.
     fn placement(&self, tau: f64, pend: &Pendulum, zmp_cmd: f64) -> (f64, f64) {
         let Pendulum { v, v_des, .. } = *pend;
         let w = crate::lipm::omega(self.params.g, pend.z);
-        let (x_td, v_td) = if self.cfg.placement_predict {
+        // The capture point is a prediction by its definition: its stepping law always
+        // looks ahead to the touchdown (`walk.placement_predict` is a departure of eq. 24's).
+        let predict = self.cfg.placement_predict || matches!(self.law, Law::Capture(_));
+        let (x_td, v_td) = if predict {
             let remaining = (self.gains.period - tau).max(0.0);
             crate::lipm::step(pend.x, v, zmp_cmd, w, remaining)
         } else {
