@@ -116,8 +116,8 @@ fn ankle_stand_runs_a_controller_of_ones_own_beside_the_fipm_in_a_scenario_and_a
     }
     assert!(rows.iter().any(|r| &r[col("mode")] == "ankle-stand"));
 
-    // The `fipm` command knows only its own controllers (fipm, ipm, joint-servo), and says
-    // which.
+    // The `fipm` command knows only its own controllers (fipm, ipm, capture-point,
+    // joint-servo), and says which.
     let refused = Command::new(env!("CARGO_BIN_EXE_fipm"))
         .args(["study", "run"])
         .arg(out.join("study.toml"))

@@ -150,7 +150,11 @@ fn any_controller_runs_in_any_scenario_which_fixes_the_pose_and_the_metrics() {
         ..RunOptions::default()
     };
     let e = scenario::run_named(Scenario::STAND, Some("nobody"), &cfg, opts).unwrap_err();
-    assert!(e.to_string().contains("fipm, ipm, joint-servo"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("fipm, ipm, capture-point, joint-servo"),
+        "{e}"
+    );
 }
 
 #[test]

@@ -58,7 +58,7 @@ import math
 class CapturePoint:
     """Stands on both feet and steers the centre of pressure by the capture point."""
 
-    name = "capture-point"
+    name = "cp-stand"
     channels = ["capture_point", "cop_cmd"]
 
     def start(self, robot, config):
@@ -115,7 +115,7 @@ import pandas as pd
 
 rows = []
 for force in [50, 150, 400]:
-    for mode, controller in [("capture-point", CapturePoint), ("fipm", None)]:
+    for mode, controller in [("cp-stand", CapturePoint), ("fipm", None)]:
         r = fipm.run("push", mode=mode, duration=5, set={"push.force": force},
                      controller=controller)
         recovery = r.summary["disturbance"].get("recovery") or {}

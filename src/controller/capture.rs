@@ -2,7 +2,7 @@
 //! controller on the same robot, sensors and estimators as the FIPM, for comparison.
 //!
 //! The instantaneous capture point of the linear inverted pendulum (eq. 15 with the ZMP at
-//! `p`) is xi = x + x' / w, w = sqrt(g / z), and it runs away from the ZMP,
+//! `p`) is xi = x + x' / w, w = sqrt(g / z) at the measured height z ([`omega`]), and it runs away from the ZMP,
 //! xi' = w (xi - p). The baseline balances it in two ways, as the FIPM balances its body:
 //!
 //! - **ankle** (inside the sole): the stance ankle torque puts the CoP at
@@ -45,6 +45,17 @@ pub fn capture_point(x: f64, v: f64, w: f64) -> f64 {
 /// the step is b e^(w T) ahead of the stance ankle.
 pub fn step_offset(v: f64, w: f64, period: f64) -> f64 {
     v * period / (w * period).exp_m1()
+}
+
+/// The least pendulum height the capture point's natural frequency is taken at, share of
+/// `walk.z0`: a robot falling (or its estimate in a wild impact) may measure a height near or
+/// below zero, where sqrt(g / z) has no meaning; walking, the height is far above it.
+pub const MIN_HEIGHT_SHARE: f64 = 0.5;
+
+/// The natural frequency the capture point's laws use, 1/s: sqrt(g / z) at the measured
+/// pendulum height `z` (m), or at [`MIN_HEIGHT_SHARE`] of `z0` (m) if it is lower.
+pub fn omega(g: f64, z: f64, z0: f64) -> f64 {
+    crate::lipm::omega(g, z.max(MIN_HEIGHT_SHARE * z0))
 }
 
 /// The capture point `dt` (s) on, with the CoP held at `p` (m): p + (xi - p) e^(w dt), m.

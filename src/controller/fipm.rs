@@ -424,7 +424,7 @@ impl Fipm {
             }
             Law::Paper(Mode::Ipm) => 0.0,
             Law::Capture(c) => {
-                let w = crate::lipm::omega(g, pend.z);
+                let w = super::capture::omega(g, pend.z, self.cfg.z0);
                 let cop = c.cop_demand(
                     pend.x,
                     pend.v,
@@ -499,7 +499,10 @@ impl Fipm {
     /// of the step); also returns the COM at that state, m from the stance ankle.
     fn placement(&self, tau: f64, pend: &Pendulum, zmp_cmd: f64) -> (f64, f64) {
         let Pendulum { v, v_des, .. } = *pend;
-        let w = crate::lipm::omega(self.params.g, pend.z);
+        let w = match self.law {
+            Law::Paper(_) => crate::lipm::omega(self.params.g, pend.z),
+            Law::Capture(_) => super::capture::omega(self.params.g, pend.z, self.cfg.z0),
+        };
         // The capture point is a prediction by its definition: its stepping law always
         // looks ahead to the touchdown (`walk.placement_predict` is a departure of eq. 24's).
         let predict = self.cfg.placement_predict || matches!(self.law, Law::Capture(_));
