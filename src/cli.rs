@@ -101,7 +101,7 @@ enum Command {
         #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
         /// The controller, by its name in the registry of controllers (the one studies name
-        /// theirs by): fipm, ipm or joint-servo, and those a program of one's own adds
+        /// theirs by): fipm, ipm, capture-point or joint-servo, and those a program of one's own adds
         /// (default: joint-servo for stand, fipm for the others; with --from, the saved
         /// run's).
         #[arg(long)]
