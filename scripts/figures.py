@@ -343,7 +343,7 @@ def figure12(results, out_dir, robot, preset="default"):
         a.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
         a.grid(alpha=0.3)
     laws = "the paper's laws (--preset paper)" if preset == "paper" else "our default laws, each mode at its default and its own tuned gains"
-    fig.suptitle(f"Figure 12: velocity tracking over the paper's session (fipm run walk), {modes_named(m for _, m, _, _ in loaded)},\n{laws}; x and dash-dot line: a fall", fontsize=10)
+    fig.suptitle(f"Figure 12: velocity tracking over the paper's session (fipm run walk), {modes_named(m for _, m, _, _ in loaded)},\n{laws}" + ("; x and dash-dot line: a fall" if any(summary["fell"] for (_, summary, _), _, _, _ in loaded) else ""), fontsize=10)
     fig.tight_layout()
     save(fig, out_dir, f"fig12_{prefix.replace('-', '_')}walk")
 
