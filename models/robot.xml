@@ -15,7 +15,10 @@
 -->
 <mujoco model="fipm_biped">
   <compiler angle="radian" inertiafromgeom="false" autolimits="false"/>
-  <option timestep="0.0005" integrator="Euler" gravity="0 0 -9.81"/>
+  <!-- cone="elliptic": MuJoCo's pyramidal cone softens a contact's normal direction with the
+       square of the friction coefficient (at 5 x the friction the feet sank through the
+       floor); the elliptic cone does not, and costs no measurable time here. -->
+  <option timestep="0.0005" integrator="Euler" gravity="0 0 -9.81" cone="elliptic"/>
   <size nconmax="64" njmax="256"/>
 
   <default>
@@ -31,6 +34,18 @@
          leakage (N per m/s of rod speed). -->
     <cylinder timeconst="0.002" area="5e-4" gear="0.05" bias="0 0 -4000"
               ctrllimited="true" ctrlrange="-21e6 21e6" forcelimited="true" forcerange="-10500 10500"/>
+    <!-- The ground (the floor; the stones scene's stones): its contact parameters are the
+         contact's (solmix 1000 against the robot's 1), so a foot meets what the ground is and
+         [snow] edits one place. solref in MuJoCo's direct form (-stiffness -damping):
+         stiffness 2770 = 1 / (0.95 x 0.02)^2, the normal stiffness of MuJoCo's default
+         contact (time constant 0.02 s, damping ratio 1, solimp's dmax 0.95); damping
+         1404 = 2 / (0.95 x 0.0015), the default's form at 0.0015 s = 3 x the timestep. A
+         friction row has no stiffness, only this damping, and at the default's 105 every
+         landing foot crept; the normal contact is overdamped, as a rubber sole is lossy
+         (models/README.md, "Ground"). -->
+    <default class="ground">
+      <geom contype="1" conaffinity="3" solref="-2770 -1404" solmix="1000"/>
+    </default>
   </default>
 
   <!-- Rendering only (fipm render): a lit scene on a light sky. -->
@@ -47,7 +62,7 @@
 
   <worldbody>
     <light pos="0 -3 3" dir="0 1 -1" diffuse="0.8 0.8 0.8"/>
-    <geom name="floor" type="plane" size="20 2 0.1" material="grid" contype="1" conaffinity="3"/>
+    <geom name="floor" class="ground" type="plane" size="20 2 0.1" material="grid"/>
 
     <!-- The trunk frame origin is the hip axis. The bracket gives it slide x, slide z and
          pitch; at qpos = 0 the hip is 0.772 m above the floor (legs straight, soles 0.05 m up). -->

@@ -580,11 +580,11 @@ impl Preset {
 /// `studies/fitted-paper.toml`; a test holds these to that file). The default preset keeps
 /// fipm's own.
 pub const PAPER_GAINS: &[(&str, &str)] = &[
-    ("walk.placement_kp", "0.1181"),
-    ("walk.placement_ki", "0.1066"),
-    ("walk.ankle_dt", "0.1823"),
-    ("walk.lift_height", "0.02828"),
-    ("walk.height_wn", "67.21"),
+    ("walk.placement_kp", "0.1508"),
+    ("walk.placement_ki", "0.167"),
+    ("walk.ankle_dt", "0.1"),
+    ("walk.lift_height", "0.02"),
+    ("walk.height_wn", "51.01"),
 ];
 
 /// Whether each departure of [`DEPARTURES`] is on in `cfg` (some key differs from the
@@ -768,17 +768,19 @@ pub struct GroundConfig {
     /// Sliding friction of the ground.
     #[schemars(range(min = 0.01, max = 3.0))]
     pub friction: f64,
-    /// Contact time constant (MuJoCo `solref[0]`), s: larger is softer.
+    /// Time constant of the ground's normal stiffness, s: the stiffness MuJoCo's standard
+    /// `solref` (timeconst, dampratio) would give; larger is softer. The ground keeps the
+    /// model's damping, which holds a loaded foot (models/README.md, "Ground").
     #[schemars(range(min = 0.002, max = 0.5))]
     pub timeconst: f64,
-    /// Contact damping ratio (`solref[1]`).
+    /// Damping ratio of the same standard `solref`, which sets the stiffness with `timeconst`.
     #[schemars(range(min = 0.1, max = 10.0))]
     pub dampratio: f64,
 }
 
 impl GroundConfig {
-    /// Snow: a soft (contact time constant 0.05 s instead of MuJoCo's 0.02 s) and slippery
-    /// (friction 0.3 instead of 1.0) ground.
+    /// Snow: a soft (the stiffness of a 0.05 s contact instead of the floor's 0.02 s) and
+    /// slippery (friction 0.3 instead of 1.0) ground.
     pub fn snow() -> Self {
         GroundConfig {
             friction: 0.3,
@@ -789,6 +791,7 @@ impl GroundConfig {
 }
 
 impl Default for GroundConfig {
+    /// The floor of `models/robot.xml` (its `ground` class).
     fn default() -> Self {
         GroundConfig {
             friction: 1.0,
@@ -1016,8 +1019,8 @@ pub const WALK_MODES: [&str; 2] = ["fipm", "ipm"];
 /// the FIPM's gains it falls in the paper's walk. tests/config_files.rs keeps the two equal.
 fn default_walk_modes() -> BTreeMap<String, toml::Table> {
     let mut ipm = toml::Table::new();
-    ipm.insert("placement_kp".into(), toml::Value::Float(0.072));
-    ipm.insert("placement_ki".into(), toml::Value::Float(0.1465));
+    ipm.insert("placement_kp".into(), toml::Value::Float(0.0));
+    ipm.insert("placement_ki".into(), toml::Value::Float(0.1447));
     BTreeMap::from([("ipm".to_string(), ipm)])
 }
 

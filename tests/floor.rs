@@ -1,9 +1,7 @@
-//! The stance foot on the floor (issue 43), by MuJoCo's own positions and contact forces:
-//! the slip metric every run now reports, and the cause it found. On the model's ground
-//! (MuJoCo's default soft contact, time constant 0.02 s) a landing foot creeps inside its
-//! friction cone; MuJoCo's noslip solver does not stop it, and a ground contact at the
-//! stiffest time constant MuJoCo allows does. The model keeps its ground until the gains are
-//! retuned on a stiffer one (models/README.md, "Ground").
+//! The stance foot on the floor (issue 43), by MuJoCo's own positions and contact forces.
+//! On MuJoCo's default soft contact (time constant 0.02 s, pyramidal cone) a landing foot
+//! crept inside its friction cone and stepping in place walked the robot backward; the
+//! model's ground now holds a loaded foot (models/README.md, "Ground").
 
 mod common;
 
@@ -41,6 +39,12 @@ fn step_30_s(mode: Mode, sets: &[&str], model: Option<&Path>, name: &str) -> (f6
     (drift, summary.slip.expect("a MuJoCo run reports slip"))
 }
 
+/// Whether the loaded feet held: under 2 mm over any one loaded interval, under 5 mm net
+/// over the run (the soft contact slid them 5 cm).
+fn held(slip: &SlipMetrics) -> bool {
+    slip.slip_stance_max < 0.002 && slip.slip_net_max_abs < 0.005
+}
+
 /// `models/` copied into a scratch folder with `edit` applied to robot.xml's text.
 fn models_with(name: &str, edit: impl Fn(&str) -> String) -> PathBuf {
     let dir = common::scratch(name);
@@ -58,85 +62,114 @@ fn models_with(name: &str, edit: impl Fn(&str) -> String) -> PathBuf {
     dir.join("biped.xml")
 }
 
-/// The floor with a contact time constant of 0.001 s (2 x the 0.0005 s timestep, the
-/// stiffest MuJoCo allows), its parameters the contact's (`solmix`).
-fn stiff_ground(name: &str) -> PathBuf {
-    models_with(name, |t| {
-        t.replace(
-            "<geom name=\"floor\" type=\"plane\"",
-            "<geom name=\"floor\" solref=\"0.001 1\" solmix=\"1000\" type=\"plane\"",
-        )
+/// The model with its ground back at MuJoCo's default contact (0.02 s) and pyramidal cone,
+/// as it was.
+fn soft_ground(name: &str, extra: &str) -> PathBuf {
+    let extra = extra.to_string();
+    models_with(name, move |t| {
+        t.replace("solref=\"-2770 -1404\"", "solref=\"0.02 1\"")
+            .replace(" cone=\"elliptic\"", &extra)
     })
 }
 
 #[test]
-fn on_the_default_floor_the_loaded_feet_creep_inside_their_friction_cone() {
-    let (drift, slip) = step_30_s(Mode::Fipm, &[], None, "soft");
-    eprintln!("default floor: drift {drift:.4} m, {slip:?}");
-    // The feet slide back while loaded, and the trunk with them...
+fn stepping_in_place_30_s_the_feet_hold_and_the_robot_stays_where_it_stood() {
+    let (drift, slip) = step_30_s(Mode::Fipm, &[], None, "hold-fipm");
+    eprintln!("fipm: drift {drift:.4} m, {slip:?}");
+    assert!(drift.abs() < 0.005, "the trunk moved {drift} m");
+    assert!(held(&slip), "the loaded feet slid {slip:?}");
+}
+
+/// The IPM and the paper's controller: their feet hold as well. What their trunks still do
+/// stepping in place (printed) is their controllers' drift over feet that stand still, not
+/// slip: the IPM holds its place by foot placement alone, and the paper's laws carry the
+/// bias of their massless-leg pendulum point (tests/paper_preset.rs).
+#[test]
+fn on_the_ipm_and_the_papers_controller_the_feet_hold_too() {
+    for (mode, sets, name) in [
+        (Mode::Ipm, &[][..], "hold-ipm"),
+        (Mode::Fipm, &["preset=paper"][..], "hold-paper"),
+    ] {
+        let (drift, slip) = step_30_s(mode, sets, None, name);
+        eprintln!("{name}: drift {drift:.4} m, {slip:?}");
+        assert!(held(&slip), "{name}: the loaded feet slid {slip:?}");
+    }
+}
+
+#[test]
+fn on_mujocos_default_contact_the_feet_crept_inside_their_friction_cone() {
+    let (drift, slip) = step_30_s(Mode::Fipm, &[], Some(&soft_ground("soft", "")), "soft");
+    eprintln!("0.02 s ground: drift {drift:.4} m, {slip:?}");
     assert!(slip.slip_net_max_abs > 0.02, "{slip:?}");
     assert!(drift < -0.03, "drift {drift} m");
-    // ... at a tangential force far inside the floor's friction cone (mu = 1): the creep of
-    // the soft contact, not a foot asking for more than the floor gives.
+    // At a tangential force far inside the floor's friction cone (mu = 1): the creep of the
+    // soft contact, not a foot asking for more than the floor gives.
     let ratio = slip.slip_force_ratio_mean.unwrap();
     assert!(ratio < 0.3, "mean |Fx|/Fz while sliding {ratio}");
-}
-
-#[test]
-fn the_noslip_solver_does_not_stop_the_creep() {
-    // Noslip hardens friction toward its reference acceleration, which is the soft
-    // contact's own damping: the landing foot is still slowed, not held.
-    let model = models_with("noslip", |t| {
-        t.replace(
-            "integrator=\"Euler\"",
-            "integrator=\"Euler\" noslip_iterations=\"10\"",
-        )
-    });
-    let (drift, slip) = step_30_s(Mode::Fipm, &[], Some(&model), "noslip");
-    eprintln!("noslip 10: drift {drift:.4} m, {slip:?}");
+    // MuJoCo's noslip solver hardens friction toward its reference acceleration, which is
+    // that contact's own damping: the landing foot is still slowed, not held.
+    let noslip = soft_ground("noslip", " noslip_iterations=\"10\"");
+    let (_, slip) = step_30_s(Mode::Fipm, &[], Some(&noslip), "noslip");
+    eprintln!("0.02 s ground, noslip 10: {slip:?}");
     assert!(slip.slip_net_max_abs > 0.02, "{slip:?}");
 }
 
 #[test]
-fn a_ground_at_the_stiffest_time_constant_holds_the_feet_in_both_modes() {
-    let model = stiff_ground("stiff");
-    for (mode, name) in [(Mode::Fipm, "stiff-fipm"), (Mode::Ipm, "stiff-ipm")] {
-        let (drift, slip) = step_30_s(mode, &[], Some(&model), name);
-        eprintln!("{name}: drift {drift:.4} m, {slip:?}");
-        assert!(
-            slip.slip_net_max_abs < 0.002 && slip.slip_stance_max < 0.002,
-            "{name}: the loaded feet slid {slip:?}"
-        );
-    }
-    // The FIPM, whose ankle holds its place, then stays where it stood.
-    let (drift, _) = step_30_s(Mode::Fipm, &[], Some(&model), "stiff-fipm-again");
-    assert!(drift.abs() < 0.005, "the trunk moved {drift} m");
-}
-
-#[test]
-fn five_times_the_friction_sinks_the_feet_on_the_soft_floor_not_on_the_stiff_one() {
+fn five_times_the_friction_sank_the_feet_on_the_soft_ground_and_stands_now() {
     // MuJoCo's pyramidal cone softens the contact with the square of the friction: on the
-    // default floor the feet sink until a calf touches it.
+    // old ground the feet sank until a calf touched it; the elliptic cone does not.
     let cfg = fipm::config::Config::load(
         None,
         &common::sets(&["model.friction_scale=5", "sim.duration=1"]),
     )
     .unwrap();
     let m = Scenario::STEP
-        .prepare_model(&common::model_path("biped.xml"), &cfg)
+        .prepare_model(&soft_ground("soft-x5", ""), &cfg)
         .unwrap();
-    let o = common::run_on(Scenario::STEP, "fipm", &m, &cfg, None, None, None);
-    let s = o.into_walk().unwrap();
-    assert!(s.fell, "stood at friction x5 on the soft floor");
+    let s = common::run_on(Scenario::STEP, "fipm", &m, &cfg, None, None, None)
+        .into_walk()
+        .unwrap();
     assert_eq!(
         s.fall_reason.as_deref(),
         Some("a part other than a foot touches the ground")
     );
-    let (_, slip) = step_30_s(
-        Mode::Fipm,
-        &["model.friction_scale=5"],
-        Some(&stiff_ground("stiff-x5")),
-        "stiff-x5",
+    let (_, slip) = step_30_s(Mode::Fipm, &["model.friction_scale=5"], None, "x5");
+    assert!(held(&slip), "{slip:?}");
+}
+
+#[test]
+fn after_the_dumbbell_the_robot_stays_within_1_cm_of_where_it_stood() {
+    let s = common::sets(&["sim.duration=20"]);
+    let (summary, dir) = common::run(Scenario::DUMBBELL, Mode::Fipm, Profile::zero(), &s, "db20");
+    assert!(!summary.fell);
+    let r = summary.disturbance.recovery().expect("a dumbbell's recovery");
+    let (t0, x0) = (r.t.unwrap(), r.x_at.unwrap());
+    let (t, x) = (
+        common::floats(&dir, "trace.csv", "t"),
+        common::floats(&dir, "trace.csv", "x"),
     );
-    assert!(slip.slip_net_max_abs < 0.005, "{slip:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+    let worst = t
+        .iter()
+        .zip(&x)
+        .filter(|(t, _)| **t >= t0 + 5.0)
+        .map(|(_, x)| (x - x0).abs())
+        .fold(0.0, f64::max);
+    eprintln!("dumbbell: pushed back {} m; from 5 s after: {worst:.4} m", r.excursion);
+    assert!(r.excursion > 0.02, "pushed back only {} m", r.excursion);
+    assert!(worst < 0.01, "{worst} m from where it stood");
+}
+
+#[test]
+fn on_snow_and_stones_no_loaded_foot_slides_over_one_stance() {
+    // Snow is slippery (friction 0.3): a foot may slide there when the controller asks more
+    // of it, but not over one stance more than on the floor.
+    for (kind, name) in [(Scenario::SNOW, "snow"), (Scenario::STONES, "stones")] {
+        let (summary, dir) = common::run(kind, Mode::Fipm, Profile::zero(), &[], name);
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert!(!summary.fell, "{name}: fell");
+        let slip = summary.slip.unwrap();
+        eprintln!("{name}: {slip:?}");
+        assert!(slip.slip_stance_max < 0.002, "{name}: {slip:?}");
+    }
 }

@@ -379,15 +379,28 @@ impl Disturbance for Pulse {
     }
 }
 
-/// Sets the floor's (and every world geom's) friction and softness.
+/// Sets the floor's (and every world geom's) friction and softness: the normal stiffness
+/// MuJoCo's standard `solref` (`g.timeconst`, `g.dampratio`) would give, 1 / (dmax x
+/// timeconst x dampratio)^2, in the direct form beside the ground's own damping, which
+/// stays: it is what holds a loaded foot (models/README.md, "Ground"). The result is a
+/// ground of the model's damping and `g`'s stiffness, whatever the model's ground was.
 pub fn set_ground(model: &mut Model, g: &GroundConfig) -> Result<()> {
     let floor = model.index_of(model.id::<kind::Geom>("floor")?)?;
+    let damping = model.geom_solref_of(floor)[1];
+    if damping >= 0.0 {
+        anyhow::bail!(
+            "the model's floor has solref {:?}, not the direct form (-stiffness -damping) whose damping [snow] keeps; give it one (models/robot.xml's ground class)",
+            &model.geom_solref_of(floor)[..2]
+        );
+    }
     model.edit(|m| {
         let bodies = m.geom_bodyid().to_vec();
         for (geom, &b) in bodies.iter().enumerate() {
             if b == 0 || geom == floor {
+                let dmax = m.geom_solimp_of(geom)[1];
+                let stiffness = 1.0 / (dmax * g.timeconst * g.dampratio).powi(2);
                 m.geom_friction_of_mut(geom)[0] = g.friction;
-                m.geom_solref_of_mut(geom)[..2].copy_from_slice(&[g.timeconst, g.dampratio]);
+                m.geom_solref_of_mut(geom)[..2].copy_from_slice(&[-stiffness, damping]);
             }
         }
     });
@@ -419,7 +432,7 @@ pub fn stones_scene(
             continue;
         }
         geoms.push_str(&format!(
-            "    <geom name=\"stone{i}\" type=\"box\" pos=\"{x:.4} 0 {:.4}\" size=\"{:.4} 0.3 {:.4}\" contype=\"1\" conaffinity=\"3\" rgba=\"0.5 0.45 0.4 1\"/>\n",
+            "    <geom name=\"stone{i}\" type=\"box\" pos=\"{x:.4} 0 {:.4}\" size=\"{:.4} 0.3 {:.4}\" class=\"ground\" rgba=\"0.5 0.45 0.4 1\"/>\n",
             h / 2.0,
             len / 2.0,
             h / 2.0

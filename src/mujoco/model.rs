@@ -595,6 +595,10 @@ impl Model {
         geom_friction, geom_friction_of: f64 = ngeom * 3;
         /// Geom sizes (box: half-lengths), m.
         geom_size, geom_size_of: f64 = ngeom * 3;
+        /// Geom contact reference (timeconst, dampratio; or -stiffness, -damping).
+        geom_solref, geom_solref_of: f64 = ngeom * sys::mjNREF;
+        /// Geom contact impedance (dmin, dmax, width, midpoint, power).
+        geom_solimp, geom_solimp_of: f64 = ngeom * sys::mjNIMP;
         /// Geom bounding-sphere radii, m.
         geom_rbound: f64 = ngeom * 1;
         /// Actuator transmission gear (moment arm for a joint transmission, m).
