@@ -41,10 +41,13 @@
          contact (time constant 0.02 s, damping ratio 1, solimp's dmax 0.95); damping
          1404 = 2 / (0.95 x 0.0015), the default's form at 0.0015 s = 3 x the timestep. A
          friction row has no stiffness, only this damping, and at the default's 105 every
-         landing foot crept; the normal contact is overdamped, as a rubber sole is lossy
-         (models/README.md, "Ground"). -->
+         landing foot crept. MuJoCo 2.2.2 gives the friction rows no damping of their own, so
+         the normal one is this large too; solimp lets a landing in gently all the same: the
+         impedance rises from 0.5 at first touch to MuJoCo's 0.95 over the first 2 mm of
+         penetration (at MuJoCo's 0.9 from the first touch a foot landing on a stone's edge
+         threw the robot up for 0.12 s). models/README.md, "Ground". -->
     <default class="ground">
-      <geom contype="1" conaffinity="3" solref="-2770 -1404" solmix="1000"/>
+      <geom contype="1" conaffinity="3" solref="-2770 -1404" solimp="0.5 0.95 0.002" solmix="1000"/>
     </default>
   </default>
 

@@ -240,6 +240,12 @@ pub struct WalkConfig {
     /// Under `noise.touch` of a few N a foot in the air often reads over 1 N, and those
     /// ticks fall back to the kinematics.
     pub ballistic_flight: bool,
+    /// The ankles are limp: the simulated robot's ankle cylinders have no leakage and the
+    /// ankle joints no damping (what `model.ankle_passive_scale = 0` does), so a stance foot
+    /// carries no ankle moment the controller did not command. The IPM's own value (true,
+    /// its `[walk.ipm]` table): with no commanded stance torque its foot is then a point, as
+    /// the paper's IPM is; the FIPM's false.
+    pub limp_ankles: bool,
 }
 
 impl WalkConfig {
@@ -266,10 +272,9 @@ impl Default for WalkConfig {
             zmp_margin: 0.015,
             placement_kp: 0.1,
             placement_ki: 0.15,
-            // Scanned at 1.5, 1.8, 2.0 and 2.5 over every default target (with
-            // ballistic_flight): the fast profile's displacement error 0.100, 0.090, 0.082,
-            // 0.075 m; 2.0 falls to an 800 N push at 2 s, 2.5 walks the default profile worse
-            // (0.071 m against 0.066 m at 1.8).
+            // Scanned at 1.5, 1.8, 2.0 and 2.5 over every default target on MuJoCo's soft
+            // default ground (before the ground that holds a foot, models/README.md
+            // "Ground"): 1.8 the best of them.
             position_gain: 1.8,
             placement_limit: 0.2,
             placement_neutral: Neutral::Orbit,
@@ -301,6 +306,7 @@ impl Default for WalkConfig {
             placement_predict: true,
             ankle_gain_measured: true,
             ballistic_flight: true,
+            limp_ankles: false,
         }
     }
 }
@@ -580,11 +586,11 @@ impl Preset {
 /// `studies/fitted-paper.toml`; a test holds these to that file). The default preset keeps
 /// fipm's own.
 pub const PAPER_GAINS: &[(&str, &str)] = &[
-    ("walk.placement_kp", "0.1508"),
-    ("walk.placement_ki", "0.167"),
+    ("walk.placement_kp", "0.1625"),
+    ("walk.placement_ki", "0.09967"),
     ("walk.ankle_dt", "0.1"),
-    ("walk.lift_height", "0.02"),
-    ("walk.height_wn", "51.01"),
+    ("walk.lift_height", "0.04496"),
+    ("walk.height_wn", "78.36"),
 ];
 
 /// Whether each departure of [`DEPARTURES`] is on in `cfg` (some key differs from the
@@ -901,7 +907,10 @@ impl Default for ValveConfig {
     fn default() -> Self {
         ValveConfig {
             force_kp: 2.0,
-            force_ki: 100.0,
+            // 100 on MuJoCo's soft default ground; on the ground that holds a foot (harder
+            // landings) the loop delivered the ankle torque with 11.7 % rms error at 100 and
+            // 8.8 % at 200 (tests/walk.rs's dumbbell run).
+            force_ki: 200.0,
         }
     }
 }
@@ -1014,13 +1023,16 @@ pub struct Config {
 pub const WALK_MODES: [&str; 2] = ["fipm", "ipm"];
 
 /// The shipped values each mode walks best with where they differ from `[walk]`'s (which
-/// are the FIPM's). The IPM: the placement gains `studies/tune-ipm.toml` tuned for it
-/// (`studies/tuned-ipm.toml`, whose header gives the cost at these and at the FIPM's); at
-/// the FIPM's gains it falls in the paper's walk. tests/config_files.rs keeps the two equal.
+/// are the FIPM's). The IPM: a point foot (`limp_ankles`), and the placement gains
+/// `studies/tune-ipm.toml` tuned for it on that foot (`studies/tuned-ipm.toml`, whose header
+/// gives the cost at these and at the FIPM's); at the FIPM's gains it falls in the paper's
+/// walk. tests/config_files.rs keeps the gains equal to the file's.
 fn default_walk_modes() -> BTreeMap<String, toml::Table> {
     let mut ipm = toml::Table::new();
-    ipm.insert("placement_kp".into(), toml::Value::Float(0.0));
-    ipm.insert("placement_ki".into(), toml::Value::Float(0.1447));
+    ipm.insert("limp_ankles".into(), toml::Value::Boolean(true));
+    ipm.insert("placement_kp".into(), toml::Value::Float(0.08623));
+    ipm.insert("placement_ki".into(), toml::Value::Float(0.1424));
+    ipm.insert("step_frequency".into(), toml::Value::Float(3.225));
     BTreeMap::from([("ipm".to_string(), ipm)])
 }
 

@@ -68,6 +68,7 @@ fn soft_ground(name: &str, extra: &str) -> PathBuf {
     let extra = extra.to_string();
     models_with(name, move |t| {
         t.replace("solref=\"-2770 -1404\"", "solref=\"0.02 1\"")
+            .replace(" solimp=\"0.5 0.95 0.002\"", "")
             .replace(" cone=\"elliptic\"", &extra)
     })
 }

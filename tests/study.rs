@@ -22,7 +22,7 @@ duration = 4
 [set]
 "push.time" = 2.0
 [grid]
-"push.force" = [100, 800]
+"push.force" = [100, 600]
 "walk.placement_kp" = [0.1, 0.2]
 "#;
 
@@ -83,7 +83,7 @@ fn results_are_the_same_bytes_whatever_the_threads_and_the_shards() {
             "row {line}: record {rec}"
         );
     }
-    // The IPM falls at 800 N (`fipm run push --mode ipm --set push.force=800`), the FIPM not.
+    // The IPM falls at 600 N (`fipm run push --mode ipm --set push.force=600`), the FIPM not.
     let fell: Vec<(&str, &str, &str)> = text
         .lines()
         .skip(1)
@@ -92,7 +92,7 @@ fn results_are_the_same_bytes_whatever_the_threads_and_the_shards() {
             (f[0], f[1], f[3])
         })
         .collect();
-    assert!(fell.contains(&("ipm", "800", "1")), "{text}");
+    assert!(fell.contains(&("ipm", "600", "1")), "{text}");
     assert!(
         fell.iter().filter(|r| r.0 == "fipm").all(|r| r.2 == "0"),
         "{text}"
@@ -103,7 +103,7 @@ fn results_are_the_same_bytes_whatever_the_threads_and_the_shards() {
 #[test]
 fn a_killed_study_resumes_without_redoing_or_losing_a_finished_run() {
     let d = scratch("resume");
-    let study = GRID.replace("[100, 800]", "[100, 200, 300, 400, 500, 600, 700]");
+    let study = GRID.replace("[100, 600]", "[100, 200, 300, 400, 500, 600, 700]");
     std::fs::write(d.join("g.toml"), &study).unwrap();
     ok(&["study", "run", "g.toml", "--out", "whole"], &d);
     // Kill a second copy once its first runs are recorded.
