@@ -240,12 +240,6 @@ pub struct WalkConfig {
     /// Under `noise.touch` of a few N a foot in the air often reads over 1 N, and those
     /// ticks fall back to the kinematics.
     pub ballistic_flight: bool,
-    /// The ankles are limp: the simulated robot's ankle cylinders have no leakage and the
-    /// ankle joints no damping (what `model.ankle_passive_scale = 0` does), so a stance foot
-    /// carries no ankle moment the controller did not command. The IPM's own value (true,
-    /// its `[walk.ipm]` table): with no commanded stance torque its foot is then a point, as
-    /// the paper's IPM is; the FIPM's false.
-    pub limp_ankles: bool,
 }
 
 impl WalkConfig {
@@ -306,7 +300,6 @@ impl Default for WalkConfig {
             placement_predict: true,
             ankle_gain_measured: true,
             ballistic_flight: true,
-            limp_ankles: false,
         }
     }
 }
@@ -1023,16 +1016,13 @@ pub struct Config {
 pub const WALK_MODES: [&str; 2] = ["fipm", "ipm"];
 
 /// The shipped values each mode walks best with where they differ from `[walk]`'s (which
-/// are the FIPM's). The IPM: a point foot (`limp_ankles`), and the placement gains
-/// `studies/tune-ipm.toml` tuned for it on that foot (`studies/tuned-ipm.toml`, whose header
-/// gives the cost at these and at the FIPM's); at the FIPM's gains it falls in the paper's
-/// walk. tests/config_files.rs keeps the gains equal to the file's.
+/// are the FIPM's). The IPM: the placement gains `studies/tune-ipm.toml` tuned for it
+/// (`studies/tuned-ipm.toml`, whose header gives the cost at these and at the FIPM's); at
+/// the FIPM's gains it falls in the paper's walk. tests/config_files.rs keeps the two equal.
 fn default_walk_modes() -> BTreeMap<String, toml::Table> {
     let mut ipm = toml::Table::new();
-    ipm.insert("limp_ankles".into(), toml::Value::Boolean(true));
-    ipm.insert("placement_kp".into(), toml::Value::Float(0.08623));
-    ipm.insert("placement_ki".into(), toml::Value::Float(0.1424));
-    ipm.insert("step_frequency".into(), toml::Value::Float(3.225));
+    ipm.insert("placement_kp".into(), toml::Value::Float(0.0));
+    ipm.insert("placement_ki".into(), toml::Value::Float(0.1619));
     BTreeMap::from([("ipm".to_string(), ipm)])
 }
 

@@ -43,12 +43,12 @@ fn compare_labels_runs_by_their_mode_and_the_keys_that_differ_and_tables_their_o
         labels,
         [
             "fipm, walk.z0=0.7, walk.placement_kp=0.1, walk.placement_ki=0.15",
-            "ipm, walk.z0=0.69, walk.placement_kp=0.0, walk.placement_ki=0.1447"
+            "ipm, walk.z0=0.69, walk.placement_kp=0.0, walk.placement_ki=0.1619"
         ]
     );
     assert_eq!(
         &runs[1][8],
-        "walk.z0=0.69; walk.placement_kp=0.0; walk.placement_ki=0.1447"
+        "walk.z0=0.69; walk.placement_kp=0.0; walk.placement_ki=0.1619"
     );
 
     // Each column of metrics.csv is its run's summary, at six significant digits.

@@ -714,7 +714,7 @@ fn saves<'a>(
         Some(f) => {
             let origin = check_from(f, scenario, name, cfg, quiet)?;
             // The state goes into the model the run simulates: the perturbed one if any.
-            let physics = perturb::physics_model(model, &cfg.model, cfg.walk.limp_ankles)?;
+            let physics = perturb::physics_model(model, &cfg.model)?;
             let digest = physics.as_ref().unwrap_or(model).digest();
             if digest != f.header.model_digest {
                 bail!(
@@ -787,7 +787,7 @@ fn run_in(
     if let Some(out) = out {
         prepare_out_dir(out)?;
     }
-    let physics = perturb::physics_model(model, &cfg.model, cfg.walk.limp_ankles)?;
+    let physics = perturb::physics_model(model, &cfg.model)?;
     let mut sim = cosim(model, &physics, cfg)?;
     scenario.place(&mut sim, cfg)?;
     let params = sim.params().clone();
