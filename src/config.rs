@@ -280,7 +280,10 @@ impl Default for WalkConfig {
             lift_height: 0.04,
             swing_fraction: 0.8,
             touchdown_force: 100.0,
-            height_wn: 70.0,
+            // 70 on MuJoCo's soft default ground; on the ground that holds a foot each
+            // landing is harder, and the fast profile's height error p99 went from 6.2 mm at
+            // 70 to 4.7 mm at 110 (models/README.md, "Ground").
+            height_wn: 110.0,
             height_xi: 1.2,
             swing_kp: 800.0,
             swing_kd: 60.0,
