@@ -181,7 +181,7 @@ tuned_scenarios() {
   local tuned=(--mode "$mode" --config "studies/tuned-$mode.toml")
   $fipm run walk "${tuned[@]}" --out "results/tuned-walk-$mode"
   $fipm run step "${tuned[@]}" --out "results/tuned-step-$mode" --duration 20
-  $fipm run dumbbell "${tuned[@]}" --out "results/tuned-dumbbell-$mode"
+  $fipm run dumbbell "${tuned[@]}" --out "results/tuned-dumbbell-$mode" --duration 20
   $fipm run push "${tuned[@]}" --out "results/tuned-push-fwd-$mode" --duration 8
 }
 
