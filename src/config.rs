@@ -240,6 +240,12 @@ pub struct WalkConfig {
     /// Under `noise.touch` of a few N a foot in the air often reads over 1 N, and those
     /// ticks fall back to the kinematics.
     pub ballistic_flight: bool,
+    /// The ankles are limp: the simulated robot's ankle cylinders have no leakage and the
+    /// ankle joints no damping (what `model.ankle_passive_scale = 0` does), so a stance foot
+    /// carries no ankle moment the controller did not command. The IPM's own value (true,
+    /// its `[walk.ipm]` table): with no commanded stance torque its foot is then a point, as
+    /// the paper's IPM is; the FIPM's false.
+    pub limp_ankles: bool,
 }
 
 impl WalkConfig {
@@ -280,10 +286,10 @@ impl Default for WalkConfig {
             lift_height: 0.04,
             swing_fraction: 0.8,
             touchdown_force: 100.0,
-            // 70 on MuJoCo's soft default ground; on the ground that holds a foot each
-            // landing is harder, and the fast profile's height error p99 went from 6.2 mm at
-            // 70 to 4.7 mm at 110 (models/README.md, "Ground").
-            height_wn: 110.0,
+            // Scanned on the ground that holds a foot (models/README.md, "Ground") at 70,
+            // 80, 90, 100 and 110: above 70 the fast profile's height error falls, but
+            // stepping in place drifts and the dumbbell's return wanders (issue 43's note).
+            height_wn: 70.0,
             height_xi: 1.2,
             swing_kp: 800.0,
             swing_kd: 60.0,
@@ -303,6 +309,7 @@ impl Default for WalkConfig {
             placement_predict: true,
             ankle_gain_measured: true,
             ballistic_flight: true,
+            limp_ankles: false,
         }
     }
 }
@@ -582,11 +589,11 @@ impl Preset {
 /// `studies/fitted-paper.toml`; a test holds these to that file). The default preset keeps
 /// fipm's own.
 pub const PAPER_GAINS: &[(&str, &str)] = &[
-    ("walk.placement_kp", "0.1625"),
-    ("walk.placement_ki", "0.09967"),
+    ("walk.placement_kp", "0.1653"),
+    ("walk.placement_ki", "0.1708"),
     ("walk.ankle_dt", "0.1"),
-    ("walk.lift_height", "0.04496"),
-    ("walk.height_wn", "78.36"),
+    ("walk.lift_height", "0.02731"),
+    ("walk.height_wn", "85.64"),
 ];
 
 /// Whether each departure of [`DEPARTURES`] is on in `cfg` (some key differs from the
@@ -860,7 +867,7 @@ pub struct ModelErrorConfig {
     #[schemars(range(min = 0.5, max = 2.0))]
     pub foot_length_scale: f64,
     /// The ankles' passive damping (their cylinders' leakage and the joints' damping), times
-    /// the nominal, 1 (0: a truly limp point-foot ankle for a fair IPM).
+    /// the nominal, 1 (0: limp, as `walk.limp_ankles` makes the IPM's by default).
     #[schemars(range(min = 0.0, max = 10.0))]
     pub ankle_passive_scale: f64,
 }
@@ -1019,13 +1026,18 @@ pub struct Config {
 pub const WALK_MODES: [&str; 2] = ["fipm", "ipm"];
 
 /// The shipped values each mode walks best with where they differ from `[walk]`'s (which
-/// are the FIPM's). The IPM: the placement gains `studies/tune-ipm.toml` tuned for it
-/// (`studies/tuned-ipm.toml`, whose header gives the cost at these and at the FIPM's); at
-/// the FIPM's gains it falls in the paper's walk. tests/config_files.rs keeps the two equal.
+/// are the FIPM's). The IPM: a point foot (`limp_ankles`: the paper's IPM has none but its
+/// placement), and what `studies/tune-ipm.toml` tuned for it on that foot: its placement
+/// gains, step frequency and height loop (`studies/tuned-ipm.toml`, whose header gives the
+/// cost at these and at the FIPM's); at the FIPM's values it falls in the paper's walk.
+/// tests/config_files.rs keeps these equal to the file's.
 fn default_walk_modes() -> BTreeMap<String, toml::Table> {
     let mut ipm = toml::Table::new();
-    ipm.insert("placement_kp".into(), toml::Value::Float(0.0));
-    ipm.insert("placement_ki".into(), toml::Value::Float(0.1619));
+    ipm.insert("limp_ankles".into(), toml::Value::Boolean(true));
+    ipm.insert("height_wn".into(), toml::Value::Float(76.68));
+    ipm.insert("placement_kp".into(), toml::Value::Float(0.07319));
+    ipm.insert("placement_ki".into(), toml::Value::Float(0.0945));
+    ipm.insert("step_frequency".into(), toml::Value::Float(3.198));
     BTreeMap::from([("ipm".to_string(), ipm)])
 }
 

@@ -38,17 +38,13 @@ fn compare_labels_runs_by_their_mode_and_the_keys_that_differ_and_tables_their_o
 
     let (_, runs) = read(&dir.join("c/runs.csv"));
     let labels: Vec<&str> = runs.iter().map(|r| &r[0]).collect();
-    // The modes differ by the z0 set here and by the IPM's own placement gains ([walk.ipm]).
-    assert_eq!(
-        labels,
-        [
-            "fipm, walk.z0=0.7, walk.placement_kp=0.1, walk.placement_ki=0.15",
-            "ipm, walk.z0=0.69, walk.placement_kp=0.0, walk.placement_ki=0.1619"
-        ]
-    );
+    // The modes differ by the z0 set here and by the IPM's own values ([walk.ipm]): its
+    // point foot and what its tuning study set. Past a few keys a label counts them, and
+    // the `differing` column lists them.
+    assert_eq!(labels, ["fipm, 6 keys differ", "ipm, 6 keys differ"]);
     assert_eq!(
         &runs[1][8],
-        "walk.z0=0.69; walk.placement_kp=0.0; walk.placement_ki=0.1619"
+        "walk.z0=0.69; walk.placement_kp=0.07319; walk.placement_ki=0.0945; walk.step_frequency=3.198; walk.height_wn=76.68; walk.limp_ankles=true"
     );
 
     // Each column of metrics.csv is its run's summary, at six significant digits.

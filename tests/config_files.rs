@@ -294,7 +294,9 @@ fn the_ipms_shipped_values_are_its_tuning_studys_winner() {
     .parse()
     .unwrap();
     let defaults = fipm::config::Config::default();
-    let own = &defaults.walk_modes["ipm"];
+    let mut own = defaults.walk_modes["ipm"].clone();
+    // The IPM's point foot is what the mode is, not a tuned value: its tuning ran on it.
+    assert_eq!(own.remove("limp_ankles"), Some(toml::Value::Boolean(true)));
     let tuned = tuned["walk"].as_table().unwrap();
     assert_eq!(own.len(), tuned.len(), "{own:?} against {tuned:?}");
     for (k, v) in tuned {

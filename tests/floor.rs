@@ -143,7 +143,10 @@ fn after_the_dumbbell_the_robot_stays_within_1_cm_of_where_it_stood() {
     let s = common::sets(&["sim.duration=20"]);
     let (summary, dir) = common::run(Scenario::DUMBBELL, Mode::Fipm, Profile::zero(), &s, "db20");
     assert!(!summary.fell);
-    let r = summary.disturbance.recovery().expect("a dumbbell's recovery");
+    let r = summary
+        .disturbance
+        .recovery()
+        .expect("a dumbbell's recovery");
     let (t0, x0) = (r.t.unwrap(), r.x_at.unwrap());
     let (t, x) = (
         common::floats(&dir, "trace.csv", "t"),
@@ -156,7 +159,10 @@ fn after_the_dumbbell_the_robot_stays_within_1_cm_of_where_it_stood() {
         .filter(|(t, _)| **t >= t0 + 5.0)
         .map(|(_, x)| (x - x0).abs())
         .fold(0.0, f64::max);
-    eprintln!("dumbbell: pushed back {} m; from 5 s after: {worst:.4} m", r.excursion);
+    eprintln!(
+        "dumbbell: pushed back {} m; from 5 s after: {worst:.4} m",
+        r.excursion
+    );
     assert!(r.excursion > 0.02, "pushed back only {} m", r.excursion);
     assert!(worst < 0.01, "{worst} m from where it stood");
 }

@@ -22,7 +22,9 @@ fn model_error_edits_the_simulated_model_and_not_the_believed_one() {
         foot_length_scale: 1.0,
         ankle_passive_scale: 1.0,
     };
-    let physics = perturb::physics_model(&nominal, &err).unwrap().unwrap();
+    let physics = perturb::physics_model(&nominal, &err, false)
+        .unwrap()
+        .unwrap();
     let trunk = nominal
         .index_of(nominal.id::<kind::Body>("body").unwrap())
         .unwrap();
@@ -79,7 +81,7 @@ fn model_error_edits_the_simulated_model_and_not_the_believed_one() {
         0.7 * nominal.geom_friction()[3 * floor]
     ));
     assert!(
-        perturb::physics_model(&nominal, &ModelErrorConfig::default())
+        perturb::physics_model(&nominal, &ModelErrorConfig::default(), false)
             .unwrap()
             .is_none()
     );
@@ -92,7 +94,9 @@ fn a_longer_foot_is_longer_for_the_contacts_the_touch_sensor_and_the_broad_phase
         foot_length_scale: 1.5,
         ..ModelErrorConfig::default()
     };
-    let physics = perturb::physics_model(&nominal, &err).unwrap().unwrap();
+    let physics = perturb::physics_model(&nominal, &err, false)
+        .unwrap()
+        .unwrap();
     let geom = nominal
         .index_of(nominal.id::<kind::Geom>("foot_R").unwrap())
         .unwrap();

@@ -87,10 +87,13 @@ fn another_profile_walks_fast_and_stops() {
     // Not the default: 0.5 m/s (the top of the range) reached at 0.25 m/s^2, then a stop.
     let p = common::fast_profile();
     let (s, dir) = walk("fast", Mode::Fipm, p, 14.0);
-    // The targets are 5 mm and 0.1 m on any profile; on the fitted robot this one measures
-    // 5.4 mm and 0.098 m at our defaults (the paper preset: 3.8 mm, 0.093 m, tested in
-    // tests/paper_preset.rs), so the height bound pins the measured value, not the target.
-    assert_walk_targets(&s, &dir, (0.006, 0.1));
+    // The targets are 5 mm and 0.1 m on any profile. On the ground that holds a foot each
+    // landing is harder and our defaults miss the height target here (the test's message
+    // prints their p99); a stiffer or less damped height loop meets it, but stepping in
+    // place then drifts past 5 mm in 30 s (issue 43's note: the scan of walk.height_wn and
+    // walk.height_xi). The height bound pins today's value with a little to spare, not the
+    // target: a change that makes it worse fails here.
+    assert_walk_targets(&s, &dir, (0.0065, 0.1));
     std::fs::remove_dir_all(dir).unwrap();
 }
 

@@ -94,7 +94,9 @@ pub fn run_with(
     let mut cfg = cfg.clone();
     cfg.sim.duration = cfg.bench.round_seconds;
     let out = scratch.join(scenario.to_string());
-    let physics = perturb::physics_model(model, &cfg.model)?;
+    // The model `scenario::run` simulates for this controller (its mode's own values).
+    let limp = cfg.for_mode(name)?.walk.limp_ankles;
+    let physics = perturb::physics_model(model, &cfg.model, limp)?;
     let mut rounds = Vec::new();
     let (mut substeps, mut ticks) = (1, 0);
     for _ in 0..cfg.bench.rounds {

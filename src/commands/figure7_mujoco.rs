@@ -6,8 +6,8 @@
 //! rest over the support ((x_st, xdot_st) = (0, 0)), the tick of stepping in place within
 //! 0.8 s after 2 s nearest to it; for A and F, a body moving at `phase.trigger_speed` towards
 //! its support on the E = 0 line (x_st = -v / w), the tick nearest to it once the robot,
-//! walking at that speed, has been told to stop (v_d down to 0 over 0.25 s after 4 s) and
-//! comes to rest over its support, as the paper's body does. The tick is found by a run without the
+//! walking at that speed, has been told to stop (v_d stepping to 0 at 4 s) and comes to
+//! rest over its support, as the paper's body does. The tick is found by a run without the
 //! push (runs are deterministic, so the pushed run is the same up to then); the state found
 //! is reported beside the one asked for.
 
@@ -41,8 +41,12 @@ const HORIZON: f64 = 3.0;
 /// A and F: the walk at `phase.trigger_speed` is told to stop from this time, s.
 const STOP_FROM: f64 = 4.0;
 /// ... over this long, s; the tick nearest the paper's state is searched from then on, so
-/// that v_d is 0 at every push and what follows it is the push's alone.
-const STOP_OVER: f64 = 0.25;
+/// that v_d is 0 at every push and what follows it is the push's alone. A step (1 ms: a
+/// profile's points need distinct times): the body keeps its walking state into the next
+/// touchdown, where it comes nearest the paper's state; on the ground that holds a foot a
+/// ramp of 0.25 s let the ankle slow the FIPM first, and it had passed its support before
+/// the search began.
+const STOP_OVER: f64 = 0.001;
 /// ... and the tick nearest the paper's state is searched until this long after `STOP_FROM`, s.
 const STOP_SEARCH: f64 = 2.5;
 

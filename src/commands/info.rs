@@ -45,7 +45,8 @@ pub struct Info {
     pub trunk_top: f64,
     /// Passive damping of each ankle, N m s/rad: its cylinder's leakage (the bias force's
     /// velocity term, N per m/s, times the moment arm squared) plus the joint's damping.
-    /// The IPM's "limp" ankle is this damper, not a free pivot (`model.ankle_passive_scale`).
+    /// The FIPM's ankle carries it; the IPM's runs without it (`walk.limp_ankles`, a free
+    /// pivot), and `model.ankle_passive_scale` scales it.
     pub ankle_passive_damping: f64,
     /// The robot as the controller reads it.
     pub robot: RobotParams,

@@ -83,7 +83,24 @@ impl Targets {
 
 /// The model to simulate under `error`: `None` when there is none (simulate `believed`
 /// itself), else an edited copy.
-pub fn physics_model(believed: &Model, error: &ModelErrorConfig) -> Result<Option<Model>> {
+///
+/// `limp_ankles` (`walk.limp_ankles`, the IPM's point foot) zeroes the ankles' passive
+/// damping on top of `error`, as `model.ankle_passive_scale = 0` does.
+pub fn physics_model(
+    believed: &Model,
+    error: &ModelErrorConfig,
+    limp_ankles: bool,
+) -> Result<Option<Model>> {
+    let limp;
+    let error = if limp_ankles {
+        limp = ModelErrorConfig {
+            ankle_passive_scale: 0.0,
+            ..error.clone()
+        };
+        &limp
+    } else {
+        error
+    };
     if error.is_nominal() {
         return Ok(None);
     }

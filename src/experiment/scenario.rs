@@ -521,9 +521,12 @@ pub fn run(
             scenario, name, &mut make, &cfg, model, &profile, out, save_at, from,
         )?
     };
-    // A branch only where nothing but the summary comes out of the run.
-    let branch = branch
-        .filter(|_| out.is_none() && probe.is_none() && cfg.model.is_nominal() && saves.is_plain());
+    // A branch only where nothing but the summary comes out of the run, and where the run
+    // simulates the loaded model itself (a branch saves its state on that model: neither
+    // `[model]` errors nor the IPM's limp ankles, `walk.limp_ankles`).
+    let simulates_loaded = cfg.model.is_nominal() && !cfg.walk.limp_ankles;
+    let branch =
+        branch.filter(|_| out.is_none() && probe.is_none() && simulates_loaded && saves.is_plain());
     if let (Some(b), Some(point)) = (branch, scenario.branch) {
         return run_branched(scenario, name, &mut make, &cfg, model, &profile, &b, point);
     }
@@ -714,7 +717,7 @@ fn saves<'a>(
         Some(f) => {
             let origin = check_from(f, scenario, name, cfg, quiet)?;
             // The state goes into the model the run simulates: the perturbed one if any.
-            let physics = perturb::physics_model(model, &cfg.model)?;
+            let physics = perturb::physics_model(model, &cfg.model, cfg.walk.limp_ankles)?;
             let digest = physics.as_ref().unwrap_or(model).digest();
             if digest != f.header.model_digest {
                 bail!(
@@ -787,7 +790,7 @@ fn run_in(
     if let Some(out) = out {
         prepare_out_dir(out)?;
     }
-    let physics = perturb::physics_model(model, &cfg.model)?;
+    let physics = perturb::physics_model(model, &cfg.model, cfg.walk.limp_ankles)?;
     let mut sim = cosim(model, &physics, cfg)?;
     scenario.place(&mut sim, cfg)?;
     let params = sim.params().clone();

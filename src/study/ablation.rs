@@ -92,11 +92,11 @@ pub fn variants() -> Vec<Variant> {
     });
     v.push(Variant {
         base: Base::Ours,
-        name: "ours, limp IPM ankle".into(),
-        what: "IPM without the ankles' leakage and joint damping (model.ankle_passive_scale = 0)"
+        name: "ours, IPM on its passive ankle".into(),
+        what: "the IPM's ankles keep the cylinders' leakage and the joints' damping (walk.limp_ankles = false): not a point foot, a foot with a damped pivot"
             .into(),
         modes: vec![Mode::Ipm],
-        sets: vec![("model.ankle_passive_scale".into(), "0.0".into())],
+        sets: vec![("walk.limp_ankles".into(), "false".into())],
     });
     v.push(Variant {
         base: Base::Paper,

@@ -388,7 +388,8 @@ impl Executor {
             // The reduced model steps no MuJoCo: nothing to replay beside it.
             Some(_) if kind.task != crate::experiment::scenario::Task::Reduced => {
                 let t0 = Instant::now();
-                physics = perturb::physics_model(model, &cfg.model)?;
+                let limp = cfg.for_mode(&key.mode)?.walk.limp_ankles;
+                physics = perturb::physics_model(model, &cfg.model, limp)?;
                 let bare = BareReplay::placed(kind, model, &physics, &cfg)?;
                 Some((bare, t0.elapsed()))
             }
