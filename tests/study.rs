@@ -665,9 +665,11 @@ jitter = { "push.time" = 0.003 }
     std::fs::remove_dir_all(d).unwrap();
 }
 
+// The FIPM alone: the IPM's point foot (`walk.limp_ankles`) simulates an edited copy of the
+// model, and a branch saves its state on the loaded model only, so IPM runs do not branch.
 const BRANCHING: &str = r#"
 scenario = "push"
-modes = ["ipm", "fipm"]
+modes = ["fipm"]
 duration = 3
 
 [grid]
