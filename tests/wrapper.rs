@@ -195,22 +195,12 @@ fn a_state_written_as_bytes_goes_on_bit_for_bit_in_another_state() {
 #[test]
 fn a_state_of_a_model_with_elliptic_cones_is_not_refused() {
     // An elliptic cone's contact takes dim constraint rows, not a pyramid's 2 (dim - 1): a
-    // state whose last contact sits at the end of the rows was refused as damaged.
-    let dir = std::env::temp_dir().join(format!("fipm-wrapper-{}-elliptic", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    // state whose last contact sits at the end of the rows was refused as damaged. The
+    // shipped model's cone is elliptic (models/README.md, "Ground").
     let models = concat!(env!("CARGO_MANIFEST_DIR"), "/models");
-    for f in ["biped.xml", "robot.xml"] {
-        let text = std::fs::read_to_string(format!("{models}/{f}")).unwrap();
-        let text = text.replace(
-            "integrator=\"Euler\"",
-            "integrator=\"Euler\" cone=\"elliptic\"",
-        );
-        std::fs::write(dir.join(f), text).unwrap();
-    }
-    let text = std::fs::read_to_string(dir.join("robot.xml")).unwrap();
+    let text = std::fs::read_to_string(format!("{models}/robot.xml")).unwrap();
     assert!(text.contains("cone=\"elliptic\""));
-    state_bytes_go_on_bit_for_bit(dir.join("biped.xml").to_str().unwrap());
-    std::fs::remove_dir_all(&dir).unwrap();
+    state_bytes_go_on_bit_for_bit(&format!("{models}/biped.xml"));
 }
 
 #[test]
