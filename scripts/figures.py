@@ -396,7 +396,7 @@ def figure14(results, out_dir, robot, preset="default"):
         a.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False, markerscale=3 if a is ax[2] else 1)
         a.grid(alpha=0.3)
     laws = "the paper's laws (--preset paper)" if preset == "paper" else "our default laws"
-    fig.suptitle(f"Figure 14: dumbbell impact while stepping in place (fipm run dumbbell), {modes_named(m for _, m in loaded)}, {laws}; red line: impact", fontsize=10)
+    fig.suptitle(f"Figure 14: dumbbell impact while stepping in place (fipm run dumbbell),\n{modes_named(m for _, m in loaded)}, {laws}; red line: impact", fontsize=10)
     fig.tight_layout()
     save(fig, out_dir, f"fig14_{prefix.replace('-', '_')}dumbbell")
 
@@ -512,7 +512,7 @@ def figure15(results, out_dir):
     for a in ax[-1]:
         a.set_xlabel("t (s)")
     colors = ", ".join(f"{m.upper()} ({MODE_COLORS[m].removeprefix('tab:')})" for m in shown)
-    fig.suptitle(f"Figure 15: other disturbances, {colors}; red dashed: desired; red line: the push or kick; stance ZMP from the contact forces (dots)", fontsize=10)
+    fig.suptitle(f"Figure 15: other disturbances, {colors};\nred dashed: desired; red line: the push or kick; stance ZMP from the contact forces (dots)", fontsize=10)
     fig.tight_layout()
     save(fig, out_dir, "fig15_disturbances")
 
