@@ -1034,10 +1034,10 @@ pub const WALK_MODES: [&str; 2] = ["fipm", "ipm"];
 fn default_walk_modes() -> BTreeMap<String, toml::Table> {
     let mut ipm = toml::Table::new();
     ipm.insert("limp_ankles".into(), toml::Value::Boolean(true));
-    ipm.insert("height_wn".into(), toml::Value::Float(76.68));
-    ipm.insert("placement_kp".into(), toml::Value::Float(0.07319));
-    ipm.insert("placement_ki".into(), toml::Value::Float(0.0945));
-    ipm.insert("step_frequency".into(), toml::Value::Float(3.198));
+    ipm.insert("height_wn".into(), toml::Value::Float(34.17));
+    ipm.insert("placement_kp".into(), toml::Value::Float(0.1859));
+    ipm.insert("placement_ki".into(), toml::Value::Float(0.1773));
+    ipm.insert("step_frequency".into(), toml::Value::Float(3.21));
     BTreeMap::from([("ipm".to_string(), ipm)])
 }
 

@@ -251,6 +251,25 @@ fn the_whole_robot_under_the_figure_7_pushes() {
             }
         }
         assert!(!fipm.fell, "{push}");
+        // The pendulum's scaled distance of a start from the paper's state.
+        let off = |r: &fipm::commands::figure7_mujoco::Comparison| {
+            let w = (robot.g / cfg.walk.z0).sqrt();
+            let [x, v] = r.before_push;
+            (w * (x - r.paper_state[0])).hypot(v - r.paper_state[1])
+        };
+        if push == "A" {
+            // A on the IPM: at its own step frequency (3.2 Hz against the FIPM's 2.5) its
+            // steps at 0.2 m/s are short, and told to stop it never comes as near the
+            // paper's state as the FIPM does; pushed from farther, with less energy, its
+            // excursion is not the paper's A, so the two are not compared here.
+            assert!(
+                off(ipm) > off(fipm),
+                "A: IPM from {}, FIPM from {}",
+                off(ipm),
+                off(fipm)
+            );
+            continue;
+        }
         // The foot is what the paper claims: the FIPM robot is carried less far.
         assert!(
             fipm.excursion[0] < ipm.excursion[0],

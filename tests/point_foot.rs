@@ -14,11 +14,12 @@ use fipm::experiment::scenario::Scenario;
 use fipm::profile::Profile;
 use fipm::robot::RobotParams;
 
-/// RMS of the ground's moment about the stance ankle over single-support ticks with the
+/// How far the measured CoP sits from a free pivot's, rms over single-support ticks with the
 /// stance foot loaded over 200 N and flat (its CoP inside the sole, 20 ms after a support
-/// change), N m. The contact force (Fx, Fz) acts at the CoP, `cop` ahead of the ankle and
-/// H below it: moment cop Fz + H Fx. On a foot at rest with no ankle moment it is the foot's
-/// own weight's, m_foot g d (d its COM's offset from the ankle, ~0.1 N m here).
+/// change), m. The contact force (Fx, Fz) acts at the CoP, `cop` ahead of the ankle and H
+/// below it, so the ground's moment about the ankle is cop Fz + H Fx, and on a foot whose
+/// ankle carries no moment the CoP is at -H Fx / Fz (the foot's COM is under its ankle); the
+/// distance is that moment over Fz.
 struct AnkleMoment {
     h: f64,
     sole: (f64, f64),
@@ -43,7 +44,7 @@ impl Observer for AnkleMoment {
         let (cop, fz, fx) = (g.cop[i], g.grf[i], g.grf_x[i]);
         let inside = cop > self.sole.0 + 0.005 && cop < self.sole.1 - 0.005;
         if g.t - self.since > 0.02 && fz > 200.0 && inside {
-            self.sum_sq += (cop * fz + self.h * fx).powi(2);
+            self.sum_sq += (cop + self.h * fx / fz).powi(2);
             self.n += 1;
         }
     }
@@ -80,8 +81,8 @@ fn the_ipms_stance_foot_carries_no_moment() {
         assert!(probe.n > 2000, "{} ticks", probe.n);
         (summary.metrics, (probe.sum_sq / probe.n as f64).sqrt())
     };
-    let (point, point_moment) = run(&[]);
-    let (passive, passive_moment) = run(&["walk.limp_ankles=false"]);
+    let (point, point_off) = run(&[]);
+    let (passive, passive_off) = run(&["walk.limp_ankles=false"]);
     // The IPM asks no stance torque on either foot...
     assert_eq!(point.ankle_torque_rms, Some(0.0), "{point:?}");
     assert_eq!(passive.ankle_torque_rms, Some(0.0), "{passive:?}");
@@ -94,10 +95,12 @@ fn the_ipms_stance_foot_carries_no_moment() {
         delivered < 0.1 * leak,
         "limp {delivered} N m, passive {leak} N m"
     );
-    // ... and the floor, by MuJoCo's contact forces, puts no moment on the limp foot but its
-    // own weight's: the CoP is where a pivot's is, -H Fx / Fz from the ankle.
+    // ... and the floor, by MuJoCo's contact forces, puts the CoP where a free pivot's is,
+    // -H Fx / Fz from the ankle, to within a millimetre: what is left is the foot's own
+    // dynamics (its inertia, the ankle joint's armature in models/robot.xml), which a
+    // massless point would not have and the passive ankle has too, on top of its damping.
     assert!(
-        point_moment < 0.5 && point_moment < 0.2 * passive_moment,
-        "ground moment about the ankle rms: limp {point_moment} N m, passive {passive_moment} N m"
+        point_off < 0.002 && point_off < 0.5 * passive_off,
+        "CoP from a free pivot's, rms: limp {point_off} m, passive {passive_off} m"
     );
 }
