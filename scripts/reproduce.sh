@@ -77,7 +77,7 @@ to() {
 }
 
 # The walking controllers every comparison runs: the paper's two modes and the capture-point
-# baseline (src/controller/capture.rs).
+# baseline (control/src/controller/capture.rs).
 MODES=(fipm ipm capture-point)
 
 main_job() {

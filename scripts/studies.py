@@ -16,7 +16,7 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from figures import plt, read_csv, save  # noqa: E402
 
-# The paper's two modes and the capture-point baseline (src/controller/capture.rs), in every
+# The paper's two modes and the capture-point baseline (control/src/controller/capture.rs), in every
 # table's order; a study that did not run a mode leaves it out (present()).
 ALL_MODES = ("ipm", "fipm", "capture-point")
 MODES = ALL_MODES

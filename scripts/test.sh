@@ -9,7 +9,10 @@ scripts/setup.sh --test
 /usr/bin/python3 scripts/docs.py --check
 # The examples as binaries first: tests/examples.rs runs them.
 cargo build --release --examples
-cargo test --release --all-targets "$@"
+# The controller's crate alone first (control/, `fipm-control`): it builds and passes its
+# tests without MuJoCo (no mujoco-rs-sys, no bindgen, no build script; control/tests/alone.rs).
+cargo test --release -p fipm-control --all-targets "$@"
+cargo test --release -p fipm --all-targets "$@"
 # The Python package (python/): built and installed into .venv/, then its tests (pytest),
 # against the command just built (target/release/fipm). Skipped when cargo test is given a
 # filter: the filter names Rust tests.

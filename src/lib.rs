@@ -43,24 +43,20 @@
 //! line over them, with the controllers it is given.
 #![warn(missing_docs)]
 
+// The controller's crate, whole, under the paths it always had (`fipm::controller`,
+// `fipm::config`, ...): a program that only controls depends on `fipm-control` alone.
+pub use fipm_control::{
+    config, controller, kinematics, lipm, precision, profile, reduced, rng, robot, state_bytes,
+};
+
 pub mod cli;
 pub mod commands;
-pub mod config;
-pub mod controller;
 pub mod experiment;
 pub mod hash;
 pub mod interrupt;
-pub mod kinematics;
-pub mod lipm;
 pub mod mujoco;
 pub mod outdir;
-pub mod precision;
-pub mod profile;
-pub mod reduced;
-pub mod rng;
-pub mod robot;
 pub mod robot_reader;
 pub mod sim;
-pub mod state_bytes;
 pub mod study;
 pub mod trace;

@@ -6,14 +6,19 @@
 use crate::kinematics::LegGeometry;
 use crate::mujoco::{Data, Id, MjError, Model, kind};
 use crate::robot::{
-    Cylinder, Joint, LegMass, MassModel, NJ, RobotParams, SensorSnapshot, Side, jidx,
+    Cylinder, DescribesRobot, Joint, LegMass, MassModel, NJ, RobotParams, SensorSnapshot, Side,
+    jidx,
 };
 
-impl RobotParams {
-    /// Reads the parameters from a model laid out as `models/biped.xml`.
+impl DescribesRobot for Model {
+    type Error = MjError;
+
+    /// Reads the parameters from a model laid out as `models/biped.xml`
+    /// (`RobotParams::from_model(&model)`).
     // Long because it reads every part of the robot (links, masses, foot, cylinders,
     // sensors), each a few lines against the model's arrays.
-    pub fn from_model(m: &Model) -> Result<Self, MjError> {
+    fn robot_params(&self) -> Result<RobotParams, MjError> {
+        let m = self;
         let ids = RobotIds::resolve(m)?;
         let z_of = |b: Id<kind::Body>| m.body_pos_of(b.index())[2];
         let leg_of = |s: Side| {
@@ -102,41 +107,39 @@ impl RobotParams {
             cylinders,
             joint_range,
             timestep: m.timestep(),
-            mass_model: MassModel::from_model(m, &ids),
+            mass_model: mass_model(m, &ids),
         })
     }
 }
 
-impl MassModel {
-    /// Reads the mass distribution of a model laid out as `models/biped.xml`.
-    pub fn from_model(m: &Model, ids: &RobotIds) -> Self {
-        let mass = m.body_mass();
-        // A body's frame (`pos`) and COM (`ipos`) in its parent's and its own frame, (x, z).
-        let pos = |b: Id<kind::Body>| {
-            let p = m.body_pos_of(b.index());
-            (p[0], p[2])
-        };
-        let ipos = |b: Id<kind::Body>| {
-            let p = m.body_ipos_of(b.index());
-            (p[0], p[2])
-        };
-        let leg = |l: &LegIds| LegMass {
-            hip: pos(l.thigh),
-            knee: pos(l.calf),
-            ankle: pos(l.foot),
-            com: [ipos(l.thigh), ipos(l.calf), ipos(l.foot)],
-            mass: [
-                mass[l.thigh.index()],
-                mass[l.calf.index()],
-                mass[l.foot.index()],
-            ],
-        };
-        MassModel::from_parts(
-            (mass[ids.trunk.index()], ipos(ids.trunk)),
-            [leg(&ids.legs[0]), leg(&ids.legs[1])],
-            m.total_mass(),
-        )
-    }
+/// Reads the mass distribution of a model laid out as `models/biped.xml`.
+fn mass_model(m: &Model, ids: &RobotIds) -> MassModel {
+    let mass = m.body_mass();
+    // A body's frame (`pos`) and COM (`ipos`) in its parent's and its own frame, (x, z).
+    let pos = |b: Id<kind::Body>| {
+        let p = m.body_pos_of(b.index());
+        (p[0], p[2])
+    };
+    let ipos = |b: Id<kind::Body>| {
+        let p = m.body_ipos_of(b.index());
+        (p[0], p[2])
+    };
+    let leg = |l: &LegIds| LegMass {
+        hip: pos(l.thigh),
+        knee: pos(l.calf),
+        ankle: pos(l.foot),
+        com: [ipos(l.thigh), ipos(l.calf), ipos(l.foot)],
+        mass: [
+            mass[l.thigh.index()],
+            mass[l.calf.index()],
+            mass[l.foot.index()],
+        ],
+    };
+    MassModel::from_parts(
+        (mass[ids.trunk.index()], ipos(ids.trunk)),
+        [leg(&ids.legs[0]), leg(&ids.legs[1])],
+        m.total_mass(),
+    )
 }
 
 /// Ids of one leg's parts.
@@ -259,5 +262,29 @@ impl SensorLayout {
             gyro: three(self.gyro),
             accel: three(self.accel),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    // The height servo's gains (`controller::laws`, in fipm-control) on the shipped robot.
+    #[test]
+    fn height_gains_scale_with_the_lever() {
+        let m = crate::mujoco::Model::from_xml(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/models/biped.xml"
+        ))
+        .unwrap();
+        let p = crate::robot::RobotParams::from_model(&m).unwrap();
+        let (kp, kd) = crate::controller::laws::height_gains(&p, 0.7, 30.0, 0.8);
+        // Symmetric links: dz/dknee = l sin(a) / 1 with the knee at 2a... for equal links the
+        // lever is l_c sin(knee / 2).
+        let q = p.leg.inverse(0.0, 0.7, 0.0).unwrap();
+        let lever = p.leg.l_c * (q.knee / 2.0).sin();
+        assert!(
+            (kp - p.mass * 900.0 * lever * lever).abs() / kp < 1e-4,
+            "{kp}"
+        );
+        assert!((kd / kp - 2.0 * 0.8 / 30.0).abs() < 1e-9);
     }
 }

@@ -1,5 +1,5 @@
 //! The built-in scenarios, one [`Scenario`] value each. A new one is a value here and its
-//! name in [`Scenario::ALL`], plus its settings' section in `src/config.rs` if it has any
+//! name in [`Scenario::ALL`], plus its settings' section in `control/src/config.rs` if it has any
 //! (docs/architecture.md, "Extending it").
 
 use std::path::Path;

@@ -306,7 +306,7 @@ impl Default for WalkConfig {
 }
 
 /// The capture-point baseline's own laws (`--mode capture-point`,
-/// `src/controller/capture.rs`): the stance ankle puts the CoP at p = (1 + k) (xi - xi_nom)
+/// `control/src/controller/capture.rs`): the stance ankle puts the CoP at p = (1 + k) (xi - xi_nom)
 /// within the sole, the swing foot lands on the capture point predicted at touchdown less
 /// the LIPM's step offset. Everything else (pitch, height, swing leg, timing, estimators,
 /// `walk.zmp_margin`, `walk.placement_limit`) is `[walk]`'s, as for the FIPM.

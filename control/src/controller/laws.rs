@@ -301,26 +301,6 @@ mod tests {
     }
 
     #[test]
-    fn height_gains_scale_with_the_lever() {
-        let m = crate::mujoco::Model::from_xml(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/models/biped.xml"
-        ))
-        .unwrap();
-        let p = crate::robot::RobotParams::from_model(&m).unwrap();
-        let (kp, kd) = height_gains(&p, 0.7, 30.0, 0.8);
-        // Symmetric links: dz/dknee = l sin(a) / 1 with the knee at 2a... for equal links the
-        // lever is l_c sin(knee / 2).
-        let q = p.leg.inverse(0.0, 0.7, 0.0).unwrap();
-        let lever = p.leg.l_c * (q.knee / 2.0).sin();
-        assert!(
-            (kp - p.mass * 900.0 * lever * lever).abs() / kp < 1e-4,
-            "{kp}"
-        );
-        assert!((kd / kp - 2.0 * 0.8 / 30.0).abs() < 1e-9);
-    }
-
-    #[test]
     fn orbit_placement_lands_on_the_requested_energy() {
         let w = (9.81f64 / 0.7).sqrt();
         for (v, e) in [(0.5, 0.0), (0.3, -0.003), (-0.4, 0.0)] {

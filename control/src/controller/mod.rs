@@ -1,4 +1,4 @@
-//! Controllers and the interface the loop ([`crate::sim`]) drives them through. Each sees
+//! Controllers and the interface the loop (the co-simulation's `fipm::sim`) drives them through. Each sees
 //! only a [`crate::robot::SensorSnapshot`] per tick.
 //!
 //! - [`stand`]: joint servos holding a nominal posture on both feet.

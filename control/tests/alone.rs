@@ -1,14 +1,14 @@
 //! The controller without the physics: the FIPM built from a robot described by hand and
-//! stepped on hand-made sensor readings, with no MuJoCo model loaded. Only the controller's
-//! own modules are used (`controller`, `robot`, `kinematics`, `config`, `profile`); the
-//! import scan below keeps them free of the MuJoCo wrapper.
+//! stepped on hand-made sensor readings, with no MuJoCo model loaded, from the controller's
+//! crate alone (`cargo test -p fipm-control`); the last test walks Cargo.lock to show that
+//! nothing this crate builds leads to MuJoCo or bindgen.
 
-use fipm::config::WalkConfig;
-use fipm::controller::fipm::Fipm;
-use fipm::controller::{Controller, Mode};
-use fipm::kinematics::LegGeometry;
-use fipm::profile::Profile;
-use fipm::robot::{
+use fipm_control::config::WalkConfig;
+use fipm_control::controller::fipm::Fipm;
+use fipm_control::controller::{Controller, Mode};
+use fipm_control::kinematics::LegGeometry;
+use fipm_control::profile::Profile;
+use fipm_control::robot::{
     Cylinder, Joint, LegMass, MassModel, NJ, RobotParams, SensorSnapshot, Side, jidx,
 };
 
@@ -112,40 +112,63 @@ fn the_fipm_steps_on_sensor_readings_alone_and_its_ankle_pushes_the_body_back_ov
     assert_eq!(ipm, 0.0);
 }
 
-#[test]
-fn the_controllers_modules_import_nothing_from_the_mujoco_wrapper() {
-    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/src/");
-    let mut files: Vec<String> = std::fs::read_dir(format!("{root}controller"))
-        .unwrap()
-        .map(|e| format!("controller/{}", e.unwrap().file_name().to_string_lossy()))
-        .collect();
-    files.extend(
-        [
-            "robot.rs",
-            "kinematics.rs",
-            "lipm.rs",
-            "profile.rs",
-            "config.rs",
-        ]
-        .map(String::from),
-    );
-    for f in files {
-        let text = std::fs::read_to_string(format!("{root}{f}")).unwrap();
-        // The code a build of the controller compiles: its tests may load a model.
-        let code = text.split("#[cfg(test)]").next().unwrap();
-        for (n, line) in code.lines().enumerate() {
-            let l = line.trim_start();
-            if l.starts_with("//") {
-                continue;
-            }
-            for forbidden in ["mujoco", "crate::sim", "robot_reader", "experiment::"] {
-                assert!(
-                    !l.contains(forbidden),
-                    "src/{f}:{}: `{}` reaches {forbidden}",
-                    n + 1,
-                    l
-                );
-            }
+/// Everything `package` depends on in `lock` (Cargo.lock's text), itself included, by name.
+fn tree(lock: &str, package: &str) -> std::collections::BTreeSet<String> {
+    // Each [[package]] block: its name and the names in its `dependencies` list (an entry is
+    // "name" or "name version" when the lock holds two versions of it).
+    let mut deps = std::collections::BTreeMap::<String, Vec<String>>::new();
+    for block in lock.split("[[package]]").skip(1) {
+        let name = block
+            .lines()
+            .find_map(|l| l.strip_prefix("name = "))
+            .expect("a package has a name")
+            .trim_matches('"')
+            .to_string();
+        let list = block
+            .split_once("dependencies = [")
+            .map(|(_, rest)| rest.split_once(']').expect("a closed list").0)
+            .unwrap_or("");
+        let names = list
+            .split(',')
+            .map(|d| d.trim().trim_matches('"'))
+            .filter(|d| !d.is_empty())
+            .map(|d| d.split(' ').next().unwrap().to_string());
+        deps.entry(name).or_default().extend(names);
+    }
+    let mut seen = std::collections::BTreeSet::new();
+    let mut todo = vec![package.to_string()];
+    while let Some(p) = todo.pop() {
+        if seen.insert(p.clone()) {
+            todo.extend(deps.get(&p).into_iter().flatten().cloned());
         }
     }
+    seen
+}
+
+/// The crate boundary is the check: nothing this crate builds leads to MuJoCo or bindgen
+/// (`cargo tree -p fipm-control` says the same), and it has no build script that could look
+/// for MuJoCo's headers.
+#[test]
+fn nothing_in_the_controllers_crate_leads_to_mujoco_or_bindgen() {
+    let here = env!("CARGO_MANIFEST_DIR");
+    // The workspace's lock; the crate's own when it is built outside the workspace.
+    let lock = std::fs::read_to_string(format!("{here}/../Cargo.lock"))
+        .or_else(|_| std::fs::read_to_string(format!("{here}/Cargo.lock")))
+        .unwrap();
+    if lock.contains("name = \"fipm\"\n") {
+        let all = tree(&lock, "fipm");
+        assert!(
+            all.contains("mujoco-rs-sys") && all.contains("bindgen"),
+            "the lock reads: the co-simulation's tree has both"
+        );
+    }
+    let ours = tree(&lock, "fipm-control");
+    assert!(ours.contains("serde"), "{ours:?}");
+    for forbidden in ["mujoco-rs-sys", "bindgen", "clang-sys", "fipm"] {
+        assert!(
+            !ours.contains(forbidden),
+            "fipm-control depends on {forbidden}: {ours:?}"
+        );
+    }
+    assert!(!std::path::Path::new(&format!("{here}/build.rs")).exists());
 }

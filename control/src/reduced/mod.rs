@@ -1,5 +1,5 @@
 //! The reduced model of the paper's "Comparative analysis in phase-plane" (Figures 6, 7), the
-//! physics only (the Figure 7 experiment is [`crate::commands::figure7`]): the linear
+//! physics only (the Figure 7 experiment is `fipm phase-plane`, `fipm::commands::figure7`): the linear
 //! inverted pendulum at z0 (eq. 29) run by the walking controller's own laws with the same
 //! `walk.*` keys, no MuJoCo:
 //! - the FIPM's stance ZMP by the ankle law (eq. 22 clamped by eq. 16; [`laws::velocity_reference`]

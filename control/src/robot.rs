@@ -104,7 +104,8 @@ impl Cylinder {
 }
 
 /// Everything the controller needs to know about the robot. Plain numbers: a real robot's
-/// description fills it as well as a MuJoCo model does ([`crate::robot_reader`]).
+/// description fills it as well as a MuJoCo model does (the co-simulation's `fipm::robot_reader`,
+/// through [`DescribesRobot`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RobotParams {
     /// Link lengths (both legs are checked to be equal), m.
@@ -135,7 +136,24 @@ pub struct RobotParams {
     pub mass_model: MassModel,
 }
 
+/// A description of the robot that [`RobotParams`] can be read from: the co-simulation's
+/// MuJoCo model (`fipm::mujoco::Model`, in `fipm::robot_reader`), or anything else a program
+/// describes its robot with. It keeps `RobotParams::from_model(&model)` one call where the
+/// model's type lives in a crate that this one does not depend on.
+pub trait DescribesRobot {
+    /// Why the description does not give a robot.
+    type Error;
+    /// The robot's parameters as this description gives them.
+    fn robot_params(&self) -> Result<RobotParams, Self::Error>;
+}
+
 impl RobotParams {
+    /// Reads the parameters from a description of the robot (a MuJoCo model laid out as
+    /// `models/biped.xml`, for the co-simulation).
+    pub fn from_model<M: DescribesRobot + ?Sized>(m: &M) -> Result<Self, M::Error> {
+        m.robot_params()
+    }
+
     /// Trunk COM height above the floor with the feet flat and the trunk COM `z0` above the
     /// ankles, m.
     pub fn com_height(&self, z0: f64) -> f64 {
@@ -181,7 +199,7 @@ pub type JointAngles = [f64; NJ];
 impl MassModel {
     /// From its parts: the trunk's mass (kg) and COM in its frame (x, z, m), each leg's
     /// ([`Side::index`] order), and the whole robot's mass (kg). For a robot described
-    /// without a MuJoCo model; [`crate::robot_reader`] reads one from a model.
+    /// without a MuJoCo model; the co-simulation's `fipm::robot_reader` reads one from a model.
     pub fn from_parts(trunk: (f64, (f64, f64)), legs: [LegMass; 2], total: f64) -> Self {
         MassModel { trunk, legs, total }
     }
