@@ -827,7 +827,7 @@ impl BenchScratch {
             }
         }
         let dir = tmp.join(format!("fipm-bench-{}", std::process::id()));
-        crate::mujoco::handlers::register_scratch(dir.clone());
+        crate::outdir::partials::register_scratch(dir.clone());
         let lock = crate::outdir::lock_dir(&dir)
             .with_context(|| format!("cannot create {}", dir.display()))?;
         Ok(BenchScratch(dir, Some(lock)))
@@ -837,7 +837,7 @@ impl BenchScratch {
 impl Drop for BenchScratch {
     fn drop(&mut self) {
         let _ = std::fs::remove_dir_all(&self.0);
-        crate::mujoco::handlers::forget_scratch(&self.0);
+        crate::outdir::partials::forget_scratch(&self.0);
         self.1.take();
     }
 }

@@ -7,7 +7,7 @@ use anyhow::{Context, Result};
 use signal_hook::consts::{SIGINT, SIGTERM};
 use signal_hook::iterator::Signals;
 
-use crate::mujoco::handlers;
+use crate::outdir::partials;
 
 /// Starts the thread that waits for SIGINT and SIGTERM. Call once, first thing in `main`.
 pub fn install() -> Result<()> {
@@ -17,7 +17,7 @@ pub fn install() -> Result<()> {
         .spawn(move || {
             if let Some(signal) = signals.forever().next() {
                 let name = if signal == SIGINT { "SIGINT" } else { "SIGTERM" };
-                handlers::remove_partials_and_exit(128 + signal, |removed| {
+                partials::remove_partials_and_exit(128 + signal, |removed| {
                     eprintln!(
                         "fipm: stopped by {name}; removed {removed} unfinished file(s); run the same command again: a study resumes where it stopped, any other command starts over"
                     )

@@ -68,7 +68,9 @@ pub fn partial_path(dir: &Path, name: &str) -> PathBuf {
     ))
 }
 
-pub use crate::mujoco::handlers::create_new;
+pub mod partials;
+
+pub use partials::create_new;
 
 /// What to tell the user when [`create_new`] of `path` failed with `e`.
 pub fn create_new_error(path: &Path, e: &std::io::Error) -> String {
@@ -91,7 +93,7 @@ pub fn create_new_error(path: &Path, e: &std::io::Error) -> String {
 fn write_text(dir: &Path, name: &str, text: &str) -> Result<()> {
     let path = dir.join(name);
     let partial = partial_path(dir, name);
-    let file = crate::mujoco::handlers::create_partial(partial.clone())
+    let file = partials::create_partial(partial.clone())
         .map_err(|e| anyhow::anyhow!(create_new_error(&partial, &e)))?;
     let written = (|| {
         let mut file = file;
@@ -102,7 +104,7 @@ fn write_text(dir: &Path, name: &str, text: &str) -> Result<()> {
     if written.is_err() {
         let _ = std::fs::remove_file(&partial);
     }
-    crate::mujoco::handlers::forget_partial(&partial);
+    partials::forget_partial(&partial);
     written.with_context(|| format!("cannot write {}", path.display()))
 }
 

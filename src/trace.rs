@@ -23,7 +23,7 @@ use std::thread::JoinHandle;
 
 use anyhow::{Context, Result};
 
-use crate::mujoco::handlers;
+use crate::outdir::partials;
 pub use crate::precision::Format;
 use crate::precision::{JSON_DIGITS, round_significant};
 
@@ -49,7 +49,7 @@ impl AtomicFile {
     fn create_unlisted(dir: &Path, name: &str, path: PathBuf) -> Result<(Self, File)> {
         let partial = crate::outdir::partial_path(dir, name);
         // Created where nothing is, never through a link: see `create_new`.
-        let file = handlers::create_partial(partial.clone()).map_err(|e| {
+        let file = partials::create_partial(partial.clone()).map_err(|e| {
             if e.kind() == std::io::ErrorKind::AlreadyExists {
                 anyhow::anyhow!(crate::outdir::create_new_error(&partial, &e))
             } else {
@@ -96,7 +96,7 @@ impl AtomicFile {
             }
         }
         let _ = std::fs::remove_file(&self.partial);
-        handlers::forget_partial(&self.partial);
+        partials::forget_partial(&self.partial);
         self.committed = true;
         Ok(self.path.clone())
     }
@@ -105,7 +105,7 @@ impl AtomicFile {
     fn rename_written(mut self) -> Result<PathBuf> {
         std::fs::rename(&self.partial, &self.path)
             .with_context(|| format!("cannot rename into {}", self.path.display()))?;
-        handlers::forget_partial(&self.partial);
+        partials::forget_partial(&self.partial);
         self.committed = true;
         Ok(self.path.clone())
     }
@@ -115,7 +115,7 @@ impl Drop for AtomicFile {
     fn drop(&mut self) {
         if !self.committed {
             let _ = std::fs::remove_file(&self.partial);
-            handlers::forget_partial(&self.partial);
+            partials::forget_partial(&self.partial);
         }
     }
 }

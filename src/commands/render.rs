@@ -351,7 +351,7 @@ fn ffmpeg(spec: &RenderSpec, fps: u32, args: &[&str], out: &Path) -> Result<std:
         .stderr(Stdio::piped())
         .spawn()
         .context("cannot start ffmpeg; install Debian's ffmpeg (scripts/setup.sh does)")
-        .inspect(|c| crate::mujoco::handlers::register_child(c.id()))
+        .inspect(|c| crate::outdir::partials::register_child(c.id()))
 }
 
 /// Feeds `frames` to a started ffmpeg and waits for it.
@@ -391,7 +391,7 @@ fn feed(
     }
     drop(stdin);
     let status = child.wait().context("ffmpeg did not finish");
-    crate::mujoco::handlers::forget_child(child.id());
+    crate::outdir::partials::forget_child(child.id());
     let status = status?;
     let said = said.join().unwrap_or_default();
     if !status.success() {

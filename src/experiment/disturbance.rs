@@ -462,7 +462,7 @@ pub fn stones_scene(
     let path = dir.join(format!("fipm-stones-{}-{n}.xml", std::process::id()));
     // In a shared temporary folder: created where nothing is and never through a link
     // planted at the name (`create_new`), or another user could make fipm overwrite a file.
-    let written = crate::mujoco::handlers::create_new(&path).and_then(|mut f| {
+    let written = crate::outdir::create_new(&path).and_then(|mut f| {
         use std::io::Write;
         f.write_all(xml.as_bytes())
     });
