@@ -76,7 +76,7 @@ impl Replay {
             .unwrap_or("")
             .parse()
             .map_err(|e: String| anyhow::anyhow!("{}: {e}", summary_path.display()))?;
-        if scenario.task == crate::experiment::scenario::Task::Reduced {
+        if !scenario.task.moves_bodies() {
             bail!(
                 "{} is a run of the reduced model, which moves no MuJoCo body to render (it writes phase.csv); render a run of the robot",
                 dir.display()

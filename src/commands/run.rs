@@ -12,7 +12,7 @@ use crate::config::{Config, Preset};
 use crate::experiment::metrics::PushMetrics;
 use crate::experiment::registry::Registry;
 use crate::experiment::runner::Summary;
-use crate::experiment::scenario::{self, RunMetrics, Scenario, Task};
+use crate::experiment::scenario::{self, RunMetrics, Scenario};
 
 /// What `fipm run` is given. Every path is as given (relative to the working folder).
 #[derive(Debug, Clone, Copy)]
@@ -22,7 +22,7 @@ pub struct RunArgs<'a> {
     /// `--duration`, s: over the configuration's `sim.duration`, under the `--set` list.
     pub duration: Option<f64>,
     /// `--mode`: the controller's name in `controllers`; none: the saved run's, else the
-    /// scenario's own ([`Task::default_controller`]).
+    /// scenario's own ([`crate::experiment::task::Task::default_controller`]).
     pub mode: Option<&'a str>,
     /// `--profile`: a desired-velocity CSV (t, v_d); none: the scenario's own.
     pub profile: Option<&'a Path>,
@@ -52,10 +52,9 @@ pub fn run(
     args: &RunArgs,
     controllers: &Registry,
 ) -> Result<(String, Summary<RunMetrics>)> {
-    if kind.task == Task::Reduced && args.duration.is_some() {
-        bail!(
-            "--duration with {kind}: the reduced model runs three episodes of phase.duration each; give --set phase.duration=S"
-        );
+    if args.duration.is_some() {
+        kind.task
+            .check_duration(kind.name, "--duration", "give --set phase.duration=S")?;
     }
     // An input is never an output: `--out w --from w/state-2000ms.fipm` would clear the
     // state (and the run's other files) as the folder's old outputs before reading it.

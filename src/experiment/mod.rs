@@ -32,4 +32,5 @@ pub mod saved;
 pub mod scenario;
 pub mod scenarios;
 pub mod slip;
+pub mod task;
 pub mod touchdown;

@@ -16,41 +16,14 @@ use crate::sim::CoSim;
 use crate::trace::prepare_out_dir;
 
 use super::disturbance::{Disturbance, Undisturbed};
-use super::metrics::{StandMetrics, StandObserver, WalkMetrics, WalkObserver};
 use super::observe::{NoProbe, Observer};
 use super::perturb;
 use super::registry::Registry;
 pub use super::registry::{Builder, Built};
-use super::runner::{
-    Actors, LoopState, Origin, Paused, RunSpec, Summary, Waypoints, pause, resume, run_loop,
-};
+use super::runner::{Actors, LoopState, Origin, RunSpec, Summary, Waypoints, pause, run_loop};
 use super::saved::{self, SavedRun, tick_of, tick_time};
-
-/// What the robot is asked to do in a scenario: it fixes the pose a run starts from, the
-/// controller `fipm run` uses unless `--mode` names another, and the metrics.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Task {
-    /// Stand still on both feet: placed at `stand.z0`; the joint servos of `stand` by
-    /// default; the stand metrics (COM drift, pitch); no `steps.csv`.
-    Stand,
-    /// Walk or step: placed at `walk.z0` and `walk.pitch_des`; the FIPM by default; the
-    /// walking metrics (tracking, height, pitch, ZMP, recovery); `steps.csv`.
-    Walk,
-    /// Figure 7's pushes on the reduced model of the robot (no MuJoCo stepping): the FIPM's
-    /// or the IPM's laws; the pushes' metrics ([`super::metrics::ReducedMetrics`]);
-    /// `phase.csv` instead of the per-tick files.
-    Reduced,
-}
-
-impl Task {
-    /// The controller a run of this task uses unless one is named (a registry name).
-    pub fn default_controller(self) -> &'static str {
-        match self {
-            Task::Stand => super::registry::JOINT_SERVO,
-            Task::Walk | Task::Reduced => "fipm",
-        }
-    }
-}
+use super::task::{Duty, PausedRun, TaskMetrics, TaskObserver, WithMetrics, task_words};
+pub use super::task::{RunMetrics, Task};
 
 /// The disturbance of one run, made once the robot is placed (`out`: the run folder, for a
 /// disturbance that writes its own file).
@@ -134,7 +107,7 @@ pub struct Branches {
 }
 
 /// One saved beginning: empty until its first run has simulated it.
-type SharedPause = std::sync::Arc<std::sync::Mutex<Option<Box<dyn std::any::Any + Send>>>>;
+type SharedPause = std::sync::Arc<std::sync::Mutex<Option<PausedRun>>>;
 
 impl Branches {
     /// Beginnings kept at once: a study's runs of one key come together (a search cell's
@@ -220,9 +193,9 @@ impl std::str::FromStr for &'static Scenario {
 }
 
 impl Scenario {
-    /// Whether the walking controller's task: [`Task::Walk`].
+    /// Whether the walking controller's task: [`Task::steps`].
     pub fn walks(&self) -> bool {
-        self.task == Task::Walk
+        self.task.steps()
     }
 
     /// The desired-velocity profile: the file given, else the scenario's own. A standing
@@ -277,32 +250,15 @@ impl Scenario {
         Ok(Some(model))
     }
 
-    /// Puts the robot in the pose its task starts from.
+    /// Puts the robot in the pose its task starts from ([`Task::place`]).
     pub fn place(&self, sim: &mut CoSim, cfg: &Config) -> Result<()> {
-        match self.task {
-            Task::Stand => sim.place_standing(0.0, cfg.stand.z0, 0.0, 0.0)?,
-            Task::Walk | Task::Reduced => {
-                sim.place_standing(0.0, cfg.walk.z0, cfg.walk.pitch_des, 0.0)?
-            }
-        };
-        Ok(())
+        self.task.place(sim, cfg)
     }
 
     /// The configuration keys its task places the robot by ([`Scenario::place`]): read in
     /// every run of it, whatever the controller (`fipm compare` labels every run with them).
     pub fn pose_keys(&self) -> &'static [&'static str] {
-        match self.task {
-            Task::Stand => &["stand.z0"],
-            Task::Walk | Task::Reduced => &["walk.z0", "walk.pitch_des"],
-        }
-    }
-
-    /// The nominal trunk COM height of its task, m.
-    fn z_nominal(&self, robot: &RobotParams, cfg: &Config) -> f64 {
-        robot.com_height(match self.task {
-            Task::Stand => cfg.stand.z0,
-            Task::Walk | Task::Reduced => cfg.walk.z0,
-        })
+        self.task.pose_keys()
     }
 }
 
@@ -345,43 +301,6 @@ pub fn cosim<'m>(model: &'m Model, physics: &'m Option<Model>, cfg: &Config) -> 
     sim.set_noise(&cfg.noise);
     sim.set_force_loop(cfg.valve.force_kp, cfg.valve.force_ki);
     Ok(sim)
-}
-
-/// The metrics of a run: those of its scenario's task (`summary.json`'s `metrics`).
-#[derive(Debug, serde::Serialize)]
-#[serde(untagged)]
-pub enum RunMetrics {
-    /// A standing task's.
-    Stand(StandMetrics),
-    /// A walking task's.
-    Walk(WalkMetrics),
-    /// The reduced model's pushes'.
-    Reduced(super::metrics::ReducedMetrics),
-}
-
-impl Summary<RunMetrics> {
-    /// The summary of a walking run, with its metrics typed; an error for a standing one.
-    pub fn into_walk(self) -> Result<Summary<WalkMetrics>> {
-        let scenario = self.scenario;
-        self.try_map_metrics(|m| match m {
-            RunMetrics::Walk(w) => Ok(w),
-            RunMetrics::Stand(_) => bail!("{scenario} is a standing scenario: no walking metrics"),
-            RunMetrics::Reduced(_) => {
-                bail!("{scenario} runs the reduced model: no walking metrics")
-            }
-        })
-    }
-
-    /// The summary of a standing run, with its metrics typed; an error for a walking one.
-    pub fn into_stand(self) -> Result<Summary<StandMetrics>> {
-        let scenario = self.scenario;
-        self.try_map_metrics(|m| match m {
-            RunMetrics::Stand(s) => Ok(s),
-            RunMetrics::Walk(_) | RunMetrics::Reduced(_) => {
-                bail!("{scenario} is not a standing scenario: no standing metrics")
-            }
-        })
-    }
 }
 
 /// Where a run's model comes from.
@@ -483,12 +402,12 @@ pub fn run(
             &loaded
         }
     };
-    if scenario.task == Task::Reduced {
+    // The one place a run's task is decided: the reduced model runs apart, on its own.
+    let Some(duty) = scenario.task.on_robot() else {
         if duration.is_some() {
-            bail!(
-                "{} runs three episodes of phase.duration each, not sim.duration: set phase.duration",
-                scenario.name
-            );
+            scenario
+                .task
+                .check_duration(scenario.name, "a duration", "set phase.duration")?;
         }
         if probe.is_some() || !save_at.is_empty() || from.is_some() {
             bail!(
@@ -508,35 +427,37 @@ pub fn run(
             Some(out) if !out_held => crate::outdir::in_out_dir(out, go),
             _ => go(),
         };
-    }
+    };
     let profile = match (profile, from) {
         (Some(p), _) => p,
         (None, Some(f)) => f.profile()?,
         (None, None) => (scenario.profile)(),
     };
+    let setting = Setting {
+        scenario,
+        duty,
+        name,
+        cfg: &cfg,
+        model,
+        profile: &profile,
+    };
     let saves = if save_at.is_empty() && from.is_none() {
         Saves::default()
     } else {
-        saves(
-            scenario, name, &mut make, &cfg, model, &profile, out, save_at, from,
-        )?
+        saves(&setting, &mut make, out, save_at, from)?
     };
     // A branch only where nothing but the summary comes out of the run.
     let branch = branch
         .filter(|_| out.is_none() && probe.is_none() && cfg.model.is_nominal() && saves.is_plain());
     if let (Some(b), Some(point)) = (branch, scenario.branch) {
-        return run_branched(scenario, name, &mut make, &cfg, model, &profile, &b, point);
+        return run_branched(&setting, &mut make, &b, point);
     }
     let mut no_probe = NoProbe;
     let probe: &mut dyn Observer = match probe {
         Some(p) => p,
         None => &mut no_probe,
     };
-    let mut go = || {
-        run_in(
-            scenario, name, &mut make, &cfg, model, &profile, out, probe, &saves,
-        )
-    };
+    let mut go = || run_in(&setting, &mut make, out, probe, &saves);
     match out {
         Some(out) if !out_held => crate::outdir::in_out_dir(out, go),
         _ => go(),
@@ -557,38 +478,72 @@ pub fn run_named(
     run(scenario, name, |r, c, p| make(r, c, p), cfg, opts)
 }
 
+/// What every part of a run after [`run`]'s checks shares: the scenario and its task on the
+/// robot, the controller's name, and the configuration, model and profile settled.
+struct Setting<'a> {
+    scenario: &'a Scenario,
+    duty: Duty,
+    name: &'a str,
+    cfg: &'a Config,
+    model: &'a Model,
+    profile: &'a Profile,
+}
+
+impl Setting<'_> {
+    /// The run's spec, on a placed co-simulation.
+    fn spec(&self, sim: &CoSim) -> RunSpec {
+        RunSpec {
+            scenario: self.scenario.name,
+            mode: self.name.into(),
+            z_nominal: self.scenario.task.z_nominal(sim.params(), self.cfg),
+            steps: self.scenario.walks(),
+        }
+    }
+
+    /// The metrics observer of its task, on a placed co-simulation (`zmp_limits`: the range
+    /// the controller commands the ZMP within).
+    fn metrics(&self, sim: &CoSim, zmp_limits: Option<(f64, f64)>) -> TaskMetrics {
+        let params = sim.params();
+        let z_nominal = self.scenario.task.z_nominal(params, self.cfg);
+        TaskMetrics::new(
+            self.duty,
+            z_nominal,
+            params,
+            zmp_limits,
+            self.profile,
+            self.cfg,
+        )
+    }
+}
+
 /// [`run`] from a saved beginning ([`Branches`]): the first run of `branch.key` simulates up
 /// to the branch point and saves it, then this run, like every other of the key, goes on
 /// from there with its own disturbance.
-#[allow(clippy::too_many_arguments)]
 fn run_branched(
-    scenario: &Scenario,
-    name: &str,
+    setting: &Setting,
     make: &mut Builder,
-    cfg: &Config,
-    model: &Model,
-    profile: &Profile,
     branch: &Branch,
     point: BranchPoint,
 ) -> Result<Summary<RunMetrics>> {
+    let &Setting {
+        scenario,
+        cfg,
+        model,
+        profile,
+        ..
+    } = setting;
     // Not past the run's end: a push after it never acts, and the run is all beginning.
     let at = point.tick(cfg).min(super::runner::planned_ticks(cfg));
     let mut sim = cosim(model, &None, cfg)?;
     scenario.place(&mut sim, cfg)?;
     let params = sim.params().clone();
-    let z_target = scenario.z_nominal(&params, cfg);
-    let spec = RunSpec {
-        scenario: scenario.name,
-        mode: name.into(),
-        z_nominal: z_target,
-        steps: scenario.walks(),
-    };
     // A state restores only on the model it was saved on: a per-run copy shares with nobody.
     let slot = branch
         .cache
         .slot(&format!("{} on model {}", branch.key, model.serial()));
     let mut saved = slot.lock().expect("branch lock");
     let reused = saved.is_some();
+    let spec = setting.spec(&sim);
     if !reused {
         let built = make(&params, cfg, profile)?;
         if built.controller.snapshot().is_none() {
@@ -600,12 +555,8 @@ fn run_branched(
                 None => make(r, c, p),
             };
             return run_in(
-                scenario,
-                name,
+                setting,
                 &mut make_once,
-                cfg,
-                model,
-                profile,
                 None,
                 &mut NoProbe,
                 &Saves::default(),
@@ -615,30 +566,50 @@ fn run_branched(
             mut controller,
             zmp_limits,
         } = built;
+        let metrics = setting.metrics(&sim, zmp_limits);
+        /// Pauses the run at the branch point, for the cache.
+        struct Pause<'r, 's> {
+            spec: &'r RunSpec,
+            sim: &'r mut CoSim<'s>,
+            controller: &'r mut dyn crate::controller::Controller,
+            disturbance: Box<dyn super::disturbance::Disturbance>,
+            cfg: &'r Config,
+            at: u64,
+        }
+        impl WithMetrics for Pause<'_, '_> {
+            type Out = PausedRun;
+            fn with<M: TaskObserver>(self, metrics: M) -> Result<PausedRun> {
+                let Pause {
+                    spec,
+                    sim,
+                    controller,
+                    disturbance,
+                    cfg,
+                    at,
+                } = self;
+                let paused = pause(spec, sim, controller, metrics, disturbance, cfg, at)?;
+                Ok(M::paused(
+                    paused.context("a controller that copied a moment ago")?,
+                ))
+            }
+        }
         let disturbance = (scenario.disturbance)(&sim, cfg, None)?;
-        let copied = "a controller that copied a moment ago";
-        let paused: Box<dyn std::any::Any + Send> = match scenario.task {
-            Task::Stand => {
-                let m = StandObserver::new(z_target);
-                let c = controller.as_mut();
-                Box::new(pause(&spec, &mut sim, c, m, disturbance, cfg, at)?.context(copied)?)
-            }
-            Task::Walk => {
-                let m = walk_metrics(z_target, &params, zmp_limits, profile, cfg);
-                let c = controller.as_mut();
-                Box::new(pause(&spec, &mut sim, c, m, disturbance, cfg, at)?.context(copied)?)
-            }
-            Task::Reduced => unreachable!("run() takes the reduced model apart"),
-        };
-        *saved = Some(paused);
+        *saved = Some(metrics.apply(Pause {
+            spec: &spec,
+            sim: &mut sim,
+            controller: controller.as_mut(),
+            disturbance,
+            cfg,
+            at,
+        })?);
     }
-    let summary = match scenario.task {
-        Task::Stand => go_on::<StandObserver>(saved, scenario, &spec, &mut sim, cfg)?
-            .map_metrics(RunMetrics::Stand),
-        Task::Walk => go_on::<WalkObserver>(saved, scenario, &spec, &mut sim, cfg)?
-            .map_metrics(RunMetrics::Walk),
-        Task::Reduced => unreachable!("run() takes the reduced model apart"),
-    };
+    let b = saved
+        .as_ref()
+        .expect("saved before going on")
+        .branch(&mut sim)?;
+    // The state is copied out: the key's other runs go on beside this one.
+    drop(saved);
+    let summary = b.go_on(scenario, &spec, &mut sim, cfg)?;
     if reused {
         use std::sync::atomic::Ordering::Relaxed;
         let ticks = at.min(summary.ticks);
@@ -651,64 +622,26 @@ fn run_branched(
     Ok(summary)
 }
 
-/// Goes on from the beginning `saved` holds (a run of metrics `M`) on `sim` with its own
-/// disturbance; the lock is let go once the state is copied out, so the key's other runs go
-/// on beside this one.
-fn go_on<M: super::observe::Metrics + Clone + 'static>(
-    saved: std::sync::MutexGuard<Option<Box<dyn std::any::Any + Send>>>,
-    scenario: &Scenario,
-    spec: &RunSpec,
-    sim: &mut CoSim,
-    cfg: &Config,
-) -> Result<Summary<M::Output>> {
-    let b = saved
-        .as_ref()
-        .expect("saved before going on")
-        .downcast_ref::<Paused<M>>()
-        .expect("a key's runs share their task")
-        .branch(sim)?;
-    drop(saved);
-    let disturbance = (scenario.disturbance)(sim, cfg, None)?;
-    resume(b, spec, sim, disturbance, cfg)
-}
-
-/// The walking metrics of a run: against the nominal height `z_target`, the configured
-/// pitch, and the ZMP range the controller commands within (none: the foot's own edges).
-fn walk_metrics(
-    z_target: f64,
-    robot: &RobotParams,
-    zmp_limits: Option<(f64, f64)>,
-    profile: &Profile,
-    cfg: &Config,
-) -> WalkObserver {
-    let foot = (robot.heel, robot.toe);
-    WalkObserver::new(
-        z_target,
-        cfg.walk.pitch_des,
-        zmp_limits.unwrap_or(foot),
-        foot,
-        profile,
-        cfg.sim.duration,
-    )
-}
-
 /// What a run saves of itself and where it goes on from, checked before anything is
 /// written or run: the times (within the run, before its disturbance may act, none before
 /// the state it goes on from), the state (this build's, the controller, the task, the keys
 /// that may change, the model by its digest), a controller that can save its state, and a
 /// folder to save in.
-#[allow(clippy::too_many_arguments)]
 fn saves<'a>(
-    scenario: &Scenario,
-    name: &str,
+    setting: &Setting,
     make: &mut Builder,
-    cfg: &Config,
-    model: &Model,
-    profile: &Profile,
     out: Option<&Path>,
     save_at: &[f64],
     from: Option<&'a SavedRun>,
 ) -> Result<Saves<'a>> {
+    let &Setting {
+        scenario,
+        name,
+        cfg,
+        model,
+        profile,
+        ..
+    } = setting;
     let quiet = quiet_until(scenario, model, cfg)?;
     let from = match from {
         Some(f) => {
@@ -772,18 +705,21 @@ impl Saves<'_> {
 }
 
 /// [`run`] once the configuration, model, profile and probe are settled.
-#[allow(clippy::too_many_arguments)]
 fn run_in(
-    scenario: &Scenario,
-    name: &str,
+    setting: &Setting,
     make: &mut Builder,
-    cfg: &Config,
-    model: &Model,
-    profile: &Profile,
     out: Option<&Path>,
     probe: &mut dyn Observer,
     saves: &Saves,
 ) -> Result<Summary<RunMetrics>> {
+    let &Setting {
+        scenario,
+        name,
+        cfg,
+        model,
+        profile,
+        ..
+    } = setting;
     if let Some(out) = out {
         prepare_out_dir(out)?;
     }
@@ -791,7 +727,6 @@ fn run_in(
     let mut sim = cosim(model, &physics, cfg)?;
     scenario.place(&mut sim, cfg)?;
     let params = sim.params().clone();
-    let z_target = scenario.z_nominal(&params, cfg);
     let Built {
         mut controller,
         zmp_limits,
@@ -803,12 +738,8 @@ fn run_in(
             crate::outdir::register(&dir.join(saved::file_name(tick)))?;
         }
     }
-    let spec = RunSpec {
-        scenario: scenario.name,
-        mode: name.into(),
-        z_nominal: z_target,
-        steps: scenario.walks(),
-    };
+    let spec = setting.spec(&sim);
+    let metrics = setting.metrics(&sim, zmp_limits);
     let run = Run {
         scenario,
         name,
@@ -822,15 +753,7 @@ fn run_in(
         probe,
     };
     // One loop, compiled once for each task's metrics (no per-tick dispatch on them).
-    let summary = match scenario.task {
-        Task::Stand => run
-            .go(StandObserver::new(z_target))?
-            .map_metrics(RunMetrics::Stand),
-        Task::Walk => run
-            .go(walk_metrics(z_target, &params, zmp_limits, profile, cfg))?
-            .map_metrics(RunMetrics::Walk),
-        Task::Reduced => unreachable!("run() takes the reduced model apart"),
-    };
+    let summary = metrics.apply(run)?;
     if let Some(dir) = out {
         super::runner::write_summary(dir, &summary)?;
     }
@@ -849,6 +772,13 @@ struct Run<'r, 's> {
     sim: &'r mut CoSim<'s>,
     controller: &'r mut dyn crate::controller::Controller,
     probe: &'r mut dyn Observer,
+}
+
+impl WithMetrics for Run<'_, '_> {
+    type Out = Summary<RunMetrics>;
+    fn with<M: TaskObserver>(self, metrics: M) -> Result<Summary<RunMetrics>> {
+        Ok(self.go(metrics)?.map_metrics(M::run_metrics))
+    }
 }
 
 impl Run<'_, '_> {
@@ -927,26 +857,6 @@ impl Run<'_, '_> {
 }
 
 // Saved states: what a run may save, and whether it may go on from a state.
-
-impl Task {
-    /// Its name in a state file: `stand`, `walk` or `reduced`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Task::Stand => "stand",
-            Task::Walk => "walk",
-            Task::Reduced => "reduced",
-        }
-    }
-}
-
-/// What the robot does in a task, in words.
-fn task_words(task: &str) -> &str {
-    match task {
-        "stand" => "stands",
-        "walk" => "walks or steps",
-        other => other,
-    }
-}
 
 /// Until when, s, the disturbance of a run of `scenario` under `cfg` on `model` neither acts
 /// nor keeps anything ([`Disturbance::quiet_until`]): made once, as the run would make it, on

@@ -386,7 +386,7 @@ impl Executor {
         let physics;
         let mut replay = match &self.replay {
             // The reduced model steps no MuJoCo: nothing to replay beside it.
-            Some(_) if kind.task != crate::experiment::scenario::Task::Reduced => {
+            Some(_) if kind.task.moves_bodies() => {
                 let t0 = Instant::now();
                 physics = perturb::physics_model(model, &cfg.model)?;
                 let bare = BareReplay::placed(kind, model, &physics, &cfg)?;

@@ -67,13 +67,7 @@ impl TryFrom<StudyFile> for Study {
         };
         Ok(Study {
             scenario: f.scenario,
-            modes: f.modes.unwrap_or_else(|| match f.scenario.task {
-                crate::experiment::scenario::Task::Stand => {
-                    vec![f.scenario.task.default_controller().to_string()]
-                }
-                crate::experiment::scenario::Task::Walk
-                | crate::experiment::scenario::Task::Reduced => both_modes(),
-            }),
+            modes: f.modes.unwrap_or_else(|| f.scenario.task.default_modes()),
             duration: f.duration,
             preset: f.preset,
             profile: f.profile,
@@ -166,10 +160,6 @@ const DISTURBANCE_METRICS: [&str; 6] = [
 
 /// Most `[random]` samples per mode: a plan of this size fits in memory many times over.
 pub const MAX_SAMPLES: u32 = 1_000_000;
-
-fn both_modes() -> Vec<String> {
-    vec!["ipm".into(), "fipm".into()]
-}
 
 fn default_preset() -> String {
     "default".into()
@@ -655,13 +645,12 @@ impl Study {
         {
             bail!("duration = {d}: give a positive number of seconds");
         }
-        if self.duration.is_some()
-            && self.scenario.task == crate::experiment::scenario::Task::Reduced
-        {
-            bail!(
-                "duration with scenario {}: the reduced model runs three episodes of phase.duration each; put \"phase.duration\" in [set]",
-                self.scenario.name
-            );
+        if self.duration.is_some() {
+            self.scenario.task.check_duration(
+                self.scenario.name,
+                "duration",
+                "put \"phase.duration\" in [set]",
+            )?;
         }
         let optimize = matches!(self.method, Method::Optimize(_));
         if optimize && !self.configs.is_empty() {
@@ -959,7 +948,7 @@ fn check_optimize(o: &Optimize, kind: &'static Scenario, fixed: &Fixed) -> Resul
     }
     for t in &terms {
         let (s, m) = (t.scenario, &t.metric);
-        if s.task == crate::experiment::scenario::Task::Stand {
+        if !s.task.tunable() {
             bail!(
                 "[optimize] objective {s}.{m}: tuning needs a scenario the walking controller runs in (not {s})"
             );
@@ -984,12 +973,7 @@ fn check_optimize(o: &Optimize, kind: &'static Scenario, fixed: &Fixed) -> Resul
             );
         }
         // A metric of another task's runs would cost a missing metric on every candidate.
-        use crate::experiment::metrics::{Kind, names_of};
-        let own = match s.task {
-            crate::experiment::scenario::Task::Reduced => names_of(&[Kind::Reduced]),
-            _ if s.disturbed => names_of(&[Kind::Walk, Kind::Slip, Kind::Recovery]),
-            _ => names_of(&[Kind::Walk, Kind::Slip]),
-        };
+        let own = crate::experiment::metrics::names_of(s.task.metric_kinds(s.disturbed));
         if !own.contains(m) {
             bail!(
                 "[optimize] objective {s}.{m}: {s}'s runs have no metric {m}; theirs: {}",
