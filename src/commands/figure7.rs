@@ -1,5 +1,6 @@
-//! The Figure 7 experiment on the reduced model ([`crate::reduced`]): the pushes A, F and O,
-//! what each did, and the files of `fipm phase-plane`.
+//! The Figure 7 experiment on the reduced model ([`crate::reduced`]): the pushes A, F and O in
+//! both modes, what each did, and the files of `fipm phase-plane`. Each mode runs the reduced
+//! model's one path, [`crate::experiment::phase::simulate_mode`], as the `reduced` scenario does.
 
 use std::path::Path;
 
@@ -8,6 +9,7 @@ use serde::Serialize;
 
 use crate::config::Config;
 use crate::controller::Mode;
+use crate::experiment::phase;
 use crate::reduced::ReducedLaws;
 pub use crate::reduced::pushes::{Cycle, DisturbanceReport, PUSHES, PhaseInputs, simulate};
 use crate::robot::RobotParams;
@@ -44,14 +46,11 @@ pub fn run(cfg: &Config, robot: &RobotParams, out: &Path) -> Result<PhaseSummary
     // IPM's foot is a point).
     let fipm_cfg = cfg.for_mode(Mode::Fipm.label())?;
     let laws_ = ReducedLaws::new(&fipm_cfg.walk, robot);
-    let mut csv = CsvFile::create(out, "phase.csv")?;
+    let mut csv = CsvFile::create(out, phase::PHASE_CSV)?;
     let mut by_mode = Vec::new();
     for mode in Mode::BOTH {
-        let mode_laws = ReducedLaws::new(&cfg.for_mode(mode.label())?.walk, robot);
-        let (rows, reports) = simulate(mode, &cfg.phase, &mode_laws);
-        for r in &rows {
-            csv.row(r)?;
-        }
+        let (_, rows, reports) = phase::simulate_mode(mode, &cfg.for_mode(mode.label())?, robot);
+        phase::write_rows(&mut csv, &rows)?;
         by_mode.push(reports);
     }
     let fipm = by_mode.pop().expect("two modes");

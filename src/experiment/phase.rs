@@ -1,8 +1,10 @@
-//! The `reduced` scenario's run: Figure 7's pushes A, F and O on the reduced model
-//! ([`crate::reduced::pushes`]) in one mode, with the robot's geometry and masses read from
-//! the model and the walking controller's laws under the same keys, so that a study can
-//! score Figure 7 beside the whole robot's figures. No MuJoCo stepping: nothing falls, and
-//! no physics steps are counted.
+//! The one path of the reduced model: Figure 7's pushes A, F and O on it
+//! ([`crate::reduced::pushes`]) in one mode ([`simulate_mode`]), with the robot's geometry and masses
+//! read from the model and the walking controller's laws under the same keys, written to
+//! `phase.csv` ([`write_rows`]). The `reduced` scenario's run ([`run`], so that a study can
+//! score Figure 7 beside the whole robot's figures) and `fipm phase-plane`
+//! ([`crate::commands::figure7`], both modes in one file) go through it. No MuJoCo stepping:
+//! nothing falls, and no physics steps are counted.
 
 use std::path::Path;
 
@@ -11,8 +13,8 @@ use anyhow::{Result, bail};
 use crate::config::Config;
 use crate::controller::Mode;
 use crate::mujoco::Model;
-use crate::reduced::ReducedLaws;
 use crate::reduced::pushes::{self, PhaseInputs};
+use crate::reduced::{PhaseRow, ReducedLaws};
 use crate::robot::RobotParams;
 use crate::trace::{CsvFile, write_text};
 
@@ -24,6 +26,26 @@ use super::runner::{FinalState, Provenance, Summary, Switch};
 /// The file of the reduced model's rows, as `fipm phase-plane` writes it (one mode here).
 pub const PHASE_CSV: &str = "phase.csv";
 
+/// One mode's pushes on the reduced model of `robot` under `cfg`, whose `walk` keys are the
+/// mode's own ([`Config::for_mode`]): the laws they ran, the rows, and what each push did.
+pub fn simulate_mode(
+    mode: Mode,
+    cfg: &Config,
+    robot: &RobotParams,
+) -> (ReducedLaws, Vec<PhaseRow>, Vec<pushes::DisturbanceReport>) {
+    let laws = ReducedLaws::new(&cfg.walk, robot);
+    let (rows, reports) = pushes::simulate(mode, &cfg.phase, &laws);
+    (laws, rows, reports)
+}
+
+/// Writes the reduced model's `rows` into `phase.csv` ([`PHASE_CSV`]).
+pub fn write_rows(csv: &mut CsvFile, rows: &[PhaseRow]) -> Result<()> {
+    for r in rows {
+        csv.row(r)?;
+    }
+    Ok(())
+}
+
 /// Runs the reduced model of `model`'s robot in the mode the controller `name` is (`fipm` or
 /// `ipm`) under `cfg` (the mode's own values folded in) through the three pushes; writes
 /// `phase.csv`, `config.toml` into `out` if given (the caller writes `summary.json`).
@@ -34,12 +56,10 @@ pub fn run(
     model: &Model,
     out: Option<&Path>,
 ) -> Result<Summary<ReducedMetrics>> {
-    let mode = match name {
-        "fipm" => Mode::Fipm,
-        "ipm" => Mode::Ipm,
-        other => bail!(
-            "the reduced model runs the walking controller's laws, as fipm or ipm; not {other} (--mode fipm or --mode ipm; in a study, modes = [\"ipm\", \"fipm\"])"
-        ),
+    let Ok(mode) = name.parse::<Mode>() else {
+        bail!(
+            "the reduced model runs the walking controller's laws, as fipm or ipm; not {name} (--mode fipm or --mode ipm; in a study, modes = [\"ipm\", \"fipm\"])"
+        )
     };
     if !cfg.model.is_nominal() {
         bail!(
@@ -47,14 +67,11 @@ pub fn run(
         );
     }
     let robot = RobotParams::from_model(model)?;
-    let laws = ReducedLaws::new(&cfg.walk, &robot);
-    let (rows, reports) = pushes::simulate(mode, &cfg.phase, &laws);
+    let (laws, rows, reports) = simulate_mode(mode, cfg, &robot);
     if let Some(dir) = out {
         crate::trace::prepare_out_dir(dir)?;
         let mut csv = CsvFile::create(dir, PHASE_CSV)?;
-        for r in &rows {
-            csv.row(r)?;
-        }
+        write_rows(&mut csv, &rows)?;
         csv.commit()?;
         write_text(dir, RunFolder::CONFIG, &cfg.to_toml())?;
     }

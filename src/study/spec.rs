@@ -148,16 +148,6 @@ struct StudyFile {
     optimize: Option<Optimize>,
 }
 
-/// Metrics only the disturbed scenarios (dumbbell, push, kick) produce.
-const DISTURBANCE_METRICS: [&str; 6] = [
-    "disturbance_time",
-    "disturbance_x",
-    "excursion",
-    "excursion_signed",
-    "back_within_5cm_after",
-    "final_offset",
-];
-
 /// Most `[random]` samples per mode: a plan of this size fits in memory many times over.
 pub const MAX_SAMPLES: u32 = 1_000_000;
 
@@ -961,7 +951,9 @@ fn check_optimize(o: &Optimize, kind: &'static Scenario, fixed: &Fixed) -> Resul
             );
         }
         // The recovery metrics exist only where something disturbs the robot.
-        if !s.disturbed && s.walks() && DISTURBANCE_METRICS.contains(&m.as_str()) {
+        let recovery =
+            crate::experiment::metrics::names_of(&[crate::experiment::metrics::Kind::Recovery]);
+        if !s.disturbed && s.walks() && recovery.contains(m) {
             let disturbed: Vec<_> = Scenario::ALL
                 .iter()
                 .filter(|s| s.disturbed)
