@@ -29,14 +29,14 @@
 //! # Layout
 //!
 //! Bottom up: [`config`] (parameters), [`precision`] (output resolution), [`rng`] (seeded
-//! numbers), [`hash`] (content hashes) and [`state_bytes`] (a running part's state as exact
+//! numbers), `hash` (content hashes) and [`state_bytes`] (a running part's state as exact
 //! bytes), leaves;
 //! [`mujoco`] the safe FFI layer;
 //! [`robot`] the biped read from its model; [`kinematics`] eq. 31-35; [`lipm`] the linear
 //! pendulum and [`reduced`] the phase-plane model built on it; [`profile`] desired
 //! velocities; [`controller`] the controllers and their interface (the paper's laws by name in
 //! [`controller::laws`]); [`sim`] the 1 kHz loop;
-//! [`trace`] and [`outdir`] output files and folders; [`experiment`] the run framework
+//! [`trace`] and `outdir` output files and folders; [`experiment`] the run framework
 //! (scenarios, the run loop, metrics, disturbances, controllers by name); [`study`] many
 //! runs: grids, samples, envelopes, tuning, shards; [`commands`] the other commands'
 //! work (Figure 7, the workspace, compare, render, bench, info); [`cli`] the whole command
@@ -52,10 +52,10 @@ pub use fipm_control::{
 pub mod cli;
 pub mod commands;
 pub mod experiment;
-pub mod hash;
-pub mod interrupt;
+pub(crate) mod hash;
+pub(crate) mod interrupt;
 pub mod mujoco;
-pub mod outdir;
+pub(crate) mod outdir;
 pub mod robot_reader;
 pub mod sim;
 pub mod study;

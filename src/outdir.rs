@@ -321,7 +321,7 @@ impl Drop for Pushed {
 /// - any other non-empty `dir` is refused, before anything runs, naming one of its files.
 ///
 /// The folder is locked ([`lock_dir`]) while `f` runs. The manifest says "in progress" and
-/// grows by each name `f` creates ([`register`]), so a command stopped half-way leaves a
+/// grows by each name `f` creates (`register`), so a command stopped half-way leaves a
 /// folder the next one clears of exactly what it wrote. Afterwards the manifest lists what
 /// `f` wrote. If `f` fails, what it wrote is removed; so is `dir` if fipm created it and it
 /// is empty then.

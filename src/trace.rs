@@ -3,7 +3,7 @@
 //! Each file is written as `DIR/.NAME.PID-N.partial` (unique per writer) and renamed to
 //! `DIR/NAME` by [`AtomicFile::commit`]; dropped uncommitted (an error, a fall-through, a
 //! panic) it is removed, and so is every one still open when a signal stops the command
-//! ([`crate::interrupt`]), so a failed or stopped run never leaves a file that looks
+//! (`crate::interrupt`), so a failed or stopped run never leaves a file that looks
 //! finished. After a SIGKILL the next command into the folder removes them.
 //!
 //! Files are not synced to disk before the rename: the rename makes a

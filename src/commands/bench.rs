@@ -1,5 +1,5 @@
 //! `fipm bench`: co-simulation against bare `mj_step` on the same model, same process, the
-//! bare replay ([`crate::experiment::replay`]) in lock step with the run; its time is taken out of the
+//! bare replay (`crate::experiment::replay`) in lock step with the run; its time is taken out of the
 //! run's.
 
 use std::path::Path;

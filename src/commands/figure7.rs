@@ -1,6 +1,6 @@
 //! The Figure 7 experiment on the reduced model ([`crate::reduced`]): the pushes A, F and O in
 //! both modes, what each did, and the files of `fipm phase-plane`. Each mode runs the reduced
-//! model's one path, [`crate::experiment::phase::simulate_mode`], as the `reduced` scenario does.
+//! model's one path, `crate::experiment::phase::simulate_mode`, as the `reduced` scenario does.
 
 use std::path::Path;
 

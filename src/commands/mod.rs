@@ -4,17 +4,17 @@
 //! - [`figure7`], [`figure7_mujoco`]: `fipm phase-plane`, the pushes of Figure 7 on the
 //!   reduced model and on the whole robot;
 //! - [`workspace`]: `fipm workspace`, Figure 11 from the joint limits;
-//! - [`compare`]: `fipm compare`, run folders side by side, labelled by what differs;
-//! - [`render`]: `fipm render`, a run folder through MuJoCo's renderer into a video or stills;
+//! - `compare`: `fipm compare`, run folders side by side, labelled by what differs;
+//! - `render`: `fipm render`, a run folder through MuJoCo's renderer into a video or stills;
 //! - [`bench`](mod@bench): `fipm bench`, co-simulation against bare `mj_step`;
-//! - [`info`]: `fipm info`, what a model holds and what the controller reads from it;
+//! - `info`: `fipm info`, what a model holds and what the controller reads from it;
 //! - [`run`](mod@run): `fipm run` from its inputs, for the command line and the Python package.
 
 pub mod bench;
-pub mod compare;
+pub(crate) mod compare;
 pub mod figure7;
 pub mod figure7_mujoco;
-pub mod info;
-pub mod render;
+pub(crate) mod info;
+pub(crate) mod render;
 pub mod run;
 pub mod workspace;

@@ -33,11 +33,6 @@ impl<'a> RunFolder<'a> {
         RunFolder { dir }
     }
 
-    /// Where it is.
-    pub fn dir(&self) -> &'a Path {
-        self.dir
-    }
-
     /// The path of its file `name` (one of the constants).
     pub fn file(&self, name: &str) -> PathBuf {
         self.dir.join(name)

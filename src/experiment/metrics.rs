@@ -540,7 +540,7 @@ impl Serialize for ReducedMetrics {
 }
 
 /// Metric names a study can report or optimise: the fields of the summaries' metrics (walking
-/// and stand) and of a disturbance's recovery, as a study's [`crate::study::exec::Outcome`] names them.
+/// and stand) and of a disturbance's recovery, as a study's `crate::study::exec::Outcome` names them.
 pub fn names() -> Vec<String> {
     names_of(&[
         Kind::Walk,

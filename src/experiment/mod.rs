@@ -4,33 +4,33 @@
 //!
 //! - [`scenario`]: a scenario as one value, and the one call that runs any scenario with
 //!   any controller;
-//! - [`scenarios`]: the built-in scenarios;
-//! - [`folder`]: a run folder's files by name;
+//! - `scenarios`: the built-in scenarios;
+//! - `folder`: a run folder's files by name;
 //! - [`runner`]: the run loop, fall detection, `trace.csv`, `steps.csv`, `summary.json`;
 //! - [`observe`]: what observers of a run see, and their interface;
 //! - [`metrics`]: observers that end in a summary's metrics;
 //! - [`slip`]: the feet's ground-truth slip on the floor, in every MuJoCo run's summary;
 //! - [`touchdown`]: the steps by MuJoCo's contact forces and positions, for every controller;
 //! - [`disturbance`]: dumbbell, force pulses, snow, stones;
-//! - [`phase`]: the `reduced` scenario's run (Figure 7's pushes on the reduced model);
+//! - `phase`: the `reduced` scenario's run (Figure 7's pushes on the reduced model);
 //! - [`perturb`]: model error (the simulated robot against the believed one);
 //! - [`models`]: where the model files are found at run time;
 //! - [`registry`]: controllers by name, for `fipm run --mode`, a study's modes and the bench;
-//! - [`replay`]: bare `mj_step` in lock step beside a run, the benchmark's reference;
+//! - `replay`: bare `mj_step` in lock step beside a run, the benchmark's reference;
 
 pub mod disturbance;
-pub mod folder;
+pub(crate) mod folder;
 pub mod metrics;
 pub mod models;
 pub mod observe;
 pub mod perturb;
-pub mod phase;
+pub(crate) mod phase;
 pub mod registry;
-pub mod replay;
+pub(crate) mod replay;
 pub mod runner;
-pub mod saved;
+pub(crate) mod saved;
 pub mod scenario;
-pub mod scenarios;
+pub(crate) mod scenarios;
 pub mod slip;
-pub mod task;
+pub(crate) mod task;
 pub mod touchdown;

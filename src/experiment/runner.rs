@@ -530,7 +530,7 @@ pub fn planned_ticks(cfg: &Config) -> u64 {
 
 /// A run between two ticks, as bytes: the co-simulation's state, the controller's, the
 /// metrics' tallies and the loop's progress. What a state file carries
-/// ([`super::saved::SavedRun`]); [`LoopState::restore`] puts it back.
+/// (`super::saved::SavedRun`); [`LoopState::restore`] puts it back.
 #[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct LoopState {
     /// The tick it goes on with: ticks `0..tick` have run.

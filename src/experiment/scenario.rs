@@ -1,7 +1,7 @@
 //! A scenario as one value ([`Scenario`]: its model, settings, scene edits, disturbance,
 //! default profile and duration, and what the robot is asked to do, which fixes its pose and
 //! its metrics), and the one call that runs any scenario with any controller ([`run`]).
-//! The built-in scenarios are in [`super::scenarios`].
+//! The built-in scenarios are in `super::scenarios`.
 
 use std::path::Path;
 
@@ -342,11 +342,11 @@ pub struct RunOptions<'a> {
     /// its model unperturbed; the summary is the same either way.
     pub branch: Option<Branch<'a>>,
     /// Save the run's state before the ticks at these times, s, each to its own file in
-    /// `out` ([`super::saved`]; `fipm run --save-state-at`): only before a disturbance
+    /// `out` (`super::saved`; `fipm run --save-state-at`): only before a disturbance
     /// acts, and with a controller that can save its state.
     pub save_at: &'a [f64],
     /// Go on from this saved state instead of tick 0 (`fipm run --from`): under its
-    /// configuration (`cfg` must be it but for the keys [`check_from`] allows), its
+    /// configuration (`cfg` must be it but for the keys `check_from` allows), its
     /// profile and its controller; `profile` must be none. The files in `out` begin at its
     /// tick; the summary is the one the run from tick 0 would give, and says where it went
     /// on from.

@@ -2,8 +2,8 @@
 //! it, in this one file: its pose and the keys that set it, its default controller and study
 //! modes, whether it takes a duration, moves MuJoCo's bodies, writes `steps.csv` or can be
 //! tuned, which metrics its runs have, and the metrics observer a run on the robot carries
-//! ([`TaskMetrics`]), of a type the run loop is compiled for once per task. The reduced model
-//! is visibly its own: [`Task::on_robot`] is `None` for it, and [`super::scenario::run`] hands it
+//! (`TaskMetrics`), of a type the run loop is compiled for once per task. The reduced model
+//! is visibly its own: `Task::on_robot` is `None` for it, and [`super::scenario::run`] hands it
 //! to [`super::phase`] before anything of the robot's loop is set up.
 
 use anyhow::{Result, bail};

@@ -4,7 +4,7 @@
 //! Enter, the warning handler appends to MUJOCO_LOG.TXT in the working folder. Ours report on
 //! stderr, keep warnings for whoever asks, and on a fatal error remove the output files that
 //! are still being written before exiting (their bookkeeping is the output folders' code,
-//! [`crate::outdir::partials`], a leaf this layer calls down into).
+//! `crate::outdir::partials`, a leaf this layer calls down into).
 
 use std::cell::RefCell;
 use std::ffi::{CStr, c_char};

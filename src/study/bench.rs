@@ -2,7 +2,7 @@
 //! two.
 //!
 //! Passes of the same study, each into a folder of its own: on one thread with every run
-//! beside a bare replay in lock step ([`crate::experiment::replay`]), which gives the ratio
+//! beside a bare replay in lock step (`crate::experiment::replay`), which gives the ratio
 //! to bare `mj_step` measured on the same host at the same moments; then plainly (every run
 //! from tick 0) on one thread and on two, and as `fipm study run` runs it (runs that share
 //! their beginning branch from it) on one thread, alternating, 3 rounds: the speed-up, and

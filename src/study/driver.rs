@@ -2,7 +2,7 @@
 //! folder (new, empty, or the same study's: a resume), runs what is missing by its method
 //! (grid, random, search, optimize) on the executor's threads, and assembles `results.csv`
 //! and `study.json`; merges shards into the same files. The files themselves are
-//! [`super::output`]'s.
+//! `super::output`'s.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};

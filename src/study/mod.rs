@@ -2,30 +2,30 @@
 //! across a cluster, resumable, with the same bytes whatever the threads or shards.
 //!
 //! - [`spec`]: the study file (`fipm study run FILE.toml`), checked before any run;
-//! - [`plan`]: the runs a grid or seeded random study makes, and the cells of a search;
-//! - [`exec`]: runs executed once each, recorded under `DIR/runs/`, in parallel, with progress;
-//! - [`search`], [`optimize`]: the envelope by bisection, gains tuned per mode;
-//! - [`output`]: `results.csv` and `study.json` from the records; `fipm study merge`;
-//! - [`sweep`]: `fipm sweep`, a one-key study with per-run folders;
-//! - [`ablation`]: `fipm ablation`, what each departure from the paper buys;
+//! - `plan`: the runs a grid or seeded random study makes, and the cells of a search;
+//! - `exec`: runs executed once each, recorded under `DIR/runs/`, in parallel, with progress;
+//! - `search`, `optimize`: the envelope by bisection, gains tuned per mode;
+//! - `output`: `results.csv` and `study.json` from the records; `fipm study merge`;
+//! - `sweep`: `fipm sweep`, a one-key study with per-run folders;
+//! - `ablation`: `fipm ablation`, what each departure from the paper buys;
 //! - [`bench`](mod@bench): `fipm bench --study`, a study's speed against bare `mj_step`.
 //!
-//! Every run is identified by what it runs ([`exec::RunKey`]: scenario, mode, profile and
+//! Every run is identified by what it runs (`exec::RunKey`: scenario, mode, profile and
 //! the `--set` list), and its summary is recorded in `DIR/runs/<hash>.json` as soon as it
 //! ends. Results are assembled from those records in the plan's order, so a killed study
 //! resumes without redoing a finished run, and shards merged from their records give the
 //! very bytes of the unsharded run.
 
-pub mod ablation;
+pub(crate) mod ablation;
 pub mod bench;
 pub mod driver;
-pub mod exec;
-pub mod optimize;
-pub mod output;
-pub mod plan;
-pub mod search;
+pub(crate) mod exec;
+pub(crate) mod optimize;
+pub(crate) mod output;
+pub(crate) mod plan;
+pub(crate) mod search;
 pub mod spec;
-pub mod sweep;
+pub(crate) mod sweep;
 
 pub use spec::{Shard, Study};
 

@@ -739,7 +739,7 @@ impl Study {
     }
 
     /// Every combination of the grid's values, keys in the grid's order (one empty
-    /// combination without a grid): the axes of the plan's points ([`super::plan::grid`]).
+    /// combination without a grid): the axes of the plan's points (`super::plan::grid`).
     pub fn grid_combos(&self) -> Vec<Vec<(String, String)>> {
         let mut combos = vec![Vec::new()];
         for (k, values) in &self.grid {
