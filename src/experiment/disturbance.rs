@@ -46,6 +46,21 @@ pub enum DisturbanceReport {
     /// The reduced model's pushes A, F and O (`reduced`): their starts and sizes, which the
     /// setup fixes.
     Pushes(crate::reduced::pushes::PhaseInputs),
+    /// A program's own disturbance's: its own fields, and the robot's recovery if it struck
+    /// the robot, so that its runs have the recovery metrics the built-in ones have.
+    Own(OwnReport),
+}
+
+/// What a program's own disturbance did ([`DisturbanceReport::Own`]).
+#[derive(Debug, Default, Serialize)]
+pub struct OwnReport {
+    /// Its own fields, written beside `recovery` in `summary.json`'s `disturbance`.
+    #[serde(flatten)]
+    pub fields: serde_json::Map<String, serde_json::Value>,
+    /// The robot's recovery, tracked with [`Recovery::start`], [`Recovery::track`] and
+    /// [`Recovery::finish`]; none: it strikes nothing (no recovery metrics).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub recovery: Option<Recovery>,
 }
 
 impl DisturbanceReport {
@@ -53,6 +68,7 @@ impl DisturbanceReport {
     pub fn recovery(&self) -> Option<&Recovery> {
         match self {
             DisturbanceReport::None | DisturbanceReport::Pushes(_) => None,
+            DisturbanceReport::Own(o) => o.recovery.as_ref(),
             DisturbanceReport::Dumbbell(d) => Some(&d.recovery),
             DisturbanceReport::Pulse(p) => Some(&p.recovery),
         }
@@ -97,13 +113,16 @@ pub struct Recovery {
 }
 
 impl Recovery {
-    fn start(&mut self, t: f64, x: f64) {
+    /// The disturbance struck at `t`, s, with the trunk COM at `x`, m (the first call
+    /// counts).
+    pub fn start(&mut self, t: f64, x: f64) {
         if self.t.is_none() {
             self.t = Some(t);
             self.x_at = Some(x);
         }
     }
-    fn track(&mut self, truth: &GroundTruth) {
+    /// After each tick, with its ground truth (nothing before [`Recovery::start`]).
+    pub fn track(&mut self, truth: &GroundTruth) {
         let (Some(t0), Some(x0)) = (self.t, self.x_at) else {
             return;
         };
@@ -120,7 +139,8 @@ impl Recovery {
         self.back_within_5cm_after =
             Some(self.last_outside.map_or(0.0, |t| t + CONTROL_PERIOD - t0));
     }
-    fn finish(mut self) -> Self {
+    /// At the run's end: not back if it ends outside the 5 cm band.
+    pub fn finish(mut self) -> Self {
         if self.final_offset >= 0.05 {
             self.back_within_5cm_after = None;
         }

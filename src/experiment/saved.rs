@@ -119,7 +119,6 @@ pub fn file_name(tick: u64) -> String {
 impl SavedRun {
     /// A state of a run of the scenario `scenario` (its task `task`: `stand` or `walk`) with
     /// `controller` under `cfg` and `profile` on `model` (the one simulated), to be written.
-    #[allow(clippy::too_many_arguments)]
     pub fn new(
         scenario: &str,
         task: &str,

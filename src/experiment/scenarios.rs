@@ -18,6 +18,9 @@ use super::scenario::{
     undisturbed,
 };
 
+/// The scenarios a program added ([`Scenario::register`]), after the built-in ones.
+static OWN: std::sync::Mutex<Vec<&'static Scenario>> = std::sync::Mutex::new(Vec::new());
+
 impl Scenario {
     /// Stand on both feet with joint servos.
     pub const STAND: &'static Scenario = &Scenario {
@@ -139,9 +142,10 @@ impl Scenario {
         Scenario::REDUCED,
     ];
 
-    /// The built-in scenario called `name`, or an error listing them.
+    /// The scenario called `name`: a built-in one, or one a program added
+    /// ([`Scenario::register`]); else an error listing them.
     pub fn named(name: &str) -> Result<&'static Scenario> {
-        match Scenario::ALL.into_iter().find(|s| s.name == name) {
+        match Scenario::every().into_iter().find(|s| s.name == name) {
             Some(s) => Ok(s),
             None => bail!(
                 "unknown scenario {name:?}, expected one of {}",
@@ -150,15 +154,53 @@ impl Scenario {
         }
     }
 
-    /// The built-in scenarios' names, in order.
+    /// The scenarios' names, in order: the built-in ones, then those a program added.
     pub fn names() -> Vec<&'static str> {
-        Scenario::ALL.iter().map(|s| s.name).collect()
+        Scenario::every().iter().map(|s| s.name).collect()
+    }
+
+    /// The built-in scenarios, then those a program added, in order.
+    pub fn every() -> Vec<&'static Scenario> {
+        let own = OWN.lock().unwrap_or_else(|e| e.into_inner());
+        Scenario::ALL
+            .iter()
+            .copied()
+            .chain(own.iter().copied())
+            .collect()
+    }
+
+    /// Adds a program's own scenario to those a name finds ([`Scenario::named`]): a study
+    /// file's `scenario` and an `[optimize]` objective's terms, `fipm run NAME` in a binary
+    /// calling `fipm::cli::main`, and the Python bindings then name it as a built-in one
+    /// (`Registry::with_scenario` does this for a registry's program). Its name must be
+    /// plain (letters, digits, `_`, `-`) and not taken; adding the same scenario again does
+    /// nothing. Process-wide, like the model files' fallback folder: a scenario is a
+    /// `static`, and a study file names it wherever it is read.
+    pub fn register(scenario: &'static Scenario) -> Result<()> {
+        let name = scenario.name;
+        let plain = !name.is_empty()
+            && name
+                .bytes()
+                .all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-');
+        if !plain {
+            bail!("scenario name {name:?}: use letters, digits, '_' and '-' only");
+        }
+        let mut own = OWN.lock().unwrap_or_else(|e| e.into_inner());
+        let every = Scenario::ALL.iter().copied().chain(own.iter().copied());
+        match every.into_iter().find(|s| s.name == name) {
+            Some(s) if std::ptr::eq(s, scenario) => Ok(()),
+            Some(_) => bail!("scenario name {name:?} is taken; pick another"),
+            None => {
+                own.push(scenario);
+                Ok(())
+            }
+        }
     }
 
     /// The built-in scenarios a line each, for `fipm run --help`.
     pub fn help() -> String {
         let mut s = String::from("Scenarios:\n");
-        for sc in Scenario::ALL {
+        for sc in Scenario::every() {
             let settings = sc
                 .section
                 .map_or(String::new(), |k| format!("; settings [{k}]"));
