@@ -396,10 +396,10 @@ fn dispatch(cli: Cli, registry: &Registry, out: &mut dyn Write) -> Result<()> {
         } => run(
             scenario,
             &dir,
-            duration,
-            mode.as_deref(),
-            profile.as_deref(),
-            States {
+            RunFlags {
+                duration,
+                mode: mode.as_deref(),
+                profile: profile.as_deref(),
                 save_at: &save_state_at,
                 from: from.as_deref(),
             },
@@ -534,32 +534,39 @@ fn duration_set(d: Option<f64>) -> Vec<String> {
     d.map(|d| format!("sim.duration={d}")).into_iter().collect()
 }
 
-/// The states a `fipm run` saves, and the one it goes on from.
-struct States<'a> {
+/// `fipm run`'s own flags: the duration, the controller, the profile, the states it saves
+/// and the one it goes on from.
+struct RunFlags<'a> {
+    duration: Option<f64>,
+    mode: Option<&'a str>,
+    profile: Option<&'a Path>,
     save_at: &'a [f64],
     from: Option<&'a Path>,
 }
 
 /// `fipm run`: the library's [`run::run`] (which the Python package calls too), with the
 /// registry's controllers, and its line on stderr.
-#[allow(clippy::too_many_arguments)]
 fn run(
     kind: &'static Scenario,
     dir: &Path,
-    duration: Option<f64>,
-    mode: Option<&str>,
-    profile: Option<&Path>,
-    states: States,
+    flags: RunFlags,
     common: &Common,
     registry: &Registry,
 ) -> Result<()> {
+    let RunFlags {
+        duration,
+        mode,
+        profile,
+        save_at,
+        from,
+    } = flags;
     let args = run::RunArgs {
         out: dir,
         duration,
         mode,
         profile,
-        save_at: states.save_at,
-        from: states.from,
+        save_at,
+        from,
         model: common.model.as_deref(),
         config: common.config.as_deref(),
         preset: common.preset,

@@ -392,19 +392,25 @@ struct RunFiles {
     steps: Option<CsvFile>,
 }
 
-/// The summary of a run that ended after `done` ticks in state `g` (`fell`: when and why).
-#[allow(clippy::too_many_arguments)]
-fn summarize<M>(
+/// The summary of a run that ended at `p` (its last tick's state, the ticks done, the fall
+/// if any, the feet's slip) with `metrics`' output.
+fn summarize<M: Metrics>(
     spec: &RunSpec,
     cfg: &Config,
-    fell: Option<(f64, String)>,
-    g: GroundTruth,
-    done: u64,
+    p: Progress,
     sim: &CoSim,
     metrics: M,
-    slip: SlipMetrics,
     disturbance: Box<dyn Disturbance>,
-) -> Result<Summary<M>> {
+) -> Result<Summary<M::Output>> {
+    let Progress {
+        fell,
+        last,
+        done,
+        slip,
+        ..
+    } = p;
+    let g = last.context("duration shorter than one control tick")?;
+    let (metrics, slip) = (metrics.finish(), slip.finish());
     Ok(Summary {
         scenario: spec.scenario,
         mode: spec.mode.clone(),
@@ -451,22 +457,32 @@ struct Progress {
     slip: SlipObserver,
 }
 
+/// What a stretch of ticks acts through ([`run_ticks`]), borrowed from its run.
+struct TickActors<'a, M> {
+    controller: &'a mut dyn Controller,
+    metrics: &'a mut M,
+    probe: &'a mut dyn Observer,
+    disturbance: &'a mut dyn Disturbance,
+}
+
 /// Runs ticks `p.next..to` (or until a fall): the order of a tick's parts
 /// (disturbance, qpos row, tick, fall check, observers, rows) is the loop's contract with
 /// every observer, best read in one place.
-#[allow(clippy::too_many_arguments)]
 fn run_ticks<M: Metrics>(
     spec: &RunSpec,
     sim: &mut CoSim,
-    controller: &mut dyn Controller,
-    metrics: &mut M,
-    probe: &mut dyn Observer,
-    disturbance: &mut dyn Disturbance,
+    actors: TickActors<'_, M>,
     cfg: &Config,
     files: &mut Option<RunFiles>,
     p: &mut Progress,
     to: u64,
 ) -> Result<()> {
+    let TickActors {
+        controller,
+        metrics,
+        probe,
+        disturbance,
+    } = actors;
     let RunSpec {
         scenario,
         ref mode,
@@ -660,18 +676,13 @@ pub fn run_loop<M: Metrics>(
     let start = p.next;
     let saves = save_at.iter().filter(|&&at| at >= start && at <= end);
     for (to, saving) in saves.map(|&at| (at, true)).chain([(end, false)]) {
-        run_ticks(
-            &spec,
-            sim,
-            controller,
-            &mut metrics,
-            probe,
-            disturbance.as_mut(),
-            cfg,
-            &mut files,
-            &mut p,
-            to,
-        )?;
+        let actors = TickActors {
+            controller: &mut *controller,
+            metrics: &mut metrics,
+            probe: &mut *probe,
+            disturbance: disturbance.as_mut(),
+        };
+        run_ticks(&spec, sim, actors, cfg, &mut files, &mut p, to)?;
         if p.fell.is_some() {
             break;
         }
@@ -679,18 +690,7 @@ pub fn run_loop<M: Metrics>(
             save(LoopState::of(sim, controller, &metrics, &p)?)?;
         }
     }
-    let g = p.last.context("duration shorter than one control tick")?;
-    let summary = summarize(
-        &spec,
-        cfg,
-        p.fell,
-        g,
-        p.done,
-        sim,
-        metrics.finish(),
-        p.slip.finish(),
-        disturbance,
-    )?;
+    let summary = summarize(&spec, cfg, p, sim, metrics, disturbance)?;
     if let (Some(f), Some(dir)) = (files, out) {
         f.trace.commit()?;
         f.qpos.file.commit()?;
@@ -735,18 +735,13 @@ pub fn pause<M: Metrics + Clone>(
         return Ok(None);
     }
     let mut p = Progress::default();
-    run_ticks(
-        spec,
-        sim,
-        controller,
-        &mut metrics,
-        &mut super::observe::NoProbe,
-        disturbance.as_mut(),
-        cfg,
-        &mut None,
-        &mut p,
-        at,
-    )?;
+    let actors = TickActors {
+        controller: &mut *controller,
+        metrics: &mut metrics,
+        probe: &mut super::observe::NoProbe,
+        disturbance: disturbance.as_mut(),
+    };
+    run_ticks(spec, sim, actors, cfg, &mut None, &mut p, at)?;
     Ok(controller.snapshot().map(|controller| Paused {
         sim: sim.save(),
         controller,
