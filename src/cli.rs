@@ -597,8 +597,8 @@ fn phase_plane(dir: &Path, mujoco: bool, common: &Common, out: &mut dyn Write) -
         };
         Ok((s, c))
     })?;
-    print_reduced(&s, out)?;
-    print_mujoco(&comparisons, out)?;
+    s.report(out)?;
+    figure7_mujoco::report(&comparisons, out)?;
     let settled = |reports: &[figure7::DisturbanceReport]| {
         let names: Vec<_> = reports
             .iter()
@@ -623,89 +623,6 @@ fn phase_plane(dir: &Path, mujoco: bool, common: &Common, out: &mut dyn Write) -
             String::new()
         }
     );
-    Ok(())
-}
-
-/// `fipm phase-plane`'s report on the reduced model: the inputs the setup fixes, then each
-/// push's results.
-fn print_reduced(s: &figure7::PhaseSummary, out: &mut dyn Write) -> Result<()> {
-    let i = &s.inputs;
-    writeln!(
-        out,
-        "inputs: start (x, xdot) A/F/O {:?}, dv {:?} m/s, sized for E = {:.4}/{:.4}/{:.4} J/kg; laws: preset {}, {}",
-        i.start,
-        i.dv,
-        i.sized_for[0],
-        i.sized_for[1],
-        i.sized_for[2],
-        s.preset,
-        s.departures
-            .iter()
-            .chain(&s.readings)
-            .map(|(d, on)| format!("{d} {}", if *on { "on" } else { "off" }))
-            .collect::<Vec<_>>()
-            .join(", ")
-    )?;
-    let opt = |e: Option<f64>, unit: &str| e.map_or("-".into(), |e| format!("{e:.4}{unit}"));
-    for (name, reports) in [("IPM", &s.ipm), ("FIPM", &s.fipm)] {
-        for r in reports {
-            writeln!(
-                out,
-                "{name:4} {}: E after {:.4}, after ZMP {:.4}, before the first touchdown {} (at {}), steps {}, excursion {:.3} m, rest after {}, end {:+.3} m",
-                r.name,
-                r.energy_after,
-                r.energy_after_zmp,
-                opt(r.energy_before_touchdown, ""),
-                opt(r.first_touchdown, " s"),
-                r.steps,
-                r.excursion,
-                opt(r.rest_after, " s"),
-                r.final_offset,
-            )?;
-            if let Some(c) = &r.cycle {
-                writeln!(
-                    out,
-                    "       cycle over {} whole steps: x peak-to-peak {:.3} m, E peak-to-peak {:.4} J/kg, period {:.3} s",
-                    c.steps, c.x_peak_to_peak, c.energy_peak_to_peak, c.period
-                )?;
-            }
-        }
-    }
-    Ok(())
-}
-
-/// `fipm phase-plane --mujoco`'s report on the whole robot.
-fn print_mujoco(comparisons: &[figure7_mujoco::Comparison], out: &mut dyn Write) -> Result<()> {
-    for c in comparisons {
-        if c.fell_before_push {
-            writeln!(
-                out,
-                "MuJoCo {} {:4}: fell at t = {:.3} s, before the push",
-                c.push,
-                c.mode,
-                c.fall_time.unwrap_or(f64::NAN)
-            )?;
-            continue;
-        }
-        writeln!(
-            out,
-            "MuJoCo {} {:4}: pushed at {:.3} s from x {:+.4} m, xdot {:+.4} m/s (the paper's state: {:+.4} m, {:+.4} m/s); E after {:.4} (MuJoCo's state: {:.4}), excursion robot {:.3} m / reduced {:.3} m, steps {} / {}, fell {}",
-            c.push,
-            c.mode,
-            c.push_time,
-            c.before_push[0],
-            c.before_push[1],
-            c.paper_state[0],
-            c.paper_state[1],
-            c.energy_after,
-            c.energy_after_truth,
-            c.excursion[0],
-            c.excursion[1],
-            c.steps[0],
-            c.steps[1],
-            c.fell
-        )?;
-    }
     Ok(())
 }
 
@@ -746,21 +663,7 @@ fn run_sweep(
         controllers: registry,
     };
     let result = trace::in_out_dir(dir, || pool.install(|| sweep::run(&spec, dir)))?;
-    let show = |v: Option<f64>, d: usize| v.map_or("-".to_string(), |v| format!("{v:.d$}"));
-    for r in &result.rows {
-        writeln!(
-            out,
-            "{:4} {} {}: fell {}, height p99 {} m, velocity rms {} m/s, displacement {} m, excursion {} m",
-            r.mode,
-            r.key,
-            r.value,
-            r.fell,
-            show(r.height_error_p99, 4),
-            show(r.velocity_error_rms, 3),
-            show(r.displacement_error_max, 3),
-            show(r.excursion, 3)
-        )?;
-    }
+    result.report(out)?;
     for mode in &result.no_effect {
         eprintln!(
             "fipm: note: {} has no effect in {mode} mode: its {} runs wrote identical traces",
@@ -788,67 +691,6 @@ fn run_sweep(
     Ok(())
 }
 
-/// The bench's scratch folder, `fipm-bench-PID` in the temp folder, locked for the bench's
-/// life ([`crate::outdir::lock_dir`]): removed when dropped, and by the signal and
-/// fatal-error paths (registered). Made after removing the stale ones: a folder whose lock is
-/// free (its bench is gone, whatever stopped it: a SIGKILL too, and whatever PID namespace it
-/// ran in, since the kernel drops a dead process's locks), or one without a lock (an older
-/// fipm's) whose process is gone and that is untouched for a day.
-struct BenchScratch(PathBuf, Option<crate::outdir::DirLock>);
-
-impl BenchScratch {
-    fn new() -> Result<Self> {
-        let tmp = std::env::temp_dir();
-        if let Ok(entries) = std::fs::read_dir(&tmp) {
-            for e in entries.flatten() {
-                let name = e.file_name().to_string_lossy().into_owned();
-                let Some(pid) = name
-                    .strip_prefix("fipm-bench-")
-                    .and_then(|pid| pid.parse::<u32>().ok())
-                    .filter(|&pid| pid != std::process::id())
-                else {
-                    continue;
-                };
-                let path = e.path();
-                let locked = path.join(crate::outdir::LOCK);
-                if std::fs::symlink_metadata(&path).is_ok_and(|m| m.is_dir())
-                    && locked.is_file()
-                    && !locked.is_symlink()
-                {
-                    // Free only if its bench is gone: held while the folder is removed.
-                    if let Ok(lock) = crate::outdir::lock_dir(&path) {
-                        let _ = std::fs::remove_dir_all(&path);
-                        drop(lock);
-                    }
-                    continue;
-                }
-                // A process of another PID namespace sharing the temp folder may still use
-                // it: only folders untouched for a day are another's leftovers.
-                let stale = !Path::new(&format!("/proc/{pid}")).exists()
-                    && e.metadata()
-                        .and_then(|m| m.modified())
-                        .is_ok_and(|t| t.elapsed().is_ok_and(|d| d.as_secs() > 86_400));
-                if stale {
-                    let _ = std::fs::remove_dir_all(path);
-                }
-            }
-        }
-        let dir = tmp.join(format!("fipm-bench-{}", std::process::id()));
-        crate::outdir::partials::register_scratch(dir.clone());
-        let lock = crate::outdir::lock_dir(&dir)
-            .with_context(|| format!("cannot create {}", dir.display()))?;
-        Ok(BenchScratch(dir, Some(lock)))
-    }
-}
-
-impl Drop for BenchScratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-        crate::outdir::partials::forget_scratch(&self.0);
-        self.1.take();
-    }
-}
-
 fn run_bench(
     only: Option<&'static Scenario>,
     common: &Common,
@@ -859,7 +701,7 @@ fn run_bench(
     let cfg = load_config(common, &[])?;
     let path = models::resolve(common.model.as_deref(), models::BIPED)?;
     let model = scenario::load_model(&path, &cfg)?;
-    let scratch = BenchScratch::new()?;
+    let scratch = bench::Scratch::new()?;
     let kinds = only.map_or(bench::SCENARIOS.to_vec(), |k| vec![k]);
     let results: Result<Vec<_>> = kinds
         .into_iter()
@@ -871,29 +713,7 @@ fn run_bench(
         writeln!(out, "{}", serde_json::to_string_pretty(&results)?)?;
         return Ok(());
     }
-    for r in &results {
-        writeln!(
-            out,
-            "{:5}: co-simulation {:.0} steps/s, bare mj_step {:.0} steps/s, ratio {:.3} in the best round, {:.3} in the median, {:.3} in the worst; in the loop {:.3}, {:.2} us a tick beyond the physics; {:.1} ms outside the loop",
-            r.scenario.name,
-            r.cosim_steps_per_s,
-            r.bare_steps_per_s,
-            r.ratio_range[1],
-            r.ratio,
-            r.ratio_range[0],
-            r.loop_ratio,
-            r.overhead_us_per_tick,
-            r.fixed_ms
-        )?;
-    }
-    if let Some(r) = results.first() {
-        writeln!(
-            out,
-            "({} physics steps per 1 ms tick; {} rounds of {} s, each a `fipm run` writing all its files with bare mj_step replaying its commands in lock step; ratio: the run's steps/s (its wall time less the replay's, mj_step and its copying and checks) over the replay's mj_step within a round; steps/s: the fastest round's; walking scenarios in FIPM mode)",
-            r.substeps, r.rounds, r.round_seconds
-        )?;
-    }
-    Ok(())
+    bench::report(&results, out)
 }
 
 fn run_study_bench(
@@ -910,7 +730,7 @@ fn run_study_bench(
         );
     }
     let study = crate::study::Study::load_with(file, registry)?;
-    let scratch = BenchScratch::new()?;
+    let scratch = bench::Scratch::new()?;
     let two = keep.map_or(scratch.0.join("two"), Path::to_path_buf);
     let r =
         crate::study::bench::run_with(&study, common.model.as_deref(), &scratch.0, &two, registry);

@@ -2,7 +2,8 @@
 //! bare replay (`crate::experiment::replay`) in lock step with the run; its time is taken out of the
 //! run's.
 
-use std::path::Path;
+use std::io::Write;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
@@ -182,4 +183,93 @@ fn median(v: &[f64]) -> f64 {
     } else {
         (v[n / 2 - 1] + v[n / 2]) / 2.0
     }
+}
+
+/// The bench's scratch folder, `fipm-bench-PID` in the temp folder, locked for the bench's
+/// life ([`crate::outdir::lock_dir`]): removed when dropped, and by the signal and
+/// fatal-error paths (registered). Made after removing the stale ones: a folder whose lock is
+/// free (its bench is gone, whatever stopped it: a SIGKILL too, and whatever PID namespace it
+/// ran in, since the kernel drops a dead process's locks), or one without a lock (an older
+/// fipm's) whose process is gone and that is untouched for a day.
+pub struct Scratch(pub PathBuf, Option<crate::outdir::DirLock>);
+
+impl Scratch {
+    /// Makes it, after removing the stale ones.
+    pub fn new() -> Result<Self> {
+        let tmp = std::env::temp_dir();
+        if let Ok(entries) = std::fs::read_dir(&tmp) {
+            for e in entries.flatten() {
+                let name = e.file_name().to_string_lossy().into_owned();
+                let Some(pid) = name
+                    .strip_prefix("fipm-bench-")
+                    .and_then(|pid| pid.parse::<u32>().ok())
+                    .filter(|&pid| pid != std::process::id())
+                else {
+                    continue;
+                };
+                let path = e.path();
+                let locked = path.join(crate::outdir::LOCK);
+                if std::fs::symlink_metadata(&path).is_ok_and(|m| m.is_dir())
+                    && locked.is_file()
+                    && !locked.is_symlink()
+                {
+                    // Free only if its bench is gone: held while the folder is removed.
+                    if let Ok(lock) = crate::outdir::lock_dir(&path) {
+                        let _ = std::fs::remove_dir_all(&path);
+                        drop(lock);
+                    }
+                    continue;
+                }
+                // A process of another PID namespace sharing the temp folder may still use
+                // it: only folders untouched for a day are another's leftovers.
+                let stale = !Path::new(&format!("/proc/{pid}")).exists()
+                    && e.metadata()
+                        .and_then(|m| m.modified())
+                        .is_ok_and(|t| t.elapsed().is_ok_and(|d| d.as_secs() > 86_400));
+                if stale {
+                    let _ = std::fs::remove_dir_all(path);
+                }
+            }
+        }
+        let dir = tmp.join(format!("fipm-bench-{}", std::process::id()));
+        crate::outdir::partials::register_scratch(dir.clone());
+        let lock = crate::outdir::lock_dir(&dir)
+            .with_context(|| format!("cannot create {}", dir.display()))?;
+        Ok(Scratch(dir, Some(lock)))
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+        crate::outdir::partials::forget_scratch(&self.0);
+        self.1.take();
+    }
+}
+
+/// `fipm bench`'s report: a line per scenario, then what the numbers are.
+pub fn report(results: &[BenchResult], out: &mut dyn Write) -> Result<()> {
+    for r in results {
+        writeln!(
+            out,
+            "{:5}: co-simulation {:.0} steps/s, bare mj_step {:.0} steps/s, ratio {:.3} in the best round, {:.3} in the median, {:.3} in the worst; in the loop {:.3}, {:.2} us a tick beyond the physics; {:.1} ms outside the loop",
+            r.scenario.name,
+            r.cosim_steps_per_s,
+            r.bare_steps_per_s,
+            r.ratio_range[1],
+            r.ratio,
+            r.ratio_range[0],
+            r.loop_ratio,
+            r.overhead_us_per_tick,
+            r.fixed_ms
+        )?;
+    }
+    if let Some(r) = results.first() {
+        writeln!(
+            out,
+            "({} physics steps per 1 ms tick; {} rounds of {} s, each a `fipm run` writing all its files with bare mj_step replaying its commands in lock step; ratio: the run's steps/s (its wall time less the replay's, mj_step and its copying and checks) over the replay's mj_step within a round; steps/s: the fastest round's; walking scenarios in FIPM mode)",
+            r.substeps, r.rounds, r.round_seconds
+        )?;
+    }
+    Ok(())
 }

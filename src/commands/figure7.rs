@@ -2,6 +2,7 @@
 //! both modes, what each did, and the files of `fipm phase-plane`. Each mode runs the reduced
 //! model's one path, `crate::experiment::phase::simulate_mode`, as the `reduced` scenario does.
 
+use std::io::Write;
 use std::path::Path;
 
 use anyhow::Result;
@@ -37,6 +38,57 @@ pub struct PhaseSummary {
     pub ipm: Vec<DisturbanceReport>,
     /// See `ipm`.
     pub fipm: Vec<DisturbanceReport>,
+}
+
+impl PhaseSummary {
+    /// `fipm phase-plane`'s report on the reduced model: the inputs the setup fixes, then
+    /// each push's results.
+    pub fn report(&self, out: &mut dyn Write) -> Result<()> {
+        let s = self;
+        let i = &s.inputs;
+        writeln!(
+            out,
+            "inputs: start (x, xdot) A/F/O {:?}, dv {:?} m/s, sized for E = {:.4}/{:.4}/{:.4} J/kg; laws: preset {}, {}",
+            i.start,
+            i.dv,
+            i.sized_for[0],
+            i.sized_for[1],
+            i.sized_for[2],
+            s.preset,
+            s.departures
+                .iter()
+                .chain(&s.readings)
+                .map(|(d, on)| format!("{d} {}", if *on { "on" } else { "off" }))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )?;
+        let opt = |e: Option<f64>, unit: &str| e.map_or("-".into(), |e| format!("{e:.4}{unit}"));
+        for (name, reports) in [("IPM", &s.ipm), ("FIPM", &s.fipm)] {
+            for r in reports {
+                writeln!(
+                    out,
+                    "{name:4} {}: E after {:.4}, after ZMP {:.4}, before the first touchdown {} (at {}), steps {}, excursion {:.3} m, rest after {}, end {:+.3} m",
+                    r.name,
+                    r.energy_after,
+                    r.energy_after_zmp,
+                    opt(r.energy_before_touchdown, ""),
+                    opt(r.first_touchdown, " s"),
+                    r.steps,
+                    r.excursion,
+                    opt(r.rest_after, " s"),
+                    r.final_offset,
+                )?;
+                if let Some(c) = &r.cycle {
+                    writeln!(
+                        out,
+                        "       cycle over {} whole steps: x peak-to-peak {:.3} m, E peak-to-peak {:.4} J/kg, period {:.3} s",
+                        c.steps, c.x_peak_to_peak, c.energy_peak_to_peak, c.period
+                    )?;
+                }
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Runs both models and writes `phase.csv` and `summary.json` into `out`.

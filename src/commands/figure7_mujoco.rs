@@ -11,6 +11,7 @@
 //! push (runs are deterministic, so the pushed run is the same up to then); the state found
 //! is reported beside the one asked for.
 
+use std::io::Write;
 use std::path::Path;
 
 use anyhow::{Context, Result};
@@ -419,4 +420,39 @@ fn push_run(
     };
     let make = |r: &RobotParams, c: &Config, p: &Profile| Ok(built_in(mode, r, c, p));
     scenario::run(Scenario::PUSH, mode.label(), make, cfg, opts)
+}
+
+/// `fipm phase-plane --mujoco`'s report on the whole robot.
+pub fn report(comparisons: &[Comparison], out: &mut dyn Write) -> Result<()> {
+    for c in comparisons {
+        if c.fell_before_push {
+            writeln!(
+                out,
+                "MuJoCo {} {:4}: fell at t = {:.3} s, before the push",
+                c.push,
+                c.mode,
+                c.fall_time.unwrap_or(f64::NAN)
+            )?;
+            continue;
+        }
+        writeln!(
+            out,
+            "MuJoCo {} {:4}: pushed at {:.3} s from x {:+.4} m, xdot {:+.4} m/s (the paper's state: {:+.4} m, {:+.4} m/s); E after {:.4} (MuJoCo's state: {:.4}), excursion robot {:.3} m / reduced {:.3} m, steps {} / {}, fell {}",
+            c.push,
+            c.mode,
+            c.push_time,
+            c.before_push[0],
+            c.before_push[1],
+            c.paper_state[0],
+            c.paper_state[1],
+            c.energy_after,
+            c.energy_after_truth,
+            c.excursion[0],
+            c.excursion[1],
+            c.steps[0],
+            c.steps[1],
+            c.fell
+        )?;
+    }
+    Ok(())
 }

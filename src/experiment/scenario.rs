@@ -516,6 +516,33 @@ impl Setting<'_> {
     }
 }
 
+/// Pauses the run at the branch point, for the cache.
+struct Pause<'r, 's> {
+    spec: &'r RunSpec,
+    sim: &'r mut CoSim<'s>,
+    controller: &'r mut dyn crate::controller::Controller,
+    disturbance: Box<dyn super::disturbance::Disturbance>,
+    cfg: &'r Config,
+    at: u64,
+}
+impl WithMetrics for Pause<'_, '_> {
+    type Out = PausedRun;
+    fn with<M: TaskObserver>(self, metrics: M) -> Result<PausedRun> {
+        let Pause {
+            spec,
+            sim,
+            controller,
+            disturbance,
+            cfg,
+            at,
+        } = self;
+        let paused = pause(spec, sim, controller, metrics, disturbance, cfg, at)?;
+        Ok(M::paused(
+            paused.context("a controller that copied a moment ago")?,
+        ))
+    }
+}
+
 /// [`run`] from a saved beginning ([`Branches`]): the first run of `branch.key` simulates up
 /// to the branch point and saves it, then this run, like every other of the key, goes on
 /// from there with its own disturbance.
@@ -567,32 +594,6 @@ fn run_branched(
             zmp_limits,
         } = built;
         let metrics = setting.metrics(&sim, zmp_limits);
-        /// Pauses the run at the branch point, for the cache.
-        struct Pause<'r, 's> {
-            spec: &'r RunSpec,
-            sim: &'r mut CoSim<'s>,
-            controller: &'r mut dyn crate::controller::Controller,
-            disturbance: Box<dyn super::disturbance::Disturbance>,
-            cfg: &'r Config,
-            at: u64,
-        }
-        impl WithMetrics for Pause<'_, '_> {
-            type Out = PausedRun;
-            fn with<M: TaskObserver>(self, metrics: M) -> Result<PausedRun> {
-                let Pause {
-                    spec,
-                    sim,
-                    controller,
-                    disturbance,
-                    cfg,
-                    at,
-                } = self;
-                let paused = pause(spec, sim, controller, metrics, disturbance, cfg, at)?;
-                Ok(M::paused(
-                    paused.context("a controller that copied a moment ago")?,
-                ))
-            }
-        }
         let disturbance = (scenario.disturbance)(&sim, cfg, None)?;
         *saved = Some(metrics.apply(Pause {
             spec: &spec,

@@ -105,6 +105,28 @@ struct Job {
     key: RunKey,
 }
 
+impl SweepResult {
+    /// `fipm sweep`'s report: a line per run.
+    pub fn report(&self, out: &mut dyn std::io::Write) -> Result<()> {
+        let show = |v: Option<f64>, d: usize| v.map_or("-".to_string(), |v| format!("{v:.d$}"));
+        for r in &self.rows {
+            writeln!(
+                out,
+                "{:4} {} {}: fell {}, height p99 {} m, velocity rms {} m/s, displacement {} m, excursion {} m",
+                r.mode,
+                r.key,
+                r.value,
+                r.fell,
+                show(r.height_error_p99, 4),
+                show(r.velocity_error_rms, 3),
+                show(r.displacement_error_max, 3),
+                show(r.excursion, 3)
+            )?;
+        }
+        Ok(())
+    }
+}
+
 /// Runs the sweep; writes `out/sweep.csv` and one folder per run.
 pub fn run(spec: &SweepSpec, out: &Path) -> Result<SweepResult> {
     if !spec.kind.walks() {
