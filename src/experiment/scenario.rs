@@ -21,8 +21,8 @@ use super::perturb;
 use super::registry::Registry;
 pub use super::registry::{Builder, Built};
 use super::runner::{Actors, LoopState, Origin, RunSpec, Summary, Waypoints, pause, run_loop};
-use super::saved::{self, SavedRun, tick_of, tick_time};
-use super::task::{Duty, PausedRun, TaskMetrics, TaskObserver, WithMetrics, task_words};
+use super::saved::{self, SavedRun, check_from, quiet_until, save_ticks, tick_time};
+use super::task::{Duty, PausedRun, TaskMetrics, TaskObserver, WithMetrics};
 pub use super::task::{RunMetrics, Task};
 
 /// The disturbance of one run, made once the robot is placed (`out`: the run folder, for a
@@ -346,7 +346,7 @@ pub struct RunOptions<'a> {
     /// acts, and with a controller that can save its state.
     pub save_at: &'a [f64],
     /// Go on from this saved state instead of tick 0 (`fipm run --from`): under its
-    /// configuration (`cfg` must be it but for the keys `check_from` allows), its
+    /// configuration (`cfg` must be it but for the keys `saved::check_from` allows), its
     /// profile and its controller; `profile` must be none. The files in `out` begin at its
     /// tick; the summary is the one the run from tick 0 would give, and says where it went
     /// on from.
@@ -855,193 +855,4 @@ impl Run<'_, '_> {
         summary.states = written;
         Ok(summary)
     }
-}
-
-// Saved states: what a run may save, and whether it may go on from a state.
-
-/// Until when, s, the disturbance of a run of `scenario` under `cfg` on `model` neither acts
-/// nor keeps anything ([`Disturbance::quiet_until`]): made once, as the run would make it, on
-/// a throwaway co-simulation.
-fn quiet_until(scenario: &Scenario, model: &Model, cfg: &Config) -> Result<f64> {
-    let mut sim = cosim(model, &None, cfg)?;
-    scenario.place(&mut sim, cfg)?;
-    Ok((scenario.disturbance)(&sim, cfg, None)?.quiet_until())
-}
-
-/// The last tick a state may be saved before, or gone on from, under a disturbance quiet
-/// until `quiet` s: two ticks before the tick at that time (the loop's clock is a sum of
-/// physics steps, and the truth's time may run a tick ahead of the tick's); none for one
-/// that acts from the start.
-fn last_quiet_tick(quiet: f64) -> Option<u64> {
-    if quiet == f64::INFINITY {
-        return Some(u64::MAX);
-    }
-    let k = (quiet / CONTROL_PERIOD).floor() - 2.0;
-    (k >= 0.0).then_some(k as u64)
-}
-
-/// The ticks `--save-state-at` asks for, checked against the run: times within it, none
-/// twice, none before the state it goes on from (`from`, its tick), and none once its
-/// disturbance, quiet until `quiet` s, may act.
-fn save_ticks(
-    times: &[f64],
-    scenario: &Scenario,
-    cfg: &Config,
-    quiet: f64,
-    from: Option<u64>,
-) -> Result<Vec<u64>> {
-    let max = super::saved::MAX_SAVED_STATES;
-    if times.len() > max {
-        bail!(
-            "--save-state-at: {} times, more than the {max} states one run saves (each is a file of about 1 MB); give at most {max}",
-            times.len()
-        );
-    }
-    let end = super::runner::planned_ticks(cfg);
-    let mut ticks = Vec::with_capacity(times.len());
-    for &t in times {
-        if !t.is_finite() || t < 0.0 || tick_of(t) > end {
-            bail!(
-                "--save-state-at {t}: a time within the run, 0 to {} s, was expected",
-                cfg.sim.duration
-            );
-        }
-        let tick = tick_of(t);
-        match last_quiet_tick(quiet) {
-            Some(last) if tick <= last => {}
-            Some(last) => bail!(
-                "--save-state-at {t}: the disturbance of {} acts from {quiet} s, and a state is saved only before it acts: at {} s at the latest",
-                scenario.name,
-                tick_time(last)
-            ),
-            None => bail!(
-                "--save-state-at {t}: the disturbance of {} acts (or keeps state) from the start, so a run of it neither saves a state nor goes on from one",
-                scenario.name
-            ),
-        }
-        if let Some(f) = from.filter(|&f| tick < f) {
-            bail!(
-                "--save-state-at {t}: before the saved state this run goes on from ({} s)",
-                tick_time(f)
-            );
-        }
-        if ticks.contains(&tick) {
-            bail!("--save-state-at {t}: that tick ({tick} ms) is asked for twice");
-        }
-        ticks.push(tick);
-    }
-    ticks.sort_unstable();
-    Ok(ticks)
-}
-
-/// Checks that a run of `scenario` with `controller` under `cfg` can go on from the saved
-/// state, and says what of the configuration it changes: the same fipm build, controller and
-/// task; a configuration that differs only in the duration and, in a scenario whose
-/// disturbance (quiet until `quiet` s) begins later, in that disturbance's section; a
-/// disturbance that does not act before the state's tick; a duration that reaches past it.
-/// (The model is checked by its digest before the run, [`run`].)
-fn check_from(
-    saved: &SavedRun,
-    scenario: &Scenario,
-    controller: &str,
-    cfg: &Config,
-    quiet: f64,
-) -> Result<Origin> {
-    let h = &saved.header;
-    let file = saved
-        .source
-        .as_ref()
-        .map(|s| s.0.clone())
-        .unwrap_or_default();
-    let what = format!("--from {}", file.display());
-    let here = (env!("CARGO_PKG_VERSION"), option_env!("FIPM_GIT_REVISION"));
-    if h.fipm_version != here.0 || h.git_revision.as_deref() != here.1 {
-        bail!(
-            "{what} was saved by fipm {} ({}), and this is fipm {} ({}): a state goes on only in the build that saved it (its layout is the build's); run the saving run again with this fipm",
-            h.fipm_version,
-            h.git_revision.as_deref().unwrap_or("no git revision"),
-            here.0,
-            here.1.unwrap_or("no git revision")
-        );
-    }
-    if h.controller != controller {
-        bail!(
-            "{what} was saved with controller {}, not {controller}: run it with --mode {} (or leave --mode out)",
-            h.controller,
-            h.controller
-        );
-    }
-    if h.task != scenario.task.name() {
-        bail!(
-            "{what} was saved in {}, where the robot {}; in {} it {}: go on from it in a scenario where it {} too",
-            h.scenario,
-            task_words(&h.task),
-            scenario.name,
-            task_words(scenario.task.name()),
-            task_words(&h.task)
-        );
-    }
-    let saved_cfg = saved.config_with(&[])?;
-    let mut changed = saved_cfg.differing_keys(cfg);
-    // A disturbance that begins later reads its section only from then on.
-    let section = scenario
-        .section
-        .filter(|_| quiet > 0.0 && quiet < f64::INFINITY)
-        .map(|s| format!("{s}."));
-    let may = |k: &str| k == "sim.duration" || section.as_deref().is_some_and(|s| k.starts_with(s));
-    let refused: Vec<&str> = changed
-        .iter()
-        .map(String::as_str)
-        .filter(|k| !may(k))
-        .collect();
-    if !refused.is_empty() {
-        bail!(
-            "{what}: {} may have acted before the saved state ({} s) and cannot change in a run that goes on from it; the keys that may: sim.duration{}",
-            refused.join(", "),
-            h.t,
-            section
-                .as_deref()
-                .map_or(String::new(), |s| format!(" and {s}*"))
-        );
-    }
-    match last_quiet_tick(quiet) {
-        Some(last) if h.tick <= last => {}
-        Some(_) => bail!(
-            "{what}: the disturbance of {} acts from {quiet} s, too soon for a state at {} s{}",
-            scenario.name,
-            h.t,
-            scenario.section.map_or(String::new(), |s| format!(
-                ": set {s}.time to {} s or later",
-                tick_time(h.tick + 2)
-            ))
-        ),
-        None => bail!(
-            "{what}: the disturbance of {} acts (or keeps state) from the start, so a run of it cannot go on from a saved state",
-            scenario.name
-        ),
-    }
-    if h.tick > super::runner::planned_ticks(cfg) {
-        bail!(
-            "{what}: the state is at {} s, past this run's end ({} s; --duration counts from the saved run's start): give a longer --duration",
-            h.t,
-            cfg.sim.duration
-        );
-    }
-    changed.sort();
-    Ok(Origin {
-        file,
-        file_digest: saved
-            .source
-            .as_ref()
-            .map(|s| s.1.clone())
-            .unwrap_or_default(),
-        scenario: h.scenario.clone(),
-        controller: h.controller.clone(),
-        tick: h.tick,
-        t: h.t,
-        changed,
-        fipm_version: h.fipm_version.clone(),
-        git_revision: h.git_revision.clone(),
-        model_digest: h.model_digest.clone(),
-    })
 }
