@@ -363,22 +363,7 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
 // module that does the work.
 fn dispatch(cli: Cli, registry: &Registry, out: &mut dyn Write) -> Result<()> {
     match cli.command {
-        Command::Workspace { out: dir, common } => {
-            let cfg = load_config(&common, &[])?;
-            let path = models::resolve(common.model.as_deref(), models::BIPED)?;
-            let robot = RobotParams::from_model(&scenario::load_model(&path, &cfg)?)?;
-            let z0 = cfg.walk.z0;
-            let range = trace::in_out_dir(&dir, || workspace::run(&robot, z0, &dir))?;
-            match range {
-                Some((lo, hi)) => writeln!(
-                    out,
-                    "x_sw range at pitch 0, z0 = {z0:.3} m: {lo:+.3} to {hi:+.3} m (the paper's Figure 11: -0.200 to +0.200 m)"
-                )?,
-                None => writeln!(out, "no feasible x_sw at pitch 0, z0 = {z0:.3} m")?,
-            }
-            eprintln!("fipm: wrote {}", dir.join("figure11.csv").display());
-            Ok(())
-        }
+        Command::Workspace { out: dir, common } => run_workspace(&dir, &common, out),
         Command::Info { model, json } => info::print(
             &models::resolve(model.as_deref(), models::BIPED)?,
             json,
@@ -462,41 +447,12 @@ fn dispatch(cli: Cli, registry: &Registry, out: &mut dyn Write) -> Result<()> {
             Ok(())
         }
         Command::Study { command } => run_study(command, registry),
-        Command::Ablation { out: dir, threads } => {
-            let pool = crate::study::workers(threads)?;
-            let n = trace::in_out_dir(&dir, || pool.install(|| crate::study::ablation::run(&dir)))?;
-            eprintln!(
-                "fipm: wrote {}: {n} runs, table in {}",
-                dir.display(),
-                dir.join("ablation.md").display()
-            );
-            Ok(())
-        }
+        Command::Ablation { out: dir, threads } => run_ablation(&dir, threads),
         Command::Config { toml, config, sets } => {
             let cfg = Config::load(config.as_deref(), &sets)?;
             print_config(&cfg, toml, out)
         }
-        Command::Compare { runs, out: dir } => {
-            let inputs: Vec<&Path> = runs.iter().map(PathBuf::as_path).collect();
-            crate::outdir::refuse_out_over_inputs(&dir, &inputs)?;
-            let read = compare::read(&runs, registry)?;
-            trace::in_out_dir(&dir, || compare::write(&read, &dir))?;
-            // Drawn by scripts/plot_compare.py, not by fipm: left alone, but said to be stale.
-            if dir.join(compare::PLOT_FILE).exists() {
-                eprintln!(
-                    "fipm: {} is from the earlier overlay; redraw it with scripts/plot_compare.py {}",
-                    dir.join(compare::PLOT_FILE).display(),
-                    dir.display()
-                );
-            }
-            write!(out, "{}", std::fs::read_to_string(dir.join("metrics.md"))?)?;
-            eprintln!(
-                "fipm: wrote {}; draw the overlay with scripts/plot_compare.py {}",
-                dir.display(),
-                dir.display()
-            );
-            Ok(())
-        }
+        Command::Compare { runs, out: dir } => run_compare(&runs, &dir, registry, out),
         Command::Render {
             run,
             out: file,
@@ -518,6 +474,58 @@ fn dispatch(cli: Cli, registry: &Registry, out: &mut dyn Write) -> Result<()> {
             )
         }
     }
+}
+
+/// `fipm workspace`: Figure 11 from the model's joint limits, and its line.
+fn run_workspace(dir: &Path, common: &Common, out: &mut dyn Write) -> Result<()> {
+    let cfg = load_config(common, &[])?;
+    let path = models::resolve(common.model.as_deref(), models::BIPED)?;
+    let robot = RobotParams::from_model(&scenario::load_model(&path, &cfg)?)?;
+    let z0 = cfg.walk.z0;
+    let range = trace::in_out_dir(dir, || workspace::run(&robot, z0, dir))?;
+    workspace::report(range, z0, out)?;
+    eprintln!("fipm: wrote {}", dir.join("figure11.csv").display());
+    Ok(())
+}
+
+/// `fipm ablation`: its runs in parallel, and its line.
+fn run_ablation(dir: &Path, threads: Option<usize>) -> Result<()> {
+    let pool = crate::study::workers(threads)?;
+    let n = trace::in_out_dir(dir, || pool.install(|| crate::study::ablation::run(dir)))?;
+    eprintln!(
+        "fipm: wrote {}: {n} runs, table in {}",
+        dir.display(),
+        dir.join("ablation.md").display()
+    );
+    Ok(())
+}
+
+/// `fipm compare`: the run folders read and compared into `dir`, its table on `out`.
+fn run_compare(
+    runs: &[PathBuf],
+    dir: &Path,
+    registry: &Registry,
+    out: &mut dyn Write,
+) -> Result<()> {
+    let inputs: Vec<&Path> = runs.iter().map(PathBuf::as_path).collect();
+    crate::outdir::refuse_out_over_inputs(dir, &inputs)?;
+    let read = compare::read(runs, registry)?;
+    trace::in_out_dir(dir, || compare::write(&read, dir))?;
+    // Drawn by scripts/plot_compare.py, not by fipm: left alone, but said to be stale.
+    if dir.join(compare::PLOT_FILE).exists() {
+        eprintln!(
+            "fipm: {} is from the earlier overlay; redraw it with scripts/plot_compare.py {}",
+            dir.join(compare::PLOT_FILE).display(),
+            dir.display()
+        );
+    }
+    write!(out, "{}", std::fs::read_to_string(dir.join("metrics.md"))?)?;
+    eprintln!(
+        "fipm: wrote {}; draw the overlay with scripts/plot_compare.py {}",
+        dir.display(),
+        dir.display()
+    );
+    Ok(())
 }
 
 /// Defaults, then `defaults` (the scenario's own, e.g. its duration), then `--config`, then

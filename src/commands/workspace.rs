@@ -16,6 +16,23 @@ const RESOLUTION: f64 = 1e-3;
 /// The range at the nominal posture: pitch 0, height `z0`, m (lowest, highest x_sw).
 pub type Range = Option<(f64, f64)>;
 
+/// The paper's Figure 11 at zero pitch, m (lowest, highest x_sw): what the robot's own
+/// workspace measured while walking ("The biped robot", -200 to +200 mm).
+pub const PAPER_RANGE: (f64, f64) = (-0.200, 0.200);
+
+/// `fipm workspace`'s line: the range at pitch 0 and `z0`, beside the paper's.
+pub fn report(range: Range, z0: f64, out: &mut dyn std::io::Write) -> Result<()> {
+    let (plo, phi) = PAPER_RANGE;
+    match range {
+        Some((lo, hi)) => writeln!(
+            out,
+            "x_sw range at pitch 0, z0 = {z0:.3} m: {lo:+.3} to {hi:+.3} m (the paper's Figure 11: {plo:+.3} to {phi:+.3} m)"
+        )?,
+        None => writeln!(out, "no feasible x_sw at pitch 0, z0 = {z0:.3} m")?,
+    }
+    Ok(())
+}
+
 /// Writes `figure11.csv` into `out` for the robot `p` (left leg's limits; the legs are
 /// checked equal at load) and returns the range at pitch 0 and height `z0` (m).
 pub fn run(p: &RobotParams, z0: f64, out: &Path) -> Result<Range> {
