@@ -113,7 +113,7 @@ impl Registry {
             entries: Vec::new(),
         };
         let reads = |keys: &[&str]| keys.iter().map(|k| k.to_string()).collect();
-        for mode in [Mode::Fipm, Mode::Ipm] {
+        for mode in Mode::ALL {
             r.entries.push(Entry {
                 name: mode.label().to_string(),
                 make: Arc::new(move |robot, cfg, profile| Ok(built_in(mode, robot, cfg, profile))),

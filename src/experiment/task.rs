@@ -9,6 +9,7 @@
 use anyhow::{Result, bail};
 
 use crate::config::Config;
+use crate::controller::Mode;
 use crate::profile::Profile;
 use crate::robot::RobotParams;
 use crate::sim::CoSim;
@@ -57,7 +58,7 @@ impl Task {
     pub fn default_modes(self) -> Vec<String> {
         match self {
             Task::Stand => vec![self.default_controller().to_string()],
-            Task::Walk | Task::Reduced => vec!["ipm".into(), "fipm".into()],
+            Task::Walk | Task::Reduced => Mode::BOTH.map(|m| m.label().to_string()).to_vec(),
         }
     }
 

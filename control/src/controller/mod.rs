@@ -239,8 +239,13 @@ pub enum Mode {
 }
 
 impl Mode {
-    /// Both modes, IPM first (the order of every table).
+    /// Both modes, IPM first (the order of every table, and of a study's default modes).
     pub const BOTH: [Mode; 2] = [Mode::Ipm, Mode::Fipm];
+
+    /// Every mode, in the order the controllers' registry lists them (the FIPM first): a
+    /// new walking mode is a variant, its label and its place here and in [`Mode::BOTH`],
+    /// and what it changes in the walker (`fipm.rs`) and the reduced model's laws.
+    pub const ALL: [Mode; 2] = [Mode::Fipm, Mode::Ipm];
 
     /// Lower-case name.
     pub fn label(self) -> &'static str {
@@ -270,6 +275,18 @@ impl std::str::FromStr for Mode {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_mode_has_its_walk_table_and_both_lists_every_mode() {
+        let labels: Vec<_> = Mode::ALL.iter().map(|m| m.label()).collect();
+        assert_eq!(labels, crate::config::WALK_MODES);
+        let mut both = Mode::BOTH.to_vec();
+        both.reverse();
+        assert_eq!(both, Mode::ALL);
+        for m in Mode::ALL {
+            assert_eq!(m.label().parse::<Mode>(), Ok(m));
+        }
+    }
 
     #[test]
     fn steps_csv_columns_are_the_step_events_fields() {
