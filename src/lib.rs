@@ -28,19 +28,22 @@
 //!
 //! # Layout
 //!
-//! Bottom up: [`config`] (parameters), [`precision`] (output resolution), [`rng`] (seeded
-//! numbers), `hash` (content hashes) and [`state_bytes`] (a running part's state as exact
-//! bytes), leaves;
-//! [`mujoco`] the safe FFI layer;
-//! [`robot`] the biped read from its model; [`kinematics`] eq. 31-35; [`lipm`] the linear
-//! pendulum and [`reduced`] the phase-plane model built on it; [`profile`] desired
-//! velocities; [`controller`] the controllers and their interface (the paper's laws by name in
-//! [`controller::laws`]); [`sim`] the 1 kHz loop;
-//! [`trace`] and `outdir` output files and folders; [`experiment`] the run framework
-//! (scenarios, the run loop, metrics, disturbances, controllers by name); [`study`] many
-//! runs: grids, samples, envelopes, tuning, shards; [`commands`] the other commands'
+//! A workspace of three crates (docs/architecture.md). The controller's crate,
+//! `fipm-control` (`control/`), holds [`config`] (parameters), [`precision`] (output
+//! resolution), [`rng`] (seeded numbers) and [`state_bytes`] (a running part's state as exact
+//! bytes), leaves; [`robot`] the robot's plain types; [`kinematics`] eq. 31-35; [`lipm`] the
+//! linear pendulum and [`reduced`] the phase-plane model built on it; [`profile`] desired
+//! velocities; [`controller`] the controllers and their interface (the paper's laws by name
+//! in [`controller::laws`]). It depends on neither MuJoCo nor bindgen; this crate re-exports
+//! its modules under these paths. This crate, bottom up: `hash` (content hashes), a leaf;
+//! [`mujoco`] the safe FFI layer; [`robot_reader`] the robot read from its model; [`sim`] the
+//! 1 kHz loop; [`trace`] and `outdir` output files and folders (with `outdir::partials`, what
+//! a signal or a fatal error removes); [`experiment`] the run framework (scenarios and their
+//! task, the run loop, metrics, disturbances, controllers and scenarios by name); [`study`]
+//! many runs: grids, samples, envelopes, tuning, shards; [`commands`] the other commands'
 //! work (Figure 7, the workspace, compare, render, bench, info); [`cli`] the whole command
-//! line over them, with the controllers it is given.
+//! line over them, with the controllers it is given. `python/` (`fipm-python`) is the
+//! Python package's extension module over this crate.
 #![warn(missing_docs)]
 
 // The controller's crate, whole, under the paths it always had (`fipm::controller`,

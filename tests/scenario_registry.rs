@@ -1,4 +1,4 @@
-//! A scenario of one's own in a study: registered by name (`Registry::with_scenario`), named
+//! A scenario of one's own in a study: registered by name (`Scenario::register`), named
 //! by a study file as a built-in one is, and its own disturbance reporting the robot's
 //! recovery (`DisturbanceReport::Own`), so that its runs have the recovery metrics in
 //! results.csv. Nothing of the library changes for it.
@@ -73,10 +73,11 @@ static IMPOSTOR: Scenario = Scenario {
 
 #[test]
 fn a_scenario_of_ones_own_runs_in_a_study_with_its_recovery_metrics() {
-    let reg = Registry::builtin().with_scenario(&SHOVED).unwrap();
-    // Once more is harmless; a taken name or one a study file cannot write is refused.
-    let reg = reg.with_scenario(&SHOVED).unwrap();
-    assert!(Registry::builtin().with_scenario(&IMPOSTOR).is_err());
+    Scenario::register(&SHOVED).unwrap();
+    // Once more is harmless; a taken name is refused.
+    Scenario::register(&SHOVED).unwrap();
+    assert!(Scenario::register(&IMPOSTOR).is_err());
+    let reg = Registry::builtin();
     assert!(std::ptr::eq(Scenario::named("shoved").unwrap(), &SHOVED));
     assert!(Scenario::names().contains(&"shoved"));
 

@@ -14,8 +14,6 @@ use crate::controller::{Controller, Mode};
 use crate::profile::Profile;
 use crate::robot::RobotParams;
 
-use super::scenario::Scenario;
-
 /// A controller made for one run by its builder.
 pub struct Built {
     /// The controller.
@@ -170,14 +168,6 @@ impl Registry {
             make: Arc::new(make),
             reads: reads.iter().map(|k| k.to_string()).collect(),
         });
-        Ok(self)
-    }
-
-    /// Adds a program's own scenario, so that its study files, `fipm run` in its binary
-    /// (`fipm::cli::main` with this registry) and a study's objective name it as they name
-    /// a built-in one ([`Scenario::register`]; process-wide).
-    pub fn with_scenario(self, scenario: &'static Scenario) -> Result<Self> {
-        Scenario::register(scenario)?;
         Ok(self)
     }
 

@@ -23,9 +23,6 @@ use crate::controller::CONTROL_PERIOD;
 use crate::profile::Profile;
 
 use super::runner::{LoopState, Origin, Written};
-use super::scenario::{Scenario, cosim};
-use super::task::task_words;
-use crate::mujoco::Model;
 
 /// The first bytes of a state file.
 pub const MAGIC: &[u8] = b"fipm saved run, format 3\n";
@@ -290,16 +287,17 @@ impl SavedRun {
     }
 }
 
-// The scenario's checks: what a run may save, and whether it may go on from a state
-// (`scenario::run` calls them before anything is written or run).
+// The checks of what a run may save, and whether it may go on from a state, by its
+// scenario's name, task and section (`scenario::run` calls them before anything is written
+// or run).
 
-/// Until when, s, the disturbance of a run of `scenario` under `cfg` on `model` neither acts
-/// nor keeps anything ([`Disturbance::quiet_until`]): made once, as the run would make it, on
-/// a throwaway co-simulation.
-pub(crate) fn quiet_until(scenario: &Scenario, model: &Model, cfg: &Config) -> Result<f64> {
-    let mut sim = cosim(model, &None, cfg)?;
-    scenario.place(&mut sim, cfg)?;
-    Ok((scenario.disturbance)(&sim, cfg, None)?.quiet_until())
+/// What the robot does in a task named in a state file, in words.
+fn task_words(task: &str) -> &str {
+    match task {
+        "stand" => "stands",
+        "walk" => "walks or steps",
+        other => other,
+    }
 }
 
 /// The last tick a state may be saved before, or gone on from, under a disturbance quiet
@@ -319,7 +317,7 @@ fn last_quiet_tick(quiet: f64) -> Option<u64> {
 /// disturbance, quiet until `quiet` s, may act.
 pub(crate) fn save_ticks(
     times: &[f64],
-    scenario: &Scenario,
+    scenario: &str,
     cfg: &Config,
     quiet: f64,
     from: Option<u64>,
@@ -345,12 +343,12 @@ pub(crate) fn save_ticks(
             Some(last) if tick <= last => {}
             Some(last) => bail!(
                 "--save-state-at {t}: the disturbance of {} acts from {quiet} s, and a state is saved only before it acts: at {} s at the latest",
-                scenario.name,
+                scenario,
                 tick_time(last)
             ),
             None => bail!(
                 "--save-state-at {t}: the disturbance of {} acts (or keeps state) from the start, so a run of it neither saves a state nor goes on from one",
-                scenario.name
+                scenario
             ),
         }
         if let Some(f) = from.filter(|&f| tick < f) {
@@ -376,7 +374,7 @@ pub(crate) fn save_ticks(
 /// (The model is checked by its digest before the run, [`run`].)
 pub(crate) fn check_from(
     saved: &SavedRun,
-    scenario: &Scenario,
+    (scenario, task, section): (&str, &str, Option<&str>),
     controller: &str,
     cfg: &Config,
     quiet: f64,
@@ -405,24 +403,23 @@ pub(crate) fn check_from(
             h.controller
         );
     }
-    if h.task != scenario.task.name() {
+    if h.task != task {
         bail!(
             "{what} was saved in {}, where the robot {}; in {} it {}: go on from it in a scenario where it {} too",
             h.scenario,
             task_words(&h.task),
-            scenario.name,
-            task_words(scenario.task.name()),
+            scenario,
+            task_words(task),
             task_words(&h.task)
         );
     }
     let saved_cfg = saved.config_with(&[])?;
     let mut changed = saved_cfg.differing_keys(cfg);
     // A disturbance that begins later reads its section only from then on.
-    let section = scenario
-        .section
+    let late = section
         .filter(|_| quiet > 0.0 && quiet < f64::INFINITY)
         .map(|s| format!("{s}."));
-    let may = |k: &str| k == "sim.duration" || section.as_deref().is_some_and(|s| k.starts_with(s));
+    let may = |k: &str| k == "sim.duration" || late.as_deref().is_some_and(|s| k.starts_with(s));
     let refused: Vec<&str> = changed
         .iter()
         .map(String::as_str)
@@ -433,8 +430,7 @@ pub(crate) fn check_from(
             "{what}: {} may have acted before the saved state ({} s) and cannot change in a run that goes on from it; the keys that may: sim.duration{}",
             refused.join(", "),
             h.t,
-            section
-                .as_deref()
+            late.as_deref()
                 .map_or(String::new(), |s| format!(" and {s}*"))
         );
     }
@@ -442,16 +438,16 @@ pub(crate) fn check_from(
         Some(last) if h.tick <= last => {}
         Some(_) => bail!(
             "{what}: the disturbance of {} acts from {quiet} s, too soon for a state at {} s{}",
-            scenario.name,
+            scenario,
             h.t,
-            scenario.section.map_or(String::new(), |s| format!(
+            section.map_or(String::new(), |s| format!(
                 ": set {s}.time to {} s or later",
                 tick_time(h.tick + 2)
             ))
         ),
         None => bail!(
             "{what}: the disturbance of {} acts (or keeps state) from the start, so a run of it cannot go on from a saved state",
-            scenario.name
+            scenario
         ),
     }
     if h.tick > super::runner::planned_ticks(cfg) {

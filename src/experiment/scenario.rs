@@ -21,7 +21,7 @@ use super::perturb;
 use super::registry::Registry;
 pub use super::registry::{Builder, Built};
 use super::runner::{Actors, LoopState, Origin, RunSpec, Summary, Waypoints, pause, run_loop};
-use super::saved::{self, SavedRun, check_from, quiet_until, save_ticks, tick_time};
+use super::saved::{self, SavedRun, check_from, save_ticks, tick_time};
 use super::task::{Duty, PausedRun, TaskMetrics, TaskObserver, WithMetrics};
 pub use super::task::{RunMetrics, Task};
 
@@ -610,7 +610,8 @@ fn run_branched(
         .branch(&mut sim)?;
     // The state is copied out: the key's other runs go on beside this one.
     drop(saved);
-    let summary = b.go_on(scenario, &spec, &mut sim, cfg)?;
+    let disturbance = (scenario.disturbance)(&sim, cfg, None)?;
+    let summary = b.go_on(disturbance, &spec, &mut sim, cfg)?;
     if reused {
         use std::sync::atomic::Ordering::Relaxed;
         let ticks = at.min(summary.ticks);
@@ -646,7 +647,8 @@ fn saves<'a>(
     let quiet = quiet_until(scenario, model, cfg)?;
     let from = match from {
         Some(f) => {
-            let origin = check_from(f, scenario, name, cfg, quiet)?;
+            let of = (scenario.name, scenario.task.name(), scenario.section);
+            let origin = check_from(f, of, name, cfg, quiet)?;
             // The state goes into the model the run simulates: the perturbed one if any.
             let physics = perturb::physics_model(model, &cfg.model)?;
             let digest = physics.as_ref().unwrap_or(model).digest();
@@ -666,7 +668,7 @@ fn saves<'a>(
     };
     let ticks = save_ticks(
         save_at,
-        scenario,
+        scenario.name,
         cfg,
         quiet,
         from.as_ref().map(|f| f.1.tick),
@@ -855,4 +857,13 @@ impl Run<'_, '_> {
         summary.states = written;
         Ok(summary)
     }
+}
+
+/// Until when, s, the disturbance of a run of `scenario` under `cfg` on `model` neither acts
+/// nor keeps anything ([`Disturbance::quiet_until`]): made once, as the run would make it, on
+/// a throwaway co-simulation.
+fn quiet_until(scenario: &Scenario, model: &Model, cfg: &Config) -> Result<f64> {
+    let mut sim = cosim(model, &None, cfg)?;
+    scenario.place(&mut sim, cfg)?;
+    Ok((scenario.disturbance)(&sim, cfg, None)?.quiet_until())
 }

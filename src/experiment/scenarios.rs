@@ -172,7 +172,7 @@ impl Scenario {
     /// Adds a program's own scenario to those a name finds ([`Scenario::named`]): a study
     /// file's `scenario` and an `[optimize]` objective's terms, `fipm run NAME` in a binary
     /// calling `fipm::cli::main`, and the Python bindings then name it as a built-in one
-    /// (`Registry::with_scenario` does this for a registry's program). Its name must be
+    /// (the scenarios' registry, as `Registry` is the controllers'). Its name must be
     /// plain (letters, digits, `_`, `-`) and not taken; adding the same scenario again does
     /// nothing. Process-wide, like the model files' fallback folder: a scenario is a
     /// `static`, and a study file names it wherever it is read.

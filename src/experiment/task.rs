@@ -14,10 +14,10 @@ use crate::profile::Profile;
 use crate::robot::RobotParams;
 use crate::sim::CoSim;
 
+use super::disturbance::Disturbance;
 use super::metrics::{Kind, StandMetrics, StandObserver, WalkMetrics, WalkObserver};
 use super::observe::Metrics;
 use super::runner::{Branched, Paused, RunSpec, Summary, resume};
-use super::scenario::Scenario;
 
 /// What the robot is asked to do in a scenario: it fixes the pose a run starts from, the
 /// controller `fipm run` uses unless `--mode` names another, and the metrics.
@@ -146,15 +146,6 @@ impl Task {
             Task::Stand => cfg.stand.z0,
             Task::Walk | Task::Reduced => cfg.walk.z0,
         })
-    }
-}
-
-/// What the robot does in a task named in a state file, in words.
-pub(crate) fn task_words(task: &str) -> &str {
-    match task {
-        "stand" => "stands",
-        "walk" => "walks or steps",
-        other => other,
     }
 }
 
@@ -305,28 +296,27 @@ pub(crate) enum BranchedRun {
 }
 
 impl BranchedRun {
-    /// Goes on to the run's end on `sim` with the scenario's disturbance, made now that the
-    /// state is restored.
+    /// Goes on to the run's end on `sim` with `disturbance` (made for this branch, once the
+    /// state is restored).
     pub(crate) fn go_on(
         self,
-        scenario: &Scenario,
+        disturbance: Box<dyn Disturbance>,
         spec: &RunSpec,
         sim: &mut CoSim,
         cfg: &Config,
     ) -> Result<Summary<RunMetrics>> {
         fn go<M: TaskObserver>(
             b: Branched<M>,
-            scenario: &Scenario,
+            disturbance: Box<dyn Disturbance>,
             spec: &RunSpec,
             sim: &mut CoSim,
             cfg: &Config,
         ) -> Result<Summary<RunMetrics>> {
-            let disturbance = (scenario.disturbance)(sim, cfg, None)?;
             Ok(resume(b, spec, sim, disturbance, cfg)?.map_metrics(M::run_metrics))
         }
         match self {
-            BranchedRun::Stand(b) => go(*b, scenario, spec, sim, cfg),
-            BranchedRun::Walk(b) => go(*b, scenario, spec, sim, cfg),
+            BranchedRun::Stand(b) => go(*b, disturbance, spec, sim, cfg),
+            BranchedRun::Walk(b) => go(*b, disturbance, spec, sim, cfg),
         }
     }
 }
