@@ -240,6 +240,12 @@ pub struct WalkConfig {
     /// Under `noise.touch` of a few N a foot in the air often reads over 1 N, and those
     /// ticks fall back to the kinematics.
     pub ballistic_flight: bool,
+    /// The ankles are limp: the simulated robot's ankle cylinders have no leakage and the
+    /// ankle joints no damping (what `model.ankle_passive_scale = 0` does), so a stance foot
+    /// carries no ankle moment the controller did not command. The IPM's own value (true,
+    /// its `[walk.ipm]` table): with no commanded stance torque its foot is then a point, as
+    /// the paper's IPM is; the FIPM's false.
+    pub limp_ankles: bool,
 }
 
 impl WalkConfig {
@@ -266,10 +272,9 @@ impl Default for WalkConfig {
             zmp_margin: 0.015,
             placement_kp: 0.1,
             placement_ki: 0.15,
-            // Scanned at 1.5, 1.8, 2.0 and 2.5 over every default target (with
-            // ballistic_flight): the fast profile's displacement error 0.100, 0.090, 0.082,
-            // 0.075 m; 2.0 falls to an 800 N push at 2 s, 2.5 walks the default profile worse
-            // (0.071 m against 0.066 m at 1.8).
+            // Scanned at 1.5, 1.8, 2.0 and 2.5 over every default target on MuJoCo's soft
+            // default ground (before the ground that holds a foot, models/README.md
+            // "Ground"): 1.8 the best of them.
             position_gain: 1.8,
             placement_limit: 0.2,
             placement_neutral: Neutral::Orbit,
@@ -281,6 +286,9 @@ impl Default for WalkConfig {
             lift_height: 0.04,
             swing_fraction: 0.8,
             touchdown_force: 100.0,
+            // Scanned on the ground that holds a foot (models/README.md, "Ground") at 70,
+            // 80, 90, 100 and 110: above 70 the fast profile's height error falls, but
+            // stepping in place drifts and the dumbbell's return wanders (issue 43's note).
             height_wn: 70.0,
             height_xi: 1.2,
             swing_kp: 800.0,
@@ -301,6 +309,7 @@ impl Default for WalkConfig {
             placement_predict: true,
             ankle_gain_measured: true,
             ballistic_flight: true,
+            limp_ankles: false,
         }
     }
 }
@@ -580,11 +589,11 @@ impl Preset {
 /// `studies/fitted-paper.toml`; a test holds these to that file). The default preset keeps
 /// fipm's own.
 pub const PAPER_GAINS: &[(&str, &str)] = &[
-    ("walk.placement_kp", "0.1181"),
-    ("walk.placement_ki", "0.1066"),
-    ("walk.ankle_dt", "0.1823"),
-    ("walk.lift_height", "0.02828"),
-    ("walk.height_wn", "67.21"),
+    ("walk.placement_kp", "0.1653"),
+    ("walk.placement_ki", "0.1708"),
+    ("walk.ankle_dt", "0.1"),
+    ("walk.lift_height", "0.02731"),
+    ("walk.height_wn", "85.64"),
 ];
 
 /// Whether each departure of [`DEPARTURES`] is on in `cfg` (some key differs from the
@@ -768,17 +777,19 @@ pub struct GroundConfig {
     /// Sliding friction of the ground.
     #[schemars(range(min = 0.01, max = 3.0))]
     pub friction: f64,
-    /// Contact time constant (MuJoCo `solref[0]`), s: larger is softer.
+    /// Time constant of the ground's normal stiffness, s: the stiffness MuJoCo's standard
+    /// `solref` (timeconst, dampratio) would give; larger is softer. The ground keeps the
+    /// model's damping, which holds a loaded foot (models/README.md, "Ground").
     #[schemars(range(min = 0.002, max = 0.5))]
     pub timeconst: f64,
-    /// Contact damping ratio (`solref[1]`).
+    /// Damping ratio of the same standard `solref`, which sets the stiffness with `timeconst`.
     #[schemars(range(min = 0.1, max = 10.0))]
     pub dampratio: f64,
 }
 
 impl GroundConfig {
-    /// Snow: a soft (contact time constant 0.05 s instead of MuJoCo's 0.02 s) and slippery
-    /// (friction 0.3 instead of 1.0) ground.
+    /// Snow: a soft (the stiffness of a 0.05 s contact instead of the floor's 0.02 s) and
+    /// slippery (friction 0.3 instead of 1.0) ground.
     pub fn snow() -> Self {
         GroundConfig {
             friction: 0.3,
@@ -789,6 +800,7 @@ impl GroundConfig {
 }
 
 impl Default for GroundConfig {
+    /// The floor of `models/robot.xml` (its `ground` class).
     fn default() -> Self {
         GroundConfig {
             friction: 1.0,
@@ -855,7 +867,7 @@ pub struct ModelErrorConfig {
     #[schemars(range(min = 0.5, max = 2.0))]
     pub foot_length_scale: f64,
     /// The ankles' passive damping (their cylinders' leakage and the joints' damping), times
-    /// the nominal, 1 (0: a truly limp point-foot ankle for a fair IPM).
+    /// the nominal, 1 (0: limp, as `walk.limp_ankles` makes the IPM's by default).
     #[schemars(range(min = 0.0, max = 10.0))]
     pub ankle_passive_scale: f64,
 }
@@ -898,7 +910,10 @@ impl Default for ValveConfig {
     fn default() -> Self {
         ValveConfig {
             force_kp: 2.0,
-            force_ki: 100.0,
+            // 100 on MuJoCo's soft default ground; on the ground that holds a foot (harder
+            // landings) the loop delivered the ankle torque with 11.7 % rms error at 100 and
+            // 8.8 % at 200 (tests/walk.rs's dumbbell run).
+            force_ki: 200.0,
         }
     }
 }
@@ -1011,13 +1026,18 @@ pub struct Config {
 pub const WALK_MODES: [&str; 2] = ["fipm", "ipm"];
 
 /// The shipped values each mode walks best with where they differ from `[walk]`'s (which
-/// are the FIPM's). The IPM: the placement gains `studies/tune-ipm.toml` tuned for it
-/// (`studies/tuned-ipm.toml`, whose header gives the cost at these and at the FIPM's); at
-/// the FIPM's gains it falls in the paper's walk. tests/config_files.rs keeps the two equal.
+/// are the FIPM's). The IPM: a point foot (`limp_ankles`: the paper's IPM has none but its
+/// placement), and what `studies/tune-ipm.toml` tuned for it on that foot: its placement
+/// gains, step frequency and height loop (`studies/tuned-ipm.toml`, whose header gives the
+/// cost at these and at the FIPM's); at the FIPM's values it falls in the paper's walk.
+/// tests/config_files.rs keeps these equal to the file's.
 fn default_walk_modes() -> BTreeMap<String, toml::Table> {
     let mut ipm = toml::Table::new();
-    ipm.insert("placement_kp".into(), toml::Value::Float(0.072));
-    ipm.insert("placement_ki".into(), toml::Value::Float(0.1465));
+    ipm.insert("limp_ankles".into(), toml::Value::Boolean(true));
+    ipm.insert("height_wn".into(), toml::Value::Float(76.68));
+    ipm.insert("placement_kp".into(), toml::Value::Float(0.07319));
+    ipm.insert("placement_ki".into(), toml::Value::Float(0.0945));
+    ipm.insert("step_frequency".into(), toml::Value::Float(3.198));
     BTreeMap::from([("ipm".to_string(), ipm)])
 }
 
