@@ -1,6 +1,8 @@
-//! The Figure 7 experiment on the reduced model ([`crate::reduced`]): the pushes A, F and O,
-//! what each did, and the files of `fipm phase-plane`.
+//! The Figure 7 experiment on the reduced model ([`crate::reduced`]): the pushes A, F and O in
+//! both modes, what each did, and the files of `fipm phase-plane`. Each mode runs the reduced
+//! model's one path, `crate::experiment::phase::simulate_mode`, as the `reduced` scenario does.
 
+use std::io::Write;
 use std::path::Path;
 
 use anyhow::Result;
@@ -8,6 +10,7 @@ use serde::Serialize;
 
 use crate::config::Config;
 use crate::controller::Mode;
+use crate::experiment::phase;
 use crate::reduced::ReducedLaws;
 pub use crate::reduced::pushes::{Cycle, DisturbanceReport, PUSHES, PhaseInputs, simulate};
 use crate::robot::RobotParams;
@@ -37,6 +40,57 @@ pub struct PhaseSummary {
     pub fipm: Vec<DisturbanceReport>,
 }
 
+impl PhaseSummary {
+    /// `fipm phase-plane`'s report on the reduced model: the inputs the setup fixes, then
+    /// each push's results.
+    pub fn report(&self, out: &mut dyn Write) -> Result<()> {
+        let s = self;
+        let i = &s.inputs;
+        writeln!(
+            out,
+            "inputs: start (x, xdot) A/F/O {:?}, dv {:?} m/s, sized for E = {:.4}/{:.4}/{:.4} J/kg; laws: preset {}, {}",
+            i.start,
+            i.dv,
+            i.sized_for[0],
+            i.sized_for[1],
+            i.sized_for[2],
+            s.preset,
+            s.departures
+                .iter()
+                .chain(&s.readings)
+                .map(|(d, on)| format!("{d} {}", if *on { "on" } else { "off" }))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )?;
+        let opt = |e: Option<f64>, unit: &str| e.map_or("-".into(), |e| format!("{e:.4}{unit}"));
+        for (name, reports) in [("IPM", &s.ipm), ("FIPM", &s.fipm)] {
+            for r in reports {
+                writeln!(
+                    out,
+                    "{name:4} {}: E after {:.4}, after ZMP {:.4}, before the first touchdown {} (at {}), steps {}, excursion {:.3} m, rest after {}, end {:+.3} m",
+                    r.name,
+                    r.energy_after,
+                    r.energy_after_zmp,
+                    opt(r.energy_before_touchdown, ""),
+                    opt(r.first_touchdown, " s"),
+                    r.steps,
+                    r.excursion,
+                    opt(r.rest_after, " s"),
+                    r.final_offset,
+                )?;
+                if let Some(c) = &r.cycle {
+                    writeln!(
+                        out,
+                        "       cycle over {} whole steps: x peak-to-peak {:.3} m, E peak-to-peak {:.4} J/kg, period {:.3} s",
+                        c.steps, c.x_peak_to_peak, c.energy_peak_to_peak, c.period
+                    )?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Runs both models and writes `phase.csv` and `summary.json` into `out`.
 pub fn run(cfg: &Config, robot: &RobotParams, out: &Path) -> Result<PhaseSummary> {
     prepare_out_dir(out)?;
@@ -44,14 +98,11 @@ pub fn run(cfg: &Config, robot: &RobotParams, out: &Path) -> Result<PhaseSummary
     // IPM's foot is a point).
     let fipm_cfg = cfg.for_mode(Mode::Fipm.label())?;
     let laws_ = ReducedLaws::new(&fipm_cfg.walk, robot);
-    let mut csv = CsvFile::create(out, "phase.csv")?;
+    let mut csv = CsvFile::create(out, phase::PHASE_CSV)?;
     let mut by_mode = Vec::new();
     for mode in Mode::BOTH {
-        let mode_laws = ReducedLaws::new(&cfg.for_mode(mode.label())?.walk, robot);
-        let (rows, reports) = simulate(mode, &cfg.phase, &mode_laws);
-        for r in &rows {
-            csv.row(r)?;
-        }
+        let (_, rows, reports) = phase::simulate_mode(mode, &cfg.for_mode(mode.label())?, robot);
+        phase::write_rows(&mut csv, &rows)?;
         by_mode.push(reports);
     }
     let fipm = by_mode.pop().expect("two modes");

@@ -1,7 +1,7 @@
 //! A scenario as one value ([`Scenario`]: its model, settings, scene edits, disturbance,
 //! default profile and duration, and what the robot is asked to do, which fixes its pose and
 //! its metrics), and the one call that runs any scenario with any controller ([`run`]).
-//! The built-in scenarios are in [`super::scenarios`].
+//! The built-in scenarios are in `super::scenarios`.
 
 use std::path::Path;
 
@@ -16,41 +16,14 @@ use crate::sim::CoSim;
 use crate::trace::prepare_out_dir;
 
 use super::disturbance::{Disturbance, Undisturbed};
-use super::metrics::{StandMetrics, StandObserver, WalkMetrics, WalkObserver};
 use super::observe::{NoProbe, Observer};
 use super::perturb;
 use super::registry::Registry;
 pub use super::registry::{Builder, Built};
-use super::runner::{
-    Actors, LoopState, Origin, Paused, RunSpec, Summary, Waypoints, pause, resume, run_loop,
-};
-use super::saved::{self, SavedRun, tick_of, tick_time};
-
-/// What the robot is asked to do in a scenario: it fixes the pose a run starts from, the
-/// controller `fipm run` uses unless `--mode` names another, and the metrics.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Task {
-    /// Stand still on both feet: placed at `stand.z0`; the joint servos of `stand` by
-    /// default; the stand metrics (COM drift, pitch); no `steps.csv`.
-    Stand,
-    /// Walk or step: placed at `walk.z0` and `walk.pitch_des`; the FIPM by default; the
-    /// walking metrics (tracking, height, pitch, ZMP, recovery); `steps.csv`.
-    Walk,
-    /// Figure 7's pushes on the reduced model of the robot (no MuJoCo stepping): the FIPM's
-    /// or the IPM's laws; the pushes' metrics ([`super::metrics::ReducedMetrics`]);
-    /// `phase.csv` instead of the per-tick files.
-    Reduced,
-}
-
-impl Task {
-    /// The controller a run of this task uses unless one is named (a registry name).
-    pub fn default_controller(self) -> &'static str {
-        match self {
-            Task::Stand => super::registry::JOINT_SERVO,
-            Task::Walk | Task::Reduced => "fipm",
-        }
-    }
-}
+use super::runner::{Actors, LoopState, Origin, RunSpec, Summary, Waypoints, pause, run_loop};
+use super::saved::{self, SavedRun, check_from, save_ticks, tick_time};
+use super::task::{Duty, PausedRun, TaskMetrics, TaskObserver, WithMetrics};
+pub use super::task::{RunMetrics, Task};
 
 /// The disturbance of one run, made once the robot is placed (`out`: the run folder, for a
 /// disturbance that writes its own file).
@@ -134,7 +107,7 @@ pub struct Branches {
 }
 
 /// One saved beginning: empty until its first run has simulated it.
-type SharedPause = std::sync::Arc<std::sync::Mutex<Option<Box<dyn std::any::Any + Send>>>>;
+type SharedPause = std::sync::Arc<std::sync::Mutex<Option<PausedRun>>>;
 
 impl Branches {
     /// Beginnings kept at once: a study's runs of one key come together (a search cell's
@@ -220,9 +193,9 @@ impl std::str::FromStr for &'static Scenario {
 }
 
 impl Scenario {
-    /// Whether the walking controller's task: [`Task::Walk`].
+    /// Whether the walking controller's task: [`Task::steps`].
     pub fn walks(&self) -> bool {
-        self.task == Task::Walk
+        self.task.steps()
     }
 
     /// The desired-velocity profile: the file given, else the scenario's own. A standing
@@ -277,32 +250,15 @@ impl Scenario {
         Ok(Some(model))
     }
 
-    /// Puts the robot in the pose its task starts from.
+    /// Puts the robot in the pose its task starts from ([`Task::place`]).
     pub fn place(&self, sim: &mut CoSim, cfg: &Config) -> Result<()> {
-        match self.task {
-            Task::Stand => sim.place_standing(0.0, cfg.stand.z0, 0.0, 0.0)?,
-            Task::Walk | Task::Reduced => {
-                sim.place_standing(0.0, cfg.walk.z0, cfg.walk.pitch_des, 0.0)?
-            }
-        };
-        Ok(())
+        self.task.place(sim, cfg)
     }
 
     /// The configuration keys its task places the robot by ([`Scenario::place`]): read in
     /// every run of it, whatever the controller (`fipm compare` labels every run with them).
     pub fn pose_keys(&self) -> &'static [&'static str] {
-        match self.task {
-            Task::Stand => &["stand.z0"],
-            Task::Walk | Task::Reduced => &["walk.z0", "walk.pitch_des"],
-        }
-    }
-
-    /// The nominal trunk COM height of its task, m.
-    fn z_nominal(&self, robot: &RobotParams, cfg: &Config) -> f64 {
-        robot.com_height(match self.task {
-            Task::Stand => cfg.stand.z0,
-            Task::Walk | Task::Reduced => cfg.walk.z0,
-        })
+        self.task.pose_keys()
     }
 }
 
@@ -347,43 +303,6 @@ pub fn cosim<'m>(model: &'m Model, physics: &'m Option<Model>, cfg: &Config) -> 
     Ok(sim)
 }
 
-/// The metrics of a run: those of its scenario's task (`summary.json`'s `metrics`).
-#[derive(Debug, serde::Serialize)]
-#[serde(untagged)]
-pub enum RunMetrics {
-    /// A standing task's.
-    Stand(StandMetrics),
-    /// A walking task's.
-    Walk(WalkMetrics),
-    /// The reduced model's pushes'.
-    Reduced(super::metrics::ReducedMetrics),
-}
-
-impl Summary<RunMetrics> {
-    /// The summary of a walking run, with its metrics typed; an error for a standing one.
-    pub fn into_walk(self) -> Result<Summary<WalkMetrics>> {
-        let scenario = self.scenario;
-        self.try_map_metrics(|m| match m {
-            RunMetrics::Walk(w) => Ok(w),
-            RunMetrics::Stand(_) => bail!("{scenario} is a standing scenario: no walking metrics"),
-            RunMetrics::Reduced(_) => {
-                bail!("{scenario} runs the reduced model: no walking metrics")
-            }
-        })
-    }
-
-    /// The summary of a standing run, with its metrics typed; an error for a walking one.
-    pub fn into_stand(self) -> Result<Summary<StandMetrics>> {
-        let scenario = self.scenario;
-        self.try_map_metrics(|m| match m {
-            RunMetrics::Stand(s) => Ok(s),
-            RunMetrics::Walk(_) | RunMetrics::Reduced(_) => {
-                bail!("{scenario} is not a standing scenario: no standing metrics")
-            }
-        })
-    }
-}
-
 /// Where a run's model comes from.
 #[derive(Default, Clone, Copy)]
 pub enum ModelSource<'a> {
@@ -423,11 +342,11 @@ pub struct RunOptions<'a> {
     /// its model unperturbed; the summary is the same either way.
     pub branch: Option<Branch<'a>>,
     /// Save the run's state before the ticks at these times, s, each to its own file in
-    /// `out` ([`super::saved`]; `fipm run --save-state-at`): only before a disturbance
+    /// `out` (`super::saved`; `fipm run --save-state-at`): only before a disturbance
     /// acts, and with a controller that can save its state.
     pub save_at: &'a [f64],
     /// Go on from this saved state instead of tick 0 (`fipm run --from`): under its
-    /// configuration (`cfg` must be it but for the keys [`check_from`] allows), its
+    /// configuration (`cfg` must be it but for the keys `saved::check_from` allows), its
     /// profile and its controller; `profile` must be none. The files in `out` begin at its
     /// tick; the summary is the one the run from tick 0 would give, and says where it went
     /// on from.
@@ -483,12 +402,12 @@ pub fn run(
             &loaded
         }
     };
-    if scenario.task == Task::Reduced {
+    // The one place a run's task is decided: the reduced model runs apart, on its own.
+    let Some(duty) = scenario.task.on_robot() else {
         if duration.is_some() {
-            bail!(
-                "{} runs three episodes of phase.duration each, not sim.duration: set phase.duration",
-                scenario.name
-            );
+            scenario
+                .task
+                .check_duration(scenario.name, "a duration", "set phase.duration")?;
         }
         if probe.is_some() || !save_at.is_empty() || from.is_some() {
             bail!(
@@ -508,18 +427,24 @@ pub fn run(
             Some(out) if !out_held => crate::outdir::in_out_dir(out, go),
             _ => go(),
         };
-    }
+    };
     let profile = match (profile, from) {
         (Some(p), _) => p,
         (None, Some(f)) => f.profile()?,
         (None, None) => (scenario.profile)(),
     };
+    let setting = Setting {
+        scenario,
+        duty,
+        name,
+        cfg: &cfg,
+        model,
+        profile: &profile,
+    };
     let saves = if save_at.is_empty() && from.is_none() {
         Saves::default()
     } else {
-        saves(
-            scenario, name, &mut make, &cfg, model, &profile, out, save_at, from,
-        )?
+        saves(&setting, &mut make, out, save_at, from)?
     };
     // A branch only where nothing but the summary comes out of the run, and where the run
     // simulates the loaded model itself (a branch saves its state on that model: neither
@@ -528,18 +453,14 @@ pub fn run(
     let branch =
         branch.filter(|_| out.is_none() && probe.is_none() && simulates_loaded && saves.is_plain());
     if let (Some(b), Some(point)) = (branch, scenario.branch) {
-        return run_branched(scenario, name, &mut make, &cfg, model, &profile, &b, point);
+        return run_branched(&setting, &mut make, &b, point);
     }
     let mut no_probe = NoProbe;
     let probe: &mut dyn Observer = match probe {
         Some(p) => p,
         None => &mut no_probe,
     };
-    let mut go = || {
-        run_in(
-            scenario, name, &mut make, &cfg, model, &profile, out, probe, &saves,
-        )
-    };
+    let mut go = || run_in(&setting, &mut make, out, probe, &saves);
     match out {
         Some(out) if !out_held => crate::outdir::in_out_dir(out, go),
         _ => go(),
@@ -560,38 +481,99 @@ pub fn run_named(
     run(scenario, name, |r, c, p| make(r, c, p), cfg, opts)
 }
 
+/// What every part of a run after [`run`]'s checks shares: the scenario and its task on the
+/// robot, the controller's name, and the configuration, model and profile settled.
+struct Setting<'a> {
+    scenario: &'a Scenario,
+    duty: Duty,
+    name: &'a str,
+    cfg: &'a Config,
+    model: &'a Model,
+    profile: &'a Profile,
+}
+
+impl Setting<'_> {
+    /// The run's spec, on a placed co-simulation.
+    fn spec(&self, sim: &CoSim) -> RunSpec {
+        RunSpec {
+            scenario: self.scenario.name,
+            mode: self.name.into(),
+            z_nominal: self.scenario.task.z_nominal(sim.params(), self.cfg),
+            steps: self.scenario.walks(),
+        }
+    }
+
+    /// The metrics observer of its task, on a placed co-simulation (`zmp_limits`: the range
+    /// the controller commands the ZMP within).
+    fn metrics(&self, sim: &CoSim, zmp_limits: Option<(f64, f64)>) -> TaskMetrics {
+        let params = sim.params();
+        let z_nominal = self.scenario.task.z_nominal(params, self.cfg);
+        TaskMetrics::new(
+            self.duty,
+            z_nominal,
+            params,
+            zmp_limits,
+            self.profile,
+            self.cfg,
+        )
+    }
+}
+
+/// Pauses the run at the branch point, for the cache.
+struct Pause<'r, 's> {
+    spec: &'r RunSpec,
+    sim: &'r mut CoSim<'s>,
+    controller: &'r mut dyn crate::controller::Controller,
+    disturbance: Box<dyn super::disturbance::Disturbance>,
+    cfg: &'r Config,
+    at: u64,
+}
+impl WithMetrics for Pause<'_, '_> {
+    type Out = PausedRun;
+    fn with<M: TaskObserver>(self, metrics: M) -> Result<PausedRun> {
+        let Pause {
+            spec,
+            sim,
+            controller,
+            disturbance,
+            cfg,
+            at,
+        } = self;
+        let paused = pause(spec, sim, controller, metrics, disturbance, cfg, at)?;
+        Ok(M::paused(
+            paused.context("a controller that copied a moment ago")?,
+        ))
+    }
+}
+
 /// [`run`] from a saved beginning ([`Branches`]): the first run of `branch.key` simulates up
 /// to the branch point and saves it, then this run, like every other of the key, goes on
 /// from there with its own disturbance.
-#[allow(clippy::too_many_arguments)]
 fn run_branched(
-    scenario: &Scenario,
-    name: &str,
+    setting: &Setting,
     make: &mut Builder,
-    cfg: &Config,
-    model: &Model,
-    profile: &Profile,
     branch: &Branch,
     point: BranchPoint,
 ) -> Result<Summary<RunMetrics>> {
+    let &Setting {
+        scenario,
+        cfg,
+        model,
+        profile,
+        ..
+    } = setting;
     // Not past the run's end: a push after it never acts, and the run is all beginning.
     let at = point.tick(cfg).min(super::runner::planned_ticks(cfg));
     let mut sim = cosim(model, &None, cfg)?;
     scenario.place(&mut sim, cfg)?;
     let params = sim.params().clone();
-    let z_target = scenario.z_nominal(&params, cfg);
-    let spec = RunSpec {
-        scenario: scenario.name,
-        mode: name.into(),
-        z_nominal: z_target,
-        steps: scenario.walks(),
-    };
     // A state restores only on the model it was saved on: a per-run copy shares with nobody.
     let slot = branch
         .cache
         .slot(&format!("{} on model {}", branch.key, model.serial()));
     let mut saved = slot.lock().expect("branch lock");
     let reused = saved.is_some();
+    let spec = setting.spec(&sim);
     if !reused {
         let built = make(&params, cfg, profile)?;
         if built.controller.snapshot().is_none() {
@@ -603,12 +585,8 @@ fn run_branched(
                 None => make(r, c, p),
             };
             return run_in(
-                scenario,
-                name,
+                setting,
                 &mut make_once,
-                cfg,
-                model,
-                profile,
                 None,
                 &mut NoProbe,
                 &Saves::default(),
@@ -618,30 +596,25 @@ fn run_branched(
             mut controller,
             zmp_limits,
         } = built;
+        let metrics = setting.metrics(&sim, zmp_limits);
         let disturbance = (scenario.disturbance)(&sim, cfg, None)?;
-        let copied = "a controller that copied a moment ago";
-        let paused: Box<dyn std::any::Any + Send> = match scenario.task {
-            Task::Stand => {
-                let m = StandObserver::new(z_target);
-                let c = controller.as_mut();
-                Box::new(pause(&spec, &mut sim, c, m, disturbance, cfg, at)?.context(copied)?)
-            }
-            Task::Walk => {
-                let m = walk_metrics(z_target, &params, zmp_limits, profile, cfg);
-                let c = controller.as_mut();
-                Box::new(pause(&spec, &mut sim, c, m, disturbance, cfg, at)?.context(copied)?)
-            }
-            Task::Reduced => unreachable!("run() takes the reduced model apart"),
-        };
-        *saved = Some(paused);
+        *saved = Some(metrics.apply(Pause {
+            spec: &spec,
+            sim: &mut sim,
+            controller: controller.as_mut(),
+            disturbance,
+            cfg,
+            at,
+        })?);
     }
-    let summary = match scenario.task {
-        Task::Stand => go_on::<StandObserver>(saved, scenario, &spec, &mut sim, cfg)?
-            .map_metrics(RunMetrics::Stand),
-        Task::Walk => go_on::<WalkObserver>(saved, scenario, &spec, &mut sim, cfg)?
-            .map_metrics(RunMetrics::Walk),
-        Task::Reduced => unreachable!("run() takes the reduced model apart"),
-    };
+    let b = saved
+        .as_ref()
+        .expect("saved before going on")
+        .branch(&mut sim)?;
+    // The state is copied out: the key's other runs go on beside this one.
+    drop(saved);
+    let disturbance = (scenario.disturbance)(&sim, cfg, None)?;
+    let summary = b.go_on(disturbance, &spec, &mut sim, cfg)?;
     if reused {
         use std::sync::atomic::Ordering::Relaxed;
         let ticks = at.min(summary.ticks);
@@ -654,68 +627,31 @@ fn run_branched(
     Ok(summary)
 }
 
-/// Goes on from the beginning `saved` holds (a run of metrics `M`) on `sim` with its own
-/// disturbance; the lock is let go once the state is copied out, so the key's other runs go
-/// on beside this one.
-fn go_on<M: super::observe::Metrics + Clone + 'static>(
-    saved: std::sync::MutexGuard<Option<Box<dyn std::any::Any + Send>>>,
-    scenario: &Scenario,
-    spec: &RunSpec,
-    sim: &mut CoSim,
-    cfg: &Config,
-) -> Result<Summary<M::Output>> {
-    let b = saved
-        .as_ref()
-        .expect("saved before going on")
-        .downcast_ref::<Paused<M>>()
-        .expect("a key's runs share their task")
-        .branch(sim)?;
-    drop(saved);
-    let disturbance = (scenario.disturbance)(sim, cfg, None)?;
-    resume(b, spec, sim, disturbance, cfg)
-}
-
-/// The walking metrics of a run: against the nominal height `z_target`, the configured
-/// pitch, and the ZMP range the controller commands within (none: the foot's own edges).
-fn walk_metrics(
-    z_target: f64,
-    robot: &RobotParams,
-    zmp_limits: Option<(f64, f64)>,
-    profile: &Profile,
-    cfg: &Config,
-) -> WalkObserver {
-    let foot = (robot.heel, robot.toe);
-    WalkObserver::new(
-        z_target,
-        cfg.walk.pitch_des,
-        zmp_limits.unwrap_or(foot),
-        foot,
-        profile,
-        cfg.sim.duration,
-    )
-}
-
 /// What a run saves of itself and where it goes on from, checked before anything is
 /// written or run: the times (within the run, before its disturbance may act, none before
 /// the state it goes on from), the state (this build's, the controller, the task, the keys
 /// that may change, the model by its digest), a controller that can save its state, and a
 /// folder to save in.
-#[allow(clippy::too_many_arguments)]
 fn saves<'a>(
-    scenario: &Scenario,
-    name: &str,
+    setting: &Setting,
     make: &mut Builder,
-    cfg: &Config,
-    model: &Model,
-    profile: &Profile,
     out: Option<&Path>,
     save_at: &[f64],
     from: Option<&'a SavedRun>,
 ) -> Result<Saves<'a>> {
+    let &Setting {
+        scenario,
+        name,
+        cfg,
+        model,
+        profile,
+        ..
+    } = setting;
     let quiet = quiet_until(scenario, model, cfg)?;
     let from = match from {
         Some(f) => {
-            let origin = check_from(f, scenario, name, cfg, quiet)?;
+            let of = (scenario.name, scenario.task.name(), scenario.section);
+            let origin = check_from(f, of, name, cfg, quiet)?;
             // The state goes into the model the run simulates: the perturbed one if any.
             let physics = perturb::physics_model(model, &cfg.model, cfg.walk.limp_ankles)?;
             let digest = physics.as_ref().unwrap_or(model).digest();
@@ -735,7 +671,7 @@ fn saves<'a>(
     };
     let ticks = save_ticks(
         save_at,
-        scenario,
+        scenario.name,
         cfg,
         quiet,
         from.as_ref().map(|f| f.1.tick),
@@ -775,18 +711,21 @@ impl Saves<'_> {
 }
 
 /// [`run`] once the configuration, model, profile and probe are settled.
-#[allow(clippy::too_many_arguments)]
 fn run_in(
-    scenario: &Scenario,
-    name: &str,
+    setting: &Setting,
     make: &mut Builder,
-    cfg: &Config,
-    model: &Model,
-    profile: &Profile,
     out: Option<&Path>,
     probe: &mut dyn Observer,
     saves: &Saves,
 ) -> Result<Summary<RunMetrics>> {
+    let &Setting {
+        scenario,
+        name,
+        cfg,
+        model,
+        profile,
+        ..
+    } = setting;
     if let Some(out) = out {
         prepare_out_dir(out)?;
     }
@@ -794,7 +733,6 @@ fn run_in(
     let mut sim = cosim(model, &physics, cfg)?;
     scenario.place(&mut sim, cfg)?;
     let params = sim.params().clone();
-    let z_target = scenario.z_nominal(&params, cfg);
     let Built {
         mut controller,
         zmp_limits,
@@ -806,12 +744,8 @@ fn run_in(
             crate::outdir::register(&dir.join(saved::file_name(tick)))?;
         }
     }
-    let spec = RunSpec {
-        scenario: scenario.name,
-        mode: name.into(),
-        z_nominal: z_target,
-        steps: scenario.walks(),
-    };
+    let spec = setting.spec(&sim);
+    let metrics = setting.metrics(&sim, zmp_limits);
     let run = Run {
         scenario,
         name,
@@ -825,15 +759,7 @@ fn run_in(
         probe,
     };
     // One loop, compiled once for each task's metrics (no per-tick dispatch on them).
-    let summary = match scenario.task {
-        Task::Stand => run
-            .go(StandObserver::new(z_target))?
-            .map_metrics(RunMetrics::Stand),
-        Task::Walk => run
-            .go(walk_metrics(z_target, &params, zmp_limits, profile, cfg))?
-            .map_metrics(RunMetrics::Walk),
-        Task::Reduced => unreachable!("run() takes the reduced model apart"),
-    };
+    let summary = metrics.apply(run)?;
     if let Some(dir) = out {
         super::runner::write_summary(dir, &summary)?;
     }
@@ -852,6 +778,13 @@ struct Run<'r, 's> {
     sim: &'r mut CoSim<'s>,
     controller: &'r mut dyn crate::controller::Controller,
     probe: &'r mut dyn Observer,
+}
+
+impl WithMetrics for Run<'_, '_> {
+    type Out = Summary<RunMetrics>;
+    fn with<M: TaskObserver>(self, metrics: M) -> Result<Summary<RunMetrics>> {
+        Ok(self.go(metrics)?.map_metrics(M::run_metrics))
+    }
 }
 
 impl Run<'_, '_> {
@@ -929,28 +862,6 @@ impl Run<'_, '_> {
     }
 }
 
-// Saved states: what a run may save, and whether it may go on from a state.
-
-impl Task {
-    /// Its name in a state file: `stand`, `walk` or `reduced`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Task::Stand => "stand",
-            Task::Walk => "walk",
-            Task::Reduced => "reduced",
-        }
-    }
-}
-
-/// What the robot does in a task, in words.
-fn task_words(task: &str) -> &str {
-    match task {
-        "stand" => "stands",
-        "walk" => "walks or steps",
-        other => other,
-    }
-}
-
 /// Until when, s, the disturbance of a run of `scenario` under `cfg` on `model` neither acts
 /// nor keeps anything ([`Disturbance::quiet_until`]): made once, as the run would make it, on
 /// a throwaway co-simulation.
@@ -958,182 +869,4 @@ fn quiet_until(scenario: &Scenario, model: &Model, cfg: &Config) -> Result<f64> 
     let mut sim = cosim(model, &None, cfg)?;
     scenario.place(&mut sim, cfg)?;
     Ok((scenario.disturbance)(&sim, cfg, None)?.quiet_until())
-}
-
-/// The last tick a state may be saved before, or gone on from, under a disturbance quiet
-/// until `quiet` s: two ticks before the tick at that time (the loop's clock is a sum of
-/// physics steps, and the truth's time may run a tick ahead of the tick's); none for one
-/// that acts from the start.
-fn last_quiet_tick(quiet: f64) -> Option<u64> {
-    if quiet == f64::INFINITY {
-        return Some(u64::MAX);
-    }
-    let k = (quiet / CONTROL_PERIOD).floor() - 2.0;
-    (k >= 0.0).then_some(k as u64)
-}
-
-/// The ticks `--save-state-at` asks for, checked against the run: times within it, none
-/// twice, none before the state it goes on from (`from`, its tick), and none once its
-/// disturbance, quiet until `quiet` s, may act.
-fn save_ticks(
-    times: &[f64],
-    scenario: &Scenario,
-    cfg: &Config,
-    quiet: f64,
-    from: Option<u64>,
-) -> Result<Vec<u64>> {
-    let max = super::saved::MAX_SAVED_STATES;
-    if times.len() > max {
-        bail!(
-            "--save-state-at: {} times, more than the {max} states one run saves (each is a file of about 1 MB); give at most {max}",
-            times.len()
-        );
-    }
-    let end = super::runner::planned_ticks(cfg);
-    let mut ticks = Vec::with_capacity(times.len());
-    for &t in times {
-        if !t.is_finite() || t < 0.0 || tick_of(t) > end {
-            bail!(
-                "--save-state-at {t}: a time within the run, 0 to {} s, was expected",
-                cfg.sim.duration
-            );
-        }
-        let tick = tick_of(t);
-        match last_quiet_tick(quiet) {
-            Some(last) if tick <= last => {}
-            Some(last) => bail!(
-                "--save-state-at {t}: the disturbance of {} acts from {quiet} s, and a state is saved only before it acts: at {} s at the latest",
-                scenario.name,
-                tick_time(last)
-            ),
-            None => bail!(
-                "--save-state-at {t}: the disturbance of {} acts (or keeps state) from the start, so a run of it neither saves a state nor goes on from one",
-                scenario.name
-            ),
-        }
-        if let Some(f) = from.filter(|&f| tick < f) {
-            bail!(
-                "--save-state-at {t}: before the saved state this run goes on from ({} s)",
-                tick_time(f)
-            );
-        }
-        if ticks.contains(&tick) {
-            bail!("--save-state-at {t}: that tick ({tick} ms) is asked for twice");
-        }
-        ticks.push(tick);
-    }
-    ticks.sort_unstable();
-    Ok(ticks)
-}
-
-/// Checks that a run of `scenario` with `controller` under `cfg` can go on from the saved
-/// state, and says what of the configuration it changes: the same fipm build, controller and
-/// task; a configuration that differs only in the duration and, in a scenario whose
-/// disturbance (quiet until `quiet` s) begins later, in that disturbance's section; a
-/// disturbance that does not act before the state's tick; a duration that reaches past it.
-/// (The model is checked by its digest before the run, [`run`].)
-fn check_from(
-    saved: &SavedRun,
-    scenario: &Scenario,
-    controller: &str,
-    cfg: &Config,
-    quiet: f64,
-) -> Result<Origin> {
-    let h = &saved.header;
-    let file = saved
-        .source
-        .as_ref()
-        .map(|s| s.0.clone())
-        .unwrap_or_default();
-    let what = format!("--from {}", file.display());
-    let here = (env!("CARGO_PKG_VERSION"), option_env!("FIPM_GIT_REVISION"));
-    if h.fipm_version != here.0 || h.git_revision.as_deref() != here.1 {
-        bail!(
-            "{what} was saved by fipm {} ({}), and this is fipm {} ({}): a state goes on only in the build that saved it (its layout is the build's); run the saving run again with this fipm",
-            h.fipm_version,
-            h.git_revision.as_deref().unwrap_or("no git revision"),
-            here.0,
-            here.1.unwrap_or("no git revision")
-        );
-    }
-    if h.controller != controller {
-        bail!(
-            "{what} was saved with controller {}, not {controller}: run it with --mode {} (or leave --mode out)",
-            h.controller,
-            h.controller
-        );
-    }
-    if h.task != scenario.task.name() {
-        bail!(
-            "{what} was saved in {}, where the robot {}; in {} it {}: go on from it in a scenario where it {} too",
-            h.scenario,
-            task_words(&h.task),
-            scenario.name,
-            task_words(scenario.task.name()),
-            task_words(&h.task)
-        );
-    }
-    let saved_cfg = saved.config_with(&[])?;
-    let mut changed = saved_cfg.differing_keys(cfg);
-    // A disturbance that begins later reads its section only from then on.
-    let section = scenario
-        .section
-        .filter(|_| quiet > 0.0 && quiet < f64::INFINITY)
-        .map(|s| format!("{s}."));
-    let may = |k: &str| k == "sim.duration" || section.as_deref().is_some_and(|s| k.starts_with(s));
-    let refused: Vec<&str> = changed
-        .iter()
-        .map(String::as_str)
-        .filter(|k| !may(k))
-        .collect();
-    if !refused.is_empty() {
-        bail!(
-            "{what}: {} may have acted before the saved state ({} s) and cannot change in a run that goes on from it; the keys that may: sim.duration{}",
-            refused.join(", "),
-            h.t,
-            section
-                .as_deref()
-                .map_or(String::new(), |s| format!(" and {s}*"))
-        );
-    }
-    match last_quiet_tick(quiet) {
-        Some(last) if h.tick <= last => {}
-        Some(_) => bail!(
-            "{what}: the disturbance of {} acts from {quiet} s, too soon for a state at {} s{}",
-            scenario.name,
-            h.t,
-            scenario.section.map_or(String::new(), |s| format!(
-                ": set {s}.time to {} s or later",
-                tick_time(h.tick + 2)
-            ))
-        ),
-        None => bail!(
-            "{what}: the disturbance of {} acts (or keeps state) from the start, so a run of it cannot go on from a saved state",
-            scenario.name
-        ),
-    }
-    if h.tick > super::runner::planned_ticks(cfg) {
-        bail!(
-            "{what}: the state is at {} s, past this run's end ({} s; --duration counts from the saved run's start): give a longer --duration",
-            h.t,
-            cfg.sim.duration
-        );
-    }
-    changed.sort();
-    Ok(Origin {
-        file,
-        file_digest: saved
-            .source
-            .as_ref()
-            .map(|s| s.1.clone())
-            .unwrap_or_default(),
-        scenario: h.scenario.clone(),
-        controller: h.controller.clone(),
-        tick: h.tick,
-        t: h.t,
-        changed,
-        fipm_version: h.fipm_version.clone(),
-        git_revision: h.git_revision.clone(),
-        model_digest: h.model_digest.clone(),
-    })
 }

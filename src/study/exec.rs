@@ -386,7 +386,7 @@ impl Executor {
         let physics;
         let mut replay = match &self.replay {
             // The reduced model steps no MuJoCo: nothing to replay beside it.
-            Some(_) if kind.task != crate::experiment::scenario::Task::Reduced => {
+            Some(_) if kind.task.moves_bodies() => {
                 let t0 = Instant::now();
                 let limp = cfg.for_mode(&key.mode)?.walk.limp_ankles;
                 physics = perturb::physics_model(model, &cfg.model, limp)?;
