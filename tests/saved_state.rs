@@ -127,6 +127,33 @@ fn a_run_that_goes_on_from_a_saved_state_writes_what_the_whole_run_writes() {
 }
 
 #[test]
+fn a_state_saved_in_another_process_is_the_same_bytes() {
+    // MuJoCo fills a contact from a copy on its stack, and the padding after mjContact's
+    // last field carries whatever that stack held: written as is, the same state differed
+    // between processes in those bytes. Several runs, each its own process, stepping in
+    // place over both feet's contacts.
+    let d = scratch("same-bytes");
+    let file = |i: usize| {
+        let out = d.join(format!("run{i}"));
+        ok(&[
+            "run",
+            "step",
+            "--out",
+            out.to_str().unwrap(),
+            "--duration",
+            "2",
+            "--save-state-at",
+            "0.6,1.5",
+        ]);
+        ["state-600ms.fipm", "state-1500ms.fipm"].map(|f| std::fs::read(out.join(f)).unwrap())
+    };
+    let first = file(0);
+    for i in 1..4 {
+        assert!(file(i) == first, "run {i}'s states differ from run 0's");
+    }
+}
+
+#[test]
 fn a_push_from_a_state_saved_while_stepping_is_the_push_from_the_start() {
     let d = scratch("push");
     let (step, whole, resumed) = (d.join("step"), d.join("whole"), d.join("resumed"));

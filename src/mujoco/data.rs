@@ -174,6 +174,15 @@ pub enum StateBytesError {
     Sizes,
 }
 
+/// The padding bytes of the `nconmax` contacts of a state's contact array, as ranges from
+/// the array's start: each `mjContact` ends in five `int`s after its `mjtNum`s, and the
+/// struct is padded to the `mjtNum`'s alignment.
+fn contact_padding(nconmax: c_int) -> impl Iterator<Item = std::ops::Range<usize>> {
+    let size = std::mem::size_of::<sys::mjContact>();
+    let end = std::mem::offset_of!(sys::mjContact, efc_address) + std::mem::size_of::<c_int>();
+    (0..nconmax.max(0) as usize).map(move |i| i * size + end..(i + 1) * size)
+}
+
 /// Whether the first `ncon` contacts in a state's `buffer` (bytes to be restored, laid out
 /// as `d`'s) name geoms of the model and constraint rows within the first `nefc`: what
 /// `mj_contactForce` and [`Data::contacts`] index by.
@@ -277,8 +286,11 @@ impl<'m> Data<'m> {
     /// another process too): what `mj_copyData` copies but the timers (wall-clock
     /// durations, which nothing reads back): time, energy, warning and solver statistics,
     /// the constraint counts, and the whole buffer (every array: state, controls, derived
-    /// quantities, contacts, sensors). MuJoCo zeroes a state's buffer when it makes it and no
-    /// array writes into the padding, so the same state gives the same bytes. Laid out
+    /// quantities, contacts, sensors). MuJoCo zeroes a state's buffer when it makes it, but
+    /// it fills a contact from a copy on its stack, whose padding (the bytes after the last
+    /// field of `mjContact`) is whatever that stack held: those bytes, which nothing reads,
+    /// are written as zeros ([`contact_padding`]), so the same state gives the same bytes
+    /// in any process. Laid out
     /// little-endian after a tag line naming it and MuJoCo 2.2.2, with the model's [`Model::digest`]; for this
     /// MuJoCo version and this machine's sizes (they are checked on reading).
     pub fn state_bytes(&self) -> Vec<u8> {
@@ -320,7 +332,12 @@ impl<'m> Data<'m> {
         // runs mj_resetData), read here under `&self`.
         let buffer =
             unsafe { std::slice::from_raw_parts(d.buffer as *const u8, d.nbuffer as usize) };
+        let start = w.len();
         w.extend_from_slice(buffer);
+        let at = start + (d.contact as usize - d.buffer as usize);
+        for range in contact_padding(self.model.raw().nconmax) {
+            w[at + range.start..at + range.end].fill(0);
+        }
         w
     }
 
