@@ -219,10 +219,11 @@ fn delivered_rms(p: &Probe) -> f64 {
 
 #[test]
 fn ipm_mode_asks_no_stance_ankle_torque_and_the_force_loop_delivers_none() {
-    // A point foot: the controller asks the stance ankle for no torque on every tick, and the
-    // cylinder's force loop cancels its leakage and the joint's damping, so the ankle MuJoCo
-    // simulates is (nearly) limp; on pressure feedforward alone those leave it a passive
-    // damper of 10.5 N m s/rad.
+    // A point foot: the controller asks the stance ankle for no torque on every tick, and its
+    // ankles are limp (`walk.limp_ankles`), so the cylinder delivers next to none. On the
+    // passive ankle (`walk.limp_ankles=false`) the force loop cancels the cylinder's leakage
+    // and the joint's damping, which on pressure feedforward alone leave it a damper of
+    // 10.5 N m s/rad.
     let (ipm, s) = probed(Scenario::STEP, Mode::Ipm, (3.0, &[]), "ipm-ctrl");
     assert_eq!(s.mode, "ipm");
     assert!(s.metrics.steps >= 5, "it steps");
@@ -233,13 +234,24 @@ fn ipm_mode_asks_no_stance_ankle_torque_and_the_force_loop_delivers_none() {
             t.ankle_cmd
         );
     }
-    let open_loop = ["valve.force_kp=0", "valve.force_ki=0"];
-    let (passive, _) = probed(Scenario::STEP, Mode::Ipm, (3.0, &open_loop), "ipm-open");
-    let (closed, open) = (delivered_rms(&ipm), delivered_rms(&passive));
+    let passive = ["walk.limp_ankles=false"];
+    let open_loop = [
+        "walk.limp_ankles=false",
+        "valve.force_kp=0",
+        "valve.force_ki=0",
+    ];
+    let (closed, _) = probed(Scenario::STEP, Mode::Ipm, (3.0, &passive), "ipm-passive");
+    let (open, _) = probed(Scenario::STEP, Mode::Ipm, (3.0, &open_loop), "ipm-open");
+    let (limp, closed, open) = (
+        delivered_rms(&ipm),
+        delivered_rms(&closed),
+        delivered_rms(&open),
+    );
     assert!(
         closed < 0.3 * open,
-        "delivered {closed} N m rms, {open} without the loop"
+        "passive ankle: delivered {closed} N m rms, {open} without the loop"
     );
+    assert!(limp < closed, "limp {limp} N m rms, passive {closed}");
     // The same probe sees the FIPM's ankle at work (stepping in place, pushed at 2 s).
     let (fipm, _) = probed(Scenario::PUSH, Mode::Fipm, (3.0, &[]), "fipm-ctrl");
     let fipm_rms = delivered_rms(&fipm);
