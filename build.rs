@@ -51,11 +51,6 @@ fn main() {
 /// to tracked files; unset outside a git checkout (a crates.io build, a tarball).
 fn git_revision() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    for f in [".git/HEAD", ".git/index"] {
-        if root.join(f).exists() {
-            println!("cargo:rerun-if-changed={}", root.join(f).display());
-        }
-    }
     let git = |args: &[&str]| {
         std::process::Command::new("git")
             .args(args)
@@ -65,6 +60,21 @@ fn git_revision() {
             .filter(|o| o.status.success())
             .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
     };
+    // What a commit or a checkout rewrites, asked of git: in a worktree `.git` is a file
+    // naming the real folder, and a commit moves the branch's ref, not HEAD.
+    let dir = git(&["rev-parse", "--absolute-git-dir"]).map(std::path::PathBuf::from);
+    let common = git(&["rev-parse", "--git-common-dir"]).map(|d| root.join(d));
+    let branch = git(&["rev-parse", "--symbolic-full-name", "HEAD"]);
+    let mut watched: Vec<std::path::PathBuf> = Vec::new();
+    if let Some(dir) = &dir {
+        watched.extend([dir.join("HEAD"), dir.join("index")]);
+    }
+    if let (Some(common), Some(branch)) = (&common, &branch) {
+        watched.extend([common.join(branch), common.join("packed-refs")]);
+    }
+    for f in watched.iter().filter(|f| f.exists()) {
+        println!("cargo:rerun-if-changed={}", f.display());
+    }
     if let Some(rev) = git(&["rev-parse", "--short=12", "HEAD"]) {
         let dirty =
             git(&["status", "--porcelain", "--untracked-files=no"]).is_some_and(|s| !s.is_empty());
