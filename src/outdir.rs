@@ -125,7 +125,17 @@ pub const LOCK: &str = ".fipm-lock";
 /// An exclusive lock on an output folder, held until dropped.
 #[derive(Debug)]
 pub struct DirLock {
-    _file: File,
+    file: File,
+}
+
+impl Drop for DirLock {
+    /// Unlocks before the file closes: a lock belongs to the open file, which a child this
+    /// process is spawning at that moment (another thread's, between its fork and its exec)
+    /// also holds, and closing this copy alone would leave the folder locked until that
+    /// child execs; the next command on the folder, in this process too, was refused.
+    fn drop(&mut self) {
+        let _ = self.file.unlock();
+    }
 }
 
 /// Creates `dir` if needed and locks it for this process, or fails at once, naming the
@@ -166,7 +176,7 @@ pub fn lock_dir(dir: &Path) -> Result<DirLock> {
         );
     }
     match file.try_lock() {
-        Ok(()) => Ok(DirLock { _file: file }),
+        Ok(()) => Ok(DirLock { file }),
         Err(std::fs::TryLockError::WouldBlock) => anyhow::bail!(
             "output folder {} is in use by another fipm command (it holds {LOCK}); wait for it to finish, or pick another --out",
             dir.display()
