@@ -935,7 +935,7 @@ fn run_study(command: StudyCommand, registry: &Registry) -> Result<()> {
             let pool = crate::study::workers(threads)?;
             let shard = shard.unwrap_or(Shard::ALL);
             let run = if no_branch {
-                driver::run_unbranched_with
+                driver::run_unbranched
             } else {
                 driver::run_with
             };

@@ -142,7 +142,7 @@ fn phase_triggered_swing_is_not_the_clock() {
 fn a_limp_ankle_has_no_passive_damping_in_the_simulated_model() {
     let nominal = Model::from_xml(common::model_path("biped.xml")).unwrap();
     let cfg = Config::load(None, &common::sets(&["model.ankle_passive_scale=0"])).unwrap();
-    let m = perturb::physics_model(&nominal, &cfg.model, false)
+    let m = perturb::physics_model(&nominal, &cfg.model)
         .unwrap()
         .unwrap();
     let nbias = 10; // mjNBIAS in MuJoCo 2.2

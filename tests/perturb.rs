@@ -22,9 +22,7 @@ fn model_error_edits_the_simulated_model_and_not_the_believed_one() {
         foot_length_scale: 1.0,
         ankle_passive_scale: 1.0,
     };
-    let physics = perturb::physics_model(&nominal, &err, false)
-        .unwrap()
-        .unwrap();
+    let physics = perturb::physics_model(&nominal, &err).unwrap().unwrap();
     let trunk = nominal
         .index_of(nominal.id::<kind::Body>("body").unwrap())
         .unwrap();
@@ -81,7 +79,7 @@ fn model_error_edits_the_simulated_model_and_not_the_believed_one() {
         0.7 * nominal.geom_friction()[3 * floor]
     ));
     assert!(
-        perturb::physics_model(&nominal, &ModelErrorConfig::default(), false)
+        perturb::physics_model(&nominal, &ModelErrorConfig::default())
             .unwrap()
             .is_none()
     );
@@ -94,9 +92,7 @@ fn a_longer_foot_is_longer_for_the_contacts_the_touch_sensor_and_the_broad_phase
         foot_length_scale: 1.5,
         ..ModelErrorConfig::default()
     };
-    let physics = perturb::physics_model(&nominal, &err, false)
-        .unwrap()
-        .unwrap();
+    let physics = perturb::physics_model(&nominal, &err).unwrap().unwrap();
     let geom = nominal
         .index_of(nominal.id::<kind::Geom>("foot_R").unwrap())
         .unwrap();
@@ -196,4 +192,14 @@ fn noise_reaches_the_controllers_readings_with_the_configured_spread() {
             .zip(&noisy)
             .all(|(a, b)| a.accel == b.accel && a.touch == b.touch)
     );
+}
+
+#[test]
+fn the_ipms_limp_ankles_are_the_model_error_it_simulates_and_keep_it_off_the_loaded_model() {
+    let cfg = fipm::config::Config::default();
+    let (ipm, fipm) = (cfg.for_mode("ipm").unwrap(), cfg.for_mode("fipm").unwrap());
+    assert_eq!(perturb::simulated_error(&ipm).ankle_passive_scale, 0.0);
+    assert_eq!(perturb::simulated_error(&fipm), fipm.model);
+    // A branch saves its state on the loaded model: only the FIPM's runs simulate it.
+    assert!(!perturb::simulates_loaded(&ipm) && perturb::simulates_loaded(&fipm));
 }

@@ -96,8 +96,7 @@ pub fn run_with(
     cfg.sim.duration = cfg.bench.round_seconds;
     let out = scratch.join(scenario.to_string());
     // The model `scenario::run` simulates for this controller (its mode's own values).
-    let limp = cfg.for_mode(name)?.walk.limp_ankles;
-    let physics = perturb::physics_model(model, &cfg.model, limp)?;
+    let physics = perturb::physics_model(model, &perturb::simulated_error(&cfg.for_mode(name)?))?;
     let mut rounds = Vec::new();
     let (mut substeps, mut ticks) = (1, 0);
     for _ in 0..cfg.bench.rounds {

@@ -7,7 +7,7 @@
 
 use anyhow::Result;
 
-use crate::config::ModelErrorConfig;
+use crate::config::{Config, ModelErrorConfig};
 use crate::mujoco::{Model, ObjKind};
 use crate::robot::Side;
 use crate::robot_reader::RobotIds;
@@ -81,26 +81,29 @@ impl Targets {
     }
 }
 
-/// The model to simulate under `error`: `None` when there is none (simulate `believed`
-/// itself), else an edited copy.
-///
-/// `limp_ankles` (`walk.limp_ankles`, the IPM's point foot) zeroes the ankles' passive
-/// damping on top of `error`, as `model.ankle_passive_scale = 0` does.
-pub fn physics_model(
-    believed: &Model,
-    error: &ModelErrorConfig,
-    limp_ankles: bool,
-) -> Result<Option<Model>> {
-    let limp;
-    let error = if limp_ankles {
-        limp = ModelErrorConfig {
-            ankle_passive_scale: 0.0,
-            ..error.clone()
-        };
-        &limp
-    } else {
-        error
-    };
+/// The model error a run of `cfg` (one mode's, [`Config::for_mode`]) simulates: `[model]`,
+/// with the ankles' passive damping zeroed under `walk.limp_ankles` (the IPM's point foot),
+/// as `model.ankle_passive_scale = 0` does.
+pub fn simulated_error(cfg: &Config) -> ModelErrorConfig {
+    ModelErrorConfig {
+        ankle_passive_scale: if cfg.walk.limp_ankles {
+            0.0
+        } else {
+            cfg.model.ankle_passive_scale
+        },
+        ..cfg.model.clone()
+    }
+}
+
+/// Whether a run of `cfg` simulates the loaded model itself ([`physics_model`] makes no
+/// copy): what a state saved on that model, as a branch's, needs.
+pub fn simulates_loaded(cfg: &Config) -> bool {
+    simulated_error(cfg).is_nominal()
+}
+
+/// The model to simulate under `error` ([`simulated_error`] for a run): `None` when there
+/// is none (simulate `believed` itself), else an edited copy.
+pub fn physics_model(believed: &Model, error: &ModelErrorConfig) -> Result<Option<Model>> {
     if error.is_nominal() {
         return Ok(None);
     }

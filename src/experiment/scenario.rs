@@ -449,7 +449,7 @@ pub fn run(
     // A branch only where nothing but the summary comes out of the run, and where the run
     // simulates the loaded model itself (a branch saves its state on that model: neither
     // `[model]` errors nor the IPM's limp ankles, `walk.limp_ankles`).
-    let simulates_loaded = cfg.model.is_nominal() && !cfg.walk.limp_ankles;
+    let simulates_loaded = perturb::simulates_loaded(&cfg);
     let branch =
         branch.filter(|_| out.is_none() && probe.is_none() && simulates_loaded && saves.is_plain());
     if let (Some(b), Some(point)) = (branch, scenario.branch) {
@@ -653,7 +653,7 @@ fn saves<'a>(
             let of = (scenario.name, scenario.task.name(), scenario.section);
             let origin = check_from(f, of, name, cfg, quiet)?;
             // The state goes into the model the run simulates: the perturbed one if any.
-            let physics = perturb::physics_model(model, &cfg.model, cfg.walk.limp_ankles)?;
+            let physics = perturb::physics_model(model, &perturb::simulated_error(cfg))?;
             let digest = physics.as_ref().unwrap_or(model).digest();
             if digest != f.header.model_digest {
                 bail!(
@@ -729,7 +729,7 @@ fn run_in(
     if let Some(out) = out {
         prepare_out_dir(out)?;
     }
-    let physics = perturb::physics_model(model, &cfg.model, cfg.walk.limp_ankles)?;
+    let physics = perturb::physics_model(model, &perturb::simulated_error(cfg))?;
     let mut sim = cosim(model, &physics, cfg)?;
     scenario.place(&mut sim, cfg)?;
     let params = sim.params().clone();

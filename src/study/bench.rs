@@ -77,7 +77,7 @@ pub fn run_with(
                 if branching {
                     driver::run_with(study, &dir, Shard::ALL, false, model, controllers)
                 } else {
-                    driver::run_unbranched_with(study, &dir, Shard::ALL, false, model, controllers)
+                    driver::run_unbranched(study, &dir, Shard::ALL, false, model, controllers)
                 }
             })?;
             if std::fs::read(dir.join("results.csv"))? != reference {

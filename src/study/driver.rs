@@ -88,21 +88,10 @@ pub fn run_with(
     run_in(study, dir, shard, traces, model, controllers, Pass::Plain).map(|(done, _)| done)
 }
 
-/// [`run`] with every run simulated from tick 0: no run goes on from a beginning another
-/// simulated (`fipm study run --no-branch`). The same results, bytes for bytes; the
+/// [`run_with`] with every run simulated from tick 0: no run goes on from a beginning
+/// another simulated (`fipm study run --no-branch`). The same results, bytes for bytes; the
 /// reference the branched study is checked and timed against.
 pub fn run_unbranched(
-    study: &Study,
-    dir: &Path,
-    shard: Shard,
-    traces: bool,
-    model: Option<&Path>,
-) -> Result<Done> {
-    run_unbranched_with(study, dir, shard, traces, model, &Registry::builtin())
-}
-
-/// [`run_unbranched`], its modes named in `controllers` (as [`run_with`]).
-pub fn run_unbranched_with(
     study: &Study,
     dir: &Path,
     shard: Shard,

@@ -388,8 +388,8 @@ impl Executor {
             // The reduced model steps no MuJoCo: nothing to replay beside it.
             Some(_) if kind.task.moves_bodies() => {
                 let t0 = Instant::now();
-                let limp = cfg.for_mode(&key.mode)?.walk.limp_ankles;
-                physics = perturb::physics_model(model, &cfg.model, limp)?;
+                let error = perturb::simulated_error(&cfg.for_mode(&key.mode)?);
+                physics = perturb::physics_model(model, &error)?;
                 let bare = BareReplay::placed(kind, model, &physics, &cfg)?;
                 Some((bare, t0.elapsed()))
             }
