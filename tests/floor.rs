@@ -15,6 +15,17 @@ use fipm::profile::Profile;
 /// Stepping in place for 30 s on `model` (None: the scenario's own): how far MuJoCo's trunk
 /// COM ended from where it started (m) and the feet's slip.
 fn step_30_s(mode: Mode, sets: &[&str], model: Option<&Path>, name: &str) -> (f64, SlipMetrics) {
+    let (drift, _, slip) = step_30_s_range(mode, sets, model, name);
+    (drift, slip)
+}
+
+/// [`step_30_s`] with the trunk COM's range over the run (largest less smallest x, m).
+fn step_30_s_range(
+    mode: Mode,
+    sets: &[&str],
+    model: Option<&Path>,
+    name: &str,
+) -> (f64, f64, SlipMetrics) {
     let mut s = common::sets(sets);
     s.push("sim.duration=30".into());
     let cfg = fipm::config::Config::load(None, &s).unwrap();
@@ -35,8 +46,14 @@ fn step_30_s(mode: Mode, sets: &[&str], model: Option<&Path>, name: &str) -> (f6
     // The trace's x is MuJoCo's trunk COM (ground truth), not the controller's estimate.
     let x = common::floats(&dir, "trace.csv", "x");
     let drift = x[x.len() - 1] - x[0];
+    let range =
+        x.iter().fold(f64::MIN, |a, &b| a.max(b)) - x.iter().fold(f64::MAX, |a, &b| a.min(b));
     std::fs::remove_dir_all(&dir).unwrap();
-    (drift, summary.slip.expect("a MuJoCo run reports slip"))
+    (
+        drift,
+        range,
+        summary.slip.expect("a MuJoCo run reports slip"),
+    )
 }
 
 /// Whether the loaded feet held: under 2 mm over any one loaded interval, under 5 mm net
@@ -94,6 +111,35 @@ fn on_the_ipm_and_the_papers_controller_the_feet_hold_too() {
         let (drift, slip) = step_30_s(mode, sets, None, name);
         eprintln!("{name}: drift {drift:.4} m, {slip:?}");
         assert!(held(&slip), "{name}: the loaded feet slid {slip:?}");
+    }
+}
+
+/// Figure 7 (a): an IPM "cannot stay stopped: it cycles R-S-T-U ... moving about 0.2 m back
+/// and forth". On feet that hold, the IPM on the paper's own neutral point (the mirror point
+/// x_st of eq. 24) wanders by a tenth of a metre and more while stepping in place, as the
+/// paper's reduced model does; our IPM (its mode's departures, the orbit neutral first) keeps
+/// within centimetres but does not stop either. The paper preset's IPM runs the mirror point
+/// too. No loaded foot slides over a stance in any of them: what the trunk does here is the
+/// IPM's, not the floor's. (The FIPM, whose ankle can stop the body, stays within 5 mm:
+/// the first test.)
+#[test]
+fn the_ipm_cannot_stay_stopped_on_feet_that_hold() {
+    for (sets, name) in [
+        (&[][..], "ipm-own"),
+        (&["walk.placement_neutral=\"mirror\""][..], "ipm-mirror"),
+        (&["preset=paper"][..], "ipm-paper"),
+    ] {
+        let (drift, range, slip) = step_30_s_range(Mode::Ipm, sets, None, name);
+        eprintln!("{name}: drift {drift:.4} m, range {range:.4} m, {slip:?}");
+        assert!(
+            slip.slip_stance_max < 0.002,
+            "{name}: a loaded foot slid {slip:?}"
+        );
+        if name == "ipm-own" {
+            assert!(range > 0.01 && range < 0.05, "{name}: range {range} m");
+        } else {
+            assert!(range > 0.1, "{name}: range {range} m");
+        }
     }
 }
 
