@@ -71,42 +71,38 @@ def fell(run):
 
 
 class Dumbbell:
-    """Figure 14's numbers from a dumbbell run's trace and steps (MuJoCo's trunk COM for the
-    position; the controller's commanded ZMP and two-foot error, as the paper plots)."""
+    """Figure 14's numbers from a dumbbell run's summary: MuJoCo's trunk COM for the
+    position (`disturbance.recovery`), the controller's commanded ZMP and two-foot error, as
+    the paper plots (the `ctrl_*_disturbance` metrics)."""
 
     def __init__(self, root, run):
         s = summary(root, run)
         self.fell = s["fell"]
         rec = s["disturbance"]["recovery"]
-        self.t0, self.x0 = rec["t"], rec["x_at"]
         self.excursion_signed = rec["excursion_signed"]
-        tr = columns(root, run, "trace.csv")
-        self.t, self.x = floats(tr["t"]), floats(tr["x"])
-        self.zmp_cmd = floats(tr["zmp_cmd"])
-        st = columns(root, run, "steps.csv")
-        self.step_t, self.foot_error = floats(st["t"]), floats(st["foot_error"])
-        self.end = self.t[-1]
+        self.offset_after_8s = rec["offset_after_8s_max"]
+        self.end = s["duration"]
+        m = s["metrics"]
+        self.zmp_p99 = m["ctrl_zmp_cmd_p99_after_disturbance"]
+        self.first_error = m["ctrl_foot_error_first_after_disturbance"]
+        self.error_before = m["ctrl_foot_error_max_abs_before_disturbance"]
 
-    def back_from(self, after):
-        """Largest |x - x at the impact| from `after` s after the impact to the end, m."""
-        return max(
-            (abs(x - self.x0) for t, x in zip(self.t, self.x) if t >= self.t0 + after),
-            default=math.nan,
-        )
+    def back_from_8s(self):
+        """Largest |x - x at the impact| from 8 s after the impact to the end, m."""
+        return nan_if_none(self.offset_after_8s)
 
     def zmp_p99_after(self):
-        return p99([z for t, z in zip(self.t, self.zmp_cmd) if t >= self.t0])
+        return nan_if_none(self.zmp_p99)
 
     def first_foot_error_after(self):
-        return next(
-            (abs(e) for t, e in zip(self.step_t, self.foot_error) if t > self.t0), math.nan
-        )
+        return nan_if_none(self.first_error)
 
     def foot_error_before(self):
-        return max(
-            (abs(e) for t, e in zip(self.step_t, self.foot_error) if t < self.t0),
-            default=math.nan,
-        )
+        return nan_if_none(self.error_before)
+
+
+def nan_if_none(v):
+    return math.nan if v is None else v
 
 
 def dumbbell(run, what):
@@ -275,8 +271,8 @@ CLAIMS = [
         "\"before returning automatically to its original position\"",
         "within 1 cm of where it stood from 8 s after the impact to the end of 20 s (largest offset, m)",
         at_most(0.01),
-        dumbbell("paper-dumbbell-fipm", lambda d: d.back_from(8.0) if d.end >= 19.99 else "run < 20 s"),
-        dumbbell("dumbbell-fipm", lambda d: d.back_from(8.0) if d.end >= 19.99 else "run < 20 s"),
+        dumbbell("paper-dumbbell-fipm", lambda d: d.back_from_8s() if d.end >= 19.99 else "run < 20 s"),
+        dumbbell("dumbbell-fipm", lambda d: d.back_from_8s() if d.end >= 19.99 else "run < 20 s"),
         "rest_descent (stepping in place at rest)",
     ),
     (

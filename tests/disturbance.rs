@@ -383,3 +383,83 @@ fn ground_truth_sees_the_feet_on_every_surface() {
         );
     }
 }
+
+/// Figure 14's metrics (the return, the ZMP after the impact, the two-foot error at the
+/// impact) are what the run's own files show: recomputed here from trace.csv (MuJoCo's
+/// trunk COM, the controller's zmp_cmd) and steps.csv (its touchdowns), on the paper's
+/// controller, whose ZMP rides its limits after the impact.
+#[test]
+fn figure_14s_metrics_are_what_the_trace_shows() {
+    let (s, dir) = dumbbell(
+        Mode::Fipm,
+        &["preset=paper", "sim.duration=20"],
+        "fig14-metrics",
+    );
+    assert!(!s.fell);
+    let r = recovery(&s);
+    let (t0, x0) = (r.t.unwrap(), r.x_at.unwrap());
+    let (t, x, zmp) = (
+        floats(&dir, "trace.csv", "t"),
+        floats(&dir, "trace.csv", "x"),
+        floats(&dir, "trace.csv", "zmp_cmd"),
+    );
+    let (st, err) = (
+        floats(&dir, "steps.csv", "t"),
+        floats(&dir, "steps.csv", "foot_error"),
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+    let back = t
+        .iter()
+        .zip(&x)
+        .filter(|(t, _)| **t >= t0 + 8.0 - 1e-9)
+        .map(|(_, x)| (x - x0).abs())
+        .fold(0.0, f64::max);
+    // trace.csv rounds x to 0.01 mm.
+    let got = r.offset_after_8s_max.unwrap();
+    assert!(
+        (got - back).abs() < 2e-5,
+        "offset after 8 s {got} m, trace {back} m"
+    );
+    let mut after: Vec<f64> = t
+        .iter()
+        .zip(&zmp)
+        .filter(|(t, _)| **t >= t0 - 1e-9)
+        .map(|(_, z)| z.abs())
+        .collect();
+    after.sort_by(f64::total_cmp);
+    let p99 = after[((0.99 * after.len() as f64).ceil() as usize).max(1) - 1];
+    let m = &s.metrics;
+    let got = m.ctrl_zmp_cmd_p99_after_disturbance.unwrap();
+    // The metric is a histogram's bin edge (0.05 mm) over unrounded values.
+    assert!(
+        got >= p99 - 1e-4 && got <= p99 + 1.5e-4,
+        "ZMP p99 {got} m, trace {p99} m"
+    );
+    let first = st
+        .iter()
+        .zip(&err)
+        .find(|(t, _)| **t >= t0 - 1e-9)
+        .map(|(_, e)| e.abs())
+        .unwrap();
+    let got = m.ctrl_foot_error_first_after_disturbance.unwrap();
+    assert!(
+        (got - first).abs() < 1e-5,
+        "first error after {got} m, steps {first} m"
+    );
+    let before = st
+        .iter()
+        .zip(&err)
+        .filter(|(t, _)| **t < t0 - 1e-9)
+        .map(|(_, e)| e.abs())
+        .fold(0.0, f64::max);
+    let got = m.ctrl_foot_error_max_abs_before_disturbance.unwrap();
+    assert!(
+        (got - before).abs() < 1e-5,
+        "error before {got} m, steps {before} m"
+    );
+    // On the paper's controller the commanded ZMP spends more than 1 % of the time after the
+    // impact beyond 50 mm (its limits are the foot less the margin), where before the impact
+    // the two-foot error stayed within the ZMP's size (Figure 14 (d)).
+    assert!(m.ctrl_zmp_cmd_p99_after_disturbance.unwrap() > 0.05);
+    assert!(before < 0.05, "error before the impact {before} m");
+}

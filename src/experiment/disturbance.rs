@@ -31,6 +31,11 @@ pub trait Disturbance {
     fn quiet_until(&self) -> f64 {
         0.0
     }
+    /// When it struck the robot, s ([`Recovery::start`]'s time), once it has: the metrics
+    /// read the robot's response from then on (Figure 14 (c), (d)). By default never.
+    fn struck_at(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// What a disturbance did: the `disturbance` section of `summary.json`.
@@ -93,6 +98,11 @@ impl Disturbance for Undisturbed {
     }
 }
 
+/// From when after a disturbance [`Recovery::offset_after_8s_max`] counts, s: the band of
+/// Figure 14 (a)'s return (docs/replication.md), where the paper's Figure 14 shows the body
+/// back at its place.
+pub const RETURN_AFTER: f64 = 8.0;
+
 /// How far the body was carried by a disturbance and whether it came back.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct Recovery {
@@ -108,6 +118,10 @@ pub struct Recovery {
     pub back_within_5cm_after: Option<f64>,
     /// |x - x_at| at the end, m.
     pub final_offset: f64,
+    /// Largest |x - x_at| from [`RETURN_AFTER`] after the disturbance to the end, m: Figure
+    /// 14 (a)'s "returning automatically to its original position" (null: the run ended
+    /// sooner).
+    pub offset_after_8s_max: Option<f64>,
     #[serde(skip)]
     last_outside: Option<f64>,
 }
@@ -135,6 +149,9 @@ impl Recovery {
             self.last_outside = Some(truth.t);
         }
         self.final_offset = d.abs();
+        if truth.t >= t0 + RETURN_AFTER - 0.5 * CONTROL_PERIOD {
+            self.offset_after_8s_max = Some(self.offset_after_8s_max.unwrap_or(0.0).max(d.abs()));
+        }
         // Back from the tick after the last one outside the 5 cm band.
         self.back_within_5cm_after =
             Some(self.last_outside.map_or(0.0, |t| t + CONTROL_PERIOD - t0));
@@ -276,6 +293,9 @@ impl Dumbbell {
 }
 
 impl Disturbance for Dumbbell {
+    fn struck_at(&self) -> Option<f64> {
+        self.recovery.t
+    }
     fn before_tick(&mut self, t: f64, sim: &mut CoSim) -> Result<()> {
         let caught = self.cfg.catch_after > 0.0
             && self
@@ -375,6 +395,9 @@ impl Pulse {
 }
 
 impl Disturbance for Pulse {
+    fn struck_at(&self) -> Option<f64> {
+        self.recovery.t
+    }
     fn quiet_until(&self) -> f64 {
         self.cfg.time
     }

@@ -202,6 +202,18 @@ pub struct WalkMetrics {
     /// The controller's: the two-foot position error it reported at its touchdowns (from its
     /// own kinematics and pendulum point), largest |value|, m (null: it reported none).
     pub ctrl_foot_error_max_abs: Option<f64>,
+    /// The controller's: 99th percentile of |zmp_cmd| from the tick the disturbance struck
+    /// to the end (Figure 14 (c): "fluctuates continuously in a range of about +/-50 mm"), m
+    /// (null: nothing struck).
+    pub ctrl_zmp_cmd_p99_after_disturbance: Option<f64>,
+    /// The controller's: |two-foot error| it reported at its first touchdown after the
+    /// disturbance struck (Figure 14 (d): "about 100 mm" at the impact), m (null: nothing
+    /// struck, or no touchdown after).
+    pub ctrl_foot_error_first_after_disturbance: Option<f64>,
+    /// The controller's: largest |two-foot error| it reported before the disturbance struck
+    /// (Figure 14 (d): "near the ZMP size" for small disturbances), m (null: nothing struck,
+    /// or no touchdown before).
+    pub ctrl_foot_error_max_abs_before_disturbance: Option<f64>,
 }
 
 /// Band inside the heel and toe edges that [`WalkMetrics::cop_on_edge`] counts, m.
@@ -279,6 +291,11 @@ pub struct WalkObserver {
     placement: Range,
     ctrl_zmp_cmd: Range,
     ctrl_x_sw_cmd: Range,
+    /// |zmp_cmd| from the disturbance on, and when it struck (s).
+    zmp_after: Histogram,
+    struck_at: Option<f64>,
+    /// Largest |foot error| the controller reported so far, m (kept for before the strike).
+    foot_error_so_far: Option<f64>,
     m: WalkMetrics,
 }
 
@@ -331,6 +348,9 @@ impl WalkObserver {
             placement: Range::default(),
             ctrl_zmp_cmd: Range::default(),
             ctrl_x_sw_cmd: Range::default(),
+            zmp_after: Histogram::new(),
+            struck_at: None,
+            foot_error_so_far: None,
             m: WalkMetrics {
                 z_target,
                 zmp_limits: [zmp_limits.0, zmp_limits.1],
@@ -407,6 +427,13 @@ impl Observer for WalkObserver {
             self.ankle_sq += want * want;
         }
         self.ctrl_zmp_cmd.add(v.zmp_cmd);
+        if self.struck_at.is_none() && tick.struck_at.is_some() {
+            self.struck_at = tick.struck_at;
+            self.m.ctrl_foot_error_max_abs_before_disturbance = self.foot_error_so_far;
+        }
+        if self.struck_at.is_some() && v.zmp_cmd.is_finite() {
+            self.zmp_after.add(v.zmp_cmd);
+        }
         self.step_vx += g.vx;
         self.step_vd += vx_des;
         self.step_n += 1;
@@ -419,6 +446,13 @@ impl Observer for WalkObserver {
         self.m.ctrl_steps += 1;
         self.ctrl_x_sw_cmd.add(ev.x_sw_cmd);
         max_abs(&mut self.m.ctrl_foot_error_max_abs, ev.foot_error);
+        max_abs(&mut self.foot_error_so_far, ev.foot_error);
+        if self.struck_at.is_some()
+            && self.m.ctrl_foot_error_first_after_disturbance.is_none()
+            && ev.foot_error.is_finite()
+        {
+            self.m.ctrl_foot_error_first_after_disturbance = Some(ev.foot_error.abs());
+        }
     }
 }
 
@@ -464,6 +498,8 @@ impl Metrics for WalkObserver {
         self.m.ctrl_zmp_cmd_max = self.ctrl_zmp_cmd.max();
         self.m.ctrl_x_sw_cmd_min = self.ctrl_x_sw_cmd.min();
         self.m.ctrl_x_sw_cmd_max = self.ctrl_x_sw_cmd.max();
+        self.m.ctrl_zmp_cmd_p99_after_disturbance =
+            (self.zmp_after.n > 0).then(|| self.zmp_after.quantile(0.99));
         self.m
     }
 }
@@ -626,6 +662,10 @@ pub fn unit(name: &str) -> Option<&'static str> {
         | "ctrl_x_sw_cmd_min"
         | "ctrl_x_sw_cmd_max"
         | "ctrl_foot_error_max_abs"
+        | "ctrl_zmp_cmd_p99_after_disturbance"
+        | "ctrl_foot_error_first_after_disturbance"
+        | "ctrl_foot_error_max_abs_before_disturbance"
+        | "offset_after_8s_max"
         | "com_height_drift"
         | "com_height_offset"
         | "x_excursion"

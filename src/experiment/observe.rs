@@ -23,6 +23,9 @@ pub struct Tick<'a> {
     pub data: &'a Data<'a>,
     /// Measured centre of pressure of the supporting foot, m ([`super::runner::stance_cop`]).
     pub stance_cop: f64,
+    /// When the scenario's disturbance struck the robot, s, once it has
+    /// ([`super::disturbance::Disturbance::struck_at`]).
+    pub struck_at: Option<f64>,
 }
 
 /// Sees every tick of a run; never feeds the controller.

@@ -516,6 +516,7 @@ fn run_ticks<M: Metrics>(
             view: &view,
             data: sim.data(),
             stance_cop: cop,
+            struck_at: disturbance.struck_at(),
         };
         metrics.observe(&tick);
         probe.observe(&tick);
