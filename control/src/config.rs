@@ -893,6 +893,39 @@ impl ModelErrorConfig {
     }
 }
 
+/// `[robot]`: the robot itself, where the paper is silent and a figure may ask it to differ
+/// from the model file: unlike `[model]` (model error), MuJoCo and the controller both see
+/// it, the controller reading it from the edited model (its heel and toe sites) as it reads
+/// the file's. The paper gives no foot; models/README.md gives the file's (0.1 m either side
+/// of the ankle) and why. 1 and 1 are the file's robot.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, JsonSchema)]
+#[serde(deny_unknown_fields, default)]
+pub struct RobotConfig {
+    /// The heel's distance behind the ankle, times the model file's, 1: the sole, its
+    /// collision box, its touch sensor's zone and the `heel_*` site move together.
+    #[schemars(range(min = 0.25, max = 2.0))]
+    pub heel_scale: f64,
+    /// The toe's distance ahead of the ankle, times the model file's, 1 (as `heel_scale`).
+    #[schemars(range(min = 0.25, max = 2.0))]
+    pub toe_scale: f64,
+}
+
+impl Default for RobotConfig {
+    fn default() -> Self {
+        RobotConfig {
+            heel_scale: 1.0,
+            toe_scale: 1.0,
+        }
+    }
+}
+
+impl RobotConfig {
+    /// Whether this is the model file's robot (no edit).
+    pub fn is_nominal(&self) -> bool {
+        *self == RobotConfig::default()
+    }
+}
+
 /// `[valve]`: the cylinders' force loop, closed at the 1 kHz tick on the rod force sensors
 /// (0 and 0: pressure feedforward only, torque / (arm x area)).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq, JsonSchema)]
@@ -1010,6 +1043,8 @@ pub struct Config {
     pub valve: ValveConfig,
     /// Model error: the simulated robot against the believed one.
     pub model: ModelErrorConfig,
+    /// The robot itself where the paper is silent, as both MuJoCo and the controller see it.
+    pub robot: RobotConfig,
     /// Sensor noise.
     pub noise: NoiseConfig,
     /// Each walking mode's own `[walk]` values, over the shared ones: `[walk.ipm]` and
@@ -1104,6 +1139,7 @@ impl Default for Config {
             stones: StonesConfig::default(),
             valve: ValveConfig::default(),
             model: ModelErrorConfig::default(),
+            robot: RobotConfig::default(),
             noise: NoiseConfig::default(),
             walk_modes: default_walk_modes(),
         }

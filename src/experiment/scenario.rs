@@ -226,10 +226,11 @@ impl Scenario {
         Ok(model)
     }
 
-    /// Sets what the configuration says on a compiled scene: the timestep, and the
-    /// scenario's own edits.
+    /// Sets what the configuration says on a compiled scene: the timestep, the robot's feet
+    /// (`[robot]`), and the scenario's own edits.
     pub fn configure(&self, model: &mut Model, cfg: &Config) -> Result<()> {
         model.set_timestep(cfg.sim.timestep);
+        super::feet::apply(model, &cfg.robot)?;
         match self.edit {
             Some(edit) => edit(model, cfg),
             None => Ok(()),
@@ -242,7 +243,10 @@ impl Scenario {
     /// simulation only reads its model); else a configured copy. Copying the model was a
     /// third of a short run's set-up.
     pub fn configured(&self, scene: &Model, cfg: &Config) -> Result<Option<Model>> {
-        if scene.timestep().to_bits() == cfg.sim.timestep.to_bits() && self.edit.is_none() {
+        if scene.timestep().to_bits() == cfg.sim.timestep.to_bits()
+            && self.edit.is_none()
+            && cfg.robot.is_nominal()
+        {
             return Ok(None);
         }
         let mut model = scene.duplicate();

@@ -256,7 +256,12 @@ fn kick(sim: &CoSim, cfg: &Config, _: Option<&Path>) -> Result<Box<dyn Disturban
 fn stones_scene(path: &Path, cfg: &Config) -> Result<Model> {
     let dir = std::env::temp_dir();
     let robot = RobotParams::from_model(&load_model(path, cfg)?)?;
-    let scene = disturbance::stones_scene(path, (robot.heel, robot.toe), &cfg.stones, &dir)?;
+    // The feet as `[robot]` makes them ([`super::feet`], applied after this scene compiles).
+    let foot = (
+        robot.heel * cfg.robot.heel_scale,
+        robot.toe * cfg.robot.toe_scale,
+    );
+    let scene = disturbance::stones_scene(path, foot, &cfg.stones, &dir)?;
     let model = load_model(&scene, cfg);
     let _ = std::fs::remove_file(&scene);
     model.map(|mut m| {
@@ -266,5 +271,6 @@ fn stones_scene(path: &Path, cfg: &Config) -> Result<Model> {
 }
 
 fn stones_key(cfg: &Config) -> Result<String> {
-    Ok(serde_json::to_string(&cfg.stones)?)
+    // The stones are laid clear of the feet, so the feet are part of the scene.
+    Ok(serde_json::to_string(&(&cfg.stones, &cfg.robot))?)
 }

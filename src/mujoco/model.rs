@@ -662,6 +662,10 @@ impl ModelEdit<'_> {
         geom_rbound_mut => geom_rbound: f64 = ngeom * 1;
         /// Geom positions in their body's frame, m (mutable).
         geom_pos_mut, geom_pos_of_mut => geom_pos: f64 = ngeom * 3;
+        /// Whether a geom's frame is its body's (1) or its body's inertial frame (2), which
+        /// kinematics then copies instead of applying `geom_pos` (mutable: a geom moved off
+        /// that frame must be set to 0, or it stays where it was).
+        geom_sameframe_mut => geom_sameframe: u8 = ngeom * 1;
         /// Site sizes, m (mutable).
         site_size_mut, site_size_of_mut => site_size: f64 = nsite * 3;
         /// Passive damping of each DOF (mutable).
