@@ -888,3 +888,52 @@ seed = 2
     }
     std::fs::remove_dir_all(d).unwrap();
 }
+
+/// `[optimize] durations`: an objective scenario runs for its own length while the others
+/// keep theirs (Figure 14 (a)'s return needs a 20 s dumbbell), read from each run's record;
+/// a duration for a scenario no term runs, or one that is not a length, is refused first.
+#[test]
+fn an_objective_scenario_may_run_for_its_own_length() {
+    let d = scratch("durations");
+    let study = |durations: &str| {
+        format!(
+            "scenario = \"step\"\nmodes = [\"fipm\"]\nduration = 3\n[optimize]\nkeys = {{ \"walk.placement_kp\" = [0.05, 0.15] }}\nbudget = 1\nseed = 1\n{durations}\n[optimize.objective]\n\"step.displacement_error_max\" = 1.0\n\"dumbbell.excursion\" = 1.0\n"
+        )
+    };
+    std::fs::write(d.join("o.toml"), study("durations = { dumbbell = 4.5 }")).unwrap();
+    ok(&["study", "run", "o.toml", "--out", "a"], &d);
+    let mut lengths = std::collections::BTreeMap::new();
+    for e in std::fs::read_dir(d.join("a/runs")).unwrap() {
+        let rec: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(e.unwrap().path()).unwrap()).unwrap();
+        // The run's configuration as the study sent it: its last sim.duration counts.
+        let key = &rec["key"];
+        let d = key["sets"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|kv| kv[0] == "sim.duration")
+            .map(|kv| kv[1].as_str().unwrap().parse::<f64>().unwrap())
+            .last();
+        lengths.insert(key["scenario"].as_str().unwrap().to_string(), d);
+    }
+    assert_eq!(lengths.get("step"), Some(&Some(3.0)), "{lengths:?}");
+    assert_eq!(lengths.get("dumbbell"), Some(&Some(4.5)), "{lengths:?}");
+    for (durations, says) in [
+        (
+            "durations = { push = 20.0 }",
+            "no objective term runs that scenario",
+        ),
+        (
+            "durations = { dumbbell = -1.0 }",
+            "positive number of seconds",
+        ),
+    ] {
+        std::fs::write(d.join("bad.toml"), study(durations)).unwrap();
+        let (code, err) = fipm(&["study", "run", "bad.toml", "--out", "bad"], &d);
+        assert_eq!(code, 1, "{err}");
+        assert!(err.contains(says), "{err}");
+        assert!(!d.join("bad").exists());
+    }
+    std::fs::remove_dir_all(d).unwrap();
+}

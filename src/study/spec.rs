@@ -260,6 +260,19 @@ pub struct Optimize {
     pub budget: u32,
     /// Seed of the search.
     pub seed: u64,
+    /// Simulated duration of an objective scenario's runs, by scenario name, s, over the
+    /// study's own (`duration`, or the scenario's default): Figure 14 (a)'s return is read
+    /// from 8 s after the impact to the end of a 20 s run, where the other scenarios keep
+    /// their length.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub durations: BTreeMap<String, f64>,
+}
+
+impl Optimize {
+    /// The `sim.duration` a term's scenario runs for in this optimisation, if it sets one.
+    pub fn duration_of(&self, scenario: &Scenario) -> Option<f64> {
+        self.durations.get(scenario.name).copied()
+    }
 }
 
 /// What an optimisation minimises.
@@ -935,6 +948,24 @@ fn check_optimize(o: &Optimize, kind: &'static Scenario, fixed: &Fixed) -> Resul
     let terms = o.objective.terms(kind)?;
     if terms.is_empty() {
         bail!("[optimize] objective has no terms");
+    }
+    for (name, &d) in &o.durations {
+        if !terms.iter().any(|t| t.scenario.name == name) {
+            let named: std::collections::BTreeSet<_> =
+                terms.iter().map(|t| t.scenario.name).collect();
+            bail!(
+                "[optimize] durations {name:?}: no objective term runs that scenario (its terms run: {})",
+                named.into_iter().collect::<Vec<_>>().join(", ")
+            );
+        }
+        if !(d.is_finite() && d > 0.0) {
+            bail!("[optimize] durations {name:?} = {d}: give a positive number of seconds");
+        }
+        fixed.loads(
+            "sim.duration",
+            format!("{d:?}"),
+            format!("[optimize] durations {name:?}"),
+        )?;
     }
     for t in &terms {
         let (s, m) = (t.scenario, &t.metric);
