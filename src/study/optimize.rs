@@ -106,7 +106,7 @@ pub fn run(ex: &Executor, study: &Study, o: &Optimize) -> Result<Vec<Candidate>>
                 .collect();
             let scored: Vec<(f64, Vec<Option<f64>>, bool)> = cands
                 .par_iter()
-                .map(|c| evaluate(ex, study, o, mode, (&keys, c), &terms))
+                .map(|c| evaluate(ex, study, o, mode, &keys, c, &terms))
                 .collect::<Result<_>>()?;
             let mut order: Vec<usize> = (0..n).collect();
             order.sort_by(|&a, &b| scored[a].0.total_cmp(&scored[b].0).then(a.cmp(&b)));
@@ -147,7 +147,8 @@ fn evaluate(
     study: &Study,
     o: &Optimize,
     mode: &str,
-    (keys, values): (&[(String, f64, f64, f64)], &[f64]),
+    keys: &[(String, f64, f64, f64)],
+    values: &[f64],
     terms: &[Term],
 ) -> Result<(f64, Vec<Option<f64>>, bool)> {
     let mut cost = 0.0;
