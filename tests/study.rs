@@ -912,9 +912,9 @@ fn an_objective_scenario_may_run_for_its_own_length() {
             .as_array()
             .unwrap()
             .iter()
-            .filter(|kv| kv[0] == "sim.duration")
-            .map(|kv| kv[1].as_str().unwrap().parse::<f64>().unwrap())
-            .last();
+            .rev()
+            .find(|kv| kv[0] == "sim.duration")
+            .map(|kv| kv[1].as_str().unwrap().parse::<f64>().unwrap());
         lengths.insert(key["scenario"].as_str().unwrap().to_string(), d);
     }
     assert_eq!(lengths.get("step"), Some(&Some(3.0)), "{lengths:?}");
