@@ -1,35 +1,45 @@
 #!/usr/bin/python3
-"""Tables what scripts/fit_all.sh measured: every paper target at once.
+"""Tables what scripts/fit_all.sh measured: every paper target at once, from three starts.
 
-usage: scripts/fit_all.py RESULTS/fit-all STUDY.toml TABLE.md
+usage: scripts/fit_all.py RESULTS/fit-all STUDY.toml TABLE.md FIGURES_DIR SEED...
 
-One row per run: the joint fit's winner from each start, and the shipped --preset paper scored
-by the same objective. Columns: the fitted values, each target's value (a tick where it is
-within its band), the cost. Values are the study's results.csv (6 significant digits).
+Writes TABLE.md: the winner of each start (seed) and the shipped --preset paper under the
+same objective (the fitted values, each target's value with a tick where it is within its
+band, the cost); how each start's best cost fell with the candidates it evaluated; and
+whether the starts agree: per target, the spread of the winners' values against the
+target's own tolerance (the miss that costs 1, 1 / weight). Draws FIGURES_DIR/
+fit_convergence.png and writes studies/fitted-paper.toml from the lowest-cost winner (what
+--preset paper carries). Values are the studies' results.csv (6 significant digits).
 """
 import csv
+import os
 import sys
 import tomllib
 
-out, study_file, table = sys.argv[1:4]
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+out, study_file, table, figdir = sys.argv[1:5]
+seeds = sys.argv[5:]
 with open(study_file, "rb") as f:
     study = tomllib.load(f)
 terms = study["optimize"]["objective"]
-keys = list(study["optimize"]["keys"])
+keys = sorted(study["optimize"]["keys"])
+budget = study["optimize"]["budget"]
 # Targets: the terms with a band and a weight (weight 0: the scenario only runs).
 targets = [(k, t) for k, t in terms.items() if isinstance(t, dict) and t.get("weight", 0) > 0]
-runs = [
-    ("joint fit, from a 0.015 margin", "from-0.015"),
-    ("joint fit, from a 0.045 margin", "from-0.045"),
-    ("--preset paper as shipped", "shipped"),
-]
 
 
-def best(path):
-    with open(path) as f:
-        rows = list(csv.DictReader(f))
+def rows_of(d):
+    with open(f"{out}/{d}/results.csv") as f:
+        return list(csv.DictReader(f))
+
+
+def best(rows):
     # Lowest cost, first on ties (the optimizer's own rule).
-    return min(enumerate(rows), key=lambda ir: (float(ir[1]["cost"]), ir[0]))[1]
+    return min(enumerate(rows), key=lambda ir: (float(ir[1]["cost"]), ir[0]))
 
 
 def within(v, t):
@@ -48,43 +58,97 @@ def band(t):
     return f">= {lo}" if lo is not None else "runs"
 
 
+def short(k):
+    return k.split(".", 1)[1]
+
+
+runs = [(f"seed {s}", f"seed-{s}") for s in seeds] + [("--preset paper as shipped", "shipped")]
+results = {d: rows_of(d) for _, d in runs}
 lines = [
     "<!-- written by scripts/fit_all.py from results/fit-all (scripts/fit_all.sh) -->",
     "",
-    "Every target at once (`studies/fit-paper-all.toml`, one cross-entropy run per start, "
-    f"{study['optimize']['budget']} candidates): the winner of each start and the shipped "
+    f"Every target at once (`studies/fit-paper-all.toml`, {budget} candidates from each of "
+    f"{len(seeds)} starts, seeds {', '.join(seeds)}): the winner of each start and the shipped "
     "`--preset paper` under the same objective. A tick: within the target's band; fell: any "
     "scenario of the objective fell.",
     "",
-    "| run | " + " | ".join(k.split(".", 1)[1] for k in keys) + " | "
+    "| run | " + " | ".join(short(k) for k in keys) + " | "
     + " | ".join(f"{k} ({band(t)})" for k, t in targets) + " | met | cost |",
     "|---" * (len(keys) + len(targets) + 3) + "|",
 ]
-summary = {}
+winners = {}
 for label, d in runs:
-    r = best(f"{out}/{d}/results.csv")
+    i, r = best(results[d])
+    winners[d] = (i, r)
     met = sum(within(r[k], t) for k, t in targets)
-    missed = [k for k, t in targets if not within(r[k], t)]
-    summary[d] = (met, float(r["cost"]), r["walk.zmp_margin"], missed)
-    cells = [r[k] for k in keys]
+    cells = [r.get(k, "") for k in keys]
     cells += [(r[k] or "none") + (" ✓" if within(r[k], t) else "") for k, t in targets]
     fell = " (fell)" if r["fell"] == "1" else ""
     lines.append(
         f"| {label} | " + " | ".join(cells) + f" | {met}/{len(targets)} | {float(r['cost']):.4g}{fell} |"
     )
-n = len(targets)
-a, b, c = summary["from-0.015"], summary["from-0.045"], summary["shipped"]
+
+# How each start's best cost fell: after the first n candidates.
+marks = sorted({m for m in (8, 16, 32, 64, 96, budget) if m <= budget})
 lines += [
     "",
-    f"From the preset's margin the fit meets {a[0]} of {n} targets at margin {a[2]} (cost "
-    f"{a[1]:.4g}; missed: {', '.join(a[3]) or 'none'}). From a 0.045 margin it settles at "
-    f"{b[2]} and meets {b[0]} (cost {b[1]:.4g}; missed: {', '.join(b[3]) or 'none'}). The "
-    f"preset as shipped meets {c[0]} (cost {c[1]:.4g}; missed: {', '.join(c[3]) or 'none'}).",
+    "Best cost after the first n candidates of each start, and the candidate that won:",
+    "",
+    "| start | " + " | ".join(f"n = {m}" for m in marks) + " | winner |",
+    "|---" * (len(marks) + 2) + "|",
 ]
+curves = {}
+for s in seeds:
+    d = f"seed-{s}"
+    costs = [float(r["cost"]) for r in results[d]]
+    run_best, curve = float("inf"), []
+    for c in costs:
+        run_best = min(run_best, c)
+        curve.append(run_best)
+    curves[s] = curve
+    cells = [f"{curve[m - 1]:.4g}" for m in marks]
+    lines.append(f"| seed {s} | " + " | ".join(cells) + f" | {winners[d][0]} |")
+
+# Do the starts agree? Per target, the spread of the winners' values against its tolerance.
+lines += [
+    "",
+    "Do the starts agree? Per target, the winners' values (lowest, highest) and their spread "
+    "against the target's tolerance (the miss that costs 1):",
+    "",
+    "| target | lowest | highest | spread | tolerance | agree |",
+    "|---|---|---|---|---|---|",
+]
+agree_n = 0
+for k, t in targets:
+    vals = [winners[f"seed-{s}"][1][k] for s in seeds]
+    if any(v == "" for v in vals):
+        lines.append(f"| {k} | - | - | - | {1 / t['weight']:.4g} | no (a start has none) |")
+        continue
+    xs = [float(v) for v in vals]
+    spread, tol = max(xs) - min(xs), 1 / t["weight"]
+    ok = spread <= tol
+    agree_n += ok
+    lines.append(
+        f"| {k} | {min(xs):.4g} | {max(xs):.4g} | {spread:.4g} | {tol:.4g} | {'yes' if ok else 'no'} |"
+    )
+key_spread = []
+for k in keys:
+    lo, hi = study["optimize"]["keys"][k]
+    xs = [float(winners[f"seed-{s}"][1][k]) for s in seeds]
+    key_spread.append(f"{short(k)} {min(xs):.4g} to {max(xs):.4g} ({(max(xs) - min(xs)) / (hi - lo):.0%} of its range)")
+costs = {s: float(winners[f"seed-{s}"][1]["cost"]) for s in seeds}
+best_seed = min(seeds, key=lambda s: (costs[s], int(s)))
+lines += [
+    "",
+    f"The starts agree on {agree_n} of {len(targets)} targets. Their winners' values: "
+    + "; ".join(key_spread)
+    + f". The lowest cost is seed {best_seed}'s ({costs[best_seed]:.4g}); its winner is "
+    "studies/fitted-paper.toml, what `--preset paper` carries.",
+]
+
 # The IPM of Figure 7 (a): its winner and its start (the preset's values), every term.
-with open(f"{out}/ipm-figure7/results.csv") as f:
-    ipm_rows = list(csv.DictReader(f))
-ipm_best = best(f"{out}/ipm-figure7/results.csv")
+ipm_rows = rows_of("ipm-figure7")
+_, ipm_best = best(ipm_rows)
 ipm_start = ipm_rows[0]
 ipm_cols = [c for c in ipm_rows[0] if c.startswith("walk.") or c.startswith("reduced.")]
 rest = lambda v: "never" if v == "" else v  # noqa: E731
@@ -102,6 +166,35 @@ for label, r in [("the preset's values", ipm_start), ("fitted", ipm_best)]:
     lines.append(f"| {label} | " + " | ".join(cells) + f" | {float(r['cost']):.4g} |")
 with open(table + ".partial", "w") as f:
     f.write("\n".join(lines) + "\n")
-import os  # noqa: E402
-
 os.replace(table + ".partial", table)
+
+# The convergence figure: best cost so far against candidates evaluated, one line a start.
+fig, ax = plt.subplots(figsize=(7, 4.2))
+for s in seeds:
+    ax.plot(range(1, len(curves[s]) + 1), curves[s], label=f"seed {s}")
+shipped = float(winners["shipped"][1]["cost"])
+ax.axhline(shipped, color="gray", ls="--", label=f"--preset paper as shipped ({shipped:.3g})")
+ax.set_yscale("log")
+ax.set_xlabel("candidates evaluated")
+ax.set_ylabel("best cost so far (1 = one target missed\nby its tolerance; a fall costs 1000)")
+ax.set_title("Every paper target at once: the fit from three starts\n(studies/fit-paper-all.toml)")
+ax.grid(True, which="both", alpha=0.3)
+ax.legend()
+fig.tight_layout()
+png = os.path.join(figdir, "fit_convergence.png")
+fig.savefig(png + ".partial.png", dpi=110)
+os.replace(png + ".partial.png", png)
+
+# The winner, as --preset paper carries it.
+d = f"{out}/seed-{best_seed}"
+with open(f"{d}/tuned-fipm.toml") as f:
+    tuned = [line for line in f if not line.startswith("#")]
+header = [
+    "# The values the paper does not give, fitted to every target at once under the paper's laws\n",
+    f"# by studies/fit-paper-all.toml (seed {best_seed}, the lowest cost of seeds {', '.join(seeds)};\n",
+    "# tables/fit-all.md), as scripts/fit_all.sh runs it. --preset paper carries these values\n",
+    "# (config::PAPER_GAINS; tests/paper_preset.rs checks they are this file's).\n",
+]
+with open("studies/fitted-paper.toml.partial", "w") as f:
+    f.writelines(header + tuned)
+os.replace("studies/fitted-paper.toml.partial", "studies/fitted-paper.toml")

@@ -3,7 +3,8 @@
 # limit (walk.zmp_margin), the unstated gains fitted to Figure 12 by studies/fit-paper.toml,
 # then every figure's targets measured at those gains: Figure 7 on the reduced model
 # (fipm phase-plane), Figure 12 on the paper's session and on a profile the fit never saw,
-# Figure 14 on the dumbbell. Writes results/fit-front/, tables/fit-front.md and
+# Figure 14 on the dumbbell. (What --preset paper carries is scripts/fit_all.sh's fit of every
+# target at once, the foot among its keys.) Writes results/fit-front/, tables/fit-front.md and
 # figures/fit_front.png. Part of `scripts/reproduce.sh --studies`; resumes where it stopped, and
 # starts over a study another build made (scripts/study_run.sh).
 #   usage: scripts/fit_front.sh [FIPM_BINARY]
@@ -18,20 +19,12 @@ for m in "${margins[@]}"; do
   # The shipped study at this margin (its [set] line), written beside its results.
   sed "s/^\"walk.zmp_margin\" = .*/\"walk.zmp_margin\" = $m/" studies/fit-paper.toml > "$out/fit-paper-$m.toml"
   scripts/study_run.sh "$fipm" "$out/fit-paper-$m.toml" "$dir/study"
-  tuned=(--preset paper --config "$dir/study/tuned-fipm.toml" --set "walk.zmp_margin=$m")
+  # The model file's foot, as the study ran (--preset paper carries the fitted one).
+  tuned=(--preset paper --config "$dir/study/tuned-fipm.toml" --set "walk.zmp_margin=$m"
+    --set robot.heel_scale=1.0 --set robot.toe_scale=1.0)
   "$fipm" phase-plane "${tuned[@]}" --out "$dir/phase" > "$dir/phase-report.txt"
   "$fipm" run walk "${tuned[@]}" --out "$dir/walk"
   "$fipm" run walk "${tuned[@]}" --out "$dir/walk-unseen" --profile profiles/walk-0.3.csv --duration 22
   "$fipm" run dumbbell "${tuned[@]}" --out "$dir/dumbbell"
 done
 /usr/bin/python3 scripts/fit_front.py "$out" tables/fit-front.md figures "${margins[@]}"
-# The preset's own margin's gains: what --preset paper carries (config::PAPER_GAINS, which a
-# test holds to this file).
-{
-  echo "# The gains the paper does not give, fitted to Figure 12 under the paper's laws at the"
-  echo "# preset's ZMP margin (walk.zmp_margin = 0.015) by studies/fit-paper.toml, as"
-  echo "# scripts/fit_front.sh runs it (its 0.015 row of tables/fit-front.md). --preset paper carries"
-  echo "# these values (config::PAPER_GAINS; tests/paper_preset.rs checks they are this file's)."
-  grep -v '^#' "$out/margin-0.015/study/tuned-fipm.toml"
-} > studies/fitted-paper.toml.partial
-mv studies/fitted-paper.toml.partial studies/fitted-paper.toml

@@ -222,7 +222,7 @@ studies_job() {
   for s in "${envelopes[@]}"; do plan 500 "study $s"; done
   for s in "${envelopes[@]}"; do plan 500 "study $s-tuned"; done
   plan 400 "the Figure 7 (b) / Figure 12 trade-off (scripts/fit_front.sh)"
-  plan 300 "every target in one objective (scripts/fit_all.sh)"
+  plan 900 "every target in one objective, three starts (scripts/fit_all.sh)"
   plan 10 "Figures 16-18 and tables/studies.md"
   studies_status
   local i=0
@@ -244,7 +244,7 @@ studies_job() {
   done
   step 400 "${steps[$i]}" scripts/fit_front.sh "$fipm"
   i=$((i + 1))
-  step 300 "${steps[$i]}" scripts/fit_all.sh "$fipm"
+  step 900 "${steps[$i]}" scripts/fit_all.sh "$fipm"
   i=$((i + 1))
   step 10 "${steps[$i]}" studies_tables
 }
@@ -262,8 +262,13 @@ studies_status() {
   done
   printf 'reproduce: study fit-ipm-figure7: %s\n' \
     "$($fipm study status studies/fit-ipm-figure7.toml --out results/fit-all/ipm-figure7)" >&2
-  printf 'reproduce: study fit-paper-all: %s\n' \
-    "$($fipm study status studies/fit-paper-all.toml --out results/fit-all/from-0.015)" >&2
+  local seed
+  for seed in 1 2 3; do
+    sed "s/^seed = .*/seed = $seed/" studies/fit-paper-all.toml > "results/.fit-paper-all-$seed.toml"
+    printf 'reproduce: study fit-paper-all seed %s: %s\n' "$seed" \
+      "$($fipm study status "results/.fit-paper-all-$seed.toml" --out "results/fit-all/seed-$seed")" >&2
+    rm -f "results/.fit-paper-all-$seed.toml"
+  done
 }
 
 studies_tables() {

@@ -224,24 +224,32 @@ fn the_rest_reading_keeps_the_robot_stepping_after_the_dumbbell() {
 
 #[test]
 fn the_paper_presets_gains_are_the_fit_it_ships() {
-    // studies/fitted-paper.toml is what scripts/fit_front.sh fitted at the preset's margin;
-    // --preset paper carries exactly those values, and the default preset fipm's own.
+    // studies/fitted-paper.toml is what scripts/fit_all.sh fitted (its lowest-cost start);
+    // --preset paper carries exactly those values, the robot's foot among them, and the
+    // default preset fipm's own.
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/studies/fitted-paper.toml"
     ))
     .unwrap();
     let file: toml::Table = text.parse().unwrap();
-    let walk = file["walk"].as_table().unwrap();
     let paper = fipm::config::Config::load(None, &common::sets(&["preset=paper"])).unwrap();
     let ours = fipm::config::Config::default();
     let have = toml::Table::try_from(&paper).unwrap();
     let default = toml::Table::try_from(&ours).unwrap();
-    assert_eq!(walk.len(), fipm::config::PAPER_GAINS.len());
-    for (key, value) in walk {
-        let want = value.as_float().unwrap();
-        assert_eq!(have["walk"][key].as_float(), Some(want), "walk.{key}");
-        assert_ne!(default["walk"][key].as_float(), Some(want), "walk.{key}");
+    let mut n = 0;
+    for (section, table) in &file {
+        for (key, value) in table.as_table().unwrap() {
+            let want = value.as_float().unwrap();
+            assert_eq!(have[section][key].as_float(), Some(want), "{section}.{key}");
+            assert_ne!(
+                default[section][key].as_float(),
+                Some(want),
+                "{section}.{key}"
+            );
+            n += 1;
+        }
     }
+    assert_eq!(n, fipm::config::PAPER_GAINS.len());
     assert_eq!(paper.walk.zmp_margin, 0.015, "fitted at this margin");
 }

@@ -511,6 +511,9 @@ impl Metrics for WalkObserver {
 pub struct ReducedMetrics {
     /// A, F, O in order.
     pub pushes: [PushMetrics; 3],
+    /// Figure 12's walking session on the laws alone, as `session_*`
+    /// ([`crate::reduced::session`]).
+    pub session: crate::reduced::session::SessionReport,
 }
 
 /// What one push did to the reduced model ([`crate::reduced::pushes::DisturbanceReport`]).
@@ -540,7 +543,10 @@ pub struct PushMetrics {
 
 impl ReducedMetrics {
     /// From the three pushes' reports, A, F, O in order.
-    pub fn of(reports: &[crate::reduced::pushes::DisturbanceReport]) -> Self {
+    pub fn of(
+        reports: &[crate::reduced::pushes::DisturbanceReport],
+        session: crate::reduced::session::SessionReport,
+    ) -> Self {
         ReducedMetrics {
             pushes: std::array::from_fn(|k| {
                 let r = &reports[k];
@@ -556,11 +562,13 @@ impl ReducedMetrics {
                     cycle_period: r.cycle.map(|c| c.period),
                 }
             }),
+            session,
         }
     }
 }
 
-/// Flat, as a summary's metrics: each push's fields under its letter (`a_rest_after`).
+/// Flat, as a summary's metrics: each push's fields under its letter (`a_rest_after`), the
+/// session's under `session_`.
 impl Serialize for ReducedMetrics {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         use serde::ser::{Error, SerializeMap};
@@ -570,6 +578,10 @@ impl Serialize for ReducedMetrics {
             for (k, x) in v.as_object().expect("a struct") {
                 map.serialize_entry(&format!("{}_{k}", name.to_lowercase()), x)?;
             }
+        }
+        let v = serde_json::to_value(self.session).map_err(S::Error::custom)?;
+        for (k, x) in v.as_object().expect("a struct") {
+            map.serialize_entry(&format!("session_{k}"), x)?;
         }
         map.end()
     }
@@ -680,6 +692,8 @@ pub fn unit(name: &str) -> Option<&'static str> {
         "velocity_error_rms" | "final_speed" => "m/s",
         "rest_after_stop" | "disturbance_time" | "back_within_5cm_after" | "fall_time" => "s",
         "ankle_torque_error_rms" | "ankle_torque_rms" => "N m",
+        "session_displacement_error_max" => "m",
+        "session_zmp_at_limit" | "session_steps" => "1",
         "steps"
         | "ctrl_steps"
         | "cop_on_edge"

@@ -14,6 +14,7 @@ use crate::config::Config;
 use crate::controller::Mode;
 use crate::mujoco::Model;
 use crate::reduced::pushes::{self, PhaseInputs};
+use crate::reduced::session::SessionReport;
 use crate::reduced::{PhaseRow, ReducedLaws};
 use crate::robot::RobotParams;
 use crate::trace::{CsvFile, write_text};
@@ -36,6 +37,14 @@ pub fn simulate_mode(
     let laws = ReducedLaws::new(&cfg.walk, robot);
     let (rows, reports) = pushes::simulate(mode, &cfg.phase, &laws);
     (laws, rows, reports)
+}
+
+/// Figure 12's walking session (the paper's profile, 4 s past its end as `fipm run walk`
+/// runs it) on the reduced model of `laws`, at Figure 7's time step.
+pub fn session(mode: Mode, cfg: &Config, laws: &ReducedLaws) -> SessionReport {
+    let profile = crate::profile::Profile::paper_session();
+    let duration = profile.last_change() + 4.0;
+    crate::reduced::session::walk(mode, laws, &profile, cfg.phase.dt, duration)
 }
 
 /// Writes the reduced model's `rows` into `phase.csv` ([`PHASE_CSV`]).
@@ -101,7 +110,7 @@ pub fn run(
         },
         ticks: rows.len() as u64,
         substeps: 0,
-        metrics: ReducedMetrics::of(&reports),
+        metrics: ReducedMetrics::of(&reports, session(mode, cfg, &laws)),
         slip: None,
         disturbance: DisturbanceReport::Pushes(PhaseInputs::of(&cfg.phase, laws.omega())),
         provenance: Provenance::of(model)?,

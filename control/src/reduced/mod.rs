@@ -19,6 +19,7 @@
 //! current pivot p: E = x'^2 / 2 - g / (2 z0) (x - p)^2 (eq. 28 for p = 0).
 
 pub mod pushes;
+pub mod session;
 
 use serde::Serialize;
 
@@ -71,17 +72,17 @@ impl ReducedLaws {
     }
 
     /// The FIPM's stance ZMP, m from the ankle, at state (x, v) with displacement error
-    /// `x_err` (m): eq. 22 towards v_d = 0 (corrected by the displacement error), clamped by
-    /// eq. 16 to what the foot can hold, and its ZMP (eq. 9). Unclamped and with no position
-    /// gain this is x'' = -v / dT: the body stops at x + v dT.
-    pub fn fipm_zmp(&self, x: f64, v: f64, x_err: f64) -> f64 {
+    /// `x_err` (m): eq. 22 towards `v_des` (m/s, corrected by the displacement error), clamped
+    /// by eq. 16 to what the foot can hold, and its ZMP (eq. 9). Unclamped, at v_d = 0 and with
+    /// no position gain this is x'' = -v / dT: the body stops at x + v dT.
+    pub fn fipm_zmp(&self, x: f64, v: f64, v_des: f64, x_err: f64) -> f64 {
         let plant = Plant {
             mass: self.mass,
             g: self.g,
             foot_height: 0.0,
         };
         let target = laws::VelocityTarget {
-            v: laws::velocity_reference(0.0, self.walk.position_gain, x_err),
+            v: laws::velocity_reference(v_des, self.walk.position_gain, x_err),
             a: 0.0,
         };
         let (lo, hi) = laws::ankle_torque_range(&plant, self.heel, self.toe, 0.0, 0.0);
@@ -141,6 +142,10 @@ pub struct Reduced {
     pub tau: f64,
     /// The swing foot under eq. 25's phase timing.
     pub swing: PhaseSwing,
+    /// The desired velocity now, m/s (0 for Figure 7's pushes: stop over the support).
+    pub v_des: f64,
+    /// Where the body should be, world, m: the integral of `v_des` from the first support.
+    pub x_des: f64,
 }
 
 impl Reduced {
@@ -155,18 +160,20 @@ impl Reduced {
             stance_left: true,
             tau: 0.5 * laws_.period(),
             swing: PhaseSwing::at_top(laws_.walk.lift_height),
+            v_des: 0.0,
+            x_des: 0.0,
         }
     }
 
     /// Where the body is against where it should be, m.
     pub fn x_err(&self) -> f64 {
-        self.ankle + self.x
+        self.ankle + self.x - self.x_des
     }
 
     /// The stance ZMP now, m from the ankle: the ankle law's for the FIPM, the ankle for the IPM.
     pub fn stance_zmp(&self, mode: Mode, laws_: &ReducedLaws) -> f64 {
         match mode {
-            Mode::Fipm => laws_.fipm_zmp(self.x, self.v, self.x_err()),
+            Mode::Fipm => laws_.fipm_zmp(self.x, self.v, self.v_des, self.x_err()),
             Mode::Ipm => 0.0,
         }
     }
@@ -216,7 +223,7 @@ impl Reduced {
                 laws_.omega(),
                 (self.x, self.v),
                 self.v,
-                0.0,
+                self.v_des,
                 self.x_err(),
             );
             self.ankle += self.x + x_sw;
