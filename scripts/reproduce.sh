@@ -91,6 +91,7 @@ main_job() {
   plan 15 "Figure 13's frames"
   plan 160 "the ablation"
   plan 60 "the gain sweeps"
+  plan 30 "Figure 7 (b) against Figure 12 as the toe shortens: the laws alone and the robot"
   plan 10 "comparisons, figures and tables"
 
   step 2 "${steps[0]}" info_and_workspace
@@ -106,7 +107,8 @@ main_job() {
     --stills 1.5:3.5:8 --width 400 --height 480
   step 160 "${steps[$((i + 1))]}" ablation
   step 60 "${steps[$((i + 2))]}" sweeps
-  step 10 "${steps[$((i + 3))]}" main_tables
+  step 30 "${steps[$((i + 3))]}" laws_and_robot
+  step 10 "${steps[$((i + 4))]}" main_tables
 }
 
 info_and_workspace() {
@@ -133,6 +135,25 @@ sweeps() {
     --param walk.placement_kp --values 0.05,0.1,0.2,0.3
   to results/sweep-ankle-dt.txt $fipm sweep walk --out results/sweep-ankle-dt \
     --param walk.ankle_dt --values 0.15,0.2,0.3,0.4 --modes fipm
+}
+
+# Figure 7 (b) against Figure 12 on the paper's controller as the sole's toe shortens: the
+# laws alone (the reduced model, which walks Figure 12's session beside Figure 7's pushes),
+# the whole robot, and the robot with the position_feedback departure alone on, at our
+# default position gain (issue 38: where the two figures conflict, which side the cause is).
+laws_and_robot() {
+  local toes=0.5,0.6,0.65,0.7,0.8,0.9,1.0 t gain
+  local out=results/laws-vs-robot
+  mkdir -p "$out"
+  for t in ${toes//,/ }; do
+    $fipm run reduced --preset paper --set "robot.toe_scale=$t" --out "$out/reduced-$t" > /dev/null
+  done
+  gain=$($fipm config --toml | awk '/^\[/{w = ($0 == "[walk]")} w && $1 == "position_gain" {print $3}')
+  to "$out/robot.txt" $fipm sweep walk --preset paper --modes fipm --param robot.toe_scale \
+    --values "$toes" --out "$out/robot"
+  to "$out/robot-position.txt" $fipm sweep walk --preset paper --modes fipm \
+    --set "walk.position_gain=$gain" --param robot.toe_scale --values "$toes" \
+    --out "$out/robot-position"
 }
 
 scenarios() {
@@ -204,6 +225,7 @@ main_tables() {
   $py scripts/figures.py results figures
   to tables/comparison.md $py scripts/compare.py results
   to tables/replication.md $py scripts/replication.py results
+  to tables/laws-vs-robot.md $py scripts/laws_vs_robot.py results/laws-vs-robot
   to tables/config.txt $fipm config
   cp results/ablation/ablation.md tables/ablation.md
   for f in phase-report phase-default-report workspace sweep-placement-kp sweep-ankle-dt; do
