@@ -21,7 +21,7 @@ use fipm::experiment::scenario::{self, Built, RunOptions, Scenario};
 use fipm::kinematics::{LegAngles, LegGeometry};
 use fipm::robot::{Joint, NJ, RobotParams, SensorSnapshot, Side, jidx};
 use fipm::study::driver;
-use fipm::study::spec::{Shard, Study};
+use fipm::study::spec::Study;
 
 /// Joint servo and ankle-strategy gains.
 struct Gains {
@@ -170,13 +170,10 @@ fn main() -> Result<()> {
     let file = out.join("study.toml");
     std::fs::write(&file, STUDY)?;
     let study = Study::load_with(&file, &controllers)?;
-    let done = driver::run_with(
+    let done = driver::run(
         &study,
         &out.join("study"),
-        Shard::ALL,
-        false,
-        None,
-        &controllers,
+        &driver::RunOptions::new(&controllers),
     )?;
     println!("study: {}", done.summary);
     println!("run folders and the study in {}", out.display());

@@ -13,7 +13,9 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
-use crate::commands::{bench, compare, figure7, figure7_mujoco, info, render, run, workspace};
+use crate::commands::{
+    compare, cosim_speed, figure7, figure7_mujoco, info, render, run, workspace,
+};
 use crate::config::Config;
 use crate::experiment::models;
 use crate::experiment::registry::Registry;
@@ -441,8 +443,12 @@ fn dispatch(cli: Cli, registry: &Registry, out: &mut dyn Write) -> Result<()> {
                 },
         } => {
             let study = crate::study::Study::load_with(&file, registry)?;
-            let shard = shard.unwrap_or(crate::study::Shard::ALL);
-            let status = crate::study::driver::status(&study, &dir, shard, model.as_deref())?;
+            let options = crate::study::driver::RunOptions {
+                shard: shard.unwrap_or(crate::study::Shard::ALL),
+                model: model.as_deref(),
+                ..crate::study::driver::RunOptions::new(registry)
+            };
+            let status = crate::study::driver::status(&study, &dir, &options)?;
             writeln!(out, "{status}")?;
             Ok(())
         }
@@ -709,11 +715,11 @@ fn run_bench(
     let cfg = load_config(common, &[])?;
     let path = models::resolve(common.model.as_deref(), models::BIPED)?;
     let model = scenario::load_model(&path, &cfg)?;
-    let scratch = bench::Scratch::new()?;
-    let kinds = only.map_or(bench::SCENARIOS.to_vec(), |k| vec![k]);
+    let scratch = cosim_speed::Scratch::new()?;
+    let kinds = only.map_or(cosim_speed::SCENARIOS.to_vec(), |k| vec![k]);
     let results: Result<Vec<_>> = kinds
         .into_iter()
-        .map(|k| bench::run(k, &model, &cfg, &scratch.0, registry))
+        .map(|k| cosim_speed::run(k, &model, &cfg, &scratch.0, registry))
         .collect();
     drop(scratch);
     let results = results?;
@@ -721,7 +727,7 @@ fn run_bench(
         writeln!(out, "{}", serde_json::to_string_pretty(&results)?)?;
         return Ok(());
     }
-    bench::report(&results, out)
+    cosim_speed::report(&results, out)
 }
 
 fn run_study_bench(
@@ -738,10 +744,15 @@ fn run_study_bench(
         );
     }
     let study = crate::study::Study::load_with(file, registry)?;
-    let scratch = bench::Scratch::new()?;
+    let scratch = cosim_speed::Scratch::new()?;
     let two = keep.map_or(scratch.0.join("two"), Path::to_path_buf);
-    let r =
-        crate::study::bench::run_with(&study, common.model.as_deref(), &scratch.0, &two, registry);
+    let r = crate::study::throughput::run_with(
+        &study,
+        common.model.as_deref(),
+        &scratch.0,
+        &two,
+        registry,
+    );
     drop(scratch);
     let (_, t) = r?;
     if json {
@@ -933,14 +944,14 @@ fn run_study(command: StudyCommand, registry: &Registry) -> Result<()> {
                 }
             }
             let pool = crate::study::workers(threads)?;
-            let shard = shard.unwrap_or(Shard::ALL);
-            let run = if no_branch {
-                driver::run_unbranched
-            } else {
-                driver::run_with
+            let options = driver::RunOptions {
+                shard: shard.unwrap_or(Shard::ALL),
+                traces,
+                model: model.as_deref(),
+                controllers: registry,
+                branch: !no_branch,
             };
-            let done =
-                pool.install(|| run(&study, &out, shard, traces, model.as_deref(), registry))?;
+            let done = pool.install(|| driver::run(&study, &out, &options))?;
             (done, out)
         }
         StudyCommand::Status { .. } => unreachable!("dispatched before"),

@@ -19,7 +19,8 @@ fn the_bench_runs_the_scenario_as_fipm_run_does() {
             .unwrap();
         let scratch = common::out(&format!("bench-{kind}"));
         let r =
-            fipm::commands::bench::run(kind, &model, &cfg, &scratch, &Registry::builtin()).unwrap();
+            fipm::commands::cosim_speed::run(kind, &model, &cfg, &scratch, &Registry::builtin())
+                .unwrap();
         assert!(r.ratio > 0.0 && r.substeps == 2, "{r:?}");
         // The same scenario through `fipm run`'s entry points, 0.5 s.
         let run_cfg = Config::load(None, &sets(&["sim.duration=0.5"])).unwrap();
@@ -48,7 +49,7 @@ fn the_study_bench_replays_every_run_and_keeps_the_study_as_run() {
     let study = fipm::study::Study::load(&file).unwrap();
     let scratch = common::out("study-bench-scratch");
     let kept = common::out("study-bench");
-    let (report, t) = fipm::study::bench::run(&study, None, &scratch, &kept).unwrap();
+    let (report, t) = fipm::study::throughput::run(&study, None, &scratch, &kept).unwrap();
     assert_eq!(
         (t.runs, t.replay_diverged, report.threads),
         (6, 0, 2),
@@ -125,7 +126,8 @@ fn a_replay_that_leaves_the_run_is_reported() {
     .unwrap();
     let study = fipm::study::Study::load(&file).unwrap();
     let (_, t) =
-        fipm::study::bench::run(&study, None, &dir.join("scratch"), &dir.join("kept")).unwrap();
+        fipm::study::throughput::run(&study, None, &dir.join("scratch"), &dir.join("kept"))
+            .unwrap();
     assert_eq!((t.runs, t.replay_diverged), (1, 1), "{t:?}");
     std::fs::remove_dir_all(dir).unwrap();
 }

@@ -13,7 +13,7 @@ use fipm::experiment::scenario::Scenario;
 use fipm::mujoco::kind;
 use fipm::sim::{CoSim, GroundTruth};
 use fipm::study::driver;
-use fipm::study::spec::{Shard, Study};
+use fipm::study::spec::Study;
 
 /// When the shove starts and how long it lasts, s; its force, N (world x, on the trunk).
 const SHOVE: (f64, f64, f64) = (1.5, 0.1, 300.0);
@@ -91,7 +91,7 @@ fn a_scenario_of_ones_own_runs_in_a_study_with_its_recovery_metrics() {
     )
     .unwrap();
     let study = Study::load_with(&file, &reg).unwrap();
-    driver::run_with(&study, &d.join("out"), Shard::ALL, false, None, &reg).unwrap();
+    driver::run(&study, &d.join("out"), &driver::RunOptions::new(&reg)).unwrap();
     let mut csv = csv::Reader::from_path(d.join("out/results.csv")).unwrap();
     let head = csv.headers().unwrap().clone();
     let col = |name: &str| head.iter().position(|h| h == name).unwrap();

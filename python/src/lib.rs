@@ -1,8 +1,8 @@
 //! `fipm._fipm`, the native half of the Python package `fipm` (python/fipm/__init__.py is
 //! the other): thin calls into the fipm library, the one implementation the command line
 //! uses too. A run is `fipm::commands::run::run` (what `fipm run` calls), a study
-//! `fipm::study::driver::run_with` (what `fipm study run` calls), a bench
-//! `fipm::commands::bench::run_with` (what `fipm bench` calls); a controller written in
+//! `fipm::study::driver::run` (what `fipm study run` calls), a bench
+//! `fipm::commands::cosim_speed::run_with` (what `fipm bench` calls); a controller written in
 //! Python is a [`Controller`] holding the Python object ([`PyController`]), registered by
 //! name so that a run or a study's `modes` name it as they name `fipm` and `ipm`.
 //!
@@ -19,7 +19,7 @@ use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use fipm::commands::{bench, run};
+use fipm::commands::{cosim_speed, run};
 use fipm::config::{Config, Preset};
 use fipm::controller::{Channel, Command, Controller, ControllerView, Support};
 use fipm::experiment::registry::{Built, Registry};
@@ -506,7 +506,13 @@ fn run_study(
             None => Shard::ALL,
         };
         let pool = fipm::study::workers(threads)?;
-        pool.install(|| driver::run_with(&study, &out, shard, traces, model.as_deref(), &reg))
+        let options = driver::RunOptions {
+            shard,
+            traces,
+            model: model.as_deref(),
+            ..driver::RunOptions::new(&reg)
+        };
+        pool.install(|| driver::run(&study, &out, &options))
     };
     let done = py.detach(go).map_err(|e| to_py(py, e, &raised))?;
     let c = done.report.counts;
@@ -585,7 +591,7 @@ fn bench_scenario(
         let cfg = Config::load(None, &sets)?;
         let path = fipm::experiment::models::find(fipm::experiment::models::BIPED)?;
         let model = scenario::load_model(&path, &cfg)?;
-        let r = bench::run_with(kind, &name, reg.find(&name)?, &model, &cfg, &scratch)?;
+        let r = cosim_speed::run_with(kind, &name, reg.find(&name)?, &model, &cfg, &scratch)?;
         Ok(serde_json::to_string(&r)?)
     };
     py.detach(go).map_err(|e| to_py(py, e, &raised))

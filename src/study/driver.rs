@@ -48,67 +48,64 @@ pub fn restart(dir: &Path) -> Result<usize> {
     super::output::restart(dir)
 }
 
-/// What `dir` holds against `study` (shard `shard`, `model` as `fipm study run --model`):
-/// whether a `fipm study run` there starts, resumes, finds it complete, or must start over
-/// (`--restart`) because another build or another study made it. Reads only; the digest is
-/// the one the run would claim the folder with.
-pub fn status(study: &Study, dir: &Path, shard: Shard, model: Option<&Path>) -> Result<Status> {
-    let inputs = Inputs::of(study, model)?;
+/// How a study runs, for [`run`], [`run_replayed`] and [`status`]: one value instead of a
+/// parameter each, so that a new way of running (as branching was) is a field with its
+/// default here, not another argument at every caller.
+#[derive(Clone, Copy)]
+pub struct RunOptions<'a> {
+    /// The shard this process runs (`--shard K/N`); [`Shard::ALL`] by default.
+    pub shard: Shard,
+    /// Whether each run's per-tick files are written under `DIR/traces/` (`--traces`).
+    pub traces: bool,
+    /// The model, if not the scenario's default (`--model`).
+    pub model: Option<&'a Path>,
+    /// The controllers the study's modes are named in; the study must have been loaded with
+    /// the same names ([`Study::load_with`]).
+    pub controllers: &'a Registry,
+    /// Whether runs that share their beginning go on from a state saved there (the default);
+    /// `false` simulates every run from tick 0 (`--no-branch`): the same results, bytes for
+    /// bytes, the reference the branched study is checked and timed against.
+    pub branch: bool,
+}
+
+impl<'a> RunOptions<'a> {
+    /// The whole study, without traces, on the scenario's model, branching, its modes named
+    /// in `controllers` (`Registry::builtin()` for the built-in ones; a program of one's own
+    /// passes its own, `examples/ankle_stand.rs`).
+    pub fn new(controllers: &'a Registry) -> Self {
+        RunOptions {
+            shard: Shard::ALL,
+            traces: false,
+            model: None,
+            controllers,
+            branch: true,
+        }
+    }
+}
+
+/// What `dir` holds against `study` (`options.shard` and `options.model` as `fipm study
+/// run` would run it): whether a `fipm study run` there starts, resumes, finds it complete,
+/// or must start over (`--restart`) because another build or another study made it. Reads
+/// only; the digest is the one the run would claim the folder with.
+pub fn status(study: &Study, dir: &Path, options: &RunOptions) -> Result<Status> {
+    let inputs = Inputs::of(study, options.model)?;
     let spec = SpecFile {
         digest: inputs.digest(study),
-        shard,
+        shard: options.shard,
         study: study.clone(),
         inputs,
     };
     super::output::status(dir, &spec)
 }
 
-/// Runs (or resumes) `study` into `dir`, its modes the built-in controllers.
-pub fn run(
-    study: &Study,
-    dir: &Path,
-    shard: Shard,
-    traces: bool,
-    model: Option<&Path>,
-) -> Result<Done> {
-    run_with(study, dir, shard, traces, model, &Registry::builtin())
-}
-
-/// [`run`], its modes named in `controllers`: how a program of one's own runs a study of
-/// its controller beside the built-in ones (`examples/ankle_stand.rs`). `study` must have
-/// been loaded with the same names ([`Study::load_with`]).
-pub fn run_with(
-    study: &Study,
-    dir: &Path,
-    shard: Shard,
-    traces: bool,
-    model: Option<&Path>,
-    controllers: &Registry,
-) -> Result<Done> {
-    run_in(study, dir, shard, traces, model, controllers, Pass::Plain).map(|(done, _)| done)
-}
-
-/// [`run_with`] with every run simulated from tick 0: no run goes on from a beginning
-/// another simulated (`fipm study run --no-branch`). The same results, bytes for bytes; the
-/// reference the branched study is checked and timed against.
-pub fn run_unbranched(
-    study: &Study,
-    dir: &Path,
-    shard: Shard,
-    traces: bool,
-    model: Option<&Path>,
-    controllers: &Registry,
-) -> Result<Done> {
-    run_in(
-        study,
-        dir,
-        shard,
-        traces,
-        model,
-        controllers,
-        Pass::Unbranched,
-    )
-    .map(|(done, _)| done)
+/// Runs (or resumes) `study` into `dir` as `options` say (`fipm study run`).
+pub fn run(study: &Study, dir: &Path, options: &RunOptions) -> Result<Done> {
+    let pass = if options.branch {
+        Pass::Plain
+    } else {
+        Pass::Unbranched
+    };
+    run_in(study, dir, options, pass).map(|(done, _)| done)
 }
 
 /// How a pass runs its runs.
@@ -122,35 +119,31 @@ enum Pass {
     Replayed,
 }
 
-/// [`run_with`], every run beside a bare `mj_step` replay in lock step (`fipm bench
-/// --study`): the study's results, and what the replays measured.
+/// [`run`], every run from tick 0 beside a bare `mj_step` replay in lock step (`fipm bench
+/// --study`; `options.branch` does not apply: a run beside a replay never branches): the
+/// study's results, and what the replays measured.
 pub fn run_replayed(
     study: &Study,
     dir: &Path,
-    model: Option<&Path>,
-    controllers: &Registry,
+    options: &RunOptions,
 ) -> Result<(Done, ReplayTotals)> {
-    let (done, replayed) = run_in(
-        study,
-        dir,
-        Shard::ALL,
-        false,
-        model,
-        controllers,
-        Pass::Replayed,
-    )?;
+    let (done, replayed) = run_in(study, dir, options, Pass::Replayed)?;
     Ok((done, replayed.expect("replayed")))
 }
 
 fn run_in(
     study: &Study,
     dir: &Path,
-    shard: Shard,
-    traces: bool,
-    model: Option<&Path>,
-    controllers: &Registry,
+    options: &RunOptions,
     pass: Pass,
 ) -> Result<(Done, Option<ReplayTotals>)> {
+    let RunOptions {
+        shard,
+        traces,
+        model,
+        controllers,
+        branch: _,
+    } = *options;
     if matches!(&study.method, Method::Optimize(_)) && shard != Shard::ALL {
         bail!(
             "--shard applies to grid, random and search studies; an optimisation runs its generations in order"

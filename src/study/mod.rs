@@ -8,7 +8,8 @@
 //! - `output`: `results.csv` and `study.json` from the records; `fipm study merge`;
 //! - `sweep`: `fipm sweep`, a one-key study with per-run folders;
 //! - `ablation`: `fipm ablation`, what each departure from the paper buys;
-//! - [`bench`](mod@bench): `fipm bench --study`, a study's speed against bare `mj_step`.
+//! - [`throughput`]: `fipm bench --study`, a study's speed against bare `mj_step` (one
+//!   scenario's is [`crate::commands::cosim_speed`]).
 //!
 //! Every run is identified by what it runs (`exec::RunKey`: scenario, mode, profile and
 //! the `--set` list), and its summary is recorded in `DIR/runs/<hash>.json` as soon as it
@@ -17,7 +18,6 @@
 //! very bytes of the unsharded run.
 
 pub(crate) mod ablation;
-pub mod bench;
 pub mod driver;
 pub(crate) mod exec;
 pub(crate) mod optimize;
@@ -26,6 +26,7 @@ pub(crate) mod plan;
 pub(crate) mod search;
 pub mod spec;
 pub(crate) mod sweep;
+pub mod throughput;
 
 pub use spec::{Shard, Study};
 

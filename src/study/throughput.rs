@@ -1,5 +1,7 @@
-//! `fipm bench --study FILE`: a study's speed against bare `mj_step`, on one thread and on
-//! two.
+//! `fipm bench --study FILE`: a study's throughput against bare `mj_step`, on one thread
+//! and on two. Named for what it measures, beside [`crate::commands::cosim_speed`] (`fipm
+//! bench` of one scenario, timed tick by tick): this one times whole passes of a study, so
+//! it is the study's throughput, and lives with the study driver it runs.
 //!
 //! Passes of the same study, each into a folder of its own: on one thread with every run
 //! beside a bare replay in lock step (`crate::experiment::replay`), which gives the ratio
@@ -13,10 +15,10 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 
+use super::Study;
 use super::driver::{self, Done};
 use super::exec::{Counts, ReplayTotals};
 use super::output::{StudyReport, Throughput};
-use super::{Shard, Study};
 use crate::experiment::registry::Registry;
 
 /// Rounds of the one- and two-thread passes.
@@ -54,8 +56,12 @@ pub fn run_with(
             .build()
             .context("cannot start the worker threads")
     };
-    let (replayed, totals) = pool(1)?
-        .install(|| driver::run_replayed(study, &scratch.join("replayed"), model, controllers))?;
+    let options = driver::RunOptions {
+        model,
+        ..driver::RunOptions::new(controllers)
+    };
+    let (replayed, totals) =
+        pool(1)?.install(|| driver::run_replayed(study, &scratch.join("replayed"), &options))?;
     // One thread and two in alternate rounds, the fastest of each: the host's speed drifts
     // over seconds, and a pass takes a few. The last two-thread pass is the one kept.
     let reference = std::fs::read(scratch.join("replayed").join("results.csv"))?;
@@ -73,13 +79,11 @@ pub fn run_with(
                 let how = if branching { "-branched" } else { "" };
                 scratch.join(format!("{threads}{how}-{round}"))
             };
-            let d = pool(threads)?.install(|| {
-                if branching {
-                    driver::run_with(study, &dir, Shard::ALL, false, model, controllers)
-                } else {
-                    driver::run_unbranched(study, &dir, Shard::ALL, false, model, controllers)
-                }
-            })?;
+            let pass = driver::RunOptions {
+                branch: branching,
+                ..options
+            };
+            let d = pool(threads)?.install(|| driver::run(study, &dir, &pass))?;
             if std::fs::read(dir.join("results.csv"))? != reference {
                 bail!(
                     "the study wrote other results on {threads} threads{} ({}) than beside the replays on one ({}): runs must not depend on the threads or on branching; please report it",

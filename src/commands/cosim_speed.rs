@@ -1,6 +1,11 @@
-//! `fipm bench`: co-simulation against bare `mj_step` on the same model, same process, the
-//! bare replay (`crate::experiment::replay`) in lock step with the run; its time is taken out of the
-//! run's.
+//! `fipm bench`: one scenario's co-simulation speed against bare `mj_step` on the same
+//! model, same process, the bare replay (`crate::experiment::replay`) in lock step with the
+//! run; its time is taken out of the run's.
+//!
+//! Named for what it measures, beside [`crate::study::throughput`] (`fipm bench --study`):
+//! both are `fipm bench`, but this one times a single run, tick by tick, and the other a
+//! whole study's passes over threads and branching. They share no code but the replay, so
+//! they stay two modules, each called what it is rather than both `bench`.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
