@@ -485,3 +485,32 @@ impl<'m> CoSim<'m> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::CoSim;
+    use crate::mujoco::Model;
+
+    /// A unit test because the keyframe's positions are read by a crate-private accessor:
+    /// the models' `stand` keyframe (what MuJoCo's viewer and `mujoco-testxml` start from)
+    /// must be the pose `place_standing` puts every run in.
+    #[test]
+    fn the_stand_keyframe_is_the_pose_every_run_starts_from() {
+        let cfg = crate::config::Config::default();
+        for file in ["biped.xml", "dumbbell.xml"] {
+            let path = concat!(env!("CARGO_MANIFEST_DIR"), "/models/").to_string() + file;
+            let m = Model::from_xml(&path).unwrap();
+            let key = m
+                .keyframe_qpos("stand")
+                .expect("a `stand` keyframe")
+                .to_vec();
+            let mut sim = CoSim::new(&m).unwrap();
+            sim.place_standing(0.0, cfg.stand.z0, 0.0, 0.0).unwrap();
+            // The robot's 9 coordinates; the dumbbell's 2 hang at rest (0) in the keyframe.
+            for (i, (k, q)) in key.iter().zip(sim.data().qpos()).take(9).enumerate() {
+                assert!((k - q).abs() < 1e-4, "{file} qpos[{i}]: key {k}, run {q}");
+            }
+            assert!(key[9..].iter().all(|&q| q == 0.0), "{file}: {key:?}");
+        }
+    }
+}

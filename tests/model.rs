@@ -89,26 +89,6 @@ fn loads_cleanly_in_mujoco_testxml() {
 }
 
 #[test]
-fn the_stand_keyframe_is_the_pose_every_run_starts_from() {
-    let cfg = fipm::config::Config::default();
-    for file in ["biped.xml", "dumbbell.xml"] {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/models/").to_string() + file;
-        let m = Model::from_xml(&path).unwrap();
-        let key = m
-            .keyframe_qpos("stand")
-            .expect("a `stand` keyframe")
-            .to_vec();
-        let mut sim = CoSim::new(&m).unwrap();
-        sim.place_standing(0.0, cfg.stand.z0, 0.0, 0.0).unwrap();
-        // The robot's 9 coordinates; the dumbbell's 2 hang at rest (0) in the keyframe.
-        for (i, (k, q)) in key.iter().zip(sim.data().qpos()).take(9).enumerate() {
-            assert!((k - q).abs() < 1e-4, "{file} qpos[{i}]: key {k}, run {q}");
-        }
-        assert!(key[9..].iter().all(|&q| q == 0.0), "{file}: {key:?}");
-    }
-}
-
-#[test]
 fn the_shipped_robots_swing_range_is_figure_11s() {
     // Figure 11: at zero pitch and z0 = 0.7 m the joint limits let the swing foot land from
     // about -0.2 to +0.2 m of the COM; the target: 0.17-0.25 m each way. From the model's own

@@ -74,7 +74,11 @@ fn stand(
         Some(dir),
         None,
     );
-    s.into_stand().unwrap()
+    // Typed by the summary's own metrics, as any program of one's own would.
+    s.map_metrics(|m| match m {
+        scenario::RunMetrics::Stand(s) => s,
+        other => panic!("stand ran another task: {other:?}"),
+    })
 }
 
 #[test]

@@ -173,17 +173,6 @@ impl Summary<RunMetrics> {
             }
         })
     }
-
-    /// The summary of a standing run, with its metrics typed; an error for a walking one.
-    pub fn into_stand(self) -> Result<Summary<StandMetrics>> {
-        let scenario = self.scenario;
-        self.try_map_metrics(|m| match m {
-            RunMetrics::Stand(s) => Ok(s),
-            RunMetrics::Walk(_) | RunMetrics::Reduced(_) => {
-                bail!("{scenario} is not a standing scenario: no standing metrics")
-            }
-        })
-    }
 }
 
 /// The metrics observer of a run on the robot, of its task's type ([`TaskMetrics::new`]

@@ -289,9 +289,9 @@ impl<'m> Data<'m> {
     /// quantities, contacts, sensors). MuJoCo zeroes a state's buffer when it makes it, but
     /// it fills a contact from a copy on its stack, whose padding (the bytes after the last
     /// field of `mjContact`) is whatever that stack held: those bytes, which nothing reads,
-    /// are written as zeros ([`contact_padding`]), so the same state gives the same bytes
-    /// in any process. Laid out
-    /// little-endian after a tag line naming it and MuJoCo 2.2.2, with the model's [`Model::digest`]; for this
+    /// are written as zeros (by the private `contact_padding`: a layout detail, not API), so
+    /// the same state gives the same bytes in any process. Laid out little-endian after a
+    /// tag line naming it and MuJoCo 2.2.2, with the model's [`Model::digest`]; for this
     /// MuJoCo version and this machine's sizes (they are checked on reading).
     pub fn state_bytes(&self) -> Vec<u8> {
         let d = self.raw();

@@ -491,8 +491,11 @@ impl Model {
         self.raw().opt.gravity
     }
 
-    /// The positions (nq) of the keyframe called `name`, if the model has one.
-    pub fn keyframe_qpos(&self, name: &str) -> Option<&[f64]> {
+    /// The positions (nq) of the keyframe called `name`, if the model has one. Only the
+    /// unit test that holds the `stand` keyframe to the pose every run starts from reads a
+    /// keyframe: a run places the robot itself (`CoSim::place_standing`).
+    #[cfg(test)]
+    pub(crate) fn keyframe_qpos(&self, name: &str) -> Option<&[f64]> {
         let m = self.raw();
         let nq = m.nq as usize;
         let key = (0..m.nkey as usize)
