@@ -70,112 +70,19 @@ impl Common {
 enum Command {
     /// MuJoCo version, model counts, the robot as the controller reads it and the sensor
     /// layout (each sensor's type, slice of sensordata and unit).
-    Info {
-        /// MJCF model of the biped (default: biped.xml on the model search path).
-        #[arg(long)]
-        model: Option<PathBuf>,
-        /// Print JSON instead of text.
-        #[arg(long)]
-        json: bool,
-    },
+    Info(InfoArgs),
     /// Figure 11 from the model: the swing foot placement range the joint limits allow
     /// against the trunk pitch and the pendulum height; writes DIR/figure11.csv.
-    Workspace {
-        /// Output folder.
-        #[arg(long)]
-        out: PathBuf,
-        #[command(flatten)]
-        common: Common,
-    },
+    Workspace(WorkspaceArgs),
     /// Run a scenario (the list below) with a controller; writes DIR/trace.csv and
     /// DIR/summary.json.
-    Run {
-        /// Scenario: stand, walk, step, dumbbell, push, kick, snow, stones or reduced (the list
-        /// below).
-        #[arg(value_parser = parse_scenario)]
-        scenario: &'static Scenario,
-        /// Output folder (created if missing).
-        #[arg(long)]
-        out: PathBuf,
-        /// Simulated duration, s (same as --set sim.duration=S; default: the profile's length
-        /// plus 4 s for walk, 20 s on snow and stones, 10 s otherwise; with --from, the saved
-        /// run's, counted from its start).
-        #[arg(long, allow_negative_numbers = true)]
-        duration: Option<f64>,
-        /// The controller, by its name in the registry of controllers (the one studies name
-        /// theirs by): fipm, ipm, capture-point or joint-servo, and those a program of one's own adds
-        /// (default: joint-servo for stand, fipm for the others; with --from, the saved
-        /// run's).
-        #[arg(long)]
-        mode: Option<String>,
-        /// Desired-velocity profile for the walking scenarios: CSV with columns t,v_d (s, m/s).
-        #[arg(long)]
-        profile: Option<PathBuf>,
-        /// Save the run's state before the tick at T seconds, to DIR/state-<ms>ms.fipm, for
-        /// a later run to go on from with --from (repeatable, or comma-separated; only
-        /// before a disturbance acts).
-        #[arg(
-            long,
-            value_name = "T",
-            value_delimiter = ',',
-            allow_negative_numbers = true
-        )]
-        save_state_at: Vec<f64>,
-        /// Go on from a state an earlier run saved (--save-state-at), under its
-        /// configuration, profile and controller, in this scenario (of the same task): the
-        /// trace from that tick on and the summary are those the run from the start gives.
-        /// --set may change the duration and this scenario's disturbance (push.*, kick.*);
-        /// --config, --preset and --profile are the saved run's.
-        #[arg(long, value_name = "FILE")]
-        from: Option<PathBuf>,
-        #[command(flatten)]
-        common: Common,
-    },
+    Run(RunArgs),
     /// The reduced model of Figures 6-7 (IPM vs FIPM in the phase plane); writes
     /// DIR/phase.csv and DIR/summary.json.
-    PhasePlane {
-        /// Output folder (created if missing).
-        #[arg(long)]
-        out: PathBuf,
-        /// Also push the whole robot in MuJoCo with the same velocity changes while it steps
-        /// in place, and compare (DIR/mujoco.csv, DIR/mujoco-summary.json).
-        #[arg(long)]
-        mujoco: bool,
-        #[command(flatten)]
-        common: Common,
-    },
+    PhasePlane(PhasePlaneArgs),
     /// One parameter over a list of values, in both modes, runs in parallel; writes
     /// DIR/sweep.csv and a folder per run.
-    Sweep {
-        /// Scenario (a walking one).
-        #[arg(value_parser = parse_scenario)]
-        scenario: &'static Scenario,
-        /// Output folder (created if missing).
-        #[arg(long)]
-        out: PathBuf,
-        /// Parameter to sweep, e.g. walk.placement_kp.
-        #[arg(long)]
-        param: String,
-        /// Comma-separated values, e.g. 0.05,0.1,0.2.
-        #[arg(long, value_delimiter = ',', required = true)]
-        values: Vec<String>,
-        /// Controllers to run, by their registry names, comma-separated (default both
-        /// modes: ipm,fipm).
-        #[arg(long, value_delimiter = ',', default_values = ["ipm", "fipm"])]
-        modes: Vec<String>,
-        /// Desired-velocity profile (CSV t,v_d); default: the scenario's.
-        #[arg(long)]
-        profile: Option<PathBuf>,
-        /// Simulated duration of every run, s (same as --set sim.duration=S; default: the
-        /// scenario's, as `fipm run`).
-        #[arg(long, allow_negative_numbers = true)]
-        duration: Option<f64>,
-        /// Threads (default: all cores; results do not depend on it).
-        #[arg(long)]
-        threads: Option<usize>,
-        #[command(flatten)]
-        common: Common,
-    },
+    Sweep(SweepArgs),
     /// Studies: grids, seeded samples, push-recovery envelopes and gain tuning, resumable and
     /// shardable (docs/studies.md).
     Study {
@@ -185,87 +92,210 @@ enum Command {
     /// What each departure from the paper buys: walk, step, dumbbell and push in both modes,
     /// from our defaults with each departure off alone, and from the paper preset with each
     /// departure on alone and each reading off alone; writes DIR/ablation.csv and .md.
-    Ablation {
-        /// Output folder.
-        #[arg(long)]
-        out: PathBuf,
-        /// Threads (default: all cores; results do not depend on it).
-        #[arg(long)]
-        threads: Option<usize>,
-    },
+    Ablation(AblationArgs),
     /// Every configuration key with its default, unit and meaning.
-    Config {
-        /// Print a complete TOML file of the defaults (or of --config and --set), which
-        /// --config loads back to the same run.
-        #[arg(long)]
-        toml: bool,
-        /// TOML file to start from.
-        #[arg(long)]
-        config: Option<PathBuf>,
-        /// Override one parameter (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        sets: Vec<String>,
-    },
+    Config(ConfigArgs),
     /// Run folders side by side: DIR/metrics.md and metrics.csv (a column per run), runs.csv,
     /// and overlay.csv, which scripts/plot_compare.py DIR draws; each run labelled by its mode
     /// and the configuration keys that differ between the runs.
-    Compare {
-        /// Folders `fipm run --out` wrote (two or more).
-        #[arg(required = true, num_args = 2..)]
-        runs: Vec<PathBuf>,
-        /// Output folder.
-        #[arg(long)]
-        out: PathBuf,
-    },
+    Compare(CompareArgs),
     /// Replay a run folder through MuJoCo's renderer (offscreen, headless EGL) into an MP4
     /// video, or into PNG stills with --stills.
-    Render {
-        /// A folder `fipm run --out` wrote (it holds qpos.csv, trace.csv, config.toml).
-        run: PathBuf,
-        /// The video file (.mp4), or with --stills the folder for the PNGs.
-        #[arg(long)]
-        out: PathBuf,
-        /// Still frames instead of a video: FROM:TO:N, N frames evenly from FROM to TO s.
-        #[arg(long, value_name = "FROM:TO:N")]
-        stills: Option<String>,
-        /// Video frames per second (the video plays in real time).
-        #[arg(long, default_value_t = 30)]
-        fps: u32,
-        /// Frame width, pixels (at most the model's offwidth).
-        #[arg(long, default_value_t = 640)]
-        width: i32,
-        /// Frame height, pixels (at most the model's offheight).
-        #[arg(long, default_value_t = 480)]
-        height: i32,
-        /// The model the run used, if not the scenario's default.
-        #[arg(long)]
-        model: Option<PathBuf>,
-        /// Replace the --out file if it exists (without it an existing file is refused:
-        /// fipm cannot tell a video it wrote from a user's file of that name).
-        #[arg(long, conflicts_with = "stills")]
-        force: bool,
-    },
+    Render(RenderArgs),
     /// Co-simulation against bare mj_step on the same model: steps/s and their ratio, for
     /// stand, step and walk (FIPM), or the one --scenario names; or, with --study, a study's
     /// steps/s on one thread against bare mj_step and its speed-up on two.
-    Bench {
-        /// Time only this scenario: stand, step or walk.
-        #[arg(long, conflicts_with = "study", value_parser = parse_scenario)]
-        scenario: Option<&'static Scenario>,
-        /// Time this study file instead (one thread beside bare replays, then one thread and
-        /// two alternating, 3 rounds; the same results.csv from each).
-        #[arg(long)]
-        study: Option<PathBuf>,
-        /// With --study: keep the two-thread pass's folder here (new or empty), its
-        /// study.json with the throughput.
-        #[arg(long, requires = "study")]
-        out: Option<PathBuf>,
-        #[command(flatten)]
-        common: Common,
-        /// Print JSON instead of text.
-        #[arg(long)]
-        json: bool,
-    },
+    Bench(BenchArgs),
+}
+
+#[derive(clap::Args)]
+struct InfoArgs {
+    /// MJCF model of the biped (default: biped.xml on the model search path).
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(clap::Args)]
+struct WorkspaceArgs {
+    /// Output folder.
+    #[arg(long)]
+    out: PathBuf,
+    #[command(flatten)]
+    common: Common,
+}
+
+#[derive(clap::Args)]
+struct RunArgs {
+    /// Scenario: stand, walk, step, dumbbell, push, kick, snow, stones or reduced (the list
+    /// below).
+    #[arg(value_parser = parse_scenario)]
+    scenario: &'static Scenario,
+    /// Output folder (created if missing).
+    #[arg(long)]
+    out: PathBuf,
+    /// Simulated duration, s (same as --set sim.duration=S; default: the profile's length
+    /// plus 4 s for walk, 20 s on snow and stones, 10 s otherwise; with --from, the saved
+    /// run's, counted from its start).
+    #[arg(long, allow_negative_numbers = true)]
+    duration: Option<f64>,
+    /// The controller, by its name in the registry of controllers (the one studies name
+    /// theirs by): fipm, ipm, capture-point or joint-servo, and those a program of one's own adds
+    /// (default: joint-servo for stand, fipm for the others; with --from, the saved
+    /// run's).
+    #[arg(long)]
+    mode: Option<String>,
+    /// Desired-velocity profile for the walking scenarios: CSV with columns t,v_d (s, m/s).
+    #[arg(long)]
+    profile: Option<PathBuf>,
+    /// Save the run's state before the tick at T seconds, to DIR/state-<ms>ms.fipm, for
+    /// a later run to go on from with --from (repeatable, or comma-separated; only
+    /// before a disturbance acts).
+    #[arg(
+        long,
+        value_name = "T",
+        value_delimiter = ',',
+        allow_negative_numbers = true
+    )]
+    save_state_at: Vec<f64>,
+    /// Go on from a state an earlier run saved (--save-state-at), under its
+    /// configuration, profile and controller, in this scenario (of the same task): the
+    /// trace from that tick on and the summary are those the run from the start gives.
+    /// --set may change the duration and this scenario's disturbance (push.*, kick.*);
+    /// --config, --preset and --profile are the saved run's.
+    #[arg(long, value_name = "FILE")]
+    from: Option<PathBuf>,
+    #[command(flatten)]
+    common: Common,
+}
+
+#[derive(clap::Args)]
+struct PhasePlaneArgs {
+    /// Output folder (created if missing).
+    #[arg(long)]
+    out: PathBuf,
+    /// Also push the whole robot in MuJoCo with the same velocity changes while it steps
+    /// in place, and compare (DIR/mujoco.csv, DIR/mujoco-summary.json).
+    #[arg(long)]
+    mujoco: bool,
+    #[command(flatten)]
+    common: Common,
+}
+
+#[derive(clap::Args)]
+struct SweepArgs {
+    /// Scenario (a walking one).
+    #[arg(value_parser = parse_scenario)]
+    scenario: &'static Scenario,
+    /// Output folder (created if missing).
+    #[arg(long)]
+    out: PathBuf,
+    /// Parameter to sweep, e.g. walk.placement_kp.
+    #[arg(long)]
+    param: String,
+    /// Comma-separated values, e.g. 0.05,0.1,0.2.
+    #[arg(long, value_delimiter = ',', required = true)]
+    values: Vec<String>,
+    /// Controllers to run, by their registry names, comma-separated (default both
+    /// modes: ipm,fipm).
+    #[arg(long, value_delimiter = ',', default_values = ["ipm", "fipm"])]
+    modes: Vec<String>,
+    /// Desired-velocity profile (CSV t,v_d); default: the scenario's.
+    #[arg(long)]
+    profile: Option<PathBuf>,
+    /// Simulated duration of every run, s (same as --set sim.duration=S; default: the
+    /// scenario's, as `fipm run`).
+    #[arg(long, allow_negative_numbers = true)]
+    duration: Option<f64>,
+    /// Threads (default: all cores; results do not depend on it).
+    #[arg(long)]
+    threads: Option<usize>,
+    #[command(flatten)]
+    common: Common,
+}
+
+#[derive(clap::Args)]
+struct AblationArgs {
+    /// Output folder.
+    #[arg(long)]
+    out: PathBuf,
+    /// Threads (default: all cores; results do not depend on it).
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+#[derive(clap::Args)]
+struct ConfigArgs {
+    /// Print a complete TOML file of the defaults (or of --config and --set), which
+    /// --config loads back to the same run.
+    #[arg(long)]
+    toml: bool,
+    /// TOML file to start from.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Override one parameter (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+}
+
+#[derive(clap::Args)]
+struct CompareArgs {
+    /// Folders `fipm run --out` wrote (two or more).
+    #[arg(required = true, num_args = 2..)]
+    runs: Vec<PathBuf>,
+    /// Output folder.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+#[derive(clap::Args)]
+struct RenderArgs {
+    /// A folder `fipm run --out` wrote (it holds qpos.csv, trace.csv, config.toml).
+    run: PathBuf,
+    /// The video file (.mp4), or with --stills the folder for the PNGs.
+    #[arg(long)]
+    out: PathBuf,
+    /// Still frames instead of a video: FROM:TO:N, N frames evenly from FROM to TO s.
+    #[arg(long, value_name = "FROM:TO:N")]
+    stills: Option<String>,
+    /// Video frames per second (the video plays in real time).
+    #[arg(long, default_value_t = 30)]
+    fps: u32,
+    /// Frame width, pixels (at most the model's offwidth).
+    #[arg(long, default_value_t = 640)]
+    width: i32,
+    /// Frame height, pixels (at most the model's offheight).
+    #[arg(long, default_value_t = 480)]
+    height: i32,
+    /// The model the run used, if not the scenario's default.
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// Replace the --out file if it exists (without it an existing file is refused:
+    /// fipm cannot tell a video it wrote from a user's file of that name).
+    #[arg(long, conflicts_with = "stills")]
+    force: bool,
+}
+
+#[derive(clap::Args)]
+struct BenchArgs {
+    /// Time only this scenario: stand, step or walk.
+    #[arg(long, conflicts_with = "study", value_parser = parse_scenario)]
+    scenario: Option<&'static Scenario>,
+    /// Time this study file instead (one thread beside bare replays, then one thread and
+    /// two alternating, 3 rounds; the same results.csv from each).
+    #[arg(long)]
+    study: Option<PathBuf>,
+    /// With --study: keep the two-thread pass's folder here (new or empty), its
+    /// study.json with the throughput.
+    #[arg(long, requires = "study")]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    common: Common,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Subcommand)]
@@ -361,177 +391,72 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
     })
 }
 
-// Long by design: one short arm per command, each handing its arguments to the function or
-// module that does the work.
+/// One arm per command, each the command's own function: what it parses is its `*Args`,
+/// what it does is in the module it calls, and its report is formatted there too.
 fn dispatch(cli: Cli, registry: &Registry, out: &mut dyn Write) -> Result<()> {
     match cli.command {
-        Command::Workspace { out: dir, common } => run_workspace(&dir, &common, out),
-        Command::Info { model, json } => info::print(
-            &models::resolve(model.as_deref(), models::BIPED)?,
-            json,
-            out,
-        ),
-        Command::Run {
-            scenario,
-            out: dir,
-            duration,
-            mode,
-            profile,
-            save_state_at,
-            from,
-            common,
-        } => run(
-            scenario,
-            &dir,
-            RunFlags {
-                duration,
-                mode: mode.as_deref(),
-                profile: profile.as_deref(),
-                save_at: &save_state_at,
-                from: from.as_deref(),
-            },
-            &common,
-            registry,
-        ),
-        Command::PhasePlane {
-            out: dir,
-            mujoco,
-            common,
-        } => phase_plane(&dir, mujoco, &common, out),
-        Command::Sweep {
-            scenario,
-            out: dir,
-            param,
-            values,
-            modes,
-            profile,
-            duration,
-            threads,
-            common,
-        } => {
-            let spec = SweepArgs {
-                duration,
-                scenario,
-                param: &param,
-                values: &values,
-                modes: &modes,
-                profile: profile.as_deref(),
-                threads,
-            };
-            run_sweep(&spec, &dir, &common, registry, out)
-        }
-        Command::Bench {
-            study: Some(file),
-            out: dir,
-            common,
-            json,
-            ..
-        } => run_study_bench(&file, dir.as_deref(), &common, json, registry, out),
-        Command::Bench {
-            scenario,
-            common,
-            json,
-            ..
-        } => run_bench(scenario, &common, json, registry, out),
-        Command::Study {
-            command:
-                StudyCommand::Status {
-                    file,
-                    out: dir,
-                    shard,
-                    model,
-                },
-        } => {
-            let study = crate::study::Study::load_with(&file, registry)?;
-            let options = crate::study::driver::RunOptions {
-                shard: shard.unwrap_or(crate::study::Shard::ALL),
-                model: model.as_deref(),
-                ..crate::study::driver::RunOptions::new(registry)
-            };
-            let status = crate::study::driver::status(&study, &dir, &options)?;
-            writeln!(out, "{status}")?;
-            Ok(())
-        }
-        Command::Study { command } => run_study(command, registry),
-        Command::Ablation { out: dir, threads } => run_ablation(&dir, threads),
-        Command::Config { toml, config, sets } => {
-            let cfg = Config::load(config.as_deref(), &sets)?;
-            print_config(&cfg, toml, out)
-        }
-        Command::Compare { runs, out: dir } => run_compare(&runs, &dir, registry, out),
-        Command::Render {
-            run,
-            out: file,
-            stills,
-            fps,
-            width,
-            height,
-            model,
-            force,
-        } => {
-            let spec = render::RenderSpec { fps, width, height };
-            run_render(
-                &run,
-                &file,
-                stills.as_deref(),
-                &spec,
-                model.as_deref(),
-                force,
-            )
-        }
+        Command::Info(a) => a.exec(out),
+        Command::Workspace(a) => a.exec(out),
+        Command::Run(a) => a.exec(registry),
+        Command::PhasePlane(a) => a.exec(out),
+        Command::Sweep(a) => a.exec(registry, out),
+        Command::Study { command } => command.exec(registry, out),
+        Command::Ablation(a) => a.exec(),
+        Command::Config(a) => a.exec(out),
+        Command::Compare(a) => a.exec(registry, out),
+        Command::Render(a) => a.exec(),
+        Command::Bench(a) => a.exec(registry, out),
     }
 }
 
-/// `fipm workspace`: Figure 11 from the model's joint limits, and its line.
-fn run_workspace(dir: &Path, common: &Common, out: &mut dyn Write) -> Result<()> {
-    let cfg = load_config(common, &[])?;
-    let path = models::resolve(common.model.as_deref(), models::BIPED)?;
-    let robot = RobotParams::from_model(&scenario::load_model(&path, &cfg)?)?;
-    let z0 = cfg.walk.z0;
-    let range = trace::in_out_dir(dir, || workspace::run(&robot, z0, dir))?;
-    workspace::report(range, z0, out)?;
-    eprintln!("fipm: wrote {}", dir.join("figure11.csv").display());
-    Ok(())
+impl InfoArgs {
+    /// `fipm info`.
+    fn exec(self, out: &mut dyn Write) -> Result<()> {
+        let path = models::resolve(self.model.as_deref(), models::BIPED)?;
+        info::print(&path, self.json, out)
+    }
 }
 
-/// `fipm ablation`: its runs in parallel, and its line.
-fn run_ablation(dir: &Path, threads: Option<usize>) -> Result<()> {
-    let pool = crate::study::workers(threads)?;
-    let n = trace::in_out_dir(dir, || pool.install(|| crate::study::ablation::run(dir)))?;
-    eprintln!(
-        "fipm: wrote {}: {n} runs, table in {}",
-        dir.display(),
-        dir.join("ablation.md").display()
-    );
-    Ok(())
+impl WorkspaceArgs {
+    /// `fipm workspace`: Figure 11 from the model's joint limits, and its line.
+    fn exec(self, out: &mut dyn Write) -> Result<()> {
+        let (dir, common) = (&self.out, &self.common);
+        let cfg = load_config(common, &[])?;
+        let path = models::resolve(common.model.as_deref(), models::BIPED)?;
+        let robot = RobotParams::from_model(&scenario::load_model(&path, &cfg)?)?;
+        let z0 = cfg.walk.z0;
+        let range = trace::in_out_dir(dir, || workspace::run(&robot, z0, dir))?;
+        workspace::report(range, z0, out)?;
+        eprintln!("fipm: wrote {}", dir.join("figure11.csv").display());
+        Ok(())
+    }
 }
 
-/// `fipm compare`: the run folders read and compared into `dir`, its table on `out`.
-fn run_compare(
-    runs: &[PathBuf],
-    dir: &Path,
-    registry: &Registry,
-    out: &mut dyn Write,
-) -> Result<()> {
-    let inputs: Vec<&Path> = runs.iter().map(PathBuf::as_path).collect();
-    crate::outdir::refuse_out_over_inputs(dir, &inputs)?;
-    let read = compare::read(runs, registry)?;
-    trace::in_out_dir(dir, || compare::write(&read, dir))?;
-    // Drawn by scripts/plot_compare.py, not by fipm: left alone, but said to be stale.
-    if dir.join(compare::PLOT_FILE).exists() {
+impl AblationArgs {
+    /// `fipm ablation`: its runs in parallel, and its line.
+    fn exec(self) -> Result<()> {
+        let dir = &self.out;
+        let pool = crate::study::workers(self.threads)?;
+        let n = trace::in_out_dir(dir, || pool.install(|| crate::study::ablation::run(dir)))?;
         eprintln!(
-            "fipm: {} is from the earlier overlay; redraw it with scripts/plot_compare.py {}",
-            dir.join(compare::PLOT_FILE).display(),
-            dir.display()
+            "fipm: wrote {}: {n} runs, table in {}",
+            dir.display(),
+            dir.join("ablation.md").display()
         );
+        Ok(())
     }
-    write!(out, "{}", std::fs::read_to_string(dir.join("metrics.md"))?)?;
-    eprintln!(
-        "fipm: wrote {}; draw the overlay with scripts/plot_compare.py {}",
-        dir.display(),
-        dir.display()
-    );
-    Ok(())
+}
+
+impl CompareArgs {
+    /// `fipm compare`: the run folders read and compared into `--out`, its table on `out`.
+    fn exec(self, registry: &Registry, out: &mut dyn Write) -> Result<()> {
+        let (runs, dir) = (&self.runs, &self.out);
+        let inputs: Vec<&Path> = runs.iter().map(PathBuf::as_path).collect();
+        crate::outdir::refuse_out_over_inputs(dir, &inputs)?;
+        let read = compare::read(runs, registry)?;
+        trace::in_out_dir(dir, || compare::write(&read, dir))?;
+        compare::report(dir, out)
+    }
 }
 
 /// Defaults, then `defaults` (the scenario's own, e.g. its duration), then `--config`, then
@@ -548,48 +473,28 @@ fn duration_set(d: Option<f64>) -> Vec<String> {
     d.map(|d| format!("sim.duration={d}")).into_iter().collect()
 }
 
-/// `fipm run`'s own flags: the duration, the controller, the profile, the states it saves
-/// and the one it goes on from.
-struct RunFlags<'a> {
-    duration: Option<f64>,
-    mode: Option<&'a str>,
-    profile: Option<&'a Path>,
-    save_at: &'a [f64],
-    from: Option<&'a Path>,
-}
-
-/// `fipm run`: the library's [`run::run`] (which the Python package calls too), with the
-/// registry's controllers, and its line on stderr.
-fn run(
-    kind: &'static Scenario,
-    dir: &Path,
-    flags: RunFlags,
-    common: &Common,
-    registry: &Registry,
-) -> Result<()> {
-    let RunFlags {
-        duration,
-        mode,
-        profile,
-        save_at,
-        from,
-    } = flags;
-    let args = run::RunArgs {
-        out: dir,
-        duration,
-        mode,
-        profile,
-        save_at,
-        from,
-        model: common.model.as_deref(),
-        config: common.config.as_deref(),
-        preset: common.preset,
-        sets: &common.sets,
-    };
-    // Named as studies name theirs: one registry of controllers.
-    let (mode, s) = run::run(kind, &args, registry)?;
-    eprintln!("{}", run::report_line(kind, &mode, dir, &s));
-    Ok(())
+impl RunArgs {
+    /// `fipm run`: the library's [`run::run`] (which the Python package calls too), with the
+    /// registry's controllers, and its line on stderr.
+    fn exec(self, registry: &Registry) -> Result<()> {
+        let (kind, dir, common) = (self.scenario, &self.out, &self.common);
+        let args = run::RunArgs {
+            out: dir,
+            duration: self.duration,
+            mode: self.mode.as_deref(),
+            profile: self.profile.as_deref(),
+            save_at: &self.save_state_at,
+            from: self.from.as_deref(),
+            model: common.model.as_deref(),
+            config: common.config.as_deref(),
+            preset: common.preset,
+            sets: &common.sets,
+        };
+        // Named as studies name theirs: one registry of controllers.
+        let (mode, s) = run::run(kind, &args, registry)?;
+        eprintln!("{}", run::report_line(kind, &mode, dir, &s));
+        Ok(())
+    }
 }
 
 /// A scenario of `fipm run` by name.
@@ -597,239 +502,128 @@ fn parse_scenario(s: &str) -> Result<&'static Scenario, String> {
     Scenario::named(s).map_err(|e| e.to_string())
 }
 
-fn phase_plane(dir: &Path, mujoco: bool, common: &Common, out: &mut dyn Write) -> Result<()> {
-    let cfg = load_config(common, &[])?;
-    let path = models::resolve(common.model.as_deref(), models::BIPED)?;
-    let model = scenario::load_model(&path, &cfg)?;
-    let robot = RobotParams::from_model(&model)?;
-    let (s, comparisons) = trace::in_out_dir(dir, || {
-        let s = figure7::run(&cfg, &robot, dir)?;
-        let c = if mujoco {
-            figure7_mujoco::run(&model, &cfg, &robot, dir)?
-        } else {
-            Vec::new()
+impl PhasePlaneArgs {
+    /// `fipm phase-plane`: the reduced model's pushes (and with `--mujoco` the whole
+    /// robot's), their report and their line.
+    fn exec(self, out: &mut dyn Write) -> Result<()> {
+        let (dir, mujoco, common) = (&self.out, self.mujoco, &self.common);
+        let cfg = load_config(common, &[])?;
+        let path = models::resolve(common.model.as_deref(), models::BIPED)?;
+        let model = scenario::load_model(&path, &cfg)?;
+        let robot = RobotParams::from_model(&model)?;
+        let (s, comparisons) = trace::in_out_dir(dir, || {
+            let s = figure7::run(&cfg, &robot, dir)?;
+            let c = if mujoco {
+                figure7_mujoco::run(&model, &cfg, &robot, dir)?
+            } else {
+                Vec::new()
+            };
+            Ok((s, c))
+        })?;
+        s.report(out)?;
+        figure7_mujoco::report(&comparisons, out)?;
+        let robot_line = mujoco.then(|| figure7_mujoco::line(&comparisons));
+        eprintln!("{}", s.line(dir, robot_line.as_deref()));
+        Ok(())
+    }
+}
+
+impl SweepArgs {
+    /// `fipm sweep`: the runs in parallel, their report and their lines.
+    fn exec(self, registry: &Registry, out: &mut dyn Write) -> Result<()> {
+        let (dir, common) = (&self.out, &self.common);
+        // Checked now, before any folder is made.
+        self.scenario.profile_from(self.profile.as_deref())?;
+        for m in &self.modes {
+            registry.find(m).with_context(|| format!("--modes {m}"))?;
+        }
+        let path = models::resolve(common.model.as_deref(), self.scenario.model_file)?;
+        let pool = crate::study::workers(self.threads)?;
+        let spec = sweep::SweepSpec {
+            kind: self.scenario,
+            model: &path,
+            config: common.config.as_deref(),
+            sets: &[common.all_sets(), duration_set(self.duration)].concat(),
+            key: &self.param,
+            values: &self.values,
+            modes: &self.modes,
+            profile: self.profile.as_deref(),
+            controllers: registry,
         };
-        Ok((s, c))
-    })?;
-    s.report(out)?;
-    figure7_mujoco::report(&comparisons, out)?;
-    let settled = |reports: &[figure7::DisturbanceReport]| {
-        let names: Vec<_> = reports
-            .iter()
-            .filter(|r| r.settled)
-            .map(|r| r.name)
+        let result = trace::in_out_dir(dir, || pool.install(|| sweep::run(&spec, dir)))?;
+        result.report(out)?;
+        for line in result.lines(&self.param, self.values.len(), dir) {
+            eprintln!("{line}");
+        }
+        Ok(())
+    }
+}
+
+impl BenchArgs {
+    /// `fipm bench`: the scenarios' co-simulation speed, or with `--study` a study's
+    /// throughput.
+    fn exec(self, registry: &Registry, out: &mut dyn Write) -> Result<()> {
+        match &self.study {
+            Some(file) => self.study_bench(file, registry, out),
+            None => self.scenario_bench(registry, out),
+        }
+    }
+
+    fn scenario_bench(&self, registry: &Registry, out: &mut dyn Write) -> Result<()> {
+        let cfg = load_config(&self.common, &[])?;
+        let path = models::resolve(self.common.model.as_deref(), models::BIPED)?;
+        let model = scenario::load_model(&path, &cfg)?;
+        let scratch = cosim_speed::Scratch::new()?;
+        let kinds = self
+            .scenario
+            .map_or(cosim_speed::SCENARIOS.to_vec(), |k| vec![k]);
+        let results: Result<Vec<_>> = kinds
+            .into_iter()
+            .map(|k| cosim_speed::run(k, &model, &cfg, &scratch.0, registry))
             .collect();
-        if names.is_empty() {
-            "none".to_string()
+        drop(scratch);
+        let results = results?;
+        if self.json {
+            writeln!(out, "{}", serde_json::to_string_pretty(&results)?)?;
+            return Ok(());
+        }
+        cosim_speed::report(&results, out)
+    }
+
+    fn study_bench(&self, file: &Path, registry: &Registry, out: &mut dyn Write) -> Result<()> {
+        let common = &self.common;
+        if common.config.is_some() || !common.sets.is_empty() || common.preset.is_some() {
+            anyhow::bail!(
+                "fipm bench --study: a study's settings are in its file; --config, --set and --preset apply to the scenario bench"
+            );
+        }
+        let study = crate::study::Study::load_with(file, registry)?;
+        let scratch = cosim_speed::Scratch::new()?;
+        let keep = self.out.as_deref();
+        let two = keep.map_or(scratch.0.join("two"), Path::to_path_buf);
+        let model = common.model.as_deref();
+        let r = crate::study::throughput::run_with(&study, model, &scratch.0, &two, registry);
+        drop(scratch);
+        let (_, t) = r?;
+        if self.json {
+            writeln!(out, "{}", serde_json::to_string_pretty(&t)?)?;
+            return Ok(());
+        }
+        crate::study::throughput::report(&t, file, keep, out)
+    }
+}
+
+impl ConfigArgs {
+    /// `fipm config`: every key with its value and meaning, or a complete file.
+    fn exec(self, out: &mut dyn Write) -> Result<()> {
+        let cfg = Config::load(self.config.as_deref(), &self.sets)?;
+        if self.toml {
+            write!(out, "{}", cfg.to_toml())?;
         } else {
-            names.join(", ")
+            write!(out, "{}", cfg.listing())?;
         }
-    };
-    eprintln!(
-        "fipm: wrote {}: reduced model settled after FIPM {} / IPM {}{}",
-        dir.display(),
-        settled(&s.fipm),
-        settled(&s.ipm),
-        if mujoco {
-            let falls = comparisons.iter().filter(|c| c.fell).count();
-            format!("; MuJoCo: {} pushes, {falls} falls", comparisons.len())
-        } else {
-            String::new()
-        }
-    );
-    Ok(())
-}
-
-struct SweepArgs<'a> {
-    scenario: &'static Scenario,
-    param: &'a str,
-    values: &'a [String],
-    modes: &'a [String],
-    profile: Option<&'a Path>,
-    /// Simulated duration of every run, s.
-    duration: Option<f64>,
-    threads: Option<usize>,
-}
-
-fn run_sweep(
-    a: &SweepArgs,
-    dir: &Path,
-    common: &Common,
-    registry: &Registry,
-    out: &mut dyn Write,
-) -> Result<()> {
-    // Checked now, before any folder is made.
-    a.scenario.profile_from(a.profile)?;
-    for m in a.modes {
-        registry.find(m).with_context(|| format!("--modes {m}"))?;
+        Ok(())
     }
-    let path = models::resolve(common.model.as_deref(), a.scenario.model_file)?;
-    let pool = crate::study::workers(a.threads)?;
-    let spec = sweep::SweepSpec {
-        kind: a.scenario,
-        model: &path,
-        config: common.config.as_deref(),
-        sets: &[common.all_sets(), duration_set(a.duration)].concat(),
-        key: a.param,
-        values: a.values,
-        modes: a.modes,
-        profile: a.profile,
-        controllers: registry,
-    };
-    let result = trace::in_out_dir(dir, || pool.install(|| sweep::run(&spec, dir)))?;
-    result.report(out)?;
-    for mode in &result.no_effect {
-        eprintln!(
-            "fipm: note: {} has no effect in {mode} mode: its {} runs wrote identical traces",
-            a.param,
-            a.values.len()
-        );
-    }
-    let fell: Vec<_> = result
-        .rows
-        .iter()
-        .filter(|r| r.fell == 1)
-        .map(|r| r.run.as_str())
-        .collect();
-    eprintln!(
-        "fipm: wrote {}: {} runs, {} fell{}",
-        dir.display(),
-        result.rows.len(),
-        fell.len(),
-        if fell.is_empty() {
-            String::new()
-        } else {
-            format!(" ({})", fell.join(", "))
-        }
-    );
-    Ok(())
-}
-
-fn run_bench(
-    only: Option<&'static Scenario>,
-    common: &Common,
-    json: bool,
-    registry: &Registry,
-    out: &mut dyn Write,
-) -> Result<()> {
-    let cfg = load_config(common, &[])?;
-    let path = models::resolve(common.model.as_deref(), models::BIPED)?;
-    let model = scenario::load_model(&path, &cfg)?;
-    let scratch = cosim_speed::Scratch::new()?;
-    let kinds = only.map_or(cosim_speed::SCENARIOS.to_vec(), |k| vec![k]);
-    let results: Result<Vec<_>> = kinds
-        .into_iter()
-        .map(|k| cosim_speed::run(k, &model, &cfg, &scratch.0, registry))
-        .collect();
-    drop(scratch);
-    let results = results?;
-    if json {
-        writeln!(out, "{}", serde_json::to_string_pretty(&results)?)?;
-        return Ok(());
-    }
-    cosim_speed::report(&results, out)
-}
-
-fn run_study_bench(
-    file: &Path,
-    keep: Option<&Path>,
-    common: &Common,
-    json: bool,
-    registry: &Registry,
-    out: &mut dyn Write,
-) -> Result<()> {
-    if common.config.is_some() || !common.sets.is_empty() || common.preset.is_some() {
-        anyhow::bail!(
-            "fipm bench --study: a study's settings are in its file; --config, --set and --preset apply to the scenario bench"
-        );
-    }
-    let study = crate::study::Study::load_with(file, registry)?;
-    let scratch = cosim_speed::Scratch::new()?;
-    let two = keep.map_or(scratch.0.join("two"), Path::to_path_buf);
-    let r = crate::study::throughput::run_with(
-        &study,
-        common.model.as_deref(),
-        &scratch.0,
-        &two,
-        registry,
-    );
-    drop(scratch);
-    let (_, t) = r?;
-    if json {
-        writeln!(out, "{}", serde_json::to_string_pretty(&t)?)?;
-        return Ok(());
-    }
-    writeln!(
-        out,
-        "{}: {} runs, {} physics steps; one thread {:.0} steps/s against bare mj_step {:.0} steps/s, ratio {:.3}; alone {:.0} steps/s on one thread, {:.0} on two, speed-up {:.2}x{}",
-        file.display(),
-        t.runs,
-        t.physics_steps,
-        t.one_thread_steps_per_s,
-        t.bare_steps_per_s,
-        t.one_thread_ratio,
-        t.one_thread_plain_steps_per_s,
-        t.two_threads_steps_per_s,
-        t.two_thread_speedup,
-        if t.replay_diverged > 0 {
-            format!(
-                " ({} runs' replays left their trajectory: the ratio is approximate)",
-                t.replay_diverged
-            )
-        } else {
-            String::new()
-        }
-    )?;
-    writeln!(
-        out,
-        "branching (runs that share their beginning go on from a state saved there, as `fipm study run` runs them): {} of the {} runs branched, {} physics steps simulated, {:.1} % fewer; one thread {:.2} s against {:.2} s from tick 0, wall-time ratio {:.3}",
-        t.branched_runs,
-        t.runs,
-        t.branched_physics_steps,
-        100.0 * t.physics_steps_saved_share,
-        t.one_thread_branched_wall_time,
-        t.one_thread_unbranched_wall_time,
-        t.branched_wall_ratio
-    )?;
-    writeln!(
-        out,
-        "(one thread: the study's wall time less the replays' in lock step beside it, their mj_step, set-up, copying and checks; alone: every run from tick 0, the fastest of 3 alternating rounds; every pass, branched or not, wrote the same results.csv{})",
-        keep.map_or(String::new(), |d| format!(
-            "; {} holds the two-thread pass",
-            d.display()
-        ))
-    )?;
-    Ok(())
-}
-
-fn print_config(cfg: &Config, toml: bool, out: &mut dyn Write) -> Result<()> {
-    if toml {
-        write!(out, "{}", cfg.to_toml())?;
-        return Ok(());
-    }
-    let values = ::toml::Table::try_from(cfg)?;
-    for k in Config::keys() {
-        let value = crate::config::value_in(&values, &k.key).expect("every key has a value");
-        let range = k.range().map_or(String::new(), |r| format!(" Range {r}."));
-        writeln!(
-            out,
-            "{:32} {:>12}  {}{range}",
-            k.key,
-            value.to_string(),
-            k.doc
-        )?;
-    }
-    for (mode, own) in &cfg.walk_modes {
-        for (key, value) in own {
-            writeln!(
-                out,
-                "{:32} {:>12}  The {mode} mode's own walk.{key}, over [walk]'s ([walk.{mode}] in a file).",
-                format!("walk.{mode}.{key}"),
-                value.to_string(),
-            )?;
-        }
-    }
-    Ok(())
 }
 
 /// Most stills one `fipm render --stills` makes: each is a PNG file and an ffmpeg process.
@@ -869,114 +663,103 @@ fn parse_stills(text: &str) -> Result<Vec<f64>> {
         .collect())
 }
 
-fn run_render(
-    run: &Path,
-    out: &Path,
-    stills: Option<&str>,
-    spec: &render::RenderSpec,
-    model: Option<&Path>,
-    force: bool,
-) -> Result<()> {
-    if spec.fps == 0 || spec.fps > 240 {
-        anyhow::bail!("--fps {}: must be within 1 to 240", spec.fps);
-    }
-    for (name, v) in [("--width", spec.width), ("--height", spec.height)] {
-        if v < 16 {
-            anyhow::bail!("{name} {v}: give at least 16 pixels");
+impl RenderArgs {
+    /// `fipm render`: a run folder's frames into a video, or into stills.
+    fn exec(self) -> Result<()> {
+        let (run, out) = (&self.run, &self.out);
+        let spec = render::RenderSpec {
+            fps: self.fps,
+            width: self.width,
+            height: self.height,
+        };
+        if spec.fps == 0 || spec.fps > 240 {
+            anyhow::bail!("--fps {}: must be within 1 to 240", spec.fps);
         }
-    }
-    crate::outdir::refuse_out_over_inputs(out, &[run])?;
-    let times = stills.map(parse_stills).transpose()?;
-    if times.is_none() {
-        // Before the run is read: a taken name is refused at once.
-        crate::outdir::refuse_existing_file(out, force)?;
-    }
-    let replay = render::Replay::load(run, model)?;
-    match times {
-        Some(times) => {
-            let files = trace::in_out_dir(out, || {
-                trace::prepare_out_dir(out)?;
-                render::stills(&replay, out, &times, spec)
-            })?;
-            eprintln!(
-                "fipm: wrote {} stills of {} into {}",
-                files.len(),
-                run.display(),
-                out.display()
-            );
+        for (name, v) in [("--width", spec.width), ("--height", spec.height)] {
+            if v < 16 {
+                anyhow::bail!("{name} {v}: give at least 16 pixels");
+            }
         }
-        None => {
-            let r = render::video(&replay, out, spec, force)?;
-            eprintln!(
-                "fipm: wrote {}: {} frames, {:.3} s of {} at {} fps",
-                r.file.display(),
-                r.frames,
-                r.duration,
-                run.display(),
-                spec.fps
-            );
+        crate::outdir::refuse_out_over_inputs(out, &[run])?;
+        let times = self.stills.as_deref().map(parse_stills).transpose()?;
+        if times.is_none() {
+            // Before the run is read: a taken name is refused at once.
+            crate::outdir::refuse_existing_file(out, self.force)?;
         }
+        let replay = render::Replay::load(run, self.model.as_deref())?;
+        let line = match times {
+            Some(times) => {
+                let files = trace::in_out_dir(out, || {
+                    trace::prepare_out_dir(out)?;
+                    render::stills(&replay, out, &times, &spec)
+                })?;
+                render::stills_line(&files, run, out)
+            }
+            None => render::video(&replay, out, &spec, self.force)?.line(run, spec.fps),
+        };
+        eprintln!("{line}");
+        Ok(())
     }
-    Ok(())
 }
 
-fn run_study(command: StudyCommand, registry: &Registry) -> Result<()> {
-    use crate::study::{Shard, Study, driver};
-    let done = match command {
-        StudyCommand::Run {
-            file,
-            out,
-            threads,
-            shard,
-            traces,
-            model,
-            no_branch,
-            restart,
-        } => {
-            let study = Study::load_with(&file, registry)?;
-            if restart {
-                let gone = driver::restart(&out)?;
-                if gone > 0 {
-                    eprintln!(
-                        "study: --restart: removed the {gone} file(s) and folder(s) the earlier study wrote in {}",
-                        out.display()
-                    );
-                }
-            }
-            let pool = crate::study::workers(threads)?;
-            let options = driver::RunOptions {
-                shard: shard.unwrap_or(Shard::ALL),
+impl StudyCommand {
+    /// `fipm study run`, `status` and `merge`, and their lines.
+    fn exec(self, registry: &Registry, out: &mut dyn Write) -> Result<()> {
+        use crate::study::{Shard, Study, driver};
+        let (done, dir) = match self {
+            StudyCommand::Run {
+                file,
+                out,
+                threads,
+                shard,
                 traces,
-                model: model.as_deref(),
-                controllers: registry,
-                branch: !no_branch,
-            };
-            let done = pool.install(|| driver::run(&study, &out, &options))?;
-            (done, out)
-        }
-        StudyCommand::Status { .. } => unreachable!("dispatched before"),
-        StudyCommand::Merge { shards, out } => {
-            let inputs: Vec<&Path> = shards.iter().map(PathBuf::as_path).collect();
-            crate::outdir::refuse_out_over_inputs(&out, &inputs)?;
-            (driver::merge(&shards, &out)?, out)
-        }
-    };
-    let (done, out) = done;
-    let c = done.report.counts;
-    eprintln!(
-        "fipm: wrote {}: {}; {} runs simulated, {} reused, {} failed, {:.1} s{}",
-        out.display(),
-        done.summary,
-        c.simulated,
-        c.reused,
-        c.failed,
-        done.report.wall_time,
-        if done.extra.is_empty() {
-            String::new()
-        } else {
-            let names: Vec<_> = done.extra.iter().map(|p| p.display().to_string()).collect();
-            format!("; {}", names.join(", "))
-        }
-    );
-    Ok(())
+                model,
+                no_branch,
+                restart,
+            } => {
+                let study = Study::load_with(&file, registry)?;
+                if restart {
+                    let gone = driver::restart(&out)?;
+                    if gone > 0 {
+                        eprintln!(
+                            "study: --restart: removed the {gone} file(s) and folder(s) the earlier study wrote in {}",
+                            out.display()
+                        );
+                    }
+                }
+                let pool = crate::study::workers(threads)?;
+                let options = driver::RunOptions {
+                    shard: shard.unwrap_or(Shard::ALL),
+                    traces,
+                    model: model.as_deref(),
+                    controllers: registry,
+                    branch: !no_branch,
+                };
+                let done = pool.install(|| driver::run(&study, &out, &options))?;
+                (done, out)
+            }
+            StudyCommand::Status {
+                file,
+                out: dir,
+                shard,
+                model,
+            } => {
+                let study = Study::load_with(&file, registry)?;
+                let options = driver::RunOptions {
+                    shard: shard.unwrap_or(Shard::ALL),
+                    model: model.as_deref(),
+                    ..driver::RunOptions::new(registry)
+                };
+                writeln!(out, "{}", driver::status(&study, &dir, &options)?)?;
+                return Ok(());
+            }
+            StudyCommand::Merge { shards, out } => {
+                let inputs: Vec<&Path> = shards.iter().map(PathBuf::as_path).collect();
+                crate::outdir::refuse_out_over_inputs(&out, &inputs)?;
+                (driver::merge(&shards, &out)?, out)
+            }
+        };
+        eprintln!("{}", done.line(&dir));
+        Ok(())
+    }
 }

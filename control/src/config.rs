@@ -1397,6 +1397,33 @@ impl Config {
         keys
     }
 
+    /// `fipm config`'s listing: every key with its value (these, not the defaults), its
+    /// meaning and its range, a line each, then each mode's own `[walk.MODE]` values.
+    pub fn listing(&self) -> String {
+        let values = toml::Table::try_from(self).expect("config serializes");
+        let mut text = String::new();
+        for k in Config::keys() {
+            let value = value_in(&values, &k.key).expect("every key has a value");
+            let range = k.range().map_or(String::new(), |r| format!(" Range {r}."));
+            text.push_str(&format!(
+                "{:32} {:>12}  {}{range}\n",
+                k.key,
+                value.to_string(),
+                k.doc
+            ));
+        }
+        for (mode, own) in &self.walk_modes {
+            for (key, value) in own {
+                text.push_str(&format!(
+                    "{:32} {:>12}  The {mode} mode's own walk.{key}, over [walk]'s ([walk.{mode}] in a file).\n",
+                    format!("walk.{mode}.{key}"),
+                    value.to_string(),
+                ));
+            }
+        }
+        text
+    }
+
     /// A complete configuration file of these values, each key under its meaning, which
     /// `--config` loads back to the same configuration.
     pub fn to_toml(&self) -> String {

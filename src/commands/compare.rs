@@ -456,3 +456,22 @@ fn write_overlay(runs: &[Run], out: &Path) -> Result<Vec<VdSource>> {
     csv.commit()?;
     Ok(sources)
 }
+
+/// `fipm compare`'s report once `dir` is written: its table on `out`, and its lines.
+pub fn report(dir: &Path, out: &mut dyn std::io::Write) -> Result<()> {
+    // Drawn by scripts/plot_compare.py, not by fipm: left alone, but said to be stale.
+    if dir.join(PLOT_FILE).exists() {
+        eprintln!(
+            "fipm: {} is from the earlier overlay; redraw it with scripts/plot_compare.py {}",
+            dir.join(PLOT_FILE).display(),
+            dir.display()
+        );
+    }
+    write!(out, "{}", std::fs::read_to_string(dir.join("metrics.md"))?)?;
+    eprintln!(
+        "fipm: wrote {}; draw the overlay with scripts/plot_compare.py {}",
+        dir.display(),
+        dir.display()
+    );
+    Ok(())
+}

@@ -89,6 +89,30 @@ impl PhaseSummary {
         }
         Ok(())
     }
+
+    /// `fipm phase-plane`'s line once it wrote `dir`: which pushes each model settled after,
+    /// and `robot`, the whole robot's part ([`super::figure7_mujoco::line`]) if it ran.
+    pub fn line(&self, dir: &Path, robot: Option<&str>) -> String {
+        let settled = |reports: &[DisturbanceReport]| {
+            let names: Vec<_> = reports
+                .iter()
+                .filter(|r| r.settled)
+                .map(|r| r.name)
+                .collect();
+            if names.is_empty() {
+                "none".to_string()
+            } else {
+                names.join(", ")
+            }
+        };
+        format!(
+            "fipm: wrote {}: reduced model settled after FIPM {} / IPM {}{}",
+            dir.display(),
+            settled(&self.fipm),
+            settled(&self.ipm),
+            robot.map_or(String::new(), |r| format!("; {r}"))
+        )
+    }
 }
 
 /// Runs both models and writes `phase.csv` and `summary.json` into `out`.

@@ -426,6 +426,12 @@ fn push_run(
     scenario::run(Scenario::PUSH, mode.label(), make, cfg, opts)
 }
 
+/// The whole robot's part of `fipm phase-plane --mujoco`'s line: the pushes and the falls.
+pub fn line(comparisons: &[Comparison]) -> String {
+    let falls = comparisons.iter().filter(|c| c.fell).count();
+    format!("MuJoCo: {} pushes, {falls} falls", comparisons.len())
+}
+
 /// `fipm phase-plane --mujoco`'s report on the whole robot.
 pub fn report(comparisons: &[Comparison], out: &mut dyn Write) -> Result<()> {
     for c in comparisons {

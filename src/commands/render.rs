@@ -498,6 +498,29 @@ pub fn video(
     })
 }
 
+impl RenderReport {
+    /// `fipm render`'s line for a video of the run folder `run` at `fps`.
+    pub fn line(&self, run: &Path, fps: u32) -> String {
+        format!(
+            "fipm: wrote {}: {} frames, {:.3} s of {} at {fps} fps",
+            self.file.display(),
+            self.frames,
+            self.duration,
+            run.display(),
+        )
+    }
+}
+
+/// `fipm render --stills`'s line: the `files` of the run folder `run`, in `dir`.
+pub fn stills_line(files: &[PathBuf], run: &Path, dir: &Path) -> String {
+    format!(
+        "fipm: wrote {} stills of {} into {}",
+        files.len(),
+        run.display(),
+        dir.display()
+    )
+}
+
 /// Still frames of `replay` at `times` into `dir/still-T.png` (T in ms, zero-padded).
 pub fn stills(
     replay: &Replay,

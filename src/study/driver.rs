@@ -36,6 +36,28 @@ pub struct Done {
     pub summary: String,
 }
 
+impl Done {
+    /// `fipm study run`'s (and `merge`'s) last line, for the study folder `dir`.
+    pub fn line(&self, dir: &Path) -> String {
+        let c = self.report.counts;
+        format!(
+            "fipm: wrote {}: {}; {} runs simulated, {} reused, {} failed, {:.1} s{}",
+            dir.display(),
+            self.summary,
+            c.simulated,
+            c.reused,
+            c.failed,
+            self.report.wall_time,
+            if self.extra.is_empty() {
+                String::new()
+            } else {
+                let names: Vec<_> = self.extra.iter().map(|p| p.display().to_string()).collect();
+                format!("; {}", names.join(", "))
+            }
+        )
+    }
+}
+
 /// Starts the study in `dir` over (`fipm study run --restart`): removes what a study wrote
 /// there (its spec, records, results and tables; a user's other files stay), under the
 /// folder's lock, so that the next run neither resumes nor refuses it. A folder without a

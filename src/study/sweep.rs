@@ -125,6 +125,38 @@ impl SweepResult {
         }
         Ok(())
     }
+
+    /// `fipm sweep`'s lines on stderr once it wrote `dir`: a note for each mode in which
+    /// `key` did nothing over its `values` values, then what fell.
+    pub fn lines(&self, key: &str, values: usize, dir: &Path) -> Vec<String> {
+        let mut lines: Vec<String> = self
+            .no_effect
+            .iter()
+            .map(|mode| {
+                format!(
+                    "fipm: note: {key} has no effect in {mode} mode: its {values} runs wrote identical traces"
+                )
+            })
+            .collect();
+        let fell: Vec<_> = self
+            .rows
+            .iter()
+            .filter(|r| r.fell == 1)
+            .map(|r| r.run.as_str())
+            .collect();
+        lines.push(format!(
+            "fipm: wrote {}: {} runs, {} fell{}",
+            dir.display(),
+            self.rows.len(),
+            fell.len(),
+            if fell.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", fell.join(", "))
+            }
+        ));
+        lines
+    }
 }
 
 /// Runs the sweep; writes `out/sweep.csv` and one folder per run.

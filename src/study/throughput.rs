@@ -149,3 +149,54 @@ fn throughput(
         replay_diverged: totals.diverged,
     })
 }
+
+/// `fipm bench --study FILE`'s text: the throughput `t` of the study in `file`, and where
+/// its two-thread pass was kept (`keep`) if it was.
+pub fn report(
+    t: &Throughput,
+    file: &Path,
+    keep: Option<&Path>,
+    out: &mut dyn std::io::Write,
+) -> Result<()> {
+    writeln!(
+        out,
+        "{}: {} runs, {} physics steps; one thread {:.0} steps/s against bare mj_step {:.0} steps/s, ratio {:.3}; alone {:.0} steps/s on one thread, {:.0} on two, speed-up {:.2}x{}",
+        file.display(),
+        t.runs,
+        t.physics_steps,
+        t.one_thread_steps_per_s,
+        t.bare_steps_per_s,
+        t.one_thread_ratio,
+        t.one_thread_plain_steps_per_s,
+        t.two_threads_steps_per_s,
+        t.two_thread_speedup,
+        if t.replay_diverged > 0 {
+            format!(
+                " ({} runs' replays left their trajectory: the ratio is approximate)",
+                t.replay_diverged
+            )
+        } else {
+            String::new()
+        }
+    )?;
+    writeln!(
+        out,
+        "branching (runs that share their beginning go on from a state saved there, as `fipm study run` runs them): {} of the {} runs branched, {} physics steps simulated, {:.1} % fewer; one thread {:.2} s against {:.2} s from tick 0, wall-time ratio {:.3}",
+        t.branched_runs,
+        t.runs,
+        t.branched_physics_steps,
+        100.0 * t.physics_steps_saved_share,
+        t.one_thread_branched_wall_time,
+        t.one_thread_unbranched_wall_time,
+        t.branched_wall_ratio
+    )?;
+    writeln!(
+        out,
+        "(one thread: the study's wall time less the replays' in lock step beside it, their mj_step, set-up, copying and checks; alone: every run from tick 0, the fastest of 3 alternating rounds; every pass, branched or not, wrote the same results.csv{})",
+        keep.map_or(String::new(), |d| format!(
+            "; {} holds the two-thread pass",
+            d.display()
+        ))
+    )?;
+    Ok(())
+}
