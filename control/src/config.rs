@@ -9,6 +9,8 @@ use std::path::Path;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+use crate::mode::Mode;
+
 /// A configuration problem, naming the offending key.
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
@@ -1021,24 +1023,14 @@ pub struct Config {
     pub walk_modes: BTreeMap<String, toml::Table>,
 }
 
-/// The modes that may have their own `[walk.MODE]` table: the two modes of the walking
-/// controller.
-pub const WALK_MODES: [&str; 2] = ["fipm", "ipm"];
-
-/// The shipped values each mode walks best with where they differ from `[walk]`'s (which
-/// are the FIPM's). The IPM: a point foot (`limp_ankles`: the paper's IPM has none but its
-/// placement), and what `studies/tune-ipm.toml` tuned for it on that foot: its placement
-/// gains, step frequency and height loop (`studies/tuned-ipm.toml`, whose header gives the
-/// cost at these and at the FIPM's); at the FIPM's values it falls in the paper's walk.
-/// tests/config_files.rs keeps these equal to the file's.
+/// Each mode's own `[walk.MODE]` defaults, from the modes' table ([`Mode::own_walk`]); a
+/// mode without any has no table.
 fn default_walk_modes() -> BTreeMap<String, toml::Table> {
-    let mut ipm = toml::Table::new();
-    ipm.insert("limp_ankles".into(), toml::Value::Boolean(true));
-    ipm.insert("height_wn".into(), toml::Value::Float(34.17));
-    ipm.insert("placement_kp".into(), toml::Value::Float(0.1859));
-    ipm.insert("placement_ki".into(), toml::Value::Float(0.1773));
-    ipm.insert("step_frequency".into(), toml::Value::Float(3.21));
-    BTreeMap::from([("ipm".to_string(), ipm)])
+    Mode::ALL
+        .into_iter()
+        .map(|m| (m.label().to_string(), m.own_walk()))
+        .filter(|(_, own)| !own.is_empty())
+        .collect()
 }
 
 /// A later layer's shared `[walk]` value of `field` is every mode's: it replaces what an
@@ -1336,7 +1328,7 @@ impl Config {
         // (a later layer's shared value is every mode's), where in the file they win.
         let own = |k: &str| {
             let p: Vec<&str> = k.split('.').collect();
-            p.len() == 3 && p[0] == "walk" && WALK_MODES.contains(&p[1])
+            p.len() == 3 && p[0] == "walk" && Mode::named(p[1]).is_some()
         };
         out.sort_by_key(|(k, _)| own(k));
         Ok(out)
@@ -1643,7 +1635,7 @@ fn split_mode_tables(
 ) -> Result<(toml::Table, Vec<(String, toml::Table)>), ConfigError> {
     let mut own = Vec::new();
     if let Some(toml::Value::Table(walk)) = overlay.get_mut("walk") {
-        for mode in WALK_MODES {
+        for mode in Mode::ALL.map(Mode::label) {
             match walk.remove(mode) {
                 None => {}
                 Some(toml::Value::Table(t)) => own.push((mode.to_string(), t)),
@@ -1669,7 +1661,7 @@ fn mode_set(set: &str, origin: &str) -> Result<Option<(String, String, toml::Val
     };
     let parts: Vec<&str> = key.trim().split('.').collect();
     match parts[..] {
-        ["walk", mode, field] if WALK_MODES.contains(&mode) => {
+        ["walk", mode, field] if Mode::named(mode).is_some() => {
             let value = parse_value(value.trim()).map_err(|message| ConfigError::Parse {
                 origin: origin.into(),
                 message,

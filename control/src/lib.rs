@@ -37,6 +37,7 @@ pub mod config;
 pub mod controller;
 pub mod kinematics;
 pub mod lipm;
+pub mod mode;
 pub mod precision;
 pub mod profile;
 pub mod reduced;

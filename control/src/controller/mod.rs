@@ -15,9 +15,12 @@ pub mod laws;
 pub mod stand;
 
 use crate::precision::Format::{Fixed, Word};
-use serde::Serialize;
 
 use crate::robot::{NJ, SensorSnapshot, Side};
+
+/// The walking modes' table lives in its own leaf module, which the configuration reads too;
+/// it is the controllers' vocabulary, so it is named here.
+pub use crate::mode::Mode;
 
 /// Control period, s (the paper's 1000 Hz).
 pub const CONTROL_PERIOD: f64 = 0.001;
@@ -228,65 +231,9 @@ pub trait Controller {
     }
 }
 
-/// Whether the stance ankle helps (the paper's FIPM) or is limp (the point-foot IPM).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Mode {
-    /// Footed inverted pendulum: ankle torque by eq. 22 within eq. 16.
-    Fipm,
-    /// Inverted pendulum: stance ankle torque zero, balance by foot placement only.
-    Ipm,
-}
-
-impl Mode {
-    /// Both modes, IPM first (the order of every table, and of a study's default modes).
-    pub const BOTH: [Mode; 2] = [Mode::Ipm, Mode::Fipm];
-
-    /// Every mode, in the order the controllers' registry lists them (the FIPM first): a
-    /// new walking mode is a variant, its label and its place here and in [`Mode::BOTH`],
-    /// and what it changes in the walker (`fipm.rs`) and the reduced model's laws.
-    pub const ALL: [Mode; 2] = [Mode::Fipm, Mode::Ipm];
-
-    /// Lower-case name.
-    pub fn label(self) -> &'static str {
-        match self {
-            Mode::Fipm => "fipm",
-            Mode::Ipm => "ipm",
-        }
-    }
-}
-
-impl std::fmt::Display for Mode {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.label())
-    }
-}
-
-impl std::str::FromStr for Mode {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        Mode::BOTH
-            .into_iter()
-            .find(|m| m.label() == s)
-            .ok_or_else(|| format!("unknown mode {s:?}, expected fipm or ipm"))
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn every_mode_has_its_walk_table_and_both_lists_every_mode() {
-        let labels: Vec<_> = Mode::ALL.iter().map(|m| m.label()).collect();
-        assert_eq!(labels, crate::config::WALK_MODES);
-        let mut both = Mode::BOTH.to_vec();
-        both.reverse();
-        assert_eq!(both, Mode::ALL);
-        for m in Mode::ALL {
-            assert_eq!(m.label().parse::<Mode>(), Ok(m));
-        }
-    }
 
     #[test]
     fn steps_csv_columns_are_the_step_events_fields() {
