@@ -193,6 +193,40 @@ impl std::str::FromStr for &'static Scenario {
 }
 
 impl Scenario {
+    /// Its settings' names held to the configuration: its `section` must be a section of
+    /// [`Config`] and every `late` key of its branch point one of its keys. They are names,
+    /// not types, because the sections are `Config`'s fields in `fipm-control`, which cannot
+    /// see the scenarios (docs/architecture.md, "Extending it"); so a wrong name is refused
+    /// here, by [`Scenario::register`] and by a test over the built-in ones, with the name
+    /// in the error, rather than found later as a key that nothing reads.
+    pub(crate) fn check_settings(&self) -> Result<()> {
+        let keys = Config::keys();
+        let section_of = |key: &str| key.split_once('.').map(|(s, _)| s.to_string());
+        let known = |section: &str| {
+            keys.iter()
+                .any(|k| section_of(&k.key).as_deref() == Some(section))
+        };
+        if let Some(section) = self.section.filter(|s| !known(s)) {
+            let mut sections: Vec<String> =
+                keys.iter().filter_map(|k| section_of(&k.key)).collect();
+            sections.dedup();
+            bail!(
+                "scenario {:?}: its section [{section}] is not a section of the configuration (they are: {})",
+                self.name,
+                sections.join(", ")
+            );
+        }
+        for late in self.branch.iter().flat_map(|b| b.late) {
+            if !keys.iter().any(|k| k.key == *late) {
+                bail!(
+                    "scenario {:?}: its branch point's late key {late:?} is not a key of the configuration (`fipm config` lists them)",
+                    self.name
+                );
+            }
+        }
+        Ok(())
+    }
+
     /// Whether the walking controller's task: [`Task::steps`].
     pub fn walks(&self) -> bool {
         self.task.steps()

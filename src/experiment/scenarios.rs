@@ -185,6 +185,7 @@ impl Scenario {
         if !plain {
             bail!("scenario name {name:?}: use letters, digits, '_' and '-' only");
         }
+        scenario.check_settings()?;
         let mut own = OWN.lock().unwrap_or_else(|e| e.into_inner());
         let every = Scenario::ALL.iter().copied().chain(own.iter().copied());
         match every.into_iter().find(|s| s.name == name) {
@@ -267,4 +268,36 @@ fn stones_scene(path: &Path, cfg: &Config) -> Result<Model> {
 
 fn stones_key(cfg: &Config) -> Result<String> {
     Ok(serde_json::to_string(&cfg.stones)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A built-in scenario's section and late keys are names of `Config`'s (a section
+    /// renamed in config.rs, or a typo here, fails this test instead of leaving a key that
+    /// nothing reads).
+    #[test]
+    fn every_built_in_scenarios_settings_are_the_configurations() {
+        for s in Scenario::ALL {
+            s.check_settings().unwrap();
+        }
+        let wrong = Scenario {
+            name: "wrong",
+            section: Some("shove"),
+            ..*Scenario::STEP
+        };
+        let e = wrong.check_settings().unwrap_err().to_string();
+        assert!(e.contains("[shove]") && e.contains("push"), "{e}");
+        let late = Scenario {
+            name: "late",
+            branch: Some(BranchPoint {
+                onset: push_onset,
+                late: &["push.forse"],
+            }),
+            ..*Scenario::PUSH
+        };
+        let e = late.check_settings().unwrap_err().to_string();
+        assert!(e.contains("\"push.forse\""), "{e}");
+    }
 }
