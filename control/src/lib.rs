@@ -37,7 +37,8 @@ pub mod config;
 pub mod controller;
 pub mod kinematics;
 pub mod lipm;
-pub mod mode;
+// Private: its one public item, `Mode`, is the controllers' and is named `controller::Mode`.
+mod mode;
 pub mod precision;
 pub mod profile;
 pub mod reduced;

@@ -36,7 +36,7 @@ impl Mode {
     }
 
     /// The mode called `name`, if there is one.
-    pub fn named(name: &str) -> Option<Mode> {
+    pub(crate) fn named(name: &str) -> Option<Mode> {
         Mode::ALL.into_iter().find(|m| m.label() == name)
     }
 
@@ -47,7 +47,7 @@ impl Mode {
     /// frequency and height loop (`studies/tuned-ipm.toml`, whose header gives the cost at
     /// these and at the FIPM's); at the FIPM's values it falls in the paper's walk.
     /// tests/config_files.rs keeps these equal to the file's.
-    pub fn own_walk(self) -> toml::Table {
+    pub(crate) fn own_walk(self) -> toml::Table {
         let mut own = toml::Table::new();
         match self {
             Mode::Fipm => {}

@@ -92,7 +92,7 @@ impl PhaseSummary {
 
     /// `fipm phase-plane`'s line once it wrote `dir`: which pushes each model settled after,
     /// and `robot`, the whole robot's part ([`super::figure7_mujoco::line`]) if it ran.
-    pub fn line(&self, dir: &Path, robot: Option<&str>) -> String {
+    pub(crate) fn line(&self, dir: &Path, robot: Option<&str>) -> String {
         let settled = |reports: &[DisturbanceReport]| {
             let names: Vec<_> = reports
                 .iter()

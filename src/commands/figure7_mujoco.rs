@@ -427,7 +427,7 @@ fn push_run(
 }
 
 /// The whole robot's part of `fipm phase-plane --mujoco`'s line: the pushes and the falls.
-pub fn line(comparisons: &[Comparison]) -> String {
+pub(crate) fn line(comparisons: &[Comparison]) -> String {
     let falls = comparisons.iter().filter(|c| c.fell).count();
     format!("MuJoCo: {} pushes, {falls} falls", comparisons.len())
 }

@@ -38,7 +38,7 @@ pub struct Done {
 
 impl Done {
     /// `fipm study run`'s (and `merge`'s) last line, for the study folder `dir`.
-    pub fn line(&self, dir: &Path) -> String {
+    pub(crate) fn line(&self, dir: &Path) -> String {
         let c = self.report.counts;
         format!(
             "fipm: wrote {}: {}; {} runs simulated, {} reused, {} failed, {:.1} s{}",

@@ -152,7 +152,7 @@ fn throughput(
 
 /// `fipm bench --study FILE`'s text: the throughput `t` of the study in `file`, and where
 /// its two-thread pass was kept (`keep`) if it was.
-pub fn report(
+pub(crate) fn report(
     t: &Throughput,
     file: &Path,
     keep: Option<&Path>,
