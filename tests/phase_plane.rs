@@ -5,7 +5,7 @@ use fipm::config::Config;
 use fipm::controller::Mode;
 use fipm::lipm::{omega, orbit_energy, step as lipm_step};
 use fipm::mujoco::Model;
-use fipm::reduced::{Reduced, ReducedLaws, ankle_alone_recovers};
+use fipm::reduced::{Reduced, ReducedLaws};
 use fipm::robot::RobotParams;
 
 const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/biped.xml");
@@ -70,6 +70,22 @@ fn unsaturated_eq_22_stops_the_body_one_response_time_of_travel_on() {
             r.x
         );
     }
+}
+
+/// Whether the reduced FIPM, from (x, v) over its first support with its swing foot held up
+/// (no step), comes to rest (|v| < 1 mm/s) within `horizon` s with the COM over the foot.
+/// Here, not in the library: only these tests ask it, and the reduced model's public steps
+/// (`Reduced::stance_zmp`, `integrate`) are all it needs.
+fn ankle_alone_recovers(x: f64, v: f64, laws_: &ReducedLaws, dt: f64, horizon: f64) -> bool {
+    let mut r = Reduced::new(x, v, laws_);
+    for _ in 0..(horizon / dt) as usize {
+        let p = r.stance_zmp(Mode::Fipm, laws_);
+        r.integrate(p, dt, laws_);
+        if r.x.abs() > 1.0 {
+            return false;
+        }
+    }
+    r.v.abs() < 1e-3 && r.x > laws_.heel && r.x < laws_.toe
 }
 
 /// Over a grid of states on the first support, whether the ankle alone (no step) recovers,

@@ -283,17 +283,3 @@ pub fn episode(
     }
     rows
 }
-
-/// Whether the reduced FIPM, from (x, v) over its first support with its swing foot held up
-/// (no step), comes to rest (|v| < 1 mm/s) within `horizon` s with the COM over the foot.
-pub fn ankle_alone_recovers(x: f64, v: f64, laws_: &ReducedLaws, dt: f64, horizon: f64) -> bool {
-    let mut r = Reduced::new(x, v, laws_);
-    for _ in 0..(horizon / dt) as usize {
-        let p = r.stance_zmp(Mode::Fipm, laws_);
-        r.integrate(p, dt, laws_);
-        if r.x.abs() > 1.0 {
-            return false;
-        }
-    }
-    r.v.abs() < 1e-3 && r.x > laws_.heel && r.x < laws_.toe
-}
