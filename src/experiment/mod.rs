@@ -20,7 +20,7 @@
 //! - `replay`: bare `mj_step` in lock step beside a run, the benchmark's reference;
 
 pub mod disturbance;
-pub mod feet;
+pub(crate) mod feet;
 pub(crate) mod folder;
 pub mod metrics;
 pub mod models;

@@ -1,5 +1,7 @@
-//! `fipm bench --study FILE`: a study's speed against bare `mj_step`, on one thread and on
-//! two.
+//! `fipm bench --study FILE`: a study's throughput against bare `mj_step`, on one thread
+//! and on two. Named for what it measures, beside [`crate::commands::cosim_speed`] (`fipm
+//! bench` of one scenario, timed tick by tick): this one times whole passes of a study, so
+//! it is the study's throughput, and lives with the study driver it runs.
 //!
 //! Passes of the same study, each into a folder of its own: on one thread with every run
 //! beside a bare replay in lock step (`crate::experiment::replay`), which gives the ratio
@@ -13,10 +15,10 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 
+use super::Study;
 use super::driver::{self, Done};
 use super::exec::{Counts, ReplayTotals};
 use super::output::{StudyReport, Throughput};
-use super::{Shard, Study};
 use crate::experiment::registry::Registry;
 
 /// Rounds of the one- and two-thread passes.
@@ -54,8 +56,12 @@ pub fn run_with(
             .build()
             .context("cannot start the worker threads")
     };
-    let (replayed, totals) = pool(1)?
-        .install(|| driver::run_replayed(study, &scratch.join("replayed"), model, controllers))?;
+    let options = driver::RunOptions {
+        model,
+        ..driver::RunOptions::new(controllers)
+    };
+    let (replayed, totals) =
+        pool(1)?.install(|| driver::run_replayed(study, &scratch.join("replayed"), &options))?;
     // One thread and two in alternate rounds, the fastest of each: the host's speed drifts
     // over seconds, and a pass takes a few. The last two-thread pass is the one kept.
     let reference = std::fs::read(scratch.join("replayed").join("results.csv"))?;
@@ -73,13 +79,11 @@ pub fn run_with(
                 let how = if branching { "-branched" } else { "" };
                 scratch.join(format!("{threads}{how}-{round}"))
             };
-            let d = pool(threads)?.install(|| {
-                if branching {
-                    driver::run_with(study, &dir, Shard::ALL, false, model, controllers)
-                } else {
-                    driver::run_unbranched(study, &dir, Shard::ALL, false, model, controllers)
-                }
-            })?;
+            let pass = driver::RunOptions {
+                branch: branching,
+                ..options
+            };
+            let d = pool(threads)?.install(|| driver::run(study, &dir, &pass))?;
             if std::fs::read(dir.join("results.csv"))? != reference {
                 bail!(
                     "the study wrote other results on {threads} threads{} ({}) than beside the replays on one ({}): runs must not depend on the threads or on branching; please report it",
@@ -144,4 +148,55 @@ fn throughput(
         branched_wall_ratio: fastest[2] / fastest[0],
         replay_diverged: totals.diverged,
     })
+}
+
+/// `fipm bench --study FILE`'s text: the throughput `t` of the study in `file`, and where
+/// its two-thread pass was kept (`keep`) if it was.
+pub(crate) fn report(
+    t: &Throughput,
+    file: &Path,
+    keep: Option<&Path>,
+    out: &mut dyn std::io::Write,
+) -> Result<()> {
+    writeln!(
+        out,
+        "{}: {} runs, {} physics steps; one thread {:.0} steps/s against bare mj_step {:.0} steps/s, ratio {:.3}; alone {:.0} steps/s on one thread, {:.0} on two, speed-up {:.2}x{}",
+        file.display(),
+        t.runs,
+        t.physics_steps,
+        t.one_thread_steps_per_s,
+        t.bare_steps_per_s,
+        t.one_thread_ratio,
+        t.one_thread_plain_steps_per_s,
+        t.two_threads_steps_per_s,
+        t.two_thread_speedup,
+        if t.replay_diverged > 0 {
+            format!(
+                " ({} runs' replays left their trajectory: the ratio is approximate)",
+                t.replay_diverged
+            )
+        } else {
+            String::new()
+        }
+    )?;
+    writeln!(
+        out,
+        "branching (runs that share their beginning go on from a state saved there, as `fipm study run` runs them): {} of the {} runs branched, {} physics steps simulated, {:.1} % fewer; one thread {:.2} s against {:.2} s from tick 0, wall-time ratio {:.3}",
+        t.branched_runs,
+        t.runs,
+        t.branched_physics_steps,
+        100.0 * t.physics_steps_saved_share,
+        t.one_thread_branched_wall_time,
+        t.one_thread_unbranched_wall_time,
+        t.branched_wall_ratio
+    )?;
+    writeln!(
+        out,
+        "(one thread: the study's wall time less the replays' in lock step beside it, their mj_step, set-up, copying and checks; alone: every run from tick 0, the fastest of 3 alternating rounds; every pass, branched or not, wrote the same results.csv{})",
+        keep.map_or(String::new(), |d| format!(
+            "; {} holds the two-thread pass",
+            d.display()
+        ))
+    )?;
+    Ok(())
 }
