@@ -3,7 +3,7 @@
 //! uses too. A run is `fipm::commands::run::run` (what `fipm run` calls), a study
 //! `fipm::study::driver::run` (what `fipm study run` calls), a bench
 //! `fipm::commands::cosim_speed::run_with` (what `fipm bench` calls); a controller written in
-//! Python is a [`Controller`] holding the Python object ([`PyController`]), registered by
+//! Python is a [`Controller`] holding the Python object (`PyController`), registered by
 //! name so that a run or a study's `modes` name it as they name `fipm` and `ipm`.
 //!
 //! Every call releases the GIL while it simulates; a Python controller takes it back for

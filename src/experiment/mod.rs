@@ -14,7 +14,7 @@
 //! - [`disturbance`]: dumbbell, force pulses, snow, stones;
 //! - `phase`: the `reduced` scenario's run (Figure 7's pushes on the reduced model);
 //! - [`perturb`]: model error (the simulated robot against the believed one);
-//! - [`feet`]: the robot's own sole (`[robot]`), which MuJoCo and the controller both see;
+//! - `feet`: the robot's own sole (`[robot]`), which MuJoCo and the controller both see;
 //! - [`models`]: where the model files are found at run time;
 //! - [`registry`]: controllers by name, for `fipm run --mode`, a study's modes and the bench;
 //! - `replay`: bare `mj_step` in lock step beside a run, the benchmark's reference;
