@@ -20,6 +20,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
 
 out, study_file, table, figdir = sys.argv[1:5]
 seeds = sys.argv[5:]
@@ -62,14 +63,18 @@ def short(k):
     return k.split(".", 1)[1]
 
 
-runs = [(f"seed {s}", f"seed-{s}") for s in seeds] + [("--preset paper as shipped", "shipped")]
+# "shipped": the preset the fitting binary carried (before this fit's result is built in, the
+# previous one; after, this one).
+runs = [(f"seed {s}", f"seed-{s}") for s in seeds] + [
+    ("--preset paper of the build that fitted", "shipped")
+]
 results = {d: rows_of(d) for _, d in runs}
 lines = [
     "<!-- written by scripts/fit_all.py from results/fit-all (scripts/fit_all.sh) -->",
     "",
     f"Every target at once (`studies/fit-paper-all.toml`, {budget} candidates from each of "
-    f"{len(seeds)} starts, seeds {', '.join(seeds)}): the winner of each start and the shipped "
-    "`--preset paper` under the same objective. A tick: within the target's band; fell: any "
+    f"{len(seeds)} starts, seeds {', '.join(seeds)}): the winner of each start and the "
+    "`--preset paper` of the build that ran the fit, under the same objective. A tick: within the target's band; fell: any "
     "scenario of the objective fell.",
     "",
     "| run | " + " | ".join(short(k) for k in keys) + " | "
@@ -173,8 +178,12 @@ fig, ax = plt.subplots(figsize=(7, 4.2))
 for s in seeds:
     ax.plot(range(1, len(curves[s]) + 1), curves[s], label=f"seed {s}")
 shipped = float(winners["shipped"][1]["cost"])
-ax.axhline(shipped, color="gray", ls="--", label=f"--preset paper as shipped ({shipped:.3g})")
+ax.axhline(
+    shipped, color="gray", ls="--", label=f"--preset paper of the build that fitted ({shipped:.3g})"
+)
 ax.set_yscale("log")
+ax.yaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+ax.yaxis.set_minor_formatter(matplotlib.ticker.ScalarFormatter())
 ax.set_xlabel("candidates evaluated")
 ax.set_ylabel("best cost so far (1 = one target missed\nby its tolerance; a fall costs 1000)")
 ax.set_title("Every paper target at once: the fit from three starts\n(studies/fit-paper-all.toml)")

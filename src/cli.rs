@@ -19,7 +19,7 @@ use crate::commands::{
 use crate::config::Config;
 use crate::experiment::models;
 use crate::experiment::registry::Registry;
-use crate::experiment::scenario::{self, Scenario};
+use crate::experiment::scenario::Scenario;
 use crate::robot::RobotParams;
 use crate::study::sweep;
 use crate::trace;
@@ -423,7 +423,8 @@ impl WorkspaceArgs {
         let (dir, common) = (&self.out, &self.common);
         let cfg = load_config(common, &[])?;
         let path = models::resolve(common.model.as_deref(), models::BIPED)?;
-        let robot = RobotParams::from_model(&scenario::load_model(&path, &cfg)?)?;
+        // The robot as the configuration makes it (its `[robot]` sole), as a run sees it.
+        let robot = RobotParams::from_model(&Scenario::STEP.prepare_model(&path, &cfg)?)?;
         let z0 = cfg.walk.z0;
         let range = trace::in_out_dir(dir, || workspace::run(&robot, z0, dir))?;
         workspace::report(range, z0, out)?;
@@ -509,7 +510,9 @@ impl PhasePlaneArgs {
         let (dir, mujoco, common) = (&self.out, self.mujoco, &self.common);
         let cfg = load_config(common, &[])?;
         let path = models::resolve(common.model.as_deref(), models::BIPED)?;
-        let model = scenario::load_model(&path, &cfg)?;
+        // The robot as the configuration makes it (its `[robot]` sole): the reduced model's
+        // foot and the whole robot's, as the `reduced` and `step` scenarios' runs see them.
+        let model = Scenario::STEP.prepare_model(&path, &cfg)?;
         let robot = RobotParams::from_model(&model)?;
         let (s, comparisons) = trace::in_out_dir(dir, || {
             let s = figure7::run(&cfg, &robot, dir)?;
@@ -572,7 +575,8 @@ impl BenchArgs {
     fn scenario_bench(&self, registry: &Registry, out: &mut dyn Write) -> Result<()> {
         let cfg = load_config(&self.common, &[])?;
         let path = models::resolve(self.common.model.as_deref(), models::BIPED)?;
-        let model = scenario::load_model(&path, &cfg)?;
+        // stand, step and walk share the biped's scene: as configured (its `[robot]` sole).
+        let model = Scenario::STEP.prepare_model(&path, &cfg)?;
         let scratch = cosim_speed::Scratch::new()?;
         let kinds = self
             .scenario

@@ -10,8 +10,12 @@ use fipm::robot::RobotParams;
 
 const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/biped.xml");
 
+/// The reduced model's laws on the robot `cfg` makes of the model file (its `[robot]` sole
+/// too, as the `reduced` scenario's run reads it).
 fn laws(cfg: &Config) -> ReducedLaws {
-    let m = Model::from_xml(MODEL).unwrap();
+    let m = fipm::experiment::scenario::Scenario::REDUCED
+        .prepare_model(std::path::Path::new(MODEL), cfg)
+        .unwrap();
     ReducedLaws::new(&cfg.walk, &RobotParams::from_model(&m).unwrap())
 }
 

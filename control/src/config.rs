@@ -585,17 +585,20 @@ impl Preset {
     }
 }
 
-/// The gains the paper does not give, as `--preset paper` sets them: fitted to Figure 12's
-/// targets under the paper's laws at the preset's ZMP margin (`walk.zmp_margin` 0.015) by
-/// `studies/fit-paper.toml` (`scripts/fit_front.sh`, which writes them to
-/// `studies/fitted-paper.toml`; a test holds these to that file). The default preset keeps
-/// fipm's own.
+/// The values the paper does not give, as `--preset paper` sets them: the gains and the
+/// robot's sole (heel and toe about the ankle, `[robot]`), fitted to every target of Figures
+/// 7, 12, 14 and 15 at once under the paper's laws at the preset's ZMP margin
+/// (`walk.zmp_margin` 0.015) by `studies/fit-paper-all.toml` from three starts
+/// (`scripts/fit_all.sh`, which writes the lowest-cost winner to `studies/fitted-paper.toml`;
+/// a test holds these to that file). The default preset keeps fipm's own.
 pub const PAPER_GAINS: &[(&str, &str)] = &[
-    ("walk.placement_kp", "0.1653"),
-    ("walk.placement_ki", "0.1708"),
-    ("walk.ankle_dt", "0.1"),
-    ("walk.lift_height", "0.02731"),
-    ("walk.height_wn", "85.64"),
+    ("walk.placement_kp", "0.05711"),
+    ("walk.placement_ki", "0.05125"),
+    ("walk.ankle_dt", "0.1629"),
+    ("walk.lift_height", "0.03175"),
+    ("walk.height_wn", "63.8"),
+    ("robot.heel_scale", "1.186"),
+    ("robot.toe_scale", "0.8383"),
 ];
 
 /// Whether each departure of [`DEPARTURES`] is on in `cfg` (some key differs from the
