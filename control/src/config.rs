@@ -590,7 +590,8 @@ impl Preset {
 /// 7, 12, 14 and 15 at once under the paper's laws at the preset's ZMP margin
 /// (`walk.zmp_margin` 0.015) by `studies/fit-paper-all.toml` from three starts
 /// (`scripts/fit_all.sh`, which writes the lowest-cost winner to `studies/fitted-paper.toml`;
-/// a test holds these to that file). The default preset keeps fipm's own.
+/// a test holds these to that file). The default preset keeps fipm's own. They are the
+/// FIPM's: a mode's own `[walk.MODE]` values (the IPM's) stay over them.
 pub const PAPER_GAINS: &[(&str, &str)] = &[
     ("walk.placement_kp", "0.05711"),
     ("walk.placement_ki", "0.05125"),
@@ -600,6 +601,12 @@ pub const PAPER_GAINS: &[(&str, &str)] = &[
     ("robot.heel_scale", "1.186"),
     ("robot.toe_scale", "0.8383"),
 ];
+
+/// Whether the `KEY=VALUE` set is one of [`PAPER_GAINS`].
+fn is_fitted(set: &str) -> bool {
+    set.split_once('=')
+        .is_some_and(|(k, _)| PAPER_GAINS.iter().any(|(g, _)| *g == k.trim()))
+}
 
 /// Whether each departure of [`DEPARTURES`] is on in `cfg` (some key differs from the
 /// paper's value), by name, in order.
@@ -1260,7 +1267,12 @@ impl Config {
             })?;
             for set in preset.sets() {
                 apply_set(&mut table, &set, &format!("preset {name}"))?;
-                forget_set_in_modes(&mut modes, &set);
+                // The fitted values are the FIPM's (Figures 12-15 are its hardware runs): a
+                // mode's own table (the IPM's) keeps its values over them, as over fipm's
+                // defaults, so each mode walks at its own gains under either preset.
+                if !is_fitted(&set) {
+                    forget_set_in_modes(&mut modes, &set);
+                }
             }
             table.insert("preset".into(), toml::Value::String(name));
         }
