@@ -16,6 +16,7 @@ import json
 import math
 import os
 import sys
+import tomllib
 
 import matplotlib
 
@@ -269,6 +270,14 @@ def load_compare(results, name):
     return out
 
 
+def sole(robot, base):
+    """The heel and toe (m from the ankle) of the run in folder `base`: the model file's
+    (`robot`, from info.json) scaled by the run's `[robot]` (its config.toml)."""
+    with open(os.path.join(base, "config.toml"), "rb") as f:
+        r = tomllib.load(f).get("robot", {})
+    return robot["heel"] * r.get("heel_scale", 1.0), robot["toe"] * r.get("toe_scale", 1.0)
+
+
 def run_label(summary, gains):
     s = summary["mode"].upper() + (f", {gains}" if gains else "")
     return s + (f" (fell at {summary['fall_time']:.2f} s)" if summary["fell"] else "")
@@ -378,7 +387,8 @@ def figure14(results, out_dir, robot, preset="default"):
                        mfc=c if m == "fipm" else "none", label=f"{m.upper()} at each touchdown")
     ax[0].axhline(0, color="k", linestyle=":", linewidth=1.0, label="desired (where it stood)")
     ax[1].axhline(0, color="k", linestyle=":", linewidth=1.0, label="v_d = 0")
-    heel, toe = robot["heel"] * 1000, robot["toe"] * 1000
+    # The sole these runs stood on: the model file's (info.json) as their [robot] scales made it.
+    heel, toe = (v * 1000 for v in sole(robot, loaded[0][0][2]))
     ax[2].axhline(heel, color="k", linewidth=0.6, linestyle=":", label=f"heel / toe ({heel:+.0f} / {toe:+.0f} mm)")
     ax[2].axhline(toe, color="k", linewidth=0.6, linestyle=":")
     ax[3].axhline(0, color="k", linewidth=0.5)
