@@ -386,15 +386,11 @@ fn ground_truth_sees_the_feet_on_every_surface() {
 
 /// Figure 14's metrics (the return, the ZMP after the impact, the two-foot error at the
 /// impact) are what the run's own files show: recomputed here from trace.csv (MuJoCo's
-/// trunk COM, the controller's zmp_cmd) and steps.csv (its touchdowns), on the paper's
-/// controller, whose ZMP rides its limits after the impact.
+/// trunk COM, the controller's zmp_cmd) and steps.csv (its touchdowns), on our defaults,
+/// whose commanded ZMP rides its limits after the impact.
 #[test]
 fn figure_14s_metrics_are_what_the_trace_shows() {
-    let (s, dir) = dumbbell(
-        Mode::Fipm,
-        &["preset=paper", "sim.duration=20"],
-        "fig14-metrics",
-    );
+    let (s, dir) = dumbbell(Mode::Fipm, &["sim.duration=20"], "fig14-metrics");
     assert!(!s.fell);
     let r = recovery(&s);
     let (t0, x0) = (r.t.unwrap(), r.x_at.unwrap());
@@ -457,9 +453,9 @@ fn figure_14s_metrics_are_what_the_trace_shows() {
         (got - before).abs() < 1e-5,
         "error before {got} m, steps {before} m"
     );
-    // On the paper's controller the commanded ZMP spends more than 1 % of the time after the
-    // impact beyond 50 mm (its limits are the foot less the margin), where before the impact
-    // the two-foot error stayed within the ZMP's size (Figure 14 (d)).
+    // On our defaults the commanded ZMP spends more than 1 % of the time after the impact
+    // beyond 50 mm (its limits are the foot less the margin), where before the impact the
+    // two-foot error stayed within the ZMP's size (Figure 14 (d)).
     assert!(m.ctrl_zmp_cmd_p99_after_disturbance.unwrap() > 0.05);
     assert!(before < 0.05, "error before the impact {before} m");
 }
