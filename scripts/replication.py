@@ -33,13 +33,6 @@ def floats(values):
     return [float(v) if v not in ("", "nan", "NaN") else math.nan for v in values]
 
 
-def p99(values):
-    v = sorted(abs(x) for x in values if math.isfinite(x))
-    if not v:
-        return math.nan
-    return v[min(len(v) - 1, int(math.ceil(0.99 * len(v))) - 1)]
-
-
 # --- what each claim measures, from a run's folder (or the reduced model's summary) -------
 
 
