@@ -294,8 +294,6 @@ pub struct WalkObserver {
     /// |zmp_cmd| from the disturbance on, and when it struck (s).
     zmp_after: Histogram,
     struck_at: Option<f64>,
-    /// Largest |foot error| the controller reported so far, m (kept for before the strike).
-    foot_error_so_far: Option<f64>,
     m: WalkMetrics,
 }
 
@@ -350,7 +348,6 @@ impl WalkObserver {
             ctrl_x_sw_cmd: Range::default(),
             zmp_after: Histogram::new(),
             struck_at: None,
-            foot_error_so_far: None,
             m: WalkMetrics {
                 z_target,
                 zmp_limits: [zmp_limits.0, zmp_limits.1],
@@ -429,7 +426,9 @@ impl Observer for WalkObserver {
         self.ctrl_zmp_cmd.add(v.zmp_cmd);
         if self.struck_at.is_none() && tick.struck_at.is_some() {
             self.struck_at = tick.struck_at;
-            self.m.ctrl_foot_error_max_abs_before_disturbance = self.foot_error_so_far;
+            // The largest so far is the largest before: this tick's touchdown, if any, comes
+            // after ([`Observer::step`] follows `observe`).
+            self.m.ctrl_foot_error_max_abs_before_disturbance = self.m.ctrl_foot_error_max_abs;
         }
         if self.struck_at.is_some() && v.zmp_cmd.is_finite() {
             self.zmp_after.add(v.zmp_cmd);
@@ -446,7 +445,6 @@ impl Observer for WalkObserver {
         self.m.ctrl_steps += 1;
         self.ctrl_x_sw_cmd.add(ev.x_sw_cmd);
         max_abs(&mut self.m.ctrl_foot_error_max_abs, ev.foot_error);
-        max_abs(&mut self.foot_error_so_far, ev.foot_error);
         if self.struck_at.is_some()
             && self.m.ctrl_foot_error_first_after_disturbance.is_none()
             && ev.foot_error.is_finite()
