@@ -291,9 +291,8 @@ pub struct WalkObserver {
     placement: Range,
     ctrl_zmp_cmd: Range,
     ctrl_x_sw_cmd: Range,
-    /// |zmp_cmd| from the disturbance on, and when it struck (s).
-    zmp_after: Histogram,
-    struck_at: Option<f64>,
+    /// |zmp_cmd| from the tick the disturbance struck on (none until it strikes).
+    zmp_after: Option<Histogram>,
     m: WalkMetrics,
 }
 
@@ -346,8 +345,7 @@ impl WalkObserver {
             placement: Range::default(),
             ctrl_zmp_cmd: Range::default(),
             ctrl_x_sw_cmd: Range::default(),
-            zmp_after: Histogram::new(),
-            struck_at: None,
+            zmp_after: None,
             m: WalkMetrics {
                 z_target,
                 zmp_limits: [zmp_limits.0, zmp_limits.1],
@@ -424,14 +422,16 @@ impl Observer for WalkObserver {
             self.ankle_sq += want * want;
         }
         self.ctrl_zmp_cmd.add(v.zmp_cmd);
-        if self.struck_at.is_none() && tick.struck_at.is_some() {
-            self.struck_at = tick.struck_at;
+        if self.zmp_after.is_none() && tick.struck_at.is_some() {
+            self.zmp_after = Some(Histogram::new());
             // The largest so far is the largest before: this tick's touchdown, if any, comes
             // after ([`Observer::step`] follows `observe`).
             self.m.ctrl_foot_error_max_abs_before_disturbance = self.m.ctrl_foot_error_max_abs;
         }
-        if self.struck_at.is_some() && v.zmp_cmd.is_finite() {
-            self.zmp_after.add(v.zmp_cmd);
+        if let Some(h) = self.zmp_after.as_mut()
+            && v.zmp_cmd.is_finite()
+        {
+            h.add(v.zmp_cmd);
         }
         self.step_vx += g.vx;
         self.step_vd += vx_des;
@@ -445,7 +445,7 @@ impl Observer for WalkObserver {
         self.m.ctrl_steps += 1;
         self.ctrl_x_sw_cmd.add(ev.x_sw_cmd);
         max_abs(&mut self.m.ctrl_foot_error_max_abs, ev.foot_error);
-        if self.struck_at.is_some()
+        if self.zmp_after.is_some()
             && self.m.ctrl_foot_error_first_after_disturbance.is_none()
             && ev.foot_error.is_finite()
         {
@@ -496,8 +496,11 @@ impl Metrics for WalkObserver {
         self.m.ctrl_zmp_cmd_max = self.ctrl_zmp_cmd.max();
         self.m.ctrl_x_sw_cmd_min = self.ctrl_x_sw_cmd.min();
         self.m.ctrl_x_sw_cmd_max = self.ctrl_x_sw_cmd.max();
-        self.m.ctrl_zmp_cmd_p99_after_disturbance =
-            (self.zmp_after.n > 0).then(|| self.zmp_after.quantile(0.99));
+        self.m.ctrl_zmp_cmd_p99_after_disturbance = self
+            .zmp_after
+            .as_ref()
+            .filter(|h| h.n > 0)
+            .map(|h| h.quantile(0.99));
         self.m
     }
 }
@@ -571,16 +574,23 @@ impl Serialize for ReducedMetrics {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         use serde::ser::{Error, SerializeMap};
         let mut map = s.serialize_map(None)?;
-        for (name, p) in crate::reduced::pushes::PUSHES.iter().zip(&self.pushes) {
-            let v = serde_json::to_value(p).map_err(S::Error::custom)?;
+        // A struct's fields, each under `prefix_`.
+        let mut fields = |prefix: &str, v: serde_json::Value| -> Result<(), S::Error> {
             for (k, x) in v.as_object().expect("a struct") {
-                map.serialize_entry(&format!("{}_{k}", name.to_lowercase()), x)?;
+                map.serialize_entry(&format!("{prefix}_{k}"), x)?;
             }
+            Ok(())
+        };
+        for (name, p) in crate::reduced::pushes::PUSHES.iter().zip(&self.pushes) {
+            fields(
+                &name.to_lowercase(),
+                serde_json::to_value(p).map_err(S::Error::custom)?,
+            )?;
         }
-        let v = serde_json::to_value(self.session).map_err(S::Error::custom)?;
-        for (k, x) in v.as_object().expect("a struct") {
-            map.serialize_entry(&format!("session_{k}"), x)?;
-        }
+        fields(
+            "session",
+            serde_json::to_value(self.session).map_err(S::Error::custom)?,
+        )?;
         map.end()
     }
 }

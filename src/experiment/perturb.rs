@@ -22,8 +22,8 @@ struct Targets {
     world_geoms: Vec<usize>,
     /// The six cylinders.
     cylinders: Vec<usize>,
-    /// Each foot: its box, its heel and toe sites, its sole (touch) site.
-    feet: Vec<(usize, [usize; 2], usize)>,
+    /// Each foot's box, heel and toe sites and sole (touch) site.
+    feet: Vec<super::feet::FootParts>,
     /// Each ankle: its cylinder and its DOF.
     ankles: Vec<(usize, usize)>,
 }
@@ -52,16 +52,7 @@ impl Targets {
         );
         // Each foot: its box (half-length and centre along x), the touch sensor's zone, and
         // the heel and toe sites, all scaled about the ankle.
-        let feet = Side::BOTH
-            .iter()
-            .map(|s| {
-                let l = &ids.legs[s.index()];
-                let sole = m.index_of(
-                    m.id::<crate::mujoco::kind::Site>(&format!("sole_{}", s.suffix()))?,
-                )?;
-                Ok((l.foot_geom.index(), [l.heel.index(), l.toe.index()], sole))
-            })
-            .collect::<Result<_>>()?;
+        let feet = super::feet::parts(m)?;
         let ankles = Side::BOTH
             .iter()
             .map(|s| {
@@ -140,17 +131,14 @@ pub fn physics_model(believed: &Model, error: &ModelErrorConfig) -> Result<Optio
             e.dof_damping_mut()[dof] *= error.ankle_passive_scale;
         }
         let k = error.foot_length_scale;
-        for &(g, ends, sole) in &feet {
-            e.geom_size_of_mut(g)[0] *= k;
-            e.geom_pos_of_mut(g)[0] *= k;
-            let size = e.geom_size_of_mut(g);
-            let r = size.iter().map(|x| x * x).sum::<f64>().sqrt();
-            // The broad phase culls by this radius, which mj_setConst does not recompute.
-            e.geom_rbound_mut()[g] = r;
-            for s in ends {
+        for f in &feet {
+            e.geom_size_of_mut(f.geom)[0] *= k;
+            e.geom_pos_of_mut(f.geom)[0] *= k;
+            super::feet::set_rbound(e, f.geom);
+            for s in [f.heel, f.toe] {
                 e.site_pos_of_mut(s)[0] *= k;
             }
-            e.site_size_of_mut(sole)[0] *= k;
+            e.site_size_of_mut(f.sole)[0] *= k;
         }
     });
     Ok(Some(m))
