@@ -7,8 +7,9 @@ Writes TABLE.md: the winner of each start (seed) and the shipped --preset paper 
 same objective (the fitted values, each target's value with a tick where it is within its
 band, the cost); how each start's best cost fell with the candidates it evaluated; and
 whether the starts agree: per target, the spread of the winners' values against the
-target's own tolerance (the miss that costs 1, 1 / weight). Draws FIGURES_DIR/
-fit_convergence.png and writes studies/fitted-paper.toml from the lowest-cost winner (what
+target's own tolerance (the miss that costs 1, 1 / weight). Where the lowest-cost winner misses a target, tables what meeting it costs the rest (the
+front over every start's candidates) and draws FIGURES_DIR/fit_missed_fronts.png. Draws
+FIGURES_DIR/fit_convergence.png and writes studies/fitted-paper.toml from the lowest-cost winner (what
 --preset paper carries). Values are the studies' results.csv (6 significant digits).
 """
 import csv
@@ -151,6 +152,62 @@ lines += [
     "studies/fitted-paper.toml, what `--preset paper` carries.",
 ]
 
+# Where a target is missed: what meeting it would cost the rest. Every candidate the three
+# starts evaluated (none that fell), as this target's share of the cost against the rest of
+# it; the front is the candidates no other beats on both. Drawn from the fit's own
+# candidates, which gather near each start's optimum: the front is exact where they are
+# dense and an upper bound on the trade-off elsewhere.
+def term_cost(v, t):
+    x = float(v)
+    lo, hi = t.get("min"), t.get("max")
+    below = max(lo - x, 0.0) if lo is not None else 0.0
+    above = max(x - hi, 0.0) if hi is not None else 0.0
+    return t["weight"] * (below + above)
+
+
+best_row = winners[f"seed-{best_seed}"][1]
+missed = [(k, t) for k, t in targets if not within(best_row[k], t)]
+candidates = [r for s in seeds for r in results[f"seed-{s}"] if r["fell"] != "1"]
+fronts = {}
+for k, t in missed:
+    pts = sorted(
+        ((term_cost(r[k], t), float(r["cost"]) - term_cost(r[k], t), r) for r in candidates if r[k] != ""),
+        key=lambda p: (p[0], p[1]),
+    )
+    front, lowest = [], float("inf")
+    for p in pts:
+        if p[1] < lowest - 1e-12:
+            front.append(p)
+            lowest = p[1]
+    fronts[k] = (pts, front)
+if missed:
+    lines += [
+        "",
+        f"Where the winner misses a target: what meeting it costs the rest. Over the "
+        f"{len(candidates)} candidates of the three starts that did not fall, the ones no other "
+        "beats both on this target's cost and on the rest of the cost (the front, from the "
+        "target's band outward); the targets each of them misses. The candidates gather near "
+        "each start's optimum, so the front is measured there and an upper bound farther off.",
+    ]
+    for k, t in missed:
+        pts, front = fronts[k]
+        reach = [p for p in front if p[0] == 0.0]
+        verdict = (
+            f"met at a cost of {reach[0][1]:.4g} to the rest"
+            if reach
+            else f"no candidate that stands meets it (closest {front[0][2][k]})"
+        )
+        lines += [
+            "",
+            f"{k} ({band(t)}): {verdict}.",
+            "",
+            f"| {short(k)} | its cost | the rest's cost | also missed |",
+            "|---|---|---|---|",
+        ]
+        for own, rest_cost, r in reversed(front):
+            also = ", ".join(short(k2) for k2, t2 in targets if k2 != k and not within(r[k2], t2))
+            lines.append(f"| {r[k]} | {own:.4g} | {rest_cost:.4g} | {also or '-'} |")
+
 # The IPM of Figure 7 (a): its winner and its start (the preset's values), every term.
 ipm_rows = rows_of("ipm-figure7")
 _, ipm_best = best(ipm_rows)
@@ -193,6 +250,32 @@ fig.tight_layout()
 png = os.path.join(figdir, "fit_convergence.png")
 fig.savefig(png + ".partial.png", dpi=110)
 os.replace(png + ".partial.png", png)
+
+# The fronts of the missed targets, one panel each: every candidate and the front.
+if missed:
+    fig, axes = plt.subplots(1, len(missed), figsize=(4.2 * len(missed), 3.8), squeeze=False)
+    for ax, (k, t) in zip(axes[0], missed):
+        pts, front = fronts[k]
+        ax.scatter([p[0] for p in pts], [p[1] for p in pts], s=6, color="0.7", label="candidates")
+        ax.plot([p[0] for p in front], [p[1] for p in front], "o-", color="C3", ms=3, label="front")
+        ax.plot(
+            [term_cost(best_row[k], t)],
+            [float(best_row["cost"]) - term_cost(best_row[k], t)],
+            "*",
+            color="k",
+            ms=11,
+            label="the preset (lowest cost)",
+        )
+        ax.set_xlabel(f"{short(k)}: its cost\n(band {band(t)}; 1 = a miss by {1 / t['weight']:.3g})")
+        ax.set_ylabel("the rest of the cost")
+        ax.set_yscale("log")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0][0].legend(fontsize=8)
+    fig.suptitle("What meeting each missed target costs the rest (studies/fit-paper-all.toml, three starts)")
+    fig.tight_layout()
+    png = os.path.join(figdir, "fit_missed_fronts.png")
+    fig.savefig(png + ".partial.png", dpi=110)
+    os.replace(png + ".partial.png", png)
 
 # The winner, as --preset paper carries it.
 d = f"{out}/seed-{best_seed}"

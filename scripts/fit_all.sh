@@ -21,7 +21,7 @@ for s in "${seeds[@]}"; do
 done
 # The preset as the binary carries it (its gains and foot, no [set] over them) as the start,
 # and one candidate: the start itself, scored.
-sed -e '/^\[set\]/,/^\[optimize\]/{/^"walk\.placement\|^"walk\.ankle\|^"walk\.lift\|^"walk\.height\|^"robot\./d;/^#/d}' \
+sed -e '/^\[set\]/,/^\[optimize\]/{/^"walk\.placement\|^"walk\.ankle\|^"walk\.lift\|^"walk\.height\|^"robot\.\|^"dumbbell\.restitution/d;/^#/d}' \
   -e 's/^budget = .*/budget = 1/' "$study" > "$out/shipped.toml"
 scripts/study_run.sh "$fipm" "$out/shipped.toml" "$out/shipped"
 # The IPM of Figure 7 (a), apart: a point foot on the reduced model.

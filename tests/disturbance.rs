@@ -217,15 +217,21 @@ fn in_flight_the_velocity_estimate_follows_the_body_not_the_lifted_foot() {
 }
 
 #[test]
-fn the_ipm_is_carried_further_by_the_same_dumbbell() {
+fn the_ipm_ends_further_from_where_it_stood_after_the_same_dumbbell() {
+    // How far each is carried depends on the phase of its gait the dumbbell meets and on
+    // the restitution (at 0.2 / 0.3 / 0.6 the IPM's excursion is 0.091 / 0.098 / 0.126 m, the
+    // FIPM's 0.082 / 0.098 / 0.150 m): a sharp blow is over before the ankle acts. What the
+    // FIPM's ankle and eq. 24's integral do and the IPM's free pivot cannot is bring the body
+    // back where it stood (Figure 14 (a); the IPM "cannot stay stopped", Figure 7 (a)).
     let (f, fd) = dumbbell(Mode::Fipm, &[], "cmp-fipm");
     let (i, id) = dumbbell(Mode::Ipm, &[], "cmp-ipm");
-    let ex = |s: &Summary<WalkMetrics>| recovery(s).excursion;
+    let off = |s: &Summary<WalkMetrics>| recovery(s).final_offset;
+    assert!(!f.fell, "{:?}", f.fall_reason);
     assert!(
-        i.fell || ex(&i) > ex(&f),
-        "IPM {} vs FIPM {}",
-        ex(&i),
-        ex(&f)
+        i.fell || off(&i) > off(&f),
+        "IPM {} m off vs FIPM {} m off",
+        off(&i),
+        off(&f)
     );
     std::fs::remove_dir_all(fd).unwrap();
     std::fs::remove_dir_all(id).unwrap();
@@ -458,4 +464,64 @@ fn figure_14s_metrics_are_what_the_trace_shows() {
     // two-foot error stayed within the ZMP's size (Figure 14 (d)).
     assert!(m.ctrl_zmp_cmd_p99_after_disturbance.unwrap() > 0.05);
     assert!(before < 0.05, "error before the impact {before} m");
+}
+
+#[test]
+fn the_dumbbell_bounces_off_the_trunk_with_the_restitution_asked_for() {
+    // MuJoCo's velocities as the dumbbell meets the trunk and as they part (the summary's
+    // restitution_measured), against the restitution set through the contact's
+    // spring-damper: a reading, so the value MuJoCo gives must be the one stated.
+    let (mut impulses, mut speed) = (Vec::new(), 0.0);
+    for e in [0.2, 0.5, 0.8] {
+        let (s, _) = dumbbell(
+            Mode::Fipm,
+            &["sim.duration=2.4", &format!("dumbbell.restitution={e}")],
+            &format!("dumbbell-restitution-{e}"),
+        );
+        let d = dumbbell_report(&s);
+        assert_eq!(d.config.restitution, e, "the input is recorded");
+        let measured = d.restitution_measured.expect("one contact that ended");
+        assert!(
+            (measured - e).abs() < 0.03,
+            "asked {e}, MuJoCo gave {measured}"
+        );
+        impulses.push(-d.first_impulse_on_robot_x.unwrap());
+        speed = d.impact_speed.unwrap();
+    }
+    // A bouncier dumbbell gives the robot more of its momentum, and never more than the
+    // (1 + e) m v of a mass bouncing off an immovable wall.
+    let p = 10.0 * speed;
+    for (e, j) in [0.2, 0.5, 0.8].iter().zip(&impulses) {
+        assert!(*j < (1.0 + e) * p, "e {e}: impulse {j} N s");
+    }
+    assert!(impulses.windows(2).all(|w| w[1] > w[0]), "{impulses:?}");
+}
+
+#[test]
+fn a_dumbbell_contact_too_short_for_the_step_is_refused() {
+    let cfg = fipm::config::Config::load(None, &["dumbbell.contact_time=0.002".into()]).unwrap();
+    let err = Scenario::DUMBBELL
+        .prepare_model(&common::model_path("dumbbell.xml"), &cfg)
+        .err()
+        .expect("refused");
+    let msg = format!("{err:#}");
+    assert!(
+        msg.contains("dumbbell.contact_time = 0.002") && msg.contains("at least 0.005"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn the_dumbbell_file_carries_the_defaults_contact() {
+    // models/dumbbell.xml's pairs hold what the scenario sets for the default [dumbbell], so
+    // the file alone (mujoco-simulate) behaves as a default run.
+    let path = common::model_path("dumbbell.xml");
+    let file = fipm::mujoco::Model::from_xml(&path).unwrap();
+    let cfg = fipm::config::Config::default();
+    let set = Scenario::DUMBBELL.prepare_model(&path, &cfg).unwrap();
+    assert!(!file.pair_solref().is_empty());
+    for (a, b) in file.pair_solref().iter().zip(set.pair_solref()) {
+        assert!((a - b).abs() < 1e-3 * b.abs(), "file {a}, scenario {b}");
+    }
+    assert_eq!(file.pair_solimp(), set.pair_solimp());
 }

@@ -724,6 +724,17 @@ pub struct DumbbellConfig {
     /// ever weaker ones as the robot walks back into the hanging mass, s (0: never).
     #[schemars(range(min = 0.0, max = 3600.0))]
     pub catch_after: f64,
+    /// Coefficient of restitution of the dumbbell's contact with the robot: the speed at
+    /// which the two part over the speed at which they met, along the contact normal. The
+    /// paper does not give it; a reading, with its range and reason in models/README.md
+    /// ("Dumbbell"). Set through the contact's spring-damper (src/experiment/impact.rs);
+    /// `summary.json`'s `restitution_measured` is what MuJoCo gave.
+    #[schemars(range(min = 0.05, max = 0.95))]
+    pub restitution: f64,
+    /// The contact spring's undamped half-period, s: how long the impact lasts. At least 10
+    /// physics steps (`sim.timestep`), so that the step resolves it.
+    #[schemars(range(min = 0.001, max = 0.1))]
+    pub contact_time: f64,
 }
 
 impl Default for DumbbellConfig {
@@ -734,6 +745,8 @@ impl Default for DumbbellConfig {
             angle_deg: 30.0,
             release_time: 1.5,
             catch_after: 0.8,
+            restitution: 0.3,
+            contact_time: 0.01,
         }
     }
 }

@@ -203,6 +203,14 @@ pub struct Dumbbell {
     caught_at: Option<f64>,
     first_impulse: Option<f64>,
     in_contact: bool,
+    /// The robot bodies the dumbbell's contact pairs reach: (body index, id).
+    struck: Vec<(usize, Id<kind::Body>)>,
+    /// Last tick's normal (x) velocity of the dumbbell relative to each of `struck` at the
+    /// dumbbell's height, m/s.
+    last_rel: Vec<f64>,
+    /// The first contact's body (index into `struck`) and its relative velocity as they met.
+    approach: Option<(usize, f64)>,
+    restitution: Option<f64>,
     recovery: Recovery,
 }
 
@@ -221,6 +229,10 @@ pub struct DumbbellSummary {
     pub first_impulse_on_robot_x: Option<f64>,
     /// Impulse of all contacts, N s.
     pub impulse_on_robot_x: f64,
+    /// The first contact's restitution as MuJoCo gave it: minus the dumbbell's velocity
+    /// relative to the struck body (at the dumbbell's height, along x) as they part, over
+    /// that as they met. Compare `config.restitution`, the value asked for.
+    pub restitution_measured: Option<f64>,
     /// When the experimenter caught it, s.
     pub caught_at: Option<f64>,
     /// The robot's recovery from the first contact.
@@ -242,7 +254,34 @@ impl Dumbbell {
         let b = model.index_of(model.id::<kind::Body>("dumbbell")?)?;
         let hook = model.index_of(model.id::<kind::Site>("hook")?)?;
         let tendon = model.index_of(model.id::<kind::Tendon>("rope")?)?;
+        let geom = model.index_of(model.id::<kind::Geom>("dumbbell")?)? as i32;
+        let min_time = 10.0 * model.timestep();
+        anyhow::ensure!(
+            cfg.contact_time >= min_time,
+            "dumbbell.contact_time = {} s is under 10 physics steps (sim.timestep = {} s), too \
+             short for the step to resolve the impact: set dumbbell.contact_time to at least {} \
+             or lower sim.timestep",
+            cfg.contact_time,
+            model.timestep(),
+            min_time
+        );
+        // The pairs of models/dumbbell.xml: the dumbbell meets the robot through these alone.
+        let pairs: Vec<usize> = (0..model.pair_geom1().len())
+            .filter(|&p| model.pair_geom1()[p] == geom || model.pair_geom2()[p] == geom)
+            .collect();
+        anyhow::ensure!(
+            !pairs.is_empty(),
+            "{}: the dumbbell has no <contact><pair> with the robot, so its restitution cannot be \
+             set; use models/dumbbell.xml's pairs",
+            model.path().display()
+        );
+        let solref = super::impact::contact_solref(cfg.restitution, cfg.contact_time);
+        let solimp = super::impact::contact_solimp();
         model.edit(|m| {
+            for &p in &pairs {
+                m.pair_solref_of_mut(p).copy_from_slice(&solref);
+                m.pair_solimp_of_mut(p).copy_from_slice(&solimp);
+            }
             let scale = cfg.mass / m.body_mass()[b];
             m.body_mass_mut()[b] = cfg.mass;
             for i in 0..3 {
@@ -263,6 +302,22 @@ impl Dumbbell {
         let jx: Id<kind::Joint> = m.id("dumbbell_x")?;
         let jz: Id<kind::Joint> = m.id("dumbbell_z")?;
         let a = cfg.angle_deg.to_radians();
+        let mut struck: Vec<(usize, Id<kind::Body>)> = Vec::new();
+        for p in 0..m.pair_geom1().len() {
+            let (g1, g2) = (m.pair_geom1()[p] as usize, m.pair_geom2()[p] as usize);
+            let other = match (g1 == geom.index(), g2 == geom.index()) {
+                (true, _) => g2,
+                (_, true) => g1,
+                _ => continue,
+            };
+            let b = m.geom_bodyid()[other] as usize;
+            if struck.iter().all(|&(i, _)| i != b) {
+                let name = m
+                    .name_of(crate::mujoco::ObjKind::Body, b)
+                    .with_context(|| format!("the dumbbell's pair {p} meets an unnamed body"))?;
+                struck.push((b, m.id(&name)?));
+            }
+        }
         Ok(Dumbbell {
             cfg: cfg.clone(),
             body,
@@ -287,6 +342,10 @@ impl Dumbbell {
             caught_at: None,
             first_impulse: None,
             in_contact: false,
+            last_rel: vec![0.0; struck.len()],
+            struck,
+            approach: None,
+            restitution: None,
             recovery: Recovery::default(),
         })
     }
@@ -317,30 +376,47 @@ impl Disturbance for Dumbbell {
     fn after_tick(&mut self, sim: &CoSim, truth: &GroundTruth) -> Result<()> {
         let d = sim.data();
         let mut force = nalgebra::Vector3::zeros();
+        let mut hit = None;
         for c in d.contacts() {
             if let Some((other, sign)) = c.involving(self.geom)
                 && sim.is_robot_geom(other)
             {
                 // `sign` gives the force on the dumbbell, so minus that on the robot.
                 force -= sign * d.contact_force(&c);
+                hit.get_or_insert(d.model().geom_bodyid()[other] as usize);
             }
         }
         let (fx, fz) = (force.x, force.z);
         let b = self.body.index();
         let pos = d.xipos_of(b);
         let vel = d.body_com_velocity(self.body)?;
+        // The dumbbell's x velocity relative to each body it may strike, at its own height:
+        // that body's COM velocity plus pitch rate x height above the COM.
+        let mut rel = Vec::with_capacity(self.struck.len());
+        for &(i, id) in &self.struck {
+            let v = d.body_com_velocity(id)?;
+            rel.push(vel[3] - (v[3] + v[1] * (pos[2] - d.xipos_of(i)[2])));
+        }
         if fx.abs() > 1.0 && self.first_contact.is_none() {
             self.first_contact = Some(truth.t);
             self.impact_speed = Some(self.last_vx.abs());
             self.recovery.start(truth.t, truth.x);
+            self.approach = hit
+                .and_then(|h| self.struck.iter().position(|&(i, _)| i == h))
+                .map(|k| (k, self.last_rel[k]));
         }
         self.last_vx = vel[3];
         self.impulse += fx * CONTROL_PERIOD;
         let touching = fx.abs() > 1.0;
         if self.in_contact && !touching && self.first_impulse.is_none() {
             self.first_impulse = Some(self.impulse);
+            self.restitution = self
+                .approach
+                .filter(|&(_, met)| met != 0.0)
+                .map(|(k, met)| -rel[k] / met);
         }
         self.in_contact = touching;
+        self.last_rel = rel;
         self.peak_force = self.peak_force.max(fx.hypot(fz));
         self.recovery.track(truth);
         let Some(csv) = self.csv.as_mut() else {
@@ -369,6 +445,7 @@ impl Disturbance for Dumbbell {
             peak_force_on_robot: s.peak_force,
             first_impulse_on_robot_x: s.first_impulse,
             impulse_on_robot_x: s.impulse,
+            restitution_measured: s.restitution,
             caught_at: s.caught_at,
             recovery: s.recovery.finish(),
         }))

@@ -12,6 +12,7 @@
 //! - [`slip`]: the feet's ground-truth slip on the floor, in every MuJoCo run's summary;
 //! - [`touchdown`]: the steps by MuJoCo's contact forces and positions, for every controller;
 //! - [`disturbance`]: dumbbell, force pulses, snow, stones;
+//! - [`impact`]: the dumbbell's contact as a spring-damper of a stated restitution;
 //! - `phase`: the `reduced` scenario's run (Figure 7's pushes on the reduced model);
 //! - [`perturb`]: model error (the simulated robot against the believed one);
 //! - `feet`: the robot's own sole (`[robot]`), which MuJoCo and the controller both see;
@@ -22,6 +23,7 @@
 pub mod disturbance;
 pub(crate) mod feet;
 pub(crate) mod folder;
+pub mod impact;
 pub mod metrics;
 pub mod models;
 pub mod observe;

@@ -604,6 +604,14 @@ impl Model {
         geom_solimp, geom_solimp_of: f64 = ngeom * sys::mjNIMP;
         /// Geom bounding-sphere radii, m.
         geom_rbound: f64 = ngeom * 1;
+        /// Predefined contact pairs' first geom.
+        pair_geom1: c_int = npair * 1;
+        /// Predefined contact pairs' second geom.
+        pair_geom2: c_int = npair * 1;
+        /// Predefined contact pairs' solver reference (direct form: -stiffness, -damping).
+        pair_solref, pair_solref_of: f64 = npair * sys::mjNREF;
+        /// Predefined contact pairs' solver impedance.
+        pair_solimp, pair_solimp_of: f64 = npair * sys::mjNIMP;
         /// Actuator transmission gear (moment arm for a joint transmission, m).
         actuator_gear, actuator_gear_of: f64 = nu * 6;
         /// Actuator gain parameters (cylinder: area, m^2, first).
@@ -663,6 +671,10 @@ impl ModelEdit<'_> {
         geom_size_mut, geom_size_of_mut => geom_size: f64 = ngeom * 3;
         /// Geom bounding-sphere radii, m (mutable: MuJoCo derives them at compile time only).
         geom_rbound_mut => geom_rbound: f64 = ngeom * 1;
+        /// Predefined contact pairs' solver reference (mutable).
+        pair_solref_mut, pair_solref_of_mut => pair_solref: f64 = npair * sys::mjNREF;
+        /// Predefined contact pairs' solver impedance (mutable).
+        pair_solimp_mut, pair_solimp_of_mut => pair_solimp: f64 = npair * sys::mjNIMP;
         /// Geom positions in their body's frame, m (mutable).
         geom_pos_mut, geom_pos_of_mut => geom_pos: f64 = ngeom * 3;
         /// Whether a geom's frame is its body's (1) or its body's inertial frame (2), which
