@@ -95,7 +95,7 @@ for label, d in runs:
     )
 
 # How each start's best cost fell: after the first n candidates.
-marks = sorted({m for m in (8, 16, 32, 64, 96, budget) if m <= budget})
+marks = sorted({m for m in (8, 16, 32, 64, 128, 192, budget) if m <= budget})
 lines += [
     "",
     "Best cost after the first n candidates of each start, and the candidate that won:",
@@ -193,7 +193,8 @@ if missed:
         pts, front = fronts[k]
         reach = [p for p in front if p[0] == 0.0]
         verdict = (
-            f"met at a cost of {reach[0][1]:.4g} to the rest"
+            f"met at a cost of {reach[0][1]:.4g} to the rest, by the candidate with "
+            + ", ".join(f"{short(k2)} {reach[0][2][k2]}" for k2 in keys)
             if reach
             else f"no candidate that stands meets it (closest {front[0][2][k]})"
         )
@@ -253,8 +254,12 @@ os.replace(png + ".partial.png", png)
 
 # The fronts of the missed targets, one panel each: every candidate and the front.
 if missed:
-    fig, axes = plt.subplots(1, len(missed), figsize=(4.2 * len(missed), 3.8), squeeze=False)
-    for ax, (k, t) in zip(axes[0], missed):
+    ncol = min(2, len(missed))
+    nrow = (len(missed) + ncol - 1) // ncol
+    fig, axes = plt.subplots(nrow, ncol, figsize=(5.6 * ncol, 4.3 * nrow), squeeze=False)
+    for ax in axes.flat[len(missed):]:
+        ax.set_visible(False)
+    for ax, (k, t) in zip(axes.flat, missed):
         pts, front = fronts[k]
         ax.scatter([p[0] for p in pts], [p[1] for p in pts], s=6, color="0.7", label="candidates")
         ax.plot([p[0] for p in front], [p[1] for p in front], "o-", color="C3", ms=3, label="front")
@@ -269,9 +274,16 @@ if missed:
         ax.set_xlabel(f"{short(k)}: its cost\n(band {band(t)}; 1 = a miss by {1 / t['weight']:.3g})")
         ax.set_ylabel("the rest of the cost")
         ax.set_yscale("log")
+        # Around the front: candidates far beyond it (a few cost hundreds) are left out.
+        xs, ys = [p[0] for p in front], [p[1] for p in front]
+        ax.set_xlim(-0.05 * max(xs + [1.0]), 1.25 * max(xs + [1.0]))
+        ax.set_ylim(0.8 * min(ys), 4.0 * max(ys))
         ax.grid(True, which="both", alpha=0.3)
     axes[0][0].legend(fontsize=8)
-    fig.suptitle("What meeting each missed target costs the rest (studies/fit-paper-all.toml, three starts)")
+    fig.suptitle(
+        "What meeting each missed target costs the rest: every candidate of the three starts\n"
+        "that did not fall (studies/fit-paper-all.toml); the front: none beats it on both"
+    )
     fig.tight_layout()
     png = os.path.join(figdir, "fit_missed_fronts.png")
     fig.savefig(png + ".partial.png", dpi=110)

@@ -250,6 +250,39 @@ CLAIMS = [
         fell("walk-fipm"),
         "-",
     ),
+] + [
+    # The same targets on a profile no fit saw: 0.5 m/s, the top of the paper's range.
+    (
+        "12",
+        f"{words}, on a profile no fit saw (profiles/fast-0.5.csv: 0.5 m/s)",
+        band,
+        test,
+        get("paper-walk-unseen-fipm"),
+        get("walk-unseen-fipm"),
+        "-",
+    )
+    for words, band, test, get in [
+        (
+            "displacement error \"about 0.1 m\"",
+            "largest displacement error <= 0.1 m",
+            at_most(0.1),
+            lambda run: metric(run, "displacement_error_max"),
+        ),
+        (
+            "height within 5 mm",
+            "p99 of the height error <= 5 mm",
+            at_most(0.005),
+            lambda run: metric(run, "height_error_p99"),
+        ),
+        (
+            "pitch error \"about 0.1 rad\"",
+            "largest pitch error <= 0.1 rad",
+            at_most(0.1),
+            lambda run: metric(run, "pitch_error_max_abs"),
+        ),
+        ("the biped walks it", "no fall", is_false, fell),
+    ]
+] + [
     (
         "14 (a)",
         "\"moves backward upon the dumbbell's impact\"",
@@ -257,7 +290,7 @@ CLAIMS = [
         lambda v: isinstance(v, float) and v <= -0.02,
         dumbbell("paper-dumbbell-fipm", lambda d: d.excursion_signed),
         dumbbell("dumbbell-fipm", lambda d: d.excursion_signed),
-        "-",
+        "dumbbell.restitution (a reading: models/README.md, Dumbbell)",
     ),
     (
         "14 (a)",
@@ -266,7 +299,7 @@ CLAIMS = [
         at_most(0.01),
         dumbbell("paper-dumbbell-fipm", lambda d: d.back_from_8s() if d.end >= 19.99 else "run < 20 s"),
         dumbbell("dumbbell-fipm", lambda d: d.back_from_8s() if d.end >= 19.99 else "run < 20 s"),
-        "rest_descent (stepping in place at rest)",
+        "rest_descent (stepping in place at rest); dumbbell.restitution",
     ),
     (
         "14 (c)",
@@ -275,7 +308,7 @@ CLAIMS = [
         at_most(0.06),
         dumbbell("paper-dumbbell-fipm", Dumbbell.zmp_p99_after),
         dumbbell("dumbbell-fipm", Dumbbell.zmp_p99_after),
-        "-",
+        "dumbbell.restitution",
     ),
     (
         "14 (d)",
@@ -284,7 +317,7 @@ CLAIMS = [
         between(0.07, 0.15),
         dumbbell("paper-dumbbell-fipm", Dumbbell.first_foot_error_after),
         dumbbell("dumbbell-fipm", Dumbbell.first_foot_error_after),
-        "-",
+        "dumbbell.restitution",
     ),
     (
         "14 (d)",

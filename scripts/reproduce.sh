@@ -159,6 +159,9 @@ laws_and_robot() {
 scenarios() {
   local mode=$1
   $fipm run walk --mode "$mode" --out "results/walk-$mode"
+  # Figure 12's targets on a profile no fit saw (docs/replication.md).
+  $fipm run walk --mode "$mode" --out "results/walk-unseen-$mode" --duration 14 \
+    --profile profiles/fast-0.5.csv
   $fipm run step --mode "$mode" --out "results/step-$mode" --duration 20
   # 20 s: Figure 14 (a)'s return is read to the end of a 20 s run (docs/replication.md).
   $fipm run dumbbell --mode "$mode" --out "results/dumbbell-$mode" --duration 20
@@ -181,6 +184,8 @@ paper_scenarios() {
   local mode=$1
   local paper=(--mode "$mode" --preset paper)
   $fipm run walk "${paper[@]}" --out "results/paper-walk-$mode"
+  $fipm run walk "${paper[@]}" --out "results/paper-walk-unseen-$mode" --duration 14 \
+    --profile profiles/fast-0.5.csv
   $fipm run step "${paper[@]}" --out "results/paper-step-$mode" --duration 20
   $fipm run dumbbell "${paper[@]}" --out "results/paper-dumbbell-$mode" --duration 20
   if [ "$mode" = fipm ]; then

@@ -253,3 +253,56 @@ fn the_paper_presets_gains_are_the_fit_it_ships() {
     assert_eq!(n, fipm::config::PAPER_GAINS.len());
     assert_eq!(paper.walk.zmp_margin, 0.015, "fitted at this margin");
 }
+
+/// The targets of `studies/fit-paper-all.toml` that the shipped preset meets (the preset's
+/// row of tables/fit-all.md); the study file's own bands are checked, none widened.
+const MET_BY_THE_PRESET: &[&str] = &[
+    "reduced.f_energy_before_touchdown",
+    "reduced.o_rest_after",
+    "walk.displacement_error_max",
+    "walk.height_error_p99",
+    "walk.pitch_error_max_abs",
+    "dumbbell.excursion_signed",
+    "dumbbell.offset_after_8s_max",
+    "dumbbell.ctrl_foot_error_max_abs_before_disturbance",
+];
+
+#[test]
+fn the_shipped_preset_meets_the_bands_its_fit_met() {
+    // The objective of studies/fit-paper-all.toml on --preset paper as the binary carries it:
+    // the one-candidate study scripts/fit_all.sh scores the preset with (the fit's keys
+    // dropped from [set], so the preset's values stand; one candidate, the start).
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/fit-paper-all.toml"
+    ))
+    .unwrap();
+    let mut study: toml::Table = text.parse().unwrap();
+    let optimize = study["optimize"].as_table().unwrap().clone();
+    let keys = optimize["keys"].as_table().unwrap();
+    let set = study["set"].as_table_mut().unwrap();
+    set.retain(|k, _| !keys.contains_key(k));
+    study["optimize"].as_table_mut().unwrap()["budget"] = toml::Value::Integer(1);
+    let d = common::scratch("preset-bands");
+    std::fs::write(d.join("shipped.toml"), toml::to_string(&study).unwrap()).unwrap();
+    let (code, err) = common::fipm(&["study", "run", "shipped.toml", "--out", "o"], &d);
+    assert_eq!(code, 0, "{err}");
+    let mut rd = csv::Reader::from_path(d.join("o/results.csv")).unwrap();
+    let header = rd.headers().unwrap().clone();
+    let row = rd.records().next().unwrap().unwrap();
+    let value = |name: &str| -> &str { &row[header.iter().position(|h| h == name).unwrap()] };
+    assert_eq!(value("fell"), "0", "a scenario of the objective fell");
+    let objective = optimize["objective"].as_table().unwrap();
+    for target in MET_BY_THE_PRESET {
+        let band = objective[*target].as_table().unwrap();
+        let v: f64 = value(target).parse().unwrap();
+        let lo = band.get("min").and_then(|x| x.as_float());
+        let hi = band.get("max").and_then(|x| x.as_float());
+        assert!(
+            lo.is_none_or(|lo| v >= lo) && hi.is_none_or(|hi| v <= hi),
+            "{target} = {v}, band {lo:?} to {hi:?}"
+        );
+    }
+    assert!(!MET_BY_THE_PRESET.is_empty());
+    std::fs::remove_dir_all(d).unwrap();
+}

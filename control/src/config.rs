@@ -585,21 +585,23 @@ impl Preset {
     }
 }
 
-/// The values the paper does not give, as `--preset paper` sets them: the gains and the
-/// robot's sole (heel and toe about the ankle, `[robot]`), fitted to every target of Figures
+/// The values the paper does not give, as `--preset paper` sets them: the gains, the
+/// robot's sole (heel and toe about the ankle, `[robot]`) and the dumbbell's restitution
+/// (within its reading's range, models/README.md), fitted to every target of Figures
 /// 7, 12, 14 and 15 at once under the paper's laws at the preset's ZMP margin
 /// (`walk.zmp_margin` 0.015) by `studies/fit-paper-all.toml` from three starts
 /// (`scripts/fit_all.sh`, which writes the lowest-cost winner to `studies/fitted-paper.toml`;
 /// a test holds these to that file). The default preset keeps fipm's own. They are the
 /// FIPM's: a mode's own `[walk.MODE]` values (the IPM's) stay over them.
 pub const PAPER_GAINS: &[(&str, &str)] = &[
-    ("walk.placement_kp", "0.05711"),
-    ("walk.placement_ki", "0.05125"),
-    ("walk.ankle_dt", "0.1629"),
-    ("walk.lift_height", "0.03175"),
-    ("walk.height_wn", "63.8"),
-    ("robot.heel_scale", "1.186"),
-    ("robot.toe_scale", "0.8383"),
+    ("walk.placement_kp", "0.006468"),
+    ("walk.placement_ki", "0.02762"),
+    ("walk.ankle_dt", "0.1"),
+    ("walk.lift_height", "0.03233"),
+    ("walk.height_wn", "65.1"),
+    ("robot.heel_scale", "0.9484"),
+    ("robot.toe_scale", "0.8104"),
+    ("dumbbell.restitution", "0.218"),
 ];
 
 /// Whether the `KEY=VALUE` set is one of [`PAPER_GAINS`].

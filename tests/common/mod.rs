@@ -110,14 +110,7 @@ pub fn fipm(args: &[&str], cwd: &Path) -> (i32, String) {
 /// A profile no gain was picked on: 0.5 m/s (the top of the range) reached at 0.25 m/s^2
 /// from 1 s, held to 8 s, then a stop at 10 s (run it 14 s).
 pub fn fast_profile() -> Profile {
-    Profile::new(vec![
-        (0.0, 0.0),
-        (1.0, 0.0),
-        (3.0, 0.5),
-        (8.0, 0.5),
-        (10.0, 0.0),
-    ])
-    .unwrap()
+    Profile::from_csv(&Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/fast-0.5.csv")).unwrap()
 }
 
 /// `KEY=VALUE` strings as `--set` takes them.
