@@ -166,7 +166,8 @@ def term_cost(v, t):
 
 
 best_row = winners[f"seed-{best_seed}"][1]
-missed = [(k, t) for k, t in targets if not within(best_row[k], t)]
+# (A target the winner has no value for cannot be placed against the others: left out.)
+missed = [(k, t) for k, t in targets if best_row[k] != "" and not within(best_row[k], t)]
 candidates = [r for s in seeds for r in results[f"seed-{s}"] if r["fell"] != "1"]
 fronts = {}
 for k, t in missed:
@@ -179,7 +180,9 @@ for k, t in missed:
         if p[1] < lowest - 1e-12:
             front.append(p)
             lowest = p[1]
-    fronts[k] = (pts, front)
+    if front:
+        fronts[k] = (pts, front)
+missed = [(k, t) for k, t in missed if k in fronts]
 if missed:
     lines += [
         "",
@@ -277,7 +280,7 @@ if missed:
         # Around the front: candidates far beyond it (a few cost hundreds) are left out.
         xs, ys = [p[0] for p in front], [p[1] for p in front]
         ax.set_xlim(-0.05 * max(xs + [1.0]), 1.25 * max(xs + [1.0]))
-        ax.set_ylim(0.8 * min(ys), 4.0 * max(ys))
+        ax.set_ylim(0.8 * max(min(ys), 1e-3), 4.0 * max(max(ys), 1e-3))
         ax.grid(True, which="both", alpha=0.3)
     axes[0][0].legend(fontsize=8)
     fig.suptitle(

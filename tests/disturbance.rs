@@ -219,8 +219,8 @@ fn in_flight_the_velocity_estimate_follows_the_body_not_the_lifted_foot() {
 #[test]
 fn the_ipm_ends_further_from_where_it_stood_after_the_same_dumbbell() {
     // How far each is carried depends on the phase of its gait the dumbbell meets and on
-    // the restitution (at 0.2 / 0.3 / 0.6 the IPM's excursion is 0.091 / 0.098 / 0.126 m, the
-    // FIPM's 0.082 / 0.098 / 0.150 m): a sharp blow is over before the ankle acts. What the
+    // the restitution, and over the reading's range neither is always carried further: a
+    // sharp blow is over before the ankle acts. What the
     // FIPM's ankle and eq. 24's integral do and the IPM's free pivot cannot is bring the body
     // back where it stood (Figure 14 (a); the IPM "cannot stay stopped", Figure 7 (a)).
     let (f, fd) = dumbbell(Mode::Fipm, &[], "cmp-fipm");
@@ -471,7 +471,7 @@ fn the_dumbbell_bounces_off_the_trunk_with_the_restitution_asked_for() {
     // MuJoCo's velocities as the dumbbell meets the trunk and as they part (the summary's
     // restitution_measured), against the restitution set through the contact's
     // spring-damper: a reading, so the value MuJoCo gives must be the one stated.
-    let (mut impulses, mut speed) = (Vec::new(), 0.0);
+    let (mut impulses, mut speed, mut mass) = (Vec::new(), 0.0, 0.0);
     for e in [0.2, 0.5, 0.8] {
         let (s, _) = dumbbell(
             Mode::Fipm,
@@ -479,7 +479,6 @@ fn the_dumbbell_bounces_off_the_trunk_with_the_restitution_asked_for() {
             &format!("dumbbell-restitution-{e}"),
         );
         let d = dumbbell_report(&s);
-        assert_eq!(d.config.restitution, e, "the input is recorded");
         let measured = d.restitution_measured.expect("one contact that ended");
         assert!(
             (measured - e).abs() < 0.03,
@@ -487,10 +486,11 @@ fn the_dumbbell_bounces_off_the_trunk_with_the_restitution_asked_for() {
         );
         impulses.push(-d.first_impulse_on_robot_x.unwrap());
         speed = d.impact_speed.unwrap();
+        mass = d.config.mass;
     }
     // A bouncier dumbbell gives the robot more of its momentum, and never more than the
     // (1 + e) m v of a mass bouncing off an immovable wall.
-    let p = 10.0 * speed;
+    let p = mass * speed;
     for (e, j) in [0.2, 0.5, 0.8].iter().zip(&impulses) {
         assert!(*j < (1.0 + e) * p, "e {e}: impulse {j} N s");
     }

@@ -254,8 +254,9 @@ fn the_paper_presets_gains_are_the_fit_it_ships() {
     assert_eq!(paper.walk.zmp_margin, 0.015, "fitted at this margin");
 }
 
-/// The targets of `studies/fit-paper-all.toml` that the shipped preset meets (the preset's
-/// row of tables/fit-all.md); the study file's own bands are checked, none widened.
+/// The targets of `studies/fit-paper-all.toml` that the shipped preset meets (in
+/// tables/fit-all.md, the row of the winning start, and the preset's row once the fit has
+/// run on a build that carries it); the study file's own bands are checked, none widened.
 const MET_BY_THE_PRESET: &[&str] = &[
     "reduced.f_energy_before_touchdown",
     "reduced.o_rest_after",

@@ -386,7 +386,7 @@ fn the_force_loop_delivers_the_commanded_ankle_torque_and_keeps_the_foot_off_its
     assert!(open_error > 0.15 * open_rms, "{open:?}");
     // The loop removes most of that error. Not all: the dumbbell's 10 ms blow
     // (`dumbbell.contact_time`) steps the commanded torque faster than the valve (2 ms) and
-    // the loop follow, which leaves about an eighth of the torque's RMS over the run.
+    // the loop follow, which leaves some of the error over the run.
     assert!(
         closed_error < 0.5 * open_error,
         "{closed:?} against {open:?}"

@@ -733,8 +733,9 @@ pub struct DumbbellConfig {
     /// `summary.json`'s `restitution_measured` is what MuJoCo gave.
     #[schemars(range(min = 0.05, max = 0.95))]
     pub restitution: f64,
-    /// The contact spring's undamped half-period, s: how long the impact lasts. At least 10
-    /// physics steps (`sim.timestep`), so that the step resolves it.
+    /// The contact spring's undamped half-period, s: the impact's length (a damped contact lets
+    /// go somewhat sooner). At least 10 physics steps (`sim.timestep`), so that the step
+    /// resolves it.
     #[schemars(range(min = 0.001, max = 0.1))]
     pub contact_time: f64,
 }

@@ -271,8 +271,8 @@ impl Dumbbell {
             .collect();
         anyhow::ensure!(
             !pairs.is_empty(),
-            "{}: the dumbbell has no <contact><pair> with the robot, so its restitution cannot be \
-             set; use models/dumbbell.xml's pairs",
+            "{}: the dumbbell geom is in no <contact><pair>, so its restitution cannot be set; \
+             give it the pairs of models/dumbbell.xml",
             model.path().display()
         );
         let solref = super::impact::contact_solref(cfg.restitution, cfg.contact_time);

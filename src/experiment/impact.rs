@@ -23,8 +23,9 @@ pub const IMPEDANCE: f64 = 0.99;
 /// at zeta = 1 (there x = t e^-t and the force vanishes at t = 2); it falls toward 0 as
 /// zeta grows, and never reaches it.
 pub fn restitution(zeta: f64) -> f64 {
-    // Fourth-order Runge-Kutta at 1e-4 of the unit period: the release time is found to
-    // within one step, where the velocity changes by about 1e-4 of the impact's.
+    // Fourth-order Runge-Kutta in steps of 1e-4 / w (the release comes near pi / w): the
+    // release time is found within one step, over which the velocity changes by about 1e-4
+    // of the impact's, and interpolated inside it.
     let h = 1e-4;
     let f = |x: f64, v: f64| -2.0 * zeta * v - x;
     let (mut x, mut v) = (0.0_f64, 1.0_f64);
@@ -55,6 +56,8 @@ pub fn restitution(zeta: f64) -> f64 {
 /// The damping ratio whose [`restitution`] is `e` (0 < e < 1), by bisection: the
 /// restitution falls monotonically with the damping ratio.
 pub fn damping_ratio(e: f64) -> f64 {
+    // `dumbbell.restitution`'s range (0.05-0.95) is checked where the configuration loads.
+    assert!(e > 0.0 && e < 1.0, "a restitution in (0, 1), not {e}");
     let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
     while restitution(hi) > e {
         hi *= 2.0;
