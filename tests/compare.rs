@@ -44,7 +44,7 @@ fn compare_labels_runs_by_their_mode_and_the_keys_that_differ_and_tables_their_o
     assert_eq!(labels, ["fipm, 6 keys differ", "ipm, 6 keys differ"]);
     assert_eq!(
         &runs[1][8],
-        "walk.z0=0.69; walk.placement_kp=0.1859; walk.placement_ki=0.1773; walk.step_frequency=3.21; walk.height_wn=34.17; walk.limp_ankles=true"
+        "walk.z0=0.69; walk.placement_kp=0.1531; walk.placement_ki=0.1095; walk.step_frequency=3.216; walk.height_wn=22.84; walk.limp_ankles=true"
     );
 
     // Each column of metrics.csv is its run's summary, at six significant digits.

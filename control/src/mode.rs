@@ -53,10 +53,10 @@ impl Mode {
             Mode::Fipm => {}
             Mode::Ipm => {
                 own.insert("limp_ankles".into(), toml::Value::Boolean(true));
-                own.insert("height_wn".into(), toml::Value::Float(34.17));
-                own.insert("placement_kp".into(), toml::Value::Float(0.1859));
-                own.insert("placement_ki".into(), toml::Value::Float(0.1773));
-                own.insert("step_frequency".into(), toml::Value::Float(3.21));
+                own.insert("height_wn".into(), toml::Value::Float(22.84));
+                own.insert("placement_kp".into(), toml::Value::Float(0.1531));
+                own.insert("placement_ki".into(), toml::Value::Float(0.1095));
+                own.insert("step_frequency".into(), toml::Value::Float(3.216));
             }
         }
         own
