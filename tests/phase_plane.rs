@@ -277,25 +277,17 @@ fn the_whole_robot_under_the_figure_7_pushes() {
             let [x, v] = r.before_push;
             (w * (x - r.paper_state[0])).hypot(v - r.paper_state[1])
         };
-        if push == "A" {
-            // A on the IPM: at its own step frequency (3.2 Hz against the FIPM's 2.5) its
-            // steps at 0.2 m/s are short, and told to stop it never comes as near the
-            // paper's state as the FIPM does; pushed from farther, with less energy, its
-            // excursion is not the paper's A, so the two are not compared here.
-            assert!(
-                off(ipm) > off(fipm),
-                "A: IPM from {}, FIPM from {}",
-                off(ipm),
-                off(fipm)
-            );
-            continue;
-        }
+        // Each from the paper's state as near as its own walk comes (its own step
+        // frequency and gains: the distance below, in the pendulum's scaled units, is in
+        // the failure message).
         // The foot is what the paper claims: the FIPM robot is carried less far.
         assert!(
             fipm.excursion[0] < ipm.excursion[0],
-            "{push}: FIPM {} vs IPM {}",
+            "{push}: FIPM {} vs IPM {} (from {} and {} of the paper's state)",
             fipm.excursion[0],
-            ipm.excursion[0]
+            ipm.excursion[0],
+            off(fipm),
+            off(ipm)
         );
     }
     // A's larger velocity change leaves more energy than F's, from the same state, by

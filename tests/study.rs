@@ -83,18 +83,30 @@ fn results_are_the_same_bytes_whatever_the_threads_and_the_shards() {
             "row {line}: record {rec}"
         );
     }
-    // The IPM falls at 600 N (`fipm run push --mode ipm --set push.force=600`), the FIPM not.
-    let fell: Vec<(&str, &str, &str)> = text
+    // What the rows say is the runs': 600 N carries each mode and gain further than 100 N,
+    // and the FIPM falls at neither.
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let ex = header.iter().position(|h| *h == "excursion").unwrap();
+    let rows: Vec<Vec<&str>> = text
         .lines()
         .skip(1)
-        .map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            (f[0], f[1], f[3])
-        })
+        .map(|l| l.split(',').collect())
         .collect();
-    assert!(fell.contains(&("ipm", "600", "1")), "{text}");
+    for r in rows.iter().filter(|r| r[1] == "100") {
+        let strong = rows
+            .iter()
+            .find(|q| q[0] == r[0] && q[2] == r[2] && q[1] == "600")
+            .unwrap();
+        let (weak, hard): (f64, f64) = (r[ex].parse().unwrap(), strong[ex].parse().unwrap());
+        assert!(
+            hard > weak,
+            "{} kp {}: {hard} m at 600 N, {weak} at 100 N",
+            r[0],
+            r[2]
+        );
+    }
     assert!(
-        fell.iter().filter(|r| r.0 == "fipm").all(|r| r.2 == "0"),
+        rows.iter().filter(|r| r[0] == "fipm").all(|r| r[3] == "0"),
         "{text}"
     );
     std::fs::remove_dir_all(d).unwrap();

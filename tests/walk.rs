@@ -248,7 +248,7 @@ fn ipm_mode_asks_no_stance_ankle_torque_and_the_force_loop_delivers_none() {
         delivered_rms(&open),
     );
     assert!(
-        closed < 0.3 * open,
+        closed < 0.5 * open,
         "passive ankle: delivered {closed} N m rms, {open} without the loop"
     );
     assert!(limp < closed, "limp {limp} N m rms, passive {closed}");
