@@ -391,11 +391,15 @@ impl Disturbance for Dumbbell {
         let pos = d.xipos_of(b);
         let vel = d.body_com_velocity(self.body)?;
         // The dumbbell's x velocity relative to each body it may strike, at its own height:
-        // that body's COM velocity plus pitch rate x height above the COM.
-        let mut rel = Vec::with_capacity(self.struck.len());
-        for &(i, id) in &self.struck {
-            let v = d.body_com_velocity(id)?;
-            rel.push(vel[3] - (v[3] + v[1] * (pos[2] - d.xipos_of(i)[2])));
+        // that body's COM velocity plus pitch rate x height above the COM. Only until the
+        // first contact has ended, the one whose restitution is measured.
+        let measuring = self.first_impulse.is_none();
+        let mut rel = Vec::new();
+        if measuring {
+            for &(i, id) in &self.struck {
+                let v = d.body_com_velocity(id)?;
+                rel.push(vel[3] - (v[3] + v[1] * (pos[2] - d.xipos_of(i)[2])));
+            }
         }
         if fx.abs() > 1.0 && self.first_contact.is_none() {
             self.first_contact = Some(truth.t);
@@ -416,7 +420,9 @@ impl Disturbance for Dumbbell {
                 .map(|(k, met)| -rel[k] / met);
         }
         self.in_contact = touching;
-        self.last_rel = rel;
+        if measuring {
+            self.last_rel = rel;
+        }
         self.peak_force = self.peak_force.max(fx.hypot(fz));
         self.recovery.track(truth);
         let Some(csv) = self.csv.as_mut() else {
