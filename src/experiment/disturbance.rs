@@ -248,13 +248,26 @@ pub struct PulseSummary {
     pub recovery: Recovery,
 }
 
+/// The `<contact><pair>`s `geom` is in: (pair index, the pair's other geom).
+fn pairs_of(m: &Model, geom: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
+    let (g1, g2) = (m.pair_geom1(), m.pair_geom2());
+    (0..g1.len()).filter_map(move |p| {
+        let (a, b) = (g1[p] as usize, g2[p] as usize);
+        match (a == geom, b == geom) {
+            (true, _) => Some((p, b)),
+            (_, true) => Some((p, a)),
+            _ => None,
+        }
+    })
+}
+
 impl Dumbbell {
     /// Adjusts `model` (models/dumbbell.xml) to the configured mass and rope.
     pub fn configure(model: &mut Model, cfg: &DumbbellConfig) -> Result<()> {
         let b = model.index_of(model.id::<kind::Body>("dumbbell")?)?;
         let hook = model.index_of(model.id::<kind::Site>("hook")?)?;
         let tendon = model.index_of(model.id::<kind::Tendon>("rope")?)?;
-        let geom = model.index_of(model.id::<kind::Geom>("dumbbell")?)? as i32;
+        let geom = model.index_of(model.id::<kind::Geom>("dumbbell")?)?;
         let min_time = 10.0 * model.timestep();
         anyhow::ensure!(
             cfg.contact_time >= min_time,
@@ -266,9 +279,7 @@ impl Dumbbell {
             min_time
         );
         // The pairs of models/dumbbell.xml: the dumbbell meets the robot through these alone.
-        let pairs: Vec<usize> = (0..model.pair_geom1().len())
-            .filter(|&p| model.pair_geom1()[p] == geom || model.pair_geom2()[p] == geom)
-            .collect();
+        let pairs: Vec<usize> = pairs_of(model, geom).map(|(p, _)| p).collect();
         anyhow::ensure!(
             !pairs.is_empty(),
             "{}: the dumbbell geom is in no <contact><pair>, so its restitution cannot be set; \
@@ -303,13 +314,7 @@ impl Dumbbell {
         let jz: Id<kind::Joint> = m.id("dumbbell_z")?;
         let a = cfg.angle_deg.to_radians();
         let mut struck: Vec<(usize, Id<kind::Body>)> = Vec::new();
-        for p in 0..m.pair_geom1().len() {
-            let (g1, g2) = (m.pair_geom1()[p] as usize, m.pair_geom2()[p] as usize);
-            let other = match (g1 == geom.index(), g2 == geom.index()) {
-                (true, _) => g2,
-                (_, true) => g1,
-                _ => continue,
-            };
+        for (p, other) in pairs_of(m, geom.index()) {
             let b = m.geom_bodyid()[other] as usize;
             if struck.iter().all(|&(i, _)| i != b) {
                 let name = m
