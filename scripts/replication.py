@@ -348,6 +348,52 @@ CLAIMS = [
 ]
 
 
+# --- the ground under the claims ----------------------------------------------------------
+# Every number above assumes feet that hold: the controller measures the body from a stance
+# foot it takes as fixed, so a sliding foot moves the robot unseen. Per run, MuJoCo's own
+# slide of the loaded feet where they press (summary.json's slip.slide_*), held by the
+# floor test's bound (tests/floor.rs: under 2 mm over any stance, 5 mm net over the run);
+# beside it, how far a sole's middle moved, which a sole rocking over a stone also moves.
+STANCE_SLIDE, NET_SLIDE = 0.002, 0.005
+GROUND_RUNS = [
+    ("12, walking (floor)", "walk"),
+    ("12, a profile no fit saw (floor)", "walk-unseen"),
+    ("14, dumbbell (floor)", "dumbbell"),
+    ("15, hand push forward (floor)", "push-fwd"),
+    ("15, foot kick (floor)", "kick"),
+    ("15, snow", "snow-walk"),
+    ("15, stones", "stones-walk"),
+]
+
+
+def ground(root, run):
+    """(slide per stance, net slide, sole middle's motion per stance), m; None if not run."""
+    try:
+        slip = summary(root, run).get("slip") or {}
+    except FileNotFoundError:
+        return None
+    return slip.get("slide_stance_max"), slip.get("slide_net_max_abs"), slip.get("slip_stance_max")
+
+
+def ground_cells(v):
+    if v is None or v[0] is None:
+        return ["missing", "-"]
+    stance, net, middle = v
+    held = stance < STANCE_SLIDE and abs(net) < NET_SLIDE
+    return [f"{1000 * stance:.2f} / {1000 * net:.2f} / {1000 * middle:.2f}", "hold" if held else "slide"]
+
+
+def ground_table(root):
+    out = [
+        "| run | paper preset: slide per stance / net / sole middle per stance (mm) | feet | our defaults: the same (mm) | feet |",
+        "|---|---|---|---|---|",
+    ]
+    for what, run in GROUND_RUNS:
+        cells = ground_cells(ground(root, f"paper-{run}-fipm")) + ground_cells(ground(root, f"{run}-fipm"))
+        out.append(f"| {what} | " + " | ".join(cells) + " |")
+    return out
+
+
 def show(v):
     if v is None:
         return "-"
@@ -399,6 +445,13 @@ def main():
         f"Reproduced by the band: the paper preset {counts['paper']} of {counts['claims']} claims, "
         f"our defaults {counts['default']} of {counts['claims']}."
     )
+    out.append("")
+    out.append(
+        "The ground under them: the FIPM's loaded feet on each surface, by MuJoCo's slide where "
+        f"they press (they hold: under {1000 * STANCE_SLIDE:g} mm over any stance and "
+        f"{1000 * NET_SLIDE:g} mm net over the run, the floor test's bound).")
+    out.append("")
+    out.extend(ground_table(root))
     print("\n".join(out))
 
 

@@ -10,6 +10,8 @@
 //!    substeps of the millisecond run with the same commands;
 //! 4. ground truth is read from the simulator for the log, never for the controller.
 
+use nalgebra::Vector3;
+
 use crate::config::NoiseConfig;
 use crate::controller::{CONTROL_PERIOD, Controller};
 use crate::kinematics::LegAngles;
@@ -50,6 +52,11 @@ pub struct GroundTruth {
     pub sole_x: [f64; 2],
     /// Centre of pressure per foot relative to its ankle, m (NaN when the foot is unloaded).
     pub cop: [f64; 2],
+    /// World x velocity of the foot's own point at its centre of pressure, m/s, from the
+    /// tick's last substep (NaN when the foot is unloaded): zero for a sole that holds or
+    /// rocks about where it presses (over a stone's edge), the slide speed of one that
+    /// slides. `sole_x` cannot tell the two apart: a rocking sole's middle moves.
+    pub cop_vx: [f64; 2],
     /// A geom other than a foot touches the ground (any geom of the world body: the floor,
     /// the stones).
     pub body_on_ground: bool,
@@ -376,7 +383,7 @@ impl<'m> CoSim<'m> {
         for _ in 1..self.substeps {
             self.data.step()?;
         }
-        self.truth_contacts(&mut truth);
+        self.truth_contacts(&mut truth)?;
         let force = self.data.actuator_force();
         for s in Side::BOTH {
             for j in Joint::ALL {
@@ -443,6 +450,7 @@ impl<'m> CoSim<'m> {
             grf_x: [0.0; 2],
             sole_x,
             cop: [f64::NAN; 2],
+            cop_vx: [f64::NAN; 2],
             body_on_ground: false,
             torque_cmd: [0.0; NJ],
             torque_out: [0.0; NJ],
@@ -451,11 +459,12 @@ impl<'m> CoSim<'m> {
 
     /// Contact forces are only consistent with the contact list after the acceleration stage,
     /// so they are read at the end of the tick (its last substep).
-    fn truth_contacts(&self, truth: &mut GroundTruth) {
+    fn truth_contacts(&self, truth: &mut GroundTruth) -> Result<(), MjError> {
         let d = &self.data;
         let mut fz = [0.0; 2];
         let mut fx = [0.0; 2];
-        let mut moment = [0.0; 2];
+        // Per foot, the contact points weighted by their normal force: the centre of pressure.
+        let mut moment = [Vector3::zeros(); 2];
         for c in d.contacts() {
             let other = match c.geom {
                 [g, o] | [o, g] if self.ground_geom[g] && !self.ground_geom[o] => o,
@@ -474,15 +483,28 @@ impl<'m> CoSim<'m> {
             // The force on geom[1]; on the foot, the floor's push is the same sign when the
             // foot is geom[1], the opposite when it is geom[0].
             fx[s.index()] += if c.geom[1] == other { f.x } else { -f.x };
-            moment[s.index()] += z * c.pos.x;
+            moment[s.index()] += z * c.pos;
         }
-        for s in 0..2 {
+        for side in Side::BOTH {
+            let s = side.index();
             truth.grf[s] = fz[s];
             truth.grf_x[s] = fx[s];
             if fz[s] > 1.0 {
-                truth.cop[s] = moment[s] / fz[s] - truth.ankle[s][0];
+                let p = moment[s] / fz[s];
+                truth.cop[s] = p.x - truth.ankle[s][0];
+                // The foot's velocity at its COM ([angular; linear], world axes, from the
+                // same substep as the contacts), carried to the centre of pressure.
+                let foot = self.ids.legs[s].foot;
+                let v = d.body_com_velocity(foot)?;
+                let (w, lin) = (
+                    Vector3::new(v[0], v[1], v[2]),
+                    Vector3::new(v[3], v[4], v[5]),
+                );
+                let r = p - Vector3::from_column_slice(d.xipos_of(foot.index()));
+                truth.cop_vx[s] = (lin + w.cross(&r)).x;
             }
         }
+        Ok(())
     }
 }
 

@@ -58,8 +58,12 @@ fn step_30_s_range(
 
 /// Whether the loaded feet held: under 2 mm over any one loaded interval, under 5 mm net
 /// over the run (the soft contact slid them 5 cm).
+/// Both by the sole's middle and where the foot presses (`slide_*`).
 fn held(slip: &SlipMetrics) -> bool {
-    slip.slip_stance_max < 0.002 && slip.slip_net_max_abs < 0.005
+    slip.slip_stance_max < 0.002
+        && slip.slip_net_max_abs < 0.005
+        && slip.slide_stance_max < 0.002
+        && slip.slide_net_max_abs < 0.005
 }
 
 /// `models/` copied into a scratch folder with `edit` applied to robot.xml's text.
@@ -149,6 +153,12 @@ fn on_mujocos_default_contact_the_feet_crept_inside_their_friction_cone() {
     eprintln!("0.02 s ground: drift {drift:.4} m, {slip:?}");
     assert!(slip.slip_net_max_abs > 0.02, "{slip:?}");
     assert!(drift < -0.03, "drift {drift} m");
+    // A flat sole creeping on a flat floor: the foot's velocity where it presses, integrated,
+    // is the motion of its middle (two measures of one slide; on a stone's edge they part).
+    assert!(
+        (slip.slide_net_max_abs - slip.slip_net_max_abs).abs() < 0.1 * slip.slip_net_max_abs,
+        "{slip:?}"
+    );
     // At a tangential force far inside the floor's friction cone (mu = 1): the creep of the
     // soft contact, not a foot asking for more than the floor gives.
     let ratio = slip.slip_force_ratio_mean.unwrap();

@@ -695,7 +695,9 @@ pub fn unit(name: &str) -> Option<&'static str> {
         | "excursion_signed"
         | "final_offset"
         | "slip_stance_max"
-        | "slip_net_max_abs" => "m",
+        | "slip_net_max_abs"
+        | "slide_stance_max"
+        | "slide_net_max_abs" => "m",
         "pitch_error_rms" | "pitch_error_max_abs" | "pitch_max_abs" => "rad",
         "velocity_error_rms" | "final_speed" => "m/s",
         "rest_after_stop" | "disturbance_time" | "back_within_5cm_after" | "fall_time" => "s",

@@ -34,6 +34,13 @@ pub struct SlipMetrics {
     pub slip_force_ratio_mean: Option<f64>,
     /// Share of the loaded ticks on which a sole moved faster than [`SLIP_SPEED`], 1.
     pub slip_ticks: f64,
+    /// Largest |distance| a foot slid over one loaded interval where it pressed: the
+    /// foot's own velocity at its centre of pressure integrated over the interval, m. A
+    /// sole rocking over a stone's edge moves its middle ([`SlipMetrics::slip_stance_max`])
+    /// and not this; a sliding one moves both.
+    pub slide_stance_max: f64,
+    /// Per foot the signed sum of those slides over the run, the larger |value| of the two, m.
+    pub slide_net_max_abs: f64,
 }
 
 /// Watches both feet, tick by tick.
@@ -44,6 +51,10 @@ pub struct SlipObserver {
     last: [f64; 2],
     net: [f64; 2],
     stance_max: f64,
+    /// Per foot: the slide at its centre of pressure over the open interval, and the run's.
+    slide: [f64; 2],
+    slide_net: [f64; 2],
+    slide_max: f64,
     loaded_ticks: u64,
     slipping_ticks: u64,
     ratio_sum: f64,
@@ -57,6 +68,10 @@ impl SlipObserver {
             if g.grf[i] > SLIP_LOAD {
                 if self.start[i].is_some() {
                     self.loaded_ticks += 1;
+                    // The interval's first tick only opens it, as for the sole's middle.
+                    if g.cop_vx[i].is_finite() {
+                        self.slide[i] += g.cop_vx[i] * dt;
+                    }
                     if (x - self.last[i]).abs() > SLIP_SPEED * dt {
                         self.slipping_ticks += 1;
                         self.ratio_sum += g.grf_x[i].abs() / g.grf[i];
@@ -76,6 +91,9 @@ impl SlipObserver {
             let d = self.last[i] - x0;
             self.net[i] += d;
             self.stance_max = self.stance_max.max(d.abs());
+            let slide = std::mem::take(&mut self.slide[i]);
+            self.slide_net[i] += slide;
+            self.slide_max = self.slide_max.max(slide.abs());
         }
     }
 
@@ -89,6 +107,8 @@ impl SlipObserver {
             slip_force_ratio_mean: (self.slipping_ticks > 0)
                 .then(|| self.ratio_sum / self.slipping_ticks as f64),
             slip_ticks: self.slipping_ticks as f64 / self.loaded_ticks.max(1) as f64,
+            slide_stance_max: self.slide_max,
+            slide_net_max_abs: self.slide_net[0].abs().max(self.slide_net[1].abs()),
         }
     }
 }
@@ -98,6 +118,11 @@ mod tests {
     use super::*;
 
     fn truth(sole_x: [f64; 2], grf: [f64; 2]) -> GroundTruth {
+        rocking(sole_x, grf, [0.0; 2])
+    }
+
+    /// A tick whose feet move `cop_vx` m/s where they press.
+    fn rocking(sole_x: [f64; 2], grf: [f64; 2], cop_vx: [f64; 2]) -> GroundTruth {
         GroundTruth {
             t: 0.0,
             x: 0.0,
@@ -112,6 +137,7 @@ mod tests {
             grf_x: [0.5 * grf[0], 0.0],
             sole_x,
             cop: [f64::NAN; 2],
+            cop_vx,
             body_on_ground: false,
             torque_cmd: [0.0; crate::robot::NJ],
             torque_out: [0.0; crate::robot::NJ],
@@ -139,6 +165,25 @@ mod tests {
     }
 
     #[test]
+    fn a_sole_that_rocks_moves_its_middle_and_slides_nothing() {
+        // Left loaded, its middle swept 2 mm a tick for 10 ticks (a sole rolling over an
+        // edge), its pressed point still; right loaded and sliding 0.5 m/s for 10 ticks.
+        let mut s = SlipObserver::default();
+        for k in 0..=10 {
+            let kx = k as f64 * 1e-3;
+            s.observe(
+                &rocking([2.0 * kx, 0.5 * kx], [400.0, 400.0], [0.0, 0.5]),
+                1e-3,
+            );
+        }
+        let m = s.finish();
+        assert!((m.slip_stance_max - 0.020).abs() < 1e-12, "{m:?}");
+        // The right foot's 10 ticks after the one that opened its interval, 0.5 mm each.
+        assert!((m.slide_stance_max - 0.005).abs() < 1e-12, "{m:?}");
+        assert!((m.slide_net_max_abs - 0.005).abs() < 1e-12, "{m:?}");
+    }
+
+    #[test]
     fn a_foot_that_holds_has_no_slip_and_no_ratio() {
         let mut s = SlipObserver::default();
         for _ in 0..100 {
@@ -149,5 +194,6 @@ mod tests {
         assert_eq!(m.slip_net_max_abs, 0.0);
         assert_eq!(m.slip_ticks, 0.0);
         assert_eq!(m.slip_force_ratio_mean, None);
+        assert_eq!(m.slide_stance_max, 0.0);
     }
 }

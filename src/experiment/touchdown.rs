@@ -113,6 +113,7 @@ mod tests {
             grf,
             grf_x: [0.0; 2],
             sole_x: [0.0; 2],
+            cop_vx: [f64::NAN; 2],
             cop: [f64::NAN; 2],
             body_on_ground: false,
             torque_cmd: [0.0; crate::robot::NJ],
