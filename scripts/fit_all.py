@@ -7,7 +7,9 @@ Writes TABLE.md: the winner of each start (seed) and the shipped --preset paper 
 same objective (the fitted values, each target's value with a tick where it is within its
 band, the cost); how each start's best cost fell with the candidates it evaluated; and
 whether the starts agree: per target, the spread of the winners' values against the
-target's own tolerance (the miss that costs 1, 1 / weight). Where the lowest-cost winner misses a target, tables what meeting it costs the rest (the
+target's own tolerance (the miss that costs 1, 1 / weight); along the straight line from the
+lowest-cost winner to each other start's (scripts/fit_between.py's points, where they were
+run), whether the cost rises between them (separate minima) or not (one valley). Where the lowest-cost winner misses a target, tables what meeting it costs the rest (the
 front over every start's candidates) and draws FIGURES_DIR/fit_missed_fronts.png. Draws
 FIGURES_DIR/fit_convergence.png and writes studies/fitted-paper.toml from the lowest-cost winner (what
 --preset paper carries). Values are the studies' results.csv (6 significant digits).
@@ -95,7 +97,7 @@ for label, d in runs:
     )
 
 # How each start's best cost fell: after the first n candidates.
-marks = sorted({m for m in (8, 16, 32, 64, 128, 192, budget) if m <= budget})
+marks = sorted({m for m in (8, 16, 32, 64, 128, 192, 256, 320, budget) if m <= budget})
 lines += [
     "",
     "Best cost after the first n candidates of each start, and the candidate that won:",
@@ -151,6 +153,43 @@ lines += [
     + f". The lowest cost is seed {best_seed}'s ({costs[best_seed]:.4g}); its winner is "
     "studies/fitted-paper.toml, what `--preset paper` carries.",
 ]
+
+# Between the starts: the straight line from the lowest-cost winner to each other start's
+# (scripts/fit_between.py's one-candidate studies, t = 1/8 ... 7/8). A cost along it above
+# both ends is higher ground between them: the starts sit in separate minima, which more
+# candidates from the same starts need not bring together; a line no higher than its ends
+# is one valley.
+for other in seeds:
+    if other == best_seed:
+        continue
+    inner = [f"between-{best_seed}-{other}-{k}" for k in range(1, 8)]
+    if not all(os.path.isdir(f"{out}/{d}") for d in inner):
+        continue
+    pts = [(0.0, winners[f"seed-{best_seed}"][1])]
+    pts += [(k / 8, rows_of(d)[0]) for k, d in enumerate(inner, start=1)]
+    pts.append((1.0, winners[f"seed-{other}"][1]))
+    ends = max(float(pts[0][1]["cost"]), float(pts[-1][1]["cost"]))
+    top = max(pts[1:-1], key=lambda p: float(p[1]["cost"]))
+    ridge = float(top[1]["cost"]) - ends
+    shape = (
+        f"its highest point (t = {top[0]:g}, cost {float(top[1]['cost']):.4g}) is {ridge:.4g} above "
+        "the higher end: higher ground between them, the starts in separate minima"
+        if ridge > 0
+        else "no point of it is above its higher end: one valley"
+    )
+    lines += [
+        "",
+        f"Between seed {best_seed}'s winner (t = 0) and seed {other}'s (t = 1), the fit's keys on a "
+        f"straight line (scripts/fit_between.py): {shape}.",
+        "",
+        "| t | " + " | ".join(short(k) for k, _ in targets) + " | met | cost |",
+        "|---" * (len(targets) + 3) + "|",
+    ]
+    for t, r in pts:
+        cells = [(r[k] or "none") + (" ✓" if within(r[k], tt) else "") for k, tt in targets]
+        met = sum(within(r[k], tt) for k, tt in targets)
+        fell = " (fell)" if r["fell"] == "1" else ""
+        lines.append(f"| {t:g} | " + " | ".join(cells) + f" | {met}/{len(targets)} | {float(r['cost']):.4g}{fell} |")
 
 # Where a target is missed: what meeting it would cost the rest. Every candidate the three
 # starts evaluated (none that fell), as this target's share of the cost against the rest of

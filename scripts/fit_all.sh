@@ -6,7 +6,8 @@
 # --preset paper carries (config::PAPER_GAINS; a test holds the two equal). Writes
 # results/fit-all/, tables/fit-all.md and figures/fit_convergence.png. Part of
 # `scripts/reproduce.sh --studies`; resumes where it stopped, and starts over a study another
-# build made (scripts/study_run.sh).
+# build made (scripts/study_run.sh). Then the line between the starts' winners
+# (scripts/fit_between.py), tabled with them.
 #   usage: scripts/fit_all.sh [FIPM_BINARY]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -24,6 +25,12 @@ done
 sed -e '/^\[set\]/,/^\[optimize\]/{/^"walk\.placement\|^"walk\.ankle\|^"walk\.lift\|^"walk\.height\|^"robot\.\|^"dumbbell\.restitution/d;/^#/d}' \
   -e 's/^budget = .*/budget = 1/' "$study" > "$out/shipped.toml"
 scripts/study_run.sh "$fipm" "$out/shipped.toml" "$out/shipped"
+# Between the starts' winners, on straight lines from the lowest-cost one: one valley or
+# two basins? (scripts/fit_between.py writes a one-candidate study per point.)
+/usr/bin/python3 scripts/fit_between.py "$out" "$study" "${seeds[@]}" > "$out/between.list"
+while read -r point; do
+  scripts/study_run.sh "$fipm" "$point" "${point%.toml}" < /dev/null
+done < "$out/between.list"
 # The IPM of Figure 7 (a), apart: a point foot on the reduced model.
 scripts/study_run.sh "$fipm" studies/fit-ipm-figure7.toml "$out/ipm-figure7"
 /usr/bin/python3 scripts/fit_all.py "$out" "$study" tables/fit-all.md figures "${seeds[@]}"

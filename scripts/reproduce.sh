@@ -249,7 +249,7 @@ studies_job() {
   for s in "${envelopes[@]}"; do plan 500 "study $s"; done
   for s in "${envelopes[@]}"; do plan 500 "study $s-tuned"; done
   plan 400 "the Figure 7 (b) / Figure 12 trade-off (scripts/fit_front.sh)"
-  plan 900 "every target in one objective, three starts (scripts/fit_all.sh)"
+  plan 1700 "every target in one objective, three starts (scripts/fit_all.sh)"
   plan 10 "Figures 16-18 and tables/studies.md"
   studies_status
   local i=0
@@ -271,7 +271,7 @@ studies_job() {
   done
   step 400 "${steps[$i]}" scripts/fit_front.sh "$fipm"
   i=$((i + 1))
-  step 900 "${steps[$i]}" scripts/fit_all.sh "$fipm"
+  step 1700 "${steps[$i]}" scripts/fit_all.sh "$fipm"
   i=$((i + 1))
   step 10 "${steps[$i]}" studies_tables
 }

@@ -1,0 +1,60 @@
+#!/usr/bin/python3
+"""The line between two starts' winners of the joint fit, as one-candidate studies.
+
+usage: scripts/fit_between.py RESULTS/fit-all STUDY.toml SEED...
+
+Where independent starts end apart, is it one valley they have not yet crossed, or two
+basins with a ridge between them? For each start other than the lowest-cost one, writes the
+points t = 1/8, ..., 7/8 of the straight line (in the fit's own keys) from the lowest-cost
+start's winner (t = 0) to that start's winner (t = 1) as studies of one candidate:
+RESULTS/fit-all/between-A-B-K.toml, STUDY with its [set] at the point and budget 1 (the
+first candidate of a study is its start, scored). Prints their names, one a line, for
+scripts/fit_all.sh to run; scripts/fit_all.py tables them. The ends are not rescored: they
+are the winners, in their starts' results.csv.
+"""
+import csv
+import os
+import re
+import sys
+import tomllib
+
+POINTS = 8  # segments of each line: 7 points inside it
+
+out, study_file = sys.argv[1:3]
+seeds = sys.argv[3:]
+with open(study_file, "rb") as f:
+    study = tomllib.load(f)
+with open(study_file, encoding="utf-8") as f:
+    text = f.read()
+keys = sorted(study["optimize"]["keys"])
+
+
+def winner(seed):
+    with open(f"{out}/seed-{seed}/results.csv") as f:
+        rows = list(csv.DictReader(f))
+    # Lowest cost, first on ties (the optimizer's own rule).
+    i, row = min(enumerate(rows), key=lambda ir: (float(ir[1]["cost"]), ir[0]))
+    return float(row["cost"]), {k: float(row[k]) for k in keys}
+
+
+winners = {s: winner(s) for s in seeds}
+base = min(seeds, key=lambda s: (winners[s][0], seeds.index(s)))
+for other in seeds:
+    if other == base:
+        continue
+    a, b = winners[base][1], winners[other][1]
+    for k in range(1, POINTS):
+        t = k / POINTS
+        body = text
+        for key in keys:
+            v = a[key] + t * (b[key] - a[key])
+            pattern = re.compile(rf'^"{re.escape(key)}" = .*$', re.M)
+            if not pattern.search(body):
+                sys.exit(f"{study_file}: [set] has no line for {key!r}: the start must be pinned")
+            body = pattern.sub(lambda _: f'"{key}" = {v!r}', body, count=1)
+        body = re.sub(r"^budget = .*$", "budget = 1", body, count=1, flags=re.M)
+        name = f"{out}/between-{base}-{other}-{k}.toml"
+        with open(name + ".partial", "w", encoding="utf-8") as f:
+            f.write(body)
+        os.replace(name + ".partial", name)
+        print(name)
