@@ -27,10 +27,10 @@ sed -e '/^\[set\]/,/^\[optimize\]/{/^"walk\.placement\|^"walk\.ankle\|^"walk\.li
 scripts/study_run.sh "$fipm" "$out/shipped.toml" "$out/shipped"
 # Between the starts' winners, on straight lines from the lowest-cost one: one valley or
 # two basins? (scripts/fit_between.py writes a one-candidate study per point.)
-/usr/bin/python3 scripts/fit_between.py "$out" "$study" "${seeds[@]}" > "$out/between.list"
-while read -r point; do
-  scripts/study_run.sh "$fipm" "$point" "${point%.toml}" < /dev/null
-done < "$out/between.list"
+points=$(/usr/bin/python3 scripts/fit_between.py "$out" "$study" "${seeds[@]}")
+for point in $points; do
+  scripts/study_run.sh "$fipm" "$point" "${point%.toml}"
+done
 # The IPM of Figure 7 (a), apart: a point foot on the reduced model.
 scripts/study_run.sh "$fipm" studies/fit-ipm-figure7.toml "$out/ipm-figure7"
 /usr/bin/python3 scripts/fit_all.py "$out" "$study" tables/fit-all.md figures "${seeds[@]}"

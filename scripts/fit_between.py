@@ -9,7 +9,7 @@ points t = 1/8, ..., 7/8 of the straight line (in the fit's own keys) from the l
 start's winner (t = 0) to that start's winner (t = 1) as studies of one candidate:
 RESULTS/fit-all/between-A-B-K.toml, STUDY with its [set] at the point and budget 1 (the
 first candidate of a study is its start, scored). Prints their names, one a line, for
-scripts/fit_all.sh to run; scripts/fit_all.py tables them. The ends are not rescored: they
+scripts/fit_all.sh to run (a symbolic link at a name is refused); scripts/fit_all.py tables them. The ends are not rescored: they
 are the winners, in their starts' results.csv.
 """
 import csv
@@ -54,7 +54,14 @@ for other in seeds:
             body = pattern.sub(lambda _: f'"{key}" = {v!r}', body, count=1)
         body = re.sub(r"^budget = .*$", "budget = 1", body, count=1, flags=re.M)
         name = f"{out}/between-{base}-{other}-{k}.toml"
-        with open(name + ".partial", "w", encoding="utf-8") as f:
+        # Written whole and in place of no link: a symlink at the name is refused, not followed.
+        if os.path.islink(name):
+            sys.exit(f"{name}: a symbolic link; fipm's scripts do not write through one")
+        try:
+            fd = os.open(name + ".partial", os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_NOFOLLOW, 0o644)
+        except OSError as e:
+            sys.exit(f"{name}.partial: {e.strerror}; move it away and run again")
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
             f.write(body)
         os.replace(name + ".partial", name)
         print(name)
