@@ -949,3 +949,133 @@ fn an_objective_scenario_may_run_for_its_own_length() {
     }
     std::fs::remove_dir_all(d).unwrap();
 }
+
+/// `[optimize] profiles`: an objective scenario walks its own profile (Figure 15's grounds
+/// walked as the replication walks them), read from each run's record, while the study's
+/// scenario keeps the study's; a profile for a scenario no term runs, for the reduced model
+/// (pushed, not walked), or a file that does not load is refused before any run.
+#[test]
+fn an_objective_scenario_may_walk_its_own_profile() {
+    let d = scratch("profiles");
+    std::fs::write(d.join("p.csv"), "t,v_d\n0,0\n1,0\n1.6,0.3\n3,0.3\n").unwrap();
+    let study = |extra: &str, terms: &str| {
+        format!(
+            "scenario = \"step\"\nmodes = [\"fipm\"]\nduration = 3\n[optimize]\nkeys = {{ \"walk.placement_kp\" = [0.05, 0.15] }}\nbudget = 1\nseed = 1\n{extra}\n[optimize.objective]\n\"step.displacement_error_max\" = 1.0\n{terms}"
+        )
+    };
+    let two = "\"snow.height_error_p99\" = 1.0\n";
+    std::fs::write(
+        d.join("o.toml"),
+        study("profiles = { snow = \"p.csv\" }", two),
+    )
+    .unwrap();
+    ok(&["study", "run", "o.toml", "--out", "a"], &d);
+    let mut profiles = std::collections::BTreeMap::new();
+    for e in std::fs::read_dir(d.join("a/runs")).unwrap() {
+        let rec: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(e.unwrap().path()).unwrap()).unwrap();
+        let key = &rec["key"];
+        profiles.insert(
+            key["scenario"].as_str().unwrap().to_string(),
+            key["profile"].as_str().map(str::to_string),
+        );
+    }
+    assert_eq!(
+        profiles.get("snow"),
+        Some(&Some("p.csv".into())),
+        "{profiles:?}"
+    );
+    assert_eq!(profiles.get("step"), Some(&None), "{profiles:?}");
+    // What the record names is what ran: the snow walked at the profile's 0.3 m/s (its
+    // swing foot reached ahead), where the study's step stepped in place.
+    let mut ran = std::collections::BTreeMap::new();
+    for e in std::fs::read_dir(d.join("a/runs")).unwrap() {
+        let rec: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(e.unwrap().path()).unwrap()).unwrap();
+        let reach = rec["outcome"]["metrics"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|kv| kv[0] == "x_sw_max")
+            .and_then(|kv| kv[1].as_f64())
+            .unwrap();
+        ran.insert(rec["key"]["scenario"].as_str().unwrap().to_string(), reach);
+    }
+    assert!(ran["snow"] > 0.05, "{ran:?}");
+    assert!(ran["step"] < 0.01, "{ran:?}");
+    for (extra, terms, says) in [
+        (
+            "profiles = { push = \"p.csv\" }",
+            two,
+            "no objective term runs that scenario",
+        ),
+        (
+            "profiles = { reduced = \"p.csv\" }",
+            "\"reduced.o_rest_after\" = 1.0\n",
+            "only a walking scenario follows a profile",
+        ),
+        ("profiles = { snow = \"missing.csv\" }", two, "missing.csv"),
+    ] {
+        std::fs::write(d.join("bad.toml"), study(extra, terms)).unwrap();
+        let (code, err) = fipm(&["study", "run", "bad.toml", "--out", "bad"], &d);
+        assert_eq!(code, 1, "{err}");
+        assert!(err.contains(says), "{err}");
+        assert!(!d.join("bad").exists());
+    }
+    std::fs::remove_dir_all(d).unwrap();
+}
+
+/// `[optimize] restart_after` (IPOP): after that many generations without a gain (the
+/// descent's best improving by more than 0.1 %) the search starts a fresh descent with twice
+/// the generation; replayed from results.csv's own costs, every generation has the size the
+/// rule gives, a restart happens, and the bytes do not depend on the threads. 0 is refused.
+#[test]
+fn a_stalled_descent_restarts_with_twice_the_generation() {
+    let d = scratch("restarts");
+    let study = |after: &str| {
+        format!(
+            "scenario = \"push\"\nmodes = [\"fipm\"]\nduration = 4\n[optimize]\nkeys = {{ \"walk.placement_kp\" = [0.0, 0.4] }}\nobjective = \"excursion\"\nbudget = 40\nseed = 3\nrestart_after = {after}\n"
+        )
+    };
+    std::fs::write(d.join("o.toml"), study("1")).unwrap();
+    ok(
+        &["study", "run", "o.toml", "--out", "a", "--threads", "1"],
+        &d,
+    );
+    ok(
+        &["study", "run", "o.toml", "--out", "b", "--threads", "2"],
+        &d,
+    );
+    let a = std::fs::read_to_string(d.join("a/results.csv")).unwrap();
+    assert_eq!(a, std::fs::read_to_string(d.join("b/results.csv")).unwrap());
+    // Each generation's size and lowest cost, in order.
+    let mut gens: Vec<(usize, f64)> = Vec::new();
+    for l in a.lines().skip(1) {
+        let f: Vec<&str> = l.split(',').collect();
+        let (g, cost): (usize, f64) = (f[1].parse().unwrap(), f[4].parse().unwrap());
+        if g == gens.len() {
+            gens.push((0, f64::INFINITY));
+        }
+        gens[g].0 += 1;
+        gens[g].1 = gens[g].1.min(cost);
+    }
+    let (mut population, mut best, mut left) = (8, f64::INFINITY, 40);
+    let mut restarts = 0;
+    for &(size, lowest) in &gens {
+        assert_eq!(size, population.min(left), "{gens:?}");
+        left -= size;
+        if best - lowest > 1e-3 * best.abs() || best.is_infinite() {
+            best = lowest;
+        } else {
+            (population, best) = (2 * population, f64::INFINITY);
+            restarts += 1;
+        }
+    }
+    assert!(restarts >= 1, "no generation stalled: {gens:?}");
+    std::fs::write(d.join("bad.toml"), study("0")).unwrap();
+    let (code, err) = fipm(&["study", "run", "bad.toml", "--out", "bad"], &d);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("restart_after = 0"), "{err}");
+    assert!(!d.join("bad").exists());
+    std::fs::remove_dir_all(d).unwrap();
+}

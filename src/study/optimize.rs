@@ -7,7 +7,11 @@
 //! [`ELITE`] best. Sampling is sequential from the seed and ties break by candidate order,
 //! so the same seed gives the same candidates and the same winner whatever the threads. A
 //! dependency-free method: 2-4 gains, a few dozen noisy-free but non-smooth evaluations
-//! (falls are cliffs), where CEM is robust and a gradient method is not.
+//! (falls are cliffs), where CEM is robust and a gradient method is not. With
+//! `restart_after` a stalled descent gives way to a fresh one from a uniform draw within the
+//! bounds with twice the generation (IPOP), for objectives of many terms whose minima are
+//! apart (the joint fit of studies/fit-paper-all.toml); the draws stay sequential, so this
+//! repeats as well.
 
 use anyhow::{Result, bail};
 use rayon::prelude::*;
@@ -87,8 +91,9 @@ pub fn run(ex: &Executor, study: &Study, o: &Optimize) -> Result<Vec<Candidate>>
         let budget = o.budget as usize;
         let mut generation = 0;
         let mut evaluated = 0;
+        let mut descent = Descent::new(POPULATION);
         while evaluated < budget {
-            let n = POPULATION.min(budget - evaluated);
+            let n = descent.population.min(budget - evaluated);
             let cands: Vec<Vec<f64>> = (0..n)
                 .map(|i| {
                     keys.iter()
@@ -112,7 +117,7 @@ pub fn run(ex: &Executor, study: &Study, o: &Optimize) -> Result<Vec<Candidate>>
             order.sort_by(|&a, &b| scored[a].0.total_cmp(&scored[b].0).then(a.cmp(&b)));
             let elite: Vec<&Vec<f64>> = order
                 .iter()
-                .take(ELITE.min(n))
+                .take(descent.elite().min(n))
                 .map(|&i| &cands[i])
                 .collect();
             for j in 0..keys.len() {
@@ -123,6 +128,15 @@ pub fn run(ex: &Executor, study: &Study, o: &Optimize) -> Result<Vec<Candidate>>
                 mean[j] = mu;
                 // Smoothed, and never below 1 % of the range, so the search keeps looking.
                 sd[j] = (0.7 * var.sqrt() + 0.3 * sd[j]).max(0.01 * (hi - lo));
+            }
+            if descent.stalled(scored[order[0]].0, o.restart_after) {
+                // IPOP: a fresh descent from anywhere in the bounds, twice as wide a
+                // generation, so that a start stuck in its first basin can leave it.
+                descent = Descent::new(2 * descent.population);
+                for (j, &(_, lo, hi, _)) in keys.iter().enumerate() {
+                    mean[j] = lo + (hi - lo) * rng.uniform();
+                    sd[j] = (hi - lo) / 4.0;
+                }
             }
             for (i, (c, (cost, t, fell))) in cands.into_iter().zip(scored).enumerate() {
                 out.push(Candidate {
@@ -140,6 +154,44 @@ pub fn run(ex: &Executor, study: &Study, o: &Optimize) -> Result<Vec<Candidate>>
         }
     }
     Ok(out)
+}
+
+/// One descent of the cross-entropy method: its generation's size and its best so far.
+struct Descent {
+    /// Candidates per generation.
+    population: usize,
+    /// The lowest cost this descent has found.
+    best: f64,
+    /// Generations since it last improved.
+    stale: u32,
+}
+
+impl Descent {
+    fn new(population: usize) -> Self {
+        Self {
+            population,
+            best: f64::INFINITY,
+            stale: 0,
+        }
+    }
+
+    /// [`ELITE`] of [`POPULATION`], in proportion.
+    fn elite(&self) -> usize {
+        (self.population * ELITE).div_ceil(POPULATION)
+    }
+
+    /// Records a generation's lowest cost; true once `after` generations in a row have not
+    /// improved on the best by more than 0.1 % of it (never with `after` None).
+    fn stalled(&mut self, lowest: f64, after: Option<u32>) -> bool {
+        let gain = self.best - lowest;
+        if gain > 0.0 && (self.best.is_infinite() || gain > 1e-3 * self.best.abs()) {
+            self.best = lowest;
+            self.stale = 0;
+        } else {
+            self.stale += 1;
+        }
+        after.is_some_and(|a| self.stale >= a)
+    }
 }
 
 fn evaluate(
@@ -168,9 +220,11 @@ fn evaluate(
         let key = RunKey {
             scenario,
             mode: mode.to_string(),
-            profile: (*scenario == study.scenario)
-                .then(|| study.profile.clone())
-                .flatten(),
+            profile: o.profile_of(scenario).cloned().or_else(|| {
+                (*scenario == study.scenario)
+                    .then(|| study.profile.clone())
+                    .flatten()
+            }),
             sets,
         };
         let o: Outcome = ex.run(&key)?;

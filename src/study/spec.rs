@@ -248,6 +248,9 @@ fn plus_one() -> f64 {
 /// scenario, so more would plan days (as `[random] samples` is capped by [`MAX_SAMPLES`]).
 pub const MAX_BUDGET: u32 = 100_000;
 
+/// The most generations `[optimize] restart_after` may wait: more is one descent.
+pub const MAX_RESTART_AFTER: u32 = 1000;
+
 /// `[optimize]`.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -266,12 +269,29 @@ pub struct Optimize {
     /// their length.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub durations: BTreeMap<String, f64>,
+    /// Desired-velocity profile of an objective scenario's runs, by scenario name (CSV
+    /// t,v_d, relative to the working folder), over the scenario's own: Figure 15's grounds
+    /// walked as the replication walks them, where the scenario steps in place. The study's
+    /// `profile` is its own scenario's.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub profiles: BTreeMap<String, PathBuf>,
+    /// Generations without a gain (the current descent's best improving by more than 0.1 %)
+    /// after which the search restarts from a point drawn uniformly within the keys' bounds
+    /// with twice the population (IPOP); None: one descent, as in the tuning studies. The
+    /// budget is shared by the descents; the winner is the best of all of them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub restart_after: Option<u32>,
 }
 
 impl Optimize {
     /// The `sim.duration` a term's scenario runs for in this optimisation, if it sets one.
     pub fn duration_of(&self, scenario: &Scenario) -> Option<f64> {
         self.durations.get(scenario.name).copied()
+    }
+
+    /// The profile a term's scenario runs in this optimisation, if it sets one.
+    pub fn profile_of(&self, scenario: &Scenario) -> Option<&PathBuf> {
+        self.profiles.get(scenario.name)
     }
 }
 
@@ -937,6 +957,13 @@ fn check_optimize(o: &Optimize, kind: &'static Scenario, fixed: &Fixed) -> Resul
     if o.keys.is_empty() {
         bail!("[optimize] keys is empty");
     }
+    if let Some(g) = o.restart_after
+        && !(1..=MAX_RESTART_AFTER).contains(&g)
+    {
+        bail!(
+            "[optimize] restart_after = {g}: give the generations without a gain before a restart, 1 to {MAX_RESTART_AFTER}, or leave it out for one descent"
+        );
+    }
     for (k, [lo, hi]) in &o.keys {
         if !(lo.is_finite() && hi.is_finite() && lo < hi) {
             bail!("[optimize] keys {k:?}: [{lo}, {hi}] must have lo < hi");
@@ -966,6 +993,23 @@ fn check_optimize(o: &Optimize, kind: &'static Scenario, fixed: &Fixed) -> Resul
             format!("{d:?}"),
             format!("[optimize] durations {name:?}"),
         )?;
+    }
+    for (name, path) in &o.profiles {
+        let Some(t) = terms.iter().find(|t| t.scenario.name == name) else {
+            let named: std::collections::BTreeSet<_> =
+                terms.iter().map(|t| t.scenario.name).collect();
+            bail!(
+                "[optimize] profiles {name:?}: no objective term runs that scenario (its terms run: {})",
+                named.into_iter().collect::<Vec<_>>().join(", ")
+            );
+        };
+        if t.scenario.task != crate::experiment::task::Task::Walk {
+            bail!(
+                "[optimize] profiles {name:?}: only a walking scenario follows a profile (not {name}); give none for it"
+            );
+        }
+        crate::profile::Profile::from_csv(path)
+            .with_context(|| format!("[optimize] profiles {name:?} = {}", path.display()))?;
     }
     for t in &terms {
         let (s, m) = (t.scenario, &t.metric);
