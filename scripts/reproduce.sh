@@ -229,6 +229,7 @@ main_tables() {
   done
   $py scripts/figures.py results figures
   to tables/comparison.md $py scripts/compare.py results
+  to tables/tuned.md $py scripts/tuned.py results
   to tables/replication.md $py scripts/replication.py results
   to tables/laws-vs-robot.md $py scripts/laws_vs_robot.py results/laws-vs-robot
   to tables/config.txt $fipm config

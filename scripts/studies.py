@@ -3,9 +3,8 @@
 
 usage: scripts/studies.py RESULTS_DIR FIGURES_DIR > RESULTS_DIR/studies.md
 
-Reads RESULTS_DIR/studies/<study>/results.csv (fipm study run), RESULTS_DIR/step-*/steps.csv
-(touchdown times, for push phases) and the default and tuned runs RESULTS_DIR/{,tuned-}*-*/;
-prints Markdown tables and writes Figures 16 (push envelope), 17 (dumbbell envelope) and 18
+Reads RESULTS_DIR/studies/<study>/results.csv (fipm study run) and RESULTS_DIR/step-*/steps.csv
+(touchdown times, for push phases); prints Markdown tables and writes Figures 16 (push envelope), 17 (dumbbell envelope) and 18
 (Monte Carlo) as SVG and PNG. Studies whose results are missing are skipped with a note.
 """
 import json
@@ -360,51 +359,11 @@ def montecarlo(results, out_dir, tuned=False):
     save(fig, out_dir, "fig18_montecarlo" + suffix.replace("-", "_"))
 
 
-TUNED_RUNS = ["walk", "step", "dumbbell", "push-fwd"]
-
-
-def tuned(results):
-    print("## Each mode at its own best\n")
-    print("Defaults against the gains `studies/tune-*.toml` found for each mode")
-    print("(`studies/tuned-*.toml`; `--config studies/tuned-fipm.toml` runs them).\n")
-    for m in ALL_MODES:
-        path = os.path.join("studies", f"tuned-{m}.toml")
-        if os.path.exists(path):
-            keys, section = [], ""
-            with open(path) as f:
-                for ln in (ln.strip() for ln in f):
-                    if ln.startswith("["):
-                        section = ln.strip("[]")
-                    elif ln and not ln.startswith("#"):
-                        keys.append(f"`{section}.{ln}`")
-            print(f"- {m.upper()}: " + ", ".join(keys))
-    print()
-    print("| run | mode | gains | fell | vel. err rms (m/s) | displ. err max (m) | excursion (m) | back within 5 cm after (s) |")
-    print("|---|---|---|---|---|---|---|---|")
-    for run in TUNED_RUNS:
-        for m in ALL_MODES:
-            for gains, prefix in (("default", ""), ("tuned", "tuned-")):
-                p = os.path.join(results, f"{prefix}{run}-{m}", "summary.json")
-                if not os.path.exists(p):
-                    continue
-                with open(p) as f:
-                    s = json.load(f)
-                mt = s["metrics"]
-                rec = (s.get("disturbance") or {}).get("recovery") if isinstance(s.get("disturbance"), dict) else None
-                rec = rec or {}
-                print(
-                    f"| {run} | {m} | {gains} | {'yes' if s['fell'] else 'no'} | {fmt(mt['velocity_error_rms'], 3)} | {mt['displacement_error_max']:.3f} "
-                    f"| {fmt(rec.get('excursion'), 3)} | {fmt(rec.get('back_within_5cm_after'), 2)} |"
-                )
-    print()
-
-
 def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
     results, out_dir = sys.argv[1], sys.argv[2]
     os.makedirs(out_dir, exist_ok=True)
-    tuned(results)
     for at_tuned in (False, True):
         push_envelope(results, out_dir, at_tuned)
         dumbbell_envelope(results, out_dir, at_tuned)
