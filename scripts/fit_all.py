@@ -14,7 +14,6 @@ front over every start's candidates) and draws FIGURES_DIR/fit_missed_fronts.png
 FIGURES_DIR/fit_convergence.png and writes studies/fitted-paper.toml from the lowest-cost winner (what
 --preset paper carries). Values are the studies' results.csv (6 significant digits).
 """
-import csv
 import os
 import sys
 import tomllib
@@ -25,6 +24,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from fit_records import best, lowest, rows_of  # noqa: E402
+
 out, study_file, table, figdir = sys.argv[1:5]
 seeds = sys.argv[5:]
 with open(study_file, "rb") as f:
@@ -34,16 +36,6 @@ keys = sorted(study["optimize"]["keys"])
 budget = study["optimize"]["budget"]
 # Targets: the terms with a band and a weight (weight 0: the scenario only runs).
 targets = [(k, t) for k, t in terms.items() if isinstance(t, dict) and t.get("weight", 0) > 0]
-
-
-def rows_of(d):
-    with open(f"{out}/{d}/results.csv") as f:
-        return list(csv.DictReader(f))
-
-
-def best(rows):
-    # Lowest cost, first on ties (the optimizer's own rule).
-    return min(enumerate(rows), key=lambda ir: (float(ir[1]["cost"]), ir[0]))
 
 
 def within(v, t):
@@ -71,7 +63,7 @@ def short(k):
 runs = [(f"seed {s}", f"seed-{s}") for s in seeds] + [
     ("--preset paper of the build that fitted", "shipped")
 ]
-results = {d: rows_of(d) for _, d in runs}
+results = {d: rows_of(out, d) for _, d in runs}
 lines = [
     "<!-- written by scripts/fit_all.py from results/fit-all (scripts/fit_all.sh) -->",
     "",
@@ -145,7 +137,7 @@ for k in keys:
     xs = [float(winners[f"seed-{s}"][1][k]) for s in seeds]
     key_spread.append(f"{short(k)} {min(xs):.4g} to {max(xs):.4g} ({(max(xs) - min(xs)) / (hi - lo):.0%} of its range)")
 costs = {s: float(winners[f"seed-{s}"][1]["cost"]) for s in seeds}
-best_seed = min(seeds, key=lambda s: (costs[s], int(s)))
+best_seed = lowest(seeds, costs)
 lines += [
     "",
     f"The starts agree on {agree_n} of {len(targets)} targets. Their winners' values: "
@@ -166,7 +158,7 @@ for other in seeds:
     if not all(os.path.isdir(f"{out}/{d}") for d in inner):
         continue
     pts = [(0.0, winners[f"seed-{best_seed}"][1])]
-    pts += [(k / 8, rows_of(d)[0]) for k, d in enumerate(inner, start=1)]
+    pts += [(k / 8, rows_of(out, d)[0]) for k, d in enumerate(inner, start=1)]
     pts.append((1.0, winners[f"seed-{other}"][1]))
     ends = max(float(pts[0][1]["cost"]), float(pts[-1][1]["cost"]))
     top = max(pts[1:-1], key=lambda p: float(p[1]["cost"]))
@@ -252,7 +244,7 @@ if missed:
             lines.append(f"| {r[k]} | {own:.4g} | {rest_cost:.4g} | {also or '-'} |")
 
 # The IPM of Figure 7 (a): its winner and its start (the preset's values), every term.
-ipm_rows = rows_of("ipm-figure7")
+ipm_rows = rows_of(out, "ipm-figure7")
 _, ipm_best = best(ipm_rows)
 ipm_start = ipm_rows[0]
 ipm_cols = [c for c in ipm_rows[0] if c.startswith("walk.") or c.startswith("reduced.")]

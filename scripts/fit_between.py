@@ -12,11 +12,13 @@ first candidate of a study is its start, scored). Prints their names, one a line
 scripts/fit_all.sh to run (a symbolic link at a name is refused); scripts/fit_all.py tables them. The ends are not rescored: they
 are the winners, in their starts' results.csv.
 """
-import csv
 import os
 import re
 import sys
 import tomllib
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from fit_records import best, lowest, rows_of  # noqa: E402
 
 POINTS = 8  # segments of each line: 7 points inside it
 
@@ -30,15 +32,12 @@ keys = sorted(study["optimize"]["keys"])
 
 
 def winner(seed):
-    with open(f"{out}/seed-{seed}/results.csv") as f:
-        rows = list(csv.DictReader(f))
-    # Lowest cost, first on ties (the optimizer's own rule).
-    i, row = min(enumerate(rows), key=lambda ir: (float(ir[1]["cost"]), ir[0]))
+    _, row = best(rows_of(out, f"seed-{seed}"))
     return float(row["cost"]), {k: float(row[k]) for k in keys}
 
 
 winners = {s: winner(s) for s in seeds}
-base = min(seeds, key=lambda s: (winners[s][0], seeds.index(s)))
+base = lowest(seeds, {s: w[0] for s, w in winners.items()})
 for other in seeds:
     if other == base:
         continue

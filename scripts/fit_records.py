@@ -1,0 +1,20 @@
+"""The joint fit's records as scripts/fit_all.py and scripts/fit_between.py both read them:
+one rule for a start's winner and for the lowest-cost start, so the line the fit scores and
+the table that reports it start from the same candidate."""
+import csv
+
+
+def rows_of(out, d):
+    """The candidates of OUT/D/results.csv (fipm study run), in evaluation order."""
+    with open(f"{out}/{d}/results.csv") as f:
+        return list(csv.DictReader(f))
+
+
+def best(rows):
+    """(index, row) of the lowest cost, first on ties: the optimizer's own rule."""
+    return min(enumerate(rows), key=lambda ir: (float(ir[1]["cost"]), ir[0]))
+
+
+def lowest(seeds, cost):
+    """The seed whose winner costs least, the first given on ties."""
+    return min(seeds, key=lambda s: (cost[s], seeds.index(s)))
