@@ -34,6 +34,12 @@ with open(study_file, "rb") as f:
 terms = study["optimize"]["objective"]
 keys = sorted(study["optimize"]["keys"])
 budget = study["optimize"]["budget"]
+restart_after = study["optimize"].get("restart_after")
+restarts = (
+    f"; each restarts, twice as wide, after {restart_after} generations without a gain"
+    if restart_after
+    else ""
+)
 # Targets: the terms with a band and a weight (weight 0: the scenario only runs).
 targets = [(k, t) for k, t in terms.items() if isinstance(t, dict) and t.get("weight", 0) > 0]
 
@@ -68,7 +74,7 @@ lines = [
     "<!-- written by scripts/fit_all.py from results/fit-all (scripts/fit_all.sh) -->",
     "",
     f"Every target at once (`studies/fit-paper-all.toml`, {budget} candidates from each of "
-    f"{len(seeds)} starts, seeds {', '.join(seeds)}): the winner of each start and the "
+    f"{len(seeds)} starts, seeds {', '.join(seeds)}{restarts}): the winner of each start and the "
     "`--preset paper` of the build that ran the fit, under the same objective. A tick: within the target's band; fell: any "
     "scenario of the objective fell.",
     "",
@@ -92,10 +98,11 @@ for label, d in runs:
 marks = sorted({m for m in (8, 16, 32, 64, 128, 192, 256, 320, budget) if m <= budget})
 lines += [
     "",
-    "Best cost after the first n candidates of each start, and the candidate that won:",
+    "Best cost after the first n candidates of each start, the candidate that won, and the "
+    "candidate each of its descents began with (after the first, a restart):",
     "",
-    "| start | " + " | ".join(f"n = {m}" for m in marks) + " | winner |",
-    "|---" * (len(marks) + 2) + "|",
+    "| start | " + " | ".join(f"n = {m}" for m in marks) + " | winner | descents from candidate |",
+    "|---" * (len(marks) + 3) + "|",
 ]
 curves = {}
 for s in seeds:
@@ -107,7 +114,18 @@ for s in seeds:
         curve.append(run_best)
     curves[s] = curve
     cells = [f"{curve[m - 1]:.4g}" for m in marks]
-    lines.append(f"| seed {s} | " + " | ".join(cells) + f" | {winners[d][0]} |")
+    # A descent begins where a generation is wider than the one before (a restart doubles it).
+    sizes = {}
+    for r in results[d]:
+        sizes[int(r["generation"])] = sizes.get(int(r["generation"]), 0) + 1
+    starts, n = [0], 0
+    for g in sorted(sizes):
+        if g > 0 and sizes[g] > sizes[g - 1]:
+            starts.append(n)
+        n += sizes[g]
+    lines.append(
+        f"| seed {s} | " + " | ".join(cells) + f" | {winners[d][0]} | {', '.join(map(str, starts))} |"
+    )
 
 # Do the starts agree? Per target, the spread of the winners' values against its tolerance.
 lines += [
