@@ -284,6 +284,19 @@ fn the_shipped_preset_meets_the_bands_its_fit_met() {
     let set = study["set"].as_table_mut().unwrap();
     set.retain(|k, _| !keys.contains_key(k));
     study["optimize"].as_table_mut().unwrap()["budget"] = toml::Value::Integer(1);
+    // The grounds' profiles are relative to the checkout, where the fit runs; this runs in
+    // a scratch folder.
+    if let Some(profiles) = study["optimize"]
+        .as_table_mut()
+        .unwrap()
+        .get_mut("profiles")
+        .and_then(|p| p.as_table_mut())
+    {
+        for (_, path) in profiles.iter_mut() {
+            let rel = path.as_str().unwrap().to_string();
+            *path = toml::Value::String(format!("{}/{rel}", env!("CARGO_MANIFEST_DIR")));
+        }
+    }
     let d = common::scratch("preset-bands");
     std::fs::write(d.join("shipped.toml"), toml::to_string(&study).unwrap()).unwrap();
     let (code, err) = common::fipm(&["study", "run", "shipped.toml", "--out", "o"], &d);
