@@ -99,7 +99,8 @@ marks = sorted({m for m in (8, 16, 32, 64, 128, 192, 256, 320, budget) if m <= b
 lines += [
     "",
     "Best cost after the first n candidates of each start, the candidate that won, and the "
-    "candidate each of its descents began with (after the first, a restart):",
+    "candidate each of its descents began with (after the first, a restart; replayed from the "
+    "costs):",
     "",
     "| start | " + " | ".join(f"n = {m}" for m in marks) + " | winner | descents from candidate |",
     "|---" * (len(marks) + 3) + "|",
@@ -114,15 +115,23 @@ for s in seeds:
         curve.append(run_best)
     curves[s] = curve
     cells = [f"{curve[m - 1]:.4g}" for m in marks]
-    # A descent begins where a generation is wider than the one before (a restart doubles it).
-    sizes = {}
-    for r in results[d]:
-        sizes[int(r["generation"])] = sizes.get(int(r["generation"]), 0) + 1
-    starts, n = [0], 0
-    for g in sorted(sizes):
-        if g > 0 and sizes[g] > sizes[g - 1]:
-            starts.append(n)
-        n += sizes[g]
+    # Where each descent began: the optimizer's stall rule (src/study/optimize.rs, Descent)
+    # replayed on each generation's lowest cost, as results.csv gives it (6 digits).
+    gen_low, first = {}, {}
+    for i, r in enumerate(results[d]):
+        g = int(r["generation"])
+        gen_low[g] = min(gen_low.get(g, float("inf")), float(r["cost"]))
+        first.setdefault(g, i)
+    starts, run_best, stale = [0], float("inf"), 0
+    for g in sorted(gen_low):
+        gain = run_best - gen_low[g]
+        if gain > 0 and (run_best == float("inf") or gain > 1e-3 * abs(run_best)):
+            run_best, stale = gen_low[g], 0
+        else:
+            stale += 1
+        if restart_after and stale >= restart_after and g + 1 in first:
+            starts.append(first[g + 1])
+            run_best, stale = float("inf"), 0
     lines.append(
         f"| seed {s} | " + " | ".join(cells) + f" | {winners[d][0]} | {', '.join(map(str, starts))} |"
     )

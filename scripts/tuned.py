@@ -11,8 +11,13 @@ import json
 import os
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from studies import ALL_MODES, fmt  # noqa: E402
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+# The paper's two modes and the capture-point baseline, in scripts/studies.py's order.
+ALL_MODES = ("ipm", "fipm", "capture-point")
+
+
+def fmt(v, digits=0):
+    return "-" if v is None else f"{v:.{digits}f}"
 
 TUNED_RUNS = ["walk", "step", "dumbbell", "push-fwd"]
 
@@ -21,7 +26,7 @@ def tuned(results):
     print("Defaults against the gains `studies/tune-*.toml` found for each mode")
     print("(`studies/tuned-*.toml`; `--config studies/tuned-fipm.toml` runs them).\n")
     for m in ALL_MODES:
-        path = os.path.join("studies", f"tuned-{m}.toml")
+        path = os.path.join(ROOT, "studies", f"tuned-{m}.toml")
         if os.path.exists(path):
             keys, section = [], ""
             with open(path) as f:
@@ -39,6 +44,7 @@ def tuned(results):
             for gains, prefix in (("default", ""), ("tuned", "tuned-")):
                 p = os.path.join(results, f"{prefix}{run}-{m}", "summary.json")
                 if not os.path.exists(p):
+                    print(f"tuned.py: {p}: missing (the main job writes it), left out", file=sys.stderr)
                     continue
                 with open(p) as f:
                     s = json.load(f)

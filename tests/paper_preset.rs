@@ -294,7 +294,8 @@ fn the_shipped_preset_meets_the_bands_its_fit_met() {
     {
         for (_, path) in profiles.iter_mut() {
             let rel = path.as_str().unwrap().to_string();
-            *path = toml::Value::String(format!("{}/{rel}", env!("CARGO_MANIFEST_DIR")));
+            let full = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(rel);
+            *path = toml::Value::String(full.to_str().unwrap().to_string());
         }
     }
     let d = common::scratch("preset-bands");

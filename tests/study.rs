@@ -950,10 +950,31 @@ fn an_objective_scenario_may_run_for_its_own_length() {
     std::fs::remove_dir_all(d).unwrap();
 }
 
+/// Each run record's scenario and how far its swing foot reached ahead (`x_sw_max`, m, as
+/// the run measured it).
+fn reach_of_runs(runs: &Path) -> std::collections::BTreeMap<String, f64> {
+    let mut out = std::collections::BTreeMap::new();
+    for e in std::fs::read_dir(runs).unwrap() {
+        let rec: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(e.unwrap().path()).unwrap()).unwrap();
+        let reach = rec["outcome"]["metrics"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|kv| kv[0] == "x_sw_max")
+            .and_then(|kv| kv[1].as_f64())
+            .unwrap();
+        out.insert(rec["key"]["scenario"].as_str().unwrap().to_string(), reach);
+    }
+    out
+}
+
 /// `[optimize] profiles`: an objective scenario walks its own profile (Figure 15's grounds
 /// walked as the replication walks them), read from each run's record, while the study's
-/// scenario keeps the study's; a profile for a scenario no term runs, for the reduced model
-/// (pushed, not walked), or a file that does not load is refused before any run.
+/// scenario keeps the study's, and without the profile the same scenario steps in place; a
+/// profile for a scenario no term runs, for the reduced model (pushed, not walked), for the
+/// study's own scenario (its `profile` says it), or a file that does not load is refused
+/// before any run.
 #[test]
 fn an_objective_scenario_may_walk_its_own_profile() {
     let d = scratch("profiles");
@@ -988,21 +1009,20 @@ fn an_objective_scenario_may_walk_its_own_profile() {
     assert_eq!(profiles.get("step"), Some(&None), "{profiles:?}");
     // What the record names is what ran: the snow walked at the profile's 0.3 m/s (its
     // swing foot reached ahead), where the study's step stepped in place.
-    let mut ran = std::collections::BTreeMap::new();
-    for e in std::fs::read_dir(d.join("a/runs")).unwrap() {
-        let rec: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(e.unwrap().path()).unwrap()).unwrap();
-        let reach = rec["outcome"]["metrics"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|kv| kv[0] == "x_sw_max")
-            .and_then(|kv| kv[1].as_f64())
-            .unwrap();
-        ran.insert(rec["key"]["scenario"].as_str().unwrap().to_string(), reach);
-    }
+    let ran = reach_of_runs(&d.join("a/runs"));
     assert!(ran["snow"] > 0.05, "{ran:?}");
     assert!(ran["step"] < 0.01, "{ran:?}");
+    // The profile's content is the study's: edited, the folder holds another study.
+    std::fs::write(d.join("p.csv"), "t,v_d\n0,0\n1,0\n1.6,0.2\n3,0.2\n").unwrap();
+    let (code, err) = fipm(&["study", "run", "o.toml", "--out", "a"], &d);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("holds another study"), "{err}");
+    // The control: the same study without the profile steps in place on the snow too.
+    std::fs::write(d.join("plain.toml"), study("", two)).unwrap();
+    ok(&["study", "run", "plain.toml", "--out", "plain"], &d);
+    for (scenario, reach) in reach_of_runs(&d.join("plain/runs")) {
+        assert!(reach < 0.01, "{scenario}: x_sw_max {reach}");
+    }
     for (extra, terms, says) in [
         (
             "profiles = { push = \"p.csv\" }",
@@ -1015,6 +1035,11 @@ fn an_objective_scenario_may_walk_its_own_profile() {
             "only a walking scenario follows a profile",
         ),
         ("profiles = { snow = \"missing.csv\" }", two, "missing.csv"),
+        (
+            "profiles = { step = \"p.csv\" }",
+            two,
+            "give its profile with the study's `profile` key",
+        ),
     ] {
         std::fs::write(d.join("bad.toml"), study(extra, terms)).unwrap();
         let (code, err) = fipm(&["study", "run", "bad.toml", "--out", "bad"], &d);
@@ -1037,41 +1062,59 @@ fn a_stalled_descent_restarts_with_twice_the_generation() {
             "scenario = \"push\"\nmodes = [\"fipm\"]\nduration = 4\n[optimize]\nkeys = {{ \"walk.placement_kp\" = [0.0, 0.4] }}\nobjective = \"excursion\"\nbudget = 40\nseed = 3\nrestart_after = {after}\n"
         )
     };
-    std::fs::write(d.join("o.toml"), study("1")).unwrap();
-    ok(
-        &["study", "run", "o.toml", "--out", "a", "--threads", "1"],
-        &d,
-    );
-    ok(
-        &["study", "run", "o.toml", "--out", "b", "--threads", "2"],
-        &d,
-    );
-    let a = std::fs::read_to_string(d.join("a/results.csv")).unwrap();
-    assert_eq!(a, std::fs::read_to_string(d.join("b/results.csv")).unwrap());
-    // Each generation's size and lowest cost, in order.
-    let mut gens: Vec<(usize, f64)> = Vec::new();
-    for l in a.lines().skip(1) {
-        let f: Vec<&str> = l.split(',').collect();
-        let (g, cost): (usize, f64) = (f[1].parse().unwrap(), f[4].parse().unwrap());
-        if g == gens.len() {
-            gens.push((0, f64::INFINITY));
+    // 1: any generation without a gain restarts; 2: two in a row, a gain between resetting
+    // the count.
+    for after in [1, 2] {
+        std::fs::write(d.join("o.toml"), study(&after.to_string())).unwrap();
+        let (a, b) = (format!("a{after}"), format!("b{after}"));
+        ok(
+            &["study", "run", "o.toml", "--out", &a, "--threads", "1"],
+            &d,
+        );
+        ok(
+            &["study", "run", "o.toml", "--out", &b, "--threads", "2"],
+            &d,
+        );
+        let text = std::fs::read_to_string(d.join(&a).join("results.csv")).unwrap();
+        assert_eq!(
+            text,
+            std::fs::read_to_string(d.join(&b).join("results.csv")).unwrap()
+        );
+        // Each generation's size and lowest cost, in order.
+        let mut gens: Vec<(usize, f64)> = Vec::new();
+        for l in text.lines().skip(1) {
+            let f: Vec<&str> = l.split(',').collect();
+            let (g, cost): (usize, f64) = (f[1].parse().unwrap(), f[4].parse().unwrap());
+            if g == gens.len() {
+                gens.push((0, f64::INFINITY));
+            }
+            gens[g].0 += 1;
+            gens[g].1 = gens[g].1.min(cost);
         }
-        gens[g].0 += 1;
-        gens[g].1 = gens[g].1.min(cost);
-    }
-    let (mut population, mut best, mut left) = (8, f64::INFINITY, 40);
-    let mut restarts = 0;
-    for &(size, lowest) in &gens {
-        assert_eq!(size, population.min(left), "{gens:?}");
-        left -= size;
-        if best - lowest > 1e-3 * best.abs() || best.is_infinite() {
-            best = lowest;
-        } else {
-            (population, best) = (2 * population, f64::INFINITY);
-            restarts += 1;
+        let (mut population, mut best, mut stale, mut left) = (8, f64::INFINITY, 0, 40);
+        let mut restarts = 0;
+        for &(size, lowest) in &gens {
+            assert_eq!(
+                size,
+                population.min(left),
+                "restart_after {after}: {gens:?}"
+            );
+            left -= size;
+            if best.is_infinite() || best - lowest > 1e-3 * best.abs() {
+                (best, stale) = (lowest, 0);
+            } else {
+                stale += 1;
+            }
+            if stale >= after {
+                (population, best, stale) = (2 * population, f64::INFINITY, 0);
+                restarts += 1;
+            }
         }
+        assert!(
+            restarts >= 1,
+            "restart_after {after}: no descent stalled: {gens:?}"
+        );
     }
-    assert!(restarts >= 1, "no generation stalled: {gens:?}");
     std::fs::write(d.join("bad.toml"), study("0")).unwrap();
     let (code, err) = fipm(&["study", "run", "bad.toml", "--out", "bad"], &d);
     assert_eq!(code, 1, "{err}");

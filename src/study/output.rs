@@ -45,6 +45,10 @@ pub(super) struct Inputs {
     /// Each mode's configuration file (`configs`): content hash.
     #[serde(default)]
     configs: std::collections::BTreeMap<String, String>,
+    /// Each objective scenario's profile file (`[optimize] profiles`): content hash, so an
+    /// edited profile is another study, as the study's own is.
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    profiles: std::collections::BTreeMap<String, String>,
     /// fipm's built-in configuration (every default, each mode's own `[walk.MODE]` values
     /// among them): content hash. A run's key names only what the study sets, so a changed
     /// default is another study, never a reuse of records made under the old one.
@@ -94,10 +98,23 @@ impl Inputs {
                 .with_context(|| format!("configs.{mode}: cannot read {}", path.display()))?;
             configs.insert(mode.clone(), crate::hash::hex(&bytes));
         }
+        let mut profiles = std::collections::BTreeMap::new();
+        if let super::spec::Method::Optimize(o) = &study.method {
+            for (scenario, path) in &o.profiles {
+                let bytes = std::fs::read(path).with_context(|| {
+                    format!(
+                        "[optimize] profiles {scenario:?}: cannot read {}",
+                        path.display()
+                    )
+                })?;
+                profiles.insert(scenario.clone(), crate::hash::hex(&bytes));
+            }
+        }
         Ok(Inputs {
             models: hashes?.join("+"),
             profile,
             configs,
+            profiles,
             defaults: crate::hash::hex(crate::config::Config::default().to_toml().as_bytes()),
             build: crate::hash::executable().to_string(),
         })

@@ -995,6 +995,11 @@ fn check_optimize(o: &Optimize, kind: &'static Scenario, fixed: &Fixed) -> Resul
         )?;
     }
     for (name, path) in &o.profiles {
+        if name == kind.name {
+            bail!(
+                "[optimize] profiles {name:?}: the study's own scenario; give its profile with the study's `profile` key"
+            );
+        }
         let Some(t) = terms.iter().find(|t| t.scenario.name == name) else {
             let named: std::collections::BTreeSet<_> =
                 terms.iter().map(|t| t.scenario.name).collect();
@@ -1003,7 +1008,7 @@ fn check_optimize(o: &Optimize, kind: &'static Scenario, fixed: &Fixed) -> Resul
                 named.into_iter().collect::<Vec<_>>().join(", ")
             );
         };
-        if t.scenario.task != crate::experiment::task::Task::Walk {
+        if !t.scenario.walks() {
             bail!(
                 "[optimize] profiles {name:?}: only a walking scenario follows a profile (not {name}); give none for it"
             );
