@@ -68,12 +68,16 @@ step() {
   done_weight=$((done_weight + weight))
 }
 
-# `fipm` with its stdout into FILE (written whole, only when the command succeeds).
+# A command's stdout into FILE, written whole and only when the command succeeds: into a new
+# file beside it that mktemp creates (never through a link someone left at a fixed name),
+# then renamed over FILE (a link at FILE is replaced, not followed).
 to() {
-  local file=$1
+  local file=$1 tmp
   shift
-  "$@" > "$file.partial"
-  mv "$file.partial" "$file"
+  tmp=$(mktemp "$file.XXXXXX")
+  "$@" > "$tmp" || { rm -f "$tmp"; return 1; }
+  chmod a+r "$tmp"
+  mv "$tmp" "$file"
 }
 
 # The walking controllers every comparison runs: the paper's two modes and the capture-point
@@ -300,8 +304,7 @@ studies_status() {
 }
 
 studies_tables() {
-  $py scripts/studies.py results figures > tables/studies.md.partial
-  mv tables/studies.md.partial tables/studies.md
+  to tables/studies.md $py scripts/studies.py results figures
   $py scripts/docs.py
 }
 
