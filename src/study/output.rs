@@ -84,30 +84,25 @@ impl Inputs {
             }
         };
         let hashes: Result<Vec<String>> = files.iter().map(|f| models::content_hash(f)).collect();
+        // A file the runs read, by its content, for the study key that names it.
+        let hash = |path: &Path, key: String| -> Result<String> {
+            let bytes = std::fs::read(path)
+                .with_context(|| format!("{key}: cannot read {}", path.display()))?;
+            Ok(crate::hash::hex(&bytes))
+        };
         let profile = match &study.profile {
-            Some(p) => {
-                let bytes = std::fs::read(p)
-                    .with_context(|| format!("profile: cannot read {}", p.display()))?;
-                Some(crate::hash::hex(&bytes))
-            }
+            Some(p) => Some(hash(p, "profile".into())?),
             None => None,
         };
         let mut configs = std::collections::BTreeMap::new();
         for (mode, path) in &study.configs {
-            let bytes = std::fs::read(path)
-                .with_context(|| format!("configs.{mode}: cannot read {}", path.display()))?;
-            configs.insert(mode.clone(), crate::hash::hex(&bytes));
+            configs.insert(mode.clone(), hash(path, format!("configs.{mode}"))?);
         }
         let mut profiles = std::collections::BTreeMap::new();
         if let super::spec::Method::Optimize(o) = &study.method {
             for (scenario, path) in &o.profiles {
-                let bytes = std::fs::read(path).with_context(|| {
-                    format!(
-                        "[optimize] profiles {scenario:?}: cannot read {}",
-                        path.display()
-                    )
-                })?;
-                profiles.insert(scenario.clone(), crate::hash::hex(&bytes));
+                let key = format!("[optimize] profiles {scenario:?}");
+                profiles.insert(scenario.clone(), hash(path, key)?);
             }
         }
         Ok(Inputs {

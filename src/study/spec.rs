@@ -947,6 +947,22 @@ fn check_random(r: &Random, fixed: &Fixed) -> Result<()> {
     Ok(())
 }
 
+/// The first objective term that runs scenario `name`, for the `[optimize] KEY` table that
+/// names it; an error listing the scenarios the terms run if none does.
+fn term_running<'t>(terms: &'t [Term], name: &str, key: &str) -> Result<&'t Term> {
+    match terms.iter().find(|t| t.scenario.name == name) {
+        Some(t) => Ok(t),
+        None => {
+            let named: std::collections::BTreeSet<_> =
+                terms.iter().map(|t| t.scenario.name).collect();
+            bail!(
+                "[optimize] {key} {name:?}: no objective term runs that scenario (its terms run: {})",
+                named.into_iter().collect::<Vec<_>>().join(", ")
+            )
+        }
+    }
+}
+
 fn check_optimize(o: &Optimize, kind: &'static Scenario, fixed: &Fixed) -> Result<()> {
     if o.budget == 0 || o.budget > MAX_BUDGET {
         bail!(
@@ -977,14 +993,7 @@ fn check_optimize(o: &Optimize, kind: &'static Scenario, fixed: &Fixed) -> Resul
         bail!("[optimize] objective has no terms");
     }
     for (name, &d) in &o.durations {
-        if !terms.iter().any(|t| t.scenario.name == name) {
-            let named: std::collections::BTreeSet<_> =
-                terms.iter().map(|t| t.scenario.name).collect();
-            bail!(
-                "[optimize] durations {name:?}: no objective term runs that scenario (its terms run: {})",
-                named.into_iter().collect::<Vec<_>>().join(", ")
-            );
-        }
+        term_running(&terms, name, "durations")?;
         if !(d.is_finite() && d > 0.0) {
             bail!("[optimize] durations {name:?} = {d}: give a positive number of seconds");
         }
@@ -1000,14 +1009,7 @@ fn check_optimize(o: &Optimize, kind: &'static Scenario, fixed: &Fixed) -> Resul
                 "[optimize] profiles {name:?}: the study's own scenario; give its profile with the study's `profile` key"
             );
         }
-        let Some(t) = terms.iter().find(|t| t.scenario.name == name) else {
-            let named: std::collections::BTreeSet<_> =
-                terms.iter().map(|t| t.scenario.name).collect();
-            bail!(
-                "[optimize] profiles {name:?}: no objective term runs that scenario (its terms run: {})",
-                named.into_iter().collect::<Vec<_>>().join(", ")
-            );
-        };
+        let t = term_running(&terms, name, "profiles")?;
         if !t.scenario.walks() {
             bail!(
                 "[optimize] profiles {name:?}: only a walking scenario follows a profile (not {name}); give none for it"
