@@ -1050,6 +1050,60 @@ fn an_objective_scenario_may_walk_its_own_profile() {
     std::fs::remove_dir_all(d).unwrap();
 }
 
+/// `[optimize] population`: each generation holds that many candidates (the last what the
+/// budget leaves), the same bytes whatever the threads; `population = 8` is the search
+/// without the key, candidate for candidate; the tuned file's header names the width; 1 is
+/// refused before any run.
+#[test]
+fn a_generation_holds_the_population_asked_for() {
+    let d = scratch("population");
+    let study = |population: &str| {
+        format!(
+            "scenario = \"push\"\nmodes = [\"fipm\"]\nduration = 4\n[optimize]\nkeys = {{ \"walk.placement_kp\" = [0.0, 0.4] }}\nobjective = \"excursion\"\nbudget = 40\nseed = 3\n{population}"
+        )
+    };
+    std::fs::write(d.join("wide.toml"), study("population = 16\n")).unwrap();
+    ok(
+        &["study", "run", "wide.toml", "--out", "a", "--threads", "1"],
+        &d,
+    );
+    ok(
+        &["study", "run", "wide.toml", "--out", "b", "--threads", "2"],
+        &d,
+    );
+    let text = std::fs::read_to_string(d.join("a/results.csv")).unwrap();
+    assert_eq!(
+        text,
+        std::fs::read_to_string(d.join("b/results.csv")).unwrap()
+    );
+    let mut sizes: Vec<usize> = Vec::new();
+    for l in text.lines().skip(1) {
+        let g: usize = l.split(',').nth(1).unwrap().parse().unwrap();
+        if g == sizes.len() {
+            sizes.push(0);
+        }
+        sizes[g] += 1;
+    }
+    assert_eq!(sizes, [16, 16, 8], "{text}");
+    let tuned = std::fs::read_to_string(d.join("a/tuned-fipm.toml")).unwrap();
+    assert!(tuned.contains("40 candidates, 16 a generation)"), "{tuned}");
+    // The default width, given or not: the same candidates and costs.
+    std::fs::write(d.join("eight.toml"), study("population = 8\n")).unwrap();
+    std::fs::write(d.join("none.toml"), study("")).unwrap();
+    ok(&["study", "run", "eight.toml", "--out", "eight"], &d);
+    ok(&["study", "run", "none.toml", "--out", "none"], &d);
+    assert_eq!(
+        std::fs::read_to_string(d.join("eight/results.csv")).unwrap(),
+        std::fs::read_to_string(d.join("none/results.csv")).unwrap()
+    );
+    std::fs::write(d.join("bad.toml"), study("population = 1\n")).unwrap();
+    let (code, err) = fipm(&["study", "run", "bad.toml", "--out", "bad"], &d);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("population = 1"), "{err}");
+    assert!(!d.join("bad").exists());
+    std::fs::remove_dir_all(d).unwrap();
+}
+
 /// `[optimize] restart_after` (IPOP): after that many generations without a gain (the
 /// descent's best improving by more than 0.1 %) the search starts a fresh descent with twice
 /// the generation; replayed from results.csv's own costs, every generation has the size the

@@ -1,17 +1,17 @@
 //! Gains tuned per mode: the cross-entropy method, seeded.
 //!
-//! Each generation samples [`POPULATION`] candidates from a normal distribution per key,
-//! clipped to the key's bounds and rounded to 4 significant digits (the first candidate of
-//! the first generation is the configuration's own value, so the defaults are scored too),
-//! evaluates them in parallel, and moves the distribution to the mean and spread of the
-//! [`ELITE`] best. Sampling is sequential from the seed and ties break by candidate order,
-//! so the same seed gives the same candidates and the same winner whatever the threads. A
-//! dependency-free method: 2-4 gains, a few dozen noisy-free but non-smooth evaluations
-//! (falls are cliffs), where CEM is robust and a gradient method is not. With
-//! `restart_after` a stalled descent gives way to a fresh one from a uniform draw within the
-//! bounds with twice the generation (IPOP), for objectives of many terms whose minima are
-//! apart (the joint fit of studies/fit-paper-all.toml); the draws stay sequential, so this
-//! repeats as well.
+//! Each generation samples [`POPULATION`] candidates (or `[optimize] population`) from a
+//! normal distribution per key, clipped to the key's bounds and rounded to 4 significant
+//! digits (the first candidate of the first generation is the configuration's own value, so
+//! the defaults are scored too), evaluates them in parallel, and moves the distribution to
+//! the mean and spread of the [`ELITE`] best (3 in 8 of a wider generation). Sampling is
+//! sequential from the seed and ties break by candidate order, so the same seed gives the
+//! same candidates and the same winner whatever the threads. A dependency-free method: 2-4
+//! gains, a few dozen noisy-free but non-smooth evaluations (falls are cliffs), where CEM is
+//! robust and a gradient method is not. With `restart_after` a stalled descent gives way to
+//! a fresh one from a uniform draw within the bounds with twice the generation (IPOP), for
+//! objectives of many terms whose minima are apart (the joint fit of
+//! studies/fit-paper-all.toml); the draws stay sequential, so this repeats as well.
 
 use anyhow::{Result, bail};
 use rayon::prelude::*;
@@ -91,7 +91,7 @@ pub fn run(ex: &Executor, study: &Study, o: &Optimize) -> Result<Vec<Candidate>>
         let budget = o.budget as usize;
         let mut generation = 0;
         let mut evaluated = 0;
-        let mut descent = Descent::new(POPULATION);
+        let mut descent = Descent::new(o.population.map_or(POPULATION, |p| p as usize));
         while evaluated < budget {
             let n = descent.population.min(budget - evaluated);
             let cands: Vec<Vec<f64>> = (0..n)

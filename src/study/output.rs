@@ -584,11 +584,14 @@ pub(super) fn write_tuned(
     let terms = o.objective.terms(study.scenario)?;
     let objective: Vec<String> = terms.iter().map(|t| t.describe()).collect();
     let text = format!(
-        "# {} gains tuned by `fipm study run` (cross-entropy method, seed {}, {} candidates{}):\n\
+        "# {} gains tuned by `fipm study run` (cross-entropy method, seed {}, {} candidates{}{}):\n\
          # cost {} against {} at the defaults; cost = {} (a fall costs {}).\n{}",
         best.mode.to_uppercase(),
         o.seed,
         o.budget,
+        o.population
+            .map(|p| format!(", {p} a generation"))
+            .unwrap_or_default(),
         o.restart_after
             .map(|g| format!(", restarts after {g} generations without a gain"))
             .unwrap_or_default(),

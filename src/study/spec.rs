@@ -251,6 +251,9 @@ pub const MAX_BUDGET: u32 = 100_000;
 /// The most generations `[optimize] restart_after` may wait: more is one descent.
 pub const MAX_RESTART_AFTER: u32 = 1000;
 
+/// The widest generation `[optimize] population` may ask for: wider is a random search.
+pub const MAX_POPULATION: u32 = 1024;
+
 /// `[optimize]`.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -281,6 +284,12 @@ pub struct Optimize {
     /// budget is shared by the descents; the winner is the best of all of them.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub restart_after: Option<u32>,
+    /// Candidates per generation of the first descent, its elite 3 in 8 of them (rounded
+    /// up); None: [`super::optimize::POPULATION`], as in the tuning studies. A wider
+    /// generation estimates the spread from more candidates, so a descent over many keys
+    /// narrows on what the cost says rather than on which few candidates came first.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub population: Option<u32>,
 }
 
 impl Optimize {
@@ -978,6 +987,14 @@ fn check_optimize(o: &Optimize, kind: &'static Scenario, fixed: &Fixed) -> Resul
     {
         bail!(
             "[optimize] restart_after = {g}: give the generations without a gain before a restart, 1 to {MAX_RESTART_AFTER}, or leave it out for one descent"
+        );
+    }
+    if let Some(p) = o.population
+        && !(2..=MAX_POPULATION).contains(&p)
+    {
+        bail!(
+            "[optimize] population = {p}: give the candidates per generation, 2 to {MAX_POPULATION}, or leave it out for {}",
+            super::optimize::POPULATION
         );
     }
     for (k, [lo, hi]) in &o.keys {
