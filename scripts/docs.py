@@ -20,6 +20,9 @@ import os
 import re
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from outfile import write_text  # noqa: E402
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BLOCK = re.compile(
     r"(<!-- generated from (?P<file>[^ ]+) -->\n)(?P<body>.*?)(<!-- end generated -->)",
@@ -98,9 +101,7 @@ def main():
                          if m.group(0) not in new]
                 problems.append(f"{rel}: generated blocks differ from their files ({', '.join(stale)}); run scripts/docs.py")
             else:
-                with open(doc + ".partial", "w", encoding="utf-8") as f:
-                    f.write(new)
-                os.replace(doc + ".partial", doc)
+                write_text(doc, new)
     for p in problems:
         print(f"docs: {p}", file=sys.stderr)
     if problems:

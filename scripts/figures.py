@@ -25,6 +25,9 @@ matplotlib.rcParams["svg.hashsalt"] = "fipm"  # deterministic SVG ids
 import matplotlib.image as mpimg  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from outfile import save_figure  # noqa: E402
+
 G = None  # gravity, m/s^2, read from the run's info.json (the model's) by main()
 DESIRED = dict(color="tab:red", linestyle="--", linewidth=1.2)
 ACTUAL = dict(color="tab:blue", linewidth=1.0)
@@ -48,10 +51,12 @@ def floats(col):
 
 def save(fig, out_dir, name):
     for ext in ("svg", "png"):
-        final = os.path.join(out_dir, f"{name}.{ext}")
-        tmp = os.path.join(out_dir, f".{name}.partial.{ext}")
-        fig.savefig(tmp, dpi=130, metadata={"Date": None} if ext == "svg" else {"Software": None})
-        os.replace(tmp, final)
+        save_figure(
+            fig,
+            os.path.join(out_dir, f"{name}.{ext}"),
+            dpi=130,
+            metadata={"Date": None} if ext == "svg" else {"Software": None},
+        )
     plt.close(fig)
     print(f"figures: {name}.svg/.png", file=sys.stderr)
 

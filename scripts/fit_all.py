@@ -26,6 +26,7 @@ import matplotlib.ticker  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from fit_records import best, lowest, rows_of  # noqa: E402
+from outfile import save_figure, write_text  # noqa: E402
 
 out, study_file, table, figdir = sys.argv[1:5]
 seeds = sys.argv[5:]
@@ -288,9 +289,7 @@ lines += [
 for label, r in [("the preset's values", ipm_start), ("fitted", ipm_best)]:
     cells = [rest(r[c]) if c.endswith("rest_after") else r[c] for c in ipm_cols]
     lines.append(f"| {label} | " + " | ".join(cells) + f" | {float(r['cost']):.4g} |")
-with open(table + ".partial", "w") as f:
-    f.write("\n".join(lines) + "\n")
-os.replace(table + ".partial", table)
+write_text(table, "\n".join(lines) + "\n")
 
 # The convergence figure: best cost so far against candidates evaluated, one line a start.
 fig, ax = plt.subplots(figsize=(7, 4.2))
@@ -310,8 +309,7 @@ ax.grid(True, which="both", alpha=0.3)
 ax.legend()
 fig.tight_layout()
 png = os.path.join(figdir, "fit_convergence.png")
-fig.savefig(png + ".partial.png", dpi=110)
-os.replace(png + ".partial.png", png)
+save_figure(fig, png, dpi=110)
 
 # The fronts of the missed targets, one panel each: every candidate and the front.
 if missed:
@@ -347,8 +345,7 @@ if missed:
     )
     fig.tight_layout()
     png = os.path.join(figdir, "fit_missed_fronts.png")
-    fig.savefig(png + ".partial.png", dpi=110)
-    os.replace(png + ".partial.png", png)
+    save_figure(fig, png, dpi=110)
 
 # The winner, as --preset paper carries it.
 d = f"{out}/seed-{best_seed}"
@@ -360,6 +357,4 @@ header = [
     "# tables/fit-all.md), as scripts/fit_all.sh runs it. --preset paper carries these values\n",
     "# (config::PAPER_GAINS; tests/paper_preset.rs checks they are this file's).\n",
 ]
-with open("studies/fitted-paper.toml.partial", "w") as f:
-    f.writelines(header + tuned)
-os.replace("studies/fitted-paper.toml.partial", "studies/fitted-paper.toml")
+write_text("studies/fitted-paper.toml", "".join(header + tuned))

@@ -19,6 +19,7 @@ import tomllib
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from fit_records import best, lowest, rows_of  # noqa: E402
+from outfile import write_text  # noqa: E402
 
 POINTS = 8  # segments of each line: 7 points inside it
 
@@ -53,14 +54,5 @@ for other in seeds:
             body = pattern.sub(lambda _: f'"{key}" = {v!r}', body, count=1)
         body = re.sub(r"^budget = .*$", "budget = 1", body, count=1, flags=re.M)
         name = f"{out}/between-{base}-{other}-{k}.toml"
-        # Written whole and in place of no link: a symlink at the name is refused, not followed.
-        if os.path.islink(name):
-            sys.exit(f"{name}: a symbolic link; fipm's scripts do not write through one")
-        try:
-            fd = os.open(name + ".partial", os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_NOFOLLOW, 0o644)
-        except OSError as e:
-            sys.exit(f"{name}.partial: {e.strerror}; move it away and run again")
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(body)
-        os.replace(name + ".partial", name)
+        write_text(name, body)
         print(name)

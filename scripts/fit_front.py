@@ -18,6 +18,9 @@ matplotlib.use("Agg")
 matplotlib.rcParams["svg.hashsalt"] = "fipm"  # deterministic SVG ids
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from outfile import save_figure, write_text  # noqa: E402
+
 # The paper's targets (REFERENCE.md, issue 28), as (low, high); None: unbounded.
 TARGETS = {
     "fig7_fipm_A_E": (0.035, 0.065),
@@ -124,9 +127,7 @@ def main():
         f"Targets: {bands} (✗: missed). fig7_fipm_F_E is the energy before the first touchdown, or the energy left"
         " when the ankle stopped the body without a step. The gains are studies/fit-paper.toml's winner at each margin.",
     ]
-    with open(table + ".partial", "w") as f:
-        f.write("\n".join(lines) + "\n")
-    os.replace(table + ".partial", table)
+    write_text(table, "\n".join(lines) + "\n")
 
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     lo, hi = TARGETS["fig7_fipm_A_E"]
@@ -146,11 +147,8 @@ def main():
     ax.set_ylim(bottom=0)
     fig.tight_layout()
     for ext in ("png", "svg"):
-        final = os.path.join(figs, f"fit_front.{ext}")
-        tmp = os.path.join(figs, f".fit_front.partial.{ext}")
         kw = {"metadata": {"Date": None}} if ext == "svg" else {"metadata": {"Software": None}}
-        fig.savefig(tmp, dpi=120, **kw)
-        os.replace(tmp, final)
+        save_figure(fig, os.path.join(figs, f"fit_front.{ext}"), dpi=120, **kw)
 
 
 if __name__ == "__main__":

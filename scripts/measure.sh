@@ -36,6 +36,8 @@ if [ "${1:-}" != "--bench-only" ]; then
   # blocks with what the clone already carried.
   dirty=$(cd "$clone/fipm" && git status --porcelain --untracked-files=no | wc -l)
   cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
+  # Through a file mktemp makes beside the table (never a link left at a fixed name).
+  tmp=$(mktemp tables/timing.md.XXXXXX)
   {
     echo "| command (fresh clone of $measured) | wall time |"
     echo "|---|---|"
@@ -44,8 +46,9 @@ if [ "${1:-}" != "--bench-only" ]; then
     echo
     echo "Measured by \`scripts/measure.sh\` on $(nproc) cores ($cpu), Debian's packages already installed."
     echo "Files the main job changed in the clone's tracked tree: $dirty."
-  } > tables/timing.md.partial
-  mv tables/timing.md.partial tables/timing.md
+  } > "$tmp"
+  chmod a+r "$tmp"
+  mv "$tmp" tables/timing.md
 fi
 
 cargo build --release -q

@@ -20,6 +20,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from outfile import save_figure  # noqa: E402
+
 
 def main():
     if len(sys.argv) != 2:
@@ -87,8 +90,7 @@ def main():
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     path = os.path.join(folder, "compare.png")
-    fig.savefig(path + ".partial.png", dpi=110)
-    os.replace(path + ".partial.png", path)
+    save_figure(fig, path, dpi=110)
     print(f"plot_compare: wrote {path}")
 
 
