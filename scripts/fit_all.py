@@ -14,6 +14,7 @@ front over every start's candidates) and draws FIGURES_DIR/fit_missed_fronts.png
 FIGURES_DIR/fit_convergence.png and writes studies/fitted-paper.toml from the lowest-cost winner (what
 --preset paper carries). Values are the studies' results.csv (6 significant digits).
 """
+import json
 import os
 import sys
 import tomllib
@@ -136,6 +137,30 @@ for s in seeds:
     lines.append(
         f"| seed {s} | " + " | ".join(cells) + f" | {winners[d][0]} | {', '.join(map(str, starts))} |"
     )
+
+# What the fit cost: each start's own record of itself (DIR/study.json). The steps are the
+# fit's size, the same on any machine; the wall time is the machine's that ran it.
+lines += [
+    "",
+    "What each start cost: the runs it simulated (a term whose scenario another term of the "
+    "candidate already ran reads that run), their MuJoCo steps, and the wall time on the "
+    "machine that ran the fit:",
+    "",
+    "| start | runs simulated | MuJoCo steps | steps a candidate | threads | steps/s a thread | wall time (s) | wall s a candidate |",
+    "|---|---|---|---|---|---|---|---|",
+]
+total_wall = 0.0
+for s in seeds:
+    with open(os.path.join(out, f"seed-{s}", "study.json")) as f:
+        rec = json.load(f)
+    c, n = rec["counts"], len(results[f"seed-{s}"])
+    total_wall += rec["wall_time"]
+    lines.append(
+        f"| seed {s} | {c['simulated']} | {c['physics_steps']} | {c['physics_steps'] / n:.0f} | "
+        f"{rec['threads']} | {rec['physics_steps_per_second_per_thread']:.0f} | "
+        f"{rec['wall_time']:.0f} | {rec['wall_time'] / n:.3g} |"
+    )
+lines += ["", f"The {len(seeds)} starts took {total_wall / 60:.0f} min of wall time in all."]
 
 # Do the starts agree? Per target, the spread of the winners' values against its tolerance.
 lines += [
