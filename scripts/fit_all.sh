@@ -12,18 +12,19 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 fipm=${1:-target/release/fipm}
+. scripts/outfile.sh
 out=results/fit-all
 mkdir -p "$out"
 study=studies/fit-paper-all.toml
 seeds=(1 2 3)
 for s in "${seeds[@]}"; do
-  sed "s/^seed = .*/seed = $s/" "$study" > "$out/seed-$s.toml"
+  to "$out/seed-$s.toml" sed "s/^seed = .*/seed = $s/" "$study"
   scripts/study_run.sh "$fipm" "$out/seed-$s.toml" "$out/seed-$s"
 done
 # The preset as the binary carries it (its gains and foot, no [set] over them) as the start,
 # and one candidate: the start itself, scored.
-sed -e '/^\[set\]/,/^\[optimize\]/{/^"walk\.placement\|^"walk\.ankle\|^"walk\.lift\|^"walk\.height\|^"robot\.\|^"dumbbell\.restitution/d;/^#/d}' \
-  -e 's/^budget = .*/budget = 1/' "$study" > "$out/shipped.toml"
+to "$out/shipped.toml" sed -e '/^\[set\]/,/^\[optimize\]/{/^"walk\.placement\|^"walk\.ankle\|^"walk\.lift\|^"walk\.height\|^"robot\.\|^"dumbbell\.restitution/d;/^#/d}' \
+  -e 's/^budget = .*/budget = 1/' "$study"
 scripts/study_run.sh "$fipm" "$out/shipped.toml" "$out/shipped"
 # Between the starts' winners, on straight lines from the lowest-cost one: one valley or
 # two basins? (scripts/fit_between.py writes a one-candidate study per point.)

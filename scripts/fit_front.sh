@@ -11,18 +11,19 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 fipm=${1:-target/release/fipm}
+. scripts/outfile.sh
 out=results/fit-front
 mkdir -p "$out"
 margins=(0.015 0.025 0.035 0.045 0.05)
 for m in "${margins[@]}"; do
   dir=$out/margin-$m
   # The shipped study at this margin (its [set] line), written beside its results.
-  sed "s/^\"walk.zmp_margin\" = .*/\"walk.zmp_margin\" = $m/" studies/fit-paper.toml > "$out/fit-paper-$m.toml"
+  to "$out/fit-paper-$m.toml" sed "s/^\"walk.zmp_margin\" = .*/\"walk.zmp_margin\" = $m/" studies/fit-paper.toml
   scripts/study_run.sh "$fipm" "$out/fit-paper-$m.toml" "$dir/study"
   # The model file's foot, as the study ran (--preset paper carries the fitted one).
   tuned=(--preset paper --config "$dir/study/tuned-fipm.toml" --set "walk.zmp_margin=$m"
     --set robot.heel_scale=1.0 --set robot.toe_scale=1.0)
-  "$fipm" phase-plane "${tuned[@]}" --out "$dir/phase" > "$dir/phase-report.txt"
+  to "$dir/phase-report.txt" "$fipm" phase-plane "${tuned[@]}" --out "$dir/phase"
   "$fipm" run walk "${tuned[@]}" --out "$dir/walk"
   "$fipm" run walk "${tuned[@]}" --out "$dir/walk-unseen" --profile profiles/walk-0.3.csv --duration 22
   "$fipm" run dumbbell "${tuned[@]}" --out "$dir/dumbbell"

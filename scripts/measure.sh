@@ -10,6 +10,7 @@
 #   usage: scripts/measure.sh [--bench-only]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+. scripts/outfile.sh
 here=$(pwd)
 mkdir -p tables
 
@@ -36,9 +37,7 @@ if [ "${1:-}" != "--bench-only" ]; then
   # blocks with what the clone already carried.
   dirty=$(cd "$clone/fipm" && git status --porcelain --untracked-files=no | wc -l)
   cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
-  # Through a file mktemp makes beside the table (never a link left at a fixed name).
-  tmp=$(mktemp tables/timing.md.XXXXXX)
-  {
+  timing() {
     echo "| command (fresh clone of $measured) | wall time |"
     echo "|---|---|"
     echo "| \`scripts/test.sh\` (set-up, build, every test) | $(fmt "$test_s") |"
@@ -46,15 +45,12 @@ if [ "${1:-}" != "--bench-only" ]; then
     echo
     echo "Measured by \`scripts/measure.sh\` on $(nproc) cores ($cpu), Debian's packages already installed."
     echo "Files the main job changed in the clone's tracked tree: $dirty."
-  } > "$tmp"
-  chmod a+r "$tmp"
-  mv "$tmp" tables/timing.md
+  }
+  to tables/timing.md timing
 fi
 
 cargo build --release -q
-target/release/fipm bench > tables/bench.txt.partial
-mv tables/bench.txt.partial tables/bench.txt
+to tables/bench.txt target/release/fipm bench
 scripts/python.sh
-.venv/bin/python scripts/bench_python.py > python/bench-tick.txt.partial
-mv python/bench-tick.txt.partial python/bench-tick.txt
+to python/bench-tick.txt .venv/bin/python scripts/bench_python.py
 /usr/bin/python3 scripts/docs.py

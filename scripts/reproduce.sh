@@ -68,17 +68,8 @@ step() {
   done_weight=$((done_weight + weight))
 }
 
-# A command's stdout into FILE, written whole and only when the command succeeds: into a new
-# file beside it that mktemp creates (never through a link someone left at a fixed name),
-# then renamed over FILE (a link at FILE is replaced, not followed).
-to() {
-  local file=$1 tmp
-  shift
-  tmp=$(mktemp "$file.XXXXXX")
-  "$@" > "$tmp" || { rm -f "$tmp"; return 1; }
-  chmod a+r "$tmp"
-  mv "$tmp" "$file"
-}
+# to FILE COMMAND...: COMMAND's stdout into FILE, whole, never through a link.
+. scripts/outfile.sh
 
 # The walking controllers every comparison runs: the paper's two modes and the capture-point
 # baseline (control/src/controller/capture.rs).
@@ -296,7 +287,7 @@ studies_status() {
     "$($fipm study status studies/fit-ipm-figure7.toml --out results/fit-all/ipm-figure7)" >&2
   local seed
   for seed in 1 2 3; do
-    sed "s/^seed = .*/seed = $seed/" studies/fit-paper-all.toml > "results/.fit-paper-all-$seed.toml"
+    to "results/.fit-paper-all-$seed.toml" sed "s/^seed = .*/seed = $seed/" studies/fit-paper-all.toml
     printf 'reproduce: study fit-paper-all seed %s: %s\n' "$seed" \
       "$($fipm study status "results/.fit-paper-all-$seed.toml" --out "results/fit-all/seed-$seed")" >&2
     rm -f "results/.fit-paper-all-$seed.toml"
