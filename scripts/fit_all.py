@@ -101,8 +101,7 @@ marks = sorted({m for m in (8, 16, 32, 64, 128, 192, 256, 320, budget) if m <= b
 lines += [
     "",
     "Best cost after the first n candidates of each start, the candidate that won, and the "
-    "candidate each of its descents began with (after the first, a restart; replayed from the "
-    "costs):",
+    "candidate each of its descents began with (after the first, a restart):",
     "",
     "| start | " + " | ".join(f"n = {m}" for m in marks) + " | winner | descents from candidate |",
     "|---" * (len(marks) + 3) + "|",
@@ -117,23 +116,13 @@ for s in seeds:
         curve.append(run_best)
     curves[s] = curve
     cells = [f"{curve[m - 1]:.4g}" for m in marks]
-    # Where each descent began: the optimizer's stall rule (src/study/optimize.rs, Descent)
-    # replayed on each generation's lowest cost, as results.csv gives it (6 digits).
-    gen_low, first = {}, {}
-    for i, r in enumerate(results[d]):
-        g = int(r["generation"])
-        gen_low[g] = min(gen_low.get(g, float("inf")), float(r["cost"]))
-        first.setdefault(g, i)
-    starts, run_best, stale = [0], float("inf"), 0
-    for g in sorted(gen_low):
-        gain = run_best - gen_low[g]
-        if gain > 0 and (run_best == float("inf") or gain > 1e-3 * abs(run_best)):
-            run_best, stale = gen_low[g], 0
-        else:
-            stale += 1
-        if restart_after and stale >= restart_after and g + 1 in first:
-            starts.append(first[g + 1])
-            run_best, stale = float("inf"), 0
+    # Where each descent began: fipm names a candidate's descent where the search restarts
+    # (results.csv's descent column, with restart_after); without restarts there is one.
+    if restart_after:
+        descents = [int(r["descent"]) for r in results[d]]
+        starts = [i for i, k in enumerate(descents) if i == 0 or k != descents[i - 1]]
+    else:
+        starts = [0]
     lines.append(
         f"| seed {s} | " + " | ".join(cells) + f" | {winners[d][0]} | {', '.join(map(str, starts))} |"
     )

@@ -1085,6 +1085,8 @@ fn a_generation_holds_the_population_asked_for() {
         sizes[g] += 1;
     }
     assert_eq!(sizes, [16, 16, 8], "{text}");
+    // One descent: no column to say which.
+    assert!(!text.lines().next().unwrap().contains("descent"), "{text}");
     let tuned = std::fs::read_to_string(d.join("a/tuned-fipm.toml")).unwrap();
     assert!(tuned.contains("40 candidates, 16 a generation)"), "{tuned}");
     // The default width, given or not: the same candidates and costs.
@@ -1107,7 +1109,8 @@ fn a_generation_holds_the_population_asked_for() {
 /// `[optimize] restart_after` (IPOP): after that many generations without a gain (the
 /// descent's best improving by more than 0.1 %) the search starts a fresh descent with twice
 /// the generation; replayed from results.csv's own costs, every generation has the size the
-/// rule gives, a restart happens, and the bytes do not depend on the threads. 0 is refused.
+/// rule gives and the descent results.csv names, a restart happens, and the bytes do not
+/// depend on the threads. 0 is refused.
 #[test]
 fn a_stalled_descent_restarts_with_twice_the_generation() {
     let d = scratch("restarts");
@@ -1134,25 +1137,33 @@ fn a_stalled_descent_restarts_with_twice_the_generation() {
             text,
             std::fs::read_to_string(d.join(&b).join("results.csv")).unwrap()
         );
-        // Each generation's size and lowest cost, in order.
-        let mut gens: Vec<(usize, f64)> = Vec::new();
+        // Each generation's size, lowest cost and descent (the column fipm writes when the
+        // search restarts), in order.
+        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        let (gen_at, cost_at, descent_at) = (col("generation"), col("cost"), col("descent"));
+        let mut gens: Vec<(usize, f64, usize)> = Vec::new();
         for l in text.lines().skip(1) {
             let f: Vec<&str> = l.split(',').collect();
-            let (g, cost): (usize, f64) = (f[1].parse().unwrap(), f[4].parse().unwrap());
+            let g: usize = f[gen_at].parse().unwrap();
+            let (cost, descent): (f64, usize) =
+                (f[cost_at].parse().unwrap(), f[descent_at].parse().unwrap());
             if g == gens.len() {
-                gens.push((0, f64::INFINITY));
+                gens.push((0, f64::INFINITY, descent));
             }
+            assert_eq!(descent, gens[g].2, "one descent a generation: {l}");
             gens[g].0 += 1;
             gens[g].1 = gens[g].1.min(cost);
         }
         let (mut population, mut best, mut stale, mut left) = (8, f64::INFINITY, 0, 40);
         let mut restarts = 0;
-        for &(size, lowest) in &gens {
+        for &(size, lowest, descent) in &gens {
             assert_eq!(
                 size,
                 population.min(left),
                 "restart_after {after}: {gens:?}"
             );
+            assert_eq!(descent, restarts, "restart_after {after}: {gens:?}");
             left -= size;
             if best.is_infinite() || best - lowest > 1e-3 * best.abs() {
                 (best, stale) = (lowest, 0);

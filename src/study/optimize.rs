@@ -39,6 +39,8 @@ pub struct Candidate {
     pub mode: String,
     /// Generation, from 0.
     pub generation: usize,
+    /// Descent, from 0: 1 and on are restarts (`[optimize] restart_after`).
+    pub descent: usize,
     /// Index within the mode's evaluations.
     pub index: usize,
     /// Key -> value.
@@ -92,6 +94,7 @@ pub fn run(ex: &Executor, study: &Study, o: &Optimize) -> Result<Vec<Candidate>>
         let mut generation = 0;
         let mut evaluated = 0;
         let mut descent = Descent::new(o.population.map_or(POPULATION, |p| p as usize));
+        let mut descents = 0;
         while evaluated < budget {
             let n = descent.population.min(budget - evaluated);
             let cands: Vec<Vec<f64>> = (0..n)
@@ -129,10 +132,12 @@ pub fn run(ex: &Executor, study: &Study, o: &Optimize) -> Result<Vec<Candidate>>
                 // Smoothed, and never below 1 % of the range, so the search keeps looking.
                 sd[j] = (0.7 * var.sqrt() + 0.3 * sd[j]).max(0.01 * (hi - lo));
             }
+            let this_descent = descents;
             if descent.stalled(scored[order[0]].0, o.restart_after) {
                 // IPOP: a fresh descent from anywhere in the bounds, twice as wide a
                 // generation, so that a start stuck in its first basin can leave it.
                 descent = Descent::new(2 * descent.population);
+                descents += 1;
                 for (j, &(_, lo, hi, _)) in keys.iter().enumerate() {
                     mean[j] = lo + (hi - lo) * rng.uniform();
                     sd[j] = (hi - lo) / 4.0;
@@ -142,6 +147,7 @@ pub fn run(ex: &Executor, study: &Study, o: &Optimize) -> Result<Vec<Candidate>>
                 out.push(Candidate {
                     mode: mode.clone(),
                     generation,
+                    descent: this_descent,
                     index: evaluated + i,
                     values: keys.iter().map(|k| k.0.clone()).zip(c).collect(),
                     cost,

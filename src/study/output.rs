@@ -541,18 +541,25 @@ pub(super) fn write_candidates(
 ) -> Result<usize> {
     let terms = o.objective.terms(study.scenario)?;
     let mut csv = CsvFile::create(dir, "results.csv")?;
-    let mut header = vec!["mode".to_string(), "generation".into(), "candidate".into()];
+    // The descent a candidate belongs to, where the search restarts (without restarts, every
+    // candidate's is 0 and the column would only say so).
+    let restarts = o.restart_after.is_some();
+    let mut header = vec!["mode".to_string(), "generation".into()];
+    if restarts {
+        header.push("descent".into());
+    }
+    header.push("candidate".into());
     header.extend(o.keys.keys().cloned());
     header.push("cost".into());
     header.push("fell".into());
     header.extend(terms.iter().map(|t| format!("{}.{}", t.scenario, t.metric)));
     csv.record(&header)?;
     for c in cands {
-        let mut row = vec![
-            c.mode.clone(),
-            c.generation.to_string(),
-            c.index.to_string(),
-        ];
+        let mut row = vec![c.mode.clone(), c.generation.to_string()];
+        if restarts {
+            row.push(c.descent.to_string());
+        }
+        row.push(c.index.to_string());
         row.extend(c.values.iter().map(|v| format!("{}", v.1)));
         row.push(cell(Some(c.cost)));
         row.push((c.fell as u8).to_string());
