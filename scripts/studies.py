@@ -4,6 +4,7 @@
 usage: scripts/studies.py RESULTS_DIR FIGURES_DIR > RESULTS_DIR/studies.md
 
 Reads RESULTS_DIR/studies/<study>/results.csv (fipm study run) and RESULTS_DIR/step-*/steps.csv
+and RESULTS_DIR/tuned-step-*/steps.csv
 (touchdown times, for push phases); prints Markdown tables and writes Figures 16 (push envelope), 17 (dumbbell envelope) and 18
 (Monte Carlo) as SVG and PNG. Studies whose results are missing are skipped with a note.
 """
@@ -47,8 +48,10 @@ def num(v):
     return float(v) if v not in ("", None) else None
 
 
-def touchdowns(results, mode):
-    path = os.path.join(results, f"step-{mode}", "steps.csv")
+def touchdowns(results, mode, tuned):
+    """The unpushed gait's touchdowns, s: the main job's stepping in place at the gains the
+    study ran (its defaults, or studies/tuned-MODE.toml for the -tuned studies)."""
+    path = os.path.join(results, f"{'tuned-' if tuned else ''}step-{mode}", "steps.csv")
     return [float(t) for t in read_csv(path)["t"]] if os.path.exists(path) else []
 
 
@@ -141,7 +144,7 @@ def push_envelope(results, out_dir, tuned=False):
     print("to 10 N from 0-1500 N), which assumes falls are monotone in the force; where the two")
     print("differ the robot falls at some force below one it survives. `>1500`: the search's top")
     print("did not topple it. Phase: fraction of the step cycle since the last touchdown of the")
-    print("unpushed gait (`results/step-*/steps.csv`), each mode at its own.")
+    print(f"unpushed gait at the same gains (`results/{'tuned-' if tuned else ''}step-*/steps.csv`), each mode at its own.")
     if curves["forward"]:
         print(survival_text(results, f"envelope-push-forward{suffix}", "N", "push time"))
     else:
@@ -153,7 +156,7 @@ def push_envelope(results, out_dir, tuned=False):
     for t in times:
         cells, halves = [], []
         for m in MODES:
-            tds = touchdowns(results, m)
+            tds = touchdowns(results, m, tuned)
             cells.append(f"{phase(t, tds):.2f}")
             halves = []
             for direction in ("forward", "backward"):
@@ -188,7 +191,7 @@ def push_envelope(results, out_dir, tuned=False):
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.6), sharey=True)
     for ax, direction in zip(axes, ("forward", "backward")):
         for m in MODES:
-            tds = touchdowns(results, m)
+            tds = touchdowns(results, m, tuned)
             pts = sorted((phase(t, tds), t) for t in times)
             ph = [p[0] for p in pts]
             g = [grid[(m, direction, t)] for _, t in pts]
