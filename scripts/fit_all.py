@@ -37,6 +37,8 @@ terms = study["optimize"]["objective"]
 keys = sorted(study["optimize"]["keys"])
 budget = study["optimize"]["budget"]
 restart_after = study["optimize"].get("restart_after")
+population = study["optimize"].get("population")
+width = f", {population} a generation" if population else ""
 restarts = (
     f"; each restarts, twice as wide, after {restart_after} generations without a gain"
     if restart_after
@@ -75,7 +77,7 @@ results = {d: rows_of(out, d) for _, d in runs}
 lines = [
     "<!-- written by scripts/fit_all.py from results/fit-all (scripts/fit_all.sh) -->",
     "",
-    f"Every target at once (`studies/fit-paper-all.toml`, {budget} candidates from each of "
+    f"Every target at once (`studies/fit-paper-all.toml`, {budget} candidates{width} from each of "
     f"{len(seeds)} starts, seeds {', '.join(seeds)}{restarts}): the winner of each start and the "
     "`--preset paper` of the build that ran the fit, under the same objective. A tick: within the target's band; fell: any "
     "scenario of the objective fell.",
