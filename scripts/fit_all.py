@@ -129,29 +129,29 @@ for s in seeds:
         f"| seed {s} | " + " | ".join(cells) + f" | {winners[d][0]} | {', '.join(map(str, starts))} |"
     )
 
-# What the fit cost: each start's own record of itself (DIR/study.json). The steps are the
-# fit's size, the same on any machine; the wall time is the machine's that ran it.
+# What the fit cost, in what does not depend on the machine or on how often the study was
+# run: the runs it recorded (DIR/runs/, one file a distinct run) and, where the command that
+# wrote DIR/study.json simulated all of them, their MuJoCo steps. A later command that found
+# every run recorded rewrites study.json with its own (nothing simulated): then "-".
 lines += [
     "",
-    "What each start cost: the runs it simulated (a term whose scenario another term of the "
-    "candidate already ran reads that run), their MuJoCo steps, and the wall time on the "
-    "machine that ran the fit:",
+    "What each start cost, the same on any machine: the distinct runs it simulated (a term "
+    "whose scenario another term of the candidate already ran reads that run) and their MuJoCo "
+    "steps (tables/bench.txt gives the loop's speed in steps per second, against bare MuJoCo's):",
     "",
-    "| start | runs simulated | MuJoCo steps | steps a candidate | threads | steps/s a thread | wall time (s) | wall s a candidate |",
-    "|---|---|---|---|---|---|---|---|",
+    "| start | runs simulated | MuJoCo steps | steps a candidate |",
+    "|---|---|---|---|",
 ]
-total_wall = 0.0
 for s in seeds:
-    with open(os.path.join(out, f"seed-{s}", "study.json")) as f:
+    d = os.path.join(out, f"seed-{s}")
+    with open(os.path.join(d, "study.json")) as f:
         rec = json.load(f)
-    c, n = rec["counts"], len(results[f"seed-{s}"])
-    total_wall += rec["wall_time"]
+    recorded = sum(1 for name in os.listdir(os.path.join(d, "runs")) if name.endswith(".json"))
+    steps, n = rec["counts"]["physics_steps"], len(results[f"seed-{s}"])
+    whole = rec["counts"]["simulated"] == recorded
     lines.append(
-        f"| seed {s} | {c['simulated']} | {c['physics_steps']} | {c['physics_steps'] / n:.0f} | "
-        f"{rec['threads']} | {rec['physics_steps_per_second_per_thread']:.0f} | "
-        f"{rec['wall_time']:.0f} | {rec['wall_time'] / n:.3g} |"
+        f"| seed {s} | {recorded} | {steps if whole else '-'} | {f'{steps / n:.0f}' if whole else '-'} |"
     )
-lines += ["", f"The {len(seeds)} starts took {total_wall / 60:.0f} min of wall time in all."]
 
 # Do the starts agree? Per target, the spread of the winners' values against its tolerance.
 lines += [
