@@ -228,12 +228,12 @@ main_tables() {
   to tables/replication.md $py scripts/replication.py results
   to tables/laws-vs-robot.md $py scripts/laws_vs_robot.py results/laws-vs-robot
   to tables/config.txt $fipm config
-  cp results/ablation/ablation.md tables/ablation.md
+  to tables/ablation.md cat results/ablation/ablation.md
   for f in phase-report phase-default-report workspace sweep-placement-kp sweep-ankle-dt; do
-    cp "results/$f.txt" "tables/$f.txt"
+    to "tables/$f.txt" cat "results/$f.txt"
   done
   for c in walk paper-walk dumbbell paper-dumbbell; do
-    cp "results/compare-$c/metrics.md" "tables/compare-$c.md"
+    to "tables/compare-$c.md" cat "results/compare-$c/metrics.md"
   done
   $py scripts/docs.py
 }
@@ -254,7 +254,11 @@ studies_job() {
     i=$((i + 1))
   done
   for mode in ipm fipm capture-point; do
-    cp "results/studies/tune-$mode/tuned-$mode.toml" "studies/tuned-$mode.toml"
+    to "studies/tuned-$mode.toml" cat "results/studies/tune-$mode/tuned-$mode.toml"
+    # The unpushed gait at the gains just written, which the tuned push envelopes' phases
+    # are read from (scripts/studies.py): the main job's run was made at the old file's.
+    $fipm run step --mode "$mode" --config "studies/tuned-$mode.toml" \
+      --out "results/tuned-step-$mode" --duration 20 > /dev/null
   done
   for s in "${envelopes[@]}"; do
     step 500 "${steps[$i]}" scripts/study_run.sh "$fipm" "studies/$s.toml" "results/studies/$s"

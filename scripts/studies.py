@@ -4,9 +4,9 @@
 usage: scripts/studies.py RESULTS_DIR FIGURES_DIR > RESULTS_DIR/studies.md
 
 Reads RESULTS_DIR/studies/<study>/results.csv (fipm study run) and RESULTS_DIR/step-*/steps.csv
-and RESULTS_DIR/tuned-step-*/steps.csv
-(touchdown times, for push phases); prints Markdown tables and writes Figures 16 (push envelope), 17 (dumbbell envelope) and 18
-(Monte Carlo) as SVG and PNG. Studies whose results are missing are skipped with a note.
+and RESULTS_DIR/tuned-step-*/steps.csv (touchdown times, for push phases); prints Markdown
+tables and writes Figures 16 (push envelope), 17 (dumbbell envelope) and 18 (Monte Carlo) as
+SVG and PNG. Studies whose results are missing are skipped with a note.
 """
 import json
 import math
@@ -52,7 +52,9 @@ def touchdowns(results, mode, tuned):
     """The unpushed gait's touchdowns, s: the main job's stepping in place at the gains the
     study ran (its defaults, or studies/tuned-MODE.toml for the -tuned studies)."""
     path = os.path.join(results, f"{'tuned-' if tuned else ''}step-{mode}", "steps.csv")
-    return [float(t) for t in read_csv(path)["t"]] if os.path.exists(path) else []
+    if not os.path.exists(path):
+        sys.exit(f"studies: {path} is missing: the push phases are read from it; run scripts/reproduce.sh first")
+    return [float(t) for t in read_csv(path)["t"]]
 
 
 def phase(t, tds):

@@ -1052,8 +1052,8 @@ fn an_objective_scenario_may_walk_its_own_profile() {
 
 /// `[optimize] population`: each generation holds that many candidates (the last what the
 /// budget leaves), the same bytes whatever the threads; `population = 8` is the search
-/// without the key, candidate for candidate; the tuned file's header names the width; 1 is
-/// refused before any run.
+/// without the key, candidate for candidate; the tuned file's header names the width; 3 (an
+/// elite of 1) is refused before any run.
 #[test]
 fn a_generation_holds_the_population_asked_for() {
     let d = scratch("population");
@@ -1098,10 +1098,10 @@ fn a_generation_holds_the_population_asked_for() {
         std::fs::read_to_string(d.join("eight/results.csv")).unwrap(),
         std::fs::read_to_string(d.join("none/results.csv")).unwrap()
     );
-    std::fs::write(d.join("bad.toml"), study("population = 1\n")).unwrap();
+    std::fs::write(d.join("bad.toml"), study("population = 3\n")).unwrap();
     let (code, err) = fipm(&["study", "run", "bad.toml", "--out", "bad"], &d);
     assert_eq!(code, 1, "{err}");
-    assert!(err.contains("population = 1"), "{err}");
+    assert!(err.contains("population = 3"), "{err}");
     assert!(!d.join("bad").exists());
     std::fs::remove_dir_all(d).unwrap();
 }
@@ -1114,16 +1114,21 @@ fn a_generation_holds_the_population_asked_for() {
 #[test]
 fn a_stalled_descent_restarts_with_twice_the_generation() {
     let d = scratch("restarts");
-    let study = |after: &str| {
+    let study = |after: &str, width: &str| {
         format!(
-            "scenario = \"push\"\nmodes = [\"fipm\"]\nduration = 4\n[optimize]\nkeys = {{ \"walk.placement_kp\" = [0.0, 0.4] }}\nobjective = \"excursion\"\nbudget = 40\nseed = 3\nrestart_after = {after}\n"
+            "scenario = \"push\"\nmodes = [\"fipm\"]\nduration = 4\n[optimize]\nkeys = {{ \"walk.placement_kp\" = [0.0, 0.4] }}\nobjective = \"excursion\"\nbudget = 40\nseed = 3\nrestart_after = {after}\n{width}"
         )
     };
     // 1: any generation without a gain restarts; 2: two in a row, a gain between resetting
-    // the count.
-    for after in [1, 2] {
-        std::fs::write(d.join("o.toml"), study(&after.to_string())).unwrap();
-        let (a, b) = (format!("a{after}"), format!("b{after}"));
+    // the count; and from a generation of 4 (`population`), which a restart doubles too.
+    for (after, first) in [(1, 8), (2, 8), (1, 4)] {
+        let width = if first == 8 {
+            String::new()
+        } else {
+            format!("population = {first}\n")
+        };
+        std::fs::write(d.join("o.toml"), study(&after.to_string(), &width)).unwrap();
+        let (a, b) = (format!("a{after}-{first}"), format!("b{after}-{first}"));
         ok(
             &["study", "run", "o.toml", "--out", &a, "--threads", "1"],
             &d,
@@ -1155,7 +1160,7 @@ fn a_stalled_descent_restarts_with_twice_the_generation() {
             gens[g].0 += 1;
             gens[g].1 = gens[g].1.min(cost);
         }
-        let (mut population, mut best, mut stale, mut left) = (8, f64::INFINITY, 0, 40);
+        let (mut population, mut best, mut stale, mut left) = (first, f64::INFINITY, 0, 40);
         let mut restarts = 0;
         for &(size, lowest, descent) in &gens {
             assert_eq!(
@@ -1180,7 +1185,7 @@ fn a_stalled_descent_restarts_with_twice_the_generation() {
             "restart_after {after}: no descent stalled: {gens:?}"
         );
     }
-    std::fs::write(d.join("bad.toml"), study("0")).unwrap();
+    std::fs::write(d.join("bad.toml"), study("0", "")).unwrap();
     let (code, err) = fipm(&["study", "run", "bad.toml", "--out", "bad"], &d);
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("restart_after = 0"), "{err}");

@@ -251,6 +251,10 @@ pub const MAX_BUDGET: u32 = 100_000;
 /// The most generations `[optimize] restart_after` may wait: more is one descent.
 pub const MAX_RESTART_AFTER: u32 = 1000;
 
+/// The narrowest generation `[optimize] population` may ask for: its elite (3 in 8, rounded
+/// up) is then 2, the fewest that have a spread; of 2 or 3 candidates the elite would be 1,
+/// and the search's spread would only shrink.
+pub const MIN_POPULATION: u32 = 4;
 /// The widest generation `[optimize] population` may ask for: wider is a random search.
 pub const MAX_POPULATION: u32 = 1024;
 
@@ -990,10 +994,10 @@ fn check_optimize(o: &Optimize, kind: &'static Scenario, fixed: &Fixed) -> Resul
         );
     }
     if let Some(p) = o.population
-        && !(2..=MAX_POPULATION).contains(&p)
+        && !(MIN_POPULATION..=MAX_POPULATION).contains(&p)
     {
         bail!(
-            "[optimize] population = {p}: give the candidates per generation, 2 to {MAX_POPULATION}, or leave it out for {}",
+            "[optimize] population = {p}: give the candidates per generation, {MIN_POPULATION} to {MAX_POPULATION}, or leave it out for {}",
             super::optimize::POPULATION
         );
     }
