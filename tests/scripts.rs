@@ -13,42 +13,6 @@ fn scratch(name: &str) -> PathBuf {
     d
 }
 
-/// Runs `code` with scripts/ on Python's path, in `cwd`; (exit code, stderr).
-fn python(code: &str, cwd: &Path) -> (i32, String) {
-    let scripts = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts");
-    let out = Command::new("/usr/bin/python3")
-        .arg("-c")
-        .arg(format!(
-            "import os, sys; os.umask(0o022); sys.path.insert(0, {:?})\nimport outfile\n{code}",
-            scripts.display().to_string()
-        ))
-        .current_dir(cwd)
-        .output()
-        .expect("/usr/bin/python3 runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-/// Runs `code` in bash with scripts/outfile.sh sourced, in `cwd`; (exit code, stderr).
-fn shell(code: &str, cwd: &Path) -> (i32, String) {
-    let lib = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/outfile.sh");
-    let out = Command::new("bash")
-        .arg("-c")
-        .arg(format!(
-            "set -euo pipefail; umask 022; . {:?}; {code}",
-            lib.display().to_string()
-        ))
-        .current_dir(cwd)
-        .output()
-        .expect("bash runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
 /// The two writers: scripts/outfile.py and scripts/outfile.sh.
 #[derive(Debug, Clone, Copy)]
 enum Writer {
@@ -57,11 +21,36 @@ enum Writer {
 }
 
 impl Writer {
+    /// Runs `code` with this writer's helper loaded, under umask 022, in `cwd`; (exit code,
+    /// stderr).
     fn run(self, code: &str, cwd: &Path) -> (i32, String) {
-        match self {
-            Writer::Python => python(code, cwd),
-            Writer::Shell => shell(code, cwd),
-        }
+        let scripts = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts");
+        let (program, script) = match self {
+            Writer::Python => (
+                "/usr/bin/python3",
+                format!(
+                    "import os, sys; os.umask(0o022); sys.path.insert(0, {:?})\nimport outfile\n{code}",
+                    scripts.display().to_string()
+                ),
+            ),
+            Writer::Shell => (
+                "bash",
+                format!(
+                    "set -euo pipefail; umask 022; . {:?}; {code}",
+                    scripts.join("outfile.sh").display().to_string()
+                ),
+            ),
+        };
+        let out = Command::new(program)
+            .arg("-c")
+            .arg(script)
+            .current_dir(cwd)
+            .output()
+            .unwrap_or_else(|e| panic!("{program} runs: {e}"));
+        (
+            out.status.code().unwrap_or(-1),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
     }
 }
 
