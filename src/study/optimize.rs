@@ -93,8 +93,7 @@ pub fn run(ex: &Executor, study: &Study, o: &Optimize) -> Result<Vec<Candidate>>
         let budget = o.budget as usize;
         let mut generation = 0;
         let mut evaluated = 0;
-        let mut descent = Descent::new(o.population.map_or(POPULATION, |p| p as usize));
-        let mut descents = 0;
+        let mut descent = Descent::first(o.population.map_or(POPULATION, |p| p as usize));
         while evaluated < budget {
             let n = descent.population.min(budget - evaluated);
             let cands: Vec<Vec<f64>> = (0..n)
@@ -132,12 +131,11 @@ pub fn run(ex: &Executor, study: &Study, o: &Optimize) -> Result<Vec<Candidate>>
                 // Smoothed, and never below 1 % of the range, so the search keeps looking.
                 sd[j] = (0.7 * var.sqrt() + 0.3 * sd[j]).max(0.01 * (hi - lo));
             }
-            let this_descent = descents;
+            let this_descent = descent.index;
             if descent.stalled(scored[order[0]].0, o.restart_after) {
                 // IPOP: a fresh descent from anywhere in the bounds, twice as wide a
                 // generation, so that a start stuck in its first basin can leave it.
-                descent = Descent::new(2 * descent.population);
-                descents += 1;
+                descent = descent.restart();
                 for (j, &(_, lo, hi, _)) in keys.iter().enumerate() {
                     mean[j] = lo + (hi - lo) * rng.uniform();
                     sd[j] = (hi - lo) / 4.0;
@@ -162,8 +160,11 @@ pub fn run(ex: &Executor, study: &Study, o: &Optimize) -> Result<Vec<Candidate>>
     Ok(out)
 }
 
-/// One descent of the cross-entropy method: its generation's size and its best so far.
+/// One descent of the cross-entropy method: which it is, its generation's size and its best
+/// so far.
 struct Descent {
+    /// Which descent of the search, from 0 (1 and on are restarts).
+    index: usize,
     /// Candidates per generation.
     population: usize,
     /// The lowest cost this descent has found.
@@ -173,11 +174,21 @@ struct Descent {
 }
 
 impl Descent {
-    fn new(population: usize) -> Self {
+    /// The search's first descent, `population` candidates a generation.
+    fn first(population: usize) -> Self {
         Self {
+            index: 0,
             population,
             best: f64::INFINITY,
             stale: 0,
+        }
+    }
+
+    /// The next descent (IPOP): twice as wide a generation, nothing found yet.
+    fn restart(&self) -> Self {
+        Self {
+            index: self.index + 1,
+            ..Self::first(2 * self.population)
         }
     }
 
