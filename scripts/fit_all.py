@@ -9,13 +9,16 @@ band, the cost); how each start's best cost fell with the candidates it evaluate
 whether the starts agree: per target, the spread of the winners' values against the
 target's own tolerance (the miss that costs 1, 1 / weight); along the straight line from the
 lowest-cost winner to each other start's (scripts/fit_between.py's points, where they were
-run), whether the cost rises between them (separate minima) or not (one valley). Where the lowest-cost winner misses a target, tables what meeting it costs the rest (the
+run), whether the cost rises between them (separate minima) or not (one valley); about the
+lowest-cost winner (scripts/fit_near.py's study, where it was run), how much the cost and
+each target move, and how many points meet each band. Where the lowest-cost winner misses a target, tables what meeting it costs the rest (the
 front over every start's candidates) and draws FIGURES_DIR/fit_missed_fronts.png. Draws
 FIGURES_DIR/fit_convergence.png and writes studies/fitted-paper.toml from the lowest-cost winner (what
 --preset paper carries). Values are the studies' results.csv (6 significant digits).
 """
 import json
 import os
+import statistics
 import sys
 import tomllib
 
@@ -26,7 +29,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from fit_records import best, lowest, rows_of  # noqa: E402
+from fit_records import NEAR, best, lowest, rows_of  # noqa: E402
 from outfile import save_figure, write_text  # noqa: E402
 
 out, study_file, table, figdir = sys.argv[1:5]
@@ -226,6 +229,75 @@ for other in seeds:
         met = sum(within(r[k], tt) for k, tt in targets)
         fell = " (fell)" if r["fell"] == "1" else ""
         lines.append(f"| {t:g} | " + " | ".join(cells) + f" | {met}/{len(targets)} | {float(r['cost']):.4g}{fell} |")
+
+# About the winner: the same objective at the winner and points within NEAR of each fitted
+# range of it (scripts/fit_near.py, run by scripts/fit_all.sh into OUT/near). Where the cost
+# moves as much there as between the starts' winners, the winner is partly a lucky draw of a
+# rough objective; where a target's values near the winner spread much less than between the
+# starts, the starts disagree on it because they sit in different minima.
+if os.path.isdir(f"{out}/near"):
+    near = rows_of(out, "near")
+    me = winners[f"seed-{best_seed}"][1]
+    if any(float(near[0][k]) != float(me[k]) for k in keys + ["cost"]):
+        sys.exit(
+            f"{out}/near/results.csv: its first candidate is not seed {best_seed}'s winner, or "
+            f"scores it otherwise: {out}/near.toml was written about another winner, or by another "
+            "build; remove that folder (fipm study run --restart) and rerun scripts/fit_all.sh"
+        )
+    near_costs = sorted(float(r["cost"]) for r in near)
+    rank = 1 + sum(c < float(me["cost"]) for c in near_costs)
+    start_costs = sorted(costs.values())
+    apart = []
+    lines += [
+        "",
+        f"About seed {best_seed}'s winner: the objective at it and at {len(near) - 1} points about it, "
+        f"each fitted value drawn within {NEAR:.0%} of its fitted range (scripts/fit_near.py). "
+        f"Their cost runs from {near_costs[0]:.4g} to {near_costs[-1]:.4g} (median "
+        f"{statistics.median(near_costs):.4g}); {rank - 1} of the {len(near) - 1} points cost "
+        f"less than the winner's {float(me['cost']):.4g}. The starts' winners cost {start_costs[0]:.4g} to "
+        f"{start_costs[-1]:.4g}. Per target, how many of the points meet its band, their values, "
+        "and their spread against the target's tolerance beside the starts' winners' spread:",
+        "",
+        "| target | winner | within the band | lowest | highest | "
+        "spread near the winner / tolerance | starts' spread / tolerance |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for k, t in targets:
+        vals = [float(r[k]) for r in near if r[k] != ""]
+        starts_v = [winners[f"seed-{s2}"][1][k] for s2 in seeds]
+        tol = 1 / t["weight"]
+        near_spread = f"{(max(vals) - min(vals)) / tol:.3g}" if vals else "-"
+        starts_spread = (
+            f"{(max(map(float, starts_v)) - min(map(float, starts_v))) / tol:.3g}"
+            if all(v != "" for v in starts_v)
+            else "-"
+        )
+        inside = sum(within(r[k], t) for r in near)
+        lines.append(
+            f"| {k} | {me[k] or 'none'} | {inside} of {len(near)} | {min(vals):.4g} | "
+            f"{max(vals):.4g} | {near_spread} | {starts_spread} |"
+            if vals
+            else f"| {k} | none | 0 of {len(near)} | - | - | - | {starts_spread} |"
+        )
+        if vals and starts_spread != "-" and float(starts_spread) > 1:
+            apart.append((short(k), float(starts_spread), float(near_spread)))
+    # The verdict: on each target the starts disagree on (spread over its tolerance), is the
+    # gap between them beyond what the objective moves about the winner?
+    said = []
+    for name, far, close in apart:
+        said.append(
+            f"on {name} the starts spread {far:.3g} tolerances, {far / close:.3g} times its spread "
+            "about the winner: separate minima"
+            if far > close
+            else f"on {name} the starts spread {far:.3g} tolerances, no more than about the winner: "
+            "the roughness of the objective"
+        )
+    lines += [
+        "",
+        f"The cost moves by {near_costs[-1] - near_costs[0]:.3g} within {NEAR:.0%} of the winner's "
+        f"values, and the starts' winners differ by {start_costs[-1] - start_costs[0]:.3g}"
+        + (f"; {'; '.join(said)}." if said else "; the starts agree on every target."),
+    ]
 
 # Where a target is missed: what meeting it would cost the rest. Every candidate the three
 # starts evaluated (none that fell), as this target's share of the cost against the rest of

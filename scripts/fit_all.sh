@@ -7,7 +7,8 @@
 # results/fit-all/, tables/fit-all.md and figures/fit_convergence.png. Part of
 # `scripts/reproduce.sh --studies`; resumes where it stopped, and starts over a study another
 # build made (scripts/study_run.sh). Then the line between the starts' winners
-# (scripts/fit_between.py), tabled with them.
+# (scripts/fit_between.py), tabled with them, and the objective about the winner
+# (scripts/fit_near.py).
 #   usage: scripts/fit_all.sh [FIPM_BINARY]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -32,6 +33,11 @@ points=$(/usr/bin/python3 scripts/fit_between.py "$out" "$study" "${seeds[@]}")
 for point in $points; do
   scripts/study_run.sh "$fipm" "$point" "${point%.toml}"
 done
+# About the lowest-cost winner: is the objective rough there, and do the targets it meets
+# stay met a little way off it? (scripts/fit_near.py: one generation within 1 % of each
+# fitted range.)
+to "$out/near.toml" /usr/bin/python3 scripts/fit_near.py "$study" --winner "$out" "${seeds[@]}"
+scripts/study_run.sh "$fipm" "$out/near.toml" "$out/near"
 # The IPM of Figure 7 (a), apart: a point foot on the reduced model.
 scripts/study_run.sh "$fipm" studies/fit-ipm-figure7.toml "$out/ipm-figure7"
 /usr/bin/python3 scripts/fit_all.py "$out" "$study" tables/fit-all.md figures "${seeds[@]}"

@@ -1,7 +1,12 @@
 """The joint fit's records as scripts/fit_all.py and scripts/fit_between.py both read them:
 one rule for a start's winner and for the lowest-cost start, so the line the fit scores and
-the table that reports it start from the same candidate."""
+the table that reports it start from the same candidate; and the study about a fitted point
+(scripts/fit_near.py) as the tables that report it (scripts/fit_all.py, scripts/replication.py)
+describe it."""
 import csv
+
+NEAR = 0.01  # scripts/fit_near.py: each fitted value within this share of its range, either side
+NEAR_SAMPLES = 32  # scripts/fit_near.py: candidates, the point and the points about it
 
 
 def rows_of(out, d):

@@ -15,6 +15,9 @@ import math
 import os
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from fit_records import NEAR  # noqa: E402
+
 
 def load_json(root, *parts):
     with open(os.path.join(root, *parts), encoding="utf-8") as f:
@@ -128,7 +131,8 @@ def widest_height(rows):
 
 # Each: figure, the paper's words (short), the band as text, the test of a value, how to get
 # the value for the paper preset and for our defaults (None: the same run serves both, as
-# geometry does), and the reading a verdict rests on.
+# geometry does), the reading a verdict rests on, and, where the claim is a term of the joint
+# fit's objective (studies/fit-paper-all.toml), the term (the "near the preset" column).
 def between(lo, hi):
     return lambda v: isinstance(v, float) and lo <= v <= hi
 
@@ -177,6 +181,7 @@ CLAIMS = [
         lambda root: push_of(phase(root, "paper"), "fipm", "A")["energy_before_touchdown"],
         lambda root: push_of(phase(root, "default"), "fipm", "A")["energy_before_touchdown"],
         "the reduced model",
+        "reduced.a_energy_before_touchdown",
     ),
     (
         "7 (b)",
@@ -186,6 +191,7 @@ CLAIMS = [
         lambda root: push_of(phase(root, "paper"), "fipm", "F")["energy_before_touchdown"],
         lambda root: push_of(phase(root, "default"), "fipm", "F")["energy_before_touchdown"],
         "the reduced model",
+        "reduced.f_energy_before_touchdown",
     ),
     (
         "7 (b)",
@@ -195,6 +201,7 @@ CLAIMS = [
         lambda root: push_of(phase(root, "paper"), "fipm", "O")["rest_after"],
         lambda root: push_of(phase(root, "default"), "fipm", "O")["rest_after"],
         "the reduced model",
+        "reduced.o_rest_after",
     ),
     (
         "11 (a)",
@@ -222,6 +229,7 @@ CLAIMS = [
         metric("paper-walk-fipm", "displacement_error_max"),
         metric("walk-fipm", "displacement_error_max"),
         "profiles/walk.csv, our reading of the paper's v_d",
+        "walk.displacement_error_max",
     ),
     (
         "12",
@@ -231,6 +239,7 @@ CLAIMS = [
         metric("paper-walk-fipm", "height_error_p99"),
         metric("walk-fipm", "height_error_p99"),
         "-",
+        "walk.height_error_p99",
     ),
     (
         "12",
@@ -240,6 +249,7 @@ CLAIMS = [
         metric("paper-walk-fipm", "pitch_error_max_abs"),
         metric("walk-fipm", "pitch_error_max_abs"),
         "-",
+        "walk.pitch_error_max_abs",
     ),
     (
         "12",
@@ -291,6 +301,7 @@ CLAIMS = [
         dumbbell("paper-dumbbell-fipm", lambda d: d.excursion_signed),
         dumbbell("dumbbell-fipm", lambda d: d.excursion_signed),
         "dumbbell.restitution (a reading: models/README.md, Dumbbell)",
+        "dumbbell.excursion_signed",
     ),
     (
         "14 (a)",
@@ -300,6 +311,7 @@ CLAIMS = [
         dumbbell("paper-dumbbell-fipm", lambda d: d.back_from_8s() if d.end >= 19.99 else "run < 20 s"),
         dumbbell("dumbbell-fipm", lambda d: d.back_from_8s() if d.end >= 19.99 else "run < 20 s"),
         "rest_descent (stepping in place at rest); dumbbell.restitution",
+        "dumbbell.offset_after_8s_max",
     ),
     (
         "14 (c)",
@@ -309,6 +321,7 @@ CLAIMS = [
         dumbbell("paper-dumbbell-fipm", Dumbbell.zmp_p99_after),
         dumbbell("dumbbell-fipm", Dumbbell.zmp_p99_after),
         "dumbbell.restitution",
+        "dumbbell.ctrl_zmp_cmd_p99_after_disturbance",
     ),
     (
         "14 (d)",
@@ -318,6 +331,7 @@ CLAIMS = [
         dumbbell("paper-dumbbell-fipm", Dumbbell.first_foot_error_after),
         dumbbell("dumbbell-fipm", Dumbbell.first_foot_error_after),
         "dumbbell.restitution",
+        "dumbbell.ctrl_foot_error_first_after_disturbance",
     ),
     (
         "14 (d)",
@@ -327,6 +341,7 @@ CLAIMS = [
         dumbbell("paper-dumbbell-fipm", Dumbbell.foot_error_before),
         dumbbell("dumbbell-fipm", Dumbbell.foot_error_before),
         "-",
+        "dumbbell.ctrl_foot_error_max_abs_before_disturbance",
     ),
 ] + [
     (
@@ -394,6 +409,53 @@ def ground_table(root):
     return out
 
 
+# --- a little way off the preset ---------------------------------------------------------
+# results/near-preset (scripts/reproduce.sh runs scripts/fit_near.py): the joint fit's
+# objective at the preset, its first candidate, and at points about it, each fitted value
+# within NEAR of its fitted range. Does a claim the preset meets stay met a little way off it?
+NEAR_RUN = "near-preset"
+
+
+def near_rows(root):
+    """The near study's candidates, the preset first; None where it was not run."""
+    try:
+        with open(os.path.join(root, NEAR_RUN, "results.csv"), encoding="utf-8", newline="") as f:
+            return list(csv.DictReader(f))
+    except FileNotFoundError:
+        return None
+
+
+def near_cell(rows, term, test, preset_value):
+    """How many of the near study's candidates meet the claim's band, by its own test."""
+    if term is None:
+        return "-"
+    if rows is None:
+        return f"missing {NEAR_RUN}/results.csv"
+    if term not in rows[0]:
+        sys.exit(
+            f"{NEAR_RUN}/results.csv: no column {term!r}: the claim names a term that "
+            "studies/fit-paper-all.toml's objective does not have; mend the claim's term"
+        )
+    values = [float(r[term]) if r[term] != "" else None for r in rows]
+    start = values[0]
+    if isinstance(preset_value, float) and (
+        start is None or not math.isclose(start, preset_value, rel_tol=1e-5, abs_tol=1e-12)
+    ):
+        sys.exit(
+            f"{NEAR_RUN}/results.csv: its first candidate's {term} is {start}, but the preset's "
+            f"own run gives {preset_value}: the study did not score the preset these runs used. "
+            "Either studies/fitted-paper.toml and --preset paper (config::PAPER_GAINS) differ "
+            "(tests/paper_preset.rs holds them equal), or results/ holds runs of two builds: "
+            "run scripts/reproduce.sh whole with one build"
+        )
+    met = sum(v is not None and test(v) for v in values)
+    fell = sum(r["fell"] == "1" for r in rows)
+    known = [v for v in values if v is not None]
+    spread = f", {show(min(known))} to {show(max(known))}" if known else ""
+    falls = f", {fell} fell" if fell else ""
+    return f"{met} of {len(values)}{spread}{falls}"
+
+
 def show(v):
     if v is None:
         return "-"
@@ -427,11 +489,13 @@ def main():
         sys.exit(2)
     root = sys.argv[1]
     out = [
-        "| Figure | the paper | band (our reading) | paper preset | verdict | our defaults | verdict | rests on |",
-        "|---|---|---|---|---|---|---|---|",
+        "| Figure | the paper | band (our reading) | paper preset | verdict | near the preset: within the band | our defaults | verdict | rests on |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
-    counts = {"paper": 0, "default": 0, "claims": 0}
-    for fig, words, band, test, paper, ours, rests in CLAIMS:
+    counts = {"paper": 0, "default": 0, "claims": 0, "near": 0, "held": 0}
+    near = near_rows(root)
+    for fig, words, band, test, paper, ours, rests, *term in CLAIMS:
+        term = term[0] if term else None
         pv = value(paper, root) if paper else None
         dv = value(ours, root) if ours else (pv if paper else None)
         vp, vd = verdict(test, pv), verdict(test, dv)
@@ -439,12 +503,28 @@ def main():
             counts["claims"] += 1
             counts["paper"] += vp == "reproduced"
             counts["default"] += vd == "reproduced"
-        out.append(f"| {fig} | {words} | {band} | {show(pv)} | {vp} | {show(dv)} | {vd} | {rests} |")
+        cell = near_cell(near, term, test, pv)
+        if term is not None and near is not None and vp == "reproduced":
+            counts["near"] += 1
+            counts["held"] += cell.startswith(f"{len(near)} of ")
+        out.append(
+            f"| {fig} | {words} | {band} | {show(pv)} | {vp} | {cell} | {show(dv)} | {vd} | {rests} |"
+        )
     out.append("")
     out.append(
         f"Reproduced by the band: the paper preset {counts['paper']} of {counts['claims']} claims, "
         f"our defaults {counts['default']} of {counts['claims']}."
     )
+    if near is not None:
+        out.append("")
+        out.append(
+            "Near the preset: the joint fit's objective (studies/fit-paper-all.toml) at the preset "
+            f"and {len(near) - 1} points about it, each fitted value drawn within {NEAR:.0%} of its "
+            f"fitted range (results/{NEAR_RUN}, scripts/fit_near.py); how many of the {len(near)} meet "
+            "each band that is a term of it, and their values' range. Of the "
+            f"{counts['near']} such claims the preset reproduces, {counts['held']} hold at every "
+            "one of those points; the others are met at the preset but not all about it."
+        )
     out.append("")
     out.append(
         "The ground under them: the FIPM's loaded feet on each surface, by MuJoCo's slide where "

@@ -87,6 +87,7 @@ main_job() {
   plan 160 "the ablation"
   plan 60 "the gain sweeps"
   plan 30 "Figure 7 (b) against Figure 12 as the toe shortens: the laws alone and the robot"
+  plan 140 "the paper preset's targets a little way off it"
   plan 10 "comparisons, figures and tables"
 
   step 2 "${steps[0]}" info_and_workspace
@@ -103,7 +104,8 @@ main_job() {
   step 160 "${steps[$((i + 1))]}" ablation
   step 60 "${steps[$((i + 2))]}" sweeps
   step 30 "${steps[$((i + 3))]}" laws_and_robot
-  step 10 "${steps[$((i + 4))]}" main_tables
+  step 140 "${steps[$((i + 4))]}" near_preset
+  step 10 "${steps[$((i + 5))]}" main_tables
 }
 
 info_and_workspace() {
@@ -149,6 +151,15 @@ laws_and_robot() {
   to "$out/robot-position.txt" $fipm sweep walk --preset paper --modes fipm \
     --set "walk.position_gain=$gain" --param robot.toe_scale --values "$toes" \
     --out "$out/robot-position"
+}
+
+# The joint fit's objective at the shipped preset and 31 points about it, each fitted value
+# within 1 % of its fitted range (scripts/fit_near.py): does a target the preset meets stay
+# met a little way off it? docs/replication.md's "near the preset" column.
+near_preset() {
+  to results/near-preset.toml $py scripts/fit_near.py studies/fit-paper-all.toml \
+    --at studies/fitted-paper.toml
+  scripts/study_run.sh "$fipm" results/near-preset.toml results/near-preset > /dev/null
 }
 
 scenarios() {
