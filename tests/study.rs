@@ -283,6 +283,51 @@ seed = 3
     std::fs::remove_dir_all(d).unwrap();
 }
 
+/// A candidate costs the same whether its runs were simulated now or read back from their
+/// records: a study run whole and the same study run again over its own records (every run
+/// reused, as a resumed study reads the runs done before it stopped) write the same bytes.
+/// The cost sums several terms, so a cost summed from the full-precision metrics of a fresh
+/// run would differ in its last digits from one summed from the recorded metrics.
+#[test]
+fn a_cost_read_from_the_records_is_the_cost_simulated() {
+    let d = scratch("optimize-reread");
+    std::fs::write(
+        d.join("o.toml"),
+        r#"
+scenario = "push"
+modes = ["fipm"]
+duration = 3
+[set]
+"push.time" = 1.5
+[optimize]
+keys = { "walk.placement_kp" = [0.0, 0.4], "walk.lift_height" = [0.02, 0.06] }
+budget = 16
+seed = 5
+[optimize.objective]
+"push.excursion" = 3.0
+"push.height_error_rms" = 70.0
+"push.pitch_error_rms" = 11.0
+"push.displacement_error_max" = { max = 0.01, weight = 7.0 }
+"#,
+    )
+    .unwrap();
+    ok(&["study", "run", "o.toml", "--out", "a"], &d);
+    let first = std::fs::read_to_string(d.join("a/results.csv")).unwrap();
+    let tuned = std::fs::read_to_string(d.join("a/tuned-fipm.toml")).unwrap();
+    let err = ok(&["study", "run", "o.toml", "--out", "a"], &d);
+    assert!(err.contains("0 runs simulated"), "{err}");
+    assert_eq!(
+        first,
+        std::fs::read_to_string(d.join("a/results.csv")).unwrap(),
+        "results.csv read back from the records"
+    );
+    assert_eq!(
+        tuned,
+        std::fs::read_to_string(d.join("a/tuned-fipm.toml")).unwrap()
+    );
+    std::fs::remove_dir_all(d).unwrap();
+}
+
 #[test]
 fn bad_studies_are_refused_before_any_run_and_leave_nothing() {
     let d = scratch("bad");

@@ -20,6 +20,7 @@ use crate::experiment::registry::Registry;
 use crate::experiment::replay::BareReplay;
 use crate::experiment::scenario::{self, Branch, Branches, ModelSource, RunOptions, Scenario};
 use crate::mujoco::Model;
+use crate::precision::{JSON_DIGITS, round_significant};
 use crate::profile::Profile;
 use crate::trace::write_json;
 
@@ -63,6 +64,19 @@ pub struct Outcome {
 }
 
 impl Outcome {
+    /// The outcome at the resolution its record holds ([`JSON_DIGITS`] significant digits):
+    /// what a later command reading the record sees. A study scores this, so a candidate
+    /// simulated now and one read back from its record (a resumed or repeated study) cost
+    /// the same, bit for bit, and make the same choices.
+    fn into_recorded(mut self) -> Self {
+        let round = |x: f64| round_significant(x, JSON_DIGITS);
+        self.fall_time = self.fall_time.map(round);
+        for (_, v) in &mut self.metrics {
+            *v = v.map(round);
+        }
+        self
+    }
+
     /// A metric's value.
     pub fn metric(&self, name: &str) -> Option<f64> {
         self.metrics
@@ -310,7 +324,7 @@ impl Executor {
                 key.sets
             );
         }
-        let outcome = self.simulate(key, &id)?;
+        let outcome = self.simulate(key, &id)?.into_recorded();
         write_json(
             &self.runs,
             &format!("{id}.json"),
