@@ -133,9 +133,8 @@ for s in seeds:
     )
 
 # What the fit cost, in what does not depend on the machine or on how often the study was
-# run: the runs it recorded (DIR/runs/, one file a distinct run) and, where the command that
-# wrote DIR/study.json simulated all of them, their MuJoCo steps. A later command that found
-# every run recorded rewrites study.json with its own (nothing simulated): then "-".
+# run: the runs it recorded (DIR/runs/, one file a distinct run) and their MuJoCo steps, each
+# record's own (a rerun that finds every run recorded reads them, and counts the same).
 lines += [
     "",
     "What each start cost, the same on any machine: the distinct runs it simulated (a term "
@@ -146,15 +145,14 @@ lines += [
     "|---|---|---|---|",
 ]
 for s in seeds:
-    d = os.path.join(out, f"seed-{s}")
-    with open(os.path.join(d, "study.json")) as f:
-        rec = json.load(f)
-    recorded = sum(1 for name in os.listdir(os.path.join(d, "runs")) if name.endswith(".json"))
-    steps, n = rec["counts"]["physics_steps"], len(results[f"seed-{s}"])
-    whole = rec["counts"]["simulated"] == recorded
-    lines.append(
-        f"| seed {s} | {recorded} | {steps if whole else '-'} | {f'{steps / n:.0f}' if whole else '-'} |"
-    )
+    d = os.path.join(out, f"seed-{s}", "runs")
+    records = [name for name in sorted(os.listdir(d)) if name.endswith(".json") and not name.startswith(".")]
+    steps = 0
+    for name in records:
+        with open(os.path.join(d, name)) as f:
+            steps += json.load(f)["outcome"]["physics_steps"]
+    n = len(results[f"seed-{s}"])
+    lines.append(f"| seed {s} | {len(records)} | {steps} | {steps / n:.0f} |")
 
 # Do the starts agree? Per target, the spread of the winners' values against its tolerance.
 lines += [
