@@ -264,28 +264,36 @@ if os.path.isdir(f"{out}/near"):
         vals = [float(r[k]) for r in near if r[k] != ""]
         starts_v = [winners[f"seed-{s2}"][1][k] for s2 in seeds]
         tol = 1 / t["weight"]
-        near_spread = f"{(max(vals) - min(vals)) / tol:.3g}" if vals else "-"
-        starts_spread = (
-            f"{(max(map(float, starts_v)) - min(map(float, starts_v))) / tol:.3g}"
+        # Spreads in tolerances (None: a point or a start has no value), shown at 3 digits.
+        close = (max(vals) - min(vals)) / tol if vals else None
+        far = (
+            (max(map(float, starts_v)) - min(map(float, starts_v))) / tol
             if all(v != "" for v in starts_v)
-            else "-"
+            else None
         )
+        shown = lambda x: "-" if x is None else f"{x:.3g}"  # noqa: E731
         inside = sum(within(r[k], t) for r in near)
         lines.append(
             f"| {k} | {me[k] or 'none'} | {inside} of {len(near)} | {min(vals):.4g} | "
-            f"{max(vals):.4g} | {near_spread} | {starts_spread} |"
+            f"{max(vals):.4g} | {shown(close)} | {shown(far)} |"
             if vals
-            else f"| {k} | none | 0 of {len(near)} | - | - | - | {starts_spread} |"
+            else f"| {k} | none | 0 of {len(near)} | - | - | - | {shown(far)} |"
         )
-        if vals and starts_spread != "-" and float(starts_spread) > 1:
-            apart.append((short(k), float(starts_spread), float(near_spread)))
+        # Disagree: as the agreement table says it, the starts' spread beyond the tolerance.
+        if close is not None and far is not None and far > 1:
+            apart.append((short(k), far, close))
     # The verdict: on each target the starts disagree on (spread over its tolerance), is the
     # gap between them beyond what the objective moves about the winner?
     said = []
     for name, far, close in apart:
         said.append(
-            f"on {name} the starts spread {far:.3g} tolerances, {far / close:.3g} times its spread "
-            "about the winner: separate minima"
+            (
+                f"on {name} the starts spread {far:.3g} tolerances, {far / close:.3g} times its spread "
+                "about the winner: separate minima"
+                if close > 0
+                else f"on {name} the starts spread {far:.3g} tolerances, and its value does not move "
+                "about the winner: separate minima"
+            )
             if far > close
             else f"on {name} the starts spread {far:.3g} tolerances, no more than about the winner: "
             "the roughness of the objective"
