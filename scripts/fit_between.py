@@ -18,7 +18,7 @@ import sys
 import tomllib
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from fit_records import best, lowest, rows_of  # noqa: E402
+from fit_records import lowest, pin, winners  # noqa: E402
 from outfile import write_text  # noqa: E402
 
 POINTS = 8  # segments of each line: 7 points inside it
@@ -32,26 +32,18 @@ with open(study_file, encoding="utf-8") as f:
 keys = sorted(study["optimize"]["keys"])
 
 
-def winner(seed):
-    _, row = best(rows_of(out, f"seed-{seed}"))
-    return float(row["cost"]), {k: float(row[k]) for k in keys}
-
-
-winners = {s: winner(s) for s in seeds}
-base = lowest(seeds, {s: w[0] for s, w in winners.items()})
+found = winners(out, seeds, keys)
+base = lowest(seeds, {s: w[0] for s, w in found.items()})
 for other in seeds:
     if other == base:
         continue
-    a, b = winners[base][1], winners[other][1]
+    a, b = found[base][1], found[other][1]
     for k in range(1, POINTS):
         t = k / POINTS
         body = text
         for key in keys:
             v = a[key] + t * (b[key] - a[key])
-            pattern = re.compile(rf'^"{re.escape(key)}" = .*$', re.M)
-            if not pattern.search(body):
-                sys.exit(f"{study_file}: [set] has no line for {key!r}: the start must be pinned")
-            body = pattern.sub(lambda _: f'"{key}" = {v!r}', body, count=1)
+            body = pin(body, study, study_file, key, v)
         body = re.sub(r"^budget = .*$", "budget = 1", body, count=1, flags=re.M)
         name = f"{out}/between-{base}-{other}-{k}.toml"
         write_text(name, body)

@@ -23,7 +23,7 @@ import sys
 import tomllib
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from fit_records import NEAR, NEAR_SAMPLES, best, lowest, rows_of  # noqa: E402
+from fit_records import NEAR, NEAR_SAMPLES, lowest, pin, winners  # noqa: E402
 
 SEED = 1
 
@@ -72,18 +72,11 @@ if how == "--at" and len(sys.argv) == 4:
 elif how == "--winner" and len(sys.argv) > 4:
     out, seeds = sys.argv[3], sys.argv[4:]
     source = f"{out} (seeds {', '.join(seeds)})"
-    winners = {}
-    for s in seeds:
-        try:
-            _, row = best(rows_of(out, f"seed-{s}"))
-        except FileNotFoundError:
-            sys.exit(f"{out}/seed-{s}/results.csv: missing: run that start first (scripts/fit_all.sh)")
-        winners[s] = (float(row["cost"]), {k: float(row[k]) for k in keys})
-    at = winners[lowest(seeds, {s: w[0] for s, w in winners.items()})][1]
+    found = winners(out, seeds, keys)
+    at = found[lowest(seeds, {s: w[0] for s, w in found.items()})][1]
 else:
     usage()
 
-pinned = study.get("set", {})
 bounds = []
 for key in keys:
     lo, hi = ranges[key]
@@ -93,14 +86,10 @@ for key in keys:
             f"{source}: {key} = {v!r} is outside [{lo}, {hi}], the range {study_file} fits it in: "
             "give a point inside it, or widen the range"
         )
-    if key not in pinned:
-        sys.exit(f"{study_file}: [set] has no line for {key!r}: the start must be pinned")
     half = NEAR * (hi - lo)
     b_lo, b_hi = min(v, inward(max(lo, v - half), up=True)), max(v, inward(min(hi, v + half), up=False))
     bounds.append(f'"{key}" = [{b_lo!r}, {b_hi!r}]')
-    # The [set] line (the first line for the key: [set] comes before [optimize]).
-    pattern = re.compile(rf'^"{re.escape(key)}" = .*$', re.M)
-    body = pattern.sub(lambda _: f'"{key}" = {v!r}', body, count=1)
+    body = pin(body, study, study_file, key, v)
 # [set]'s comment is the fit's (where its start is pinned): not this study's.
 body = re.sub(r"(^\[set\]\n)(?:#.*\n)+", r"\1", body, count=1, flags=re.M)
 body, n = re.subn(r"^keys = \{.*\}$", "keys = { " + ", ".join(bounds) + " }", body, flags=re.M)
